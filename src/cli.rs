@@ -1,0 +1,285 @@
+//! The command line: raw flags as clap parses them, and their conversion into
+//! validated [`Settings`] on top of what the scene file says.
+
+use crate::error::Result;
+use crate::scene::{load_scene, Scene};
+use crate::settings::{Estimator, Filter, Method, Settings};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// photonscope renders scenes with Jensen's photon mapping and shows how every pixel,
+/// photon and kd-tree search was computed.
+#[derive(Debug, Parser)]
+#[command(name = "photonscope", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a scene to an image (.png, .ppm, .pfm or .exr).
+    Render(RenderArgs),
+}
+
+/// `photonscope render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Flags shared by every command that renders.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output image; the extension picks the format: .png and .ppm (8-bit sRGB after
+    /// exposure), .pfm and .exr (linear float radiance).
+    #[arg(short, long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Print the time of each stage.
+    #[arg(long)]
+    pub timings: bool,
+}
+
+/// Render method names on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    /// Jensen's two-pass method: shadow rays, caustic map, global map or final gathering.
+    Jensen,
+    /// The seed's method: the global map read at the first diffuse hit, plus ambient.
+    Seed,
+    /// Unbiased path tracing with next-event estimation (the reference).
+    Pathtrace,
+}
+
+/// Estimator names on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum EstimatorArg {
+    /// Σ f_r Φ / (π r²).
+    Jensen,
+    /// The same times (n − 1)/n when n photons were found.
+    Unbiased,
+}
+
+/// Filter names on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FilterArg {
+    /// No filter.
+    None,
+    /// Jensen's cone filter (k = 1.1).
+    Cone,
+    /// Jensen's Gaussian filter.
+    Gaussian,
+}
+
+fn positive_f32(s: &str) -> std::result::Result<f32, String> {
+    let v: f32 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be a positive number, got {s}"))
+    }
+}
+
+/// The scene file and every flag that overrides its settings. Each flag's default is
+/// the scene file's value, or, when the scene file does not give one, the default
+/// documented in docs/scene-format.md (shown in brackets).
+#[derive(Debug, Args, Clone, Default)]
+pub struct SceneArgs {
+    /// Scene file (JSON, see docs/scene-format.md).
+    #[arg(value_name = "SCENE")]
+    pub scene: PathBuf,
+    /// Photons emitted for the global map [scene: photons.global, default 200000].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(0..=100_000_000))]
+    pub photons: Option<u64>,
+    /// Photons emitted for the caustic map [scene: photons.caustic, default 100000].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(0..=100_000_000))]
+    pub caustic_photons: Option<u64>,
+    /// Nearest photons gathered from the global map [scene: photons.gather, default 100].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub gather: Option<u64>,
+    /// Nearest photons gathered from the caustic map [scene: photons.caustic_gather, default 50].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub caustic_gather: Option<u64>,
+    /// Maximum global gather radius, in scene units [scene: photons.max_radius, default 5% of the scene's diagonal].
+    #[arg(long, value_name = "R", value_parser = positive_f32)]
+    pub radius: Option<f32>,
+    /// Maximum caustic gather radius [scene: photons.caustic_max_radius, default 1% of the scene's diagonal].
+    #[arg(long, value_name = "R", value_parser = positive_f32)]
+    pub caustic_radius: Option<f32>,
+    /// Final-gather rays per diffuse hit, 0 = off [scene: photons.final_gather, default 0].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=4096))]
+    pub final_gather: Option<u32>,
+    /// Render method [scene: render.method, default jensen].
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Density estimator [scene: photons.estimator, default jensen].
+    #[arg(long, value_enum)]
+    pub estimator: Option<EstimatorArg>,
+    /// Photon filter [scene: photons.filter, default none].
+    #[arg(long, value_enum)]
+    pub filter: Option<FilterArg>,
+    /// Image width in pixels [scene: camera.width, default 512].
+    #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub width: Option<u32>,
+    /// Image height in pixels [scene: camera.height, default 512].
+    #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub height: Option<u32>,
+    /// Camera samples per pixel [scene: camera.spp, default 1].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=65536))]
+    pub spp: Option<u32>,
+    /// Seed of every random stream [scene: photons.seed, default 1].
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// Exposure, a linear scale applied before 8-bit encoding [scene: render.exposure, default 1].
+    #[arg(long, value_name = "X", value_parser = positive_f32)]
+    pub exposure: Option<f32>,
+    /// Longest eye path (specular bounces; path length for pathtrace) [scene: render.max_depth, default 16].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub max_depth: Option<u32>,
+    /// Shadow rays per area light at each diffuse hit [scene: render.shadow_rays, default 16].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub shadow_rays: Option<u32>,
+    /// Worker threads [default: one per core]; results are identical for any number.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// No progress bars and no summary.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+impl SceneArgs {
+    /// Loads the scene and applies the overrides.
+    pub fn load(&self) -> Result<(Scene, Settings)> {
+        let (scene, mut settings) = load_scene(&self.scene)?;
+        self.apply(&mut settings);
+        Ok((scene, settings))
+    }
+
+    /// Applies the overrides to `settings`.
+    pub fn apply(&self, s: &mut Settings) {
+        let p = &mut s.photons;
+        if let Some(v) = self.photons {
+            p.global = v;
+        }
+        if let Some(v) = self.caustic_photons {
+            p.caustic = v;
+        }
+        if let Some(v) = self.gather {
+            p.gather = v as usize;
+        }
+        if let Some(v) = self.caustic_gather {
+            p.caustic_gather = v as usize;
+        }
+        if let Some(v) = self.radius {
+            p.max_radius = v;
+        }
+        if let Some(v) = self.caustic_radius {
+            p.caustic_max_radius = v;
+        }
+        if let Some(v) = self.final_gather {
+            p.final_gather = v;
+        }
+        if let Some(v) = self.seed {
+            p.seed = v;
+        }
+        if let Some(v) = self.estimator {
+            p.estimator = match v {
+                EstimatorArg::Jensen => Estimator::Jensen,
+                EstimatorArg::Unbiased => Estimator::Unbiased,
+            };
+        }
+        if let Some(v) = self.filter {
+            p.filter = match v {
+                FilterArg::None => Filter::Box,
+                FilterArg::Cone => Filter::Cone,
+                FilterArg::Gaussian => Filter::Gaussian,
+            };
+        }
+        let r = &mut s.render;
+        if let Some(m) = self.method {
+            r.method = match m {
+                MethodArg::Jensen => Method::Jensen,
+                MethodArg::Seed => Method::Seed,
+                MethodArg::Pathtrace => Method::Pathtrace,
+            };
+        }
+        if let Some(v) = self.width {
+            r.width = v;
+        }
+        if let Some(v) = self.height {
+            r.height = v;
+        }
+        if let Some(v) = self.spp {
+            r.spp = v;
+        }
+        if let Some(v) = self.exposure {
+            r.exposure = v;
+        }
+        if let Some(v) = self.max_depth {
+            r.max_depth = v;
+        }
+        if let Some(v) = self.shadow_rays {
+            r.shadow_rays = v;
+        }
+    }
+
+    /// The flags as they would be typed, to print commands that replay a computation.
+    pub fn to_flags(&self) -> String {
+        let mut f = Vec::new();
+        let mut push = |name: &str, v: Option<String>| {
+            if let Some(v) = v {
+                f.push(format!("--{name} {v}"));
+            }
+        };
+        push("photons", self.photons.map(|v| v.to_string()));
+        push(
+            "caustic-photons",
+            self.caustic_photons.map(|v| v.to_string()),
+        );
+        push("gather", self.gather.map(|v| v.to_string()));
+        push("caustic-gather", self.caustic_gather.map(|v| v.to_string()));
+        push("radius", self.radius.map(|v| v.to_string()));
+        push("caustic-radius", self.caustic_radius.map(|v| v.to_string()));
+        push("final-gather", self.final_gather.map(|v| v.to_string()));
+        push(
+            "method",
+            self.method
+                .and_then(|v| v.to_possible_value())
+                .map(|v| v.get_name().to_string()),
+        );
+        push(
+            "estimator",
+            self.estimator
+                .and_then(|v| v.to_possible_value())
+                .map(|v| v.get_name().to_string()),
+        );
+        push(
+            "filter",
+            self.filter
+                .and_then(|v| v.to_possible_value())
+                .map(|v| v.get_name().to_string()),
+        );
+        push("width", self.width.map(|v| v.to_string()));
+        push("height", self.height.map(|v| v.to_string()));
+        push("spp", self.spp.map(|v| v.to_string()));
+        push("seed", self.seed.map(|v| v.to_string()));
+        push("exposure", self.exposure.map(|v| v.to_string()));
+        push("max-depth", self.max_depth.map(|v| v.to_string()));
+        push("shadow-rays", self.shadow_rays.map(|v| v.to_string()));
+        f.join(" ")
+    }
+
+    /// Runs `f` on a thread pool of `--threads` workers (all cores by default).
+    pub fn with_threads<T: Send>(&self, f: impl FnOnce() -> T + Send) -> Result<T> {
+        let mut b = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = self.threads {
+            b = b.num_threads(t as usize);
+        }
+        let pool = b.build().map_err(|e| {
+            crate::Error::input(format!(
+                "cannot start {} threads: {e}",
+                self.threads.unwrap_or(0)
+            ))
+        })?;
+        Ok(pool.install(f))
+    }
+}

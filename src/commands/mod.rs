@@ -1,0 +1,19 @@
+//! The subcommands: each loads the scene, runs the library's pipeline, and reports.
+
+mod bars;
+mod render;
+mod summary;
+
+pub use bars::Bars;
+pub use render::render;
+pub use summary::{energy_report, maps_report};
+
+use crate::cli::{Cli, Command};
+use crate::error::Result;
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Render(a) => render(&a),
+    }
+}

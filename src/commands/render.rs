@@ -1,0 +1,103 @@
+//! `photonscope render`: scene to image, with a summary of what it took.
+
+use super::{energy_report, maps_report, Bars};
+use crate::cli::RenderArgs;
+use crate::error::Result;
+use crate::output::{check_output, encode_image, write_atomic};
+use crate::photon::{build_maps, BuildOptions};
+use crate::progress::Progress;
+use crate::render::{render_frame, Context};
+use std::time::Instant;
+
+/// Runs `photonscope render`.
+pub fn render(a: &RenderArgs) -> Result<()> {
+    let format = check_output(&a.out)?;
+    let t0 = Instant::now();
+    let (scene, settings) = a.scene.load()?;
+    let load_time = t0.elapsed();
+    let bars = Bars::new(a.scene.quiet);
+    let (maps, frame, render_time) = a.scene.with_threads(|| {
+        let maps = build_maps(
+            &scene,
+            &settings,
+            BuildOptions::default(),
+            &bars as &dyn Progress,
+        );
+        let t = Instant::now();
+        let ctx = Context::new(&scene, &settings, &maps);
+        let frame = render_frame(&ctx, &bars);
+        (maps, frame, t.elapsed())
+    })?;
+    let t = Instant::now();
+    write_atomic(
+        &a.out,
+        &encode_image(&frame, format, settings.render.exposure)?,
+    )?;
+    let write_time = t.elapsed();
+    if a.scene.quiet {
+        return Ok(());
+    }
+    let r = &settings.render;
+    println!(
+        "{}: method {}, {}x{} pixels, {} spp, {} threads",
+        scene.path.display(),
+        r.method.name(),
+        r.width,
+        r.height,
+        r.spp,
+        a.scene
+            .threads
+            .map_or(rayon::current_num_threads(), |t| t as usize)
+    );
+    print!("{}", maps_report(&maps));
+    print!("{}", energy_report(&scene, &maps));
+    let build = maps.global.balance_time + maps.caustic.balance_time;
+    println!(
+        "kd-tree build {:.3} s, render {:.3} s",
+        build.as_secs_f64(),
+        render_time.as_secs_f64()
+    );
+    if a.timings {
+        println!("timings:");
+        let rows = [
+            ("scene load + BVH", load_time),
+            ("global photon tracing", maps.global.trace_time),
+            ("global map balancing", maps.global.balance_time),
+            ("caustic photon tracing", maps.caustic.trace_time),
+            ("caustic map balancing", maps.caustic.balance_time),
+            ("irradiance precomputation", maps.irradiance_time),
+            ("eye pass", render_time),
+            ("writing the image", write_time),
+        ];
+        for (name, d) in rows {
+            println!("  {name:<28}{:>9.3} s", d.as_secs_f64());
+        }
+        println!("  {:<28}{:>9.3} s", "total", t0.elapsed().as_secs_f64());
+    }
+    let anomalies = [&maps.global, &maps.caustic]
+        .iter()
+        .map(|m| (m.pass.kind, m.pass.anomalies.clone()))
+        .filter(|(_, a)| a.count > 0)
+        .collect::<Vec<_>>();
+    for (kind, an) in anomalies {
+        println!(
+            "warning: {} {} photons had invalid power and were skipped; replay the first: photonscope trace {} --photon {} --map {} {}",
+            an.count,
+            kind.name(),
+            a.scene.scene.display(),
+            an.first.unwrap_or(0),
+            kind.name(),
+            a.scene.to_flags()
+        );
+    }
+    if let Some((x, y, k)) = frame.anomalies.first {
+        println!(
+            "warning: {} samples were NaN, infinite or negative and count as black; replay the first: photonscope explain {} --pixel {x},{y} --sample {k} {}",
+            frame.anomalies.count,
+            a.scene.scene.display(),
+            a.scene.to_flags()
+        );
+    }
+    println!("wrote {}", a.out.display());
+    Ok(())
+}

@@ -1,0 +1,301 @@
+//! The typed events that the renderer and the photon tracer report to a recorder.
+
+use crate::geometry::Ray;
+use crate::material::Rgb;
+use crate::photon::{Bound, MapKind, PhotonFlags};
+use glam::Vec3;
+
+/// Which specular lobe a ray or photon followed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpecularKind {
+    /// Mirror reflection.
+    Reflect,
+    /// Refraction through a dielectric.
+    Refract,
+}
+
+/// What Russian roulette decided for a photon.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Decision {
+    /// Diffusely reflected.
+    Diffuse,
+    /// Specularly reflected or refracted.
+    Specular,
+    /// Absorbed: the path ends.
+    Absorb,
+}
+
+impl Decision {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Decision::Diffuse => "diffuse",
+            Decision::Specular => "specular",
+            Decision::Absorb => "absorb",
+        }
+    }
+}
+
+/// One photon used by a radiance estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GatheredPhoton {
+    /// Heap index in the map.
+    pub index: u32,
+    /// Distance to the query point.
+    pub dist: f32,
+    /// Incoming direction ω_i.
+    pub wi: Vec3,
+    /// Power Φ_p.
+    pub power: Rgb,
+    /// BRDF value f_r(ω_i, ω_o).
+    pub brdf: Rgb,
+    /// Filter weight.
+    pub weight: f32,
+    /// The photon's term of the estimate: f_r · Φ_p · w / (π r²) times the estimator factor.
+    pub contribution: Rgb,
+}
+
+/// Everything one radiance estimate did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GatherRecord {
+    /// Which map was searched.
+    pub map: MapKind,
+    /// Query point.
+    pub p: Vec3,
+    /// Query normal.
+    pub n: Vec3,
+    /// Photons asked for.
+    pub n_wanted: usize,
+    /// Maximum radius.
+    pub max_radius: f32,
+    /// Radius r of the gather disc.
+    pub r: f32,
+    /// Photons found.
+    pub found: usize,
+    /// The limit that ended the search.
+    pub bound: Bound,
+    /// Factor applied for the estimator: 1, or (n − 1)/n for the unbiased form.
+    pub estimator_factor: f32,
+    /// Filter normalisation applied (1 for the box filter).
+    pub filter_norm: f32,
+    /// Photons within the final r rejected as arriving from behind the surface.
+    pub rejected_behind: u32,
+    /// Photons within the final r rejected because their surface normal disagrees.
+    pub rejected_normal: u32,
+    /// Photons within the final r that the estimate does not use (direct or caustic
+    /// photons in the jensen method's indirect estimate).
+    pub rejected_excluded: u32,
+    /// Photons that were held and then pushed out by nearer ones (so lie outside r).
+    pub evicted: u32,
+    /// Σ f_r Φ_p w (before dividing by π r²).
+    pub sum: Rgb,
+    /// The estimate.
+    pub estimate: Rgb,
+    /// The photons used (only when the recorder asks for detail).
+    pub photons: Vec<GatheredPhoton>,
+}
+
+/// Something the renderer or photon tracer did.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Event {
+    /// An eye ray leaves the camera.
+    CameraRay {
+        /// Pixel column.
+        x: u32,
+        /// Pixel row.
+        y: u32,
+        /// Sample number within the pixel.
+        sample: u32,
+        /// The ray.
+        ray: Ray,
+    },
+    /// An eye ray hit a surface.
+    Hit {
+        /// Number of specular bounces before this hit.
+        depth: u32,
+        /// Object index.
+        object: u32,
+        /// Material index.
+        material: u32,
+        /// Point.
+        p: Vec3,
+        /// Shading normal (facing the ray's origin).
+        n: Vec3,
+        /// Distance along the ray.
+        t: f32,
+    },
+    /// An eye ray left the scene.
+    Miss {
+        /// Number of specular bounces before.
+        depth: u32,
+    },
+    /// The eye ray hit an area light.
+    Emitted {
+        /// Light index.
+        light: usize,
+        /// Radiance seen.
+        radiance: Rgb,
+    },
+    /// The eye path continued through a specular lobe.
+    Specular {
+        /// Bounces before this one.
+        depth: u32,
+        /// Lobe.
+        kind: SpecularKind,
+        /// Fresnel reflectance F at this interface (1 for a mirror).
+        fresnel: f32,
+        /// Weight of the lobe: reflectance or tint, times F or 1 − F when both lobes are
+        /// followed, divided by the lobe's probability when one is picked at random.
+        weight: Rgb,
+        /// The continued ray.
+        ray: Ray,
+    },
+    /// The eye path was cut at the maximum depth.
+    DepthLimit {
+        /// Depth reached.
+        depth: u32,
+    },
+    /// One shadow ray.
+    ShadowRay {
+        /// Light index.
+        light: usize,
+        /// Point on the light.
+        point: Vec3,
+        /// Cosine at the receiver.
+        cos: f32,
+        /// Whether the light point is visible.
+        visible: bool,
+        /// f_r · weight · cos / (rays): what this ray adds to the radiance.
+        contribution: Rgb,
+    },
+    /// Direct light from one light at a diffuse hit.
+    DirectLight {
+        /// Light index.
+        light: usize,
+        /// Shadow rays cast.
+        rays: u32,
+        /// Of which reached the light.
+        visible: u32,
+        /// Reflected radiance due to this light.
+        radiance: Rgb,
+    },
+    /// A photon-map radiance estimate.
+    Gather(Box<GatherRecord>),
+    /// One final-gather ray.
+    FinalGatherRay {
+        /// Ray number.
+        index: u32,
+        /// Direction.
+        dir: Vec3,
+        /// The diffuse point it ended on, after following specular surfaces.
+        end: Option<Vec3>,
+        /// Heap index of the photon whose precomputed irradiance was used.
+        photon: Option<u32>,
+        /// Radiance brought back.
+        radiance: Rgb,
+    },
+    /// The final-gather estimate of indirect light.
+    FinalGather {
+        /// Rays cast.
+        rays: u32,
+        /// Reflected radiance.
+        radiance: Rgb,
+    },
+    /// The parts of the radiance leaving a diffuse hit.
+    Diffuse {
+        /// Direct light by shadow rays (jensen), zero otherwise.
+        direct: Rgb,
+        /// Caustic estimate (jensen).
+        caustic: Rgb,
+        /// Indirect estimate: global map or final gather (jensen), the whole global map (seed).
+        indirect: Rgb,
+        /// Ambient term (seed).
+        ambient: Rgb,
+        /// Their sum.
+        total: Rgb,
+    },
+    /// A path-tracer bounce.
+    PathBounce {
+        /// Bounce number.
+        depth: u32,
+        /// Path throughput after the bounce.
+        beta: Rgb,
+    },
+    /// The radiance of one camera sample.
+    Sample {
+        /// Sample number.
+        sample: u32,
+        /// Radiance.
+        radiance: Rgb,
+    },
+    /// A photon leaves a light.
+    PhotonEmitted {
+        /// Emission index.
+        id: u32,
+        /// Light index.
+        light: usize,
+        /// Probability of picking this light (its share of the emitted photons).
+        light_probability: f32,
+        /// Origin.
+        origin: Vec3,
+        /// Direction.
+        dir: Vec3,
+        /// Power.
+        power: Rgb,
+    },
+    /// A photon hits a surface.
+    PhotonHit {
+        /// Bounces before this hit.
+        bounce: u32,
+        /// Object.
+        object: u32,
+        /// Material.
+        material: u32,
+        /// Point.
+        p: Vec3,
+        /// Normal on the arrival side.
+        n: Vec3,
+    },
+    /// A photon is stored.
+    PhotonStored {
+        /// The map.
+        map: MapKind,
+        /// Its flags.
+        flags: PhotonFlags,
+        /// Its power.
+        power: Rgb,
+    },
+    /// Russian roulette at a hit.
+    PhotonRoulette {
+        /// The uniform number drawn.
+        xi: f32,
+        /// Probability of diffuse reflection.
+        p_diffuse: f32,
+        /// Probability of specular scattering.
+        p_specular: f32,
+        /// The outcome.
+        decision: Decision,
+        /// Power before.
+        power_before: Rgb,
+        /// Power after (zero when absorbed).
+        power_after: Rgb,
+        /// For glass: Fresnel F and the number drawn against it.
+        fresnel: Option<(f32, f32)>,
+        /// The specular lobe taken, if any.
+        lobe: Option<SpecularKind>,
+    },
+    /// The photon left the scene.
+    PhotonEscaped {
+        /// Bounces before.
+        bounce: u32,
+    },
+    /// The photon's path ended without roulette: it hit a light's surface, was a caustic
+    /// photon whose first hit is diffuse, reached the diffuse surface that ends a caustic
+    /// path, or hit the bounce limit.
+    PhotonEnded {
+        /// Bounces before.
+        bounce: u32,
+        /// Why.
+        reason: &'static str,
+    },
+}

@@ -1,0 +1,41 @@
+//! photonscope: a photon-mapping renderer that shows its work.
+//!
+//! The pipeline is a chain of plain values, each a pure function of the one before:
+//!
+//! ```text
+//! scene file ─load─▶ Scene ─trace─▶ PhotonPass ─balance─▶ PhotonMap ─gather─▶ Frame
+//! ```
+//!
+//! [`load_scene`] reads a scene, [`build_maps`] runs the photon passes and balances the
+//! kd-trees, [`render_frame`] runs the eye pass, and [`write_image`] writes the result.
+//! The debugger commands read the same values and call the same functions with a
+//! [`Recorder`] attached.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod camera;
+pub mod cli;
+pub mod commands;
+pub mod error;
+pub mod geometry;
+pub mod inspect;
+pub mod light;
+pub mod material;
+pub mod output;
+pub mod photon;
+pub mod progress;
+pub mod render;
+pub mod rng;
+pub mod sampling;
+pub mod scene;
+pub mod settings;
+
+pub use error::{Error, Result};
+pub use inspect::{EventLog, NoRecord, Recorder};
+pub use output::write_image;
+pub use photon::{build_maps, BuildOptions, MapKind, PhotonMap, PhotonMaps};
+pub use progress::{Progress, Silent};
+pub use render::{render_frame, render_pixel, Context, Frame};
+pub use scene::{load_scene, parse_scene, Scene};
+pub use settings::{Estimator, Filter, Method, Settings};

@@ -1,0 +1,597 @@
+//! The photon map: Jensen's left-balanced kd-tree, stored as an implicit heap.
+//!
+//! Node i's children are nodes 2i+1 and 2i+2 (0-based; Jensen's code is 1-based), so the
+//! tree needs no pointers: the 20-byte photons *are* the tree. Balancing (Jensen,
+//! section 6.3 and appendix B) picks the axis where the node's cell is longest, puts the
+//! median photon along it at the node, and recurses on the two halves. The "left
+//! balanced" median is chosen so that the tree is complete: every level is full except
+//! the last, which fills from the left, and the heap array has no holes.
+//!
+//! The n-nearest search with a maximum radius (Jensen's `locate_photons`) keeps the
+//! candidates in a bounded max-heap: once n photons are held, the search radius shrinks
+//! to the farthest of them, and a subtree is skipped when the squared distance to its
+//! splitting plane is not below the current squared radius.
+
+use super::record::{Photon, LEAF};
+use crate::geometry::Aabb;
+use glam::Vec3;
+
+/// Subsets larger than this are balanced on two threads.
+const PARALLEL_BALANCE: usize = 1 << 15;
+
+/// A found photon: its heap index and squared distance to the query point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Neighbor {
+    /// Squared distance to the query point.
+    pub d2: f32,
+    /// Index of the photon in the map's heap array.
+    pub index: u32,
+}
+
+/// Which limit ended a search.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Bound {
+    /// n photons were found; r is the distance to the farthest of them.
+    Count,
+    /// Fewer than n photons lie within the maximum radius; r is the maximum radius.
+    Radius,
+}
+
+impl Bound {
+    /// Short name for dumps: "n" or "radius".
+    pub fn name(self) -> &'static str {
+        match self {
+            Bound::Count => "n",
+            Bound::Radius => "radius",
+        }
+    }
+}
+
+/// Why a photon within reach was not taken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Reject {
+    /// It arrived from behind the query surface (ω_i · n ≤ 0).
+    Behind,
+    /// Its surface normal disagrees with the query's.
+    Normal,
+    /// The estimate does not use its class (direct or caustic photons in the jensen
+    /// method's indirect estimate).
+    Excluded,
+}
+
+impl Reject {
+    /// Short name for dumps.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reject::Behind => "behind",
+            Reject::Normal => "normal",
+            Reject::Excluded => "excluded",
+        }
+    }
+}
+
+/// The outcome of a search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Found {
+    /// Squared radius of the gather disc.
+    pub r2: f32,
+    /// The limit that set it.
+    pub bound: Bound,
+    /// Photons found.
+    pub count: usize,
+}
+
+/// What happened to one photon the search looked at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Consider {
+    /// Not closer than the current radius.
+    Outside,
+    /// Within the radius but refused by the caller's test.
+    Rejected(Reject),
+    /// Added to the heap.
+    Inserted,
+    /// Added to the full heap, evicting the farthest photon held.
+    Evicting(Neighbor),
+}
+
+/// Observes a kd-tree search step by step (for `photonscope query`). The default
+/// methods do nothing and [`NoSearchRecord`] compiles to nothing.
+pub trait SearchRecorder {
+    /// Whether anything is recorded.
+    const ENABLED: bool = false;
+    /// An interior node was entered: its split, the query's signed distance to the
+    /// plane, and whether the left child is searched first.
+    fn visit(
+        &mut self,
+        _node: u32,
+        _depth: u32,
+        _axis: u8,
+        _split: f32,
+        _delta: f32,
+        _left_first: bool,
+    ) {
+    }
+    /// A subtree was skipped: the squared plane distance was not below the squared radius.
+    fn prune(&mut self, _node: u32, _delta2: f32, _r2: f32) {}
+    /// A photon was tested; `r2` is the squared radius after the test.
+    fn consider(&mut self, _node: u32, _d2: f32, _outcome: Consider, _r2: f32) {}
+}
+
+/// The recorder that records nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoSearchRecord;
+impl SearchRecorder for NoSearchRecord {}
+
+/// A max-heap of at most `cap` neighbours, keyed by squared distance.
+#[derive(Clone, Debug, Default)]
+pub struct NearestHeap {
+    items: Vec<Neighbor>,
+    cap: usize,
+}
+
+impl NearestHeap {
+    /// An empty heap.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn reset(&mut self, cap: usize) {
+        self.items.clear();
+        self.cap = cap;
+        if self.items.capacity() < cap {
+            self.items.reserve(cap);
+        }
+    }
+
+    /// The neighbours held, in heap order (not sorted).
+    pub fn as_slice(&self) -> &[Neighbor] {
+        &self.items
+    }
+
+    /// The neighbours held, nearest first (ties by heap index).
+    pub fn sorted(&self) -> Vec<Neighbor> {
+        let mut v = self.items.clone();
+        v.sort_by(|a, b| a.d2.total_cmp(&b.d2).then(a.index.cmp(&b.index)));
+        v
+    }
+
+    /// Number held.
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    /// Whether none is held.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    #[inline]
+    fn is_full(&self) -> bool {
+        self.items.len() >= self.cap
+    }
+
+    #[inline]
+    fn max_d2(&self) -> f32 {
+        self.items[0].d2
+    }
+
+    /// Adds `nb`; when full, it replaces the farthest (the caller checked it is nearer),
+    /// which is returned.
+    #[inline]
+    fn push(&mut self, nb: Neighbor) -> Option<Neighbor> {
+        if !self.is_full() {
+            self.items.push(nb);
+            let mut i = self.items.len() - 1;
+            while i > 0 {
+                let parent = (i - 1) / 2;
+                if self.items[parent].d2 >= self.items[i].d2 {
+                    break;
+                }
+                self.items.swap(parent, i);
+                i = parent;
+            }
+            None
+        } else {
+            let evicted = self.items[0];
+            self.items[0] = nb;
+            let len = self.items.len();
+            let mut i = 0;
+            loop {
+                let l = 2 * i + 1;
+                if l >= len {
+                    break;
+                }
+                let r = l + 1;
+                let c = if r < len && self.items[r].d2 > self.items[l].d2 {
+                    r
+                } else {
+                    l
+                };
+                if self.items[c].d2 <= self.items[i].d2 {
+                    break;
+                }
+                self.items.swap(c, i);
+                i = c;
+            }
+            Some(evicted)
+        }
+    }
+}
+
+/// One node of the tree as the stage dumps draw it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NodeInfo {
+    /// Heap index.
+    pub index: u32,
+    /// Depth (the root is 0).
+    pub depth: u32,
+    /// Split axis, `None` for a node without children.
+    pub axis: Option<u8>,
+    /// The photon's coordinate along the split axis (the splitting plane).
+    pub split: f32,
+    /// The node's cell: the region of space its subtree covers.
+    pub cell: Aabb,
+}
+
+/// A balanced photon map.
+#[derive(Clone, Debug, Default)]
+pub struct PhotonMap {
+    photons: Vec<Photon>,
+    bounds: Aabb,
+}
+
+#[inline]
+fn coord(p: &[f32; 3], axis: u8) -> f32 {
+    match axis {
+        0 => p[0],
+        1 => p[1],
+        _ => p[2],
+    }
+}
+
+/// Size of the left subtree of a complete (left-balanced) binary tree of `m` nodes.
+pub fn left_subtree_size(m: usize) -> usize {
+    if m <= 1 {
+        return 0;
+    }
+    let levels = usize::BITS - m.leading_zeros(); // floor(log2 m) + 1
+    let full = (1usize << (levels - 1)) - 1; // nodes above the last level
+    let last = m - full; // nodes on the last level
+    let half = 1usize << (levels - 2); // last-level slots under the left child
+    (full - 1) / 2 + last.min(half)
+}
+
+/// Arranges `items` so that each subtree is contiguous with its root at
+/// `left_subtree_size(len)`, choosing the split axis from the cell `cell`.
+fn balance<T: Send>(
+    items: &mut [T],
+    cell: Aabb,
+    pos: &(impl Fn(&T) -> [f32; 3] + Sync),
+    set_axis: &(impl Fn(&mut T, u8) + Sync),
+) {
+    let m = items.len();
+    if m == 0 {
+        return;
+    }
+    if m == 1 {
+        set_axis(&mut items[0], LEAF);
+        return;
+    }
+    let axis = cell.longest_axis() as u8;
+    let l = left_subtree_size(m);
+    items.select_nth_unstable_by(l, |a, b| {
+        coord(&pos(a), axis).total_cmp(&coord(&pos(b), axis))
+    });
+    set_axis(&mut items[l], axis);
+    let split = coord(&pos(&items[l]), axis);
+    let (mut lo_cell, mut hi_cell) = (cell, cell);
+    lo_cell.max[axis as usize] = split;
+    hi_cell.min[axis as usize] = split;
+    let (left, rest) = items.split_at_mut(l);
+    let right = &mut rest[1..];
+    if m > PARALLEL_BALANCE {
+        rayon::join(
+            || balance(left, lo_cell, pos, set_axis),
+            || balance(right, hi_cell, pos, set_axis),
+        );
+    } else {
+        balance(left, lo_cell, pos, set_axis);
+        balance(right, hi_cell, pos, set_axis);
+    }
+}
+
+/// Copies the subtree-contiguous arrangement into heap order.
+fn to_heap<T: Copy>(items: &[T], heap: &mut [T], node: usize) {
+    let m = items.len();
+    if m == 0 {
+        return;
+    }
+    let l = left_subtree_size(m);
+    heap[node] = items[l];
+    to_heap(&items[..l], heap, 2 * node + 1);
+    to_heap(&items[l + 1..], heap, 2 * node + 2);
+}
+
+fn bounds_of(photons: &[Photon]) -> Aabb {
+    photons
+        .iter()
+        .fold(Aabb::EMPTY, |b, p| b.with_point(p.position()))
+}
+
+impl PhotonMap {
+    /// Balances `photons` into a map (O(n log n): one median selection per level).
+    pub fn build(mut photons: Vec<Photon>) -> PhotonMap {
+        let bounds = bounds_of(&photons);
+        balance(
+            &mut photons,
+            bounds,
+            &|p: &Photon| p.pos,
+            &|p: &mut Photon, a| p.set_axis(a),
+        );
+        let mut heap = photons.clone();
+        to_heap(&photons, &mut heap, 0);
+        PhotonMap {
+            photons: heap,
+            bounds,
+        }
+    }
+
+    /// Balances like [`PhotonMap::build`], also returning for each heap node the
+    /// position the photon had in `photons` (used by the dumps to name photons by their
+    /// emission order).
+    pub fn build_with_order(photons: Vec<Photon>) -> (PhotonMap, Vec<u32>) {
+        let bounds = bounds_of(&photons);
+        let mut items: Vec<(Photon, u32)> = photons.into_iter().zip(0u32..).collect();
+        balance(
+            &mut items,
+            bounds,
+            &|p: &(Photon, u32)| p.0.pos,
+            &|p: &mut (Photon, u32), a| p.0.set_axis(a),
+        );
+        let mut heap = items.clone();
+        to_heap(&items, &mut heap, 0);
+        let (photons, order) = heap.into_iter().unzip();
+        (PhotonMap { photons, bounds }, order)
+    }
+
+    /// Number of photons.
+    pub fn len(&self) -> usize {
+        self.photons.len()
+    }
+
+    /// Whether the map holds no photon.
+    pub fn is_empty(&self) -> bool {
+        self.photons.is_empty()
+    }
+
+    /// The photons in heap order.
+    pub fn photons(&self) -> &[Photon] {
+        &self.photons
+    }
+
+    /// The photon at heap index `i`.
+    #[inline]
+    pub fn get(&self, i: u32) -> &Photon {
+        &self.photons[i as usize]
+    }
+
+    /// Bounding box of the photons (the root's cell).
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Number of levels (0 for an empty map).
+    pub fn depth(&self) -> u32 {
+        usize::BITS - self.photons.len().leading_zeros()
+    }
+
+    /// Bytes used by the photon records.
+    pub fn memory_bytes(&self) -> usize {
+        self.photons.len() * std::mem::size_of::<Photon>()
+    }
+
+    /// Every node in heap order, with its depth, split and cell.
+    pub fn nodes(&self) -> Vec<NodeInfo> {
+        let mut out = Vec::with_capacity(self.photons.len());
+        let mut cells = vec![Aabb::EMPTY; self.photons.len()];
+        for i in 0..self.photons.len() {
+            let cell = if i == 0 { self.bounds } else { cells[i] };
+            let ph = &self.photons[i];
+            let axis = ph.axis();
+            let has_children = 2 * i + 1 < self.photons.len();
+            let split = coord(&ph.pos, if axis == LEAF { 0 } else { axis });
+            if has_children {
+                let (mut lo, mut hi) = (cell, cell);
+                lo.max[axis as usize] = split;
+                hi.min[axis as usize] = split;
+                cells[2 * i + 1] = lo;
+                if 2 * i + 2 < self.photons.len() {
+                    cells[2 * i + 2] = hi;
+                }
+            }
+            out.push(NodeInfo {
+                index: i as u32,
+                depth: usize::BITS - (i + 1).leading_zeros() - 1,
+                axis: has_children.then_some(axis),
+                split,
+                cell,
+            });
+        }
+        out
+    }
+
+    /// Finds the at most `n` nearest photons within squared radius `max_r2` of `p` that
+    /// `accept` does not reject, into `heap`.
+    #[inline]
+    pub fn locate<A, S>(
+        &self,
+        p: Vec3,
+        n: usize,
+        max_r2: f32,
+        mut accept: A,
+        heap: &mut NearestHeap,
+        rec: &mut S,
+    ) -> Found
+    where
+        A: FnMut(&Photon) -> Option<Reject>,
+        S: SearchRecorder,
+    {
+        heap.reset(n);
+        let len = self.photons.len();
+        let mut r2 = max_r2;
+        if len > 0 && n > 0 {
+            let q = p.to_array();
+            // Deferred far children with the squared distance to their splitting plane.
+            let mut stack = [(0u32, 0.0f32, 0u32); 64];
+            let mut sp = 0usize;
+            let mut i = 0usize;
+            let mut depth = 0u32;
+            'search: loop {
+                let ph = &self.photons[i];
+                let child = 2 * i + 1;
+                if child < len {
+                    let axis = ph.axis();
+                    let delta = coord(&q, axis) - coord(&ph.pos, axis);
+                    let (near, far) = if delta > 0.0 {
+                        (child + 1, child)
+                    } else {
+                        (child, child + 1)
+                    };
+                    if S::ENABLED {
+                        rec.visit(
+                            i as u32,
+                            depth,
+                            axis,
+                            coord(&ph.pos, axis),
+                            delta,
+                            delta <= 0.0,
+                        );
+                    }
+                    if far < len {
+                        stack[sp] = (far as u32, delta * delta, depth + 1);
+                        sp += 1;
+                    }
+                    self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
+                    if near < len {
+                        i = near;
+                        depth += 1;
+                        continue;
+                    }
+                } else {
+                    self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
+                }
+                while sp > 0 {
+                    sp -= 1;
+                    let (f, d2, fd) = stack[sp];
+                    if d2 < r2 {
+                        i = f as usize;
+                        depth = fd;
+                        continue 'search;
+                    }
+                    if S::ENABLED {
+                        rec.prune(f, d2, r2);
+                    }
+                }
+                break;
+            }
+        }
+        let full = n > 0 && heap.len() >= n;
+        Found {
+            r2: if full { heap.max_d2() } else { max_r2 },
+            bound: if full { Bound::Count } else { Bound::Radius },
+            count: heap.len(),
+        }
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn consider<A, S>(
+        &self,
+        i: usize,
+        q: &[f32; 3],
+        r2: &mut f32,
+        n: usize,
+        accept: &mut A,
+        heap: &mut NearestHeap,
+        rec: &mut S,
+    ) where
+        A: FnMut(&Photon) -> Option<Reject>,
+        S: SearchRecorder,
+    {
+        let ph = &self.photons[i];
+        let dx = ph.pos[0] - q[0];
+        let dy = ph.pos[1] - q[1];
+        let dz = ph.pos[2] - q[2];
+        let d2 = dx * dx + dy * dy + dz * dz;
+        if d2 >= *r2 {
+            if S::ENABLED {
+                rec.consider(i as u32, d2, Consider::Outside, *r2);
+            }
+            return;
+        }
+        if let Some(why) = accept(ph) {
+            if S::ENABLED {
+                rec.consider(i as u32, d2, Consider::Rejected(why), *r2);
+            }
+            return;
+        }
+        let evicted = heap.push(Neighbor {
+            d2,
+            index: i as u32,
+        });
+        if heap.len() >= n {
+            *r2 = heap.max_d2();
+        }
+        if S::ENABLED {
+            let outcome = match evicted {
+                Some(e) => Consider::Evicting(e),
+                None => Consider::Inserted,
+            };
+            rec.consider(i as u32, d2, outcome, *r2);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::photon::record::PhotonFlags;
+    use crate::rng::{Sampler, Stream};
+
+    #[test]
+    fn left_subtree_sizes_make_complete_trees() {
+        assert_eq!(left_subtree_size(1), 0);
+        assert_eq!(left_subtree_size(2), 1);
+        assert_eq!(left_subtree_size(3), 1);
+        assert_eq!(left_subtree_size(4), 2);
+        assert_eq!(left_subtree_size(5), 3);
+        assert_eq!(left_subtree_size(6), 3);
+        assert_eq!(left_subtree_size(7), 3);
+        assert_eq!(left_subtree_size(8), 4);
+        assert_eq!(left_subtree_size(12), 7);
+    }
+
+    #[test]
+    fn heap_order_respects_splits() {
+        let mut s = Sampler::new(5, Stream::Pixel, 0, 0);
+        let photons: Vec<Photon> = (0..1000)
+            .map(|_| {
+                let p = Vec3::new(s.next_f32(), s.next_f32() * 3.0, s.next_f32());
+                Photon::new(p, Vec3::ONE, Vec3::Z, Vec3::Z, PhotonFlags::default())
+            })
+            .collect();
+        let map = PhotonMap::build(photons);
+        for node in map.nodes() {
+            let p = map.get(node.index).position();
+            assert!(p.cmpge(node.cell.min).all() && p.cmple(node.cell.max).all());
+            if let Some(a) = node.axis {
+                let i = node.index as usize;
+                assert!(map.get((2 * i + 1) as u32).pos[a as usize] <= node.split);
+                if 2 * i + 2 < map.len() {
+                    assert!(map.get((2 * i + 2) as u32).pos[a as usize] >= node.split);
+                }
+            }
+        }
+        assert_eq!(map.depth(), 10);
+    }
+}

@@ -1,0 +1,245 @@
+//! Photons: tracing them from the lights, storing them in balanced kd-trees, and
+//! estimating radiance from the nearest ones.
+
+mod emitter;
+mod estimate;
+mod kdtree;
+mod record;
+mod trace;
+
+pub use emitter::{CausticEmitter, GlobalEmitter};
+pub use estimate::{
+    admit, irradiance_estimate, radiance_estimate, GatherParams, Use, NORMAL_COS_MIN,
+};
+pub use kdtree::{
+    left_subtree_size, Bound, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo,
+    PhotonMap, Reject, SearchRecorder,
+};
+pub use record::{decode_rgbe, encode_rgbe, Photon, PhotonFlags, LEAF};
+pub use trace::{
+    trace_pass, trace_photon, Emitters, LightLedger, PhotonAnomalies, PhotonPass, TracedPhoton,
+    CHUNK, MAX_BOUNCES,
+};
+
+use crate::material::Rgb;
+use crate::progress::Progress;
+use crate::scene::Scene;
+use crate::settings::{Method, Settings};
+use rayon::prelude::*;
+use std::time::{Duration, Instant};
+
+/// Which of Jensen's two photon maps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum MapKind {
+    /// Every diffuse hit of photons emitted in all directions.
+    #[default]
+    Global,
+    /// Diffuse hits of paths L S+ D, from photons aimed at specular objects.
+    Caustic,
+}
+
+impl MapKind {
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            MapKind::Global => "global",
+            MapKind::Caustic => "caustic",
+        }
+    }
+}
+
+/// One map and how it was made.
+#[derive(Clone, Debug, Default)]
+pub struct MapStage {
+    /// The photon pass (its full-precision photons are kept only when asked for).
+    pub pass: PhotonPass,
+    /// Number of photons the pass stored (also when `pass.photons` was dropped).
+    pub stored: usize,
+    /// Total stored power.
+    pub stored_power: glam::DVec3,
+    /// The balanced tree.
+    pub map: PhotonMap,
+    /// For each heap node, the index of its photon in `pass.photons` (kept with them).
+    pub order: Vec<u32>,
+    /// Time spent tracing.
+    pub trace_time: Duration,
+    /// Time spent balancing.
+    pub balance_time: Duration,
+    /// Why the map is not used or empty, if it is.
+    pub note: Option<String>,
+}
+
+/// The photon maps of a render.
+#[derive(Clone, Debug, Default)]
+pub struct PhotonMaps {
+    /// The global map.
+    pub global: MapStage,
+    /// The caustic map.
+    pub caustic: MapStage,
+    /// Irradiance precomputed at each global-map photon (heap order), for final gathering.
+    pub irradiance: Vec<Rgb>,
+    /// Time spent precomputing irradiance.
+    pub irradiance_time: Duration,
+}
+
+/// What to build beyond what the render method needs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BuildOptions {
+    /// Keep the full-precision traced photons and heap order (for dumps and debuggers).
+    pub keep_traced: bool,
+    /// Build both maps whatever the method uses.
+    pub all_maps: bool,
+}
+
+/// Converts a traced photon into the compact stored record.
+pub fn compact(p: &TracedPhoton) -> Photon {
+    Photon::new(p.p, p.power, p.wi, p.n, p.flags)
+}
+
+fn build_stage(
+    scene: &Scene,
+    kind: MapKind,
+    emitted: u64,
+    seed: u64,
+    opts: BuildOptions,
+    progress: &dyn Progress,
+) -> MapStage {
+    let t0 = Instant::now();
+    progress.begin(
+        if kind == MapKind::Global {
+            "tracing global photons"
+        } else {
+            "tracing caustic photons"
+        },
+        emitted,
+    );
+    let mut pass = trace_pass(scene, kind, emitted, seed, &|n| progress.advance(n));
+    progress.end();
+    let trace_time = t0.elapsed();
+    let t1 = Instant::now();
+    progress.begin(
+        if kind == MapKind::Global {
+            "balancing global map"
+        } else {
+            "balancing caustic map"
+        },
+        1,
+    );
+    let records: Vec<Photon> = pass.photons.par_iter().map(compact).collect();
+    let stored = pass.photons.len();
+    let stored_power = pass.stored_power();
+    let (map, order) = if opts.keep_traced {
+        PhotonMap::build_with_order(records)
+    } else {
+        pass.photons = Vec::new();
+        (PhotonMap::build(records), Vec::new())
+    };
+    progress.advance(1);
+    progress.end();
+    let note = pass.empty_reason.clone().or_else(|| {
+        (stored == 0).then(|| "no photon reached a surface where it is stored".to_string())
+    });
+    MapStage {
+        pass,
+        stored,
+        stored_power,
+        map,
+        order,
+        trace_time,
+        balance_time: t1.elapsed(),
+        note,
+    }
+}
+
+/// Gather settings of the global map with every photon used.
+pub fn global_params(settings: &Settings, use_photons: Use) -> GatherParams {
+    GatherParams {
+        n: settings.photons.gather,
+        max_radius: settings.photons.max_radius,
+        estimator: settings.photons.estimator,
+        filter: settings.photons.filter,
+        use_photons,
+    }
+}
+
+/// Gather settings of the caustic map.
+pub fn caustic_params(settings: &Settings) -> GatherParams {
+    GatherParams {
+        n: settings.photons.caustic_gather,
+        max_radius: settings.photons.caustic_max_radius,
+        estimator: settings.photons.estimator,
+        filter: settings.photons.filter,
+        use_photons: Use::All,
+    }
+}
+
+/// Runs the photon passes the render method needs and balances their maps.
+pub fn build_maps(
+    scene: &Scene,
+    settings: &Settings,
+    opts: BuildOptions,
+    progress: &dyn Progress,
+) -> PhotonMaps {
+    let method = settings.render.method;
+    let p = &settings.photons;
+    let unused = |why: &str| MapStage {
+        note: Some(why.to_string()),
+        ..MapStage::default()
+    };
+    let want_global = opts.all_maps || method != Method::Pathtrace;
+    let want_caustic = opts.all_maps || method == Method::Jensen;
+    let global = if want_global {
+        build_stage(scene, MapKind::Global, p.global, p.seed, opts, progress)
+    } else {
+        unused("not used by the pathtrace method")
+    };
+    let caustic = if want_caustic {
+        build_stage(scene, MapKind::Caustic, p.caustic, p.seed, opts, progress)
+    } else {
+        unused(&format!("not used by the {} method", method.name()))
+    };
+    let mut maps = PhotonMaps {
+        global,
+        caustic,
+        ..PhotonMaps::default()
+    };
+    if method == Method::Jensen && p.final_gather > 0 && !maps.global.map.is_empty() {
+        let t = Instant::now();
+        maps.irradiance = precompute_irradiance(
+            &maps.global.map,
+            &global_params(settings, Use::All),
+            progress,
+        );
+        maps.irradiance_time = t.elapsed();
+    }
+    maps
+}
+
+/// Irradiance at every photon of `map` (Christensen 1999, "Faster photon map global
+/// illumination"), in heap order.
+///
+/// Departure from Christensen: he precomputes at every fourth photon; photonscope
+/// precomputes at all of them, so the nearest-photon lookup of a gather ray finds a
+/// value at the photon that is actually nearest.
+pub fn precompute_irradiance(
+    map: &PhotonMap,
+    params: &GatherParams,
+    progress: &dyn Progress,
+) -> Vec<Rgb> {
+    let photons = map.photons();
+    progress.begin("precomputing irradiance", photons.len() as u64);
+    let out: Vec<Rgb> = photons
+        .par_chunks(CHUNK)
+        .map_init(NearestHeap::new, |heap, chunk| {
+            let v: Vec<Rgb> = chunk
+                .iter()
+                .map(|ph| irradiance_estimate(map, ph.position(), ph.normal(), params, heap))
+                .collect();
+            progress.advance(chunk.len() as u64);
+            v
+        })
+        .flatten()
+        .collect();
+    progress.end();
+    out
+}

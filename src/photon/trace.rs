@@ -1,0 +1,467 @@
+//! The photon pass (Jensen, chapter 5): photons leave the lights, bounce by Russian
+//! roulette and are stored where they hit diffuse surfaces.
+//!
+//! Photon i's random numbers come from its own stream (seed, i), photons are traced in
+//! parallel in fixed-size chunks, and the chunks are joined in emission order: the
+//! stored photons and every sum in the energy ledger are identical with any number of
+//! threads.
+
+use super::emitter::{CausticEmitter, GlobalEmitter};
+use super::MapKind;
+use crate::geometry::{offset_origin, Ray};
+use crate::inspect::{Decision, Event, NoRecord, Recorder, SpecularKind};
+use crate::material::{Material, Rgb};
+use crate::photon::PhotonFlags;
+use crate::rng::{Sampler, Stream};
+use crate::sampling::{cosine_hemisphere, Frame};
+use crate::scene::Scene;
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+/// Photons traced per parallel work item.
+pub const CHUNK: usize = 4096;
+
+/// Bounces after which a photon is dropped (only paths trapped between perfect
+/// specular surfaces get this far; Russian roulette ends all others long before).
+pub const MAX_BOUNCES: u32 = 64;
+
+/// A photon as the tracer stored it, in full precision, with what the dumps show.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TracedPhoton {
+    /// Emission index within its pass.
+    pub id: u32,
+    /// Position.
+    pub p: Vec3,
+    /// Power Φ.
+    pub power: Rgb,
+    /// Unit incoming direction ω_i (towards where the photon came from).
+    pub wi: Vec3,
+    /// Unit surface normal on the arrival side.
+    pub n: Vec3,
+    /// Bounces between the light and this hit (0 = direct).
+    pub depth: u8,
+    /// Index of the light that emitted it.
+    pub light: u16,
+    /// Direct / caustic flags.
+    pub flags: PhotonFlags,
+}
+
+/// Where the power of one light's photons went (the global pass only).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LightLedger {
+    /// Photons emitted by this light.
+    pub photons: u64,
+    /// Power emitted: the sum of the photons' initial powers.
+    pub emitted: DVec3,
+    /// Power absorbed at each bounce: Φ ⊙ (1 − ρ) at each hit, the expected physical
+    /// absorption; Russian roulette then keeps the rest in expectation.
+    pub absorbed: Vec<DVec3>,
+    /// Power carried out of the scene by photons that hit nothing.
+    pub escaped: DVec3,
+    /// Power of photons stopped by the bounce limit.
+    pub truncated: DVec3,
+    /// Photons absorbed by Russian roulette at each bounce.
+    pub roulette_deaths: Vec<u64>,
+    /// Photons that escaped.
+    pub escaped_count: u64,
+    /// Sum over photons of the squared per-photon energy balance (emitted − absorbed −
+    /// escaped − truncated, summed over channels), for the noise estimate.
+    pub balance_sq: f64,
+}
+
+impl LightLedger {
+    fn merge(&mut self, o: &LightLedger) {
+        self.photons += o.photons;
+        self.emitted += o.emitted;
+        add_vec(&mut self.absorbed, &o.absorbed);
+        self.escaped += o.escaped;
+        self.truncated += o.truncated;
+        if self.roulette_deaths.len() < o.roulette_deaths.len() {
+            self.roulette_deaths.resize(o.roulette_deaths.len(), 0);
+        }
+        for (a, b) in self.roulette_deaths.iter_mut().zip(&o.roulette_deaths) {
+            *a += b;
+        }
+        self.escaped_count += o.escaped_count;
+        self.balance_sq += o.balance_sq;
+    }
+
+    /// Total absorbed over all bounces.
+    pub fn absorbed_total(&self) -> DVec3 {
+        self.absorbed.iter().copied().sum()
+    }
+
+    /// emitted − (absorbed + escaped + truncated): zero in expectation.
+    pub fn imbalance(&self) -> DVec3 {
+        self.emitted - self.absorbed_total() - self.escaped - self.truncated
+    }
+
+    /// The standard deviation expected of the summed imbalance (over the three
+    /// channels together) from Russian roulette's noise: √(Σ per-photon balance²),
+    /// which shrinks relative to the emitted power as 1/√N.
+    pub fn expected_noise(&self) -> f64 {
+        self.balance_sq.sqrt()
+    }
+}
+
+fn add_vec(a: &mut Vec<DVec3>, b: &[DVec3]) {
+    if a.len() < b.len() {
+        a.resize(b.len(), DVec3::ZERO);
+    }
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += *y;
+    }
+}
+
+/// Photons that carried a value the renderer cannot use.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PhotonAnomalies {
+    /// Photons with NaN, infinite or negative power, skipped.
+    pub count: u64,
+    /// Emission index of the first of them.
+    pub first: Option<u32>,
+}
+
+/// The result of one photon pass.
+#[derive(Clone, Debug, Default)]
+pub struct PhotonPass {
+    /// Which map these photons are for.
+    pub kind: MapKind,
+    /// Photons emitted (including those that stored nothing).
+    pub emitted: u64,
+    /// The stored photons, in emission order.
+    pub photons: Vec<TracedPhoton>,
+    /// Where the power went, per light (global pass only; empty for caustics).
+    pub ledger: Vec<LightLedger>,
+    /// Photons skipped for invalid power.
+    pub anomalies: PhotonAnomalies,
+    /// Why nothing was emitted, when that is the case.
+    pub empty_reason: Option<String>,
+}
+
+impl PhotonPass {
+    /// Total stored power.
+    pub fn stored_power(&self) -> DVec3 {
+        self.photons.iter().map(|p| p.power.as_dvec3()).sum()
+    }
+}
+
+/// Emission for either pass.
+pub enum Emitters {
+    /// Every direction, lights chosen by power.
+    Global(GlobalEmitter),
+    /// Aimed at the specular objects.
+    Caustic(CausticEmitter),
+}
+
+impl Emitters {
+    /// The emitters for `kind` and `emitted` photons.
+    pub fn new(scene: &Scene, kind: MapKind, emitted: u64) -> Self {
+        match kind {
+            MapKind::Global => Emitters::Global(GlobalEmitter::new(scene, emitted)),
+            MapKind::Caustic => Emitters::Caustic(CausticEmitter::new(scene, emitted)),
+        }
+    }
+}
+
+/// Traces `emitted` photons for map `kind`.
+pub fn trace_pass(
+    scene: &Scene,
+    kind: MapKind,
+    emitted: u64,
+    seed: u64,
+    progress: &(dyn Fn(u64) + Sync),
+) -> PhotonPass {
+    let emitters = Emitters::new(scene, kind, emitted);
+    let empty_reason = match &emitters {
+        Emitters::Caustic(c) if !c.has_targets() => Some(if scene.specular_targets.is_empty() {
+            "the scene has no mirror or glass object".to_string()
+        } else {
+            "no light can see a mirror or glass object".to_string()
+        }),
+        _ if emitted == 0 => Some("no photons were asked for".to_string()),
+        _ => None,
+    };
+    let emitted = if empty_reason.is_some() { 0 } else { emitted };
+    let chunks = emitted.div_ceil(CHUNK as u64);
+    let lights = scene.lights.len();
+    let results: Vec<(Vec<TracedPhoton>, Vec<LightLedger>, PhotonAnomalies)> = (0..chunks)
+        .into_par_iter()
+        .map(|c| {
+            let start = c * CHUNK as u64;
+            let end = (start + CHUNK as u64).min(emitted);
+            let mut out = Vec::new();
+            let mut ledger = vec![LightLedger::default(); lights];
+            let mut anomalies = PhotonAnomalies::default();
+            for i in start..end {
+                trace_photon(
+                    scene,
+                    &emitters,
+                    kind,
+                    i as u32,
+                    seed,
+                    &mut out,
+                    &mut ledger,
+                    &mut anomalies,
+                    &mut NoRecord,
+                );
+            }
+            progress(end - start);
+            (out, ledger, anomalies)
+        })
+        .collect();
+    let mut pass = PhotonPass {
+        kind,
+        emitted,
+        photons: Vec::new(),
+        ledger: vec![LightLedger::default(); if kind == MapKind::Global { lights } else { 0 }],
+        anomalies: PhotonAnomalies::default(),
+        empty_reason,
+    };
+    pass.photons
+        .reserve(results.iter().map(|r| r.0.len()).sum());
+    for (photons, ledger, anomalies) in results {
+        pass.photons.extend(photons);
+        if kind == MapKind::Global {
+            for (a, b) in pass.ledger.iter_mut().zip(&ledger) {
+                a.merge(b);
+            }
+        }
+        pass.anomalies.count += anomalies.count;
+        pass.anomalies.first = pass.anomalies.first.or(anomalies.first);
+    }
+    pass
+}
+
+/// Traces photon `id` of a pass, appending what it stores to `out`.
+#[allow(clippy::too_many_arguments)]
+pub fn trace_photon<R: Recorder>(
+    scene: &Scene,
+    emitters: &Emitters,
+    kind: MapKind,
+    id: u32,
+    seed: u64,
+    out: &mut Vec<TracedPhoton>,
+    ledger: &mut [LightLedger],
+    anomalies: &mut PhotonAnomalies,
+    rec: &mut R,
+) {
+    let stream = match kind {
+        MapKind::Global => Stream::GlobalPhoton,
+        MapKind::Caustic => Stream::CausticPhoton,
+    };
+    let mut s = Sampler::new(seed, stream, id as u64, 0);
+    let emitted = match emitters {
+        Emitters::Global(g) => g.emit(scene, id, &mut s),
+        Emitters::Caustic(c) => c.emit(scene, id, &mut s),
+    };
+    let Some((light, p_light, e)) = emitted else {
+        return;
+    };
+    if R::ENABLED {
+        rec.record(Event::PhotonEmitted {
+            id,
+            light,
+            light_probability: p_light,
+            origin: e.origin,
+            dir: e.dir,
+            power: e.power,
+        });
+    }
+    if !(e.power.is_finite() && e.power.min_element() >= 0.0) {
+        anomalies.count += 1;
+        anomalies.first.get_or_insert(id);
+        return;
+    }
+    let mut l = LightLedger::default();
+    let global = kind == MapKind::Global;
+    if global {
+        l.photons = 1;
+        l.emitted = e.power.as_dvec3();
+    }
+    let origin = if e.normal == Vec3::ZERO {
+        e.origin
+    } else {
+        offset_origin(e.origin, e.normal)
+    };
+    let mut ray = Ray::new(origin, e.dir);
+    let mut power = e.power;
+    let mut specular_only = true;
+    let mut bounce = 0u32;
+    loop {
+        if bounce >= MAX_BOUNCES {
+            l.truncated += power.as_dvec3();
+            if R::ENABLED {
+                rec.record(Event::PhotonEnded {
+                    bounce,
+                    reason: "bounce limit",
+                });
+            }
+            break;
+        }
+        let Some(hit) = scene.geometry.intersect(&ray, f32::INFINITY) else {
+            l.escaped += power.as_dvec3();
+            l.escaped_count += 1;
+            if R::ENABLED {
+                rec.record(Event::PhotonEscaped { bounce });
+            }
+            break;
+        };
+        let wi = -ray.d;
+        let n = hit.facing(wi);
+        let material = scene.material(hit.tag);
+        if R::ENABLED {
+            rec.record(Event::PhotonHit {
+                bounce,
+                object: hit.tag.object,
+                material: hit.tag.material,
+                p: hit.p,
+                n,
+            });
+        }
+        if let Material::Emitter { .. } = material {
+            // A light's surface is black: it absorbs what reaches it.
+            add_at(&mut l.absorbed, bounce, power.as_dvec3());
+            if R::ENABLED {
+                rec.record(Event::PhotonEnded {
+                    bounce,
+                    reason: "absorbed by a light's surface",
+                });
+            }
+            break;
+        }
+        if material.is_diffuse() {
+            let flags = PhotonFlags {
+                direct: bounce == 0,
+                caustic: bounce > 0 && specular_only,
+            };
+            let store = global || flags.caustic;
+            if store {
+                out.push(TracedPhoton {
+                    id,
+                    p: hit.p,
+                    power,
+                    wi,
+                    n,
+                    depth: bounce.min(255) as u8,
+                    light: light as u16,
+                    flags,
+                });
+                if R::ENABLED {
+                    rec.record(Event::PhotonStored {
+                        map: kind,
+                        flags,
+                        power,
+                    });
+                }
+            }
+            if !global {
+                // The caustic map holds paths L S+ D: they end at their first diffuse hit.
+                if R::ENABLED {
+                    let reason = if store {
+                        "caustic path complete"
+                    } else {
+                        "first hit is diffuse: not a caustic path"
+                    };
+                    rec.record(Event::PhotonEnded { bounce, reason });
+                }
+                break;
+            }
+        }
+        let rho = material.diffuse_albedo() + material.specular_albedo();
+        add_at(
+            &mut l.absorbed,
+            bounce,
+            (power * (Rgb::ONE - rho).max(Rgb::ZERO)).as_dvec3(),
+        );
+
+        // Russian roulette (Jensen, section 5.2): one number against P_d and P_s.
+        let (pd, ps) = material.roulette(power);
+        let xi = s.next_f32();
+        let before = power;
+        let (decision, next, fresnel, lobe) = if xi < pd {
+            // Diffuse reflection: a cosine-distributed direction, power Φ ρ_d / P_d.
+            power = power * material.diffuse_albedo() / pd;
+            specular_only = false;
+            let (u1, u2) = s.next_2d();
+            let d = Frame::from_normal(n).to_world(cosine_hemisphere(u1, u2));
+            (
+                Decision::Diffuse,
+                Some(Ray::new(offset_origin(hit.p, n), d)),
+                None,
+                None,
+            )
+        } else if xi < pd + ps {
+            power = power * material.specular_albedo() / ps;
+            let front = hit.ng.dot(wi) > 0.0;
+            let lobes = material
+                .specular(wi, hit.ng, front)
+                .expect("specular material");
+            let (d, f, lobe) = match lobes.refract {
+                Some(t) => {
+                    let u = s.next_f32();
+                    if u < lobes.fresnel {
+                        (
+                            lobes.reflect,
+                            Some((lobes.fresnel, u)),
+                            SpecularKind::Reflect,
+                        )
+                    } else {
+                        (t, Some((lobes.fresnel, u)), SpecularKind::Refract)
+                    }
+                }
+                None => (lobes.reflect, None, SpecularKind::Reflect),
+            };
+            let side = if d.dot(n) > 0.0 { n } else { -n };
+            (
+                Decision::Specular,
+                Some(Ray::new(offset_origin(hit.p, side), d)),
+                f,
+                Some(lobe),
+            )
+        } else {
+            (Decision::Absorb, None, None, None)
+        };
+        if R::ENABLED {
+            rec.record(Event::PhotonRoulette {
+                xi,
+                p_diffuse: pd,
+                p_specular: ps,
+                decision,
+                power_before: before,
+                power_after: if next.is_some() { power } else { Rgb::ZERO },
+                fresnel,
+                lobe,
+            });
+        }
+        match next {
+            Some(r) => ray = r,
+            None => {
+                add_at_count(&mut l.roulette_deaths, bounce);
+                break;
+            }
+        }
+        bounce += 1;
+    }
+    if global {
+        let bal = l.emitted - l.absorbed_total() - l.escaped - l.truncated;
+        l.balance_sq = bal.element_sum().powi(2);
+        ledger[light].merge(&l);
+    }
+}
+
+fn add_at(v: &mut Vec<DVec3>, i: u32, x: DVec3) {
+    let i = i as usize;
+    if v.len() <= i {
+        v.resize(i + 1, DVec3::ZERO);
+    }
+    v[i] += x;
+}
+
+fn add_at_count(v: &mut Vec<u64>, i: u32) {
+    let i = i as usize;
+    if v.len() <= i {
+        v.resize(i + 1, 0);
+    }
+    v[i] += 1;
+}

@@ -1,0 +1,372 @@
+//! The eye pass of the photon-mapping methods (Jensen, chapter 9).
+//!
+//! An eye ray is followed through mirrors and glass until it reaches a diffuse surface.
+//! There the jensen method adds direct light (shadow rays), caustics (caustic map) and
+//! indirect light (global map without its direct and caustic photons, or final
+//! gathering); the seed method reads the whole global map and adds the ambient term.
+
+use super::{direct_light, Context, Scratch};
+use crate::geometry::{offset_origin, Ray, SurfaceHit};
+use crate::inspect::{Event, Recorder, SpecularKind};
+use crate::material::{Material, Rgb};
+use crate::photon::{admit, radiance_estimate, MapKind, NoSearchRecord, PhotonMap, Use};
+use crate::rng::Sampler;
+use crate::sampling::{cosine_hemisphere, Frame};
+use crate::settings::Method;
+use glam::Vec3;
+
+/// Glass interfaces at which both the reflected and the refracted ray are followed;
+/// deeper ones pick one of them with probability F or 1 − F, so that the work of a ray
+/// does not double with every interface.
+pub const SPLIT_DEPTH: u32 = 2;
+
+/// Radiance arriving along eye ray `ray` after `depth` specular bounces.
+pub(super) fn eye_radiance<R: Recorder>(
+    ctx: &Context,
+    ray: &Ray,
+    depth: u32,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    let scene = ctx.scene;
+    let Some(hit) = scene.geometry.intersect(ray, f32::INFINITY) else {
+        if R::ENABLED {
+            rec.record(Event::Miss { depth });
+        }
+        return Rgb::ZERO;
+    };
+    let wo = -ray.d;
+    let n = hit.facing(wo);
+    if R::ENABLED {
+        rec.record(Event::Hit {
+            depth,
+            object: hit.tag.object,
+            material: hit.tag.material,
+            p: hit.p,
+            n,
+            t: hit.t,
+        });
+    }
+    let material = scene.material(hit.tag);
+    match material {
+        Material::Emitter { .. } => {
+            let light = scene.light_of_object(hit.tag.object).unwrap_or(0);
+            let radiance = scene.lights[light].emitted_towards(wo);
+            if R::ENABLED {
+                rec.record(Event::Emitted { light, radiance });
+            }
+            radiance
+        }
+        Material::Diffuse { .. } => shade_diffuse(ctx, hit.p, n, wo, material, s, scratch, rec),
+        Material::Mirror { .. } | Material::Glass { .. } => {
+            specular(ctx, &hit, wo, depth, material, s, scratch, rec)
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn specular<R: Recorder>(
+    ctx: &Context,
+    hit: &SurfaceHit,
+    wo: Vec3,
+    depth: u32,
+    material: &Material,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    if depth + 1 >= ctx.settings.render.max_depth {
+        if R::ENABLED {
+            rec.record(Event::DepthLimit { depth: depth + 1 });
+        }
+        return Rgb::ZERO;
+    }
+    let front = hit.ng.dot(wo) > 0.0;
+    let Some(lobes) = material.specular(wo, hit.ng, front) else {
+        return Rgb::ZERO;
+    };
+    let n = hit.facing(wo);
+    let tint = material.specular_albedo();
+    let follow = |kind: SpecularKind,
+                  dir: Vec3,
+                  weight: Rgb,
+                  s: &mut Sampler,
+                  scratch: &mut Scratch,
+                  rec: &mut R|
+     -> Rgb {
+        let side = if dir.dot(n) > 0.0 { n } else { -n };
+        let ray = Ray::new(offset_origin(hit.p, side), dir);
+        if R::ENABLED {
+            rec.record(Event::Specular {
+                depth,
+                kind,
+                fresnel: lobes.fresnel,
+                weight,
+                ray,
+            });
+        }
+        weight * eye_radiance(ctx, &ray, depth + 1, s, scratch, rec)
+    };
+    match lobes.refract {
+        None => follow(SpecularKind::Reflect, lobes.reflect, tint, s, scratch, rec),
+        Some(t) if depth < SPLIT_DEPTH => {
+            let f = lobes.fresnel;
+            let lr = follow(
+                SpecularKind::Reflect,
+                lobes.reflect,
+                tint * f,
+                s,
+                scratch,
+                rec,
+            );
+            let lt = follow(SpecularKind::Refract, t, tint * (1.0 - f), s, scratch, rec);
+            lr + lt
+        }
+        Some(t) => {
+            // Choosing the lobe with probability F (or 1 − F) and dividing the weight by
+            // that probability leaves just the tint.
+            if s.next_f32() < lobes.fresnel {
+                follow(SpecularKind::Reflect, lobes.reflect, tint, s, scratch, rec)
+            } else {
+                follow(SpecularKind::Refract, t, tint, s, scratch, rec)
+            }
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn shade_diffuse<R: Recorder>(
+    ctx: &Context,
+    x: Vec3,
+    n: Vec3,
+    wo: Vec3,
+    material: &Material,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    let maps = ctx.maps;
+    let (direct, caustic, indirect, ambient) = match ctx.settings.render.method {
+        Method::Seed => {
+            let indirect = estimate(
+                &maps.global.map,
+                MapKind::Global,
+                x,
+                n,
+                wo,
+                material,
+                &ctx.global,
+                scratch,
+                rec,
+            );
+            let ambient = match material {
+                Material::Diffuse { ambient, .. } => *ambient,
+                _ => Rgb::ZERO,
+            };
+            (Rgb::ZERO, Rgb::ZERO, indirect, ambient)
+        }
+        _ => {
+            let direct = direct_light(
+                ctx.scene,
+                x,
+                n,
+                wo,
+                material,
+                ctx.settings.render.shadow_rays,
+                s,
+                rec,
+            );
+            let caustic = estimate(
+                &maps.caustic.map,
+                MapKind::Caustic,
+                x,
+                n,
+                wo,
+                material,
+                &ctx.caustic,
+                scratch,
+                rec,
+            );
+            let indirect = if ctx.settings.photons.final_gather > 0 && !maps.irradiance.is_empty() {
+                final_gather(ctx, x, n, material, s, scratch, rec)
+            } else {
+                estimate(
+                    &maps.global.map,
+                    MapKind::Global,
+                    x,
+                    n,
+                    wo,
+                    material,
+                    &ctx.global,
+                    scratch,
+                    rec,
+                )
+            };
+            (direct, caustic, indirect, Rgb::ZERO)
+        }
+    };
+    let total = direct + caustic + indirect + ambient;
+    if R::ENABLED {
+        rec.record(Event::Diffuse {
+            direct,
+            caustic,
+            indirect,
+            ambient,
+            total,
+        });
+    }
+    total
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn estimate<R: Recorder>(
+    map: &PhotonMap,
+    kind: MapKind,
+    x: Vec3,
+    n: Vec3,
+    wo: Vec3,
+    material: &Material,
+    params: &crate::photon::GatherParams,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    if map.is_empty() {
+        return Rgb::ZERO;
+    }
+    radiance_estimate(
+        map,
+        kind,
+        x,
+        n,
+        wo,
+        material,
+        params,
+        &mut scratch.heap,
+        rec,
+    )
+}
+
+/// Indirect light at `x` by final gathering (Jensen, section 9.3.2): cosine-distributed
+/// rays, stratified over the hemisphere, each bringing back the radiance of the diffuse
+/// surface it ends on, read from the precomputed irradiance.
+fn final_gather<R: Recorder>(
+    ctx: &Context,
+    x: Vec3,
+    n: Vec3,
+    material: &Material,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    let m = ctx.settings.photons.final_gather;
+    let cols = (m as f32).sqrt().ceil() as u32;
+    let rows = m.div_ceil(cols);
+    let frame = Frame::from_normal(n);
+    let origin = offset_origin(x, n);
+    let mut sum = Rgb::ZERO;
+    for j in 0..m {
+        let (u1, u2) = s.next_2d();
+        let u = ((j % cols) as f32 + u1) / cols as f32;
+        let v = ((j / cols) as f32 + u2) / rows as f32;
+        let dir = frame.to_world(cosine_hemisphere(u, v));
+        let (l, end, photon) = gather_ray(ctx, &Ray::new(origin, dir), s, scratch);
+        sum += l;
+        if R::ENABLED {
+            rec.record(Event::FinalGatherRay {
+                index: j,
+                dir,
+                end,
+                photon,
+                radiance: l,
+            });
+        }
+    }
+    // With cosine-distributed directions, f_r L cos θ / pdf = (ρ/π) L π = ρ L.
+    let radiance = material.diffuse_albedo() * sum / m as f32;
+    if R::ENABLED {
+        rec.record(Event::FinalGather { rays: m, radiance });
+    }
+    radiance
+}
+
+/// Follows a gather ray through mirrors and glass to a diffuse surface and returns the
+/// radiance leaving it towards the ray (ρ/π times the precomputed irradiance at the
+/// nearest photon), the point reached and the photon used. Light surfaces and misses
+/// bring nothing back: direct light is computed by shadow rays.
+pub fn gather_ray(
+    ctx: &Context,
+    ray: &Ray,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+) -> (Rgb, Option<Vec3>, Option<u32>) {
+    let scene = ctx.scene;
+    let mut ray = *ray;
+    let mut weight = Rgb::ONE;
+    for _ in 0..ctx.settings.render.max_depth {
+        let Some(hit) = scene.geometry.intersect(&ray, f32::INFINITY) else {
+            return (Rgb::ZERO, None, None);
+        };
+        let wo = -ray.d;
+        let n = hit.facing(wo);
+        let material = scene.material(hit.tag);
+        match material {
+            Material::Diffuse { albedo, .. } => {
+                let found = lookup_irradiance(
+                    &ctx.maps.global.map,
+                    hit.p,
+                    n,
+                    ctx.global.max_radius,
+                    scratch,
+                );
+                return match found {
+                    Some(i) => {
+                        let e = ctx.maps.irradiance[i as usize];
+                        (
+                            weight * *albedo * std::f32::consts::FRAC_1_PI * e,
+                            Some(hit.p),
+                            Some(i),
+                        )
+                    }
+                    None => (Rgb::ZERO, Some(hit.p), None),
+                };
+            }
+            Material::Emitter { .. } => return (Rgb::ZERO, None, None),
+            _ => {
+                let front = hit.ng.dot(wo) > 0.0;
+                let Some(lobes) = material.specular(wo, hit.ng, front) else {
+                    return (Rgb::ZERO, None, None);
+                };
+                let dir = match lobes.refract {
+                    Some(t) if s.next_f32() >= lobes.fresnel => t,
+                    _ => lobes.reflect,
+                };
+                weight *= material.specular_albedo();
+                let side = if dir.dot(n) > 0.0 { n } else { -n };
+                ray = Ray::new(offset_origin(hit.p, side), dir);
+            }
+        }
+    }
+    (Rgb::ZERO, None, None)
+}
+
+/// Heap index of the photon nearest to `x` within `max_radius` whose surface agrees
+/// with normal `n` (one nearest-neighbour search, as Christensen's method wants).
+pub fn lookup_irradiance(
+    map: &PhotonMap,
+    x: Vec3,
+    n: Vec3,
+    max_radius: f32,
+    scratch: &mut Scratch,
+) -> Option<u32> {
+    let found = map.locate(
+        x,
+        1,
+        max_radius * max_radius,
+        |ph| admit(ph, n, Use::All),
+        &mut scratch.heap,
+        &mut NoSearchRecord,
+    );
+    (found.count > 0).then(|| scratch.heap.as_slice()[0].index)
+}

@@ -1,0 +1,150 @@
+//! The eye pass: camera rays, the three render methods, and the frame they fill.
+//!
+//! Each pixel sample has its own random stream (seed, pixel, sample) and pixels are
+//! computed independently, so a frame is byte-identical with any number of threads.
+//! [`render_pixel`] is the one function that says what a pixel is; `render` calls it
+//! for every pixel and `explain` for one, with a recorder attached.
+
+mod direct;
+mod film;
+mod jensen;
+mod pathtrace;
+
+pub use direct::direct_light;
+pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
+pub use jensen::{gather_ray, lookup_irradiance};
+
+use crate::inspect::{Event, NoRecord, Recorder};
+use crate::material::Rgb;
+use crate::photon::{caustic_params, global_params, GatherParams, NearestHeap, PhotonMaps, Use};
+use crate::progress::Progress;
+use crate::rng::{Sampler, Stream};
+use crate::scene::Scene;
+use crate::settings::{Method, Settings};
+use rayon::prelude::*;
+
+/// Everything the eye pass reads: scene, settings and photon maps.
+pub struct Context<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Settings after overrides.
+    pub settings: &'a Settings,
+    /// The photon maps (empty ones for the path tracer).
+    pub maps: &'a PhotonMaps,
+    /// Gather settings of the caustic estimate.
+    pub caustic: GatherParams,
+    /// Gather settings of the global estimate (indirect only for jensen, all for seed).
+    pub global: GatherParams,
+}
+
+impl<'a> Context<'a> {
+    /// The context for rendering `scene` with `settings` from `maps`.
+    pub fn new(scene: &'a Scene, settings: &'a Settings, maps: &'a PhotonMaps) -> Self {
+        let use_photons = match settings.render.method {
+            Method::Jensen => Use::IndirectOnly,
+            _ => Use::All,
+        };
+        Context {
+            scene,
+            settings,
+            maps,
+            caustic: caustic_params(settings),
+            global: global_params(settings, use_photons),
+        }
+    }
+}
+
+/// Per-thread scratch memory of the eye pass.
+#[derive(Default)]
+pub struct Scratch {
+    /// Candidate heap of the nearest-photon searches.
+    pub heap: NearestHeap,
+}
+
+/// The radiance of sample `sample` of pixel (`x`, `y`).
+pub fn render_sample<R: Recorder>(
+    ctx: &Context,
+    x: u32,
+    y: u32,
+    sample: u32,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    let r = &ctx.settings.render;
+    let pixel = y as u64 * r.width as u64 + x as u64;
+    let mut s = Sampler::new(
+        ctx.settings.photons.seed,
+        Stream::Pixel,
+        pixel,
+        sample as u64,
+    );
+    // One sample goes through the pixel centre; more are jittered over the pixel.
+    let (jx, jy) = if r.spp == 1 { (0.5, 0.5) } else { s.next_2d() };
+    let ray = ctx
+        .scene
+        .camera
+        .ray(x as f32 + jx, y as f32 + jy, r.width, r.height);
+    if R::ENABLED {
+        rec.record(Event::CameraRay { x, y, sample, ray });
+    }
+    let l = match r.method {
+        Method::Jensen | Method::Seed => jensen::eye_radiance(ctx, &ray, 0, &mut s, scratch, rec),
+        Method::Pathtrace => pathtrace::radiance(ctx, &ray, &mut s, rec),
+    };
+    if R::ENABLED {
+        rec.record(Event::Sample {
+            sample,
+            radiance: l,
+        });
+    }
+    l
+}
+
+/// The radiance of pixel (`x`, `y`): the mean of its samples, as written to a float
+/// image. Samples that are not finite or negative are counted in `anomalies` and
+/// count as black.
+pub fn render_pixel<R: Recorder>(
+    ctx: &Context,
+    x: u32,
+    y: u32,
+    scratch: &mut Scratch,
+    anomalies: &mut PixelAnomalies,
+    rec: &mut R,
+) -> Rgb {
+    let spp = ctx.settings.render.spp;
+    let mut sum = Rgb::ZERO;
+    for k in 0..spp {
+        let l = render_sample(ctx, x, y, k, scratch, rec);
+        if l.is_finite() && l.min_element() >= 0.0 {
+            sum += l;
+        } else {
+            anomalies.note(x, y, k);
+        }
+    }
+    sum / spp as f32
+}
+
+/// Renders the whole frame in parallel, row by row.
+pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
+    let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
+    progress.begin("rendering", h as u64);
+    let rows: Vec<(Vec<Rgb>, PixelAnomalies)> = (0..h)
+        .into_par_iter()
+        .map_init(Scratch::default, |scratch, y| {
+            let mut anomalies = PixelAnomalies::default();
+            let row = (0..w)
+                .map(|x| render_pixel(ctx, x, y, scratch, &mut anomalies, &mut NoRecord))
+                .collect();
+            progress.advance(1);
+            (row, anomalies)
+        })
+        .collect();
+    progress.end();
+    let mut frame = Frame::new(w, h);
+    frame.pixels.clear();
+    for (row, a) in rows {
+        frame.pixels.extend(row);
+        frame.anomalies.merge(&a);
+    }
+    frame
+}

@@ -1,0 +1,99 @@
+//! A plain unbiased path tracer with next-event estimation: the reference that photon
+//! mapping approximates (pbrt-v4's `PathIntegrator`, restricted to photonscope's
+//! materials).
+//!
+//! At each diffuse vertex the lights are sampled by shadow rays (one per light and
+//! vertex; more samples per pixel average them) and the path continues in a
+//! cosine-distributed direction. Light surfaces count only when seen by the camera or
+//! through mirrors and glass, since every other path to them was already counted by
+//! the shadow rays. Russian roulette ends paths after three bounces.
+
+use super::{direct_light, Context};
+use crate::geometry::{offset_origin, Ray};
+use crate::inspect::{Event, Recorder};
+use crate::material::{Material, Rgb};
+use crate::rng::Sampler;
+use crate::sampling::{cosine_hemisphere, Frame};
+
+/// Bounces before Russian roulette may end a path.
+pub const ROULETTE_AFTER: u32 = 3;
+
+/// Radiance along eye ray `ray`.
+pub(super) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, rec: &mut R) -> Rgb {
+    let scene = ctx.scene;
+    let mut l = Rgb::ZERO;
+    let mut beta = Rgb::ONE;
+    let mut ray = *ray;
+    let mut specular_bounce = true;
+    for depth in 0..ctx.settings.render.max_depth {
+        let Some(hit) = scene.geometry.intersect(&ray, f32::INFINITY) else {
+            if R::ENABLED {
+                rec.record(Event::Miss { depth });
+            }
+            break;
+        };
+        let wo = -ray.d;
+        let n = hit.facing(wo);
+        if R::ENABLED {
+            rec.record(Event::Hit {
+                depth,
+                object: hit.tag.object,
+                material: hit.tag.material,
+                p: hit.p,
+                n,
+                t: hit.t,
+            });
+        }
+        let material = scene.material(hit.tag);
+        let dir = match material {
+            Material::Emitter { .. } => {
+                if specular_bounce {
+                    let light = scene.light_of_object(hit.tag.object).unwrap_or(0);
+                    let le = scene.lights[light].emitted_towards(wo);
+                    if R::ENABLED {
+                        rec.record(Event::Emitted {
+                            light,
+                            radiance: le,
+                        });
+                    }
+                    l += beta * le;
+                }
+                break;
+            }
+            Material::Diffuse { albedo, .. } => {
+                // Next-event estimation.
+                l += beta * direct_light(scene, hit.p, n, wo, material, 1, s, rec);
+                let (u1, u2) = s.next_2d();
+                // f_r cos θ / pdf = (ρ/π) cos θ / (cos θ / π) = ρ.
+                beta *= *albedo;
+                specular_bounce = false;
+                Frame::from_normal(n).to_world(cosine_hemisphere(u1, u2))
+            }
+            Material::Mirror { .. } | Material::Glass { .. } => {
+                let front = hit.ng.dot(wo) > 0.0;
+                let Some(lobes) = material.specular(wo, hit.ng, front) else {
+                    break;
+                };
+                beta *= material.specular_albedo();
+                specular_bounce = true;
+                match lobes.refract {
+                    Some(t) if s.next_f32() >= lobes.fresnel => t,
+                    _ => lobes.reflect,
+                }
+            }
+        };
+        if R::ENABLED {
+            rec.record(Event::PathBounce { depth, beta });
+        }
+        if depth + 1 >= ROULETTE_AFTER {
+            let q = beta.max_element().min(0.95);
+            if q <= 0.0 || s.next_f32() >= q {
+                break;
+            }
+            beta /= q;
+        }
+        let side = if dir.dot(n) > 0.0 { n } else { -n };
+        ray = Ray::new(offset_origin(hit.p, side), dir);
+    }
+    l
+}

@@ -1,0 +1,149 @@
+//! Validated render settings: what the scene file's "camera" image size, "photons" and
+//! "render" sections say, after the command line has overridden them.
+
+/// Which algorithm computes the radiance of an eye ray.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Jensen's two-pass method: direct light by shadow rays, specular by recursion,
+    /// caustics from the caustic map, indirect from the global map or final gathering.
+    Jensen,
+    /// The seed's method: the global map read straight at the first diffuse hit.
+    Seed,
+    /// An unbiased path tracer with next-event estimation: the reference.
+    Pathtrace,
+}
+
+impl Method {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Jensen => "jensen",
+            Method::Seed => "seed",
+            Method::Pathtrace => "pathtrace",
+        }
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "jensen" => Some(Method::Jensen),
+            "seed" => Some(Method::Seed),
+            "pathtrace" => Some(Method::Pathtrace),
+            _ => None,
+        }
+    }
+}
+
+/// How the n-nearest density estimate is normalised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Estimator {
+    /// Jensen's Σ f_r Φ / (π r²) with r the distance to the n-th photon.
+    Jensen,
+    /// The same times (n − 1)/n when the n-th photon set r, which removes the
+    /// estimate's n/(n − 1) bias (García et al. 2012).
+    Unbiased,
+}
+
+impl Estimator {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Estimator::Jensen => "jensen",
+            Estimator::Unbiased => "unbiased",
+        }
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "jensen" => Some(Estimator::Jensen),
+            "unbiased" => Some(Estimator::Unbiased),
+            _ => None,
+        }
+    }
+}
+
+/// The weight given to each gathered photon by its distance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Filter {
+    /// Every photon weighs 1 (the plain estimate).
+    Box,
+    /// Jensen's cone filter, w = 1 − d/(k r) with k = 1.1, normalised by 1 − 2/(3k).
+    Cone,
+    /// Jensen's Gaussian filter (Pavicic), α = 0.918, β = 1.953.
+    Gaussian,
+}
+
+impl Filter {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Filter::Box => "none",
+            Filter::Cone => "cone",
+            Filter::Gaussian => "gaussian",
+        }
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "none" | "box" => Some(Filter::Box),
+            "cone" => Some(Filter::Cone),
+            "gaussian" => Some(Filter::Gaussian),
+            _ => None,
+        }
+    }
+}
+
+/// Photon-pass and radiance-estimate settings (the scene's "photons" section).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhotonSettings {
+    /// Photons emitted for the global map.
+    pub global: u64,
+    /// Photons emitted for the caustic map.
+    pub caustic: u64,
+    /// n, the number of nearest photons gathered from the global map.
+    pub gather: usize,
+    /// n for the caustic map.
+    pub caustic_gather: usize,
+    /// Largest gather radius in the global map.
+    pub max_radius: f32,
+    /// Largest gather radius in the caustic map.
+    pub caustic_max_radius: f32,
+    /// Final-gather rays per diffuse hit (0 = read the global map directly).
+    pub final_gather: u32,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// Normalisation of the density estimate.
+    pub estimator: Estimator,
+    /// Photon weighting by distance.
+    pub filter: Filter,
+}
+
+/// Eye-pass settings (the scene's "render" section, and the image size).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Algorithm.
+    pub method: Method,
+    /// Linear scale applied before 8-bit sRGB encoding (PNG, PPM only).
+    pub exposure: f32,
+    /// Longest eye path: specular bounces for jensen and seed, path length for pathtrace.
+    pub max_depth: u32,
+    /// Shadow rays per area light at each diffuse hit (stratified over the light).
+    pub shadow_rays: u32,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Camera samples per pixel.
+    pub spp: u32,
+}
+
+/// Everything a render needs besides the scene itself.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Photon pass and estimates.
+    pub photons: PhotonSettings,
+    /// Eye pass.
+    pub render: RenderSettings,
+}
