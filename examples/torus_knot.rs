@@ -1,0 +1,40 @@
+//! Writes scenes/torus-knot.obj, the mesh of scenes/mesh.json: a (2, 3) torus knot
+//! swept by a circular tube, 600 × 24 segments = 28,800 triangles.
+//!
+//! Run with `cargo run --release --example torus_knot`.
+
+use glam::Vec3;
+use std::f32::consts::TAU;
+use std::fmt::Write;
+
+fn knot(t: f32) -> Vec3 {
+    // The (p, q) = (2, 3) torus knot on a torus of radii 2 and 1.
+    let (p, q) = (2.0, 3.0);
+    let r = 2.0 + (q * t).cos();
+    Vec3::new(r * (p * t).cos(), r * (p * t).sin(), -(q * t).sin())
+}
+
+fn main() -> std::io::Result<()> {
+    let (along, around, tube) = (600usize, 24usize, 0.38f32);
+    let mut obj = String::from("# (2,3) torus knot, written by photonscope's examples/torus_knot.rs\n");
+    for i in 0..along {
+        let t = TAU * i as f32 / along as f32;
+        let c = knot(t);
+        let tangent = (knot(t + 1e-3) - knot(t - 1e-3)).normalize();
+        let side = tangent.cross(Vec3::Z).normalize();
+        let up = side.cross(tangent);
+        for j in 0..around {
+            let a = TAU * j as f32 / around as f32;
+            let v = c + (side * a.cos() + up * a.sin()) * tube;
+            let _ = writeln!(obj, "v {:.5} {:.5} {:.5}", v.x, v.y, v.z);
+        }
+    }
+    let idx = |i: usize, j: usize| (i % along) * around + (j % around) + 1;
+    for i in 0..along {
+        for j in 0..around {
+            let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
+            let _ = writeln!(obj, "f {a} {b} {c}\nf {a} {c} {d}");
+        }
+    }
+    std::fs::write("scenes/torus-knot.obj", obj)
+}

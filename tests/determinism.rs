@@ -1,0 +1,33 @@
+//! Byte-identical results with any number of threads (issue 2, part 11d).
+
+use crate::common::{shipped, with_threads};
+use photonscope::output::{encode_image, ImageFormat};
+use photonscope::photon::{build_maps, BuildOptions};
+use photonscope::render::{render_frame, Context};
+use photonscope::{Method, Silent};
+
+fn render_bytes(method: Method, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {
+    let (scene, mut settings) = shipped("caustic.json");
+    settings.render.method = method;
+    settings.render.width = 48;
+    settings.render.height = 36;
+    settings.photons.global = 20_000;
+    settings.photons.caustic = 20_000;
+    with_threads(threads, || {
+        let maps = build_maps(&scene, &settings, BuildOptions { keep_traced: true, all_maps: true }, &Silent);
+        let frame = render_frame(&Context::new(&scene, &settings, &maps), &Silent);
+        let photons = maps.global.pass.photons.iter().map(|p| p.p.to_array()).collect();
+        (encode_image(&frame, ImageFormat::Pfm, 1.0).unwrap(), photons)
+    })
+}
+
+#[test]
+fn one_and_two_threads_give_identical_images_and_photons() {
+    for method in [Method::Jensen, Method::Seed, Method::Pathtrace] {
+        let (a, pa) = render_bytes(method, 1);
+        let (b, pb) = render_bytes(method, 2);
+        assert!(a == b, "{method:?}: images differ");
+        assert!(pa == pb, "{method:?}: photons differ");
+        assert!(!pa.is_empty());
+    }
+}

@@ -1,0 +1,168 @@
+//! Bad input: every error class gives one clear message, its exit code, and no output
+//! file (issue 2, part 11f).
+
+use crate::common::{repo, temp_dir};
+use std::path::Path;
+use std::process::Command;
+
+const GOOD: &str = r#"{
+  "camera": {"eye": [0, 1, -4], "look_at": [0, 0.5, 0], "width": 16, "height": 12},
+  "lights": [{"type": "point", "position": [0, 3, 0], "power": [10, 10, 10]}],
+  "materials": {"white": {"type": "diffuse", "albedo": [0.7, 0.7, 0.7]}},
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "white"},
+    {"type": "sphere", "center": [0, 0.5, 0], "radius": 0.5, "material": "white"}
+  ],
+  "photons": {"global": 2000, "caustic": 0}
+}"#;
+
+struct Outcome {
+    code: i32,
+    stderr: String,
+    out_exists: bool,
+}
+
+fn run_scene(tag: &str, scene: &str, out_name: &str, extra: &[&str]) -> Outcome {
+    let dir = temp_dir(tag);
+    let scene_path = dir.join("scene.json");
+    std::fs::write(&scene_path, scene).unwrap();
+    let out = dir.join(out_name);
+    run(&scene_path, &out, extra)
+}
+
+fn run(scene: &Path, out: &Path, extra: &[&str]) -> Outcome {
+    let o = Command::new(env!("CARGO_BIN_EXE_photonscope"))
+        .arg("render")
+        .arg(scene)
+        .arg("-o")
+        .arg(out)
+        .arg("--quiet")
+        .args(extra)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+        .map(|d| d.flatten().filter(|e| e.file_name().to_string_lossy().contains(".partial-")).collect())
+        .unwrap_or_default();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    Outcome {
+        code: o.status.code().unwrap_or(-1),
+        stderr,
+        out_exists: out.exists(),
+    }
+}
+
+/// Replaces the first occurrence of `from` in the good scene.
+fn bad(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "{from}");
+    GOOD.replacen(from, to, 1)
+}
+
+fn expect_input_error(tag: &str, scene: &str, needles: &[&str]) {
+    let o = run_scene(tag, scene, "out.png", &[]);
+    assert_eq!(o.code, 2, "{tag}: exit code {} ({})", o.code, o.stderr);
+    assert!(!o.out_exists, "{tag}: output written");
+    assert_eq!(o.stderr.trim().lines().count(), 1, "{tag}: not one line: {}", o.stderr);
+    for n in needles {
+        assert!(o.stderr.contains(n), "{tag}: `{n}` not in: {}", o.stderr);
+    }
+}
+
+#[test]
+fn the_good_scene_renders() {
+    let o = run_scene("good", GOOD, "out.png", &[]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.out_exists);
+}
+
+#[test]
+fn unknown_field() {
+    expect_input_error("unknown", &bad(r#""radius": 0.5"#, r#""radius": 0.5, "radiu": 1"#), &["scene.json:7:", "objects[1].radiu", "unknown field"]);
+}
+
+#[test]
+fn missing_field() {
+    expect_input_error("missing", &bad(r#""radius": 0.5, "#, ""), &["scene.json:7:", "objects[1]", "missing required field `radius`"]);
+}
+
+#[test]
+fn wrong_type() {
+    expect_input_error("type", &bad(r#""radius": 0.5"#, r#""radius": "big""#), &["scene.json:7:", "objects[1].radius", "expected a number"]);
+}
+
+#[test]
+fn unknown_material() {
+    expect_input_error(
+        "material",
+        &bad(r#""radius": 0.5, "material": "white""#, r#""radius": 0.5, "material": "chalk""#),
+        &["scene.json:7:", "objects[1].material", "unknown material \"chalk\""],
+    );
+}
+
+#[test]
+fn nan_and_out_of_range_numbers() {
+    expect_input_error("nan", &bad(r#""radius": 0.5"#, r#""radius": NaN"#), &["scene.json:7:", "invalid JSON"]);
+    expect_input_error("huge", &bad(r#""radius": 0.5"#, r#""radius": 1e39"#), &["scene.json:7:", "objects[1].radius", "not a finite"]);
+}
+
+#[test]
+fn negative_size_and_power() {
+    expect_input_error("negsize", &bad(r#""radius": 0.5"#, r#""radius": -0.5"#), &["scene.json:7:", "objects[1].radius", "must be positive"]);
+    expect_input_error("negpower", &bad(r#""power": [10, 10, 10]"#, r#""power": [10, -1, 10]"#), &["scene.json:3:", "lights[0].power[1]", "must not be negative"]);
+}
+
+#[test]
+fn zero_length_normal() {
+    expect_input_error("normal", &bad(r#""normal": [0, 1, 0]"#, r#""normal": [0, 0, 0]"#), &["scene.json:6:", "objects[0].normal", "zero length"]);
+}
+
+#[test]
+fn unreadable_obj_file() {
+    expect_input_error(
+        "obj",
+        &bad(r#"{"type": "sphere", "center": [0, 0.5, 0], "radius": 0.5, "material": "white"}"#, r#"{"type": "mesh", "obj": "nope.obj", "material": "white"}"#),
+        &["scene.json:7:", "objects[1].obj", "nope.obj"],
+    );
+}
+
+#[test]
+fn syntax_error() {
+    expect_input_error("syntax", &bad(r#""radius": 0.5"#, r#""radius": 0.5,,"#), &["scene.json:7:", "invalid JSON"]);
+}
+
+#[test]
+fn missing_scene_file() {
+    let dir = temp_dir("noscene");
+    let o = run(&dir.join("absent.json"), &dir.join("out.png"), &[]);
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("absent.json") && !o.out_exists);
+}
+
+#[test]
+fn bad_flags_are_usage_errors() {
+    for flags in [&["--gather", "0"][..], &["--width", "-3"], &["--method", "magic"], &["--radius", "nan"]] {
+        let o = run_scene("flags", GOOD, "out.png", flags);
+        assert_eq!(o.code, 2, "{flags:?}: {}", o.stderr);
+        assert!(!o.out_exists);
+    }
+}
+
+#[test]
+fn unknown_extension_and_missing_folder() {
+    let o = run_scene("ext", GOOD, "out.jpg", &[]);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(o.stderr.contains("unknown image extension"));
+    let dir = temp_dir("nofolder");
+    std::fs::write(dir.join("scene.json"), GOOD).unwrap();
+    let o = run(&dir.join("scene.json"), &dir.join("no/such/folder/out.png"), &[]);
+    assert_eq!(o.code, 1, "{}", o.stderr);
+    assert!(o.stderr.contains("does not exist"));
+}
+
+#[test]
+fn shipped_scenes_parse() {
+    for s in ["cornell", "cornell-point", "caustic", "seed", "mesh"] {
+        photonscope::load_scene(&repo().join(format!("scenes/{s}.json"))).unwrap_or_else(|e| panic!("{s}: {e}"));
+    }
+}

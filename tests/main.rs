@@ -1,0 +1,8 @@
+//! photonscope's integration tests: one binary, one module per area.
+
+mod common;
+mod determinism;
+mod errors;
+mod kdtree;
+mod methods;
+mod physics;

@@ -1,0 +1,95 @@
+//! The photon-mapping methods against the path tracer on the Cornell box (issue 2,
+//! part 11e).
+//!
+//! The path tracer is unbiased; its per-pixel noise is measured from its own samples.
+//! Photon mapping is consistent but biased at any finite photon count (blur over the
+//! gather disc, most visible along edges and in corners), so each method may differ
+//! from the reference by at most 3% in mean radiance, and its per-pixel RMSE may
+//! exceed the reference's own noise by at most a bias budget of 10% of the mean.
+
+use crate::common::shipped;
+use photonscope::inspect::NoRecord;
+use photonscope::material::Rgb;
+use photonscope::photon::{build_maps, BuildOptions};
+use photonscope::render::{render_frame, render_sample, Context, Scratch};
+use photonscope::{Method, Silent};
+use rayon::prelude::*;
+
+const W: u32 = 48;
+const H: u32 = 48;
+const REFERENCE_SPP: u32 = 512;
+
+struct Reference {
+    mean: Vec<Rgb>,
+    /// Variance of each pixel's mean (sample variance / spp), averaged over channels.
+    var_of_mean: Vec<f64>,
+}
+
+fn reference() -> Reference {
+    let (scene, mut settings) = shipped("cornell.json");
+    settings.render.method = Method::Pathtrace;
+    settings.render.width = W;
+    settings.render.height = H;
+    let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
+    let ctx = Context::new(&scene, &settings, &maps);
+    let px: Vec<(Rgb, f64)> = (0..W * H)
+        .into_par_iter()
+        .map_init(Scratch::default, |scratch, i| {
+            let (x, y) = (i % W, i / W);
+            let (mut s1, mut s2) = (Rgb::ZERO.as_dvec3(), Rgb::ZERO.as_dvec3());
+            for k in 0..REFERENCE_SPP {
+                let l = render_sample(&ctx, x, y, k, scratch, &mut NoRecord).as_dvec3();
+                s1 += l;
+                s2 += l * l;
+            }
+            let n = REFERENCE_SPP as f64;
+            let mean = s1 / n;
+            let var = (s2 / n - mean * mean) * (n / (n - 1.0));
+            (mean.as_vec3(), var.element_sum() / 3.0 / n)
+        })
+        .collect();
+    Reference {
+        mean: px.iter().map(|p| p.0).collect(),
+        var_of_mean: px.iter().map(|p| p.1).collect(),
+    }
+}
+
+fn render(method: Method) -> Vec<Rgb> {
+    let (scene, mut settings) = shipped("cornell.json");
+    settings.render.method = method;
+    settings.render.width = W;
+    settings.render.height = H;
+    let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
+    render_frame(&Context::new(&scene, &settings, &maps), &Silent).pixels
+}
+
+fn mean(v: &[Rgb]) -> f64 {
+    v.iter().map(|p| p.element_sum() as f64).sum::<f64>() / (3.0 * v.len() as f64)
+}
+
+#[test]
+fn jensen_and_seed_agree_with_the_path_tracer() {
+    let r = reference();
+    let m_ref = mean(&r.mean);
+    let noise2 = r.var_of_mean.iter().sum::<f64>() / r.var_of_mean.len() as f64;
+    for method in [Method::Jensen, Method::Seed] {
+        let img = render(method);
+        let m = mean(&img);
+        let rel = (m - m_ref).abs() / m_ref;
+        let mse = img
+            .iter()
+            .zip(&r.mean)
+            .map(|(a, b)| ((*a - *b).as_dvec3()).length_squared() / 3.0)
+            .sum::<f64>()
+            / img.len() as f64;
+        let budget = (noise2 + (0.10 * m_ref).powi(2)).sqrt();
+        eprintln!(
+            "{method:?}: mean {m:.5} vs reference {m_ref:.5} ({:.2}%), RMSE {:.5}, reference noise {:.5}, allowed {budget:.5}",
+            rel * 100.0,
+            mse.sqrt(),
+            noise2.sqrt()
+        );
+        assert!(rel <= 0.03, "{method:?}: mean differs by {:.2}%", rel * 100.0);
+        assert!(mse.sqrt() <= budget, "{method:?}: RMSE {} above {budget}", mse.sqrt());
+    }
+}

@@ -1,0 +1,152 @@
+//! Physics against analytic answers (issue 2, parts 11a and 11b).
+//!
+//! Tolerances follow from the estimators' known noise: a k-nearest estimate of a
+//! density from independent photons of equal power has a relative standard deviation
+//! of about 1/√k, and the (k − 1)/k form removes its k/(k − 1) bias.
+
+use crate::common::scene_from;
+use glam::Vec3;
+use photonscope::inspect::NoRecord;
+use photonscope::material::Material;
+use photonscope::photon::{build_maps, radiance_estimate, BuildOptions, GatherParams, MapKind, NearestHeap, Use};
+use photonscope::render::direct_light;
+use photonscope::rng::{Sampler, Stream};
+use photonscope::{Estimator, Filter, Method, Silent};
+use std::f32::consts::PI;
+
+const PLANE: &str = r#"{
+  "camera": {"eye": [0, 5, -5], "look_at": [0, 0, 0]},
+  "lights": [{"type": "point", "position": [0, 1, 0], "power": [1000, 1000, 1000]}],
+  "materials": {"grey": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+  "objects": [{"type": "quad", "vertices": [[-10, 0, -10], [10, 0, -10], [10, 0, 10], [-10, 0, 10]], "material": "grey"}],
+  "photons": {"global": 4000000, "caustic": 0, "seed": 7},
+  "render": {"method": "seed"}
+}"#;
+
+/// ρ/π · P/(4π) · cos θ / d² for the light at height 1 over the origin.
+fn plane_radiance(x: Vec3) -> f32 {
+    let (rho, p, h) = (0.5, 1000.0, 1.0);
+    let d2 = x.x * x.x + x.z * x.z + h * h;
+    let cos = h / d2.sqrt();
+    rho / PI * p / (4.0 * PI) * cos / d2
+}
+
+fn grid(extent: f32, n: i32) -> Vec<Vec3> {
+    let mut v = Vec::new();
+    for i in -n..=n {
+        for j in -n..=n {
+            v.push(Vec3::new(i as f32 * extent / n as f32, 0.0, j as f32 * extent / n as f32));
+        }
+    }
+    v
+}
+
+#[test]
+fn point_light_over_plane_direct_term_is_exact() {
+    let (scene, settings) = scene_from("plane.json", PLANE);
+    let m = &scene.materials[0];
+    let mut s = Sampler::new(1, Stream::Pixel, 0, 0);
+    for x in grid(5.0, 5) {
+        let got = direct_light(&scene, x, Vec3::Y, Vec3::Y, m, settings.render.shadow_rays, &mut s, &mut NoRecord);
+        let want = plane_radiance(x);
+        for c in got.to_array() {
+            assert!((c - want).abs() <= 0.005 * want, "at {x}: {c} vs {want}");
+        }
+    }
+}
+
+#[test]
+fn point_light_over_plane_photon_estimate() {
+    let (scene, mut settings) = scene_from("plane.json", PLANE);
+    settings.render.method = Method::Seed;
+    let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
+    // Each photon that heads for the 20 × 20 quad is stored once and none comes back:
+    // the quad subtends 4 asin(a b / √((a² + h²)(b² + h²))) steradians from the light.
+    let omega = 4.0 * (100.0f64 / 101.0).asin();
+    let want = 4e6 * omega / (4.0 * std::f64::consts::PI);
+    // Binomial noise is √(N p (1 − p)) ≈ 1000 photons; 0.5% is ten times that.
+    let stored = maps.global.stored as f64;
+    assert!((stored - want).abs() < 0.005 * want, "{stored} stored, {want} expected");
+    let k = 4000;
+    let params = GatherParams {
+        n: k,
+        max_radius: 1.0,
+        estimator: Estimator::Unbiased,
+        filter: Filter::Box,
+        use_photons: Use::All,
+    };
+    let m = &scene.materials[0];
+    let mut heap = NearestHeap::new();
+    // Relative noise 1/√4000 = 1.6%: 5% is three standard deviations. The points lie
+    // at most 1.5 from the centre, more than 8 from the quad's edge, and the
+    // density's curvature over r adds well under 1%.
+    for x in grid(1.5, 3) {
+        let got = radiance_estimate(&maps.global.map, MapKind::Global, x, Vec3::Y, Vec3::Y, m, &params, &mut heap, &mut NoRecord);
+        let want = plane_radiance(x);
+        let err = (got.x - want).abs() / want;
+        assert!(err < 0.05, "at {x}: {} vs {want} ({:.2}%)", got.x, err * 100.0);
+    }
+}
+
+const SPHERE: &str = r#"{
+  "camera": {"eye": [0, 0, -0.5], "look_at": [0, 0, 1]},
+  "lights": [{"type": "point", "position": [0, 0, 0], "power": [100, 100, 100]}],
+  "materials": {"grey": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+  "objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "grey"}],
+  "photons": {"global": 1000000, "caustic": 0, "seed": 3},
+  "render": {"method": "jensen"}
+}"#;
+
+#[test]
+fn closed_sphere_stores_p_over_one_minus_rho() {
+    let (scene, settings) = scene_from("sphere.json", SPHERE);
+    let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
+    let (p, rho) = (100.0f64, 0.5f64);
+    let want = p / (1.0 - rho);
+    // Each photon is stored 1/(1−ρ) times on average with variance ρ/(1−ρ)², so the
+    // relative error of the total is √ρ / √N = 0.07% here; 1% is far outside it.
+    for c in maps.global.stored_power.to_array() {
+        assert!((c - want).abs() < 0.01 * want, "stored {c} vs {want}");
+    }
+    // Russian roulette conserves energy: nothing escapes a closed sphere, so what is
+    // absorbed equals what was emitted, up to roulette's own noise.
+    let l = &maps.global.pass.ledger[0];
+    assert_eq!(l.escaped_count, 0);
+    let imbalance = l.imbalance().element_sum();
+    assert!(imbalance.abs() < 5.0 * l.expected_noise(), "imbalance {imbalance} vs noise {}", l.expected_noise());
+    assert!(l.expected_noise() < 0.01 * l.emitted.element_sum());
+}
+
+#[test]
+fn closed_sphere_indirect_radiance_is_uniform() {
+    let (scene, settings) = scene_from("sphere.json", SPHERE);
+    let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
+    let (p, rho, r) = (100.0f32, 0.5f32, 1.0f32);
+    let want = rho * rho * p / (4.0 * PI * PI * r * r * (1.0 - rho));
+    let k = 16_000;
+    let params = GatherParams {
+        n: k,
+        max_radius: 0.8,
+        estimator: Estimator::Unbiased,
+        filter: Filter::Box,
+        use_photons: Use::IndirectOnly,
+    };
+    let m: &Material = &scene.materials[0];
+    let mut heap = NearestHeap::new();
+    // A cap of a sphere whose rim lies at chord distance r has area exactly π r²
+    // (Archimedes), so curvature adds no bias; noise is 1/√16000 = 0.8%, and 3% is
+    // beyond 3.7 standard deviations.
+    let points = 24;
+    for i in 0..points {
+        // Fibonacci points cover the sphere evenly.
+        let z = 1.0 - 2.0 * (i as f32 + 0.5) / points as f32;
+        let phi = i as f32 * PI * (3.0 - 5.0f32.sqrt());
+        let s = (1.0 - z * z).sqrt();
+        let d = Vec3::new(s * phi.cos(), s * phi.sin(), z);
+        let x = d * r;
+        let n = -d;
+        let got = radiance_estimate(&maps.global.map, MapKind::Global, x, n, n, m, &params, &mut heap, &mut NoRecord);
+        let err = (got.x - want).abs() / want;
+        assert!(err < 0.03, "at {x}: {} vs {want} ({:.2}%)", got.x, err * 100.0);
+    }
+}
