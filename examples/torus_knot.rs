@@ -16,7 +16,8 @@ fn knot(t: f32) -> Vec3 {
 
 fn main() -> std::io::Result<()> {
     let (along, around, tube) = (600usize, 24usize, 0.38f32);
-    let mut obj = String::from("# (2,3) torus knot, written by photonscope's examples/torus_knot.rs\n");
+    let mut obj =
+        String::from("# (2,3) torus knot, written by photonscope's examples/torus_knot.rs\n");
     for i in 0..along {
         let t = TAU * i as f32 / along as f32;
         let c = knot(t);

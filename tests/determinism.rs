@@ -14,10 +14,27 @@ fn render_bytes(method: Method, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {
     settings.photons.global = 20_000;
     settings.photons.caustic = 20_000;
     with_threads(threads, || {
-        let maps = build_maps(&scene, &settings, BuildOptions { keep_traced: true, all_maps: true }, &Silent);
+        let maps = build_maps(
+            &scene,
+            &settings,
+            BuildOptions {
+                keep_traced: true,
+                all_maps: true,
+            },
+            &Silent,
+        );
         let frame = render_frame(&Context::new(&scene, &settings, &maps), &Silent);
-        let photons = maps.global.pass.photons.iter().map(|p| p.p.to_array()).collect();
-        (encode_image(&frame, ImageFormat::Pfm, 1.0).unwrap(), photons)
+        let photons = maps
+            .global
+            .pass
+            .photons
+            .iter()
+            .map(|p| p.p.to_array())
+            .collect();
+        (
+            encode_image(&frame, ImageFormat::Pfm, 1.0).unwrap(),
+            photons,
+        )
     })
 }
 

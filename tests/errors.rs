@@ -43,7 +43,11 @@ fn run(scene: &Path, out: &Path, extra: &[&str]) -> Outcome {
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
     let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap())
-        .map(|d| d.flatten().filter(|e| e.file_name().to_string_lossy().contains(".partial-")).collect())
+        .map(|d| {
+            d.flatten()
+                .filter(|e| e.file_name().to_string_lossy().contains(".partial-"))
+                .collect()
+        })
         .unwrap_or_default();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
     Outcome {
@@ -63,7 +67,12 @@ fn expect_input_error(tag: &str, scene: &str, needles: &[&str]) {
     let o = run_scene(tag, scene, "out.png", &[]);
     assert_eq!(o.code, 2, "{tag}: exit code {} ({})", o.code, o.stderr);
     assert!(!o.out_exists, "{tag}: output written");
-    assert_eq!(o.stderr.trim().lines().count(), 1, "{tag}: not one line: {}", o.stderr);
+    assert_eq!(
+        o.stderr.trim().lines().count(),
+        1,
+        "{tag}: not one line: {}",
+        o.stderr
+    );
     for n in needles {
         assert!(o.stderr.contains(n), "{tag}: `{n}` not in: {}", o.stderr);
     }
@@ -78,57 +87,111 @@ fn the_good_scene_renders() {
 
 #[test]
 fn unknown_field() {
-    expect_input_error("unknown", &bad(r#""radius": 0.5"#, r#""radius": 0.5, "radiu": 1"#), &["scene.json:7:", "objects[1].radiu", "unknown field"]);
+    expect_input_error(
+        "unknown",
+        &bad(r#""radius": 0.5"#, r#""radius": 0.5, "radiu": 1"#),
+        &["scene.json:7:", "objects[1].radiu", "unknown field"],
+    );
 }
 
 #[test]
 fn missing_field() {
-    expect_input_error("missing", &bad(r#""radius": 0.5, "#, ""), &["scene.json:7:", "objects[1]", "missing required field `radius`"]);
+    expect_input_error(
+        "missing",
+        &bad(r#""radius": 0.5, "#, ""),
+        &[
+            "scene.json:7:",
+            "objects[1]",
+            "missing required field `radius`",
+        ],
+    );
 }
 
 #[test]
 fn wrong_type() {
-    expect_input_error("type", &bad(r#""radius": 0.5"#, r#""radius": "big""#), &["scene.json:7:", "objects[1].radius", "expected a number"]);
+    expect_input_error(
+        "type",
+        &bad(r#""radius": 0.5"#, r#""radius": "big""#),
+        &["scene.json:7:", "objects[1].radius", "expected a number"],
+    );
 }
 
 #[test]
 fn unknown_material() {
     expect_input_error(
         "material",
-        &bad(r#""radius": 0.5, "material": "white""#, r#""radius": 0.5, "material": "chalk""#),
-        &["scene.json:7:", "objects[1].material", "unknown material \"chalk\""],
+        &bad(
+            r#""radius": 0.5, "material": "white""#,
+            r#""radius": 0.5, "material": "chalk""#,
+        ),
+        &[
+            "scene.json:7:",
+            "objects[1].material",
+            "unknown material \"chalk\"",
+        ],
     );
 }
 
 #[test]
 fn nan_and_out_of_range_numbers() {
-    expect_input_error("nan", &bad(r#""radius": 0.5"#, r#""radius": NaN"#), &["scene.json:7:", "invalid JSON"]);
-    expect_input_error("huge", &bad(r#""radius": 0.5"#, r#""radius": 1e39"#), &["scene.json:7:", "objects[1].radius", "not a finite"]);
+    expect_input_error(
+        "nan",
+        &bad(r#""radius": 0.5"#, r#""radius": NaN"#),
+        &["scene.json:7:", "invalid JSON"],
+    );
+    expect_input_error(
+        "huge",
+        &bad(r#""radius": 0.5"#, r#""radius": 1e39"#),
+        &["scene.json:7:", "objects[1].radius", "not a finite"],
+    );
 }
 
 #[test]
 fn negative_size_and_power() {
-    expect_input_error("negsize", &bad(r#""radius": 0.5"#, r#""radius": -0.5"#), &["scene.json:7:", "objects[1].radius", "must be positive"]);
-    expect_input_error("negpower", &bad(r#""power": [10, 10, 10]"#, r#""power": [10, -1, 10]"#), &["scene.json:3:", "lights[0].power[1]", "must not be negative"]);
+    expect_input_error(
+        "negsize",
+        &bad(r#""radius": 0.5"#, r#""radius": -0.5"#),
+        &["scene.json:7:", "objects[1].radius", "must be positive"],
+    );
+    expect_input_error(
+        "negpower",
+        &bad(r#""power": [10, 10, 10]"#, r#""power": [10, -1, 10]"#),
+        &[
+            "scene.json:3:",
+            "lights[0].power[1]",
+            "must not be negative",
+        ],
+    );
 }
 
 #[test]
 fn zero_length_normal() {
-    expect_input_error("normal", &bad(r#""normal": [0, 1, 0]"#, r#""normal": [0, 0, 0]"#), &["scene.json:6:", "objects[0].normal", "zero length"]);
+    expect_input_error(
+        "normal",
+        &bad(r#""normal": [0, 1, 0]"#, r#""normal": [0, 0, 0]"#),
+        &["scene.json:6:", "objects[0].normal", "zero length"],
+    );
 }
 
 #[test]
 fn unreadable_obj_file() {
     expect_input_error(
         "obj",
-        &bad(r#"{"type": "sphere", "center": [0, 0.5, 0], "radius": 0.5, "material": "white"}"#, r#"{"type": "mesh", "obj": "nope.obj", "material": "white"}"#),
+        &bad(
+            r#"{"type": "sphere", "center": [0, 0.5, 0], "radius": 0.5, "material": "white"}"#,
+            r#"{"type": "mesh", "obj": "nope.obj", "material": "white"}"#,
+        ),
         &["scene.json:7:", "objects[1].obj", "nope.obj"],
     );
 }
 
 #[test]
 fn syntax_error() {
-    expect_input_error("syntax", &bad(r#""radius": 0.5"#, r#""radius": 0.5,,"#), &["scene.json:7:", "invalid JSON"]);
+    expect_input_error(
+        "syntax",
+        &bad(r#""radius": 0.5"#, r#""radius": 0.5,,"#),
+        &["scene.json:7:", "invalid JSON"],
+    );
 }
 
 #[test]
@@ -141,7 +204,12 @@ fn missing_scene_file() {
 
 #[test]
 fn bad_flags_are_usage_errors() {
-    for flags in [&["--gather", "0"][..], &["--width", "-3"], &["--method", "magic"], &["--radius", "nan"]] {
+    for flags in [
+        &["--gather", "0"][..],
+        &["--width", "-3"],
+        &["--method", "magic"],
+        &["--radius", "nan"],
+    ] {
         let o = run_scene("flags", GOOD, "out.png", flags);
         assert_eq!(o.code, 2, "{flags:?}: {}", o.stderr);
         assert!(!o.out_exists);
@@ -155,7 +223,11 @@ fn unknown_extension_and_missing_folder() {
     assert!(o.stderr.contains("unknown image extension"));
     let dir = temp_dir("nofolder");
     std::fs::write(dir.join("scene.json"), GOOD).unwrap();
-    let o = run(&dir.join("scene.json"), &dir.join("no/such/folder/out.png"), &[]);
+    let o = run(
+        &dir.join("scene.json"),
+        &dir.join("no/such/folder/out.png"),
+        &[],
+    );
     assert_eq!(o.code, 1, "{}", o.stderr);
     assert!(o.stderr.contains("does not exist"));
 }
@@ -163,6 +235,7 @@ fn unknown_extension_and_missing_folder() {
 #[test]
 fn shipped_scenes_parse() {
     for s in ["cornell", "cornell-point", "caustic", "seed", "mesh"] {
-        photonscope::load_scene(&repo().join(format!("scenes/{s}.json"))).unwrap_or_else(|e| panic!("{s}: {e}"));
+        photonscope::load_scene(&repo().join(format!("scenes/{s}.json")))
+            .unwrap_or_else(|e| panic!("{s}: {e}"));
     }
 }

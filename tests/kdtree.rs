@@ -59,15 +59,21 @@ fn sampler(k: u64) -> Sampler {
 #[test]
 fn random_points() {
     let mut s = sampler(1);
-    let pts: Vec<Vec3> = (0..5000).map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32())).collect();
-    let qs: Vec<Vec3> = (0..40).map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()) * 1.2 - 0.1).collect();
+    let pts: Vec<Vec3> = (0..5000)
+        .map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()))
+        .collect();
+    let qs: Vec<Vec3> = (0..40)
+        .map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()) * 1.2 - 0.1)
+        .collect();
     check("random", pts, &qs);
 }
 
 #[test]
 fn clustered_points() {
     let mut s = sampler(2);
-    let centres: Vec<Vec3> = (0..8).map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32())).collect();
+    let centres: Vec<Vec3> = (0..8)
+        .map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()))
+        .collect();
     let pts: Vec<Vec3> = (0..6000)
         .map(|i| {
             let c = centres[i % 8];
@@ -112,7 +118,9 @@ fn coplanar_points_on_walls() {
 #[test]
 fn duplicate_points() {
     let mut s = sampler(4);
-    let base: Vec<Vec3> = (0..300).map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32())).collect();
+    let base: Vec<Vec3> = (0..300)
+        .map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()))
+        .collect();
     let mut pts = Vec::new();
     for (i, p) in base.iter().enumerate() {
         for _ in 0..(1 + i % 7) {
@@ -129,7 +137,9 @@ fn duplicate_points() {
 #[test]
 fn tiny_maps() {
     for len in 0..20 {
-        let pts: Vec<Vec3> = (0..len).map(|i| Vec3::new(i as f32 * 0.1, 0.0, 0.0)).collect();
+        let pts: Vec<Vec3> = (0..len)
+            .map(|i| Vec3::new(i as f32 * 0.1, 0.0, 0.0))
+            .collect();
         check("tiny", pts, &[Vec3::ZERO, Vec3::new(0.55, 0.0, 0.0)]);
     }
 }

@@ -89,7 +89,15 @@ fn jensen_and_seed_agree_with_the_path_tracer() {
             mse.sqrt(),
             noise2.sqrt()
         );
-        assert!(rel <= 0.03, "{method:?}: mean differs by {:.2}%", rel * 100.0);
-        assert!(mse.sqrt() <= budget, "{method:?}: RMSE {} above {budget}", mse.sqrt());
+        assert!(
+            rel <= 0.03,
+            "{method:?}: mean differs by {:.2}%",
+            rel * 100.0
+        );
+        assert!(
+            mse.sqrt() <= budget,
+            "{method:?}: RMSE {} above {budget}",
+            mse.sqrt()
+        );
     }
 }

@@ -8,7 +8,9 @@ use crate::common::scene_from;
 use glam::Vec3;
 use photonscope::inspect::NoRecord;
 use photonscope::material::Material;
-use photonscope::photon::{build_maps, radiance_estimate, BuildOptions, GatherParams, MapKind, NearestHeap, Use};
+use photonscope::photon::{
+    build_maps, radiance_estimate, BuildOptions, GatherParams, MapKind, NearestHeap, Use,
+};
 use photonscope::render::direct_light;
 use photonscope::rng::{Sampler, Stream};
 use photonscope::{Estimator, Filter, Method, Silent};
@@ -35,7 +37,11 @@ fn grid(extent: f32, n: i32) -> Vec<Vec3> {
     let mut v = Vec::new();
     for i in -n..=n {
         for j in -n..=n {
-            v.push(Vec3::new(i as f32 * extent / n as f32, 0.0, j as f32 * extent / n as f32));
+            v.push(Vec3::new(
+                i as f32 * extent / n as f32,
+                0.0,
+                j as f32 * extent / n as f32,
+            ));
         }
     }
     v
@@ -47,7 +53,16 @@ fn point_light_over_plane_direct_term_is_exact() {
     let m = &scene.materials[0];
     let mut s = Sampler::new(1, Stream::Pixel, 0, 0);
     for x in grid(5.0, 5) {
-        let got = direct_light(&scene, x, Vec3::Y, Vec3::Y, m, settings.render.shadow_rays, &mut s, &mut NoRecord);
+        let got = direct_light(
+            &scene,
+            x,
+            Vec3::Y,
+            Vec3::Y,
+            m,
+            settings.render.shadow_rays,
+            &mut s,
+            &mut NoRecord,
+        );
         let want = plane_radiance(x);
         for c in got.to_array() {
             assert!((c - want).abs() <= 0.005 * want, "at {x}: {c} vs {want}");
@@ -66,7 +81,10 @@ fn point_light_over_plane_photon_estimate() {
     let want = 4e6 * omega / (4.0 * std::f64::consts::PI);
     // Binomial noise is √(N p (1 − p)) ≈ 1000 photons; 0.5% is ten times that.
     let stored = maps.global.stored as f64;
-    assert!((stored - want).abs() < 0.005 * want, "{stored} stored, {want} expected");
+    assert!(
+        (stored - want).abs() < 0.005 * want,
+        "{stored} stored, {want} expected"
+    );
     let k = 4000;
     let params = GatherParams {
         n: k,
@@ -81,10 +99,25 @@ fn point_light_over_plane_photon_estimate() {
     // at most 1.5 from the centre, more than 8 from the quad's edge, and the
     // density's curvature over r adds well under 1%.
     for x in grid(1.5, 3) {
-        let got = radiance_estimate(&maps.global.map, MapKind::Global, x, Vec3::Y, Vec3::Y, m, &params, &mut heap, &mut NoRecord);
+        let got = radiance_estimate(
+            &maps.global.map,
+            MapKind::Global,
+            x,
+            Vec3::Y,
+            Vec3::Y,
+            m,
+            &params,
+            &mut heap,
+            &mut NoRecord,
+        );
         let want = plane_radiance(x);
         let err = (got.x - want).abs() / want;
-        assert!(err < 0.05, "at {x}: {} vs {want} ({:.2}%)", got.x, err * 100.0);
+        assert!(
+            err < 0.05,
+            "at {x}: {} vs {want} ({:.2}%)",
+            got.x,
+            err * 100.0
+        );
     }
 }
 
@@ -113,7 +146,11 @@ fn closed_sphere_stores_p_over_one_minus_rho() {
     let l = &maps.global.pass.ledger[0];
     assert_eq!(l.escaped_count, 0);
     let imbalance = l.imbalance().element_sum();
-    assert!(imbalance.abs() < 5.0 * l.expected_noise(), "imbalance {imbalance} vs noise {}", l.expected_noise());
+    assert!(
+        imbalance.abs() < 5.0 * l.expected_noise(),
+        "imbalance {imbalance} vs noise {}",
+        l.expected_noise()
+    );
     assert!(l.expected_noise() < 0.01 * l.emitted.element_sum());
 }
 
@@ -145,8 +182,23 @@ fn closed_sphere_indirect_radiance_is_uniform() {
         let d = Vec3::new(s * phi.cos(), s * phi.sin(), z);
         let x = d * r;
         let n = -d;
-        let got = radiance_estimate(&maps.global.map, MapKind::Global, x, n, n, m, &params, &mut heap, &mut NoRecord);
+        let got = radiance_estimate(
+            &maps.global.map,
+            MapKind::Global,
+            x,
+            n,
+            n,
+            m,
+            &params,
+            &mut heap,
+            &mut NoRecord,
+        );
         let err = (got.x - want).abs() / want;
-        assert!(err < 0.03, "at {x}: {} vs {want} ({:.2}%)", got.x, err * 100.0);
+        assert!(
+            err < 0.03,
+            "at {x}: {} vs {want} ({:.2}%)",
+            got.x,
+            err * 100.0
+        );
     }
 }
