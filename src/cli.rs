@@ -22,6 +22,46 @@ pub struct Cli {
 pub enum Command {
     /// Render a scene to an image (.png, .ppm, .pfm or .exr).
     Render(RenderArgs),
+    /// Run the pipeline once and write every stage (photons, kd-tree, gather) as JSON
+    /// and pictures into a folder.
+    Dump(DumpArgs),
+}
+
+/// A stage of `photonscope dump`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StageArg {
+    /// photons.json and photons.png.
+    Photons,
+    /// kdtree.json, kdtree.png and the orthographic kdtree-xy/xz/yz.png.
+    Kdtree,
+    /// gather.json, radius.png, count.png and bound.png.
+    Gather,
+    /// Every stage.
+    All,
+}
+
+/// `photonscope dump`.
+#[derive(Debug, Args)]
+pub struct DumpArgs {
+    /// Flags shared by every command that renders.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Folder to write into (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Stages to dump; repeat the flag for several [default: all].
+    #[arg(long, value_enum)]
+    pub stage: Vec<StageArg>,
+    /// Most photons and kd-tree nodes listed per map; beyond it photons.json keeps every
+    /// k-th photon and kdtree.json the top levels, and says so.
+    #[arg(long, value_name = "N", default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+    pub dump_limit: u64,
+    /// kd-tree levels drawn in the kd-tree pictures (1 to 16: 2^16 planes is already a blur).
+    #[arg(long, value_name = "LEVELS", default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..=16))]
+    pub depth: u32,
+    /// Also draw, faintly, the photons that the camera cannot see.
+    #[arg(long)]
+    pub show_hidden: bool,
 }
 
 /// `photonscope render`.

@@ -1,8 +1,10 @@
 //! photonscope's integration tests: one binary, one module per area.
 
 mod common;
+mod debugger;
 mod determinism;
 mod errors;
 mod kdtree;
 mod methods;
 mod physics;
+mod snapshots;

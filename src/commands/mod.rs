@@ -1,10 +1,12 @@
 //! The subcommands: each loads the scene, runs the library's pipeline, and reports.
 
 mod bars;
+mod dump;
 mod render;
 mod summary;
 
 pub use bars::Bars;
+pub use dump::dump;
 pub use render::render;
 pub use summary::{energy_report, maps_report};
 
@@ -15,5 +17,6 @@ use crate::error::Result;
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render(a) => render(&a),
+        Command::Dump(a) => dump(&a),
     }
 }

@@ -1,7 +1,12 @@
 //! The debugger's side of the pipeline: recorders that observe a computation while it
 //! runs, and (in later modules) the dumps, overlays and explanations built on them.
 
+pub mod canvas;
+pub mod dump;
 mod event;
+pub mod font;
+pub mod json;
+pub mod pixel_gather;
 mod recorder;
 
 pub use event::{Decision, Event, GatherRecord, GatheredPhoton, SpecularKind};

@@ -126,25 +126,43 @@ pub fn render_pixel<R: Recorder>(
 
 /// Renders the whole frame in parallel, row by row.
 pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
+    render_frame_with(ctx, || NoRecord, progress).0
+}
+
+/// Renders the whole frame with a fresh recorder from `make` for every pixel, and
+/// returns the recorders in pixel order (row-major from the top-left).
+pub fn render_frame_with<R: Recorder + Send>(
+    ctx: &Context,
+    make: impl Fn() -> R + Sync,
+    progress: &dyn Progress,
+) -> (Frame, Vec<R>) {
     let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
     progress.begin("rendering", h as u64);
-    let rows: Vec<(Vec<Rgb>, PixelAnomalies)> = (0..h)
+    let rows: Vec<(Vec<Rgb>, Vec<R>, PixelAnomalies)> = (0..h)
         .into_par_iter()
         .map_init(Scratch::default, |scratch, y| {
             let mut anomalies = PixelAnomalies::default();
+            let mut recs = Vec::with_capacity(w as usize);
             let row = (0..w)
-                .map(|x| render_pixel(ctx, x, y, scratch, &mut anomalies, &mut NoRecord))
+                .map(|x| {
+                    let mut rec = make();
+                    let l = render_pixel(ctx, x, y, scratch, &mut anomalies, &mut rec);
+                    recs.push(rec);
+                    l
+                })
                 .collect();
             progress.advance(1);
-            (row, anomalies)
+            (row, recs, anomalies)
         })
         .collect();
     progress.end();
     let mut frame = Frame::new(w, h);
     frame.pixels.clear();
-    for (row, a) in rows {
+    let mut all = Vec::with_capacity(w as usize * h as usize);
+    for (row, recs, a) in rows {
         frame.pixels.extend(row);
+        all.extend(recs);
         frame.anomalies.merge(&a);
     }
-    frame
+    (frame, all)
 }

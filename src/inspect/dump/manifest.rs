@@ -1,0 +1,103 @@
+//! manifest.json: what was dumped, from what, with which settings.
+
+use super::{DumpOptions, Run};
+use crate::inspect::json::{num, obj, to_text};
+use crate::settings::Settings;
+use serde_json::Value;
+
+/// All settings after overrides, as JSON (the scene file's field names).
+pub fn settings_json(s: &Settings) -> Value {
+    let p = &s.photons;
+    let r = &s.render;
+    obj([
+        (
+            "camera",
+            obj([
+                ("width", Value::from(r.width)),
+                ("height", Value::from(r.height)),
+                ("spp", Value::from(r.spp)),
+            ]),
+        ),
+        (
+            "photons",
+            obj([
+                ("global", Value::from(p.global)),
+                ("caustic", Value::from(p.caustic)),
+                ("gather", Value::from(p.gather)),
+                ("caustic_gather", Value::from(p.caustic_gather)),
+                ("max_radius", num(p.max_radius as f64)),
+                ("caustic_max_radius", num(p.caustic_max_radius as f64)),
+                ("final_gather", Value::from(p.final_gather)),
+                ("seed", Value::from(p.seed)),
+                ("estimator", Value::from(p.estimator.name())),
+                ("filter", Value::from(p.filter.name())),
+            ]),
+        ),
+        (
+            "render",
+            obj([
+                ("method", Value::from(r.method.name())),
+                ("exposure", num(r.exposure as f64)),
+                ("max_depth", Value::from(r.max_depth)),
+                ("shadow_rays", Value::from(r.shadow_rays)),
+            ]),
+        ),
+    ])
+}
+
+/// manifest.json, listing `files` (written before it) and itself.
+pub fn json(run: &Run, opts: &DumpOptions, files: &[(String, Vec<u8>)]) -> String {
+    let mut list: Vec<Value> = files
+        .iter()
+        .map(|(n, b)| {
+            obj([
+                ("name", Value::from(n.as_str())),
+                ("bytes", Value::from(b.len())),
+            ])
+        })
+        .collect();
+    list.push(obj([
+        ("name", Value::from("manifest.json")),
+        ("bytes", Value::from("this file")),
+    ]));
+    let v = obj([
+        ("schema_version", Value::from(super::SCHEMA_VERSION)),
+        (
+            "photonscope_version",
+            Value::from(env!("CARGO_PKG_VERSION")),
+        ),
+        ("scene", Value::from(run.scene.path.display().to_string())),
+        ("seed", Value::from(run.settings.photons.seed)),
+        ("stages", Value::from(opts.stages.names())),
+        (
+            "options",
+            obj([
+                ("dump_limit", Value::from(opts.dump_limit)),
+                ("depth", Value::from(opts.depth)),
+                ("show_hidden", Value::from(opts.show_hidden)),
+            ]),
+        ),
+        ("settings", settings_json(run.settings)),
+        (
+            "maps",
+            obj([
+                (
+                    "global",
+                    obj([
+                        ("emitted", Value::from(run.maps.global.pass.emitted)),
+                        ("stored", Value::from(run.maps.global.stored)),
+                    ]),
+                ),
+                (
+                    "caustic",
+                    obj([
+                        ("emitted", Value::from(run.maps.caustic.pass.emitted)),
+                        ("stored", Value::from(run.maps.caustic.stored)),
+                    ]),
+                ),
+            ]),
+        ),
+        ("files", Value::Array(list)),
+    ]);
+    to_text(&v)
+}

@@ -1,0 +1,161 @@
+//! `photonscope dump`: every stage of one run as JSON and as pictures.
+//!
+//! The pipeline runs once — photon passes, balanced maps, the eye pass with a
+//! per-pixel gather recorder — and each stage's plain data is turned into files. All
+//! files are produced in memory first, so a failure leaves nothing half-written.
+
+mod gather;
+mod kdtree;
+mod manifest;
+mod photons;
+mod view;
+
+pub use manifest::settings_json;
+pub use view::View;
+
+use super::pixel_gather::{PixelGather, PixelGatherRecorder};
+use crate::error::Result;
+use crate::photon::{build_maps, BuildOptions, PhotonMaps};
+use crate::progress::Progress;
+use crate::render::{render_frame_with, Context, Frame};
+use crate::scene::Scene;
+use crate::settings::Settings;
+
+/// Version of the dump files' layout, recorded in manifest.json.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Which stages to dump.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stages {
+    /// photons.json, photons.png.
+    pub photons: bool,
+    /// kdtree.json and the kd-tree pictures.
+    pub kdtree: bool,
+    /// gather.json and the heatmaps.
+    pub gather: bool,
+}
+
+impl Stages {
+    /// Every stage.
+    pub const ALL: Stages = Stages {
+        photons: true,
+        kdtree: true,
+        gather: true,
+    };
+
+    /// Names of the stages asked for.
+    pub fn names(&self) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        if self.photons {
+            v.push("photons");
+        }
+        if self.kdtree {
+            v.push("kdtree");
+        }
+        if self.gather {
+            v.push("gather");
+        }
+        v
+    }
+}
+
+/// What to dump and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DumpOptions {
+    /// Stages.
+    pub stages: Stages,
+    /// Most photons (and kd-tree nodes) listed per map; beyond it every k-th is kept.
+    pub dump_limit: usize,
+    /// kd-tree levels drawn.
+    pub depth: u32,
+    /// Draw photons hidden from the camera, faintly.
+    pub show_hidden: bool,
+}
+
+impl Default for DumpOptions {
+    fn default() -> Self {
+        DumpOptions {
+            stages: Stages::ALL,
+            dump_limit: 100_000,
+            depth: 6,
+            show_hidden: false,
+        }
+    }
+}
+
+/// The stage values a dump draws from.
+pub struct Run<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Settings after overrides.
+    pub settings: &'a Settings,
+    /// Both photon maps, with their traced photons.
+    pub maps: PhotonMaps,
+    /// The rendered frame.
+    pub frame: Frame,
+    /// Each pixel's gather at its main diffuse hit.
+    pub pixels: Vec<Option<PixelGather>>,
+}
+
+impl<'a> Run<'a> {
+    /// Runs the pipeline once, keeping what the dumps need.
+    pub fn new(scene: &'a Scene, settings: &'a Settings, progress: &dyn Progress) -> Self {
+        let maps = build_maps(
+            scene,
+            settings,
+            BuildOptions {
+                keep_traced: true,
+                all_maps: true,
+            },
+            progress,
+        );
+        let ctx = Context::new(scene, settings, &maps);
+        let (frame, recs) = render_frame_with(&ctx, PixelGatherRecorder::default, progress);
+        let pixels = recs.into_iter().map(|r| r.best).collect();
+        Run {
+            scene,
+            settings,
+            maps,
+            frame,
+            pixels,
+        }
+    }
+}
+
+/// Produces every file of the dump, in the order they are listed in the manifest.
+pub fn dump_files(run: &Run, opts: &DumpOptions) -> Result<Vec<(String, Vec<u8>)>> {
+    let view = View::new(run);
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    if opts.stages.photons {
+        files.push(("photons.json".into(), photons::json(run, opts).into_bytes()));
+        files.push(("photons.png".into(), photons::picture(run, &view, opts)?));
+    }
+    if opts.stages.kdtree {
+        files.push(("kdtree.json".into(), kdtree::json(run, opts).into_bytes()));
+        files.push(("kdtree.png".into(), kdtree::perspective(run, &view, opts)?));
+        for (name, a, b) in [
+            ("kdtree-xy.png", 0, 1),
+            ("kdtree-xz.png", 0, 2),
+            ("kdtree-yz.png", 1, 2),
+        ] {
+            files.push((name.into(), kdtree::orthographic(run, opts, a, b)?));
+        }
+    }
+    if opts.stages.gather {
+        files.push(("gather.json".into(), gather::json(run).into_bytes()));
+        files.push(("radius.png".into(), gather::radius(run, &view)?));
+        files.push(("count.png".into(), gather::count(run, &view)?));
+        files.push(("bound.png".into(), gather::bound(run, &view)?));
+    }
+    files.push((
+        "render.png".into(),
+        crate::output::encode_png_rgb8(
+            &run.frame.to_srgb8(run.settings.render.exposure),
+            run.frame.width,
+            run.frame.height,
+        )?,
+    ));
+    let manifest = manifest::json(run, opts, &files);
+    files.push(("manifest.json".into(), manifest.into_bytes()));
+    Ok(files)
+}

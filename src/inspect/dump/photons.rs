@@ -1,0 +1,170 @@
+//! photons.json and photons.png: the stored photons of both maps.
+
+use super::{DumpOptions, Run, View};
+use crate::error::Result;
+use crate::geometry::Ray;
+use crate::inspect::canvas::{power_colour, WHITE};
+use crate::inspect::json::{dvec3, obj, rgb, to_text, vec3};
+use crate::photon::{MapStage, TracedPhoton};
+use serde_json::Value;
+
+/// The photon's flags as a list of names.
+pub fn flag_names(p: &TracedPhoton) -> Value {
+    let mut v = Vec::new();
+    if p.flags.direct {
+        v.push(Value::from("direct"));
+    }
+    if p.flags.caustic {
+        v.push(Value::from("caustic"));
+    }
+    Value::Array(v)
+}
+
+/// One stored photon as a JSON record; `id` is its index among the map's stored photons.
+pub fn photon_json(id: usize, p: &TracedPhoton) -> Value {
+    obj([
+        ("id", Value::from(id)),
+        ("emission", Value::from(p.id)),
+        ("position", vec3(p.p)),
+        ("power", rgb(p.power)),
+        ("wi", vec3(p.wi)),
+        ("normal", vec3(p.n)),
+        ("depth", Value::from(p.depth)),
+        ("light", Value::from(p.light)),
+        ("flags", flag_names(p)),
+    ])
+}
+
+/// The stride that keeps at most `limit` of `n` items.
+pub fn stride(n: usize, limit: usize) -> usize {
+    if n <= limit || limit == 0 {
+        1
+    } else {
+        n.div_ceil(limit)
+    }
+}
+
+fn map_json(m: &MapStage, per_light: Vec<u64>, opts: &DumpOptions) -> Value {
+    let photons = &m.pass.photons;
+    let every = stride(photons.len(), opts.dump_limit);
+    let listed: Vec<Value> = photons
+        .iter()
+        .enumerate()
+        .step_by(every)
+        .map(|(i, p)| photon_json(i, p))
+        .collect();
+    let direct = photons.iter().filter(|p| p.flags.direct).count();
+    let caustic = photons.iter().filter(|p| p.flags.caustic).count();
+    let mut o = obj([
+        ("emitted", Value::from(m.pass.emitted)),
+        ("stored", Value::from(m.stored)),
+        ("stored_power", dvec3(m.stored_power)),
+        ("stored_direct", Value::from(direct)),
+        ("stored_caustic", Value::from(caustic)),
+        ("emitted_per_light", Value::from(per_light)),
+        ("note", Value::from(m.note.clone().unwrap_or_default())),
+        ("dump_limit", Value::from(opts.dump_limit)),
+        ("every", Value::from(every)),
+        ("listed", Value::from(listed.len())),
+        (
+            "listing",
+            Value::from(if every == 1 {
+                "all stored photons, in emission order".to_string()
+            } else {
+                format!("every {every}th stored photon, in emission order (more than dump_limit are stored)")
+            }),
+        ),
+    ]);
+    o["photons"] = Value::Array(listed);
+    o
+}
+
+/// photons.json.
+pub fn json(run: &Run, opts: &DumpOptions) -> String {
+    let g = crate::photon::GlobalEmitter::new(run.scene, run.maps.global.pass.emitted)
+        .photons_per_light();
+    let c = crate::photon::CausticEmitter::new(run.scene, run.maps.caustic.pass.emitted)
+        .photons_per_light();
+    let c = if run.maps.caustic.pass.emitted == 0 {
+        vec![0; c.len()]
+    } else {
+        c
+    };
+    let v = obj([
+        ("schema_version", Value::from(super::SCHEMA_VERSION)),
+        (
+            "float_digits",
+            Value::from(crate::inspect::json::SIGNIFICANT_DIGITS),
+        ),
+        ("global", map_json(&run.maps.global, g, opts)),
+        ("caustic", map_json(&run.maps.caustic, c, opts)),
+    ]);
+    to_text(&v)
+}
+
+/// Whether the camera sees the point `p` (nothing in front of it on the eye ray).
+pub fn visible(run: &Run, p: glam::Vec3) -> bool {
+    let eye = run.scene.camera.eye;
+    let to = p - eye;
+    let dist = to.length();
+    if !(dist > 0.0) {
+        return false;
+    }
+    let ray = Ray::new(eye, to / dist);
+    match run.scene.geometry.intersect(&ray, dist * (1.0 + 1e-3)) {
+        Some(h) => h.t >= dist * (1.0 - 1e-3),
+        None => true,
+    }
+}
+
+/// photons.png: every stored photon projected onto the view over the dimmed render;
+/// global photons as dots, caustic photons as crosses, in the colour of their power.
+pub fn picture(run: &Run, view: &View, opts: &DumpOptions) -> Result<Vec<u8>> {
+    let mut c = view.canvas()?;
+    let s = view.scale() as i32;
+    let mut counts = [0usize; 2];
+    for (k, m) in [&run.maps.global, &run.maps.caustic]
+        .into_iter()
+        .enumerate()
+    {
+        for p in &m.pass.photons {
+            let Some((x, y, _)) = view.project(p.p) else {
+                continue;
+            };
+            let seen = visible(run, p.p);
+            if !seen && !opts.show_hidden {
+                continue;
+            }
+            let col = power_colour(p.power);
+            let alpha = if seen {
+                if k == 0 {
+                    150
+                } else {
+                    220
+                }
+            } else {
+                45
+            };
+            if k == 0 {
+                c.dot(x as i32, y as i32, (s / 3).max(0), col.alpha(alpha));
+            } else {
+                c.cross(x as i32, y as i32, (s / 2).max(1), col.alpha(alpha));
+            }
+            counts[k] += seen as usize;
+        }
+    }
+    c.label(
+        &format!("GLOBAL MAP: {} VISIBLE DOTS", counts[0]),
+        6,
+        6,
+        1,
+        WHITE,
+    );
+    let caustic = if run.maps.caustic.stored == 0 {
+        "CAUSTIC MAP: EMPTY".to_string()
+    } else {
+        format!("CAUSTIC MAP: {} VISIBLE CROSSES", counts[1])
+    };
+    c.label(&caustic, 6, 18, 1, WHITE);
+    c.to_png()
+}
