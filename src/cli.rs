@@ -25,6 +25,134 @@ pub enum Command {
     /// Run the pipeline once and write every stage (photons, kd-tree, gather) as JSON
     /// and pictures into a folder.
     Dump(DumpArgs),
+    /// Explain how one pixel was computed: every hit, shadow ray and photon gather,
+    /// with the real numbers.
+    Explain(ExplainArgs),
+    /// Follow one photon (or summarise a range) from its light to where it ends.
+    Trace(TraceArgs),
+    /// Show one kd-tree search step by step.
+    Query(QueryArgs),
+}
+
+fn pair(s: &str) -> std::result::Result<(u32, u32), String> {
+    let (a, b) = s
+        .split_once(',')
+        .ok_or_else(|| format!("expected X,Y, got `{s}`"))?;
+    let p = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{t}` is not a pixel coordinate"))
+    };
+    Ok((p(a)?, p(b)?))
+}
+
+fn triple(s: &str) -> std::result::Result<[f32; 3], String> {
+    let v: Vec<&str> = s.split(',').collect();
+    if v.len() != 3 {
+        return Err(format!("expected X,Y,Z, got `{s}`"));
+    }
+    let mut out = [0.0; 3];
+    for (o, t) in out.iter_mut().zip(v) {
+        *o = t
+            .trim()
+            .parse::<f32>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("`{t}` is not a finite number"))?;
+    }
+    Ok(out)
+}
+
+fn range(s: &str) -> std::result::Result<(u32, u32), String> {
+    let (a, b) = s
+        .split_once("..")
+        .ok_or_else(|| format!("expected A..B, got `{s}`"))?;
+    let p = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{t}` is not a photon index"))
+    };
+    let (a, b) = (p(a)?, p(b)?);
+    if b <= a {
+        return Err(format!("the range {a}..{b} is empty"));
+    }
+    Ok((a, b))
+}
+
+/// Which photon map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MapArg {
+    /// The global map.
+    Global,
+    /// The caustic map.
+    Caustic,
+}
+
+/// `photonscope explain`.
+#[derive(Debug, Args)]
+pub struct ExplainArgs {
+    /// Flags shared by every command that renders.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// The pixel, X,Y with 0,0 the top-left pixel as in the PNG.
+    #[arg(long, value_name = "X,Y", value_parser = pair)]
+    pub pixel: (u32, u32),
+    /// With several samples per pixel, the one to show (the summary gives the mean).
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub sample: u32,
+    /// Rows of each gathered-photon table in the text output.
+    #[arg(long, value_name = "N", default_value_t = 15)]
+    pub rows: usize,
+    /// Print JSON instead of text (schema in docs/dumps.md).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `photonscope trace`.
+#[derive(Debug, Args)]
+pub struct TraceArgs {
+    /// Flags shared by every command that renders.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Emission index of the photon.
+    #[arg(long, value_name = "I", required_unless_present = "range")]
+    pub photon: Option<u32>,
+    /// Summarise photons A..B (A included, B not) instead.
+    #[arg(long, value_name = "A..B", value_parser = range, conflicts_with = "photon")]
+    pub range: Option<(u32, u32)>,
+    /// The map whose photon pass to trace.
+    #[arg(long, value_enum, default_value = "global")]
+    pub map: MapArg,
+    /// Print JSON instead of text (schema in docs/dumps.md).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `photonscope query`.
+#[derive(Debug, Args)]
+pub struct QueryArgs {
+    /// Flags shared by every command that renders (--gather and --radius set n and the
+    /// maximum radius of the search).
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// The query point X,Y,Z.
+    #[arg(long, value_name = "X,Y,Z", value_parser = triple, required_unless_present = "pixel", conflicts_with = "pixel")]
+    pub at: Option<[f32; 3]>,
+    /// Surface normal at the point: photons from behind it or from other surfaces are refused.
+    #[arg(long, value_name = "NX,NY,NZ", value_parser = triple)]
+    pub normal: Option<[f32; 3]>,
+    /// Query at this pixel's diffuse hit, exactly as the renderer's gather there.
+    #[arg(long, value_name = "X,Y", value_parser = pair)]
+    pub pixel: Option<(u32, u32)>,
+    /// The map to search.
+    #[arg(long, value_enum, default_value = "global")]
+    pub map: MapArg,
+    /// Print JSON instead of text (schema in docs/dumps.md).
+    #[arg(long)]
+    pub json: bool,
+    /// Also draw the search (query-xy.png, query-xz.png, query-yz.png) into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// A stage of `photonscope dump`.
@@ -172,10 +300,10 @@ pub struct SceneArgs {
     /// Exposure, a linear scale applied before 8-bit encoding [scene: render.exposure, default 1].
     #[arg(long, value_name = "X", value_parser = positive_f32)]
     pub exposure: Option<f32>,
-    /// Longest eye path (specular bounces; path length for pathtrace) [scene: render.max_depth, default 16].
+    /// Longest eye path: at most N−1 specular bounces for jensen and seed, N vertices for pathtrace [scene: render.max_depth, default 16].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub max_depth: Option<u32>,
-    /// Shadow rays per area light at each diffuse hit [scene: render.shadow_rays, default 16].
+    /// Shadow rays per area light at each diffuse hit of jensen (pathtrace uses one per vertex) [scene: render.shadow_rays, default 16].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub shadow_rays: Option<u32>,
     /// Worker threads [default: one per core]; results are identical for any number.

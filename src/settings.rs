@@ -87,7 +87,7 @@ impl Filter {
     /// Parses a scene-file or command-line name.
     pub fn parse(s: &str) -> Option<Self> {
         match s {
-            "none" | "box" => Some(Filter::Box),
+            "none" => Some(Filter::Box),
             "cone" => Some(Filter::Cone),
             "gaussian" => Some(Filter::Gaussian),
             _ => None,

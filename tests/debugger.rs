@@ -1,6 +1,286 @@
-//! The debugger commands' snapshots and checks (issue 4).
+//! The debugger commands against the renderer (issue 4): explain's radiance is the
+//! rendered pixel, query's result is the renderer's search, trace's photons are the
+//! stored ones; and their JSON is snapshot-tested.
+
+use crate::common::{repo, shipped};
+use crate::snapshots::snap;
+use glam::Vec3;
+use photonscope::inspect::dump::settings_json;
+use photonscope::inspect::explain::{explain_pixel, to_json};
+use photonscope::inspect::json::to_text;
+use photonscope::inspect::query::{run_query, to_json as query_json};
+use photonscope::inspect::text::Names;
+use photonscope::inspect::trace::{life_json, trace_one, trace_range};
+use photonscope::photon::{build_maps, BuildOptions, MapKind, NearestHeap, NoSearchRecord, Use};
+use photonscope::render::{render_frame, Context};
+use photonscope::{Method, Settings, Silent};
 
 /// Snapshot names used by this module.
 pub fn snapshot_names() -> Vec<String> {
-    Vec::new()
+    let mut v = Vec::new();
+    for (scene, px) in EXPLAINED {
+        v.push(format!("explain-{scene}-{}-{}", px.0, px.1));
+    }
+    for (scene, map, id) in TRACED {
+        v.push(format!("trace-{scene}-{map}-{id}"));
+    }
+    v.push("query-cornell-pixel".into());
+    v.push("query-caustic-point".into());
+    v
+}
+
+const EXPLAINED: [(&str, (u32, u32)); 4] = [
+    ("cornell", (10, 30)),
+    ("cornell", (32, 40)),
+    ("caustic", (40, 30)),
+    ("seed", (20, 30)),
+];
+const TRACED: [(&str, &str, u32); 3] = [
+    ("cornell", "global", 3),
+    ("caustic", "caustic", 7),
+    ("caustic", "global", 11),
+];
+
+fn small(settings: &mut Settings) {
+    settings.render.width = 64;
+    settings.render.height = 48;
+    settings.photons.global = 400;
+    settings.photons.caustic = 400;
+}
+
+#[test]
+fn explain_radiance_equals_rendered_pixel_for_every_method() {
+    for scene in ["cornell", "caustic"] {
+        for method in [Method::Jensen, Method::Seed, Method::Pathtrace] {
+            let (sc, mut settings) = shipped(&format!("{scene}.json"));
+            small(&mut settings);
+            settings.render.width = 24;
+            settings.render.height = 18;
+            settings.render.spp = 2;
+            settings.render.method = method;
+            settings.photons.final_gather = if method == Method::Jensen { 4 } else { 0 };
+            let maps = build_maps(
+                &sc,
+                &settings,
+                BuildOptions {
+                    keep_traced: true,
+                    all_maps: true,
+                },
+                &Silent,
+            );
+            let ctx = Context::new(&sc, &settings, &maps);
+            let frame = render_frame(&ctx, &Silent);
+            for y in 0..18 {
+                for x in 0..24 {
+                    let e = explain_pixel(&ctx, x, y);
+                    assert_eq!(
+                        e.radiance.to_array(),
+                        frame.get(x, y).to_array(),
+                        "{scene} {method:?} pixel {x},{y}"
+                    );
+                    assert_eq!(e.samples.len(), 2);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn render_maps_equal_debugger_maps() {
+    // The debugger builds its maps keeping the traced photons; the tree must be the
+    // very tree the renderer builds.
+    let (sc, mut settings) = shipped("cornell.json");
+    small(&mut settings);
+    let plain = build_maps(&sc, &settings, BuildOptions::default(), &Silent);
+    let kept = build_maps(
+        &sc,
+        &settings,
+        BuildOptions {
+            keep_traced: true,
+            all_maps: true,
+        },
+        &Silent,
+    );
+    assert_eq!(plain.global.map.photons(), kept.global.map.photons());
+}
+
+#[test]
+fn query_equals_the_plain_search() {
+    let (sc, mut settings) = shipped("cornell.json");
+    small(&mut settings);
+    settings.photons.global = 20_000;
+    let maps = build_maps(
+        &sc,
+        &settings,
+        BuildOptions {
+            keep_traced: true,
+            all_maps: true,
+        },
+        &Silent,
+    );
+    let map = &maps.global.map;
+    let mut heap = NearestHeap::new();
+    for (i, p) in maps.global.pass.photons.iter().step_by(997).enumerate() {
+        let x = p.p + Vec3::splat(i as f32 % 7.0);
+        for n in [1, 10, 100] {
+            let q = run_query(
+                &maps.global,
+                MapKind::Global,
+                x,
+                Some(p.n),
+                n,
+                40.0,
+                Use::IndirectOnly,
+            );
+            map.locate(
+                x,
+                n,
+                1600.0,
+                |ph| photonscope::photon::admit(ph, p.n, Use::IndirectOnly),
+                &mut heap,
+                &mut NoSearchRecord,
+            );
+            assert_eq!(q.photons, heap.sorted());
+            assert!(!q.steps.is_empty());
+        }
+    }
+}
+
+#[test]
+fn traced_photons_are_the_stored_photons() {
+    let (sc, mut settings) = shipped("caustic.json");
+    small(&mut settings);
+    let maps = build_maps(
+        &sc,
+        &settings,
+        BuildOptions {
+            keep_traced: true,
+            all_maps: true,
+        },
+        &Silent,
+    );
+    for stage in [&maps.global, &maps.caustic] {
+        for id in 0..stage.pass.emitted as u32 {
+            let life = trace_one(&sc, &stage.pass, id, settings.photons.seed);
+            for (i, p) in &life.stored {
+                assert_eq!(&stage.pass.photons[*i], p);
+            }
+        }
+        let all = trace_range(
+            &sc,
+            &stage.pass,
+            0,
+            stage.pass.emitted as u32,
+            settings.photons.seed,
+        );
+        assert_eq!(all.stored, stage.stored);
+    }
+    // The range's energy ledger is the pass's.
+    let r = trace_range(&sc, &maps.global.pass, 0, 400, settings.photons.seed);
+    assert_eq!(r.ledger[0].emitted, maps.global.pass.ledger[0].emitted);
+}
+
+#[test]
+fn explain_trace_and_query_snapshots() {
+    for (scene, (x, y)) in EXPLAINED {
+        let (sc, mut settings) = shipped(&format!("{scene}.json"));
+        small(&mut settings);
+        let maps = build_maps(
+            &sc,
+            &settings,
+            BuildOptions {
+                keep_traced: true,
+                all_maps: true,
+            },
+            &Silent,
+        );
+        let ctx = Context::new(&sc, &settings, &maps);
+        let e = explain_pixel(&ctx, x, y);
+        let names = Names {
+            scene: &sc,
+            maps: &maps,
+        };
+        snap(
+            &format!("explain-{scene}-{x}-{y}"),
+            &to_text(&to_json(&e, 0, &names, settings_json(&settings))),
+        );
+    }
+    for (scene, map, id) in TRACED {
+        let (sc, mut settings) = shipped(&format!("{scene}.json"));
+        small(&mut settings);
+        let maps = build_maps(
+            &sc,
+            &settings,
+            BuildOptions {
+                keep_traced: true,
+                all_maps: true,
+            },
+            &Silent,
+        );
+        let stage = if map == "global" {
+            &maps.global
+        } else {
+            &maps.caustic
+        };
+        let life = trace_one(&sc, &stage.pass, id, settings.photons.seed);
+        let names = Names {
+            scene: &sc,
+            maps: &maps,
+        };
+        snap(
+            &format!("trace-{scene}-{map}-{id}"),
+            &to_text(&life_json(&life, &names)),
+        );
+    }
+    let (sc, mut settings) = shipped("cornell.json");
+    small(&mut settings);
+    let maps = build_maps(
+        &sc,
+        &settings,
+        BuildOptions {
+            keep_traced: true,
+            all_maps: true,
+        },
+        &Silent,
+    );
+    let names = Names {
+        scene: &sc,
+        maps: &maps,
+    };
+    let q = run_query(
+        &maps.global,
+        MapKind::Global,
+        Vec3::new(271.0, 0.0, 300.0),
+        Some(Vec3::Y),
+        8,
+        60.0,
+        Use::IndirectOnly,
+    );
+    snap("query-cornell-pixel", &to_text(&query_json(&q, &names)));
+    let (sc, mut settings) = shipped("caustic.json");
+    small(&mut settings);
+    let maps = build_maps(
+        &sc,
+        &settings,
+        BuildOptions {
+            keep_traced: true,
+            all_maps: true,
+        },
+        &Silent,
+    );
+    let names = Names {
+        scene: &sc,
+        maps: &maps,
+    };
+    let q = run_query(
+        &maps.caustic,
+        MapKind::Caustic,
+        Vec3::new(380.0, 0.0, 250.0),
+        None,
+        6,
+        30.0,
+        Use::All,
+    );
+    snap("query-caustic-point", &to_text(&query_json(&q, &names)));
+    let _ = repo();
 }

@@ -2,11 +2,13 @@
 
 mod bars;
 mod dump;
+mod explain;
 mod render;
 mod summary;
 
 pub use bars::Bars;
 pub use dump::dump;
+pub use explain::{explain, query, trace};
 pub use render::render;
 pub use summary::{energy_report, maps_report};
 
@@ -18,5 +20,8 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Render(a) => render(&a),
         Command::Dump(a) => dump(&a),
+        Command::Explain(a) => explain(&a),
+        Command::Trace(a) => trace(&a),
+        Command::Query(a) => query(&a),
     }
 }

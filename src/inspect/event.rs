@@ -64,6 +64,8 @@ pub struct GatherRecord {
     pub p: Vec3,
     /// Query normal.
     pub n: Vec3,
+    /// Photons in the map.
+    pub map_photons: usize,
     /// Photons asked for.
     pub n_wanted: usize,
     /// Maximum radius.

@@ -87,7 +87,8 @@ impl Recorder for PixelGatherRecorder {
                 self.weights.resize(d + 2, 0.0);
                 self.weights[d + 1] = w;
             }
-            Event::Gather(g) => {
+            // An empty map was not searched: the pixel has no gather from it.
+            Event::Gather(g) if g.map_photons > 0 => {
                 if let Some(c) = self.current.as_mut() {
                     match g.map {
                         MapKind::Global => c.global = Some(GatherSummary::of(&g)),

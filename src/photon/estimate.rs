@@ -251,6 +251,7 @@ fn gather<R: Recorder>(
             map: kind,
             p: x,
             n,
+            map_photons: map.len(),
             n_wanted: params.n,
             max_radius: params.max_radius,
             r,

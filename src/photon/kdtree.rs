@@ -320,25 +320,18 @@ fn bounds_of(photons: &[Photon]) -> Aabb {
 
 impl PhotonMap {
     /// Balances `photons` into a map (O(n log n): one median selection per level).
-    pub fn build(mut photons: Vec<Photon>) -> PhotonMap {
-        let bounds = bounds_of(&photons);
-        balance(
-            &mut photons,
-            bounds,
-            &|p: &Photon| p.pos,
-            &|p: &mut Photon, a| p.set_axis(a),
-        );
-        let mut heap = photons.clone();
-        to_heap(&photons, &mut heap, 0);
-        PhotonMap {
-            photons: heap,
-            bounds,
-        }
+    pub fn build(photons: Vec<Photon>) -> PhotonMap {
+        Self::build_with_order(photons).0
     }
 
     /// Balances like [`PhotonMap::build`], also returning for each heap node the
     /// position the photon had in `photons` (used by the dumps to name photons by their
     /// emission order).
+    ///
+    /// Both go through this one function on purpose: median selection moves equal
+    /// coordinates (photons on a wall share one) in an order that depends on the element
+    /// type, so a second code path could build a different tree, and the debugger's
+    /// numbers would no longer be the renderer's.
     pub fn build_with_order(photons: Vec<Photon>) -> (PhotonMap, Vec<u32>) {
         let bounds = bounds_of(&photons);
         let mut items: Vec<(Photon, u32)> = photons.into_iter().zip(0u32..).collect();

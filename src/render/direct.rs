@@ -9,6 +9,18 @@ use crate::rng::Sampler;
 use crate::scene::Scene;
 use glam::Vec3;
 
+/// A grid of exactly `m` strata, as square as `m` allows: `cols` is the largest divisor
+/// of `m` not above √m (a prime `m` gives strips), so that every stratum is sampled once.
+pub fn strata(m: u32) -> (u32, u32) {
+    let m = m.max(1);
+    let mut cols = (m as f32).sqrt() as u32;
+    while cols > 1 && m % cols != 0 {
+        cols -= 1;
+    }
+    let cols = cols.max(1);
+    (cols, m / cols)
+}
+
 /// Reflected radiance at `x` (unit normal `n` on the viewer's side, viewer direction
 /// `wo`) due to light arriving straight from the lights, with `rays` shadow rays per
 /// area light.
@@ -30,9 +42,8 @@ pub fn direct_light<R: Recorder>(
             Light::Point { .. } => 1,
             Light::Area { .. } => rays.max(1),
         };
-        // A grid of cols × rows strata over the light, jittered within each.
-        let cols = (m as f32).sqrt().ceil() as u32;
-        let rows = m.div_ceil(cols);
+        // A grid of cols × rows = m strata over the light, jittered within each.
+        let (cols, rows) = strata(m);
         let mut sum = Rgb::ZERO;
         let mut visible = 0;
         for j in 0..m {
@@ -82,4 +93,20 @@ pub fn direct_light<R: Recorder>(
         total += sum;
     }
     total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::strata;
+
+    #[test]
+    fn strata_cover_exactly_m_cells() {
+        for m in 1..100 {
+            let (c, r) = strata(m);
+            assert_eq!(c * r, m);
+            assert!(c <= r);
+        }
+        assert_eq!(strata(16), (4, 4));
+        assert_eq!(strata(12), (3, 4));
+    }
 }

@@ -232,7 +232,8 @@ fn estimate<R: Recorder>(
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
-    if map.is_empty() {
+    // An empty map estimates nothing; a recorder still hears that it was asked.
+    if map.is_empty() && !R::ENABLED {
         return Rgb::ZERO;
     }
     radiance_estimate(
@@ -261,8 +262,7 @@ fn final_gather<R: Recorder>(
     rec: &mut R,
 ) -> Rgb {
     let m = ctx.settings.photons.final_gather;
-    let cols = (m as f32).sqrt().ceil() as u32;
-    let rows = m.div_ceil(cols);
+    let (cols, rows) = super::direct::strata(m);
     let frame = Frame::from_normal(n);
     let origin = offset_origin(x, n);
     let mut sum = Rgb::ZERO;

@@ -10,7 +10,7 @@ mod film;
 mod jensen;
 mod pathtrace;
 
-pub use direct::direct_light;
+pub use direct::{direct_light, strata};
 pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
 pub use jensen::{gather_ray, lookup_irradiance};
 

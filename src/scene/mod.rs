@@ -104,8 +104,9 @@ impl Scene {
         for l in &self.lights {
             b = b.with_point(l.center());
         }
-        if b.is_empty() {
-            b = Aabb::new(self.camera.eye, self.camera.eye);
+        if b.extent().max_element() <= 0.0 {
+            // Only planes and a point light: let the eye give the scene its size.
+            b = b.with_point(self.camera.eye);
         }
         b
     }

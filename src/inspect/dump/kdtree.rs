@@ -193,6 +193,108 @@ pub fn perspective(run: &Run, view: &View, opts: &DumpOptions) -> Result<Vec<u8>
     c.to_png()
 }
 
+/// An orthographic picture of a box, looking along the axis other than `a` and `b`.
+pub struct Ortho {
+    /// The canvas.
+    pub canvas: Canvas,
+    bounds: Aabb,
+    a: usize,
+    b: usize,
+    k: f32,
+    margin: f32,
+}
+
+impl Ortho {
+    /// A view of `bounds` along axes `a` (to the right) and `b` (upwards), 512 pixels on
+    /// its longer side.
+    pub fn new(bounds: Aabb, a: usize, b: usize) -> Result<Self> {
+        let ext = bounds.extent();
+        let (ea, eb) = (ext[a].max(1e-6), ext[b].max(1e-6));
+        let margin = 40.0;
+        let k = 512.0 / ea.max(eb);
+        let (w, h) = (
+            (ea * k + 2.0 * margin) as u32,
+            (eb * k + 2.0 * margin) as u32,
+        );
+        let canvas = Canvas::new(w, h, BLACK)
+            .ok_or_else(|| Error::input("the orthographic view has no size"))?;
+        Ok(Ortho {
+            canvas,
+            bounds,
+            a,
+            b,
+            k,
+            margin,
+        })
+    }
+
+    /// Picture coordinates of `p` (image y grows downwards, axis b upwards).
+    pub fn to(&self, p: Vec3) -> (f32, f32) {
+        let h = self.canvas.height() as f32;
+        (
+            self.margin + (p[self.a] - self.bounds.min[self.a]) * self.k,
+            h - self.margin - (p[self.b] - self.bounds.min[self.b]) * self.k,
+        )
+    }
+
+    /// Length `d` in scene units, in pixels.
+    pub fn scale(&self, d: f32) -> f32 {
+        d * self.k
+    }
+
+    /// Draws a photon dot.
+    pub fn photon(&mut self, p: Vec3, c: Color) {
+        let (x, y) = self.to(p);
+        self.canvas.blend(x as i32, y as i32, c);
+    }
+
+    /// The outline of box `cell` as seen in this view.
+    pub fn cell(&mut self, cell: &Aabb, width: f32, c: Color) {
+        let (x0, y0) = self.to(cell.min);
+        let (x1, y1) = self.to(cell.max);
+        self.canvas
+            .polyline(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1)], true, width, c);
+    }
+
+    /// Fills box `cell` as seen in this view.
+    pub fn fill_cell(&mut self, cell: &Aabb, c: Color) {
+        let (x0, y0) = self.to(cell.min);
+        let (x1, y1) = self.to(cell.max);
+        let (xa, xb) = (x0.min(x1) as i32, x0.max(x1).ceil() as i32);
+        let (ya, yb) = (y0.min(y1) as i32, y0.max(y1).ceil() as i32);
+        self.canvas
+            .rect(xa, ya, (xb - xa).max(1), (yb - ya).max(1), c);
+    }
+
+    /// The splitting line of `n` inside its cell, if its plane is not parallel to the view.
+    pub fn split(&mut self, n: &NodeInfo, width: f32, c: Color) {
+        let Some(ax) = n.axis.map(|x| x as usize) else {
+            return;
+        };
+        if ax != self.a && ax != self.b {
+            return;
+        }
+        let other = if ax == self.a { self.b } else { self.a };
+        let (mut p0, mut p1) = (Vec3::ZERO, Vec3::ZERO);
+        p0[ax] = n.split;
+        p1[ax] = n.split;
+        p0[other] = n.cell.min[other];
+        p1[other] = n.cell.max[other];
+        let (q0, q1) = (self.to(p0), self.to(p1));
+        self.canvas.polyline(&[q0, q1], false, width, c);
+    }
+
+    /// Axis labels.
+    pub fn axes(&mut self) {
+        let names = ["X", "Y", "Z"];
+        let (w, h) = (self.canvas.width() as i32, self.canvas.height() as i32);
+        self.canvas
+            .label(&format!("{} >", names[self.a]), w / 2, h - 14, 1, WHITE);
+        self.canvas
+            .label(&format!("{} ^", names[self.b]), 4, h / 2, 1, WHITE);
+    }
+}
+
 /// kdtree-xy.png (axes 0, 1), kdtree-xz.png, kdtree-yz.png: an orthographic view of the
 /// global map along the remaining axis, with the photons as dots and the split lines of
 /// the top `opts.depth` levels coloured by depth.
@@ -204,58 +306,23 @@ pub fn orthographic(run: &Run, opts: &DumpOptions, a: usize, b: usize) -> Result
     } else {
         m.map.bounds()
     };
-    let ext = bounds.extent();
-    let (ea, eb) = (ext[a].max(1e-6), ext[b].max(1e-6));
-    let long = 512.0;
-    let margin = 40.0;
-    let k = long / ea.max(eb);
-    let (w, h) = (
-        (ea * k + 2.0 * margin) as u32,
-        (eb * k + 2.0 * margin) as u32,
-    );
-    let mut c = Canvas::new(w, h, BLACK)
-        .ok_or_else(|| Error::input("the orthographic view has no size"))?;
-    // Image y grows downwards; axis b grows upwards.
-    let to = |p: Vec3| -> (f32, f32) {
-        (
-            margin + (p[a] - bounds.min[a]) * k,
-            h as f32 - margin - (p[b] - bounds.min[b]) * k,
-        )
-    };
+    let mut o = Ortho::new(bounds, a, b)?;
     for p in &m.pass.photons {
-        let (x, y) = to(p.p);
-        c.blend(x as i32, y as i32, power_colour(p.power).alpha(110));
+        o.photon(p.p, power_colour(p.power).alpha(110));
     }
     let nodes = m.map.nodes();
     // Deeper levels first, so the top splits stay on top.
     for d in (0..opts.depth).rev() {
         for n in nodes.iter().filter(|n| n.depth == d) {
-            let Some(ax) = n.axis.map(|x| x as usize) else {
-                continue;
-            };
-            if ax != a && ax != b {
-                continue; // this plane is parallel to the view
-            }
-            let other = if ax == a { b } else { a };
-            let mut p0 = Vec3::ZERO;
-            let mut p1 = Vec3::ZERO;
-            p0[ax] = n.split;
-            p1[ax] = n.split;
-            p0[other] = n.cell.min[other];
-            p1[other] = n.cell.max[other];
-            let w = (2.4 - 0.25 * d as f32).max(0.7);
-            c.polyline(&[to(p0), to(p1)], false, w, depth_colour(d).alpha(230));
+            o.split(
+                n,
+                (2.4 - 0.25 * d as f32).max(0.7),
+                depth_colour(d).alpha(230),
+            );
         }
     }
-    let (x0, y0) = to(bounds.min);
-    let (x1, y1) = to(bounds.max);
-    c.polyline(
-        &[(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
-        true,
-        1.0,
-        Color::rgb(150, 150, 150),
-    );
-    c.label(
+    o.cell(&bounds, 1.0, Color::rgb(150, 150, 150));
+    o.canvas.label(
         &format!(
             "{}{} VIEW OF THE GLOBAL MAP: {} PHOTONS",
             names[a],
@@ -267,14 +334,7 @@ pub fn orthographic(run: &Run, opts: &DumpOptions, a: usize, b: usize) -> Result
         1,
         WHITE,
     );
-    depth_legend(&mut c, opts.depth, 18);
-    c.label(
-        &format!("{} >", names[a]),
-        (w as i32) / 2,
-        h as i32 - 14,
-        1,
-        WHITE,
-    );
-    c.label(&format!("{} ^", names[b]), 4, h as i32 / 2, 1, WHITE);
-    c.to_png()
+    depth_legend(&mut o.canvas, opts.depth, 18);
+    o.axes();
+    o.canvas.to_png()
 }

@@ -10,7 +10,9 @@ mod manifest;
 mod photons;
 mod view;
 
+pub use kdtree::{axis_name, Ortho};
 pub use manifest::settings_json;
+pub use photons::photon_json;
 pub use view::View;
 
 use super::pixel_gather::{PixelGather, PixelGatherRecorder};

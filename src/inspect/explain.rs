@@ -1,0 +1,554 @@
+//! `explain`: how one pixel's radiance was computed, step by step, with the real
+//! numbers. It calls the renderer's own `render_pixel` with an [`EventLog`] attached
+//! and prints what the log holds; nothing is computed twice.
+
+use super::json::{num, obj, rgb, vec3};
+use super::text::{c3, sig, v3, Names};
+use super::{Event, EventLog, GatherRecord, SpecularKind};
+use crate::material::Rgb;
+use crate::photon::{Bound, MapKind};
+use crate::render::{linear_to_srgb8, render_pixel, Context, PixelAnomalies, Scratch};
+use serde_json::Value;
+use std::f32::consts::PI;
+use std::fmt::Write;
+
+/// What `explain` learned about one pixel.
+pub struct Explained {
+    /// Pixel column.
+    pub x: u32,
+    /// Pixel row.
+    pub y: u32,
+    /// Each sample's events, in order.
+    pub samples: Vec<Vec<Event>>,
+    /// Each sample's radiance.
+    pub sample_radiance: Vec<Rgb>,
+    /// The pixel's radiance: exactly what `render` writes to a float image.
+    pub radiance: Rgb,
+    /// The 8-bit sRGB value written to a PNG.
+    pub srgb8: [u8; 3],
+    /// Exposure applied before encoding.
+    pub exposure: f32,
+}
+
+/// Renders pixel (`x`, `y`) with a recorder attached.
+pub fn explain_pixel(ctx: &Context, x: u32, y: u32) -> Explained {
+    let mut log = EventLog::default();
+    let mut scratch = Scratch::default();
+    let mut anomalies = PixelAnomalies::default();
+    let radiance = render_pixel(ctx, x, y, &mut scratch, &mut anomalies, &mut log);
+    let mut samples: Vec<Vec<Event>> = Vec::new();
+    let mut sample_radiance = Vec::new();
+    for e in log.events {
+        if matches!(e, Event::CameraRay { .. }) {
+            samples.push(Vec::new());
+        }
+        if let Event::Sample { radiance, .. } = e {
+            sample_radiance.push(radiance);
+        }
+        if let Some(s) = samples.last_mut() {
+            s.push(e);
+        }
+    }
+    let exposure = ctx.settings.render.exposure;
+    let srgb8 = (radiance * exposure).to_array().map(linear_to_srgb8);
+    Explained {
+        x,
+        y,
+        samples,
+        sample_radiance,
+        radiance,
+        srgb8,
+        exposure,
+    }
+}
+
+fn indent(depth: u32) -> String {
+    "  ".repeat(depth as usize + 1)
+}
+
+/// The gather step as text: search, rejections, table, formula.
+pub fn gather_text(out: &mut String, g: &GatherRecord, names: &Names, pad: &str, rows: usize) {
+    let what = match g.map {
+        MapKind::Global => "global map",
+        MapKind::Caustic => "caustic map",
+    };
+    let _ = writeln!(
+        out,
+        "{pad}{what}: looking for the n = {} nearest photons within the maximum radius {}",
+        g.n_wanted,
+        sig(g.max_radius as f64)
+    );
+    let stop = match g.bound {
+        Bound::Count => format!("n reached: r is the distance to the {}th photon", g.found),
+        Bound::Radius => format!(
+            "only {} photons within the maximum radius: r is the maximum radius",
+            g.found
+        ),
+    };
+    let _ = writeln!(
+        out,
+        "{pad}  found {} photons, r = {} ({stop})",
+        g.found,
+        sig(g.r as f64)
+    );
+    let _ = writeln!(
+        out,
+        "{pad}  not used: {} arriving from behind the surface, {} whose surface normal disagrees, {} of the classes counted elsewhere (direct/caustic), {} outside r (pushed out by nearer photons)",
+        g.rejected_behind, g.rejected_normal, g.rejected_excluded, g.evicted
+    );
+    if g.found == 0 {
+        let _ = writeln!(out, "{pad}  no photons: the estimate is 0");
+        return;
+    }
+    let total = g.estimate.element_sum().max(f32::MIN_POSITIVE);
+    let _ = writeln!(
+        out,
+        "{pad}  {:>4} {:>8} {:>9} {:>9}  {:<26} {:<26} {:<26} {:>6}  {:<28} {:>6}",
+        "rank",
+        "photon",
+        "emission",
+        "distance",
+        "incoming direction wi",
+        "power",
+        "f_r",
+        "weight",
+        "contribution",
+        "share"
+    );
+    for (i, p) in g.photons.iter().take(rows).enumerate() {
+        let (stored, emission) = names.photon(g.map, p.index);
+        let _ = writeln!(
+            out,
+            "{pad}  {:>4} {:>8} {:>9} {:>9}  {:<26} {:<26} {:<26} {:>6}  {:<28} {:>5.1}%",
+            i + 1,
+            stored,
+            emission,
+            sig(p.dist as f64),
+            v3(p.wi),
+            c3(p.power),
+            c3(p.brdf),
+            sig(p.weight as f64),
+            c3(p.contribution),
+            p.contribution.element_sum() / total * 100.0
+        );
+    }
+    if g.photons.len() > rows {
+        let _ = writeln!(
+            out,
+            "{pad}  ... {} more photons (--rows to show them)",
+            g.photons.len() - rows
+        );
+    }
+    let mut factor = String::new();
+    if g.estimator_factor != 1.0 {
+        let _ = write!(factor, " × (n−1)/n = {}", sig(g.estimator_factor as f64));
+    }
+    if g.filter_norm != 1.0 {
+        let _ = write!(
+            factor,
+            " × filter normalisation {}",
+            sig(g.filter_norm as f64)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "{pad}  L = Σ f_r·Φ_p·w / (π r²){factor} = {} / (π × {}²){factor} = {} / {} = {}",
+        c3(g.sum),
+        sig(g.r as f64),
+        c3(g.sum),
+        sig((PI * g.r * g.r) as f64),
+        c3(g.estimate)
+    );
+}
+
+/// The explanation as text for a person.
+pub fn to_text(e: &Explained, sample: usize, names: &Names, rows: usize, header: &str) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "{header}");
+    let events = e.samples.get(sample).map(Vec::as_slice).unwrap_or(&[]);
+    let mut depth = 0u32;
+    for ev in events {
+        let pad = indent(depth);
+        match ev {
+            Event::CameraRay { x, y, sample, ray } => {
+                let _ = writeln!(out, "\nsample {sample} of pixel ({x}, {y})");
+                let _ = writeln!(
+                    out,
+                    "  camera ray: origin {}, direction {}",
+                    v3(ray.o),
+                    v3(ray.d)
+                );
+            }
+            Event::Hit {
+                depth: d,
+                object,
+                p,
+                n,
+                t,
+                ..
+            } => {
+                depth = *d;
+                let pad = indent(depth);
+                let _ = writeln!(
+                    out,
+                    "{pad}hit {}: {} at {}, normal {}, distance {}",
+                    d,
+                    names.object(*object),
+                    v3(*p),
+                    v3(*n),
+                    sig(*t as f64)
+                );
+            }
+            Event::Miss { depth: d } => {
+                let _ = writeln!(
+                    out,
+                    "{}the ray leaves the scene (depth {d}): radiance 0",
+                    indent(*d)
+                );
+            }
+            Event::Emitted { light, radiance } => {
+                let _ = writeln!(
+                    out,
+                    "{pad}  this is light {light}'s surface: it emits {}",
+                    c3(*radiance)
+                );
+            }
+            Event::Specular {
+                kind,
+                fresnel,
+                weight,
+                ray,
+                ..
+            } => {
+                let k = match kind {
+                    SpecularKind::Reflect => "reflect",
+                    SpecularKind::Refract => "refract",
+                };
+                let _ = writeln!(
+                    out,
+                    "{pad}  specular: {k}, Fresnel F = {}, weight {}, new direction {}",
+                    sig(*fresnel as f64),
+                    c3(*weight),
+                    v3(ray.d)
+                );
+            }
+            Event::DepthLimit { depth } => {
+                let _ = writeln!(out, "{pad}  maximum depth {depth} reached: radiance 0");
+            }
+            Event::ShadowRay { .. } => {}
+            Event::DirectLight {
+                light,
+                rays,
+                visible,
+                radiance,
+            } => {
+                let _ = writeln!(out, "{pad}  direct light from light {light}: {rays} shadow rays, {visible} reach the light: {}", c3(*radiance));
+                if *rays <= 4 {
+                    for s in events.iter().filter_map(|x| match x {
+                        Event::ShadowRay {
+                            light: l,
+                            point,
+                            cos,
+                            visible,
+                            contribution,
+                        } if l == light => Some((point, cos, visible, contribution)),
+                        _ => None,
+                    }) {
+                        let _ = writeln!(
+                            out,
+                            "{pad}    shadow ray to {}: cos θ = {}, {}, contributes {}",
+                            v3(*s.0),
+                            sig(*s.1 as f64),
+                            if *s.2 { "visible" } else { "blocked" },
+                            c3(*s.3)
+                        );
+                    }
+                }
+            }
+            Event::Gather(g) => gather_text(&mut out, g, names, &format!("{pad}  "), rows),
+            Event::FinalGatherRay { .. } => {}
+            Event::FinalGather { rays, radiance } => {
+                let used = events
+                    .iter()
+                    .filter(|x| {
+                        matches!(
+                            x,
+                            Event::FinalGatherRay {
+                                photon: Some(_),
+                                ..
+                            }
+                        )
+                    })
+                    .count();
+                let _ = writeln!(out, "{pad}  final gathering: {rays} rays, {used} ended on a diffuse surface with a precomputed irradiance: ρ × mean = {}", c3(*radiance));
+            }
+            Event::Diffuse {
+                direct,
+                caustic,
+                indirect,
+                ambient,
+                total,
+            } => {
+                let _ = writeln!(
+                    out,
+                    "{pad}  radiance here = direct {} + caustic {} + indirect {} + ambient {} = {}",
+                    c3(*direct),
+                    c3(*caustic),
+                    c3(*indirect),
+                    c3(*ambient),
+                    c3(*total)
+                );
+            }
+            Event::PathBounce { depth, beta } => {
+                let _ = writeln!(out, "{pad}  path bounce {depth}: throughput {}", c3(*beta));
+            }
+            Event::Sample { sample, radiance } => {
+                let _ = writeln!(out, "  sample {sample} radiance: {}", c3(*radiance));
+            }
+            _ => {}
+        }
+    }
+    let n = e.sample_radiance.len();
+    let _ = writeln!(out);
+    if n > 1 {
+        let _ = writeln!(
+            out,
+            "pixel radiance = mean of {n} samples = {}",
+            c3(e.radiance)
+        );
+    } else {
+        let _ = writeln!(out, "pixel radiance = {}", c3(e.radiance));
+    }
+    let _ = writeln!(
+        out,
+        "8-bit sRGB after exposure {}: ({}, {}, {})",
+        sig(e.exposure as f64),
+        e.srgb8[0],
+        e.srgb8[1],
+        e.srgb8[2]
+    );
+    out
+}
+
+/// A gather record as JSON.
+pub fn gather_json(g: &GatherRecord, names: &Names) -> Value {
+    let photons: Vec<Value> = g
+        .photons
+        .iter()
+        .map(|p| {
+            let (stored, emission) = names.photon(g.map, p.index);
+            obj([
+                ("photon", Value::from(stored)),
+                ("emission", Value::from(emission)),
+                ("heap_index", Value::from(p.index)),
+                ("distance", num(p.dist as f64)),
+                ("wi", vec3(p.wi)),
+                ("power", rgb(p.power)),
+                ("brdf", rgb(p.brdf)),
+                ("weight", num(p.weight as f64)),
+                ("contribution", rgb(p.contribution)),
+            ])
+        })
+        .collect();
+    obj([
+        ("map", Value::from(g.map.name())),
+        ("map_photons", Value::from(g.map_photons)),
+        ("point", vec3(g.p)),
+        ("normal", vec3(g.n)),
+        ("n", Value::from(g.n_wanted)),
+        ("max_radius", num(g.max_radius as f64)),
+        ("r", num(g.r as f64)),
+        ("found", Value::from(g.found)),
+        ("bound", Value::from(g.bound.name())),
+        (
+            "rejected",
+            obj([
+                ("behind", Value::from(g.rejected_behind)),
+                ("normal", Value::from(g.rejected_normal)),
+                ("excluded", Value::from(g.rejected_excluded)),
+                ("outside_r", Value::from(g.evicted)),
+            ]),
+        ),
+        ("estimator_factor", num(g.estimator_factor as f64)),
+        ("filter_norm", num(g.filter_norm as f64)),
+        ("sum", rgb(g.sum)),
+        ("estimate", rgb(g.estimate)),
+        ("photons", Value::Array(photons)),
+    ])
+}
+
+/// One event as JSON (`"event"` names its kind).
+pub fn event_json(e: &Event, names: &Names) -> Value {
+    match e {
+        Event::CameraRay { x, y, sample, ray } => obj([
+            ("event", Value::from("camera_ray")),
+            ("pixel", Value::from(vec![*x, *y])),
+            ("sample", Value::from(*sample)),
+            ("origin", vec3(ray.o)),
+            ("direction", vec3(ray.d)),
+        ]),
+        Event::Hit {
+            depth,
+            object,
+            material,
+            p,
+            n,
+            t,
+        } => obj([
+            ("event", Value::from("hit")),
+            ("depth", Value::from(*depth)),
+            ("object", Value::from(*object)),
+            ("object_name", Value::from(names.object(*object))),
+            ("material", Value::from(names.material(*material))),
+            ("point", vec3(*p)),
+            ("normal", vec3(*n)),
+            ("distance", num(*t as f64)),
+        ]),
+        Event::Miss { depth } => obj([
+            ("event", Value::from("miss")),
+            ("depth", Value::from(*depth)),
+        ]),
+        Event::Emitted { light, radiance } => obj([
+            ("event", Value::from("emitted")),
+            ("light", Value::from(*light)),
+            ("radiance", rgb(*radiance)),
+        ]),
+        Event::Specular {
+            depth,
+            kind,
+            fresnel,
+            weight,
+            ray,
+        } => obj([
+            ("event", Value::from("specular")),
+            ("depth", Value::from(*depth)),
+            (
+                "kind",
+                Value::from(if *kind == SpecularKind::Reflect {
+                    "reflect"
+                } else {
+                    "refract"
+                }),
+            ),
+            ("fresnel", num(*fresnel as f64)),
+            ("weight", rgb(*weight)),
+            ("origin", vec3(ray.o)),
+            ("direction", vec3(ray.d)),
+        ]),
+        Event::DepthLimit { depth } => obj([
+            ("event", Value::from("depth_limit")),
+            ("depth", Value::from(*depth)),
+        ]),
+        Event::ShadowRay {
+            light,
+            point,
+            cos,
+            visible,
+            contribution,
+        } => obj([
+            ("event", Value::from("shadow_ray")),
+            ("light", Value::from(*light)),
+            ("point", vec3(*point)),
+            ("cos", num(*cos as f64)),
+            ("visible", Value::from(*visible)),
+            ("contribution", rgb(*contribution)),
+        ]),
+        Event::DirectLight {
+            light,
+            rays,
+            visible,
+            radiance,
+        } => obj([
+            ("event", Value::from("direct_light")),
+            ("light", Value::from(*light)),
+            ("rays", Value::from(*rays)),
+            ("visible", Value::from(*visible)),
+            ("radiance", rgb(*radiance)),
+        ]),
+        Event::Gather(g) => {
+            let mut v = gather_json(g, names);
+            v["event"] = Value::from("gather");
+            v
+        }
+        Event::FinalGatherRay {
+            index,
+            dir,
+            end,
+            photon,
+            radiance,
+        } => obj([
+            ("event", Value::from("final_gather_ray")),
+            ("index", Value::from(*index)),
+            ("direction", vec3(*dir)),
+            ("reached_diffuse", Value::from(end.is_some())),
+            ("end", vec3(end.unwrap_or_default())),
+            (
+                "photon_heap_index",
+                Value::from(photon.map_or(-1, |p| p as i64)),
+            ),
+            ("radiance", rgb(*radiance)),
+        ]),
+        Event::FinalGather { rays, radiance } => obj([
+            ("event", Value::from("final_gather")),
+            ("rays", Value::from(*rays)),
+            ("radiance", rgb(*radiance)),
+        ]),
+        Event::Diffuse {
+            direct,
+            caustic,
+            indirect,
+            ambient,
+            total,
+        } => obj([
+            ("event", Value::from("diffuse")),
+            ("direct", rgb(*direct)),
+            ("caustic", rgb(*caustic)),
+            ("indirect", rgb(*indirect)),
+            ("ambient", rgb(*ambient)),
+            ("total", rgb(*total)),
+        ]),
+        Event::PathBounce { depth, beta } => obj([
+            ("event", Value::from("path_bounce")),
+            ("depth", Value::from(*depth)),
+            ("beta", rgb(*beta)),
+        ]),
+        Event::Sample { sample, radiance } => obj([
+            ("event", Value::from("sample")),
+            ("sample", Value::from(*sample)),
+            ("radiance", rgb(*radiance)),
+        ]),
+        other => obj([("event", Value::from(format!("{other:?}")))]),
+    }
+}
+
+/// The explanation as JSON: `radiance` at the top level is the pixel's final linear
+/// radiance, unrounded, equal to the float image's pixel.
+pub fn to_json(e: &Explained, sample: usize, names: &Names, settings: Value) -> Value {
+    let events: Vec<Value> = e.samples.get(sample).map_or(Vec::new(), |s| {
+        s.iter().map(|ev| event_json(ev, names)).collect()
+    });
+    obj([
+        ("schema_version", Value::from(super::dump::SCHEMA_VERSION)),
+        ("pixel", Value::from(vec![e.x, e.y])),
+        ("sample", Value::from(sample)),
+        ("samples", Value::from(e.sample_radiance.len())),
+        (
+            "sample_radiance",
+            Value::Array(e.sample_radiance.iter().map(|r| rgb(*r)).collect()),
+        ),
+        (
+            "radiance",
+            Value::Array(
+                e.radiance
+                    .to_array()
+                    .iter()
+                    .map(|&c| Value::from(c as f64))
+                    .collect(),
+            ),
+        ),
+        ("srgb8", Value::from(e.srgb8.to_vec())),
+        ("exposure", num(e.exposure as f64)),
+        ("settings", settings),
+        ("events", Value::Array(events)),
+    ])
+}

@@ -1,0 +1,407 @@
+//! `trace`: the life of one photon, or a summary of many, from the tracer's own events.
+
+use super::json::{dvec3, num, obj, rgb, vec3};
+use super::text::{c3, sig, v3, Names};
+use super::{Event, EventLog};
+use crate::light::Light;
+use crate::photon::{
+    trace_photon, Emitters, LightLedger, MapKind, PhotonAnomalies, PhotonPass, TracedPhoton,
+};
+use crate::scene::Scene;
+use serde_json::Value;
+use std::fmt::Write;
+
+/// One photon's trace.
+pub struct PhotonLife {
+    /// The map it was traced for.
+    pub map: MapKind,
+    /// Emission index.
+    pub id: u32,
+    /// Photons emitted in the pass.
+    pub emitted: u64,
+    /// The tracer's events.
+    pub events: Vec<Event>,
+    /// What it stored, with the stored index of each (its index in photons.json).
+    pub stored: Vec<(usize, TracedPhoton)>,
+}
+
+/// Traces photon `id` of `pass` again with a recorder; `pass` gives the stored indices.
+pub fn trace_one(scene: &Scene, pass: &PhotonPass, id: u32, seed: u64) -> PhotonLife {
+    let emitters = Emitters::new(scene, pass.kind, pass.emitted);
+    let mut log = EventLog::default();
+    let mut out = Vec::new();
+    let mut ledger = vec![LightLedger::default(); scene.lights.len()];
+    let mut anomalies = PhotonAnomalies::default();
+    trace_photon(
+        scene,
+        &emitters,
+        pass.kind,
+        id,
+        seed,
+        &mut out,
+        &mut ledger,
+        &mut anomalies,
+        &mut log,
+    );
+    let first = pass.photons.partition_point(|p| p.id < id);
+    let stored = out
+        .into_iter()
+        .enumerate()
+        .map(|(k, p)| (first + k, p))
+        .collect();
+    PhotonLife {
+        map: pass.kind,
+        id,
+        emitted: pass.emitted,
+        events: log.events,
+        stored,
+    }
+}
+
+/// The life of a photon as text.
+pub fn life_text(l: &PhotonLife, scene: &Scene, names: &Names) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "photon {} of {} emitted for the {} map",
+        l.id,
+        l.emitted,
+        l.map.name()
+    );
+    if l.events.is_empty() {
+        let _ = writeln!(
+            out,
+            "  it carries no power: its direction leaves an area light backwards, or no light has photons for this map, so nothing is traced"
+        );
+    }
+    let mut stored = l.stored.iter();
+    for e in &l.events {
+        match e {
+            Event::PhotonEmitted {
+                light,
+                light_probability,
+                origin,
+                dir,
+                power,
+                ..
+            } => {
+                let kind = match scene.lights[*light] {
+                    Light::Point { .. } => "point light, uniform over the sphere",
+                    Light::Area { .. } => "area light, cosine-distributed from a uniform point",
+                };
+                let _ = writeln!(
+                    out,
+                    "  emitted by light {light} ({kind}): each light gets a run of emission indices in proportion to its power; this light has {}% of them",
+                    sig(*light_probability as f64 * 100.0)
+                );
+                let _ = writeln!(
+                    out,
+                    "  origin {}, direction {}, power {}",
+                    v3(*origin),
+                    v3(*dir),
+                    c3(*power)
+                );
+            }
+            Event::PhotonHit {
+                bounce,
+                object,
+                p,
+                n,
+                ..
+            } => {
+                let _ = writeln!(
+                    out,
+                    "  bounce {bounce}: hits {} at {}, normal {}",
+                    names.object(*object),
+                    v3(*p),
+                    v3(*n)
+                );
+            }
+            Event::PhotonStored { map, flags, power } => {
+                let idx = stored.next().map_or(0, |s| s.0);
+                let mut f = Vec::new();
+                if flags.direct {
+                    f.push("direct");
+                }
+                if flags.caustic {
+                    f.push("caustic");
+                }
+                let f = if f.is_empty() {
+                    "indirect".to_string()
+                } else {
+                    f.join(", ")
+                };
+                let _ = writeln!(
+                    out,
+                    "    stored in the {} map as photon {idx} ({f}), power {}",
+                    map.name(),
+                    c3(*power)
+                );
+            }
+            Event::PhotonRoulette {
+                xi,
+                p_diffuse,
+                p_specular,
+                decision,
+                power_before,
+                power_after,
+                fresnel,
+                lobe,
+            } => {
+                let _ = writeln!(
+                    out,
+                    "    Russian roulette: ξ = {} against P_diffuse = {} and P_specular = {} (absorb above {}) → {}",
+                    sig(*xi as f64),
+                    sig(*p_diffuse as f64),
+                    sig(*p_specular as f64),
+                    sig((*p_diffuse + *p_specular) as f64),
+                    decision.name()
+                );
+                if let Some((f, u)) = fresnel {
+                    let _ = writeln!(
+                        out,
+                        "    glass: Fresnel F = {}, second number {} → {}",
+                        sig(*f as f64),
+                        sig(*u as f64),
+                        if matches!(lobe, Some(super::SpecularKind::Reflect)) {
+                            "reflect"
+                        } else {
+                            "refract"
+                        }
+                    );
+                }
+                let _ = writeln!(
+                    out,
+                    "    power {} → {}",
+                    c3(*power_before),
+                    c3(*power_after)
+                );
+            }
+            Event::PhotonEscaped { bounce } => {
+                let _ = writeln!(out, "  after {bounce} bounces it leaves the scene");
+            }
+            Event::PhotonEnded { bounce, reason } => {
+                let _ = writeln!(out, "  the path ends at bounce {bounce}: {reason}");
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The life of a photon as JSON.
+pub fn life_json(l: &PhotonLife, names: &Names) -> Value {
+    let mut stored = l.stored.iter();
+    let events: Vec<Value> = l
+        .events
+        .iter()
+        .map(|e| match e {
+            Event::PhotonEmitted {
+                id,
+                light,
+                light_probability,
+                origin,
+                dir,
+                power,
+            } => obj([
+                ("event", Value::from("emitted")),
+                ("id", Value::from(*id)),
+                ("light", Value::from(*light)),
+                ("light_probability", num(*light_probability as f64)),
+                ("origin", vec3(*origin)),
+                ("direction", vec3(*dir)),
+                ("power", rgb(*power)),
+            ]),
+            Event::PhotonHit {
+                bounce,
+                object,
+                material,
+                p,
+                n,
+            } => obj([
+                ("event", Value::from("hit")),
+                ("bounce", Value::from(*bounce)),
+                ("object", Value::from(*object)),
+                ("object_name", Value::from(names.object(*object))),
+                ("material", Value::from(names.material(*material))),
+                ("point", vec3(*p)),
+                ("normal", vec3(*n)),
+            ]),
+            Event::PhotonStored { map, flags, power } => obj([
+                ("event", Value::from("stored")),
+                ("map", Value::from(map.name())),
+                (
+                    "stored_index",
+                    Value::from(stored.next().map_or(0, |s| s.0)),
+                ),
+                ("direct", Value::from(flags.direct)),
+                ("caustic", Value::from(flags.caustic)),
+                ("power", rgb(*power)),
+            ]),
+            Event::PhotonRoulette {
+                xi,
+                p_diffuse,
+                p_specular,
+                decision,
+                power_before,
+                power_after,
+                fresnel,
+                lobe,
+            } => obj([
+                ("event", Value::from("roulette")),
+                ("xi", num(*xi as f64)),
+                ("p_diffuse", num(*p_diffuse as f64)),
+                ("p_specular", num(*p_specular as f64)),
+                ("decision", Value::from(decision.name())),
+                ("fresnel", num(fresnel.map_or(0.0, |f| f.0) as f64)),
+                ("fresnel_xi", num(fresnel.map_or(0.0, |f| f.1) as f64)),
+                (
+                    "lobe",
+                    Value::from(match lobe {
+                        Some(super::SpecularKind::Reflect) => "reflect",
+                        Some(super::SpecularKind::Refract) => "refract",
+                        None => "none",
+                    }),
+                ),
+                ("power_before", rgb(*power_before)),
+                ("power_after", rgb(*power_after)),
+            ]),
+            Event::PhotonEscaped { bounce } => obj([
+                ("event", Value::from("escaped")),
+                ("bounce", Value::from(*bounce)),
+            ]),
+            Event::PhotonEnded { bounce, reason } => obj([
+                ("event", Value::from("ended")),
+                ("bounce", Value::from(*bounce)),
+                ("reason", Value::from(*reason)),
+            ]),
+            other => obj([("event", Value::from(format!("{other:?}")))]),
+        })
+        .collect();
+    let stored: Vec<Value> = l
+        .stored
+        .iter()
+        .map(|(i, p)| super::dump::photon_json(*i, p))
+        .collect();
+    obj([
+        ("schema_version", Value::from(super::dump::SCHEMA_VERSION)),
+        ("map", Value::from(l.map.name())),
+        ("photon", Value::from(l.id)),
+        ("emitted", Value::from(l.emitted)),
+        ("events", Value::Array(events)),
+        ("stored", Value::Array(stored)),
+    ])
+}
+
+/// A summary of photons `a..b` of a pass: the fates and the energy balance.
+pub struct RangeSummary {
+    /// First and one-past-last emission index.
+    pub range: (u32, u32),
+    /// Photons stored.
+    pub stored: usize,
+    /// The energy ledger per light.
+    pub ledger: Vec<LightLedger>,
+}
+
+/// Traces photons `a..b` of `pass` again and sums where their power went.
+pub fn trace_range(scene: &Scene, pass: &PhotonPass, a: u32, b: u32, seed: u64) -> RangeSummary {
+    let emitters = Emitters::new(scene, pass.kind, pass.emitted);
+    let mut ledger = vec![LightLedger::default(); scene.lights.len()];
+    let mut anomalies = PhotonAnomalies::default();
+    let mut out = Vec::new();
+    for id in a..b {
+        trace_photon(
+            scene,
+            &emitters,
+            pass.kind,
+            id,
+            seed,
+            &mut out,
+            &mut ledger,
+            &mut anomalies,
+            &mut crate::inspect::NoRecord,
+        );
+    }
+    RangeSummary {
+        range: (a, b),
+        stored: out.len(),
+        ledger,
+    }
+}
+
+/// Energy accounting of one light's photons, as lines of text.
+pub fn ledger_text(out: &mut String, k: usize, l: &LightLedger) {
+    let e = l.emitted.element_sum();
+    if l.photons == 0 || e <= 0.0 {
+        return;
+    }
+    let pct = |x: f64| sig(x / e * 100.0);
+    let _ = writeln!(
+        out,
+        "  light {k}: {} photons, emitted {} W",
+        l.photons,
+        super::text::c3(l.emitted.as_vec3())
+    );
+    for (b, a) in l.absorbed.iter().enumerate() {
+        let deaths = l.roulette_deaths.get(b).copied().unwrap_or(0);
+        let _ = writeln!(out, "    bounce {b:>2}: absorbed {:>10} ({:>6}% of emitted), {deaths} photons ended by Russian roulette", sig(a.element_sum()), pct(a.element_sum()));
+    }
+    let _ = writeln!(
+        out,
+        "    escaped: {} ({}%), {} photons",
+        sig(l.escaped.element_sum()),
+        pct(l.escaped.element_sum()),
+        l.escaped_count
+    );
+    if l.truncated.element_sum() > 0.0 {
+        let _ = writeln!(
+            out,
+            "    cut at the bounce limit: {} ({}%)",
+            sig(l.truncated.element_sum()),
+            pct(l.truncated.element_sum())
+        );
+    }
+    let d = l.imbalance().element_sum();
+    let _ = writeln!(
+        out,
+        "    emitted − absorbed − escaped = {} ({}% of emitted); Russian roulette's noise predicts about ±{}%, shrinking as 1/√N",
+        sig(d),
+        pct(d),
+        pct(l.expected_noise())
+    );
+}
+
+/// A range summary as JSON.
+pub fn range_json(r: &RangeSummary) -> Value {
+    let lights: Vec<Value> = r
+        .ledger
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            obj([
+                ("light", Value::from(k)),
+                ("photons", Value::from(l.photons)),
+                ("emitted", dvec3(l.emitted)),
+                (
+                    "absorbed_per_bounce",
+                    Value::Array(l.absorbed.iter().map(|a| dvec3(*a)).collect()),
+                ),
+                (
+                    "roulette_deaths_per_bounce",
+                    Value::from(l.roulette_deaths.clone()),
+                ),
+                ("escaped", dvec3(l.escaped)),
+                ("escaped_photons", Value::from(l.escaped_count)),
+                ("cut", dvec3(l.truncated)),
+                ("imbalance", dvec3(l.imbalance())),
+                ("expected_noise", num(l.expected_noise())),
+            ])
+        })
+        .collect();
+    obj([
+        ("schema_version", Value::from(super::dump::SCHEMA_VERSION)),
+        ("range", Value::from(vec![r.range.0, r.range.1])),
+        ("stored", Value::from(r.stored)),
+        ("lights", Value::Array(lights)),
+    ])
+}
