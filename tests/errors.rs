@@ -239,3 +239,81 @@ fn shipped_scenes_parse() {
             .unwrap_or_else(|e| panic!("{s}: {e}"));
     }
 }
+
+fn run_cmd(args: &[&str]) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_photonscope"))
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    (o.status.code().unwrap_or(-1), stderr)
+}
+
+#[test]
+fn dump_bad_input() {
+    let dir = temp_dir("dumpbad");
+    let scene = dir.join("scene.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    let s = scene.to_str().unwrap();
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let (code, err) = run_cmd(&["dump", s, "--out", o, "--stage", "lighting"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("lighting"));
+    for depth in ["0", "99"] {
+        let (code, err) = run_cmd(&["dump", s, "--out", o, "--depth", depth]);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("--depth"), "{err}");
+    }
+    // A folder that cannot be created: a file is in the way.
+    std::fs::write(dir.join("blocker"), b"x").unwrap();
+    let (code, err) = run_cmd(&[
+        "dump",
+        s,
+        "--out",
+        dir.join("blocker/sub").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("blocker"), "{err}");
+    // The scene has no specular object: the dump works and says the caustic map is empty.
+    let (code, err) = run_cmd(&["dump", s, "--out", o, "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("caustic map is empty"), "{err}");
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains(".partial-")), "{names:?}");
+    assert_eq!(names.len(), 13, "{names:?}");
+}
+
+#[test]
+fn debugger_bad_input() {
+    let dir = temp_dir("dbgbad");
+    let scene = dir.join("scene.json");
+    std::fs::write(&scene, GOOD).unwrap();
+    let s = scene.to_str().unwrap();
+    let (code, err) = run_cmd(&["explain", s, "--pixel", "16,3"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("outside the 16x12 image"), "{err}");
+    let (code, err) = run_cmd(&["explain", s, "--pixel", "3"]);
+    assert_eq!(code, 2, "{err}");
+    let (code, err) = run_cmd(&["trace", s, "--photon", "5000"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("emitted 2000 photons"), "{err}");
+    let (code, err) = run_cmd(&["trace", s, "--photon", "0", "--map", "caustic"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no mirror or glass"), "{err}");
+    let (code, err) = run_cmd(&["query", s, "--at", "0,0"]);
+    assert_eq!(code, 2, "{err}");
+    let (code, err) = run_cmd(&["query", s, "--at", "0,0,0", "--normal", "0,0,0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("zero length"), "{err}");
+    let (code, _) = run_cmd(&[
+        "query", s, "--at", "0,0.01,0", "--normal", "0,1,0", "--json",
+    ]);
+    assert_eq!(code, 0);
+}

@@ -80,7 +80,8 @@ pub struct GatherRecord {
     pub estimator_factor: f32,
     /// Filter normalisation applied (1 for the box filter).
     pub filter_norm: f32,
-    /// Photons within the final r rejected as arriving from behind the surface.
+    /// Photons within the final r rejected as arriving from behind the surface (these
+    /// counts are kept only by recorders that ask for detail).
     pub rejected_behind: u32,
     /// Photons within the final r rejected because their surface normal disagrees.
     pub rejected_normal: u32,

@@ -173,7 +173,9 @@ fn gather<R: Recorder>(
 ) -> Rgb {
     let max_r2 = params.max_radius * params.max_radius;
     let mut rejected: Vec<(f32, Reject)> = Vec::new();
-    let found = if R::ENABLED {
+    // Rejections are counted for explain's table only (DETAIL), not for the dump's
+    // per-pixel record, which must stay cheap.
+    let found = if R::DETAIL {
         map.locate(
             x,
             params.n,

@@ -124,39 +124,74 @@ impl<'a> Run<'a> {
     }
 }
 
-/// Produces every file of the dump, in the order they are listed in the manifest.
+/// A file of the dump and how to make it.
+type Job<'j> = (
+    &'static str,
+    Box<dyn Fn() -> Result<Vec<u8>> + Send + Sync + 'j>,
+);
+
+/// Produces every file of the dump, in the order they are listed in the manifest. The
+/// files are made in parallel; each is a pure function of `run`, so the bytes do not
+/// depend on the number of threads.
 pub fn dump_files(run: &Run, opts: &DumpOptions) -> Result<Vec<(String, Vec<u8>)>> {
+    use rayon::prelude::*;
     let view = View::new(run);
-    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    let view = &view;
+    let mut jobs: Vec<Job> = Vec::new();
     if opts.stages.photons {
-        files.push(("photons.json".into(), photons::json(run, opts).into_bytes()));
-        files.push(("photons.png".into(), photons::picture(run, &view, opts)?));
+        jobs.push((
+            "photons.json",
+            Box::new(move || Ok(photons::json(run, opts).into_bytes())),
+        ));
+        jobs.push((
+            "photons.png",
+            Box::new(move || photons::picture(run, view, opts)),
+        ));
     }
     if opts.stages.kdtree {
-        files.push(("kdtree.json".into(), kdtree::json(run, opts).into_bytes()));
-        files.push(("kdtree.png".into(), kdtree::perspective(run, &view, opts)?));
+        jobs.push((
+            "kdtree.json",
+            Box::new(move || Ok(kdtree::json(run, opts).into_bytes())),
+        ));
+        jobs.push((
+            "kdtree.png",
+            Box::new(move || kdtree::perspective(run, view, opts)),
+        ));
         for (name, a, b) in [
             ("kdtree-xy.png", 0, 1),
             ("kdtree-xz.png", 0, 2),
             ("kdtree-yz.png", 1, 2),
         ] {
-            files.push((name.into(), kdtree::orthographic(run, opts, a, b)?));
+            jobs.push((
+                name,
+                Box::new(move || kdtree::orthographic(run, opts, a, b)),
+            ));
         }
     }
     if opts.stages.gather {
-        files.push(("gather.json".into(), gather::json(run).into_bytes()));
-        files.push(("radius.png".into(), gather::radius(run, &view)?));
-        files.push(("count.png".into(), gather::count(run, &view)?));
-        files.push(("bound.png".into(), gather::bound(run, &view)?));
+        jobs.push((
+            "gather.json",
+            Box::new(move || Ok(gather::json(run).into_bytes())),
+        ));
+        jobs.push(("radius.png", Box::new(move || gather::radius(run, view))));
+        jobs.push(("count.png", Box::new(move || gather::count(run, view))));
+        jobs.push(("bound.png", Box::new(move || gather::bound(run, view))));
     }
-    files.push((
-        "render.png".into(),
-        crate::output::encode_png_rgb8(
-            &run.frame.to_srgb8(run.settings.render.exposure),
-            run.frame.width,
-            run.frame.height,
-        )?,
+    jobs.push((
+        "render.png",
+        Box::new(move || {
+            crate::output::encode_png_rgb8(
+                &run.frame.to_srgb8(run.settings.render.exposure),
+                run.frame.width,
+                run.frame.height,
+            )
+        }),
     ));
+    let made: Vec<Result<(String, Vec<u8>)>> = jobs
+        .par_iter()
+        .map(|(name, make)| make().map(|b| (name.to_string(), b)))
+        .collect();
+    let mut files = made.into_iter().collect::<Result<Vec<_>>>()?;
     let manifest = manifest::json(run, opts, &files);
     files.push(("manifest.json".into(), manifest.into_bytes()));
     Ok(files)
