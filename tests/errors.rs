@@ -317,3 +317,38 @@ fn debugger_bad_input() {
     ]);
     assert_eq!(code, 0);
 }
+
+#[test]
+fn invalid_radiance_is_counted_and_replayable() {
+    // A point light of nearly the largest f32 power a hair above a plane: the direct
+    // term right under it overflows to infinity.
+    let dir = temp_dir("anomaly");
+    let scene = dir.join("hot.json");
+    std::fs::write(
+        &scene,
+        r#"{"camera": {"eye": [0, 1, -1], "look_at": [0, 0, 0], "width": 16, "height": 12},
+            "lights": [{"type": "point", "position": [0, 0.0001, 0], "power": [3.3e38, 3.3e38, 3.3e38]}],
+            "materials": {"white": {"type": "diffuse", "albedo": [0.7, 0.7, 0.7]}},
+            "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "white"}],
+            "photons": {"global": 2000, "caustic": 0}}"#,
+    )
+    .unwrap();
+    let out = dir.join("hot.pfm");
+    let o = Command::new(env!("CARGO_BIN_EXE_photonscope"))
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("NaN, infinite or negative"))
+        .expect("anomaly reported");
+    let cmd = line.split("replay the first: ").nth(1).unwrap();
+    let args: Vec<&str> = cmd.split_whitespace().skip(1).collect();
+    let (code, err) = run_cmd(&args);
+    assert_eq!(code, 0, "{cmd}: {err}");
+}

@@ -81,21 +81,24 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         .collect::<Vec<_>>();
     for (kind, an) in anomalies {
         println!(
-            "warning: {} {} photons had invalid power and were skipped; replay the first: photonscope trace {} --photon {} --map {} {}",
+            "warning: {} {} photons had invalid power and were skipped; replay the first: {}",
             an.count,
             kind.name(),
-            a.scene.scene.display(),
-            an.first.unwrap_or(0),
-            kind.name(),
-            a.scene.to_flags()
+            format!(
+                "photonscope trace {} --photon {} --map {} {}",
+                a.scene.scene.display(),
+                an.first.unwrap_or(0),
+                kind.name(),
+                a.scene.to_flags()
+            )
+            .trim_end()
         );
     }
     if let Some((x, y, k)) = frame.anomalies.first {
         println!(
-            "warning: {} samples were NaN, infinite or negative and count as black; replay the first: photonscope explain {} --pixel {x},{y} --sample {k} {}",
+            "warning: {} samples were NaN, infinite or negative and count as black; replay the first: {}",
             frame.anomalies.count,
-            a.scene.scene.display(),
-            a.scene.to_flags()
+            format!("photonscope explain {} --pixel {x},{y} --sample {k} {}", a.scene.scene.display(), a.scene.to_flags()).trim_end()
         );
     }
     println!("wrote {}", a.out.display());

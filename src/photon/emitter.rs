@@ -21,13 +21,13 @@ use glam::Vec3;
 use std::f32::consts::PI;
 
 /// Splits `total` emission indices into contiguous ranges proportional to `weights`.
-fn ranges(weights: &[f32], total: u64) -> Vec<(u64, u64)> {
-    let sum: f64 = weights.iter().map(|&w| w as f64).sum();
+fn ranges(weights: &[f64], total: u64) -> Vec<(u64, u64)> {
+    let sum: f64 = weights.iter().sum();
     let mut acc = 0.0f64;
     let mut out = Vec::new();
     let mut start = 0u64;
     for &w in weights {
-        acc += w as f64;
+        acc += w;
         let end = if sum > 0.0 {
             ((acc / sum) * total as f64).round() as u64
         } else {
@@ -55,10 +55,10 @@ pub struct GlobalEmitter {
 impl GlobalEmitter {
     /// Distributes `total` photons over the scene's lights by power.
     pub fn new(scene: &Scene, total: u64) -> Self {
-        let w: Vec<f32> = scene
+        let w: Vec<f64> = scene
             .lights
             .iter()
-            .map(|l| l.power().element_sum() / 3.0)
+            .map(|l| l.power().as_dvec3().element_sum() / 3.0)
             .collect();
         GlobalEmitter {
             ranges: ranges(&w, total),
@@ -172,7 +172,7 @@ impl CausticEmitter {
             } else {
                 (sum / (2.0 * PI)).min(1.0)
             };
-            w.push(l.power().element_sum() / 3.0 * reach);
+            w.push(l.power().as_dvec3().element_sum() / 3.0 * reach as f64);
         }
         CausticEmitter {
             targets,
