@@ -1,7 +1,8 @@
 //! Writes scenes/torus-knot.obj, the mesh of scenes/mesh.json: a (2, 3) torus knot
 //! swept by a circular tube, 600 × 24 segments = 28,800 triangles.
 //!
-//! Run with `cargo run --release --example torus_knot`.
+//! Run with `cargo run --release --example torus_knot`; `-- ALONG AROUND FILE` makes
+//! other sizes (`-- 2084 24 /tmp/knot100k.obj` has 100,032 triangles).
 
 use glam::Vec3;
 use std::f32::consts::TAU;
@@ -15,7 +16,11 @@ fn knot(t: f32) -> Vec3 {
 }
 
 fn main() -> std::io::Result<()> {
-    let (along, around, tube) = (600usize, 24usize, 0.38f32);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let along: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(600);
+    let around: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(24);
+    let file = args.get(2).cloned().unwrap_or_else(|| "scenes/torus-knot.obj".into());
+    let tube = 0.38f32;
     let mut obj =
         String::from("# (2,3) torus knot, written by photonscope's examples/torus_knot.rs\n");
     for i in 0..along {
@@ -37,5 +42,5 @@ fn main() -> std::io::Result<()> {
             let _ = writeln!(obj, "f {a} {b} {c}\nf {a} {c} {d}");
         }
     }
-    std::fs::write("scenes/torus-knot.obj", obj)
+    std::fs::write(file, obj)
 }
