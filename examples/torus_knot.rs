@@ -19,7 +19,10 @@ fn main() -> std::io::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let along: usize = args.first().and_then(|a| a.parse().ok()).unwrap_or(600);
     let around: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(24);
-    let file = args.get(2).cloned().unwrap_or_else(|| "scenes/torus-knot.obj".into());
+    let file = args
+        .get(2)
+        .cloned()
+        .unwrap_or_else(|| "scenes/torus-knot.obj".into());
     let tube = 0.38f32;
     let mut obj =
         String::from("# (2,3) torus knot, written by photonscope's examples/torus_knot.rs\n");

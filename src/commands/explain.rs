@@ -20,6 +20,9 @@ use crate::Silent;
 use glam::Vec3;
 use std::fmt::Write;
 
+/// Named files to write.
+type Files = Vec<(String, Vec<u8>)>;
+
 fn maps_for_debugging(scene: &Scene, settings: &Settings) -> PhotonMaps {
     build_maps(
         scene,
@@ -140,75 +143,73 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the output folder", e))?;
     }
     let k = kind(a.map);
-    let (text, files) =
-        a.scene
-            .with_threads(|| -> Result<(String, Vec<(String, Vec<u8>)>)> {
-                let maps = maps_for_debugging(&scene, &settings);
-                let ctx = Context::new(&scene, &settings, &maps);
-                let params = match k {
-                    MapKind::Global => ctx.global,
-                    MapKind::Caustic => ctx.caustic,
+    let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
+        let maps = maps_for_debugging(&scene, &settings);
+        let ctx = Context::new(&scene, &settings, &maps);
+        let params = match k {
+            MapKind::Global => ctx.global,
+            MapKind::Caustic => ctx.caustic,
+        };
+        let (p, normal, uses) = match a.pixel {
+            Some((x, y)) => {
+                let mut rec = PixelGatherRecorder::default();
+                render_pixel(
+                    &ctx,
+                    x,
+                    y,
+                    &mut Scratch::default(),
+                    &mut PixelAnomalies::default(),
+                    &mut rec,
+                );
+                let g = rec.best.ok_or_else(|| {
+                    Error::input(format!(
+                        "pixel {x},{y} reaches no diffuse surface: there is no gather to show"
+                    ))
+                })?;
+                (g.p, Some(g.n), params.use_photons)
+            }
+            None => {
+                let p = Vec3::from_array(a.at.unwrap_or_default());
+                let n = match a.normal {
+                    Some(n) => Some(
+                        Vec3::from_array(n)
+                            .try_normalize()
+                            .ok_or_else(|| Error::input("--normal must not have zero length"))?,
+                    ),
+                    None => None,
                 };
-                let (p, normal, uses) = match a.pixel {
-                    Some((x, y)) => {
-                        let mut rec = PixelGatherRecorder::default();
-                        render_pixel(
-                            &ctx,
-                            x,
-                            y,
-                            &mut Scratch::default(),
-                            &mut PixelAnomalies::default(),
-                            &mut rec,
-                        );
-                        let g = rec.best.ok_or_else(|| {
-                            Error::input(format!(
-                            "pixel {x},{y} reaches no diffuse surface: there is no gather to show"
-                        ))
-                        })?;
-                        (g.p, Some(g.n), params.use_photons)
-                    }
-                    None => {
-                        let p = Vec3::from_array(a.at.unwrap_or_default());
-                        let n = match a.normal {
-                            Some(n) => {
-                                Some(Vec3::from_array(n).try_normalize().ok_or_else(|| {
-                                    Error::input("--normal must not have zero length")
-                                })?)
-                            }
-                            None => None,
-                        };
-                        (p, n, crate::photon::Use::All)
-                    }
-                };
-                let st = stage(&maps, k);
-                let q = run_query(st, k, p, normal, params.n, params.max_radius, uses);
-                let names = Names {
-                    scene: &scene,
-                    maps: &maps,
-                };
-                let mut text = if a.json {
-                    json::to_text(&query_json(&q, &names))
-                } else {
-                    query_text(&q, st, &names)
-                };
-                let files = if a.out.is_some() {
-                    pictures(&q, st)?
-                } else {
-                    Vec::new()
-                };
-                if !a.json && st.map.is_empty() {
-                    let _ = writeln!(
-                        text,
-                        "the {} map is empty{}",
-                        k.name(),
-                        st.note
-                            .clone()
-                            .map(|n| format!(": {n}"))
-                            .unwrap_or_default()
-                    );
-                }
-                Ok((text, files))
-            })??;
+                (p, n, crate::photon::Use::All)
+            }
+        };
+        let st = stage(&maps, k);
+        let q = run_query(st, k, p, normal, params.n, params.max_radius, uses);
+        let names = Names {
+            scene: &scene,
+            maps: &maps,
+        };
+        let mut text = if a.json {
+            json::to_text(&query_json(&q, &names))
+        } else {
+            query_text(&q, st, &names)
+        };
+        let files = if a.out.is_some() {
+            pictures(&q, st)?
+        } else {
+            Vec::new()
+        };
+        if !a.json && st.map.is_empty() {
+            let _ = writeln!(
+                text,
+                "the {} map is empty{}",
+                k.name(),
+                st.note
+                    .clone()
+                    .map(|n| format!(": {n}"))
+                    .unwrap_or_default()
+            );
+        }
+        Ok((text, files))
+    })??;
     if let Some(dir) = &a.out {
         for (name, bytes) in &files {
             write_atomic(&dir.join(name), bytes)?;
