@@ -86,37 +86,69 @@ fn point_light_over_plane_photon_estimate() {
         "{stored} stored, {want} expected"
     );
     let k = 4000;
-    let params = GatherParams {
-        n: k,
-        max_radius: 1.0,
-        estimator: Estimator::Unbiased,
-        filter: Filter::Box,
-        use_photons: Use::All,
-    };
     let m = &scene.materials[0];
     let mut heap = NearestHeap::new();
-    // Relative noise 1/√4000 = 1.6%: 5% is three standard deviations. The points lie
-    // at most 1.5 from the centre, more than 8 from the quad's edge, and the
-    // density's curvature over r adds well under 1%.
-    for x in grid(1.5, 3) {
-        let got = radiance_estimate(
+    let estimate = |x: Vec3, params: &GatherParams, heap: &mut NearestHeap| {
+        radiance_estimate(
             &maps.global.map,
             MapKind::Global,
             x,
             Vec3::Y,
             Vec3::Y,
             m,
-            &params,
-            &mut heap,
+            params,
+            heap,
             &mut NoRecord,
-        );
-        let want = plane_radiance(x);
-        let err = (got.x - want).abs() / want;
+        )
+        .x
+    };
+    // Relative noise 1/√4000 = 1.6%: 5% is three standard deviations. The points lie
+    // at most 1.5 from the centre, more than 8 from the quad's edge, and the
+    // density's curvature over r adds well under 1%. The cone and Gaussian filters
+    // weigh the same photons differently; normalised, they estimate the same density
+    // (their (k−1)/k correction overshoots by under 0.8/k, nothing at this k).
+    for filter in [Filter::Box, Filter::Cone, Filter::Gaussian] {
+        let params = GatherParams {
+            n: k,
+            max_radius: 1.0,
+            estimator: Estimator::Unbiased,
+            filter,
+            use_photons: Use::All,
+        };
+        for x in grid(1.5, 3) {
+            let got = estimate(x, &params, &mut heap);
+            let want = plane_radiance(x);
+            let err = (got - want).abs() / want;
+            assert!(
+                err < 0.05,
+                "{filter:?} at {x}: {got} vs {want} ({:.2}%)",
+                err * 100.0
+            );
+        }
+    }
+    // The k/(k − 1) bias (García et al. 2012), measured: with k = 10 the plain estimate
+    // is high by 10/9 on average and the unbiased one is not. Each estimate has a
+    // relative noise of about 1/√(k − 2) = 35%; the 441 points lie 0.03 apart, ten gather
+    // radii, so they are independent and their mean is good to 1.7%: 5% is three of
+    // those, and the two expected means are 6.5 of them apart.
+    let pts = grid(0.3, 10);
+    for (estimator, want) in [(Estimator::Jensen, 10.0 / 9.0), (Estimator::Unbiased, 1.0)] {
+        let params = GatherParams {
+            n: 10,
+            max_radius: 1.0,
+            estimator,
+            filter: Filter::Box,
+            use_photons: Use::All,
+        };
+        let mean_ratio: f64 = pts
+            .iter()
+            .map(|&x| (estimate(x, &params, &mut heap) / plane_radiance(x)) as f64)
+            .sum::<f64>()
+            / pts.len() as f64;
+        eprintln!("{estimator:?}: mean ratio {mean_ratio:.4} (expected {want:.4})");
         assert!(
-            err < 0.05,
-            "at {x}: {} vs {want} ({:.2}%)",
-            got.x,
-            err * 100.0
+            (mean_ratio - want).abs() < 0.05,
+            "{estimator:?}: mean ratio {mean_ratio}, expected {want}"
         );
     }
 }
@@ -201,4 +233,57 @@ fn closed_sphere_indirect_radiance_is_uniform() {
             err * 100.0
         );
     }
+}
+
+const AREA: &str = r#"{
+  "camera": {"eye": [0, 5, -5], "look_at": [0, 0, 0]},
+  "lights": [{"type": "area", "corner": [-0.5, 1, -0.25], "edge_u": [1, 0, 0], "edge_v": [0, 0, 0.5], "radiance": [3, 3, 3]}],
+  "materials": {"grey": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+  "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "grey"}],
+  "photons": {"global": 0, "caustic": 0},
+  "render": {"shadow_rays": 4096}
+}"#;
+
+/// Form factor from a point to an a × b rectangle parallel to it at height c, the point
+/// below one corner (the standard closed form for parallel rectangles).
+fn corner_form_factor(a: f64, b: f64, c: f64) -> f64 {
+    let (x, y) = (a / c, b / c);
+    let (sx, sy) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());
+    (x / sx * (y / sx).atan() + y / sy * (x / sy).atan()) / (2.0 * std::f64::consts::PI)
+}
+
+#[test]
+fn area_light_direct_term_matches_the_form_factor() {
+    let (scene, settings) = scene_from("area.json", AREA);
+    let m = &scene.materials[0];
+    let mut s = Sampler::new(2, Stream::Pixel, 0, 0);
+    // Directly below the centre of the 1 × 0.5 light at height 1: four corner
+    // rectangles of 0.5 × 0.25. E = π L F and the reflected radiance is ρ/π E.
+    let f = 4.0 * corner_form_factor(0.5, 0.25, 1.0);
+    let want = 0.5 / std::f64::consts::PI * std::f64::consts::PI * 3.0 * f;
+    let got = direct_light(
+        &scene,
+        Vec3::ZERO,
+        Vec3::Y,
+        Vec3::Y,
+        m,
+        settings.render.shadow_rays,
+        &mut s,
+        &mut NoRecord,
+    );
+    // 4096 stratified samples of a smooth integrand: well under 0.5%.
+    let err = (got.x as f64 - want).abs() / want;
+    assert!(err < 0.005, "{} vs {want} ({:.3}%)", got.x, err * 100.0);
+    // Behind the light (above it) nothing arrives: the light is one-sided.
+    let above = direct_light(
+        &scene,
+        Vec3::new(0.0, 2.0, 0.0),
+        Vec3::NEG_Y,
+        Vec3::NEG_Y,
+        m,
+        64,
+        &mut s,
+        &mut NoRecord,
+    );
+    assert_eq!(above, Vec3::ZERO);
 }
