@@ -132,7 +132,8 @@ pub struct TraceArgs {
 #[derive(Debug, Args)]
 pub struct QueryArgs {
     /// Flags shared by every command that renders (--gather and --radius set n and the
-    /// maximum radius of the search).
+    /// maximum radius of a global-map search; --caustic-gather and --caustic-radius
+    /// those of a caustic-map search).
     #[command(flatten)]
     pub scene: SceneArgs,
     /// The query point X,Y,Z.

@@ -2,7 +2,7 @@
 //! rendered pixel, query's result is the renderer's search, trace's photons are the
 //! stored ones; and their JSON is snapshot-tested.
 
-use crate::common::{repo, shipped};
+use crate::common::shipped;
 use crate::snapshots::snap;
 use glam::Vec3;
 use photonscope::inspect::dump::settings_json;
@@ -13,7 +13,7 @@ use photonscope::inspect::text::Names;
 use photonscope::inspect::trace::{life_json, trace_one, trace_range};
 use photonscope::photon::{build_maps, BuildOptions, MapKind, NearestHeap, NoSearchRecord, Use};
 use photonscope::render::{render_frame, Context};
-use photonscope::{Method, Settings, Silent};
+use photonscope::{Method, PhotonMaps, Scene, Settings, Silent};
 
 /// Snapshot names used by this module.
 pub fn snapshot_names() -> Vec<String> {
@@ -41,6 +41,14 @@ const TRACED: [(&str, &str, u32); 3] = [
     ("caustic", "global", 11),
 ];
 
+/// A shipped scene at 64×48 with 400 photons per map, and its debugger maps.
+fn setup(scene: &str) -> (Scene, Settings, PhotonMaps) {
+    let (sc, mut settings) = shipped(&format!("{scene}.json"));
+    small(&mut settings);
+    let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
+    (sc, settings, maps)
+}
+
 fn small(settings: &mut Settings) {
     settings.render.width = 64;
     settings.render.height = 48;
@@ -59,15 +67,7 @@ fn explain_radiance_equals_rendered_pixel_for_every_method() {
             settings.render.spp = 2;
             settings.render.method = method;
             settings.photons.final_gather = if method == Method::Jensen { 4 } else { 0 };
-            let maps = build_maps(
-                &sc,
-                &settings,
-                BuildOptions {
-                    keep_traced: true,
-                    all_maps: true,
-                },
-                &Silent,
-            );
+            let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
             let ctx = Context::new(&sc, &settings, &maps);
             let frame = render_frame(&ctx, &Silent);
             for y in 0..18 {
@@ -92,15 +92,7 @@ fn render_maps_equal_debugger_maps() {
     let (sc, mut settings) = shipped("cornell.json");
     small(&mut settings);
     let plain = build_maps(&sc, &settings, BuildOptions::default(), &Silent);
-    let kept = build_maps(
-        &sc,
-        &settings,
-        BuildOptions {
-            keep_traced: true,
-            all_maps: true,
-        },
-        &Silent,
-    );
+    let kept = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
     assert_eq!(plain.global.map.photons(), kept.global.map.photons());
 }
 
@@ -109,15 +101,7 @@ fn query_equals_the_plain_search() {
     let (sc, mut settings) = shipped("cornell.json");
     small(&mut settings);
     settings.photons.global = 20_000;
-    let maps = build_maps(
-        &sc,
-        &settings,
-        BuildOptions {
-            keep_traced: true,
-            all_maps: true,
-        },
-        &Silent,
-    );
+    let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
     let map = &maps.global.map;
     let mut heap = NearestHeap::new();
     for (i, p) in maps.global.pass.photons.iter().step_by(997).enumerate() {
@@ -148,17 +132,7 @@ fn query_equals_the_plain_search() {
 
 #[test]
 fn traced_photons_are_the_stored_photons() {
-    let (sc, mut settings) = shipped("caustic.json");
-    small(&mut settings);
-    let maps = build_maps(
-        &sc,
-        &settings,
-        BuildOptions {
-            keep_traced: true,
-            all_maps: true,
-        },
-        &Silent,
-    );
+    let (sc, settings, maps) = setup("caustic");
     for stage in [&maps.global, &maps.caustic] {
         for id in 0..stage.pass.emitted as u32 {
             let life = trace_one(&sc, &stage.pass, id, settings.photons.seed);
@@ -183,17 +157,7 @@ fn traced_photons_are_the_stored_photons() {
 #[test]
 fn explain_trace_and_query_snapshots() {
     for (scene, (x, y)) in EXPLAINED {
-        let (sc, mut settings) = shipped(&format!("{scene}.json"));
-        small(&mut settings);
-        let maps = build_maps(
-            &sc,
-            &settings,
-            BuildOptions {
-                keep_traced: true,
-                all_maps: true,
-            },
-            &Silent,
-        );
+        let (sc, settings, maps) = setup(scene);
         let ctx = Context::new(&sc, &settings, &maps);
         let e = explain_pixel(&ctx, x, y);
         let names = Names {
@@ -206,17 +170,7 @@ fn explain_trace_and_query_snapshots() {
         );
     }
     for (scene, map, id) in TRACED {
-        let (sc, mut settings) = shipped(&format!("{scene}.json"));
-        small(&mut settings);
-        let maps = build_maps(
-            &sc,
-            &settings,
-            BuildOptions {
-                keep_traced: true,
-                all_maps: true,
-            },
-            &Silent,
-        );
+        let (sc, settings, maps) = setup(scene);
         let stage = if map == "global" {
             &maps.global
         } else {
@@ -232,17 +186,7 @@ fn explain_trace_and_query_snapshots() {
             &to_text(&life_json(&life, &names)),
         );
     }
-    let (sc, mut settings) = shipped("cornell.json");
-    small(&mut settings);
-    let maps = build_maps(
-        &sc,
-        &settings,
-        BuildOptions {
-            keep_traced: true,
-            all_maps: true,
-        },
-        &Silent,
-    );
+    let (sc, _, maps) = setup("cornell");
     let names = Names {
         scene: &sc,
         maps: &maps,
@@ -257,17 +201,7 @@ fn explain_trace_and_query_snapshots() {
         Use::IndirectOnly,
     );
     snap("query-cornell-pixel", &to_text(&query_json(&q, &names)));
-    let (sc, mut settings) = shipped("caustic.json");
-    small(&mut settings);
-    let maps = build_maps(
-        &sc,
-        &settings,
-        BuildOptions {
-            keep_traced: true,
-            all_maps: true,
-        },
-        &Silent,
-    );
+    let (sc, _, maps) = setup("caustic");
     let names = Names {
         scene: &sc,
         maps: &maps,
@@ -282,5 +216,4 @@ fn explain_trace_and_query_snapshots() {
         Use::All,
     );
     snap("query-caustic-point", &to_text(&query_json(&q, &names)));
-    let _ = repo();
 }

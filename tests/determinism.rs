@@ -14,15 +14,7 @@ fn render_bytes(method: Method, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {
     settings.photons.global = 20_000;
     settings.photons.caustic = 20_000;
     with_threads(threads, || {
-        let maps = build_maps(
-            &scene,
-            &settings,
-            BuildOptions {
-                keep_traced: true,
-                all_maps: true,
-            },
-            &Silent,
-        );
+        let maps = build_maps(&scene, &settings, BuildOptions::DEBUG, &Silent);
         let frame = render_frame(&Context::new(&scene, &settings, &maps), &Silent);
         let photons = maps
             .global
@@ -46,5 +38,27 @@ fn one_and_two_threads_give_identical_images_and_photons() {
         assert!(a == b, "{method:?}: images differ");
         assert!(pa == pb, "{method:?}: photons differ");
         assert!(!pa.is_empty());
+    }
+}
+
+#[test]
+fn dumps_are_identical_with_one_and_two_threads() {
+    use photonscope::inspect::dump::{dump_files, DumpOptions, Run};
+    let (scene, mut settings) = shipped("caustic.json");
+    settings.render.width = 40;
+    settings.render.height = 30;
+    settings.photons.global = 3000;
+    settings.photons.caustic = 3000;
+    let files = |t| {
+        with_threads(t, || {
+            let run = Run::new(&scene, &settings, &Silent);
+            dump_files(&run, &DumpOptions::default()).unwrap()
+        })
+    };
+    let (a, b) = (files(1), files(2));
+    assert_eq!(a.len(), 13);
+    for ((na, ba), (nb, bb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(ba == bb, "{na} differs between 1 and 2 threads");
     }
 }

@@ -278,7 +278,7 @@ fn dump_bad_input() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("blocker"), "{err}");
     // The scene has no specular object: the dump works and says the caustic map is empty.
-    let (code, err) = run_cmd(&["dump", s, "--out", o, "--quiet"]);
+    let (code, err) = run_cmd(&["dump", s, "--out", o]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("caustic map is empty"), "{err}");
     let names: Vec<String> = std::fs::read_dir(&out)

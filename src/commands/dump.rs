@@ -33,7 +33,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
     })??;
     let (files, caustic_note, caustic_stored) = files;
     write_all(&a.out, &files)?;
-    if caustic_stored == 0 {
+    if caustic_stored == 0 && !a.scene.quiet {
         eprintln!(
             "photonscope: note: the caustic map is empty ({}); the dump lists it with no photons",
             caustic_note.unwrap_or_else(|| "no photon was stored".into())

@@ -24,15 +24,7 @@ use std::fmt::Write;
 type Files = Vec<(String, Vec<u8>)>;
 
 fn maps_for_debugging(scene: &Scene, settings: &Settings) -> PhotonMaps {
-    build_maps(
-        scene,
-        settings,
-        BuildOptions {
-            keep_traced: true,
-            all_maps: true,
-        },
-        &Silent,
-    )
+    build_maps(scene, settings, BuildOptions::DEBUG, &Silent)
 }
 
 fn check_pixel(settings: &Settings, (x, y): (u32, u32)) -> Result<()> {
@@ -55,28 +47,38 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             a.sample, settings.render.spp
         )));
     }
-    let text = a.scene.with_threads(|| {
-        let maps = maps_for_debugging(&scene, &settings);
-        let ctx = Context::new(&scene, &settings, &maps);
-        let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
-        let names = Names { scene: &scene, maps: &maps };
-        if a.json {
-            json::to_text(&to_json(&e, a.sample as usize, &names, settings_json(&settings)))
-        } else {
-            let r = &settings.render;
-            let header = format!(
-                "photonscope explain {} --pixel {},{}: method {}, {}x{} pixels, {} samples per pixel",
+    let text =
+        a.scene.with_threads(|| {
+            let maps = maps_for_debugging(&scene, &settings);
+            let ctx = Context::new(&scene, &settings, &maps);
+            let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
+            let names = Names {
+                scene: &scene,
+                maps: &maps,
+            };
+            if a.json {
+                json::to_text(&to_json(
+                    &e,
+                    a.sample as usize,
+                    &names,
+                    settings_json(&settings),
+                ))
+            } else {
+                let r = &settings.render;
+                let header =
+                    format!(
+                "photonscope explain {} --pixel {},{}: method {}, {}x{} pixels, {} per pixel",
                 scene.path.display(),
                 a.pixel.0,
                 a.pixel.1,
                 r.method.name(),
                 r.width,
                 r.height,
-                r.spp
+                if r.spp == 1 { "1 sample".to_string() } else { format!("{} samples", r.spp) }
             );
-            to_text(&e, a.sample as usize, &names, a.rows, &header)
-        }
-    })?;
+                to_text(&e, a.sample as usize, &names, a.rows, &header)
+            }
+        })?;
     print!("{text}");
     Ok(())
 }

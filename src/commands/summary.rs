@@ -1,6 +1,7 @@
 //! The closing summary of a render: what each photon map holds, where the light's
 //! power went, and how long each stage took.
 
+use crate::inspect::text::sig;
 use crate::photon::{MapStage, PhotonMaps};
 use crate::scene::Scene;
 use glam::DVec3;
@@ -9,20 +10,6 @@ use std::fmt::Write;
 /// Formats an RGB power as `[r, g, b]` with 4 significant digits.
 pub fn rgb(v: DVec3) -> String {
     format!("[{}, {}, {}]", sig(v.x), sig(v.y), sig(v.z))
-}
-
-/// A number with 4 significant digits, without exponent for everyday magnitudes.
-pub fn sig(x: f64) -> String {
-    if x == 0.0 {
-        return "0".into();
-    }
-    let mag = x.abs().log10().floor() as i32;
-    if (-3..6).contains(&mag) {
-        let decimals = (3 - mag).max(0) as usize;
-        format!("{x:.decimals$}")
-    } else {
-        format!("{x:.3e}")
-    }
 }
 
 fn map_line(name: &str, m: &MapStage) -> String {

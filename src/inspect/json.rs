@@ -13,7 +13,7 @@ pub const SIGNIFICANT_DIGITS: usize = 6;
 /// which a dump must never hold, become 0 (the renderer counts them elsewhere).
 pub fn num(x: f64) -> Value {
     if !x.is_finite() {
-        return Value::from(0.0);
+        return Value::from(0);
     }
     let s = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x);
     let r: f64 = s.parse().unwrap_or(0.0);
@@ -116,7 +116,7 @@ mod tests {
     fn rounding_and_non_finite() {
         assert_eq!(num(1.0 / 3.0), Value::from(0.333333));
         assert_eq!(num(123456789.0), Value::from(123457000i64));
-        assert_eq!(num(f64::NAN), Value::from(0.0));
+        assert_eq!(num(f64::NAN), Value::from(0));
         assert_eq!(num(2.0), Value::from(2));
         let t = to_text(&obj([
             ("a", Value::from(vec![1, 2])),

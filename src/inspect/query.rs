@@ -208,8 +208,9 @@ pub fn to_text(q: &Query, stage: &MapStage, names: &Names) -> String {
             Step::Prune { node, delta2, r2 } => {
                 let _ = writeln!(
                     out,
-                    "  prune node {node} and its subtree of {} photons: plane distance² {} ≥ r² {}",
+                    "  prune node {node} and its subtree of {} photon{}: plane distance² {} ≥ r² {}",
                     subtree_size(node, stage.map.len()),
+                    if subtree_size(node, stage.map.len()) == 1 { "" } else { "s" },
                     sig(delta2 as f64),
                     sig(r2 as f64)
                 );
@@ -383,7 +384,8 @@ pub fn to_json(q: &Query, names: &Names) -> Value {
         ("schema_version", Value::from(super::dump::SCHEMA_VERSION)),
         ("map", Value::from(q.map.name())),
         ("point", vec3(q.p)),
-        ("normal", q.normal.map_or(Value::from(false), vec3)),
+        ("has_normal", Value::from(q.normal.is_some())),
+        ("normal", vec3(q.normal.unwrap_or_default())),
         ("n", Value::from(q.n)),
         ("max_radius", num(q.max_radius as f64)),
         (

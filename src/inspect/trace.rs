@@ -286,7 +286,7 @@ pub fn life_json(l: &PhotonLife, names: &Names) -> Value {
     obj([
         ("schema_version", Value::from(super::dump::SCHEMA_VERSION)),
         ("map", Value::from(l.map.name())),
-        ("photon", Value::from(l.id)),
+        ("emission", Value::from(l.id)),
         ("emitted", Value::from(l.emitted)),
         ("events", Value::Array(events)),
         ("stored", Value::Array(stored)),
@@ -344,7 +344,13 @@ pub fn ledger_text(out: &mut String, k: usize, l: &LightLedger) {
     );
     for (b, a) in l.absorbed.iter().enumerate() {
         let deaths = l.roulette_deaths.get(b).copied().unwrap_or(0);
-        let _ = writeln!(out, "    bounce {b:>2}: absorbed {:>10} ({:>6}% of emitted), {deaths} photons ended by Russian roulette", sig(a.element_sum()), pct(a.element_sum()));
+        let _ = writeln!(
+            out,
+            "    bounce {b:>2}: absorbed {:>10} ({:>6}% of emitted), {deaths} {} ended by Russian roulette",
+            sig(a.element_sum()),
+            pct(a.element_sum()),
+            if deaths == 1 { "photon" } else { "photons" }
+        );
     }
     let _ = writeln!(
         out,
@@ -364,7 +370,7 @@ pub fn ledger_text(out: &mut String, k: usize, l: &LightLedger) {
     let d = l.imbalance().element_sum();
     let _ = writeln!(
         out,
-        "    emitted − absorbed − escaped = {} ({}% of emitted); Russian roulette's noise predicts about ±{}%, shrinking as 1/√N",
+        "    emitted − absorbed − escaped − cut = {} ({}% of emitted); Russian roulette's noise predicts about ±{}%, shrinking as 1/√N",
         sig(d),
         pct(d),
         pct(l.expected_noise())

@@ -91,6 +91,14 @@ pub struct BuildOptions {
     pub all_maps: bool,
 }
 
+impl BuildOptions {
+    /// What the dumps and debugger commands build: both maps, traced photons kept.
+    pub const DEBUG: BuildOptions = BuildOptions {
+        keep_traced: true,
+        all_maps: true,
+    };
+}
+
 /// Converts a traced photon into the compact stored record.
 pub fn compact(p: &TracedPhoton) -> Photon {
     Photon::new(p.p, p.power, p.wi, p.n, p.flags)

@@ -30,7 +30,15 @@ pub fn node_json(n: &NodeInfo, photon: Option<u32>) -> Value {
         ("index", Value::from(n.index)),
         ("depth", Value::from(n.depth)),
         ("axis", Value::from(axis_name(n.axis))),
-        ("split", num(n.split as f64)),
+        // A leaf splits nothing: its split is written as 0.
+        (
+            "split",
+            num(if n.axis.is_some() {
+                n.split as f64
+            } else {
+                0.0
+            }),
+        ),
         ("photon", Value::from(photon.map_or(-1, |p| p as i64))),
         ("cell", cell_json(&n.cell)),
     ])
@@ -39,7 +47,9 @@ pub fn node_json(n: &NodeInfo, photon: Option<u32>) -> Value {
 /// The summary of a tree: size, depth, and how balanced it is.
 pub fn tree_summary(m: &MapStage, nodes: &[NodeInfo]) -> Value {
     let n = nodes.len();
-    let depth = m.map.depth();
+    // The depth measured on the nodes, against the least depth any binary tree of n
+    // nodes can have, ⌊log2 n⌋ + 1: equal for a balanced tree.
+    let depth = nodes.iter().map(|x| x.depth + 1).max().unwrap_or(0);
     let optimal = usize::BITS - n.leading_zeros();
     let mut levels = vec![0u64; depth as usize];
     let (mut min_leaf, mut max_leaf, mut leaves) = (u32::MAX, 0, 0);

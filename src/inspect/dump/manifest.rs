@@ -45,9 +45,9 @@ pub fn settings_json(s: &Settings) -> Value {
     ])
 }
 
-/// manifest.json, listing `files` (written before it) and itself.
+/// manifest.json, listing `files` (every other file of the dump).
 pub fn json(run: &Run, opts: &DumpOptions, files: &[(String, Vec<u8>)]) -> String {
-    let mut list: Vec<Value> = files
+    let list: Vec<Value> = files
         .iter()
         .map(|(n, b)| {
             obj([
@@ -56,10 +56,6 @@ pub fn json(run: &Run, opts: &DumpOptions, files: &[(String, Vec<u8>)]) -> Strin
             ])
         })
         .collect();
-    list.push(obj([
-        ("name", Value::from("manifest.json")),
-        ("bytes", Value::from("this file")),
-    ]));
     let v = obj([
         ("schema_version", Value::from(super::SCHEMA_VERSION)),
         (

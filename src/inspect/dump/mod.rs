@@ -102,15 +102,7 @@ pub struct Run<'a> {
 impl<'a> Run<'a> {
     /// Runs the pipeline once, keeping what the dumps need.
     pub fn new(scene: &'a Scene, settings: &'a Settings, progress: &dyn Progress) -> Self {
-        let maps = build_maps(
-            scene,
-            settings,
-            BuildOptions {
-                keep_traced: true,
-                all_maps: true,
-            },
-            progress,
-        );
+        let maps = build_maps(scene, settings, BuildOptions::DEBUG, progress);
         let ctx = Context::new(scene, settings, &maps);
         let (frame, recs) = render_frame_with(&ctx, PixelGatherRecorder::default, progress);
         let pixels = recs.into_iter().map(|r| r.best).collect();

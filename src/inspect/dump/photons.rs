@@ -71,7 +71,7 @@ fn map_json(m: &MapStage, per_light: Vec<u64>, opts: &DumpOptions) -> Value {
             Value::from(if every == 1 {
                 "all stored photons, in emission order".to_string()
             } else {
-                format!("every {every}th stored photon, in emission order (more than dump_limit are stored)")
+                format!("every k-th stored photon with k = {every}, in emission order (more than dump_limit are stored)")
             }),
         ),
     ]);
@@ -131,6 +131,9 @@ pub fn picture(run: &Run, view: &View, opts: &DumpOptions) -> Result<Vec<u8>> {
             let Some((x, y, _)) = view.project(p.p) else {
                 continue;
             };
+            if x < 0.0 || y < 0.0 || x >= c.width() as f32 || y >= c.height() as f32 {
+                continue;
+            }
             let seen = visible(run, p.p);
             if !seen && !opts.show_hidden {
                 continue;
