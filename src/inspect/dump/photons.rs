@@ -117,17 +117,23 @@ pub fn visible(run: &Run, p: glam::Vec3) -> bool {
     }
 }
 
-/// photons.png: every stored photon projected onto the view over the dimmed render;
+/// At most this many photons of a map are drawn; beyond it every k-th is, which keeps
+/// the density pattern and stops the picture from saturating.
+pub const MAX_DRAWN: usize = 30_000;
+
+/// photons.png: the stored photons projected onto the view over the dimmed render;
 /// global photons as dots, caustic photons as crosses, in the colour of their power.
 pub fn picture(run: &Run, view: &View, opts: &DumpOptions) -> Result<Vec<u8>> {
     let mut c = view.canvas()?;
     let s = view.scale() as i32;
     let mut counts = [0usize; 2];
+    let mut strides = [1usize; 2];
     for (k, m) in [&run.maps.global, &run.maps.caustic]
         .into_iter()
         .enumerate()
     {
-        for p in &m.pass.photons {
+        strides[k] = stride(m.pass.photons.len(), MAX_DRAWN);
+        for p in m.pass.photons.iter().step_by(strides[k]) {
             let Some((x, y, _)) = view.project(p.p) else {
                 continue;
             };
@@ -139,14 +145,10 @@ pub fn picture(run: &Run, view: &View, opts: &DumpOptions) -> Result<Vec<u8>> {
                 continue;
             }
             let col = power_colour(p.power);
-            let alpha = if seen {
-                if k == 0 {
-                    150
-                } else {
-                    220
-                }
-            } else {
-                45
+            let alpha = match (seen, k) {
+                (false, _) => 45,
+                (true, 0) => 170,
+                (true, _) => 230,
             };
             if k == 0 {
                 c.dot(x as i32, y as i32, (s / 3).max(0), col.alpha(alpha));
@@ -156,8 +158,15 @@ pub fn picture(run: &Run, view: &View, opts: &DumpOptions) -> Result<Vec<u8>> {
             counts[k] += seen as usize;
         }
     }
+    let shown = |k: usize| {
+        if strides[k] > 1 {
+            format!(", 1 IN {} DRAWN", strides[k])
+        } else {
+            String::new()
+        }
+    };
     c.label(
-        &format!("GLOBAL MAP: {} VISIBLE DOTS", counts[0]),
+        &format!("GLOBAL MAP: {} VISIBLE DOTS{}", counts[0], shown(0)),
         6,
         6,
         1,
@@ -166,7 +175,7 @@ pub fn picture(run: &Run, view: &View, opts: &DumpOptions) -> Result<Vec<u8>> {
     let caustic = if run.maps.caustic.stored == 0 {
         "CAUSTIC MAP: EMPTY".to_string()
     } else {
-        format!("CAUSTIC MAP: {} VISIBLE CROSSES", counts[1])
+        format!("CAUSTIC MAP: {} VISIBLE CROSSES{}", counts[1], shown(1))
     };
     c.label(&caustic, 6, 18, 1, WHITE);
     c.to_png()
