@@ -1,11 +1,14 @@
 //! photonscope's kd-tree and pipeline measured side by side with kiddo, in one process.
 //!
 //! ```text
-//! cargo run --release --example perf            # about a minute on 2 cores
-//! cargo run --release --example perf -- --full  # adds the 10^7-photon build
+//! cargo run --release --example perf                   # about a minute on 2 cores
+//! cargo run --release --example perf -- --quick        # without the 10^7-photon build
+//! cargo run --release --example perf -- --only query   # one section: build, query,
+//!                                                      # threads, memory or encoding
 //! ```
 //!
-//! Prints a table and writes the same figures to `<project root>/target/perf.json`.
+//! Prints a table and writes the same figures to `<project root>/target/perf.json`
+//! (a run with `--only` or `--quick` writes `target/perf-partial.json` instead).
 //! What is measured (docs/performance.md explains the figures):
 //!
 //! - the n-nearest search with a maximum radius, single-threaded, photonscope's
@@ -13,7 +16,7 @@
 //!   squared Euclidean, f32), on the first 1,000,000 photons the global pass of
 //!   scenes/cornell.json stores, queried at the diffuse hits of the camera's rays;
 //! - balancing those photons against kiddo's serial construction, and balancing
-//!   10^4 … 4·10^6 (10^7 with `--full`) photons of the same distribution;
+//!   10^4 … 10^7 photons of the same distribution;
 //! - bytes per stored photon, peak memory of a 1M-photon render, and the change the
 //!   compact power/direction encoding makes to the Cornell image;
 //! - the whole pipeline (load, photon passes, balancing, eye pass, PNG encoding) on
@@ -52,7 +55,12 @@ fn main() {
         peak_rss_child();
         return;
     }
-    let full = args.iter().any(|a| a == "--full");
+    let quick = args.iter().any(|a| a == "--quick");
+    let only = args
+        .iter()
+        .position(|a| a == "--only")
+        .and_then(|i| args.get(i + 1).cloned());
+    let run = |section: &str| only.as_deref().is_none_or(|o| o == section);
     let t_start = Instant::now();
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let cornell = root.join("scenes").join("cornell.json");
@@ -60,7 +68,11 @@ fn main() {
 
     // ---- The photons: the global pass of the Cornell box, in emission order. ----
     let (scene, settings) = load_scene(&cornell).expect("scenes/cornell.json");
-    let largest = if full { 10_000_000 } else { 4_000_000 };
+    let largest = if quick || !run("build") {
+        4_000_000
+    } else {
+        10_000_000
+    };
     let t = Instant::now();
     let traced = trace_stored(&scene, settings.photons.seed, largest);
     let trace_s = t.elapsed().as_secs_f64();
@@ -77,11 +89,11 @@ fn main() {
     let positions: Vec<[f32; 3]> = records.iter().map(|p| p.pos).collect();
 
     // ---- Balancing. ----
-    let (ours_1m, map) = time_build(&records[..MAP_PHOTONS], 1, 3);
-    let (ours_1m_2t, _) = time_build(&records[..MAP_PHOTONS], 2, 3);
+    let reps = if run("build") { 3 } else { 1 };
+    let (ours_1m, map) = time_build(&records[..MAP_PHOTONS], 1, reps);
     let mut kiddo_1m = f64::INFINITY;
     let mut tree = None;
-    for _ in 0..3 {
+    for _ in 0..reps {
         let t = Instant::now();
         let built = ImmutableKdTree::<f32, 3>::builder()
             .with_serial_construction()
@@ -91,6 +103,73 @@ fn main() {
         tree = Some(built);
     }
     let tree = tree.expect("built");
+    if run("build") {
+        build_section(&mut out, &records, ours_1m, kiddo_1m, quick);
+    }
+    drop(records);
+
+    // ---- Memory. ----
+    let bytes = map.memory_bytes() as f64 / map.len() as f64;
+    out.set("bytes_per_photon", bytes);
+    out.plain("bytes per stored photon", bytes);
+
+    // ---- Queries. ----
+    if run("query") {
+        query_section(&mut out, &scene, &settings, &map, &tree);
+    }
+    drop((map, tree, positions));
+
+    // ---- The whole pipeline on 1 and 2 threads. ----
+    if run("threads") {
+        threads_section(&mut out, &cornell);
+    }
+
+    // ---- Peak memory of a 1M-photon render, in a child process of its own. ----
+    if run("memory") {
+        if let Some(rss) = peak_rss_of_child() {
+            out.set("peak_rss_mib_1m", rss);
+            out.plain("peak RSS, cornell with 1M photons (MiB)", rss);
+        }
+    }
+
+    // ---- What the compact encoding does to the image. ----
+    if run("encoding") {
+        let e = encoding_error(&cornell);
+        out.set("encoding_rmse", e.rmse);
+        out.set("encoding_rmse_relative", e.rmse / e.mean);
+        out.set("encoding_rmse_srgb8", e.rmse8);
+        out.set("encoding_max_abs", e.max_abs);
+        out.plain("compact encoding: RMSE (linear)", e.rmse);
+        out.plain("compact encoding: RMSE / mean pixel", e.rmse / e.mean);
+        out.plain("compact encoding: RMSE in 8-bit sRGB levels", e.rmse8);
+    }
+
+    out.set("trace_s", trace_s);
+    out.set("total_s", t_start.elapsed().as_secs_f64());
+    out.print();
+    let path = root.join("target");
+    std::fs::create_dir_all(&path).expect("create target/");
+    let partial = only.is_some() || quick;
+    let path = path.join(if partial {
+        "perf-partial.json"
+    } else {
+        "perf.json"
+    });
+    std::fs::write(
+        &path,
+        serde_json::to_string_pretty(&Value::Object(out.json)).expect("json") + "\n",
+    )
+    .expect("write perf.json");
+    println!(
+        "wrote {} ({:.1} s in all)",
+        path.display(),
+        t_start.elapsed().as_secs_f64()
+    );
+}
+
+/// Balancing 1M photons against kiddo, and the n log n table.
+fn build_section(out: &mut Report, records: &[Photon], ours_1m: f64, kiddo_1m: f64, quick: bool) {
+    let (ours_1m_2t, _) = time_build(&records[..MAP_PHOTONS], 2, 3);
     out.row(
         "build 1M photons, 1 thread (s)",
         ours_1m,
@@ -104,7 +183,7 @@ fn main() {
     out.plain("build 1M photons, 2 threads (s)", ours_1m_2t);
 
     let mut sizes = vec![10_000usize, 100_000, 1_000_000, 4_000_000];
-    if full {
+    if !quick {
         sizes.push(10_000_000);
     }
     let mut scaling = Vec::new();
@@ -127,14 +206,16 @@ fn main() {
     }
     out.json
         .insert("build_scaling".into(), Value::Array(scaling));
-    drop(records);
+}
 
-    // ---- Memory. ----
-    let bytes = map.memory_bytes() as f64 / map.len() as f64;
-    out.set("bytes_per_photon", bytes);
-    out.plain("bytes per stored photon", bytes);
-
-    // ---- Queries. ----
+/// Queries per second of both trees for n = 50, 100, 200.
+fn query_section(
+    out: &mut Report,
+    scene: &Scene,
+    settings: &photonscope::Settings,
+    map: &PhotonMap,
+    tree: &ImmutableKdTree<f32, 3>,
+) {
     let queries = query_points(&scene, settings.render.width, settings.render.height);
     println!(
         "\n{} query points: diffuse hits of camera rays on a {QUERY_STEP}-pixel grid",
@@ -142,8 +223,8 @@ fn main() {
     );
     let mut heap = NearestHeap::new();
     for n in [50usize, 100, 200] {
-        let r2 = radius_holding(&map, &queries, n, &mut heap);
-        check_same_answers(&map, &tree, &queries, n, r2, &mut heap);
+        let r2 = radius_holding(map, &queries, n, &mut heap);
+        check_same_answers(map, tree, &queries, n, r2, &mut heap);
         let (mut ours, mut theirs) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..QUERY_ROUNDS {
             let t = Instant::now();
@@ -188,15 +269,16 @@ fn main() {
         out.set(&format!("kiddo_queries_per_s_n{n}"), qk);
         out.set(&format!("query_radius_mm_n{n}"), r2.sqrt() as f64);
     }
-    drop((map, tree, positions));
+}
 
-    // ---- The whole pipeline on 1 and 2 threads. ----
+/// The whole pipeline of cornell.json on pools of 1 and 2 threads.
+fn threads_section(out: &mut Report, cornell: &Path) {
     let mut best = [f64::INFINITY; 2];
     let mut images: [Vec<u8>; 2] = [Vec::new(), Vec::new()];
     for _ in 0..2 {
         for (k, threads) in [1usize, 2].into_iter().enumerate() {
             let t = Instant::now();
-            let png = pool(threads).install(|| pipeline(&cornell));
+            let png = pool(threads).install(|| pipeline(cornell));
             best[k] = best[k].min(t.elapsed().as_secs_f64());
             images[k] = png;
         }
@@ -211,39 +293,6 @@ fn main() {
     out.plain("cornell.json pipeline, 1 thread (s)", best[0]);
     out.plain("cornell.json pipeline, 2 threads (s)", best[1]);
     out.plain("thread speedup (identical PNG bytes)", best[0] / best[1]);
-
-    // ---- Peak memory of a 1M-photon render, in a child process of its own. ----
-    if let Some(rss) = peak_rss_of_child() {
-        out.set("peak_rss_mib_1m", rss);
-        out.plain("peak RSS, cornell with 1M photons (MiB)", rss);
-    }
-
-    // ---- What the compact encoding does to the image. ----
-    let e = encoding_error(&cornell);
-    out.set("encoding_rmse", e.rmse);
-    out.set("encoding_rmse_relative", e.rmse / e.mean);
-    out.set("encoding_rmse_srgb8", e.rmse8);
-    out.set("encoding_max_abs", e.max_abs);
-    out.plain("compact encoding: RMSE (linear)", e.rmse);
-    out.plain("compact encoding: RMSE / mean pixel", e.rmse / e.mean);
-    out.plain("compact encoding: RMSE in 8-bit sRGB levels", e.rmse8);
-
-    out.set("trace_s", trace_s);
-    out.set("total_s", t_start.elapsed().as_secs_f64());
-    out.print();
-    let path = root.join("target");
-    std::fs::create_dir_all(&path).expect("create target/");
-    let path = path.join("perf.json");
-    std::fs::write(
-        &path,
-        serde_json::to_string_pretty(&Value::Object(out.json)).expect("json") + "\n",
-    )
-    .expect("write perf.json");
-    println!(
-        "wrote {} ({:.1} s in all)",
-        path.display(),
-        t_start.elapsed().as_secs_f64()
-    );
 }
 
 /// The table and the JSON figures.
