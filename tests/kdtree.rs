@@ -1,7 +1,9 @@
 //! The kd-tree's n-nearest search against brute force (issue 2, part 11c).
 
 use glam::Vec3;
-use photonscope::photon::{NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap};
+use photonscope::photon::{
+    Consider, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap, SearchRecorder,
+};
 use photonscope::rng::{Sampler, Stream};
 
 fn photon(p: Vec3) -> Photon {
@@ -24,9 +26,28 @@ fn brute(points: &[Vec3], q: Vec3, n: usize, max_r2: f32) -> Vec<f32> {
     d
 }
 
+/// A recorder that counts what it is told, so that the search runs its recorded path
+/// (Jensen's plane test) instead of the faster unrecorded one.
+#[derive(Default)]
+struct Counting {
+    visits: usize,
+    considered: usize,
+}
+
+impl SearchRecorder for Counting {
+    const ENABLED: bool = true;
+    fn visit(&mut self, _: u32, _: u32, _: u8, _: f32, _: f32, _: bool) {
+        self.visits += 1;
+    }
+    fn consider(&mut self, _: u32, _: f32, _: Consider, _: f32) {
+        self.considered += 1;
+    }
+}
+
 fn check(name: &str, points: Vec<Vec3>, queries: &[Vec3]) {
     let map = PhotonMap::build(points.iter().copied().map(photon).collect());
     let mut heap = NearestHeap::new();
+    let mut recorded = NearestHeap::new();
     let mut checked = 0;
     for &q in queries {
         for n in [1, 2, 7, 50, 100, 333] {
@@ -37,6 +58,16 @@ fn check(name: &str, points: Vec<Vec3>, queries: &[Vec3]) {
                 let want = brute(&points, q, n, r2);
                 assert_eq!(got, want, "{name}: query {q} n {n} r {max_r}");
                 assert_eq!(found.count, want.len());
+                // The recorded search finds the same photons.
+                let mut rec = Counting::default();
+                let again = map.locate(q, n, r2, |_| None, &mut recorded, &mut rec);
+                let got_again: Vec<f32> = recorded.sorted().iter().map(|nb| nb.d2).collect();
+                assert_eq!(
+                    got_again, want,
+                    "{name}: recorded, query {q} n {n} r {max_r}"
+                );
+                assert_eq!(again, found);
+                assert!(rec.considered >= rec.visits && (map.is_empty() || rec.considered > 0));
                 // Every reported photon is really at its reported distance.
                 for nb in heap.as_slice() {
                     let p = map.get(nb.index).position();

@@ -19,6 +19,15 @@ use glam::Vec3;
 /// Subsets larger than this are balanced on two threads.
 const PARALLEL_BALANCE: usize = 1 << 15;
 
+/// Subtrees with at most this many levels are searched by reading all their nodes.
+///
+/// In the heap order the nodes of a subtree that lie on one level are neighbours in
+/// memory: the 2^k descendants k levels below node i are the nodes
+/// (i + 1)·2^k − 1 … (i + 1)·2^k + 2^k − 2. Near the leaves, where the pruning tests
+/// seldom skip anything, reading such a subtree run by run costs fewer cache misses
+/// and mispredicted branches than walking it node by node.
+const SCAN_LEVELS: u32 = 4;
+
 /// A found photon: its heap index and squared distance to the query point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Neighbor {
@@ -166,56 +175,65 @@ impl NearestHeap {
     }
 
     #[inline]
-    fn is_full(&self) -> bool {
-        self.items.len() >= self.cap
-    }
-
-    #[inline]
     fn max_d2(&self) -> f32 {
         self.items[0].d2
     }
 
     /// Adds `nb`; when full, it replaces the farthest (the caller checked it is nearer),
     /// which is returned.
+    ///
+    /// As in Jensen's `locate_photons`, the heap is only a heap once it is full: until
+    /// then photons are appended unordered (nothing needs the farthest one before the
+    /// radius can shrink), and the n-th arrival builds the heap in one O(n) pass.
     #[inline]
     fn push(&mut self, nb: Neighbor) -> Option<Neighbor> {
-        if !self.is_full() {
+        if self.items.len() + 1 < self.cap {
             self.items.push(nb);
-            let mut i = self.items.len() - 1;
-            while i > 0 {
-                let parent = (i - 1) / 2;
-                if self.items[parent].d2 >= self.items[i].d2 {
-                    break;
-                }
-                self.items.swap(parent, i);
-                i = parent;
-            }
+            None
+        } else if self.items.len() < self.cap {
+            self.items.push(nb);
+            self.heapify();
             None
         } else {
             let evicted = self.items[0];
-            self.items[0] = nb;
-            let len = self.items.len();
-            let mut i = 0;
-            loop {
-                let l = 2 * i + 1;
-                if l >= len {
-                    break;
-                }
-                let r = l + 1;
-                let c = if r < len && self.items[r].d2 > self.items[l].d2 {
-                    r
-                } else {
-                    l
-                };
-                if self.items[c].d2 <= self.items[i].d2 {
-                    break;
-                }
-                self.items.swap(c, i);
-                i = c;
-            }
+            sift_down(&mut self.items, 0, nb);
             Some(evicted)
         }
     }
+
+    /// Makes the held neighbours a max-heap (Floyd's bottom-up construction).
+    fn heapify(&mut self) {
+        let len = self.items.len();
+        for i in (0..len / 2).rev() {
+            let nb = self.items[i];
+            sift_down(&mut self.items, i, nb);
+        }
+    }
+}
+
+/// Puts `nb` into the hole at `i` of a max-heap whose subtrees below `i` are heaps,
+/// moving larger children up into the hole instead of swapping.
+#[inline]
+fn sift_down(items: &mut [Neighbor], mut i: usize, nb: Neighbor) {
+    let len = items.len();
+    loop {
+        let l = 2 * i + 1;
+        if l >= len {
+            break;
+        }
+        let r = l + 1;
+        let c = if r < len && items[r].d2 > items[l].d2 {
+            r
+        } else {
+            l
+        };
+        if items[c].d2 <= nb.d2 {
+            break;
+        }
+        items[i] = items[c];
+        i = c;
+    }
+    items[i] = nb;
 }
 
 /// One node of the tree as the stage dumps draw it.
@@ -231,6 +249,22 @@ pub struct NodeInfo {
     pub split: f32,
     /// The node's cell: the region of space its subtree covers.
     pub cell: Aabb,
+}
+
+/// A far child deferred by the search.
+#[derive(Clone, Copy, Debug, Default)]
+struct Deferred {
+    node: u32,
+    /// Lower bound of the squared distance from the query to the child's cell.
+    d2: f32,
+    /// Offsets from the query to the cell along x, y and z (0 inside its slab).
+    off: [f32; 3],
+}
+
+/// Depth of heap node `i` (the root is 0).
+#[inline]
+fn depth_of(i: usize) -> u32 {
+    usize::BITS - (i + 1).leading_zeros() - 1
 }
 
 /// A balanced photon map.
@@ -411,7 +445,7 @@ impl PhotonMap {
             }
             out.push(NodeInfo {
                 index: i as u32,
-                depth: usize::BITS - (i + 1).leading_zeros() - 1,
+                depth: depth_of(i),
                 axis: has_children.then_some(axis),
                 split,
                 cell,
@@ -422,6 +456,21 @@ impl PhotonMap {
 
     /// Finds the at most `n` nearest photons within squared radius `max_r2` of `p` that
     /// `accept` does not reject, into `heap`.
+    ///
+    /// The search (Jensen's `locate_photons`, written as a loop with an explicit stack
+    /// of deferred far children) goes down to the near child first, so that the radius
+    /// shrinks early, and defers the far child with a lower bound of its squared
+    /// distance; a deferred child whose bound is not below the current squared radius
+    /// is skipped when popped.
+    ///
+    /// Departure from Jensen: his bound is the squared distance to the splitting plane.
+    /// photonscope keeps, for each deferred child, the squared distance from `p` to the
+    /// child's whole cell, updated one axis at a time (Arya and Mount's incremental
+    /// distance: crossing a plane on axis a replaces the cell's offset along a by the
+    /// distance to that plane). It is never smaller than the plane distance and skips
+    /// more subtrees; the photons found are the same. With a recorder attached (as
+    /// `photonscope query` does) the search prunes with Jensen's plane distance, so
+    /// that what it shows is his algorithm step by step.
     #[inline]
     pub fn locate<A, S>(
         &self,
@@ -437,59 +486,95 @@ impl PhotonMap {
         S: SearchRecorder,
     {
         heap.reset(n);
-        let len = self.photons.len();
+        let photons = self.photons.as_slice();
+        let len = photons.len();
         let mut r2 = max_r2;
         if len > 0 && n > 0 {
             let q = p.to_array();
-            // Deferred far children with the squared distance to their splitting plane.
-            let mut stack = [(0u32, 0.0f32, 0u32); 64];
+            // Deferred far children: node, the bound of its squared distance, and the
+            // offsets from q to its cell along each axis.
+            let mut stack = [Deferred::default(); 64];
             let mut sp = 0usize;
             let mut i = 0usize;
-            let mut depth = 0u32;
+            // The current node's cell: its squared distance and per-axis offsets.
+            let mut cell_d2 = 0.0f32;
+            let mut off = [0.0f32; 3];
+            let levels = usize::BITS - len.leading_zeros();
+            let scan_from = if levels > SCAN_LEVELS {
+                (1usize << (levels - SCAN_LEVELS)) - 1
+            } else {
+                0
+            };
             'search: loop {
-                let ph = &self.photons[i];
-                let child = 2 * i + 1;
-                if child < len {
-                    let axis = ph.axis();
-                    let delta = coord(&q, axis) - coord(&ph.pos, axis);
-                    let (near, far) = if delta > 0.0 {
-                        (child + 1, child)
-                    } else {
-                        (child, child + 1)
-                    };
-                    if S::ENABLED {
-                        rec.visit(
-                            i as u32,
-                            depth,
-                            axis,
-                            coord(&ph.pos, axis),
-                            delta,
-                            delta <= 0.0,
-                        );
-                    }
-                    if far < len {
-                        stack[sp] = (far as u32, delta * delta, depth + 1);
-                        sp += 1;
-                    }
-                    self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
-                    if near < len {
-                        i = near;
-                        depth += 1;
-                        continue;
+                if !S::ENABLED && i >= scan_from {
+                    // A subtree of at most SCAN_LEVELS levels: its nodes lie in one
+                    // short run per level, read in order (see SCAN_LEVELS).
+                    let (mut lo, mut width) = (i, 1usize);
+                    while lo < len {
+                        for j in lo..(lo + width).min(len) {
+                            self.consider(j, &q, &mut r2, n, &mut accept, heap, rec);
+                        }
+                        lo = 2 * lo + 1;
+                        width *= 2;
                     }
                 } else {
-                    self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
+                    let ph = &photons[i];
+                    let child = 2 * i + 1;
+                    if child < len {
+                        let axis = ph.axis();
+                        // Interior nodes have axis 0, 1 or 2; `min` avoids a branch.
+                        let a = (axis as usize).min(2);
+                        let split = ph.pos[a];
+                        let delta = q[a] - split;
+                        let (near, far) = if delta > 0.0 {
+                            (child + 1, child)
+                        } else {
+                            (child, child + 1)
+                        };
+                        if S::ENABLED {
+                            rec.visit(i as u32, depth_of(i), axis, split, delta, delta <= 0.0);
+                        }
+                        let delta2 = delta * delta;
+                        // The far cell lies across the plane: along `a` its offset is the
+                        // distance to the plane, along the other axes that of this cell.
+                        let far_d2 = if S::ENABLED {
+                            delta2
+                        } else {
+                            cell_d2 - off[a] * off[a] + delta2
+                        };
+                        // A far child already beyond the radius would be skipped when
+                        // popped (the radius only shrinks); without a recorder to tell,
+                        // it is not pushed at all.
+                        if far < len && (S::ENABLED || far_d2 < r2) {
+                            let mut far_off = off;
+                            far_off[a] = delta;
+                            stack[sp] = Deferred {
+                                node: far as u32,
+                                d2: far_d2,
+                                off: far_off,
+                            };
+                            sp += 1;
+                        }
+                        self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
+                        if near < len {
+                            i = near;
+                            continue;
+                        }
+                    } else {
+                        self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
+                    }
                 }
                 while sp > 0 {
                     sp -= 1;
-                    let (f, d2, fd) = stack[sp];
-                    if d2 < r2 {
-                        i = f as usize;
-                        depth = fd;
+                    let d = stack[sp];
+                    if d.d2 < r2 {
+                        i = d.node as usize;
+                        cell_d2 = d.d2;
+                        off = d.off;
                         continue 'search;
                     }
                     if S::ENABLED {
-                        rec.prune(f, d2, r2);
+                        rec.prune(d.node, d.d2, r2);
                     }
                 }
                 break;
