@@ -89,11 +89,21 @@ fn main() {
     let positions: Vec<[f32; 3]> = records.iter().map(|p| p.pos).collect();
 
     // ---- Balancing. ----
-    let reps = if run("build") { 3 } else { 1 };
-    let (ours_1m, map) = time_build(&records[..MAP_PHOTONS], 1, reps);
-    let mut kiddo_1m = f64::INFINITY;
+    // Alternating runs of both builds, so that both see the same load on the machine;
+    // the fastest of each counts.
+    let reps = if run("build") { 5 } else { 1 };
+    let one = pool(1);
+    let (mut ours_1m, mut kiddo_1m) = (f64::INFINITY, f64::INFINITY);
+    let mut map = PhotonMap::default();
     let mut tree = None;
     for _ in 0..reps {
+        let input = records[..MAP_PHOTONS].to_vec();
+        map = one.install(|| {
+            let t = Instant::now();
+            let m = PhotonMap::build(input);
+            ours_1m = ours_1m.min(t.elapsed().as_secs_f64());
+            m
+        });
         let t = Instant::now();
         let built = ImmutableKdTree::<f32, 3>::builder()
             .with_serial_construction()

@@ -15,6 +15,7 @@
 use super::record::{Photon, LEAF};
 use crate::geometry::Aabb;
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// Subsets larger than this are balanced on two threads.
 const PARALLEL_BALANCE: usize = 1 << 15;
@@ -312,10 +313,33 @@ fn balance<T: Send>(
         return;
     }
     let axis = cell.longest_axis() as u8;
+    if m <= 3 {
+        // A node with one or two leaves (half of all the calls): order them along the
+        // axis by hand; the node is item 1 either way.
+        let a = axis as usize;
+        if pos(&items[1])[a] < pos(&items[0])[a] {
+            items.swap(0, 1);
+        }
+        if m == 3 {
+            if pos(&items[2])[a] < pos(&items[1])[a] {
+                items.swap(1, 2);
+            }
+            if pos(&items[1])[a] < pos(&items[0])[a] {
+                items.swap(0, 1);
+            }
+            set_axis(&mut items[2], LEAF);
+        }
+        set_axis(&mut items[0], LEAF);
+        set_axis(&mut items[1], axis);
+        return;
+    }
     let l = left_subtree_size(m);
-    items.select_nth_unstable_by(l, |a, b| {
-        coord(&pos(a), axis).total_cmp(&coord(&pos(b), axis))
-    });
+    // One comparator per axis, so that the comparison does not branch on the axis.
+    match axis {
+        0 => items.select_nth_unstable_by(l, |a, b| pos(a)[0].total_cmp(&pos(b)[0])),
+        1 => items.select_nth_unstable_by(l, |a, b| pos(a)[1].total_cmp(&pos(b)[1])),
+        _ => items.select_nth_unstable_by(l, |a, b| pos(a)[2].total_cmp(&pos(b)[2])),
+    };
     set_axis(&mut items[l], axis);
     let split = coord(&pos(&items[l]), axis);
     let (mut lo_cell, mut hi_cell) = (cell, cell);
@@ -347,9 +371,14 @@ fn to_heap<T: Copy>(items: &[T], heap: &mut [T], node: usize) {
 }
 
 fn bounds_of(photons: &[Photon]) -> Aabb {
+    // Minima and maxima are exact, so the order of the parallel reduction is harmless.
     photons
-        .iter()
-        .fold(Aabb::EMPTY, |b, p| b.with_point(p.position()))
+        .par_chunks(1 << 14)
+        .map(|c| {
+            c.iter()
+                .fold(Aabb::EMPTY, |b, p| b.with_point(p.position()))
+        })
+        .reduce(|| Aabb::EMPTY, |a, b| a.union(b))
 }
 
 impl PhotonMap {
