@@ -78,6 +78,12 @@ fn tables() -> &'static Tables {
     })
 }
 
+/// [`decode_normal`] of every 12-bit code.
+fn normal_table() -> &'static [Vec3] {
+    static T: OnceLock<Vec<Vec3>> = OnceLock::new();
+    T.get_or_init(|| (0..4096u16).map(decode_normal).collect())
+}
+
 /// Ward's RGBE encoding, rounding each mantissa to nearest.
 pub fn encode_rgbe(c: Rgb) -> [u8; 4] {
     let v = c.max_element();
@@ -191,9 +197,13 @@ impl Photon {
     }
 
     /// Unit normal of the surface the photon was stored on, on the side it arrived from.
+    ///
+    /// Read from a table of all 4096 decoded codes: every estimate tests the normal of
+    /// each candidate photon, and the table saves the square root and division of
+    /// [`decode_normal`] (with bit-identical results).
     #[inline]
     pub fn normal(&self) -> Vec3 {
-        decode_normal(self.bits & 0x0fff)
+        normal_table()[(self.bits & 0x0fff) as usize]
     }
 
     /// The kd-tree split axis of this node (0, 1, 2), or [`LEAF`].
@@ -285,6 +295,9 @@ mod tests {
         );
         p.set_axis(2);
         assert_eq!(p.axis(), 2);
+        for code in [0u16, 1, 63, 64, 2000, 4095] {
+            assert_eq!(normal_table()[code as usize], decode_normal(code));
+        }
         assert!(p.flags().direct && !p.flags().caustic);
         assert!((p.normal() - Vec3::NEG_X).length() < 1e-6);
     }
