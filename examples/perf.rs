@@ -89,32 +89,35 @@ fn main() {
     let positions: Vec<[f32; 3]> = records.iter().map(|p| p.pos).collect();
 
     // ---- Balancing. ----
-    // Alternating runs of both builds, so that both see the same load on the machine;
-    // the fastest of each counts.
+    // Alternating runs of the builds, so that all see the same load on the machine;
+    // the fastest of each counts. photonscope balances on 1 thread and on the 2
+    // threads that `render` uses here; kiddo builds serially.
     let reps = if run("build") { 5 } else { 1 };
-    let one = pool(1);
-    let (mut ours_1m, mut kiddo_1m) = (f64::INFINITY, f64::INFINITY);
+    let (one, two) = (pool(1), pool(2));
+    let mut best = [f64::INFINITY; 3];
     let mut map = PhotonMap::default();
     let mut tree = None;
     for _ in 0..reps {
-        let input = records[..MAP_PHOTONS].to_vec();
-        map = one.install(|| {
-            let t = Instant::now();
-            let m = PhotonMap::build(input);
-            ours_1m = ours_1m.min(t.elapsed().as_secs_f64());
-            m
-        });
+        for (k, p) in [&one, &two].into_iter().enumerate() {
+            let input = records[..MAP_PHOTONS].to_vec();
+            map = p.install(|| {
+                let t = Instant::now();
+                let m = PhotonMap::build(input);
+                best[k] = best[k].min(t.elapsed().as_secs_f64());
+                m
+            });
+        }
         let t = Instant::now();
         let built = ImmutableKdTree::<f32, 3>::builder()
             .with_serial_construction()
             .build_from_slice(&positions[..MAP_PHOTONS])
             .expect("kiddo build");
-        kiddo_1m = kiddo_1m.min(t.elapsed().as_secs_f64());
+        best[2] = best[2].min(t.elapsed().as_secs_f64());
         tree = Some(built);
     }
     let tree = tree.expect("built");
     if run("build") {
-        build_section(&mut out, &records, ours_1m, kiddo_1m, quick);
+        build_section(&mut out, &records, best, quick);
     }
     drop(records);
 
@@ -178,19 +181,25 @@ fn main() {
 }
 
 /// Balancing 1M photons against kiddo, and the n log n table.
-fn build_section(out: &mut Report, records: &[Photon], ours_1m: f64, kiddo_1m: f64, quick: bool) {
-    let (ours_1m_2t, _) = time_build(&records[..MAP_PHOTONS], 2, 3);
+fn build_section(out: &mut Report, records: &[Photon], best: [f64; 3], quick: bool) {
+    let [ours_1t, ours_2t, kiddo] = best;
+    out.row(
+        "build 1M photons, 2 threads (s)",
+        ours_2t,
+        Some(kiddo),
+        "build_ratio",
+        kiddo / ours_2t,
+    );
     out.row(
         "build 1M photons, 1 thread (s)",
-        ours_1m,
-        Some(kiddo_1m),
-        "build_ratio",
-        kiddo_1m / ours_1m,
+        ours_1t,
+        Some(kiddo),
+        "build_ratio_1t",
+        kiddo / ours_1t,
     );
-    out.set("build_1m_s_1t", ours_1m);
-    out.set("build_1m_s_2t", ours_1m_2t);
-    out.set("kiddo_build_1m_s", kiddo_1m);
-    out.plain("build 1M photons, 2 threads (s)", ours_1m_2t);
+    out.set("build_1m_s_1t", ours_1t);
+    out.set("build_1m_s_2t", ours_2t);
+    out.set("kiddo_build_1m_s", kiddo);
 
     let mut sizes = vec![10_000usize, 100_000, 1_000_000, 4_000_000];
     if !quick {
@@ -232,8 +241,20 @@ fn query_section(
         queries.len()
     );
     let mut heap = NearestHeap::new();
-    for n in [50usize, 100, 200] {
-        let r2 = radius_holding(map, &queries, n, &mut heap);
+    // n = 50, 100, 200 with a radius that holds about n photons, and n = 100 with the
+    // scene's own maximum radius (40 mm), which holds far more.
+    let max_r = settings.photons.max_radius;
+    for (n, fixed) in [(50usize, false), (100, false), (200, false), (100, true)] {
+        let r2 = if fixed {
+            max_r * max_r
+        } else {
+            radius_holding(map, &queries, n, &mut heap)
+        };
+        let suffix = if fixed {
+            format!("n{n}_r{max_r:.0}mm")
+        } else {
+            format!("n{n}")
+        };
         check_same_answers(map, tree, &queries, n, r2, &mut heap);
         let (mut ours, mut theirs) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..QUERY_ROUNDS {
@@ -272,12 +293,12 @@ fn query_section(
             &format!("queries/s, n = {n}, r = {:.2} mm", r2.sqrt()),
             qo,
             Some(qk),
-            &format!("query_ratio_n{n}"),
+            &format!("query_ratio_{suffix}"),
             qo / qk,
         );
-        out.set(&format!("queries_per_s_n{n}"), qo);
-        out.set(&format!("kiddo_queries_per_s_n{n}"), qk);
-        out.set(&format!("query_radius_mm_n{n}"), r2.sqrt() as f64);
+        out.set(&format!("queries_per_s_{suffix}"), qo);
+        out.set(&format!("kiddo_queries_per_s_{suffix}"), qk);
+        out.set(&format!("query_radius_mm_{suffix}"), r2.sqrt() as f64);
     }
 }
 
