@@ -20,7 +20,8 @@ use rayon::prelude::*;
 /// Subsets larger than this are balanced on two threads.
 const PARALLEL_BALANCE: usize = 1 << 15;
 
-/// Subtrees with at most this many levels are searched by reading all their nodes.
+/// Subtrees with at most this many levels are searched by reading all their nodes
+/// (when no recorder is attached).
 ///
 /// In the heap order the nodes of a subtree that lie on one level are neighbours in
 /// memory: the 2^k descendants k levels below node i are the nodes
@@ -212,27 +213,35 @@ impl NearestHeap {
     }
 }
 
-/// Puts `nb` into the hole at `i` of a max-heap whose subtrees below `i` are heaps,
-/// moving larger children up into the hole instead of swapping.
+/// Puts `nb` into the hole at `top` of a max-heap whose subtrees below `top` are heaps.
+///
+/// Bottom-up (Wegener): the hole first sinks all the way to a leaf along the larger
+/// children, which move up, and `nb` then climbs from there to its place. Where `nb`
+/// belongs is usually near the bottom (most of a heap is there), so the climb is
+/// short, and the way down needs no test against `nb`: the choice between two
+/// children is the only comparison, which the compiler turns into a conditional move
+/// instead of a branch that mispredicts half of the time.
 #[inline]
-fn sift_down(items: &mut [Neighbor], mut i: usize, nb: Neighbor) {
+fn sift_down(items: &mut [Neighbor], top: usize, nb: Neighbor) {
     let len = items.len();
+    let mut i = top;
     loop {
         let l = 2 * i + 1;
         if l >= len {
             break;
         }
         let r = l + 1;
-        let c = if r < len && items[r].d2 > items[l].d2 {
-            r
-        } else {
-            l
-        };
-        if items[c].d2 <= nb.d2 {
-            break;
-        }
+        let c = l + usize::from(r < len && items[r].d2 > items[l].d2);
         items[i] = items[c];
         i = c;
+    }
+    while i > top {
+        let parent = (i - 1) / 2;
+        if items[parent].d2 >= nb.d2 {
+            break;
+        }
+        items[i] = items[parent];
+        i = parent;
     }
     items[i] = nb;
 }
@@ -492,14 +501,21 @@ impl PhotonMap {
     /// distance; a deferred child whose bound is not below the current squared radius
     /// is skipped when popped.
     ///
-    /// Departure from Jensen: his bound is the squared distance to the splitting plane.
-    /// photonscope keeps, for each deferred child, the squared distance from `p` to the
-    /// child's whole cell, updated one axis at a time (Arya and Mount's incremental
-    /// distance: crossing a plane on axis a replaces the cell's offset along a by the
-    /// distance to that plane). It is never smaller than the plane distance and skips
-    /// more subtrees; the photons found are the same. With a recorder attached (as
-    /// `photonscope query` does) the search prunes with Jensen's plane distance, so
-    /// that what it shows is his algorithm step by step.
+    /// Departures from Jensen, when no recorder is attached (the photons found are the
+    /// same; `tests/kdtree.rs` checks both against brute force):
+    /// - the bound is the squared distance from `p` to the far child's whole cell, kept
+    ///   one axis at a time (Arya and Mount's incremental distance: crossing a plane on
+    ///   axis a replaces the cell's offset along a by the distance to that plane), not
+    ///   only to the splitting plane, so more subtrees are skipped;
+    /// - a node's own photon, which lies on its far child's cell, is taken when the
+    ///   node's far child is popped (after the near subtree, when the radius has
+    ///   shrunk; Jensen takes it after both subtrees), or skipped with the far child;
+    /// - subtrees of at most `SCAN_LEVELS` (4) levels are read run by run instead of
+    ///   walked.
+    ///
+    /// With a recorder attached (as `photonscope query` does) the search is the plain
+    /// one, Jensen's plane test and every node walked, taken before its children, so
+    /// that what it shows is the algorithm of the book step by step.
     #[inline]
     pub fn locate<A, S>(
         &self,
@@ -525,8 +541,7 @@ impl PhotonMap {
             let mut stack = [Deferred::default(); 64];
             let mut sp = 0usize;
             let mut i = 0usize;
-            // The current node's cell: its squared distance and per-axis offsets.
-            let mut cell_d2 = 0.0f32;
+            // The offsets from q to the current node's cell along each axis.
             let mut off = [0.0f32; 3];
             let levels = usize::BITS - len.leading_zeros();
             let scan_from = if levels > SCAN_LEVELS {
@@ -563,28 +578,42 @@ impl PhotonMap {
                         if S::ENABLED {
                             rec.visit(i as u32, depth_of(i), axis, split, delta, delta <= 0.0);
                         }
-                        let delta2 = delta * delta;
-                        // The far cell lies across the plane: along `a` its offset is the
-                        // distance to the plane, along the other axes that of this cell.
-                        let far_d2 = if S::ENABLED {
-                            delta2
+                        if S::ENABLED {
+                            // Jensen's order as photonscope query shows it: defer the
+                            // far child with its plane distance, take the node, go near.
+                            if far < len {
+                                stack[sp] = Deferred {
+                                    node: far as u32,
+                                    d2: delta * delta,
+                                    off,
+                                };
+                                sp += 1;
+                            }
+                            self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
                         } else {
-                            cell_d2 - off[a] * off[a] + delta2
-                        };
-                        // A far child already beyond the radius would be skipped when
-                        // popped (the radius only shrinks); without a recorder to tell,
-                        // it is not pushed at all.
-                        if far < len && (S::ENABLED || far_d2 < r2) {
+                            // The far cell lies across the plane: along `a` its offset
+                            // is the distance to the plane, along the other axes that
+                            // of this cell. Its squared distance is summed like a
+                            // photon's (x, then y, then z), so that no photon of the
+                            // cell can come out nearer by rounding.
                             let mut far_off = off;
                             far_off[a] = delta;
-                            stack[sp] = Deferred {
-                                node: far as u32,
-                                d2: far_d2,
-                                off: far_off,
-                            };
-                            sp += 1;
+                            let far_d2 = far_off[0] * far_off[0]
+                                + far_off[1] * far_off[1]
+                                + far_off[2] * far_off[2];
+                            // The node's photon lies on the far cell's boundary, so it
+                            // is no nearer than the cell: the node is deferred with its
+                            // far child and taken when the near subtree is done (when
+                            // the radius has shrunk), or dropped with it.
+                            if far_d2 < r2 {
+                                stack[sp] = Deferred {
+                                    node: far as u32,
+                                    d2: far_d2,
+                                    off: far_off,
+                                };
+                                sp += 1;
+                            }
                         }
-                        self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
                         if near < len {
                             i = near;
                             continue;
@@ -597,8 +626,15 @@ impl PhotonMap {
                     sp -= 1;
                     let d = stack[sp];
                     if d.d2 < r2 {
+                        if !S::ENABLED {
+                            // The node whose far child this is (see above).
+                            let node = (d.node as usize - 1) / 2;
+                            self.consider(node, &q, &mut r2, n, &mut accept, heap, rec);
+                            if d.node as usize >= len || d.d2 >= r2 {
+                                continue;
+                            }
+                        }
                         i = d.node as usize;
-                        cell_d2 = d.d2;
                         off = d.off;
                         continue 'search;
                     }
