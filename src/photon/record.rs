@@ -200,7 +200,7 @@ impl Photon {
     ///
     /// Read from a table of all 4096 decoded codes: every estimate tests the normal of
     /// each candidate photon, and the table saves the square root and division of
-    /// [`decode_normal`] (with bit-identical results).
+    /// `decode_normal` (with bit-identical results).
     #[inline]
     pub fn normal(&self) -> Vec3 {
         normal_table()[(self.bits & 0x0fff) as usize]
