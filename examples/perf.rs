@@ -47,7 +47,7 @@ const MAP_PHOTONS: usize = 1_000_000;
 /// Query points: the camera's pixels on a grid with this step.
 const QUERY_STEP: u32 = 4;
 /// Timed rounds of each query benchmark (the fastest counts).
-const QUERY_ROUNDS: usize = 5;
+const QUERY_ROUNDS: usize = 7;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -92,7 +92,7 @@ fn main() {
     // Alternating runs of the builds, so that all see the same load on the machine;
     // the fastest of each counts. photonscope balances on 1 thread and on the 2
     // threads that `render` uses here; kiddo builds serially.
-    let reps = if run("build") { 5 } else { 1 };
+    let reps = if run("build") { 7 } else { 1 };
     let (one, two) = (pool(1), pool(2));
     let mut best = [f64::INFINITY; 3];
     let mut map = PhotonMap::default();
@@ -206,7 +206,7 @@ fn build_section(out: &mut Report, records: &[Photon], best: [f64; 3], quick: bo
         sizes.push(10_000_000);
     }
     let mut scaling = Vec::new();
-    println!("\nbalancing cost (best of 2), photons of cornell.json:");
+    println!("\nbalancing cost (fastest of 2 or 3 runs), photons of cornell.json:");
     println!(
         "{:>10} {:>12} {:>12} {:>18}",
         "photons", "1 thread s", "2 threads s", "ns / (n log2 n), 1t"
@@ -306,7 +306,7 @@ fn query_section(
 fn threads_section(out: &mut Report, cornell: &Path) {
     let mut best = [f64::INFINITY; 2];
     let mut images: [Vec<u8>; 2] = [Vec::new(), Vec::new()];
-    for _ in 0..2 {
+    for _ in 0..3 {
         for (k, threads) in [1usize, 2].into_iter().enumerate() {
             let t = Instant::now();
             let png = pool(threads).install(|| pipeline(cornell));
