@@ -128,8 +128,12 @@ pub fn render_pixel<R: Recorder>(
 pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
     let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
     progress.begin("rendering", h as u64);
+    // Rows go to threads at least 4 at a time: neighbouring rows gather from the same
+    // photons, so a thread that keeps them finds those photons in its cache (measured:
+    // the eye pass on 2 threads went from about 1.75 to 1.8-1.9 times faster than on 1).
     let rows: Vec<(Vec<Rgb>, PixelAnomalies)> = (0..h)
         .into_par_iter()
+        .with_min_len(4)
         .map_init(Scratch::default, |scratch, y| {
             let mut anomalies = PixelAnomalies::default();
             let row = (0..w)
