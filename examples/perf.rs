@@ -305,15 +305,41 @@ fn query_section(
 /// The whole pipeline of cornell.json on pools of 1 and 2 threads.
 fn threads_section(out: &mut Report, cornell: &Path) {
     let mut best = [f64::INFINITY; 2];
+    let mut stages = [[0.0; 5]; 2];
     let mut images: [Vec<u8>; 2] = [Vec::new(), Vec::new()];
+    let pools = [pool(1), pool(2)];
     for _ in 0..3 {
-        for (k, threads) in [1usize, 2].into_iter().enumerate() {
+        for (k, p) in pools.iter().enumerate() {
             let t = Instant::now();
-            let png = pool(threads).install(|| pipeline(cornell));
-            best[k] = best[k].min(t.elapsed().as_secs_f64());
+            let (png, s) = p.install(|| pipeline(cornell));
+            let elapsed = t.elapsed().as_secs_f64();
+            if elapsed < best[k] {
+                best[k] = elapsed;
+                stages[k] = s;
+            }
             images[k] = png;
         }
     }
+    println!("\ncornell.json pipeline by stage (the fastest run of each):");
+    println!(
+        "{:<26} {:>10} {:>10} {:>8}",
+        "stage", "1 thread", "2 threads", "speedup"
+    );
+    let names = [
+        "scene load + BVH",
+        "global photon tracing",
+        "balancing",
+        "eye pass",
+        "PNG encoding",
+    ];
+    let mut json_stages = Map::new();
+    for (i, name) in names.iter().enumerate() {
+        let (a, b) = (stages[0][i], stages[1][i]);
+        println!("{name:<26} {a:>10.4} {b:>10.4} {:>8.2}", a / b.max(1e-9));
+        json_stages.insert(name.to_string(), json!({"s_1t": a, "s_2t": b}));
+    }
+    out.json
+        .insert("pipeline_stages".into(), Value::Object(json_stages));
     assert!(
         images[0] == images[1],
         "1 and 2 threads gave different images"
@@ -497,11 +523,25 @@ fn check_same_answers(
 }
 
 /// Load, photon passes, balancing, eye pass and PNG encoding of a scene at its defaults.
-fn pipeline(path: &Path) -> Vec<u8> {
+fn pipeline(path: &Path) -> (Vec<u8>, [f64; 5]) {
+    let t = Instant::now();
     let (scene, settings) = load_scene(path).expect("scene");
+    let load = t.elapsed().as_secs_f64();
     let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
+    let t = Instant::now();
     let frame = render_frame(&Context::new(&scene, &settings, &maps), &Silent);
-    encode_image(&frame, ImageFormat::Png, settings.render.exposure).expect("png")
+    let eye = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let png = encode_image(&frame, ImageFormat::Png, settings.render.exposure).expect("png");
+    let encode = t.elapsed().as_secs_f64();
+    let stages = [
+        load,
+        maps.global.trace_time.as_secs_f64(),
+        maps.global.balance_time.as_secs_f64(),
+        eye,
+        encode,
+    ];
+    (png, stages)
 }
 
 /// Runs this program again with `--peak-rss` and reads the peak memory it reports.
