@@ -379,6 +379,39 @@ fn to_heap<T: Copy>(items: &[T], heap: &mut [T], node: usize) {
     to_heap(&items[l + 1..], heap, 2 * node + 2);
 }
 
+/// The subtree-contiguous arrangement in heap order: [`to_heap`], with the two
+/// subtrees of the root copied on two threads when there are threads to spare.
+///
+/// Each subtree is first put into heap order of its own; level k of the left subtree
+/// and then level k of the right one make level k + 1 of the whole heap (the nodes of a
+/// level are consecutive in the heap, left subtree first).
+fn heap_order<T: Copy + Send + Sync>(items: &[T]) -> Vec<T> {
+    let whole = |items: &[T]| {
+        let mut heap = items.to_vec();
+        to_heap(items, &mut heap, 0);
+        heap
+    };
+    let n = items.len();
+    if n <= 2 * PARALLEL_BALANCE || rayon::current_num_threads() < 2 {
+        return whole(items);
+    }
+    let l = left_subtree_size(n);
+    let (left, right) = rayon::join(|| whole(&items[..l]), || whole(&items[l + 1..]));
+    let mut heap = Vec::with_capacity(n);
+    heap.push(items[l]);
+    let (mut start, mut width) = (0usize, 1usize);
+    // The right subtree has no more levels than the left one.
+    while start < left.len() {
+        heap.extend_from_slice(&left[start..(start + width).min(left.len())]);
+        if start < right.len() {
+            heap.extend_from_slice(&right[start..(start + width).min(right.len())]);
+        }
+        start += width;
+        width *= 2;
+    }
+    heap
+}
+
 fn bounds_of(photons: &[Photon]) -> Aabb {
     // Minima and maxima are exact, so the order of the parallel reduction is harmless.
     photons
@@ -400,10 +433,8 @@ impl PhotonMap {
             &|p: &Photon| p.pos,
             &|p: &mut Photon, a| p.set_axis(a),
         );
-        let mut heap = photons.clone();
-        to_heap(&photons, &mut heap, 0);
         PhotonMap {
-            photons: heap,
+            photons: heap_order(&photons),
             bounds,
         }
     }
@@ -420,9 +451,7 @@ impl PhotonMap {
             &|p: &(Photon, u32)| p.0.pos,
             &|p: &mut (Photon, u32), a| p.0.set_axis(a),
         );
-        let mut heap = items.clone();
-        to_heap(&items, &mut heap, 0);
-        let (photons, order) = heap.into_iter().unzip();
+        let (photons, order) = heap_order(&items).into_iter().unzip();
         (PhotonMap { photons, bounds }, order)
     }
 
@@ -719,6 +748,22 @@ mod tests {
         assert_eq!(left_subtree_size(7), 3);
         assert_eq!(left_subtree_size(8), 4);
         assert_eq!(left_subtree_size(12), 7);
+    }
+
+    #[test]
+    fn heap_order_on_two_threads_is_the_serial_one() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for n in [
+            0usize, 1, 2, 3, 65_536, 65_537, 100_000, 131_071, 131_072, 200_003,
+        ] {
+            let items: Vec<u32> = (0..n as u32).collect();
+            let mut serial = items.clone();
+            to_heap(&items, &mut serial, 0);
+            assert_eq!(pool.install(|| heap_order(&items)), serial, "n = {n}");
+        }
     }
 
     #[test]
