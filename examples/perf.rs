@@ -308,7 +308,7 @@ fn threads_section(out: &mut Report, cornell: &Path) {
     let mut stages = [[0.0; 5]; 2];
     let mut images: [Vec<u8>; 2] = [Vec::new(), Vec::new()];
     let pools = [pool(1), pool(2)];
-    for _ in 0..3 {
+    for _ in 0..4 {
         for (k, p) in pools.iter().enumerate() {
             let t = Instant::now();
             let (png, s) = p.install(|| pipeline(cornell));
