@@ -174,3 +174,22 @@ fn tiny_maps() {
         check("tiny", pts, &[Vec3::ZERO, Vec3::new(0.55, 0.0, 0.0)]);
     }
 }
+
+#[test]
+fn maps_of_every_shape_near_the_scanned_levels() {
+    // Sizes around full levels, where the last level is nearly empty or nearly full and
+    // the searched subtrees meet the ones that are read run by run.
+    let mut s = sampler(5);
+    for len in [
+        15usize, 16, 17, 30, 31, 32, 33, 62, 63, 64, 65, 100, 127, 128, 129, 255, 256, 257, 511,
+        512, 513, 1023, 1024, 1025, 2047, 2049,
+    ] {
+        let pts: Vec<Vec3> = (0..len)
+            .map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()))
+            .collect();
+        let qs: Vec<Vec3> = (0..6)
+            .map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()) * 1.2 - 0.1)
+            .collect();
+        check("shapes", pts, &qs);
+    }
+}
