@@ -127,6 +127,7 @@ fn query(c: &mut Criterion) {
                     .nearest_n::<SquaredEuclidean<f32>>(qty)
                     .within(r2)
                     .exclusive_boundaries()
+                    .unsorted()
                     .execute()
                     .len();
             }

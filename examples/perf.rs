@@ -12,8 +12,10 @@
 //! What is measured (docs/performance.md explains the figures):
 //!
 //! - the n-nearest search with a maximum radius, single-threaded, photonscope's
-//!   `PhotonMap::locate` against kiddo's `ImmutableKdTree` (`nearest_n(n).within(r²)`,
-//!   squared Euclidean, f32), on the first 1,000,000 photons the global pass of
+//!   `PhotonMap::locate` against kiddo's `ImmutableKdTree`
+//!   (`nearest_n(n).within(r²).exclusive_boundaries().unsorted()`, squared Euclidean,
+//!   f32: unsorted, like photonscope's heap, which is kiddo's faster mode), on the
+//!   first 1,000,000 photons the global pass of
 //!   scenes/cornell.json stores, queried at the diffuse hits of the camera's rays;
 //! - balancing those photons against kiddo's serial construction, and balancing
 //!   10^4 … 10^7 photons of the same distribution;
@@ -282,6 +284,7 @@ fn query_section(
                     .nearest_n::<SquaredEuclidean<f32>>(qty)
                     .within(r2)
                     .exclusive_boundaries()
+                    .unsorted()
                     .execute();
                 total += found.len();
             }
@@ -498,15 +501,17 @@ fn check_same_answers(
         );
         at_count += (found.bound == Bound::Count) as usize;
         let ours: Vec<f32> = heap.sorted().iter().map(|nb| nb.d2).collect();
-        let theirs: Vec<f32> = tree
+        let mut theirs: Vec<f32> = tree
             .query(q)
             .nearest_n::<SquaredEuclidean<f32>>(NonZero::new(n).expect("n > 0"))
             .within(r2)
             .exclusive_boundaries()
+            .unsorted()
             .execute()
             .iter()
             .map(|r| r.distance)
             .collect();
+        theirs.sort_by(f32::total_cmp);
         assert_eq!(ours.len(), theirs.len(), "n {n}: counts differ at {q:?}");
         for (a, b) in ours.iter().zip(&theirs) {
             assert!(

@@ -138,6 +138,8 @@ impl SearchRecorder for NoSearchRecord {}
 pub struct NearestHeap {
     items: Vec<Neighbor>,
     cap: usize,
+    /// The search's deferred far children, kept here to be reused by the next search.
+    deferred: Vec<Deferred>,
 }
 
 impl NearestHeap {
@@ -539,6 +541,11 @@ impl PhotonMap {
     /// - a node's own photon, which lies on its far child's cell, is taken when the
     ///   node's far child is popped (after the near subtree, when the radius has
     ///   shrunk; Jensen takes it after both subtrees), or skipped with the far child;
+    /// - the deferred cells are kept sorted by that bound and the nearest is searched
+    ///   next (Jensen pops the last one deferred): when the maximum radius is much
+    ///   larger than the n-th distance, as the renderer's is, the first n photons found
+    ///   are near ones, and far fewer are taken only to be evicted again; once the
+    ///   nearest deferred cell is out of reach the search is over;
     /// - subtrees of at most `SCAN_LEVELS` (4) levels are read run by run instead of
     ///   walked.
     ///
@@ -567,8 +574,8 @@ impl PhotonMap {
             let q = p.to_array();
             // Deferred far children: node, the bound of its squared distance, and the
             // offsets from q to its cell along each axis.
-            let mut stack = [Deferred::default(); 64];
-            let mut sp = 0usize;
+            let mut stack = std::mem::take(&mut heap.deferred);
+            stack.clear();
             let mut i = 0usize;
             // The offsets from q to the current node's cell along each axis.
             let mut off = [0.0f32; 3];
@@ -611,12 +618,11 @@ impl PhotonMap {
                             // Jensen's order as photonscope query shows it: defer the
                             // far child with its plane distance, take the node, go near.
                             if far < len {
-                                stack[sp] = Deferred {
+                                stack.push(Deferred {
                                     node: far as u32,
                                     d2: delta * delta,
                                     off,
-                                };
-                                sp += 1;
+                                });
                             }
                             self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
                         } else {
@@ -635,12 +641,22 @@ impl PhotonMap {
                             // far child and taken when the near subtree is done (when
                             // the radius has shrunk), or dropped with it.
                             if far_d2 < r2 {
-                                stack[sp] = Deferred {
+                                // The deferred cells are kept sorted, nearest on top, so
+                                // that the search goes on with the nearest one. A new
+                                // cell, one level deeper than the ones below it, is
+                                // usually the nearest and goes on top at once.
+                                let d = Deferred {
                                     node: far as u32,
                                     d2: far_d2,
                                     off: far_off,
                                 };
-                                sp += 1;
+                                let mut j = stack.len();
+                                stack.push(d);
+                                while j > 0 && stack[j - 1].d2 < far_d2 {
+                                    stack[j] = stack[j - 1];
+                                    j -= 1;
+                                }
+                                stack[j] = d;
                             }
                         }
                         if near < len {
@@ -651,9 +667,11 @@ impl PhotonMap {
                         self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
                     }
                 }
-                while sp > 0 {
-                    sp -= 1;
-                    let d = stack[sp];
+                while let Some(d) = stack.pop() {
+                    if !S::ENABLED && d.d2 >= r2 {
+                        // The nearest deferred cell is out of reach, so are the others.
+                        break;
+                    }
                     if d.d2 < r2 {
                         if !S::ENABLED {
                             // The node whose far child this is (see above).
@@ -673,6 +691,7 @@ impl PhotonMap {
                 }
                 break;
             }
+            heap.deferred = stack;
         }
         let full = n > 0 && heap.len() >= n;
         Found {
