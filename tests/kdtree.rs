@@ -1,7 +1,9 @@
 //! The kd-tree's n-nearest search against brute force (issue 2, part 11c).
 
 use glam::Vec3;
-use photonscope::photon::{NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap};
+use photonscope::photon::{
+    Consider, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap, SearchRecorder,
+};
 use photonscope::rng::{Sampler, Stream};
 
 fn photon(p: Vec3) -> Photon {
@@ -24,9 +26,28 @@ fn brute(points: &[Vec3], q: Vec3, n: usize, max_r2: f32) -> Vec<f32> {
     d
 }
 
+/// A recorder that counts what it is told, so that the search runs its recorded path
+/// (Jensen's plane test) instead of the faster unrecorded one.
+#[derive(Default)]
+struct Counting {
+    visits: usize,
+    considered: usize,
+}
+
+impl SearchRecorder for Counting {
+    const ENABLED: bool = true;
+    fn visit(&mut self, _: u32, _: u32, _: u8, _: f32, _: f32, _: bool) {
+        self.visits += 1;
+    }
+    fn consider(&mut self, _: u32, _: f32, _: Consider, _: f32) {
+        self.considered += 1;
+    }
+}
+
 fn check(name: &str, points: Vec<Vec3>, queries: &[Vec3]) {
     let map = PhotonMap::build(points.iter().copied().map(photon).collect());
     let mut heap = NearestHeap::new();
+    let mut recorded = NearestHeap::new();
     let mut checked = 0;
     for &q in queries {
         for n in [1, 2, 7, 50, 100, 333] {
@@ -37,6 +58,16 @@ fn check(name: &str, points: Vec<Vec3>, queries: &[Vec3]) {
                 let want = brute(&points, q, n, r2);
                 assert_eq!(got, want, "{name}: query {q} n {n} r {max_r}");
                 assert_eq!(found.count, want.len());
+                // The recorded search finds the same photons.
+                let mut rec = Counting::default();
+                let again = map.locate(q, n, r2, |_| None, &mut recorded, &mut rec);
+                let got_again: Vec<f32> = recorded.sorted().iter().map(|nb| nb.d2).collect();
+                assert_eq!(
+                    got_again, want,
+                    "{name}: recorded, query {q} n {n} r {max_r}"
+                );
+                assert_eq!(again, found);
+                assert!(rec.considered >= rec.visits && (map.is_empty() || rec.considered > 0));
                 // Every reported photon is really at its reported distance.
                 for nb in heap.as_slice() {
                     let p = map.get(nb.index).position();
@@ -141,5 +172,24 @@ fn tiny_maps() {
             .map(|i| Vec3::new(i as f32 * 0.1, 0.0, 0.0))
             .collect();
         check("tiny", pts, &[Vec3::ZERO, Vec3::new(0.55, 0.0, 0.0)]);
+    }
+}
+
+#[test]
+fn maps_of_every_shape_near_the_scanned_levels() {
+    // Sizes around full levels, where the last level is nearly empty or nearly full and
+    // the searched subtrees meet the ones that are read run by run.
+    let mut s = sampler(5);
+    for len in [
+        15usize, 16, 17, 30, 31, 32, 33, 62, 63, 64, 65, 100, 127, 128, 129, 255, 256, 257, 511,
+        512, 513, 1023, 1024, 1025, 2047, 2049,
+    ] {
+        let pts: Vec<Vec3> = (0..len)
+            .map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()))
+            .collect();
+        let qs: Vec<Vec3> = (0..6)
+            .map(|_| Vec3::new(s.next_f32(), s.next_f32(), s.next_f32()) * 1.2 - 0.1)
+            .collect();
+        check("shapes", pts, &qs);
     }
 }

@@ -15,9 +15,20 @@
 use super::record::{Photon, LEAF};
 use crate::geometry::Aabb;
 use glam::Vec3;
+use rayon::prelude::*;
 
 /// Subsets larger than this are balanced on two threads.
 const PARALLEL_BALANCE: usize = 1 << 15;
+
+/// Subtrees with at most this many levels are searched by reading all their nodes
+/// (when no recorder is attached).
+///
+/// In the heap order the nodes of a subtree that lie on one level are neighbours in
+/// memory: the 2^k descendants k levels below node i are the nodes
+/// (i + 1)·2^k − 1 … (i + 1)·2^k + 2^k − 2. Near the leaves, where the pruning tests
+/// seldom skip anything, reading such a subtree run by run costs fewer cache misses
+/// and mispredicted branches than walking it node by node.
+const SCAN_LEVELS: u32 = 4;
 
 /// A found photon: its heap index and squared distance to the query point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -127,6 +138,8 @@ impl SearchRecorder for NoSearchRecord {}
 pub struct NearestHeap {
     items: Vec<Neighbor>,
     cap: usize,
+    /// The search's deferred far children, kept here to be reused by the next search.
+    deferred: Vec<Deferred>,
 }
 
 impl NearestHeap {
@@ -166,56 +179,73 @@ impl NearestHeap {
     }
 
     #[inline]
-    fn is_full(&self) -> bool {
-        self.items.len() >= self.cap
-    }
-
-    #[inline]
     fn max_d2(&self) -> f32 {
         self.items[0].d2
     }
 
     /// Adds `nb`; when full, it replaces the farthest (the caller checked it is nearer),
     /// which is returned.
+    ///
+    /// As in Jensen's `locate_photons`, the heap is only a heap once it is full: until
+    /// then photons are appended unordered (nothing needs the farthest one before the
+    /// radius can shrink), and the n-th arrival builds the heap in one O(n) pass.
     #[inline]
     fn push(&mut self, nb: Neighbor) -> Option<Neighbor> {
-        if !self.is_full() {
+        if self.items.len() + 1 < self.cap {
             self.items.push(nb);
-            let mut i = self.items.len() - 1;
-            while i > 0 {
-                let parent = (i - 1) / 2;
-                if self.items[parent].d2 >= self.items[i].d2 {
-                    break;
-                }
-                self.items.swap(parent, i);
-                i = parent;
-            }
+            None
+        } else if self.items.len() < self.cap {
+            self.items.push(nb);
+            self.heapify();
             None
         } else {
             let evicted = self.items[0];
-            self.items[0] = nb;
-            let len = self.items.len();
-            let mut i = 0;
-            loop {
-                let l = 2 * i + 1;
-                if l >= len {
-                    break;
-                }
-                let r = l + 1;
-                let c = if r < len && self.items[r].d2 > self.items[l].d2 {
-                    r
-                } else {
-                    l
-                };
-                if self.items[c].d2 <= self.items[i].d2 {
-                    break;
-                }
-                self.items.swap(c, i);
-                i = c;
-            }
+            sift_down(&mut self.items, 0, nb);
             Some(evicted)
         }
     }
+
+    /// Makes the held neighbours a max-heap (Floyd's bottom-up construction).
+    fn heapify(&mut self) {
+        let len = self.items.len();
+        for i in (0..len / 2).rev() {
+            let nb = self.items[i];
+            sift_down(&mut self.items, i, nb);
+        }
+    }
+}
+
+/// Puts `nb` into the hole at `top` of a max-heap whose subtrees below `top` are heaps.
+///
+/// Bottom-up (Wegener): the hole first sinks all the way to a leaf along the larger
+/// children, which move up, and `nb` then climbs from there to its place. Where `nb`
+/// belongs is usually near the bottom (most of a heap is there), so the climb is
+/// short, and the way down needs no test against `nb`: the choice between two
+/// children is the only comparison, which the compiler turns into a conditional move
+/// instead of a branch that mispredicts half of the time.
+#[inline]
+fn sift_down(items: &mut [Neighbor], top: usize, nb: Neighbor) {
+    let len = items.len();
+    let mut i = top;
+    loop {
+        let l = 2 * i + 1;
+        if l >= len {
+            break;
+        }
+        let r = l + 1;
+        let c = l + usize::from(r < len && items[r].d2 > items[l].d2);
+        items[i] = items[c];
+        i = c;
+    }
+    while i > top {
+        let parent = (i - 1) / 2;
+        if items[parent].d2 >= nb.d2 {
+            break;
+        }
+        items[i] = items[parent];
+        i = parent;
+    }
+    items[i] = nb;
 }
 
 /// One node of the tree as the stage dumps draw it.
@@ -231,6 +261,22 @@ pub struct NodeInfo {
     pub split: f32,
     /// The node's cell: the region of space its subtree covers.
     pub cell: Aabb,
+}
+
+/// A far child deferred by the search.
+#[derive(Clone, Copy, Debug, Default)]
+struct Deferred {
+    node: u32,
+    /// Lower bound of the squared distance from the query to the child's cell.
+    d2: f32,
+    /// Offsets from the query to the cell along x, y and z (0 inside its slab).
+    off: [f32; 3],
+}
+
+/// Depth of heap node `i` (the root is 0).
+#[inline]
+fn depth_of(i: usize) -> u32 {
+    usize::BITS - (i + 1).leading_zeros() - 1
 }
 
 /// A balanced photon map.
@@ -278,10 +324,33 @@ fn balance<T: Send>(
         return;
     }
     let axis = cell.longest_axis() as u8;
+    if m <= 3 {
+        // A node with one or two leaves (half of all the calls): order them along the
+        // axis by hand; the node is item 1 either way.
+        let a = axis as usize;
+        if pos(&items[1])[a] < pos(&items[0])[a] {
+            items.swap(0, 1);
+        }
+        if m == 3 {
+            if pos(&items[2])[a] < pos(&items[1])[a] {
+                items.swap(1, 2);
+            }
+            if pos(&items[1])[a] < pos(&items[0])[a] {
+                items.swap(0, 1);
+            }
+            set_axis(&mut items[2], LEAF);
+        }
+        set_axis(&mut items[0], LEAF);
+        set_axis(&mut items[1], axis);
+        return;
+    }
     let l = left_subtree_size(m);
-    items.select_nth_unstable_by(l, |a, b| {
-        coord(&pos(a), axis).total_cmp(&coord(&pos(b), axis))
-    });
+    // One comparator per axis, so that the comparison does not branch on the axis.
+    match axis {
+        0 => items.select_nth_unstable_by(l, |a, b| pos(a)[0].total_cmp(&pos(b)[0])),
+        1 => items.select_nth_unstable_by(l, |a, b| pos(a)[1].total_cmp(&pos(b)[1])),
+        _ => items.select_nth_unstable_by(l, |a, b| pos(a)[2].total_cmp(&pos(b)[2])),
+    };
     set_axis(&mut items[l], axis);
     let split = coord(&pos(&items[l]), axis);
     let (mut lo_cell, mut hi_cell) = (cell, cell);
@@ -312,10 +381,48 @@ fn to_heap<T: Copy>(items: &[T], heap: &mut [T], node: usize) {
     to_heap(&items[l + 1..], heap, 2 * node + 2);
 }
 
+/// The subtree-contiguous arrangement in heap order: [`to_heap`], with the two
+/// subtrees of the root copied on two threads when there are threads to spare.
+///
+/// Each subtree is first put into heap order of its own; level k of the left subtree
+/// and then level k of the right one make level k + 1 of the whole heap (the nodes of a
+/// level are consecutive in the heap, left subtree first).
+fn heap_order<T: Copy + Send + Sync>(items: &[T]) -> Vec<T> {
+    let whole = |items: &[T]| {
+        let mut heap = items.to_vec();
+        to_heap(items, &mut heap, 0);
+        heap
+    };
+    let n = items.len();
+    if n <= 2 * PARALLEL_BALANCE || rayon::current_num_threads() < 2 {
+        return whole(items);
+    }
+    let l = left_subtree_size(n);
+    let (left, right) = rayon::join(|| whole(&items[..l]), || whole(&items[l + 1..]));
+    let mut heap = Vec::with_capacity(n);
+    heap.push(items[l]);
+    let (mut start, mut width) = (0usize, 1usize);
+    // The right subtree has no more levels than the left one.
+    while start < left.len() {
+        heap.extend_from_slice(&left[start..(start + width).min(left.len())]);
+        if start < right.len() {
+            heap.extend_from_slice(&right[start..(start + width).min(right.len())]);
+        }
+        start += width;
+        width *= 2;
+    }
+    heap
+}
+
 fn bounds_of(photons: &[Photon]) -> Aabb {
+    // Minima and maxima are exact, so the order of the parallel reduction is harmless.
     photons
-        .iter()
-        .fold(Aabb::EMPTY, |b, p| b.with_point(p.position()))
+        .par_chunks(1 << 14)
+        .map(|c| {
+            c.iter()
+                .fold(Aabb::EMPTY, |b, p| b.with_point(p.position()))
+        })
+        .reduce(|| Aabb::EMPTY, |a, b| a.union(b))
 }
 
 impl PhotonMap {
@@ -341,9 +448,7 @@ impl PhotonMap {
             &|p: &(Photon, u32)| p.0.pos,
             &|p: &mut (Photon, u32), a| p.0.set_axis(a),
         );
-        let mut heap = items.clone();
-        to_heap(&items, &mut heap, 0);
-        let (photons, order) = heap.into_iter().unzip();
+        let (photons, order) = heap_order(&items).into_iter().unzip();
         (PhotonMap { photons, bounds }, order)
     }
 
@@ -404,7 +509,7 @@ impl PhotonMap {
             }
             out.push(NodeInfo {
                 index: i as u32,
-                depth: usize::BITS - (i + 1).leading_zeros() - 1,
+                depth: depth_of(i),
                 axis: has_children.then_some(axis),
                 split,
                 cell,
@@ -415,6 +520,33 @@ impl PhotonMap {
 
     /// Finds the at most `n` nearest photons within squared radius `max_r2` of `p` that
     /// `accept` does not reject, into `heap`.
+    ///
+    /// The search (Jensen's `locate_photons`, written as a loop with an explicit stack
+    /// of deferred far children) goes down to the near child first, so that the radius
+    /// shrinks early, and defers the far child with a lower bound of its squared
+    /// distance; a deferred child whose bound is not below the current squared radius
+    /// is skipped when popped.
+    ///
+    /// Departures from Jensen, when no recorder is attached (the photons found are the
+    /// same; `tests/kdtree.rs` checks both against brute force):
+    /// - the bound is the squared distance from `p` to the far child's whole cell, kept
+    ///   one axis at a time (Arya and Mount's incremental distance: crossing a plane on
+    ///   axis a replaces the cell's offset along a by the distance to that plane), not
+    ///   only to the splitting plane, so more subtrees are skipped;
+    /// - a node's own photon, which lies on its far child's cell, is taken when the
+    ///   node's far child is popped (after the near subtree, when the radius has
+    ///   shrunk; Jensen takes it after both subtrees), or skipped with the far child;
+    /// - the deferred cells are kept sorted by that bound and the nearest is searched
+    ///   next (Jensen pops the last one deferred): when the maximum radius is much
+    ///   larger than the n-th distance, as the renderer's is, the first n photons found
+    ///   are near ones, and far fewer are taken only to be evicted again; once the
+    ///   nearest deferred cell is out of reach the search is over;
+    /// - subtrees of at most `SCAN_LEVELS` (4) levels are read run by run instead of
+    ///   walked.
+    ///
+    /// With a recorder attached (as `photonscope query` does) the search is the plain
+    /// one, Jensen's plane test and every node walked, taken before its children, so
+    /// that what it shows is the algorithm of the book step by step.
     #[inline]
     pub fn locate<A, S>(
         &self,
@@ -430,63 +562,131 @@ impl PhotonMap {
         S: SearchRecorder,
     {
         heap.reset(n);
-        let len = self.photons.len();
+        let photons = self.photons.as_slice();
+        let len = photons.len();
         let mut r2 = max_r2;
         if len > 0 && n > 0 {
             let q = p.to_array();
-            // Deferred far children with the squared distance to their splitting plane.
-            let mut stack = [(0u32, 0.0f32, 0u32); 64];
-            let mut sp = 0usize;
+            // Deferred far children: node, the bound of its squared distance, and the
+            // offsets from q to its cell along each axis.
+            let mut stack = std::mem::take(&mut heap.deferred);
+            stack.clear();
             let mut i = 0usize;
-            let mut depth = 0u32;
+            // The offsets from q to the current node's cell along each axis.
+            let mut off = [0.0f32; 3];
+            let levels = usize::BITS - len.leading_zeros();
+            let scan_from = if levels > SCAN_LEVELS {
+                (1usize << (levels - SCAN_LEVELS)) - 1
+            } else {
+                0
+            };
             'search: loop {
-                let ph = &self.photons[i];
-                let child = 2 * i + 1;
-                if child < len {
-                    let axis = ph.axis();
-                    let delta = coord(&q, axis) - coord(&ph.pos, axis);
-                    let (near, far) = if delta > 0.0 {
-                        (child + 1, child)
-                    } else {
-                        (child, child + 1)
-                    };
-                    if S::ENABLED {
-                        rec.visit(
-                            i as u32,
-                            depth,
-                            axis,
-                            coord(&ph.pos, axis),
-                            delta,
-                            delta <= 0.0,
-                        );
-                    }
-                    if far < len {
-                        stack[sp] = (far as u32, delta * delta, depth + 1);
-                        sp += 1;
-                    }
-                    self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
-                    if near < len {
-                        i = near;
-                        depth += 1;
-                        continue;
+                if !S::ENABLED && i >= scan_from {
+                    // A subtree of at most SCAN_LEVELS levels: its nodes lie in one
+                    // short run per level, read in order (see SCAN_LEVELS).
+                    let (mut lo, mut width) = (i, 1usize);
+                    while lo < len {
+                        for j in lo..(lo + width).min(len) {
+                            self.consider(j, &q, &mut r2, n, &mut accept, heap, rec);
+                        }
+                        lo = 2 * lo + 1;
+                        width *= 2;
                     }
                 } else {
-                    self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
+                    let ph = &photons[i];
+                    let child = 2 * i + 1;
+                    if child < len {
+                        let axis = ph.axis();
+                        // Interior nodes have axis 0, 1 or 2; `min` avoids a branch.
+                        let a = (axis as usize).min(2);
+                        let split = ph.pos[a];
+                        let delta = q[a] - split;
+                        let (near, far) = if delta > 0.0 {
+                            (child + 1, child)
+                        } else {
+                            (child, child + 1)
+                        };
+                        if S::ENABLED {
+                            rec.visit(i as u32, depth_of(i), axis, split, delta, delta <= 0.0);
+                        }
+                        if S::ENABLED {
+                            // Jensen's order as photonscope query shows it: defer the
+                            // far child with its plane distance, take the node, go near.
+                            if far < len {
+                                stack.push(Deferred {
+                                    node: far as u32,
+                                    d2: delta * delta,
+                                    off,
+                                });
+                            }
+                            self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
+                        } else {
+                            // The far cell lies across the plane: along `a` its offset
+                            // is the distance to the plane, along the other axes that
+                            // of this cell. Its squared distance is summed like a
+                            // photon's (x, then y, then z), so that no photon of the
+                            // cell can come out nearer by rounding.
+                            let mut far_off = off;
+                            far_off[a] = delta;
+                            let far_d2 = far_off[0] * far_off[0]
+                                + far_off[1] * far_off[1]
+                                + far_off[2] * far_off[2];
+                            // The node's photon lies on the far cell's boundary, so it
+                            // is no nearer than the cell: the node is deferred with its
+                            // far child and taken when the near subtree is done (when
+                            // the radius has shrunk), or dropped with it.
+                            if far_d2 < r2 {
+                                // The deferred cells are kept sorted, nearest on top, so
+                                // that the search goes on with the nearest one. A new
+                                // cell, one level deeper than the ones below it, is
+                                // usually the nearest and goes on top at once.
+                                let d = Deferred {
+                                    node: far as u32,
+                                    d2: far_d2,
+                                    off: far_off,
+                                };
+                                let mut j = stack.len();
+                                stack.push(d);
+                                while j > 0 && stack[j - 1].d2 < far_d2 {
+                                    stack[j] = stack[j - 1];
+                                    j -= 1;
+                                }
+                                stack[j] = d;
+                            }
+                        }
+                        if near < len {
+                            i = near;
+                            continue;
+                        }
+                    } else {
+                        self.consider(i, &q, &mut r2, n, &mut accept, heap, rec);
+                    }
                 }
-                while sp > 0 {
-                    sp -= 1;
-                    let (f, d2, fd) = stack[sp];
-                    if d2 < r2 {
-                        i = f as usize;
-                        depth = fd;
+                while let Some(d) = stack.pop() {
+                    if !S::ENABLED && d.d2 >= r2 {
+                        // The nearest deferred cell is out of reach, so are the others.
+                        break;
+                    }
+                    if d.d2 < r2 {
+                        if !S::ENABLED {
+                            // The node whose far child this is (see above).
+                            let node = (d.node as usize - 1) / 2;
+                            self.consider(node, &q, &mut r2, n, &mut accept, heap, rec);
+                            if d.node as usize >= len || d.d2 >= r2 {
+                                continue;
+                            }
+                        }
+                        i = d.node as usize;
+                        off = d.off;
                         continue 'search;
                     }
                     if S::ENABLED {
-                        rec.prune(f, d2, r2);
+                        rec.prune(d.node, d.d2, r2);
                     }
                 }
                 break;
             }
+            heap.deferred = stack;
         }
         let full = n > 0 && heap.len() >= n;
         Found {
@@ -562,6 +762,22 @@ mod tests {
         assert_eq!(left_subtree_size(7), 3);
         assert_eq!(left_subtree_size(8), 4);
         assert_eq!(left_subtree_size(12), 7);
+    }
+
+    #[test]
+    fn heap_order_on_two_threads_is_the_serial_one() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        for n in [
+            0usize, 1, 2, 3, 65_536, 65_537, 100_000, 131_071, 131_072, 200_003,
+        ] {
+            let items: Vec<u32> = (0..n as u32).collect();
+            let mut serial = items.clone();
+            to_heap(&items, &mut serial, 0);
+            assert_eq!(pool.install(|| heap_order(&items)), serial, "n = {n}");
+        }
     }
 
     #[test]
