@@ -193,3 +193,25 @@ fn maps_of_every_shape_near_the_scanned_levels() {
         check("shapes", pts, &qs);
     }
 }
+
+#[test]
+fn build_with_order_is_build_plus_a_permutation() {
+    let mut s = sampler(5);
+    let mut pts: Vec<Vec3> = (0..3000)
+        .map(|_| Vec3::new(s.next_f32(), 0.0, s.next_f32()))
+        .collect();
+    pts.extend(std::iter::repeat_n(Vec3::splat(0.25), 50));
+    let photons: Vec<Photon> = pts.iter().copied().map(photon).collect();
+    let plain = PhotonMap::build(photons.clone());
+    let (map, order) = PhotonMap::build_with_order(photons.clone());
+    assert_eq!(plain.photons(), map.photons());
+    let mut seen = vec![false; photons.len()];
+    for (heap, &i) in order.iter().enumerate() {
+        assert!(!seen[i as usize], "index {i} used twice");
+        seen[i as usize] = true;
+        assert_eq!(
+            photons[i as usize].identity(),
+            map.get(heap as u32).identity()
+        );
+    }
+}

@@ -427,29 +427,49 @@ fn bounds_of(photons: &[Photon]) -> Aabb {
 
 impl PhotonMap {
     /// Balances `photons` into a map (O(n log n): one median selection per level).
-    pub fn build(photons: Vec<Photon>) -> PhotonMap {
-        Self::build_with_order(photons).0
+    pub fn build(mut photons: Vec<Photon>) -> PhotonMap {
+        let bounds = bounds_of(&photons);
+        balance(
+            &mut photons,
+            bounds,
+            &|p: &Photon| p.pos,
+            &|p: &mut Photon, a| p.set_axis(a),
+        );
+        PhotonMap {
+            photons: heap_order(&photons),
+            bounds,
+        }
     }
 
-    /// Balances like [`PhotonMap::build`], also returning for each heap node the
-    /// position the photon had in `photons` (used by the dumps to name photons by their
-    /// emission order).
+    /// Balances like [`PhotonMap::build`] and also returns, for each heap node, the
+    /// index its photon had in `photons` (the dumps name photons by emission order).
     ///
-    /// Both go through this one function on purpose: median selection moves equal
-    /// coordinates (photons on a wall share one) in an order that depends on the element
-    /// type, so a second code path could build a different tree, and the debugger's
-    /// numbers would no longer be the renderer's.
+    /// The tree is built by [`PhotonMap::build`] itself, so the debugger's tree is the
+    /// renderer's, node for node: median selection moves photons with equal coordinates
+    /// (photons on one wall share one) in an order that could differ for another element
+    /// type. The order is recovered afterwards from the records; photons whose records
+    /// are identical, which no estimate can tell apart, get their indices in heap order.
     pub fn build_with_order(photons: Vec<Photon>) -> (PhotonMap, Vec<u32>) {
-        let bounds = bounds_of(&photons);
-        let mut items: Vec<(Photon, u32)> = photons.into_iter().zip(0u32..).collect();
-        balance(
-            &mut items,
-            bounds,
-            &|p: &(Photon, u32)| p.0.pos,
-            &|p: &mut (Photon, u32), a| p.0.set_axis(a),
-        );
-        let (photons, order) = heap_order(&items).into_iter().unzip();
-        (PhotonMap { photons, bounds }, order)
+        let mut index: std::collections::HashMap<[u32; 5], Vec<u32>> =
+            std::collections::HashMap::with_capacity(photons.len());
+        for (i, p) in photons.iter().enumerate() {
+            index.entry(p.identity()).or_default().push(i as u32);
+        }
+        for v in index.values_mut() {
+            v.reverse();
+        }
+        let map = Self::build(photons);
+        let order = map
+            .photons
+            .iter()
+            .map(|p| {
+                index
+                    .get_mut(&p.identity())
+                    .and_then(|v| v.pop())
+                    .unwrap_or(u32::MAX)
+            })
+            .collect();
+        (map, order)
     }
 
     /// Number of photons.

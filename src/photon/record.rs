@@ -212,6 +212,19 @@ impl Photon {
         ((self.bits >> AXIS_SHIFT) & 3) as u8
     }
 
+    /// Everything the record holds except its kd-tree split axis, as five words: equal
+    /// keys mean photons that no estimate can tell apart.
+    pub fn identity(&self) -> [u32; 5] {
+        let b = self.bits & !(3 << AXIS_SHIFT);
+        [
+            self.pos[0].to_bits(),
+            self.pos[1].to_bits(),
+            self.pos[2].to_bits(),
+            u32::from_le_bytes(self.rgbe),
+            (self.theta as u32) | ((self.phi as u32) << 8) | ((b as u32) << 16),
+        ]
+    }
+
     /// Sets the kd-tree split axis.
     #[inline]
     pub fn set_axis(&mut self, axis: u8) {
