@@ -10,7 +10,10 @@
 //! The n-nearest search with a maximum radius (Jensen's `locate_photons`) keeps the
 //! candidates in a bounded max-heap: once n photons are held, the search radius shrinks
 //! to the farthest of them, and a subtree is skipped when the squared distance to its
-//! splitting plane is not below the current squared radius.
+//! splitting plane is not below the current squared radius. Where the fast search
+//! departs from that (the distance to the whole cell, the nearest deferred cell first,
+//! the last levels read in runs) is said at [`PhotonMap::locate`]; docs/performance.md
+//! has the measurements.
 
 use super::record::{Photon, LEAF};
 use crate::geometry::Aabb;
@@ -133,7 +136,8 @@ pub trait SearchRecorder {
 pub struct NoSearchRecord;
 impl SearchRecorder for NoSearchRecord {}
 
-/// A max-heap of at most `cap` neighbours, keyed by squared distance.
+/// A max-heap of at most `cap` neighbours, keyed by squared distance, and the scratch
+/// memory of the search that fills it (reused from one search to the next).
 #[derive(Clone, Debug, Default)]
 pub struct NearestHeap {
     items: Vec<Neighbor>,
