@@ -11,18 +11,50 @@ pub const SIGNIFICANT_DIGITS: usize = 6;
 
 /// A float rounded to [`SIGNIFICANT_DIGITS`] significant digits; NaN and infinities,
 /// which a dump must never hold, become 0 (the renderer counts them elsewhere).
+///
+/// The rounding scales by an exact power of ten, rounds half away from zero and scales
+/// back with one correctly rounded operation, so it is the same on every machine.
 pub fn num(x: f64) -> Value {
     if !x.is_finite() {
         return Value::from(0);
     }
-    let s = format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x);
-    let r: f64 = s.parse().unwrap_or(0.0);
+    let r = round_sig(x);
     // Whole numbers print without a fraction, as integers do.
     if r == r.trunc() && r.abs() < 1e15 {
         Value::from(r as i64)
     } else {
         Value::from(r)
     }
+}
+
+fn round_sig(x: f64) -> f64 {
+    if x == 0.0 {
+        return 0.0;
+    }
+    let digits = SIGNIFICANT_DIGITS as i32;
+    let mut e = x.abs().log10().floor() as i32;
+    for _ in 0..2 {
+        let k = digits - 1 - e;
+        if !(-22..=22).contains(&k) {
+            // Far outside a dump's magnitudes: let the decimal formatter round.
+            return format!("{:.*e}", SIGNIFICANT_DIGITS - 1, x)
+                .parse()
+                .unwrap_or(0.0);
+        }
+        let p = 10f64.powi(k.abs());
+        let m = if k >= 0 {
+            (x * p).round()
+        } else {
+            (x / p).round()
+        };
+        if m.abs() >= 10f64.powi(digits) {
+            // log10 put x just below a power of ten that it reaches: one digit fewer.
+            e += 1;
+            continue;
+        }
+        return if k >= 0 { m / p } else { m * p };
+    }
+    x
 }
 
 /// A vector as a list of three rounded numbers.
@@ -62,25 +94,61 @@ pub fn to_text(v: &Value) -> String {
     out
 }
 
-fn compact(v: &Value) -> String {
-    serde_json::to_string(v).unwrap_or_default()
+/// Appends `v` in serde_json's compact form, without going through a `String` per value.
+fn write_compact(out: &mut String, v: &Value) {
+    match v {
+        Value::Null => out.push_str("null"),
+        Value::Bool(b) => out.push_str(if *b { "true" } else { "false" }),
+        Value::Number(n) => {
+            let _ = write!(out, "{n}");
+        }
+        Value::String(s) => out.push_str(&serde_json::to_string(s).unwrap_or_default()),
+        Value::Array(a) => {
+            out.push('[');
+            for (i, x) in a.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                write_compact(out, x);
+            }
+            out.push(']');
+        }
+        Value::Object(m) => {
+            out.push('{');
+            for (i, (k, x)) in m.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                out.push_str(&serde_json::to_string(k).unwrap_or_default());
+                out.push(':');
+                write_compact(out, x);
+            }
+            out.push('}');
+        }
+    }
 }
 
 fn write_value(out: &mut String, v: &Value, indent: usize) {
     let pad = |n: usize| "  ".repeat(n);
     match v {
         Value::Array(a) if a.iter().all(is_scalar) => {
-            let items: Vec<String> = a.iter().map(compact).collect();
-            let _ = write!(out, "[{}]", items.join(", "));
+            out.push('[');
+            for (i, x) in a.iter().enumerate() {
+                if i > 0 {
+                    out.push_str(", ");
+                }
+                write_compact(out, x);
+            }
+            out.push(']');
         }
         Value::Array(a) => {
             out.push_str("[\n");
             for (i, x) in a.iter().enumerate() {
                 out.push_str(&pad(indent + 1));
-                let c = compact(x);
-                if c.len() <= 240 {
-                    out.push_str(&c);
-                } else {
+                let start = out.len();
+                write_compact(out, x);
+                if out.len() - start > 240 {
+                    out.truncate(start);
                     write_value(out, x, indent + 1);
                 }
                 out.push_str(if i + 1 < a.len() { ",\n" } else { "\n" });
@@ -92,19 +160,16 @@ fn write_value(out: &mut String, v: &Value, indent: usize) {
         Value::Object(m) => {
             out.push_str("{\n");
             for (i, (k, x)) in m.iter().enumerate() {
-                let _ = write!(
-                    out,
-                    "{}{}: ",
-                    pad(indent + 1),
-                    compact(&Value::String(k.clone()))
-                );
+                out.push_str(&pad(indent + 1));
+                out.push_str(&serde_json::to_string(k).unwrap_or_default());
+                out.push_str(": ");
                 write_value(out, x, indent + 1);
                 out.push_str(if i + 1 < m.len() { ",\n" } else { "\n" });
             }
             out.push_str(&pad(indent));
             out.push('}');
         }
-        _ => out.push_str(&compact(v)),
+        _ => write_compact(out, v),
     }
 }
 
@@ -118,6 +183,9 @@ mod tests {
         assert_eq!(num(123456789.0), Value::from(123457000i64));
         assert_eq!(num(f64::NAN), Value::from(0));
         assert_eq!(num(2.0), Value::from(2));
+        assert_eq!(num(0.1234565e-3), Value::from(0.000123457));
+        assert_eq!(num(-999999.7), Value::from(-1000000));
+        assert_eq!(num(548.8), Value::from(548.8));
         let t = to_text(&obj([
             ("a", Value::from(vec![1, 2])),
             ("b", Value::Array(vec![obj([("x", num(0.5))])])),
