@@ -62,7 +62,7 @@ fn main() {
         .iter()
         .position(|a| a == "--only")
         .and_then(|i| args.get(i + 1).cloned());
-    let run = |section: &str| only.as_deref().map_or(true, |o| o == section);
+    let run = |section: &str| only.as_deref().is_none_or(|o| o == section);
     let t_start = Instant::now();
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let cornell = root.join("scenes").join("cornell.json");

@@ -14,7 +14,7 @@ use glam::Vec3;
 pub fn strata(m: u32) -> (u32, u32) {
     let m = m.max(1);
     let mut cols = (m as f32).sqrt() as u32;
-    while cols > 1 && m % cols != 0 {
+    while cols > 1 && !m.is_multiple_of(cols) {
         cols -= 1;
     }
     let cols = cols.max(1);
