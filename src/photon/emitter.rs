@@ -20,24 +20,55 @@ use crate::scene::{Scene, SpecularTarget, TargetShape};
 use glam::Vec3;
 use std::f32::consts::PI;
 
-/// Splits `total` emission indices into contiguous ranges proportional to `weights`.
+/// Splits `total` emission indices into contiguous ranges proportional to `weights`
+/// (largest remainders get the indices left over by rounding down). Every light with
+/// a positive weight gets at least one photon when there are enough to go round, so
+/// that no light's power silently vanishes from the maps.
 fn ranges(weights: &[f64], total: u64) -> Vec<(u64, u64)> {
     let sum: f64 = weights.iter().sum();
-    let mut acc = 0.0f64;
-    let mut out = Vec::new();
-    let mut start = 0u64;
-    for &w in weights {
-        acc += w;
-        let end = if sum > 0.0 {
-            ((acc / sum) * total as f64).round() as u64
-        } else {
-            0
-        };
-        let end = end.min(total).max(start);
-        out.push((start, end));
-        start = end;
+    let mut counts: Vec<u64> = vec![0; weights.len()];
+    if sum > 0.0 && total > 0 {
+        let share: Vec<f64> = weights.iter().map(|w| w / sum * total as f64).collect();
+        let positive = weights.iter().filter(|&&w| w > 0.0).count() as u64;
+        for (c, (&s, &w)) in counts.iter_mut().zip(share.iter().zip(weights)) {
+            *c = s.floor() as u64;
+            if w > 0.0 && *c == 0 && total >= positive {
+                *c = 1;
+            }
+        }
+        let mut given: u64 = counts.iter().sum();
+        // Hand out what rounding down left, largest remainder first (ties: lower index).
+        let mut order: Vec<usize> = (0..weights.len()).filter(|&i| weights[i] > 0.0).collect();
+        order.sort_by(|&a, &b| {
+            (share[b] - share[b].floor())
+                .total_cmp(&(share[a] - share[a].floor()))
+                .then(a.cmp(&b))
+        });
+        for &i in order.iter().cycle().take(order.len() * 2) {
+            if given >= total {
+                break;
+            }
+            counts[i] += 1;
+            given += 1;
+        }
+        // Lights raised to one photon can overshoot the total: take back from the largest.
+        while given > total {
+            let i = (0..counts.len())
+                .max_by_key(|&i| (counts[i], std::cmp::Reverse(i)))
+                .unwrap_or(0);
+            counts[i] -= 1;
+            given -= 1;
+        }
     }
-    out
+    let mut start = 0u64;
+    counts
+        .iter()
+        .map(|&c| {
+            let r = (start, start + c);
+            start += c;
+            r
+        })
+        .collect()
 }
 
 fn light_of(ranges: &[(u64, u64)], id: u32) -> Option<usize> {
@@ -257,5 +288,22 @@ impl CausticEmitter {
                 normal,
             },
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ranges;
+
+    #[test]
+    fn ranges_cover_the_total_and_every_light() {
+        let r = ranges(&[1000.0, 1.0, 0.0, 500.0], 300);
+        assert_eq!(r.last().unwrap().1, 300);
+        assert!(r[1].1 > r[1].0, "the weak light gets a photon: {r:?}");
+        assert_eq!(r[2].1, r[2].0, "a dark light gets none");
+        let n: Vec<u64> = r.iter().map(|(a, b)| b - a).collect();
+        assert_eq!(n.iter().sum::<u64>(), 300);
+        assert!((n[0] as f64 - 2.0 * n[3] as f64).abs() <= 2.0, "{n:?}");
+        assert_eq!(ranges(&[1.0], 7), vec![(0, 7)]);
     }
 }
