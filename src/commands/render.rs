@@ -34,6 +34,24 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         &encode_image(&frame, format, settings.render.exposure)?,
     )?;
     let write_time = t.elapsed();
+    // --timings prints its table even with --quiet: it was asked for explicitly.
+    if a.timings {
+        println!("timings:");
+        let rows = [
+            ("scene load + BVH", load_time),
+            ("global photon tracing", maps.global.trace_time),
+            ("global map balancing", maps.global.balance_time),
+            ("caustic photon tracing", maps.caustic.trace_time),
+            ("caustic map balancing", maps.caustic.balance_time),
+            ("irradiance precomputation", maps.irradiance_time),
+            ("eye pass", render_time),
+            ("writing the image", write_time),
+        ];
+        for (name, d) in rows {
+            println!("  {name:<28}{:>9.3} s", d.as_secs_f64());
+        }
+        println!("  {:<28}{:>9.3} s", "total", t0.elapsed().as_secs_f64());
+    }
     if a.scene.quiet {
         return Ok(());
     }
@@ -57,23 +75,6 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         build.as_secs_f64(),
         render_time.as_secs_f64()
     );
-    if a.timings {
-        println!("timings:");
-        let rows = [
-            ("scene load + BVH", load_time),
-            ("global photon tracing", maps.global.trace_time),
-            ("global map balancing", maps.global.balance_time),
-            ("caustic photon tracing", maps.caustic.trace_time),
-            ("caustic map balancing", maps.caustic.balance_time),
-            ("irradiance precomputation", maps.irradiance_time),
-            ("eye pass", render_time),
-            ("writing the image", write_time),
-        ];
-        for (name, d) in rows {
-            println!("  {name:<28}{:>9.3} s", d.as_secs_f64());
-        }
-        println!("  {:<28}{:>9.3} s", "total", t0.elapsed().as_secs_f64());
-    }
     let anomalies = [&maps.global, &maps.caustic]
         .iter()
         .map(|m| (m.pass.kind, m.pass.anomalies.clone()))
