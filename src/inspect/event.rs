@@ -302,3 +302,31 @@ pub enum Event {
         reason: &'static str,
     },
 }
+
+impl Event {
+    /// The event's kind as a short snake_case name.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Event::CameraRay { .. } => "camera_ray",
+            Event::Hit { .. } => "hit",
+            Event::Miss { .. } => "miss",
+            Event::Emitted { .. } => "emitted",
+            Event::Specular { .. } => "specular",
+            Event::DepthLimit { .. } => "depth_limit",
+            Event::ShadowRay { .. } => "shadow_ray",
+            Event::DirectLight { .. } => "direct_light",
+            Event::Gather(_) => "gather",
+            Event::FinalGatherRay { .. } => "final_gather_ray",
+            Event::FinalGather { .. } => "final_gather",
+            Event::Diffuse { .. } => "diffuse",
+            Event::PathBounce { .. } => "path_bounce",
+            Event::Sample { .. } => "sample",
+            Event::PhotonEmitted { .. } => "photon_emitted",
+            Event::PhotonHit { .. } => "photon_hit",
+            Event::PhotonStored { .. } => "photon_stored",
+            Event::PhotonRoulette { .. } => "photon_roulette",
+            Event::PhotonEscaped { .. } => "photon_escaped",
+            Event::PhotonEnded { .. } => "photon_ended",
+        }
+    }
+}

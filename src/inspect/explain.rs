@@ -517,7 +517,7 @@ pub fn event_json(e: &Event, names: &Names) -> Value {
             ("sample", Value::from(*sample)),
             ("radiance", rgb(*radiance)),
         ]),
-        other => obj([("event", Value::from(format!("{other:?}")))]),
+        other => obj([("event", Value::from(other.kind()))]),
     }
 }
 

@@ -275,7 +275,7 @@ pub fn life_json(l: &PhotonLife, names: &Names) -> Value {
                 ("bounce", Value::from(*bounce)),
                 ("reason", Value::from(*reason)),
             ]),
-            other => obj([("event", Value::from(format!("{other:?}")))]),
+            other => obj([("event", Value::from(other.kind()))]),
         })
         .collect();
     let stored: Vec<Value> = l
