@@ -25,24 +25,51 @@ pub struct PhotonLife {
     pub stored: Vec<(usize, TracedPhoton)>,
 }
 
+/// The state for tracing photons of a pass again, exactly as the pass traced them.
+struct Retrace<'a> {
+    scene: &'a Scene,
+    pass: &'a PhotonPass,
+    seed: u64,
+    emitters: Emitters,
+    out: Vec<TracedPhoton>,
+    ledger: Vec<LightLedger>,
+    anomalies: PhotonAnomalies,
+}
+
+impl<'a> Retrace<'a> {
+    fn new(scene: &'a Scene, pass: &'a PhotonPass, seed: u64) -> Self {
+        Retrace {
+            scene,
+            pass,
+            seed,
+            emitters: Emitters::new(scene, pass.kind, pass.emitted),
+            out: Vec::new(),
+            ledger: vec![LightLedger::default(); scene.lights.len()],
+            anomalies: PhotonAnomalies::default(),
+        }
+    }
+
+    fn photon<R: crate::inspect::Recorder>(&mut self, id: u32, rec: &mut R) {
+        trace_photon(
+            self.scene,
+            &self.emitters,
+            self.pass.kind,
+            id,
+            self.seed,
+            &mut self.out,
+            &mut self.ledger,
+            &mut self.anomalies,
+            rec,
+        );
+    }
+}
+
 /// Traces photon `id` of `pass` again with a recorder; `pass` gives the stored indices.
 pub fn trace_one(scene: &Scene, pass: &PhotonPass, id: u32, seed: u64) -> PhotonLife {
-    let emitters = Emitters::new(scene, pass.kind, pass.emitted);
     let mut log = EventLog::default();
-    let mut out = Vec::new();
-    let mut ledger = vec![LightLedger::default(); scene.lights.len()];
-    let mut anomalies = PhotonAnomalies::default();
-    trace_photon(
-        scene,
-        &emitters,
-        pass.kind,
-        id,
-        seed,
-        &mut out,
-        &mut ledger,
-        &mut anomalies,
-        &mut log,
-    );
+    let mut r = Retrace::new(scene, pass, seed);
+    r.photon(id, &mut log);
+    let out = r.out;
     let first = pass.photons.partition_point(|p| p.id < id);
     let stored = out
         .into_iter()
@@ -305,27 +332,14 @@ pub struct RangeSummary {
 
 /// Traces photons `a..b` of `pass` again and sums where their power went.
 pub fn trace_range(scene: &Scene, pass: &PhotonPass, a: u32, b: u32, seed: u64) -> RangeSummary {
-    let emitters = Emitters::new(scene, pass.kind, pass.emitted);
-    let mut ledger = vec![LightLedger::default(); scene.lights.len()];
-    let mut anomalies = PhotonAnomalies::default();
-    let mut out = Vec::new();
+    let mut r = Retrace::new(scene, pass, seed);
     for id in a..b {
-        trace_photon(
-            scene,
-            &emitters,
-            pass.kind,
-            id,
-            seed,
-            &mut out,
-            &mut ledger,
-            &mut anomalies,
-            &mut crate::inspect::NoRecord,
-        );
+        r.photon(id, &mut crate::inspect::NoRecord);
     }
     RangeSummary {
         range: (a, b),
-        stored: out.len(),
-        ledger,
+        stored: r.out.len(),
+        ledger: r.ledger,
     }
 }
 
