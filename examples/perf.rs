@@ -57,6 +57,10 @@ fn main() {
         peak_rss_child();
         return;
     }
+    if let Some(i) = args.iter().position(|a| a == "--peak-rss-command") {
+        peak_rss_command_child(&args[i + 1..]);
+        return;
+    }
     let quick = args.iter().any(|a| a == "--quick");
     let only = args
         .iter()
@@ -145,6 +149,11 @@ fn main() {
             out.set("peak_rss_mib_1m", rss);
             out.plain("peak RSS, cornell with 1M photons (MiB)", rss);
         }
+    }
+
+    // ---- A dump's peak memory against the same render's (issue: within 3 times). ----
+    if run("dump-memory") {
+        dump_memory_section(&mut out, &cornell);
     }
 
     // ---- What the compact encoding does to the image. ----
@@ -576,6 +585,69 @@ fn peak_rss_child() {
     let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
     let frame = render_frame(&Context::new(&scene, &settings, &maps), &Silent);
     black_box(encode_image(&frame, ImageFormat::Png, 1.0).expect("png"));
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    if let Some(l) = status.lines().find(|l| l.starts_with("VmHWM:")) {
+        let kib = l.trim_start_matches("VmHWM:").trim().trim_end_matches("kB");
+        println!("peak_rss_kib {}", kib.trim());
+    }
+}
+
+/// The peak resident memory of `photonscope render` and `photonscope dump` of the same
+/// scene at its defaults, each in a child process of its own, and their ratio.
+fn dump_memory_section(out: &mut Report, cornell: &Path) {
+    let dir = std::env::temp_dir().join(format!("photonscope-perf-{}", std::process::id()));
+    let scene = cornell.to_string_lossy().into_owned();
+    let png = dir.join("render.png").to_string_lossy().into_owned();
+    let dump = dir.join("dump").to_string_lossy().into_owned();
+    let _ = std::fs::create_dir_all(&dir);
+    let render = peak_rss_of_command(&["render", &scene, "--out", &png, "--quiet"]);
+    let dumped = peak_rss_of_command(&["dump", &scene, "--out", &dump, "--quiet"]);
+    let _ = std::fs::remove_dir_all(&dir);
+    if let (Some(r), Some(d)) = (render, dumped) {
+        out.set("peak_rss_mib_render", r);
+        out.set("peak_rss_mib_dump", d);
+        out.set("dump_rss_ratio", d / r);
+        out.plain("peak RSS, cornell render at defaults (MiB)", r);
+        out.plain("peak RSS, cornell dump at defaults (MiB)", d);
+        out.plain("dump peak RSS / render peak RSS", d / r);
+    }
+}
+
+/// Runs this program again with `--peak-rss-command ARGS...` and reads the peak memory
+/// of the photonscope command it ran.
+fn peak_rss_of_command(command: &[&str]) -> Option<f64> {
+    let exe = std::env::current_exe().ok()?;
+    let out = std::process::Command::new(exe)
+        .arg("--peak-rss-command")
+        .args(command)
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        eprintln!(
+            "photonscope {}: {}",
+            command.join(" "),
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+        return None;
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    text.lines()
+        .find_map(|l| l.strip_prefix("peak_rss_kib "))
+        .and_then(|v| v.trim().parse::<f64>().ok())
+        .map(|kib| kib / 1024.0)
+}
+
+/// The child: runs one photonscope command line (the same code as the binary) and prints
+/// the process's peak resident memory (VmHWM).
+fn peak_rss_command_child(command: &[String]) {
+    use clap::Parser;
+    let cli = photonscope::cli::Cli::parse_from(
+        std::iter::once("photonscope".to_string()).chain(command.iter().cloned()),
+    );
+    if let Err(e) = photonscope::commands::run(cli) {
+        eprintln!("{e}");
+        std::process::exit(2);
+    }
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     if let Some(l) = status.lines().find(|l| l.starts_with("VmHWM:")) {
         let kib = l.trim_start_matches("VmHWM:").trim().trim_end_matches("kB");

@@ -9,7 +9,7 @@ use crate::inspect::figure::{
     depth_colour, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho, AXIS_NAMES,
     BLACK, NEUTRAL, WHITE,
 };
-use crate::inspect::json::{num, obj, to_text, vec3};
+use crate::inspect::json::{num, obj, vec3, write_doc, Doc};
 use crate::inspect::text::sig;
 use crate::photon::{MapKind, MapStage, NodeInfo};
 use glam::Vec3;
@@ -101,49 +101,40 @@ pub fn tree_summary(m: &MapStage, nodes: &[NodeInfo]) -> Value {
     ])
 }
 
-fn map_json(m: &MapStage, opts: &DumpOptions) -> Value {
-    let nodes = m.map.nodes();
-    let mut o = tree_summary(m, &nodes);
+fn map_json<'a>(m: &'a MapStage, nodes: &'a [NodeInfo], opts: &DumpOptions) -> Doc<'a> {
+    let mut summary = tree_summary(m, nodes);
     let every = super::photons::stride(nodes.len(), opts.dump_limit);
-    let listed: Vec<Value> = if every == 1 {
-        nodes
-            .iter()
-            .map(|n| node_json(n, m.order.get(n.index as usize).copied()))
-            .collect()
-    } else {
-        // Heap order is breadth-first: the first nodes are the top levels, complete.
-        nodes
-            .iter()
-            .take(opts.dump_limit)
-            .map(|n| node_json(n, m.order.get(n.index as usize).copied()))
-            .collect()
-    };
-    o["listing"] = Value::from(if every == 1 {
+    // Heap order is breadth-first: when the tree has more than dump_limit nodes, the
+    // first ones listed are its top levels, complete.
+    let listed = nodes.len().min(opts.dump_limit);
+    summary["listing"] = Value::from(if every == 1 {
         "all nodes, in heap order".to_string()
     } else {
         format!(
-            "the first {} nodes in heap order (the top levels); the tree has more than dump_limit",
-            listed.len()
+            "the first {listed} nodes in heap order (the top levels); the tree has more than dump_limit"
         )
     });
-    o["listed"] = Value::from(listed.len());
-    o["top_levels"] = top_levels_json(m, &nodes);
-    o["heap"] = Value::Array(listed);
-    o
+    summary["listed"] = Value::from(listed);
+    summary["top_levels"] = top_levels_json(m, nodes);
+    let heap = nodes[..listed]
+        .iter()
+        .map(|n| node_json(n, m.order.get(n.index as usize).copied()));
+    Doc::extend(summary, [("heap", Doc::records(heap))])
 }
 
-/// kdtree.json.
-pub fn json(run: &Run, opts: &DumpOptions) -> String {
-    let v = obj([
-        ("schema_version", Value::from(super::SCHEMA_VERSION)),
+/// kdtree.json, streamed into `w` (its node listing is made one node at a time).
+pub fn json(run: &Run, opts: &DumpOptions, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    let (global, caustic) = (run.maps.global.map.nodes(), run.maps.caustic.map.nodes());
+    let d = Doc::object([
+        ("schema_version", Value::from(super::SCHEMA_VERSION).into()),
         (
             "layout",
-            Value::from("left-balanced implicit heap: node i has children 2i+1 and 2i+2"),
+            Value::from("left-balanced implicit heap: node i has children 2i+1 and 2i+2").into(),
         ),
-        ("global", map_json(&run.maps.global, opts)),
-        ("caustic", map_json(&run.maps.caustic, opts)),
+        ("global", map_json(&run.maps.global, &global, opts)),
+        ("caustic", map_json(&run.maps.caustic, &caustic, opts)),
     ]);
-    to_text(&v)
+    write_doc(w, d)
 }
 
 /// The rectangle where `node`'s splitting plane crosses its cell.

@@ -311,7 +311,7 @@ fn jobs<'j>(run: &'j Run, opts: &'j DumpOptions, view: &'j View) -> Vec<Job<'j>>
         jobs.push(figures(move || Ok(vec![photons_figure(run, view, opts)?])));
     }
     if opts.stages.kdtree {
-        jobs.push(data("kdtree.json", move || kdtree::json(run, opts)));
+        jobs.push(streamed("kdtree.json", move |w| kdtree::json(run, opts, w)));
         for &m in &maps {
             jobs.push(figures(move || {
                 Ok(vec![kdtree_perspective_figure(run, view, opts, m)?])
