@@ -61,16 +61,21 @@ fn a_camera_inside_glass_sees_eta_squared_times_the_radiance() {
 }
 
 /// A glass sphere over a white floor under a small square light: the caustic is the
-/// bright spot under the sphere.
+/// bright spot under the sphere. The camera looks at it from 60° off the vertical, so
+/// that the line of sight to the focus passes 0.3 beside the sphere: the focus and the
+/// caustic estimate's blur around it (up to `caustic_max_radius`) are in full view. (From
+/// 45°, the focus sat on the sphere's silhouette, and the region's sum below cut through
+/// it: the blur moved light across that edge, and the comparison measured where the
+/// estimate put the light, not how much there was.)
 const CAUSTIC: &str = r#"{
-  "camera": {"eye": [0, 6, -6], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_deg": 30, "width": 24, "height": 24, "spp": 1},
+  "camera": {"eye": [0, 3.5, -6], "look_at": [0, 0.3, 0], "up": [0, 1, 0], "fov_deg": 30, "width": 32, "height": 32, "spp": 1},
   "lights": [{"type": "area", "corner": [-0.25, 6, -0.25], "edge_u": [0.5, 0, 0], "edge_v": [0, 0, 0.5], "radiance": [400, 400, 400]}],
   "materials": {"white": {"type": "diffuse", "albedo": [0.8, 0.8, 0.8]}, "glass": {"type": "glass", "ior": 1.5}},
   "objects": [
     {"type": "quad", "vertices": [[-4, 0, -4], [-4, 0, 4], [4, 0, 4], [4, 0, -4]], "material": "white"},
     {"type": "sphere", "center": [0, 1.5, 0], "radius": 1, "material": "glass"}
   ],
-  "photons": {"global": 0, "caustic": 400000, "caustic_gather": 100, "caustic_max_radius": 0.3},
+  "photons": {"global": 100000, "final_gather": 0, "caustic": 400000, "caustic_gather": 100, "caustic_max_radius": 0.3},
   "render": {"method": "jensen", "max_depth": 8, "shadow_rays": 4}
 }"#;
 
@@ -88,18 +93,22 @@ fn floor_pixels(scene: &photonscope::Scene, w: u32, h: u32) -> Vec<(usize, glam:
         .collect()
 }
 
-/// The caustic's light on the floor, jensen (caustic map, no global map, so no other
-/// indirect light) against the path tracer, whose floor pixels see the same direct
-/// light plus the caustic (and nothing else: no other diffuse surface is lit).
+/// The caustic's light on the floor, jensen against the path tracer. The floor sees
+/// direct light, the caustic (L S+ D, the caustic map) and a little of the lit floor
+/// through the glass (L D S+ D, about 1% of the disc's light: the global map, read
+/// directly since nothing else is diffuse); the path tracer sees the same three.
 ///
 /// Compared: the summed radiance of the floor pixels within 1.2 of the point under the
 /// sphere, where the caustic falls (a disc larger than the caustic plus the caustic
 /// estimate's disc, so the estimate's blur moves light within it rather than out).
-/// The path tracer's noise is measured from its own 32 independent 192-sample frames; the
-/// tolerance is 4 standard errors of its sum plus the caustic map's own error: with
-/// k = 100 photons per estimate the relative noise of one estimate is 1/√k = 10%, and
-/// the ~30 pixels of the disc see overlapping discs, so their sum is still uncertain
-/// by a few per cent: 5% of the caustic part, added.
+/// The path tracer's noise is measured from its own 96 independent 192-sample frames
+/// (it finds the caustic only when a diffuse bounce happens to reach the light through
+/// the glass, so it is noisy: about 1.3% on the sum). The tolerance is 4 standard errors
+/// of its sum plus the caustic estimate's own error on a sum over a region that holds
+/// the whole caustic: the photons' noise on the region's total power is tiny (tens of
+/// thousands of photons fall in it), and what remains is the n-nearest estimator's
+/// normalisation, k/(π r_k²) with the k-th photon on the disc's edge, which overestimates
+/// a uniform density by k/(k − 1), 1% for k = 100: 2% of the caustic part, added.
 #[test]
 fn a_glass_sphere_caustic_agrees_with_the_path_tracer() {
     let (scene, mut settings) = scene_from("caustic-small-light.json", CAUSTIC);
@@ -122,7 +131,7 @@ fn a_glass_sphere_caustic_agrees_with_the_path_tracer() {
     };
     let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
     let jensen = render_frame(&Context::new(&scene, &settings, &maps), &Silent);
-    // The same image without the caustic map: direct light alone.
+    // The same image without the caustic map: direct light and the global map's part.
     let mut direct_only = settings.clone();
     direct_only.photons.caustic = 0;
     let maps0 = build_maps(&scene, &direct_only, BuildOptions::default(), &Silent);
@@ -132,7 +141,7 @@ fn a_glass_sphere_caustic_agrees_with_the_path_tracer() {
     // measured; 16 samples per pixel over ~30 pixels make it small next to the
     // path tracer's.
     let mut pt = Vec::new();
-    for k in 0..32u64 {
+    for k in 0..96u64 {
         let mut s = settings.clone();
         s.render.method = Method::Pathtrace;
         s.render.spp = 192;
@@ -146,7 +155,7 @@ fn a_glass_sphere_caustic_agrees_with_the_path_tracer() {
     let mean = pt.iter().sum::<f64>() / n;
     let se = (pt.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
     let caustic = l_jensen - l_direct;
-    let allowed = 4.0 * se + 0.05 * caustic;
+    let allowed = 4.0 * se + 0.02 * caustic;
     eprintln!(
         "caustic disc: jensen {l_jensen:.4} (direct {l_direct:.4} + caustic {caustic:.4}), path tracer {mean:.4} ± {se:.4}, allowed {allowed:.4}"
     );
