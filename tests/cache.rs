@@ -168,3 +168,35 @@ fn the_cache_does_not_depend_on_threads() {
     };
     assert_eq!(bits(&i1), bits(&i2));
 }
+
+/// A gather ray that ends close to the gathering point's tangent plane (from the green
+/// wall up into the ceiling beside it) is taken one bounce further; one that crosses
+/// the box to the far wall reads the precomputed irradiance. (What the refinement does
+/// to the image is measured against the path tracer by examples/equal_time.rs.)
+#[test]
+fn short_gather_rays_are_taken_one_bounce_further() {
+    use glam::Vec3;
+    use photonscope::geometry::Ray;
+    use photonscope::render::{gather_ray, Scratch};
+    use photonscope::rng::{Sampler, Stream};
+    let (scene, mut s) = small(Method::Jensen);
+    s.photons.global = 50_000;
+    let maps = build_maps(&scene, &s, BuildOptions::default(), &Silent);
+    let ctx = Context::new(&scene, &s, &maps);
+    let mut scratch = Scratch::default();
+    let mut sampler = Sampler::new(1, Stream::Cache, 0, 0);
+    // The green wall is the plane x = 0 (normal +x); the ceiling is y = 548.8.
+    let (x, n) = (Vec3::new(0.5, 546.0, 280.0), Vec3::X);
+    let up = Vec3::new(0.2, 1.0, 0.0).normalize();
+    let short = gather_ray(&ctx, &Ray::new(x, up), Some(n), &mut sampler, &mut scratch);
+    assert!(short.end.is_some() && short.secondary, "{short:?}");
+    let across = Vec3::new(1.0, -0.1, 0.0).normalize();
+    let long = gather_ray(
+        &ctx,
+        &Ray::new(x, across),
+        Some(n),
+        &mut sampler,
+        &mut scratch,
+    );
+    assert!(long.end.is_some() && !long.secondary, "{long:?}");
+}

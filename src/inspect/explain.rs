@@ -473,9 +473,26 @@ fn shading_text(out: &mut String, ev: &Event, events: &[Event], pad: &str, rows:
                     )
                 })
                 .count();
+            let secondary = events
+                .iter()
+                .filter(|x| {
+                    matches!(
+                        x,
+                        Event::FinalGatherRay {
+                            secondary: true,
+                            ..
+                        }
+                    )
+                })
+                .count();
+            let further = if secondary > 0 {
+                format!(", {secondary} ended too close to this point's tangent plane for it and were taken one diffuse bounce further")
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 out,
-                "{pad}  final gathering: {}, {used} ended on a diffuse surface with a precomputed irradiance: ρ × mean = {}",
+                "{pad}  final gathering: {}, {used} ended on a diffuse surface with a precomputed irradiance{further}: ρ × mean = {}",
                 plural(*rays, "ray"),
                 c3(*radiance)
             );
@@ -789,6 +806,7 @@ fn shading_event_json(e: &Event, names: &Names) -> Option<Value> {
             dir,
             end,
             photon,
+            secondary,
             radiance,
         } => obj([
             ("event", Value::from("final_gather_ray")),
@@ -800,6 +818,7 @@ fn shading_event_json(e: &Event, names: &Names) -> Option<Value> {
                 "photon_heap_index",
                 Value::from(photon.map_or(-1, |p| p as i64)),
             ),
+            ("secondary_bounce", Value::from(*secondary)),
             ("radiance", rgb(*radiance)),
         ]),
         Event::FinalGather { rays, radiance } => obj([

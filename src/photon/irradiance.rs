@@ -49,6 +49,10 @@ pub struct IrradianceMap {
     /// Irradiance E at each point, in the order the points were taken from the global
     /// map (point k is global-map heap node k · [`IRRADIANCE_STRIDE`]).
     pub irradiance: Vec<Rgb>,
+    /// Radius r of each point's estimate: the distance to its n-th photon, or the
+    /// maximum radius where fewer were found. Final gathering uses it to tell when a
+    /// ray ends too close to an edge for the estimate to be trusted (jensen.rs).
+    pub radius: Vec<f32>,
 }
 
 impl IrradianceMap {
@@ -92,10 +96,11 @@ impl IrradianceMap {
             ..*params
         };
         progress.begin("precomputing irradiance", sources.len() as u64);
-        let irradiance: Vec<Rgb> = sources
+        let max_r2 = params.max_radius * params.max_radius;
+        let estimates: Vec<(Rgb, f32)> = sources
             .par_chunks(CHUNK)
             .map_init(NearestHeap::new, |heap, chunk| {
-                let v: Vec<Rgb> = chunk
+                let v: Vec<(Rgb, f32)> = chunk
                     .iter()
                     .map(|&i| {
                         let ph = global.get(i);
@@ -107,13 +112,18 @@ impl IrradianceMap {
                             true,
                             heap,
                         );
+                        // The estimate's disc: the n-th nearest photon left in the heap,
+                        // or the maximum radius when fewer were found.
+                        let found = heap.as_slice();
+                        let r2 = if found.len() >= params.n {
+                            found.iter().map(|nb| nb.d2).fold(0.0, f32::max)
+                        } else {
+                            max_r2
+                        };
                         // Non-finite values cannot arise (the estimate divides by a
                         // positive area only), but a lookup must never return one.
-                        if e.is_finite() {
-                            e
-                        } else {
-                            Rgb::ZERO
-                        }
+                        let e = if e.is_finite() { e } else { Rgb::ZERO };
+                        (e, r2.sqrt())
                     })
                     .collect();
                 progress.advance(chunk.len() as u64);
@@ -122,6 +132,7 @@ impl IrradianceMap {
             .flatten()
             .collect();
         progress.end();
+        let (irradiance, radius) = estimates.into_iter().unzip();
         // The point's incoming direction is its normal, so the estimate's "behind" test
         // passes exactly when the normals face the same way.
         let records: Vec<Photon> = sources
@@ -142,6 +153,7 @@ impl IrradianceMap {
         IrradianceMap {
             map: PhotonMap::build(records),
             irradiance,
+            radius,
         }
     }
 
@@ -166,6 +178,12 @@ impl IrradianceMap {
             let ph = self.map.get(heap.as_slice()[0].index);
             (ph.tag(), ph.position())
         })
+    }
+
+    /// The radius of point `k`'s estimate.
+    #[inline]
+    pub fn radius(&self, k: u32) -> f32 {
+        self.radius[k as usize]
     }
 
     /// The irradiance at point `k` (an index returned by [`IrradianceMap::lookup`]).

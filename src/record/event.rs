@@ -213,6 +213,9 @@ pub enum Event {
         end: Option<Vec3>,
         /// Heap index of the photon whose precomputed irradiance was used.
         photon: Option<u32>,
+        /// The ray ended too close to the gathering point's tangent plane, and was
+        /// taken one diffuse bounce further instead of reading the precomputed irradiance.
+        secondary: bool,
         /// Radiance brought back.
         radiance: Rgb,
     },

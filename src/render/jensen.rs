@@ -333,11 +333,11 @@ pub(super) fn final_gather<R: Recorder>(
                 (frame.to_world(cosine_hemisphere(u, v)), 1.0)
             }
         };
-        let (l, end, photon) = if w > 0.0 {
-            let g = gather_ray(ctx, &Ray::new(origin, dir), s, scratch);
-            (g.radiance, g.end, g.photon)
+        let (l, end, photon, secondary) = if w > 0.0 {
+            let g = gather_ray(ctx, &Ray::new(origin, dir), Some(n), s, scratch);
+            (g.radiance, g.end, g.photon, g.secondary)
         } else {
-            (Rgb::ZERO, None, None)
+            (Rgb::ZERO, None, None, false)
         };
         let l = l * w;
         sum += l;
@@ -347,6 +347,7 @@ pub(super) fn final_gather<R: Recorder>(
                 dir,
                 end,
                 photon,
+                secondary,
                 radiance: l,
             });
         }
@@ -371,6 +372,9 @@ pub struct GatherHit {
     pub photon: Option<u32>,
     /// Distance to the first surface the ray hit, whatever it is (infinite for a miss).
     pub first_t: f32,
+    /// The ray ended too close to the gathering point's tangent plane for the
+    /// precomputed irradiance: one more diffuse bounce was traced instead.
+    pub secondary: bool,
 }
 
 /// Follows a gather ray through mirrors and glass to a diffuse surface and returns the
@@ -378,7 +382,30 @@ pub struct GatherHit {
 /// light, plus ρ/π times the irradiance of all but the direct photons precomputed at the
 /// nearest irradiance-map point (src/photon/irradiance.rs). Light surfaces and misses
 /// bring nothing back: the light seen straight from x is its own shadow rays' part.
-pub fn gather_ray(ctx: &Context, ray: &Ray, s: &mut Sampler, scratch: &mut Scratch) -> GatherHit {
+///
+/// `from` is the normal of the gathering point x, when the ray starts there. A ray that
+/// ends directly (no mirror or glass on the way) at a height h = t (ω · n_x) above x's
+/// tangent plane smaller than the radius r of the irradiance estimate it would read
+/// ends within r of the edge where the two surfaces meet (exactly so for perpendicular
+/// planes: the distance from the end to that edge is h). There the estimate's disc
+/// reaches over the edge onto the other surface, whose photons it refuses by their
+/// normals while dividing by the whole disc's area, so it reads too little light.
+/// Such a ray is taken one diffuse bounce further instead: the indirect light at its end
+/// is ρ times the radiance brought back by one cosine-distributed gather ray from there
+/// (read from the precomputed irradiance as usual), plus the caustic map's irradiance
+/// for the light that arrives there by mirrors and glass, which a gather ray does not
+/// bring back. This is Jensen's remedy for short final-gather rays (section 9.3.2: "if
+/// the ray is short, use a more accurate computation"), with the height above the tangent
+/// plane in place of the distance, so that grazing rays to far points are not refined.
+/// Measured on the Cornell box at 256×256 (examples/equal_time.rs), uncached final
+/// gathering made the top of a wall next to the ceiling 15–20% too dark without it.
+pub fn gather_ray(
+    ctx: &Context,
+    ray: &Ray,
+    from: Option<Vec3>,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+) -> GatherHit {
     let scene = ctx.scene;
     let mut ray = *ray;
     let mut weight = Rgb::ONE;
@@ -387,6 +414,7 @@ pub fn gather_ray(ctx: &Context, ray: &Ray, s: &mut Sampler, scratch: &mut Scrat
         end: None,
         photon: None,
         first_t: f32::INFINITY,
+        secondary: false,
     };
     for bounce in 0..ctx.settings.render.max_depth {
         let Some(hit) = scene.geometry.intersect(&ray, f32::INFINITY) else {
@@ -408,10 +436,21 @@ pub fn gather_ray(ctx: &Context, ray: &Ray, s: &mut Sampler, scratch: &mut Scrat
                 // Direct light by one shadow ray per light (stratified over an area
                 // light's single cell); the precomputed irradiance holds the rest.
                 let mut l = direct_light(scene, hit.p, n, wo, material, 1, s, &mut NoRecord);
-                if let Some((k, _)) = found {
-                    let e = ctx.maps.irradiance.value(k);
-                    l += *albedo * std::f32::consts::FRAC_1_PI * e;
-                    out.photon = Some(k);
+                let near_edge = |k: u32| {
+                    let height = from.map_or(f32::INFINITY, |nx| hit.t * ray.d.dot(nx).abs());
+                    bounce == 0 && height < ctx.maps.irradiance.radius(k)
+                };
+                match found {
+                    Some((k, _)) if near_edge(k) => {
+                        l += *albedo * secondary_bounce(ctx, hit.p, n, s, scratch);
+                        out.secondary = true;
+                    }
+                    Some((k, _)) => {
+                        let e = ctx.maps.irradiance.value(k);
+                        l += *albedo * std::f32::consts::FRAC_1_PI * e;
+                        out.photon = Some(k);
+                    }
+                    None => {}
                 }
                 out.radiance = weight * l;
                 return out;
@@ -459,4 +498,28 @@ pub fn gather_ray(ctx: &Context, ray: &Ray, s: &mut Sampler, scratch: &mut Scrat
         }
     }
     out
+}
+
+/// The indirect light arriving at the diffuse point `y` (unit normal `n` on the side the
+/// gather ray came from), divided by ρ: the radiance brought back by one
+/// cosine-distributed gather ray from `y` (with f_r cos θ / pdf = ρ, the ray's radiance
+/// alone), plus the caustic map's irradiance at `y` over π (light arriving by mirrors and
+/// glass, which a gather ray that reaches a light does not bring back).
+fn secondary_bounce(
+    ctx: &Context,
+    y: Vec3,
+    n: Vec3,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+) -> Rgb {
+    let (u1, u2) = s.next_2d();
+    let dir = Frame::from_normal(n).to_world(cosine_hemisphere(u1, u2));
+    let l = gather_ray(ctx, &Ray::new(offset_origin(y, n), dir), None, s, scratch).radiance;
+    let caustic = &ctx.maps.caustic.map;
+    let e_caustic = if caustic.is_empty() {
+        Rgb::ZERO
+    } else {
+        crate::photon::irradiance_estimate(caustic, y, n, &ctx.caustic, &mut scratch.heap)
+    };
+    l + e_caustic * std::f32::consts::FRAC_1_PI
 }

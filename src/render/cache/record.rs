@@ -48,13 +48,14 @@ pub fn make_record<R: Recorder>(
     let frame = Frame::from_normal(site.n);
     let origin = offset_origin(site.p, site.n);
     let cells = gather_cells(&frame, strata, &mut s, |j, dir, s| {
-        let g = gather_ray(ctx, &Ray::new(origin, dir), s, scratch);
+        let g = gather_ray(ctx, &Ray::new(origin, dir), Some(site.n), s, scratch);
         if R::ENABLED {
             rec.record(Event::FinalGatherRay {
                 index: j,
                 dir,
                 end: g.end,
                 photon: g.photon,
+                secondary: g.secondary,
                 radiance: g.radiance,
             });
         }
@@ -77,6 +78,16 @@ pub fn make_record<R: Recorder>(
     let r0 = est.harmonic_distance.min(limit);
     // The radius of validity a R_i is kept within the spacing limits.
     let r = (c.error * r0).clamp(c.min_spacing, c.max_spacing) / c.error;
+    // A record whose R_i was raised to the smallest spacing reaches farther than its
+    // gradient is good for: scale the translational gradient by R_i (before) / R_i
+    // (after), so that |∇_t E_i| R_i ≤ E_i still holds (Křivánek et al. 2009 pair the
+    // clamp with this scaling). In a corner, where R_i is a fraction of a unit, the
+    // unscaled gradient carried a record's value to four times itself within its reach.
+    let grad_t = if r > r0 {
+        est.grad_t.map(|g| g * (r0 / r))
+    } else {
+        est.grad_t
+    };
     if R::ENABLED {
         rec.record(Event::CacheRecordMade {
             record: index,
@@ -96,7 +107,7 @@ pub fn make_record<R: Recorder>(
         r,
         harmonic_distance: est.harmonic_distance,
         grad_r: est.grad_r,
-        grad_t: est.grad_t,
+        grad_t,
         pixel: site.pixel,
         point: site.point,
         pass: site.pass,
