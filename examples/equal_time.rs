@@ -144,6 +144,11 @@ struct Errors {
     /// Largest error of a 4×4 block's mean of R + G + B relative to the whole image's
     /// mean of R + G + B (a dark block counts by what it adds to the picture).
     worst_block_of_mean: f64,
+    /// Share of the blocks whose error is within 2%, 5% and 10% of their own value.
+    blocks_within: [f64; 3],
+    /// The reference's own noise on a block's mean (standard error relative to the
+    /// block's value): median and largest over the blocks.
+    reference_block_noise: (f64, f64),
     /// Relative RMSE with the reference's noise subtracted.
     rel_rmse: f64,
 }
@@ -168,15 +173,25 @@ fn errors(img: &[[f64; 3]], r: &Reference, mask: &[bool]) -> Errors {
     let mse = ((se - noise) / (3 * keep.len()) as f64).max(0.0);
     let (mut worst_block, mut worst_at, mut worst_values) = (0.0f64, (0, 0), (0.0, 0.0));
     let mut worst_block_of_mean = 0.0f64;
+    let (mut within, mut blocks) = ([0u32; 3], 0u32);
+    let mut ref_noise: Vec<f64> = Vec::new();
     for by in 0..SIZE / BLOCK {
         for bx in 0..SIZE / BLOCK {
-            let (mut a, mut b, mut count) = (0.0, 0.0, 0);
+            let (mut a, mut b, mut count, mut var) = (0.0, 0.0, 0, 0.0);
             for y in by * BLOCK..(by + 1) * BLOCK {
                 for x in bx * BLOCK..(bx + 1) * BLOCK {
                     let i = (y * SIZE + x) as usize;
                     if !mask[i] {
                         a += img[i].iter().sum::<f64>();
                         b += r.mean[i].iter().sum::<f64>();
+                        // R, G and B of a pixel come from the same paths: their
+                        // errors add, so the variance of their sum is at most
+                        // (Σ σ_c)².
+                        var += r.var_of_mean[i]
+                            .iter()
+                            .map(|v| v.sqrt())
+                            .sum::<f64>()
+                            .powi(2);
                         count += 1;
                     }
                 }
@@ -184,6 +199,11 @@ fn errors(img: &[[f64; 3]], r: &Reference, mask: &[bool]) -> Errors {
             // Blocks cut by the light's mask are left out (fewer than half their pixels).
             if count >= (BLOCK * BLOCK / 2) as usize && b > 0.0 {
                 let e = (a - b).abs() / b;
+                blocks += 1;
+                ref_noise.push(var.sqrt() / b);
+                for (k, limit) in [0.02, 0.05, 0.10].into_iter().enumerate() {
+                    within[k] += u32::from(e <= limit);
+                }
                 let e_mean = (a - b).abs() / count as f64 / (3.0 * ref_mean);
                 worst_block_of_mean = worst_block_of_mean.max(e_mean);
                 if e > worst_block {
@@ -199,6 +219,14 @@ fn errors(img: &[[f64; 3]], r: &Reference, mask: &[bool]) -> Errors {
         worst_at,
         worst_values,
         worst_block_of_mean,
+        blocks_within: within.map(|w| w as f64 / blocks.max(1) as f64),
+        reference_block_noise: {
+            ref_noise.sort_by(f64::total_cmp);
+            (
+                ref_noise.get(ref_noise.len() / 2).copied().unwrap_or(0.0),
+                ref_noise.last().copied().unwrap_or(0.0),
+            )
+        },
         rel_rmse: mse.sqrt() / ref_mean,
     }
 }
@@ -322,6 +350,14 @@ fn main() {
         e_pm.rel_rmse
     );
     println!(
+        "  blocks within 2%: {:.1}%, within 5%: {:.1}%, within 10%: {:.1}% (the reference's own standard error on a block: median {:.2}%, largest {:.2}%)",
+        pct(e_pm.blocks_within[0]),
+        pct(e_pm.blocks_within[1]),
+        pct(e_pm.blocks_within[2]),
+        pct(e_pm.reference_block_noise.0),
+        pct(e_pm.reference_block_noise.1)
+    );
+    println!(
         "path tracer in the same time: {pt_frames} samples per pixel in {pt_time:.2} s, mean error {:+.2}% {:+.2}% {:+.2}%, worst block {:.2}%, relative RMSE {:.4}",
         pct(e_pt.mean[0]),
         pct(e_pt.mean[1]),
@@ -358,6 +394,8 @@ fn main() {
             "mean_error": e_pm.mean,
             "worst_block": e_pm.worst_block,
             "worst_block_of_image_mean": e_pm.worst_block_of_mean,
+            "blocks_within_2_5_10_percent": e_pm.blocks_within,
+            "reference_block_noise_median_max": [e_pm.reference_block_noise.0, e_pm.reference_block_noise.1],
             "rel_rmse": e_pm.rel_rmse,
         },
         "pathtrace_equal_time": {

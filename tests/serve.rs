@@ -146,7 +146,9 @@ fn api_answers_are_the_commands_own_bytes() {
     let i = (40 * 96 + 48) * 12;
     for c in 0..3 {
         let v = f32::from_le_bytes(rad[i + 4 * c..i + 4 * c + 4].try_into().unwrap());
-        assert_eq!(v as f64, e["radiance"][c].as_f64().unwrap());
+        // Compared as f32, the film's type: serde_json's default float parser (without
+        // its float_roundtrip feature) may land one f64 ulp off the written value.
+        assert_eq!(v, e["radiance"][c].as_f64().unwrap() as f32);
     }
 
     // The marks: pictures of the view's size (the overlay's, the plot of dump's picture).

@@ -21,6 +21,14 @@
 //! estimate's disc, which spills light into shadows: measured on the Cornell box, the
 //! front of the short block came out 2.4 times too bright near the floor.
 //!
+//! Second departure: the estimate divides by the part of its disc that lies on the
+//! surface ([`disc_coverage`]), not by the whole π r². Near an edge the disc reaches over
+//! it, where no photon of this surface can be (past a free edge, or behind a wall that
+//! meets the surface), and the plain estimate reads low by the missing fraction: half at
+//! the edge itself. Measured on the Cornell box at 256 × 256 against the path tracer
+//! (examples/equal_time.rs), the correction took the image's mean error from −0.5% to
+//! within 0.15% per channel, and the relative RMSE from 0.0324 to 0.0317.
+//!
 //! A photon does not count itself: the estimate at a photon's own position leaves
 //! that photon out. Counting it would put one photon at distance 0 in every estimate
 //! (a bias of 1/n upwards), and with `gather = 1` the disc would have radius 0 and the
@@ -30,15 +38,69 @@ use super::estimate::{irradiance_estimate_excluding, GatherParams, Use, NORMAL_C
 use super::kdtree::{NearestHeap, NoSearchRecord, PhotonMap, Reject};
 use super::stored::Photon;
 use super::CHUNK;
+use crate::geometry::{Geometry, Ray};
 use crate::material::Rgb;
 use crate::progress::Progress;
 use crate::record::PhotonFlags;
+use crate::sampling::Frame;
 use glam::Vec3;
 use rayon::prelude::*;
 
 /// One irradiance value is precomputed for every this many global-map photons
 /// (Christensen's fraction, one in four).
 pub const IRRADIANCE_STRIDE: usize = 4;
+
+/// Probes of [`disc_coverage`] per point.
+pub const COVERAGE_PROBES: u32 = 32;
+
+/// Probes on the rim of the disc that decide whether it is whole (45° apart).
+pub const RIM_PROBES: u32 = 8;
+
+/// Smallest coverage divided by: a point in the corner of three perpendicular
+/// surfaces has a quarter of its disc on its own surface.
+pub const COVERAGE_MIN: f32 = 0.25;
+
+/// The fraction of the estimate's disc (centre `x`, unit normal `n`, radius `r`) that
+/// lies on a surface `x` can see along its tangent plane: where photons could have
+/// landed. [`COVERAGE_PROBES`] points spread evenly over the disc (Vogel's spiral, a
+/// fixed pattern, so the result has no noise and does not depend on threads), each lifted
+/// r/10 off the tangent plane, count when the lifted centre sees the lifted probe and a
+/// ray from the probe down the normal meets, within r/10 + r/2, a surface whose normal
+/// agrees with `n`. A probe beyond a free edge (the Cornell box's open front) finds
+/// nothing below; one beyond a concave edge (a wall meeting the floor) is hidden behind
+/// the wall. The lift is a tenth of r, not less, because surfaces are not quite flat: the
+/// Cornell box's walls are quads whose corners do not lie in one plane, and at r/100 the
+/// fold between their two triangles hid probes from the centre (measured: the red wall
+/// came out 1.8% too bright on average).
+pub fn disc_coverage(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> f32 {
+    let frame = Frame::from_normal(n);
+    let lift = 0.1 * r;
+    let from = x + n * lift;
+    let covered = |rho: f32, phi: f32| {
+        let q = from + frame.to_world(Vec3::new(rho * phi.cos(), rho * phi.sin(), 0.0));
+        let along = q - from;
+        let dist = along.length();
+        if dist > 0.0 && geometry.occluded(&Ray::new(from, along / dist), dist) {
+            return false;
+        }
+        let below = geometry.intersect(&Ray::new(q, -n), lift + 0.5 * r);
+        below.is_some_and(|h| h.ng.dot(n).abs() >= NORMAL_COS_MIN)
+    };
+    // Most discs lie wholly on their surface, and an edge that cuts a disc crosses its
+    // rim: when RIM_PROBES points on the rim are all covered, the disc is taken as whole.
+    let tau = std::f32::consts::TAU;
+    if (0..RIM_PROBES).all(|i| covered(r, tau * i as f32 / RIM_PROBES as f32)) {
+        return 1.0;
+    }
+    let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
+    let inside = (0..COVERAGE_PROBES)
+        .filter(|&i| {
+            let rho = r * ((i as f32 + 0.5) / COVERAGE_PROBES as f32).sqrt();
+            covered(rho, i as f32 * golden)
+        })
+        .count();
+    (inside as f32 / COVERAGE_PROBES as f32).max(COVERAGE_MIN)
+}
 
 /// The points where irradiance was precomputed, balanced for nearest-point lookups.
 #[derive(Clone, Debug, Default)]
@@ -68,8 +130,15 @@ impl IrradianceMap {
 
     /// Precomputes the irradiance at every [`IRRADIANCE_STRIDE`]-th photon of `global`
     /// with the estimate `params` (f_r = 1) over the photons that `params.use_photons`
-    /// admits, each photon left out of its own estimate.
-    pub fn precompute(global: &PhotonMap, params: &GatherParams, progress: &dyn Progress) -> Self {
+    /// admits, each photon left out of its own estimate, and divided by the part of its
+    /// disc on the surface in `geometry` ([`disc_coverage`]; without a geometry, by the
+    /// whole disc).
+    pub fn precompute(
+        global: &PhotonMap,
+        geometry: Option<&Geometry>,
+        params: &GatherParams,
+        progress: &dyn Progress,
+    ) -> Self {
         let sources: Vec<u32> = (0..global.len() as u32)
             .step_by(IRRADIANCE_STRIDE)
             .collect();
@@ -120,10 +189,16 @@ impl IrradianceMap {
                         } else {
                             max_r2
                         };
+                        let r = r2.sqrt();
+                        let f = match geometry {
+                            Some(g) if r > 0.0 => disc_coverage(g, ph.position(), ph.normal(), r),
+                            _ => 1.0,
+                        };
                         // Non-finite values cannot arise (the estimate divides by a
                         // positive area only), but a lookup must never return one.
+                        let e = e / f;
                         let e = if e.is_finite() { e } else { Rgb::ZERO };
-                        (e, r2.sqrt())
+                        (e, r)
                     })
                     .collect();
                 progress.advance(chunk.len() as u64);
@@ -228,7 +303,7 @@ mod tests {
     fn gather_one_is_finite_and_a_photon_is_not_its_own_neighbour() {
         // On a unit grid the nearest other photon is at distance 1: E = Φ / (π · 1²).
         let map = grid_map(20, 2.0);
-        let irr = IrradianceMap::precompute(&map, &params(1), &crate::progress::Silent);
+        let irr = IrradianceMap::precompute(&map, None, &params(1), &crate::progress::Silent);
         assert_eq!(irr.len(), map.len().div_ceil(IRRADIANCE_STRIDE));
         for e in &irr.irradiance {
             assert!(e.is_finite());
@@ -239,7 +314,7 @@ mod tests {
     #[test]
     fn lookup_finds_the_nearest_point_and_refuses_other_normals() {
         let map = grid_map(10, 1.0);
-        let irr = IrradianceMap::precompute(&map, &params(4), &crate::progress::Silent);
+        let irr = IrradianceMap::precompute(&map, None, &params(4), &crate::progress::Silent);
         let mut heap = NearestHeap::new();
         let x = Vec3::new(4.2, 5.1, 0.0);
         let (k, p) = irr.lookup(x, Vec3::Z, 3.0, &mut heap).unwrap();

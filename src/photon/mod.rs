@@ -228,6 +228,7 @@ pub fn build_maps(
         let t = Instant::now();
         maps.irradiance = IrradianceMap::precompute(
             &maps.global.map,
+            Some(&scene.geometry),
             &global_params(settings, Use::AllButDirect),
             progress,
         );
