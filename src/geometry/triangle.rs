@@ -31,6 +31,24 @@ impl Triangle {
         self.e1.cross(self.e2).normalize()
     }
 
+    /// Barycentric coordinates (b0, b1, b2) of `p`, a point on the triangle's plane:
+    /// p = b0 p0 + b1 (p0 + e1) + b2 (p0 + e2), from the normal equations of the edges
+    /// (Ericson, Real-Time Collision Detection, section 3.4). Computed once per hit, for
+    /// smooth triangles only, from the point the intersection rebuilt.
+    pub fn barycentric(&self, p: Vec3) -> [f32; 3] {
+        let d = p - self.p0;
+        let (d00, d01, d11) = (
+            self.e1.dot(self.e1),
+            self.e1.dot(self.e2),
+            self.e2.dot(self.e2),
+        );
+        let (d20, d21) = (d.dot(self.e1), d.dot(self.e2));
+        let denom = d00 * d11 - d01 * d01;
+        let b1 = (d11 * d20 - d01 * d21) / denom;
+        let b2 = (d00 * d21 - d01 * d20) / denom;
+        [1.0 - b1 - b2, b1, b2]
+    }
+
     /// Bounding box.
     pub fn bounds(&self) -> Aabb {
         Aabb::new(self.p0, self.p0 + self.e1).with_point(self.p0 + self.e2)
@@ -79,5 +97,22 @@ mod tests {
         let out = Ray::new(Vec3::new(0.8, 0.8, 1.0), Vec3::NEG_Z);
         assert!(tri.intersect(&out, 10.0).is_none());
         assert!(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0).is_none());
+    }
+
+    #[test]
+    fn barycentric_coordinates_rebuild_the_point() {
+        let (a, b, c) = (
+            Vec3::new(1.0, 2.0, 3.0),
+            Vec3::new(4.0, 2.5, 3.0),
+            Vec3::new(1.5, 6.0, 2.0),
+        );
+        let tri = Triangle::new(a, b, c).unwrap();
+        for w in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.2, 0.3, 0.5]] {
+            let p = a * w[0] + b * w[1] + c * w[2];
+            let got = tri.barycentric(p);
+            for k in 0..3 {
+                assert!((got[k] - w[k]).abs() < 1e-5, "{w:?} -> {got:?}");
+            }
+        }
     }
 }

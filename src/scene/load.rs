@@ -135,7 +135,7 @@ pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Sc
     let mut parts = cx.objects(top, &materials, &material_names)?;
     let file_objects = parts.objects.len();
     add_light_surfaces(&lights, &mut materials, &mut material_names, &mut parts);
-    let geometry = Geometry::new(parts.shapes, parts.planes);
+    let geometry = Geometry::with_normals(parts.shapes, parts.normals, parts.planes);
     let scene = Scene {
         path: path.to_path_buf(),
         camera,
@@ -164,6 +164,8 @@ pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Sc
 #[derive(Default)]
 struct Parts {
     shapes: Vec<(Shape, Tag)>,
+    /// Vertex normals of the smooth triangles, by index into `shapes`.
+    normals: Vec<(usize, [Vec3; 3])>,
     planes: Vec<(Plane, Tag)>,
     objects: Vec<ObjectInfo>,
     specular_targets: Vec<SpecularTarget>,
@@ -234,6 +236,8 @@ struct Built {
     kind: &'static str,
     material: u32,
     shapes: Vec<Shape>,
+    /// Vertex normals of the smooth triangles, by index into `shapes`.
+    normals: Vec<(usize, [Vec3; 3])>,
     plane: Option<Plane>,
     vertices: Vec<Vec3>,
 }
@@ -704,6 +708,10 @@ impl Ctx<'_> {
             let mut bounds = Aabb::EMPTY;
             let mut count = 0;
             let mut sphere_target = None;
+            let first = parts.shapes.len();
+            parts
+                .normals
+                .extend(built.normals.iter().map(|&(k, n)| (first + k, n)));
             for s in built.shapes {
                 bounds = bounds.union(s.bounds());
                 if let Shape::Sphere(sp) = s {
@@ -824,6 +832,7 @@ impl Ctx<'_> {
             kind,
             material,
             shapes: Vec::new(),
+            normals: Vec::new(),
             plane: None,
             vertices: Vec::new(),
         };
@@ -917,13 +926,13 @@ impl Ctx<'_> {
         let translate = self.opt(m, path, "translate", Vec3::ZERO, |v, p| self.vec3(v, p))?;
         let file = self.file.parent().unwrap_or(Path::new("")).join(rel);
         let tris = load_obj_limited(&file, self.obj_limit).map_err(|e| self.err(&op, e))?;
-        for [a, b, c] in tris {
-            let (a, b, c) = (
-                a * scale + translate,
-                b * scale + translate,
-                c * scale + translate,
-            );
+        for tri in tris {
+            let [a, b, c] = tri.p.map(|v| v * scale + translate);
             if let Some(t) = Triangle::new(a, b, c) {
+                // A uniform scale and a translation leave the normals as they are.
+                if let Some(n) = tri.n {
+                    built.normals.push((built.shapes.len(), n));
+                }
                 built.shapes.push(Shape::Triangle(t));
                 built.vertices.extend([a, b, c]);
             }
