@@ -6,6 +6,7 @@
 //! diffusely reflected is max(ρ_d ⊙ Φ) / max(Φ), the chance it is specularly
 //! reflected or transmitted is max(ρ_s ⊙ Φ) / max(Φ), and the rest is absorption.
 
+use crate::geometry::Normals;
 use crate::rng::Sampler;
 use crate::sampling::Frame;
 use glam::Vec3;
@@ -88,8 +89,13 @@ pub struct SpecularLobes {
     /// The Phong exponent e of a glossy lobe around `reflect`; `None` for the delta
     /// lobes of mirrors and glass.
     pub glossy: Option<f32>,
-    /// Unit surface normal on the arrival side (a glossy sample below it is lost).
+    /// Unit shading normal on the arrival side, about which the lobes are built (a
+    /// glossy sample below it is lost).
     pub n: Vec3,
+    /// Unit geometric normal on the arrival side: a reflected or glossy direction below
+    /// it, or a refracted one above it, would leak through the surface and carries
+    /// nothing (see [`SpecularLobes::keeps_side`]). Equal to `n` on flat surfaces.
+    pub ng: Vec3,
 }
 
 /// One direction drawn from a glossy lobe, with what explain and trace show of it.
@@ -164,6 +170,8 @@ impl SpecularLobes {
     /// samples cos α = u₁^(1/(e+1)) about the mirror direction (density
     /// (e + 1)/(2π) cos^e α, Lafortune and Willems 1994); its weight is
     /// f_r cos θ / (ρ pdf) = (e + 2)/(e + 1) cos θ, and 0 for a sample below the surface.
+    /// With a shading normal, a direction on the wrong side of the geometric surface has
+    /// weight 0 too ([`SpecularLobes::keeps_side`]).
     pub fn choose(&self, s: &mut Sampler) -> ChosenLobe {
         if let Some(e) = self.glossy {
             let (u1, u2) = s.next_2d();
@@ -173,7 +181,7 @@ impl SpecularLobes {
             let local = Vec3::new(sin_alpha * phi.cos(), sin_alpha * phi.sin(), cos_alpha);
             let dir = Frame::from_normal(self.reflect).to_world(local).normalize();
             let cos_theta = dir.dot(self.n);
-            let weight = if cos_theta > 0.0 {
+            let weight = if cos_theta > 0.0 && self.keeps_side(SpecularKind::Glossy, dir) {
                 (e + 2.0) / (e + 1.0) * cos_theta
             } else {
                 0.0
@@ -203,7 +211,7 @@ impl SpecularLobes {
                     kind,
                     dir,
                     xi: Some(xi),
-                    weight: 1.0,
+                    weight: self.delta_weight(kind, dir),
                     glossy: None,
                 }
             }
@@ -211,9 +219,38 @@ impl SpecularLobes {
                 kind: SpecularKind::Reflect,
                 dir: self.reflect,
                 xi: None,
-                weight: 1.0,
+                weight: self.delta_weight(SpecularKind::Reflect, self.reflect),
                 glossy: None,
             },
+        }
+    }
+
+    /// Whether `dir`, scattered by lobe `kind`, leaves on the side of the geometric
+    /// surface that the lobe scatters to: the arrival side for reflection and glossy
+    /// lobes, the far side for refraction. Built about a shading normal, a lobe can
+    /// point through the geometric surface; following such a direction would carry
+    /// light through a closed mesh (a light leak), so it carries nothing instead, as
+    /// Veach (1997, section 5.3) and pbrt-v4 (section 10.1.1) do. On flat surfaces the
+    /// lobes never point the wrong way and this is always true.
+    #[inline]
+    pub fn keeps_side(&self, kind: SpecularKind, dir: Vec3) -> bool {
+        if self.n == self.ng {
+            return true;
+        }
+        let d = dir.dot(self.ng);
+        match kind {
+            SpecularKind::Refract => d < 0.0,
+            _ => d > 0.0,
+        }
+    }
+
+    /// The weight of a delta lobe (mirror or glass): 1, or 0 where it leaks.
+    #[inline]
+    pub fn delta_weight(&self, kind: SpecularKind, dir: Vec3) -> f32 {
+        if self.keeps_side(kind, dir) {
+            1.0
+        } else {
+            0.0
         }
     }
 }
@@ -304,11 +341,19 @@ impl Material {
         (pd.min(1.0), ps.min(1.0 - pd.min(1.0)))
     }
 
-    /// The sampled lobes (mirror, glass, glossy) for an arrival from `wo` (pointing away from the
-    /// surface) at unit geometric normal `ng`; `front` says whether `wo` lies on the
-    /// side `ng` points to (outside, for a closed glass object with outward normals).
-    pub fn specular(&self, wo: Vec3, ng: Vec3, front: bool) -> Option<SpecularLobes> {
-        let n = if front { ng } else { -ng };
+    /// The sampled lobes (mirror, glass, glossy) for an arrival from `wo` (pointing away
+    /// from the surface) at a point with normals `normals` turned to `wo`'s side
+    /// ([`crate::geometry::SurfaceHit::normals`]; a plain unit normal is a flat surface).
+    /// The lobes are built about the shading normal. `front` says whether `wo` lies on
+    /// the side the primitive's geometric normal points to (outside, for a closed glass
+    /// object with outward normals): it decides entering or leaving glass.
+    pub fn specular(
+        &self,
+        wo: Vec3,
+        normals: impl Into<Normals>,
+        front: bool,
+    ) -> Option<SpecularLobes> {
+        let Normals { ng, ns: n } = normals.into();
         let reflect = reflect(wo, n);
         match self {
             Material::Mirror { .. } => Some(SpecularLobes {
@@ -318,6 +363,7 @@ impl Material {
                 exiting: false,
                 glossy: None,
                 n,
+                ng,
             }),
             Material::Glossy { roughness, .. } => Some(SpecularLobes {
                 reflect,
@@ -326,6 +372,7 @@ impl Material {
                 exiting: false,
                 glossy: Some(phong_exponent(*roughness)),
                 n,
+                ng,
             }),
             Material::Glass { ior, .. } => {
                 let eta = if front { 1.0 / ior } else { *ior };
@@ -341,6 +388,7 @@ impl Material {
                     exiting: !front,
                     glossy: None,
                     n,
+                    ng,
                 })
             }
             _ => None,

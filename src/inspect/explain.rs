@@ -2,8 +2,8 @@
 //! numbers. It calls the renderer's own `render_pixel` with an [`EventLog`] attached
 //! and prints what the log holds; nothing is computed twice.
 
-use super::json::{num, obj, rgb, vec3, with_glossy};
-use super::text::{c3, count_of, ordinal, plural, sig, v3, Names};
+use super::json::{num, obj, rgb, vec3, with_glossy, with_shading_normal};
+use super::text::{c3, count_of, ordinal, plural, shading_normal_text, sig, v3, Names};
 use crate::material::Rgb;
 use crate::photon::{Bound, MapKind};
 use crate::record::{CacheWeight, Event, EventLog, GatherRecord};
@@ -397,15 +397,17 @@ fn event_text(
             object,
             p,
             n,
+            ns,
             t,
             ..
         } => {
             let _ = writeln!(
                 out,
-                "{pad}hit {d}: {} at {}, normal {}, distance {}",
+                "{pad}hit {d}: {} at {}, normal {}{}, distance {}",
                 names.object(*object),
                 v3(*p),
                 v3(*n),
+                shading_normal_text(*ns),
                 sig(*t as f64)
             );
         }
@@ -702,17 +704,21 @@ fn path_event_json(e: &Event, names: &Names) -> Option<Value> {
             material,
             p,
             n,
+            ns,
             t,
-        } => obj([
-            ("event", Value::from("hit")),
-            ("depth", Value::from(*depth)),
-            ("object", Value::from(*object)),
-            ("object_name", Value::from(names.object(*object))),
-            ("material", Value::from(names.material(*material))),
-            ("point", vec3(*p)),
-            ("normal", vec3(*n)),
-            ("distance", num(*t as f64)),
-        ]),
+        } => with_shading_normal(
+            obj([
+                ("event", Value::from("hit")),
+                ("depth", Value::from(*depth)),
+                ("object", Value::from(*object)),
+                ("object_name", Value::from(names.object(*object))),
+                ("material", Value::from(names.material(*material))),
+                ("point", vec3(*p)),
+                ("normal", vec3(*n)),
+                ("distance", num(*t as f64)),
+            ]),
+            *ns,
+        ),
         Event::Miss { depth } => obj([
             ("event", Value::from("miss")),
             ("depth", Value::from(*depth)),

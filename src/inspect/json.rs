@@ -102,6 +102,15 @@ pub fn with_glossy(mut v: Value, g: Option<crate::material::GlossySample>) -> Va
     v
 }
 
+/// `v` with a `"shading_normal"` after its `"normal"` when a hit has one of its own (a
+/// smooth mesh triangle); flat surfaces show only `"normal"`, the geometric one.
+pub fn with_shading_normal(mut v: Value, ns: Option<glam::Vec3>) -> Value {
+    if let (Some(ns), Value::Object(m)) = (ns, &mut v) {
+        m.insert("shading_normal".to_string(), vec3(ns));
+    }
+    v
+}
+
 fn is_scalar(v: &Value) -> bool {
     !matches!(v, Value::Array(_) | Value::Object(_))
 }

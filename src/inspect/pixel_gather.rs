@@ -72,12 +72,15 @@ impl Recorder for PixelGatherRecorder {
                 self.weights.clear();
                 self.weights.push(1.0);
             }
-            Event::Hit { depth, p, n, .. } => {
+            Event::Hit {
+                depth, p, n, ns, ..
+            } => {
                 let w = self.weights.get(depth as usize).copied().unwrap_or(0.0);
                 self.current = Some(PixelGather {
                     weight: w,
                     p,
-                    n,
+                    // The normal the estimate filtered photons by.
+                    n: ns.unwrap_or(n),
                     ..PixelGather::default()
                 });
             }

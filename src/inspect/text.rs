@@ -27,6 +27,11 @@ pub fn sig(x: f64) -> String {
     }
 }
 
+/// ", shading normal (x, y, z)" for a hit with a shading normal of its own, else nothing.
+pub fn shading_normal_text(ns: Option<Vec3>) -> String {
+    ns.map_or(String::new(), |ns| format!(", shading normal {}", v3(ns)))
+}
+
 /// A vector as `(x, y, z)` with 4 significant digits each.
 pub fn v3(v: Vec3) -> String {
     format!(

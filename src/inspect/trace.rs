@@ -165,14 +165,16 @@ pub fn life_text(l: &PhotonLife, scene: &Scene, names: &Names) -> String {
                 object,
                 p,
                 n,
+                ns,
                 ..
             } => {
                 let _ = writeln!(
                     out,
-                    "  bounce {bounce}: hits {} at {}, normal {}",
+                    "  bounce {bounce}: hits {} at {}, normal {}{}",
                     names.object(*object),
                     v3(*p),
-                    v3(*n)
+                    v3(*n),
+                    super::text::shading_normal_text(*ns)
                 );
             }
             Event::PhotonStored { map, flags, power } => {
@@ -328,15 +330,19 @@ pub fn life_json(l: &PhotonLife, names: &Names) -> Value {
                 material,
                 p,
                 n,
-            } => obj([
-                ("event", Value::from("hit")),
-                ("bounce", Value::from(*bounce)),
-                ("object", Value::from(*object)),
-                ("object_name", Value::from(names.object(*object))),
-                ("material", Value::from(names.material(*material))),
-                ("point", vec3(*p)),
-                ("normal", vec3(*n)),
-            ]),
+                ns,
+            } => super::json::with_shading_normal(
+                obj([
+                    ("event", Value::from("hit")),
+                    ("bounce", Value::from(*bounce)),
+                    ("object", Value::from(*object)),
+                    ("object_name", Value::from(names.object(*object))),
+                    ("material", Value::from(names.material(*material))),
+                    ("point", vec3(*p)),
+                    ("normal", vec3(*n)),
+                ]),
+                *ns,
+            ),
             Event::PhotonStored { map, flags, power } => obj([
                 ("event", Value::from("stored")),
                 ("map", Value::from(map.name())),

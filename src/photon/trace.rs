@@ -339,12 +339,14 @@ pub fn trace_photon<R: Recorder>(
         let wi = -path.ray.d;
         let material = scene.material(hit.tag);
         if R::ENABLED {
+            let nn = hit.normals(wi);
             rec.record(Event::PhotonHit {
                 bounce,
                 object: hit.tag.object,
                 material: hit.tag.material,
                 p: hit.p,
-                n: hit.facing(wi),
+                n: nn.ng,
+                ns: nn.shading(),
             });
         }
         if let Material::Emitter { .. } = material {
@@ -468,7 +470,9 @@ impl PhotonPath {
                 p: hit.p,
                 power: self.power,
                 wi,
-                n: hit.facing(wi),
+                // The shading normal: estimates compare it with the shading normal at
+                // their query point (src/photon/estimate.rs).
+                n: hit.normals(wi).ns,
                 depth: bounce.min(255) as u8,
                 light: self.light as u16,
                 flags,
@@ -510,7 +514,17 @@ impl PhotonPath {
         rec: &mut R,
     ) -> (bool, Rgb) {
         let wi = -self.ray.d;
-        let n = hit.facing(wi);
+        // Directions are drawn about the shading normal ns and must leave on the
+        // geometric side ng they are meant for; rays start off the geometric surface.
+        //
+        // Departure from Veach (1997, section 5.3.2): with shading normals the BSDF that
+        // carries flux is not the one that carries radiance, and particles should be
+        // weighted by the adjoint factor |ω_i·n_s| |ω_o·n_g| / (|ω_i·n_g| |ω_o·n_s|).
+        // photonscope scatters photons with the radiance BSDF, as pbrt's SPPM does: the
+        // factor's variance is unbounded for photons arriving at grazing angles to the
+        // facet, and its effect vanishes as the mesh gets finer (ns → ng).
+        let nn = hit.normals(wi);
+        let n = nn.ng;
         let (pd, ps) = material.roulette(self.power);
         let xi = s.next_f32();
         let before = self.power;
@@ -521,7 +535,12 @@ impl PhotonPath {
             self.power = self.power * material.diffuse_albedo() / pd;
             self.specular_only = false;
             let (u1, u2) = s.next_2d();
-            let d = Frame::from_normal(n).to_world(cosine_hemisphere(u1, u2));
+            let d = Frame::from_normal(nn.ns).to_world(cosine_hemisphere(u1, u2));
+            if nn.is_smooth() && !nn.above(d) {
+                // Below the geometric surface: the photon would leak; it is absorbed.
+                lobe_loss = self.power;
+                self.power = Rgb::ZERO;
+            }
             (
                 Decision::Diffuse,
                 Some(Ray::new(offset_origin(hit.p, n), d)),
@@ -532,9 +551,7 @@ impl PhotonPath {
             // Specular scattering: power Φ ρ_s / P_s, one lobe chosen by Fresnel; a
             // glossy lobe's sample also carries f_r cos θ / (ρ pdf).
             let front = hit.ng.dot(wi) > 0.0;
-            let lobes = material
-                .specular(wi, hit.ng, front)
-                .expect("specular material");
+            let lobes = material.specular(wi, nn, front).expect("specular material");
             let chosen = lobes.choose(s);
             let survived = self.power * material.specular_albedo() / ps;
             self.power = survived * chosen.weight;

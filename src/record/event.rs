@@ -136,8 +136,11 @@ pub enum Event {
         material: u32,
         /// Point.
         p: Vec3,
-        /// Shading normal (facing the ray's origin).
+        /// Geometric normal (facing the ray's origin).
         n: Vec3,
+        /// The shading normal on the same side, when it differs from `n` (a smooth
+        /// mesh triangle).
+        ns: Option<Vec3>,
         /// Distance along the ray.
         t: f32,
     },
@@ -306,8 +309,10 @@ pub enum Event {
         material: u32,
         /// Point.
         p: Vec3,
-        /// Normal on the arrival side.
+        /// Geometric normal on the arrival side.
         n: Vec3,
+        /// The shading normal on the same side, when it differs from `n`.
+        ns: Option<Vec3>,
     },
     /// A photon is stored.
     PhotonStored {

@@ -1,7 +1,7 @@
 //! Direct illumination by shadow rays (Jensen, section 9.1.1): each point light is one
 //! shadow ray, each area light `shadow_rays` rays stratified over its surface.
 
-use crate::geometry::{offset_origin, Ray};
+use crate::geometry::{offset_origin, Normals, Ray};
 use crate::light::Light;
 use crate::material::{Material, Rgb};
 use crate::record::{Event, Recorder};
@@ -21,21 +21,28 @@ pub fn strata(m: u32) -> (u32, u32) {
     (cols, m / cols)
 }
 
-/// Reflected radiance at `x` (unit normal `n` on the viewer's side, viewer direction
-/// `wo`) due to light arriving straight from the lights, with `rays` shadow rays per
-/// area light.
+/// Reflected radiance at `x` (normals `n` on the viewer's side, a plain unit normal for
+/// a flat surface; viewer direction `wo`) due to light arriving straight from the
+/// lights, with `rays` shadow rays per area light.
+///
+/// The cosine and the BRDF use the shading normal; the shadow ray starts off the
+/// geometric surface, and a light behind the geometric surface gives nothing even where
+/// the shading normal would see it (that light would leak through the surface).
 #[allow(clippy::too_many_arguments)]
 pub fn direct_light<R: Recorder>(
     scene: &Scene,
     x: Vec3,
-    n: Vec3,
+    n: impl Into<Normals>,
     wo: Vec3,
     material: &Material,
     rays: u32,
     s: &mut Sampler,
     rec: &mut R,
 ) -> Rgb {
-    let origin = offset_origin(x, n);
+    let normals: Normals = n.into();
+    let (ng, n) = (normals.ng, normals.ns);
+    let smooth = normals.is_smooth();
+    let origin = offset_origin(x, ng);
     let mut total = Rgb::ZERO;
     for (k, light) in scene.lights.iter().enumerate() {
         let m = match light {
@@ -54,7 +61,7 @@ pub fn direct_light<R: Recorder>(
                 continue;
             };
             let cos = n.dot(ls.wi);
-            if cos <= 0.0 {
+            if cos <= 0.0 || (smooth && ls.wi.dot(ng) <= 0.0) {
                 continue;
             }
             let target = match light {

@@ -6,7 +6,7 @@
 //! gathering); the seed method reads the whole global map and adds the ambient term.
 
 use super::{direct_light, record_hit, Context, Scratch};
-use crate::geometry::{offset_origin, Ray, SurfaceHit};
+use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{GlossySample, Material, Rgb};
 use crate::photon::{radiance_estimate, MapKind, PhotonMap, Use};
 use crate::record::{Event, NoRecord, Recorder, SpecularKind};
@@ -37,7 +37,8 @@ pub(super) fn eye_radiance<R: Recorder>(
         return Rgb::ZERO;
     };
     let wo = -ray.d;
-    let n = hit.facing(wo);
+    // Both normals on the viewer's side: ns for shading, ng for sides and offsets.
+    let n = hit.normals(wo);
     record_hit(rec, depth, &hit, n);
     let material = scene.material(hit.tag);
     match material {
@@ -74,9 +75,10 @@ fn specular<R: Recorder>(
         return Rgb::ZERO;
     }
     let front = hit.ng.dot(wo) > 0.0;
-    let Some(lobes) = material.specular(wo, hit.ng, front) else {
+    let Some(lobes) = material.specular(wo, hit.normals(wo), front) else {
         return Rgb::ZERO;
     };
+    // Continuation rays start on the geometric side they leave to.
     let n = hit.facing(wo);
     let tint = material.specular_albedo();
     let follow = |kind: SpecularKind,
@@ -105,23 +107,26 @@ fn specular<R: Recorder>(
         weight * eye_radiance(ctx, &ray, depth + 1, s, scratch, rec)
     };
     match lobes.refract {
-        // Near the camera glass splits the path into both lobes, weighted F and 1 − F.
+        // Near the camera glass splits the path into both lobes, weighted F and 1 − F
+        // (and 0 for a lobe that a shading normal turned through the surface).
         Some(t) if depth < SPLIT_DEPTH => {
             let f = lobes.fresnel;
+            let wr = lobes.delta_weight(SpecularKind::Reflect, lobes.reflect);
             let lr = follow(
                 SpecularKind::Reflect,
                 lobes.reflect,
-                tint * f,
+                tint * (f * wr),
                 None,
                 s,
                 scratch,
                 rec,
             );
             let eta2 = refracted_radiance_scale(material, lobes.exiting);
+            let wt = lobes.delta_weight(SpecularKind::Refract, t);
             let lt = follow(
                 SpecularKind::Refract,
                 t,
-                tint * ((1.0 - f) * eta2),
+                tint * ((1.0 - f) * eta2 * wt),
                 None,
                 s,
                 scratch,
@@ -175,7 +180,7 @@ pub fn refracted_radiance_scale(material: &Material, exiting: bool) -> f32 {
 fn shade_diffuse<R: Recorder>(
     ctx: &Context,
     x: Vec3,
-    n: Vec3,
+    nn: Normals,
     wo: Vec3,
     material: &Material,
     s: &mut Sampler,
@@ -183,6 +188,9 @@ fn shade_diffuse<R: Recorder>(
     rec: &mut R,
 ) -> Rgb {
     let maps = ctx.maps;
+    // The photon estimates filter photons by, and evaluate the BRDF with, the shading
+    // normal (src/photon/estimate.rs), as do the cache's weights.
+    let n = nn.ns;
     let (direct, caustic, indirect, ambient) = match ctx.settings.render.method {
         Method::Seed => {
             let indirect = estimate(
@@ -206,7 +214,7 @@ fn shade_diffuse<R: Recorder>(
             let direct = direct_light(
                 ctx.scene,
                 x,
-                n,
+                nn,
                 wo,
                 material,
                 ctx.settings.render.shadow_rays,
@@ -234,7 +242,7 @@ fn shade_diffuse<R: Recorder>(
                 };
                 match cached {
                     Some(e) => material.diffuse_albedo() * std::f32::consts::FRAC_1_PI * e,
-                    None => final_gather(ctx, x, n, wo, material, s, scratch, rec),
+                    None => final_gather(ctx, x, nn, wo, material, s, scratch, rec),
                 }
             } else {
                 estimate(
@@ -298,12 +306,14 @@ fn estimate<R: Recorder>(
 /// Indirect light at `x` by final gathering (Jensen, section 9.3.2): cosine-distributed
 /// rays, stratified over the hemisphere, each bringing back the radiance of the diffuse
 /// surface it ends on, read from the precomputed irradiance. At a glossy surface the
-/// rays are drawn from its lobe instead (not stratified).
+/// rays are drawn from its lobe instead (not stratified). The rays are drawn about the
+/// shading normal and start off the geometric surface; one that points below the
+/// geometric surface is not traced and brings nothing (it would leak).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn final_gather<R: Recorder>(
     ctx: &Context,
     x: Vec3,
-    n: Vec3,
+    nn: Normals,
     wo: Vec3,
     material: &Material,
     s: &mut Sampler,
@@ -312,10 +322,11 @@ pub(super) fn final_gather<R: Recorder>(
 ) -> Rgb {
     let m = ctx.settings.photons.final_gather;
     let (cols, rows) = super::direct::strata(m);
-    let frame = Frame::from_normal(n);
-    let origin = offset_origin(x, n);
+    let frame = Frame::from_normal(nn.ns);
+    let origin = offset_origin(x, nn.ng);
+    let smooth = nn.is_smooth();
     let glossy = match material {
-        Material::Glossy { .. } => material.specular(wo, n, true),
+        Material::Glossy { .. } => material.specular(wo, nn, true),
         _ => None,
     };
     let mut sum = Rgb::ZERO;
@@ -330,7 +341,8 @@ pub(super) fn final_gather<R: Recorder>(
                 let (u1, u2) = s.next_2d();
                 let u = ((j % cols) as f32 + u1) / cols as f32;
                 let v = ((j / cols) as f32 + u2) / rows as f32;
-                (frame.to_world(cosine_hemisphere(u, v)), 1.0)
+                let dir = frame.to_world(cosine_hemisphere(u, v));
+                (dir, if smooth && !nn.above(dir) { 0.0 } else { 1.0 })
             }
         };
         let (l, end, photon) = if w > 0.0 {
@@ -396,7 +408,8 @@ pub fn gather_ray(ctx: &Context, ray: &Ray, s: &mut Sampler, scratch: &mut Scrat
             out.first_t = hit.t;
         }
         let wo = -ray.d;
-        let n = hit.facing(wo);
+        let nn = hit.normals(wo);
+        let n = nn.ns;
         let material = scene.material(hit.tag);
         match material {
             Material::Diffuse { albedo, .. } => {
@@ -407,7 +420,7 @@ pub fn gather_ray(ctx: &Context, ray: &Ray, s: &mut Sampler, scratch: &mut Scrat
                         .lookup(hit.p, n, ctx.global.max_radius, &mut scratch.heap);
                 // Direct light by one shadow ray per light (stratified over an area
                 // light's single cell); the precomputed irradiance holds the rest.
-                let mut l = direct_light(scene, hit.p, n, wo, material, 1, s, &mut NoRecord);
+                let mut l = direct_light(scene, hit.p, nn, wo, material, 1, s, &mut NoRecord);
                 if let Some((k, _)) = found {
                     let e = ctx.maps.irradiance.value(k);
                     l += *albedo * std::f32::consts::FRAC_1_PI * e;
@@ -441,7 +454,7 @@ pub fn gather_ray(ctx: &Context, ray: &Ray, s: &mut Sampler, scratch: &mut Scrat
             }
             _ => {
                 let front = hit.ng.dot(wo) > 0.0;
-                let Some(lobes) = material.specular(wo, hit.ng, front) else {
+                let Some(lobes) = material.specular(wo, nn, front) else {
                     return out;
                 };
                 let chosen = lobes.choose(s);
@@ -453,7 +466,8 @@ pub fn gather_ray(ctx: &Context, ray: &Ray, s: &mut Sampler, scratch: &mut Scrat
                 if weight.max_element() <= 0.0 {
                     return out;
                 }
-                let side = if dir.dot(n) > 0.0 { n } else { -n };
+                let ng = nn.ng;
+                let side = if dir.dot(ng) > 0.0 { ng } else { -ng };
                 ray = Ray::new(offset_origin(hit.p, side), dir);
             }
         }

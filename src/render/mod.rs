@@ -17,7 +17,7 @@ pub use direct::{direct_light, strata};
 pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
 pub use jensen::{gather_ray, GatherHit};
 
-use crate::geometry::SurfaceHit;
+use crate::geometry::{Normals, SurfaceHit};
 use crate::material::Rgb;
 use crate::photon::{caustic_params, global_params, GatherParams, NearestHeap, PhotonMaps, Use};
 use crate::progress::{Progress, Silent};
@@ -25,7 +25,6 @@ use crate::record::{Event, NoRecord, Recorder};
 use crate::rng::{Sampler, Stream};
 use crate::scene::Scene;
 use crate::settings::{Method, Settings};
-use glam::Vec3;
 use rayon::prelude::*;
 
 /// Everything the eye pass reads: scene, settings and photon maps.
@@ -238,17 +237,18 @@ pub fn render_frame_map<R: Recorder + Send, T: Send>(
     (frame, all)
 }
 
-/// Reports an eye-path hit at `depth` specular bounces, with its shading normal `n`
-/// (facing the ray's origin); free with [`NoRecord`].
+/// Reports an eye-path hit at `depth` specular bounces, with its normals `n` (facing
+/// the ray's origin); free with [`NoRecord`].
 #[inline(always)]
-pub(crate) fn record_hit<R: Recorder>(rec: &mut R, depth: u32, hit: &SurfaceHit, n: Vec3) {
+pub(crate) fn record_hit<R: Recorder>(rec: &mut R, depth: u32, hit: &SurfaceHit, n: Normals) {
     if R::ENABLED {
         rec.record(Event::Hit {
             depth,
             object: hit.tag.object,
             material: hit.tag.material,
             p: hit.p,
-            n,
+            n: n.ng,
+            ns: n.shading(),
             t: hit.t,
         });
     }

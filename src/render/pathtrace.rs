@@ -33,8 +33,11 @@ pub(super) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, r
             break;
         };
         let wo = -ray.d;
-        let n = hit.facing(wo);
-        record_hit(rec, depth, &hit, n);
+        // The BSDF sees the shading normal ns; the geometric normal ng decides sides,
+        // offsets, and which sampled directions leak through the surface (lost).
+        let nn = hit.normals(wo);
+        let n = nn.ng;
+        record_hit(rec, depth, &hit, nn);
         let material = scene.material(hit.tag);
         let dir = match material {
             Material::Emitter { .. } => {
@@ -53,20 +56,25 @@ pub(super) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, r
             }
             Material::Diffuse { albedo, .. } => {
                 // Next-event estimation.
-                l += beta * direct_light(scene, hit.p, n, wo, material, 1, s, rec);
+                l += beta * direct_light(scene, hit.p, nn, wo, material, 1, s, rec);
                 let (u1, u2) = s.next_2d();
                 // f_r cos θ / pdf = (ρ/π) cos θ / (cos θ / π) = ρ.
                 beta *= *albedo;
                 specular_bounce = false;
-                Frame::from_normal(n).to_world(cosine_hemisphere(u1, u2))
+                let dir = Frame::from_normal(nn.ns).to_world(cosine_hemisphere(u1, u2));
+                if !nn.above(dir) {
+                    // Drawn about ns but below the geometric surface: absorbed.
+                    break;
+                }
+                dir
             }
             Material::Glossy { albedo, .. } => {
                 // Every glossy lobe, sharp or rough, is a real BRDF here: next-event
                 // estimation with f_r per direction, then a direction drawn from the
                 // lobe, β ← β ρ (e + 2)/(e + 1) cos θ. Light surfaces reached next are
                 // not counted, since the shadow rays did. Unbiased for any roughness.
-                l += beta * direct_light(scene, hit.p, n, wo, material, 1, s, rec);
-                let lobes = material.specular(wo, n, true).expect("glossy lobe");
+                l += beta * direct_light(scene, hit.p, nn, wo, material, 1, s, rec);
+                let lobes = material.specular(wo, nn, true).expect("glossy lobe");
                 let chosen = lobes.choose(s);
                 beta *= *albedo * chosen.weight;
                 specular_bounce = false;
@@ -77,12 +85,13 @@ pub(super) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, r
             }
             Material::Mirror { .. } | Material::Glass { .. } => {
                 let front = hit.ng.dot(wo) > 0.0;
-                let Some(lobes) = material.specular(wo, hit.ng, front) else {
+                let Some(lobes) = material.specular(wo, nn, front) else {
                     break;
                 };
-                beta *= material.specular_albedo();
-                specular_bounce = true;
                 let chosen = lobes.choose(s);
+                // The weight is 1, or 0 for a direction that would leak.
+                beta *= material.specular_albedo() * chosen.weight;
+                specular_bounce = true;
                 if chosen.kind == crate::material::SpecularKind::Refract {
                     beta *= super::jensen::refracted_radiance_scale(material, lobes.exiting);
                 }

@@ -23,8 +23,8 @@
 use super::hemisphere::Strata;
 use super::record::{make_record, Site};
 use super::IrradianceCache;
-use crate::geometry::{offset_origin, Ray};
-use crate::material::Material;
+use crate::geometry::{offset_origin, Normals, Ray};
+use crate::material::{Material, SpecularKind};
 use crate::progress::Progress;
 use crate::record::NoRecord;
 use crate::render::jensen::SPLIT_DEPTH;
@@ -35,11 +35,11 @@ use rayon::prelude::*;
 /// Stride of the first pass, in pixels (smaller for small images).
 pub const FIRST_STRIDE: u32 = 16;
 
-/// The diffuse points (point, normal on the viewer's side) of the eye path through the
+/// The diffuse points (point, normals on the viewer's side) of the eye path through the
 /// centre of pixel (`x`, `y`), following mirrors and both glass lobes down to the depth
 /// where the eye pass stops splitting (deeper points are found by the eye pass alone and
 /// gathered there without the cache).
-pub fn pixel_points(ctx: &Context, x: u32, y: u32) -> Vec<(Vec3, Vec3)> {
+pub fn pixel_points(ctx: &Context, x: u32, y: u32) -> Vec<(Vec3, Normals)> {
     let r = &ctx.settings.render;
     let ray = ctx
         .scene
@@ -50,15 +50,16 @@ pub fn pixel_points(ctx: &Context, x: u32, y: u32) -> Vec<(Vec3, Vec3)> {
     out
 }
 
-fn follow(ctx: &Context, ray: &Ray, depth: u32, out: &mut Vec<(Vec3, Vec3)>) {
+fn follow(ctx: &Context, ray: &Ray, depth: u32, out: &mut Vec<(Vec3, Normals)>) {
     let Some(hit) = ctx.scene.geometry.intersect(ray, f32::INFINITY) else {
         return;
     };
     let wo = -ray.d;
-    let n = hit.facing(wo);
+    let nn = hit.normals(wo);
+    let n = nn.ng;
     let material = ctx.scene.material(hit.tag);
     match material {
-        Material::Diffuse { .. } => out.push((hit.p, n)),
+        Material::Diffuse { .. } => out.push((hit.p, nn)),
         // Glossy surfaces are gathered without the cache; their lobes are random.
         Material::Emitter { .. } | Material::Glossy { .. } => {}
         Material::Mirror { .. } | Material::Glass { .. } => {
@@ -66,11 +67,15 @@ fn follow(ctx: &Context, ray: &Ray, depth: u32, out: &mut Vec<(Vec3, Vec3)>) {
                 return;
             }
             let front = hit.ng.dot(wo) > 0.0;
-            let Some(lobes) = material.specular(wo, hit.ng, front) else {
+            let Some(lobes) = material.specular(wo, nn, front) else {
                 return;
             };
-            // The same continuation rays as the eye pass (src/render/jensen.rs).
-            let mut go = |dir: Vec3| {
+            // The same continuation rays as the eye pass (src/render/jensen.rs), none
+            // along a lobe that a shading normal turned through the surface.
+            let mut go = |kind: SpecularKind, dir: Vec3| {
+                if !lobes.keeps_side(kind, dir) {
+                    return;
+                }
                 let side = if dir.dot(n) > 0.0 { n } else { -n };
                 follow(
                     ctx,
@@ -81,10 +86,10 @@ fn follow(ctx: &Context, ray: &Ray, depth: u32, out: &mut Vec<(Vec3, Vec3)>) {
             };
             match lobes.refract {
                 Some(t) if depth < SPLIT_DEPTH => {
-                    go(lobes.reflect);
-                    go(t);
+                    go(SpecularKind::Reflect, lobes.reflect);
+                    go(SpecularKind::Refract, t);
                 }
-                None => go(lobes.reflect),
+                None => go(SpecularKind::Reflect, lobes.reflect),
                 Some(_) => {}
             }
         }
@@ -116,7 +121,7 @@ pub fn build_cache(ctx: &Context, progress: &dyn Progress) -> IrradianceCache {
     let c = ctx.settings.photons.cache;
     let strata = Strata::for_rays(ctx.settings.photons.final_gather);
     // 1. Candidates, pixel by pixel in row order.
-    let points: Vec<Vec<(Vec3, Vec3)>> = (0..w * h)
+    let points: Vec<Vec<(Vec3, Normals)>> = (0..w * h)
         .into_par_iter()
         .with_min_len(64)
         .map(|i| pixel_points(ctx, i % w, i / w))
@@ -153,7 +158,9 @@ pub fn build_cache(ctx: &Context, progress: &dyn Progress) -> IrradianceCache {
                     .enumerate()
                     .map(move |(k, &(p, n))| Site {
                         p,
-                        n,
+                        // Ward's weights compare shading normals; rays start off ng.
+                        n: n.ns,
+                        ng: n.ng,
                         pixel: i,
                         point: k as u32,
                         pass: pass as u32,

@@ -49,8 +49,11 @@ pub const IN_FRONT_TOLERANCE: f32 = 0.01;
 pub struct CacheRecord {
     /// Position x_i.
     pub p: Vec3,
-    /// Normal n_i, on the side the gather looked into.
+    /// Normal n_i, on the side the gather looked into: the shading normal, which
+    /// Ward's weights compare with the shading normal at the lookup.
     pub n: Vec3,
+    /// The geometric normal on the same side (where the record's gather rays start).
+    pub ng: Vec3,
     /// Irradiance E_i.
     pub e: Rgb,
     /// R_i: the harmonic mean distance after the spacing limits (radius of validity a R_i).
@@ -206,6 +209,7 @@ mod tests {
         CacheRecord {
             p,
             n: Vec3::Y,
+            ng: Vec3::Y,
             e: Rgb::splat(e),
             r,
             harmonic_distance: r,

@@ -17,8 +17,12 @@ use glam::Vec3;
 pub struct Site {
     /// Point x_i.
     pub p: Vec3,
-    /// Normal n_i on the viewer's side.
+    /// Normal n_i on the viewer's side: the shading normal (Ward's weights and the
+    /// gather's hemisphere use it).
     pub n: Vec3,
+    /// The geometric normal on the same side (the gather rays start off it, and those
+    /// that point below it bring nothing).
+    pub ng: Vec3,
     /// Pixel (row-major) whose eye path found the point.
     pub pixel: u32,
     /// Which diffuse point of that eye path.
@@ -46,9 +50,21 @@ pub fn make_record<R: Recorder>(
         site.point as u64,
     );
     let frame = Frame::from_normal(site.n);
-    let origin = offset_origin(site.p, site.n);
+    let origin = offset_origin(site.p, site.ng);
+    let smooth = site.n != site.ng;
     let cells = gather_cells(&frame, strata, &mut s, |j, dir, s| {
-        let g = gather_ray(ctx, &Ray::new(origin, dir), s, scratch);
+        let g = if smooth && dir.dot(site.ng) <= 0.0 {
+            // Drawn about the shading normal but below the geometric surface: a leak,
+            // so it brings nothing (and, seeing no surface, counts as far away).
+            crate::render::GatherHit {
+                radiance: crate::material::Rgb::ZERO,
+                end: None,
+                photon: None,
+                first_t: f32::INFINITY,
+            }
+        } else {
+            gather_ray(ctx, &Ray::new(origin, dir), s, scratch)
+        };
         if R::ENABLED {
             rec.record(Event::FinalGatherRay {
                 index: j,
@@ -92,6 +108,7 @@ pub fn make_record<R: Recorder>(
     CacheRecord {
         p: site.p,
         n: site.n,
+        ng: site.ng,
         e: est.e,
         r,
         harmonic_distance: est.harmonic_distance,
@@ -115,6 +132,7 @@ pub fn replay_record<R: Recorder>(
     let site = Site {
         p: r.p,
         n: r.n,
+        ng: r.ng,
         pixel: r.pixel,
         point: r.point,
         pass: r.pass,

@@ -73,8 +73,9 @@ pub fn trace_visible<R: Recorder>(
             return (l, None);
         };
         let wo = -ray.d;
-        let n = hit.facing(wo);
-        record_hit(rec, depth, &hit, n);
+        let nn = hit.normals(wo);
+        let n = nn.ng;
+        record_hit(rec, depth, &hit, nn);
         let material = scene.material(hit.tag);
         if let Material::Emitter { .. } = material {
             let light = scene.light_of_object(hit.tag.object).unwrap_or(0);
@@ -89,11 +90,14 @@ pub fn trace_visible<R: Recorder>(
         }
         if material.stores_photons() {
             if settings.sppm.direct == SppmDirect::ShadowRays {
-                l += beta * direct_light(scene, hit.p, n, wo, material, r.shadow_rays, &mut s, rec);
+                l +=
+                    beta * direct_light(scene, hit.p, nn, wo, material, r.shadow_rays, &mut s, rec);
             }
+            // The visible point filters photons by, and evaluates the BRDF with, the
+            // shading normal, as the photon-map estimate does.
             let vp = VisiblePoint {
                 p: hit.p,
-                n,
+                n: nn.ns,
                 wo,
                 beta,
                 material: hit.tag.material,
@@ -102,7 +106,7 @@ pub fn trace_visible<R: Recorder>(
         }
         // Mirror, glass or a sharp glossy lobe: continue along one chosen lobe.
         let front = hit.ng.dot(wo) > 0.0;
-        let Some(lobes) = material.specular(wo, hit.ng, front) else {
+        let Some(lobes) = material.specular(wo, nn, front) else {
             return (l, None);
         };
         let chosen = lobes.choose(&mut s);
