@@ -1,5 +1,8 @@
 //! Writes scenes/torus-knot.obj, the mesh of scenes/mesh.json: a (2, 3) torus knot
-//! swept by a circular tube, 600 × 24 segments = 28,800 triangles.
+//! swept by a circular tube, 600 × 24 segments = 28,800 triangles, with a vertex normal
+//! per vertex (`vn`, faces `v//vn`) so that photonscope shades the tube smoothly. The
+//! normals are exact, not averaged from the faces: a tube of constant radius swept along
+//! a curve has, at each point, the normal that points straight away from the curve.
 //!
 //! Run with `cargo run --release --example torus_knot`; `-- ALONG AROUND FILE` makes
 //! other sizes (`-- 2084 24 /tmp/knot100k.obj` has 100,032 triangles).
@@ -34,15 +37,20 @@ fn main() -> std::io::Result<()> {
         let up = side.cross(tangent);
         for j in 0..around {
             let a = TAU * j as f32 / around as f32;
-            let v = c + (side * a.cos() + up * a.sin()) * tube;
+            let n = side * a.cos() + up * a.sin();
+            let v = c + n * tube;
             let _ = writeln!(obj, "v {:.5} {:.5} {:.5}", v.x, v.y, v.z);
+            let _ = writeln!(obj, "vn {:.5} {:.5} {:.5}", n.x, n.y, n.z);
         }
     }
     let idx = |i: usize, j: usize| (i % along) * around + (j % around) + 1;
     for i in 0..along {
         for j in 0..around {
             let (a, b, c, d) = (idx(i, j), idx(i + 1, j), idx(i + 1, j + 1), idx(i, j + 1));
-            let _ = writeln!(obj, "f {a} {b} {c}\nf {a} {c} {d}");
+            let _ = writeln!(
+                obj,
+                "f {a}//{a} {b}//{b} {c}//{c}\nf {a}//{a} {c}//{c} {d}//{d}"
+            );
         }
     }
     std::fs::write(file, obj)

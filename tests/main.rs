@@ -16,5 +16,6 @@ mod kdtree;
 mod methods;
 mod physics;
 mod serve;
+mod smooth;
 mod snapshots;
 mod sppm;

@@ -1,0 +1,226 @@
+//! Smooth shading from OBJ vertex normals (issue 11, part 5): a tessellated sphere
+//! with exact vertex normals renders like the analytic sphere with every method, and
+//! a tilted shading normal lets no light through the geometric surface.
+
+use crate::common::{scene_from, temp_dir};
+use photonscope::material::Rgb;
+use photonscope::photon::{build_maps, BuildOptions};
+use photonscope::render::{render_frame, Context};
+use photonscope::{Method, Silent};
+use std::f32::consts::PI;
+use std::fmt::Write;
+use std::path::Path;
+
+/// A UV sphere of radius 1 at the origin, `lon` × `lat` quads (the caps are triangle
+/// fans), with exact vertex normals (`vn`, the position itself) when `smooth`.
+fn sphere_obj(lon: usize, lat: usize, smooth: bool) -> String {
+    let mut s = String::new();
+    let mut vertex = |p: [f32; 3]| {
+        let _ = writeln!(s, "v {} {} {}", p[0], p[1], p[2]);
+        if smooth {
+            let _ = writeln!(s, "vn {} {} {}", p[0], p[1], p[2]);
+        }
+    };
+    vertex([0.0, 1.0, 0.0]);
+    for i in 1..lat {
+        let theta = PI * i as f32 / lat as f32;
+        for j in 0..lon {
+            let phi = 2.0 * PI * j as f32 / lon as f32;
+            vertex([
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ]);
+        }
+    }
+    vertex([0.0, -1.0, 0.0]);
+    let bottom = 2 + (lat - 1) * lon;
+    let ring = |i: usize, j: usize| 2 + (i - 1) * lon + j % lon;
+    let corner = |k: usize| {
+        if smooth {
+            format!("{k}//{k}")
+        } else {
+            k.to_string()
+        }
+    };
+    let mut face = |ks: &[usize]| {
+        let c: Vec<String> = ks.iter().map(|&k| corner(k)).collect();
+        let _ = writeln!(s, "f {}", c.join(" "));
+    };
+    for j in 0..lon {
+        face(&[1, ring(1, j + 1), ring(1, j)]);
+        for i in 1..lat - 1 {
+            face(&[
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j + 1),
+                ring(i + 1, j),
+            ]);
+        }
+        face(&[bottom, ring(lat - 1, j), ring(lat - 1, j + 1)]);
+    }
+    s
+}
+
+/// The sphere (analytic, or the mesh at `obj`) lit by a point light, seen from the
+/// front at 64 × 64, on its own in black space: every pixel's light is direct.
+fn sphere_scene(object: &str, method: Method) -> String {
+    let method = match method {
+        Method::Jensen => "jensen",
+        Method::Pathtrace => "pathtrace",
+        Method::Sppm => "sppm",
+        Method::Seed => "seed",
+    };
+    format!(
+        r#"{{
+  "camera": {{"eye": [0, 0, -4], "look_at": [0, 0, 0], "fov_deg": 32, "width": 64, "height": 64}},
+  "lights": [{{"type": "point", "position": [-3, 2.5, -3], "power": [400, 400, 400]}}],
+  "materials": {{"white": {{"type": "diffuse", "albedo": [0.8, 0.8, 0.8]}}}},
+  "objects": [{object}],
+  "photons": {{"global": 20000, "caustic": 0, "seed": 3}},
+  "render": {{"method": "{method}"}}
+}}"#
+    )
+}
+
+/// Image side in pixels.
+const W: usize = 64;
+
+fn render(json: &str) -> Vec<Rgb> {
+    let (scene, settings) = scene_from("sphere.json", json);
+    let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
+    render_frame(&Context::new(&scene, &settings, &maps), &Silent).pixels
+}
+
+/// Relative RMSE of `got` against `want` over the pixels where both see the sphere and
+/// so do their four neighbours (the mesh's silhouette is a polygon, the sphere's a
+/// circle, and sppm jitters its eye rays over the pixel), and that pixel count.
+fn rel_rmse(got: &[Rgb], want: &[Rgb]) -> (f64, usize) {
+    let (mut se, mut sum, mut n) = (0.0f64, 0.0f64, 0usize);
+    let lit = |i: usize| got[i].x > 0.0 && want[i].x > 0.0;
+    for i in 0..got.len() {
+        let (x, y) = (i % W, i / W);
+        if x == 0 || y == 0 || x + 1 == W || y + 1 == W {
+            continue;
+        }
+        let (g, w) = (got[i].x as f64, want[i].x as f64);
+        if lit(i) && lit(i - 1) && lit(i + 1) && lit(i - W) && lit(i + W) {
+            se += (g - w) * (g - w);
+            sum += w;
+            n += 1;
+        }
+    }
+    let mean = sum / n.max(1) as f64;
+    ((se / n.max(1) as f64).sqrt() / mean, n)
+}
+
+#[test]
+fn a_smooth_tessellated_sphere_shades_like_the_analytic_one_with_every_method() {
+    let dir = temp_dir("smooth-sphere");
+    let (smooth, flat) = (dir.join("smooth.obj"), dir.join("flat.obj"));
+    std::fs::write(&smooth, sphere_obj(24, 12, true)).unwrap();
+    std::fs::write(&flat, sphere_obj(24, 12, false)).unwrap();
+    let mesh = |p: &Path| {
+        format!(
+            r#"{{"type": "mesh", "obj": {}, "material": "white"}}"#,
+            serde_json::to_string(p.to_str().unwrap()).unwrap()
+        )
+    };
+    let analytic = r#"{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "white"}"#;
+    for method in [Method::Pathtrace, Method::Jensen, Method::Sppm] {
+        let reference = render(&sphere_scene(analytic, method));
+        let (e_smooth, n) = rel_rmse(&render(&sphere_scene(&mesh(&smooth), method)), &reference);
+        let (e_flat, _) = rel_rmse(&render(&sphere_scene(&mesh(&flat), method)), &reference);
+        println!(
+            "{method:?}: relative RMSE smooth {e_smooth:.4}, flat {e_flat:.4} over {n} pixels"
+        );
+        assert!(n > 1500, "{method:?}: only {n} pixels see both spheres");
+        // Facets of 15° × 15° tilt the normal by up to 7.5°, which changes cos θ by up to
+        // sin 7.5° = 0.13 of the peak: the flat mesh is visibly off everywhere. The
+        // interpolated normal of the smooth mesh is off by second order (about
+        // (7.5°)²/2 = 0.9% of cos θ) except where the light grazes a facet, so it must
+        // be well within the flat mesh's error and within a few percent.
+        assert!(e_smooth < 0.04, "{method:?}: smooth mesh off by {e_smooth}");
+        assert!(
+            e_smooth < e_flat / 3.0,
+            "{method:?}: smooth {e_smooth} is not much closer than flat {e_flat}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A floor of two triangles at y = 0 (winding normal +y, 200 units wide) whose vertex
+/// normals are all tilted 60° towards +x (or, without `smooth`, flat).
+fn tilted_floor_obj(smooth: bool) -> String {
+    let (s, c) = (60f32.to_radians().sin(), 60f32.to_radians().cos());
+    let mut o = String::from("v -100 0 -100\nv -100 0 100\nv 100 0 100\nv 100 0 -100\n");
+    if smooth {
+        let _ = writeln!(o, "vn {s} {c} 0\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1");
+    } else {
+        o.push_str("f 1 2 3\nf 1 3 4\n");
+    }
+    o
+}
+
+#[test]
+fn a_tilted_shading_normal_lets_no_light_through_the_geometric_surface() {
+    // The light and a diffuse sphere are under the floor, the camera and a second sphere
+    // above it: every path from the light to the camera crosses the floor, so the flat
+    // floor's image is black with every method, exactly (no noise: nothing is lit).
+    // Seen from above, the tilted shading normal leans towards the light (at +x under
+    // the floor): a shadow ray, final-gather ray, path or photon that trusted it would
+    // carry light up through the floor. None may: the image stays exactly black.
+    let dir = temp_dir("smooth-leak");
+    let floors = [
+        r#"{"type": "diffuse", "albedo": [0.8, 0.8, 0.8]}"#,
+        r#"{"type": "mirror"}"#,
+        r#"{"type": "glossy", "roughness": 0.5}"#,
+        r#"{"type": "glossy", "roughness": 0.1}"#,
+    ];
+    for (smooth, floor) in [false, true]
+        .into_iter()
+        .flat_map(|s| floors.map(|f| (s, f)))
+    {
+        let obj = dir.join(format!("floor-{smooth}.obj"));
+        std::fs::write(&obj, tilted_floor_obj(smooth)).unwrap();
+        let scene = |method: &str, extra: &str| {
+            format!(
+                r#"{{
+  "camera": {{"eye": [0, 4, -4], "look_at": [0, 0, 0], "width": 32, "height": 24, "spp": 2}},
+  "lights": [{{"type": "point", "position": [3, -0.5, 0], "power": [1000, 1000, 1000]}}],
+  "materials": {{"white": {{"type": "diffuse", "albedo": [0.8, 0.8, 0.8]}}, "floor": {floor}}},
+  "objects": [
+    {{"type": "mesh", "obj": {}, "material": "floor"}},
+    {{"type": "sphere", "center": [1, -1.5, 0], "radius": 0.8, "material": "white"}},
+    {{"type": "sphere", "center": [0, 1.2, 0], "radius": 0.6, "material": "white"}}
+  ],
+  "photons": {{"global": 20000, "caustic": 0, "gather": 20, "max_radius": 0.3, "seed": 5{extra}}},
+  "render": {{"method": "{method}"}}
+}}"#,
+                serde_json::to_string(obj.to_str().unwrap()).unwrap()
+            )
+        };
+        for (method, extra) in [
+            ("pathtrace", ""),
+            ("jensen", ""),
+            (
+                "jensen",
+                r#", "final_gather": 16, "irradiance_cache": false"#,
+            ),
+            (
+                "jensen",
+                r#", "final_gather": 16, "irradiance_cache": true"#,
+            ),
+            ("sppm", ""),
+            ("seed", ""),
+        ] {
+            let px = render(&scene(method, extra));
+            let total: f64 = px.iter().map(|p| p.element_sum() as f64).sum();
+            assert_eq!(
+                total, 0.0,
+                "{method}{extra}, {floor} (smooth: {smooth}): light leaked through the floor"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
