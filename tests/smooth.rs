@@ -138,8 +138,10 @@ fn a_smooth_tessellated_sphere_shades_like_the_analytic_one_with_every_method() 
         // Facets of 15° × 15° tilt the normal by up to 7.5°, which changes cos θ by up to
         // sin 7.5° = 0.13 of the peak: the flat mesh is visibly off everywhere. The
         // interpolated normal of the smooth mesh is off by second order (about
-        // (7.5°)²/2 = 0.9% of cos θ) except where the light grazes a facet, so it must
-        // be well within the flat mesh's error and within a few percent.
+        // (7.5°)²/2 = 0.9% of cos θ; measured 0.9%) except where the light grazes a
+        // facet. sppm jitters its eye rays over the pixel, which the reference does the
+        // same way but the silhouettes differ by (measured 2%). So: within 4%, and a
+        // third of the flat mesh's error (measured 10%).
         assert!(e_smooth < 0.04, "{method:?}: smooth mesh off by {e_smooth}");
         assert!(
             e_smooth < e_flat / 3.0,
@@ -221,6 +223,120 @@ fn a_tilted_shading_normal_lets_no_light_through_the_geometric_surface() {
                 "{method}{extra}, {floor} (smooth: {smooth}): light leaked through the floor"
             );
         }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs photonscope with `args`: its exit code, stdout and stderr.
+fn photonscope(args: &[&str]) -> (i32, String, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_photonscope"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn explain_and_trace_show_the_shading_normal_only_where_it_differs() {
+    let dir = temp_dir("smooth-explain");
+    let hit_events = |obj: Option<&str>, command: &[&str]| -> Vec<serde_json::Value> {
+        let object = match obj {
+            Some(text) => {
+                std::fs::write(dir.join("s.obj"), text).unwrap();
+                r#"{"type": "mesh", "obj": "s.obj", "material": "white"}"#.to_string()
+            }
+            None => r#"{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "white"}"#
+                .to_string(),
+        };
+        let scene = dir.join("scene.json");
+        std::fs::write(&scene, sphere_scene(&object, Method::Jensen)).unwrap();
+        let mut args = command.to_vec();
+        args.push(scene.to_str().unwrap());
+        args.push("--json");
+        let (code, out, err) = photonscope(&args);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let mut hits = Vec::new();
+        let mut stack = vec![v];
+        while let Some(v) = stack.pop() {
+            match v {
+                serde_json::Value::Object(m) => {
+                    if m.get("event").and_then(|e| e.as_str()) == Some("hit") {
+                        hits.push(serde_json::Value::Object(m.clone()));
+                    }
+                    stack.extend(m.into_iter().map(|(_, v)| v));
+                }
+                serde_json::Value::Array(a) => stack.extend(a),
+                _ => {}
+            }
+        }
+        assert!(!hits.is_empty(), "no hit event in {command:?}");
+        hits
+    };
+    let explain = ["explain", "--pixel", "28,28"];
+    // The first photon stored in the global map: it has hit the sphere.
+    let trace = ["trace", "--stored", "0"];
+    for command in [&explain[..], &trace[..]] {
+        let smooth = hit_events(Some(&sphere_obj(24, 12, true)), command);
+        for h in &smooth {
+            let (n, ns) = (&h["normal"], &h["shading_normal"]);
+            assert!(ns.is_array() && n != ns, "{command:?}: {h}");
+        }
+        for obj in [Some(sphere_obj(24, 12, false)), None] {
+            for h in hit_events(obj.as_deref(), command) {
+                assert!(h.get("shading_normal").is_none(), "{command:?}: {h}");
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_normal_index_is_a_clean_error_naming_both_files() {
+    let dir = temp_dir("smooth-errors");
+    let scene = dir.join("scene.json");
+    std::fs::write(
+        &scene,
+        sphere_scene(
+            r#"{"type": "mesh", "obj": "bad.obj", "material": "white"}"#,
+            Method::Jensen,
+        ),
+    )
+    .unwrap();
+    for (obj, want) in [
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n",
+            "bad.obj:5:16: normal index 2 is out of range: 1 defined before this line",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf -4//1 2//1 3//1\n",
+            "bad.obj:5:3: vertex index -4 is out of range: 3 defined before this line",
+        ),
+        (
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nf 1//1 2//1 3//1\n",
+            "bad.obj:4:1: normal has zero length",
+        ),
+    ] {
+        std::fs::write(dir.join("bad.obj"), obj).unwrap();
+        let out = dir.join("out.png");
+        let (code, _, err) = photonscope(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "-q",
+        ]);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains("scene.json:5:") && err.contains("objects[0].obj"),
+            "{err}"
+        );
+        assert!(err.contains(want), "{err}");
+        assert!(!err.contains("panicked") && !out.exists(), "{err}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -27,6 +27,13 @@ pub const JOBS: &[Job] = &[
         copies: &[("out.png", "caustic.png")],
         slow: true,
     },
+    // Smooth shading from the knot's vertex normals (docs/scene-format.md, mesh): under
+    // a second, so the fast test checks it.
+    Job {
+        args: &["render", "scenes/mesh.json", "-o", "{out}", "--quiet"],
+        copies: &[("out.png", "mesh.png")],
+        slow: false,
+    },
     Job {
         args: &[
             "render",

@@ -167,9 +167,7 @@ impl Reader<'_> {
             self.index(vt_col, t, "texture coordinate", self.texcoords)?;
         }
         let vn = match parts.get(2) {
-            Some(n) if n.is_empty() => {
-                return Err(self.err(col, format!("empty normal index in {}", shown(w))))
-            }
+            Some(&[]) => return Err(self.err(col, format!("empty normal index in {}", shown(w)))),
             Some(n) => {
                 let c = vt_col + parts[1].len() + 1;
                 Some(self.index(c, n, "normal", self.normals.len())?)
