@@ -3,7 +3,9 @@
 //!
 //! [`Geometry`] holds every surface of a scene. Finite primitives (spheres, triangles)
 //! live in a bounding volume hierarchy; infinite planes cannot be bounded and are tested
-//! one by one after it.
+//! one by one after it. Triangles of a smooth mesh keep their vertex normals beside the
+//! BVH, and a hit on one carries the interpolated shading normal next to the geometric
+//! one ([`SurfaceHit`], [`Normals`]).
 
 mod aabb;
 mod bvh;
