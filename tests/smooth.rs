@@ -340,3 +340,82 @@ fn a_bad_normal_index_is_a_clean_error_naming_both_files() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn photons_bounce_about_the_shading_normal() {
+    // A 2 × 2 floor (winding normal +y) under a point light, inside a large diffuse
+    // sphere. Photons that bounced once off the floor land on the sphere in the
+    // directions they left the floor: cosine-distributed about the floor's normal. With
+    // vertex normals tilted 45° towards +x they must lean towards +x: the mean of a
+    // cosine lobe about n_s is (2/3) n_s, x = 0.47, and 0.41 once the geometric horizon
+    // has cut off the directions below y = 0 (15% of them, lost). Where the light lies
+    // below n_s's hemisphere (floor points with x > 0.5) photons bounce about n_g
+    // instead (`SurfaceHit::normals`), which brings the mean down to a measured 0.36:
+    // so it must be above 0.3 (10 standard errors below 0.36). The flat floor's lobe is
+    // symmetric, mean x = 0 (and y = 2/3). About 9,000 photons (of 40,000 emitted)
+    // make the mean's standard error 0.5/√9000 = 0.005 (the x of a cosine lobe has
+    // E[x²] = 1/4), so |x| < 0.03 is 6 of them.
+    let dir = temp_dir("smooth-photons");
+    let s = std::f32::consts::FRAC_1_SQRT_2;
+    for smooth in [false, true] {
+        let mut obj = String::from("v -1 0 -1\nv -1 0 1\nv 1 0 1\nv 1 0 -1\n");
+        if smooth {
+            let _ = writeln!(obj, "vn {s} {s} 0\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1");
+        } else {
+            obj.push_str("f 1 2 3\nf 1 3 4\n");
+        }
+        let path = dir.join(format!("floor-{smooth}.obj"));
+        std::fs::write(&path, obj).unwrap();
+        let json = format!(
+            r#"{{
+  "camera": {{"eye": [0, 5, -5], "look_at": [0, 0, 0], "width": 8, "height": 8}},
+  "lights": [{{"type": "point", "position": [0, 0.5, 0], "power": [100, 100, 100]}}],
+  "materials": {{"white": {{"type": "diffuse", "albedo": [0.8, 0.8, 0.8]}}}},
+  "objects": [
+    {{"type": "mesh", "obj": {}, "material": "white"}},
+    {{"type": "sphere", "center": [0, 0, 0], "radius": 20, "material": "white"}}
+  ],
+  "photons": {{"global": 40000, "caustic": 0, "seed": 11}}
+}}"#,
+            serde_json::to_string(path.to_str().unwrap()).unwrap()
+        );
+        let (scene, settings) = scene_from("photons.json", &json);
+        let opts = BuildOptions {
+            keep_traced: true,
+            ..BuildOptions::default()
+        };
+        let maps = build_maps(&scene, &settings, opts, &Silent);
+        // Photons on the sphere after one bounce, which came from the floor: followed
+        // back along ω_i they cross y = 0 inside the floor's square.
+        let from_floor = |p: glam::Vec3, wi: glam::Vec3| {
+            let t = -p.y / wi.y;
+            let q = p + wi * t;
+            wi.y != 0.0 && t > 0.0 && q.x.abs() <= 1.0 && q.z.abs() <= 1.0
+        };
+        let dirs: Vec<glam::Vec3> = maps
+            .global
+            .pass
+            .photons
+            .iter()
+            .filter(|ph| ph.depth == 1 && ph.p.length() > 19.0 && from_floor(ph.p, ph.wi))
+            .map(|ph| -ph.wi)
+            .collect();
+        let n = dirs.len();
+        let mean = dirs.iter().copied().sum::<glam::Vec3>() / n as f32;
+        println!("smooth {smooth}: {n} photons from the floor, mean direction {mean}");
+        assert!(n > 8000, "only {n} photons bounced off the floor");
+        assert!(
+            dirs.iter().all(|d| d.y > 0.0),
+            "a photon left below the floor"
+        );
+        if smooth {
+            assert!(
+                mean.x > 0.3,
+                "photons ignore the shading normal: mean {mean}"
+            );
+        } else {
+            assert!(mean.x.abs() < 0.03, "flat floor: mean {mean}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
