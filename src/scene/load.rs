@@ -926,11 +926,11 @@ impl Ctx<'_> {
         let translate = self.opt(m, path, "translate", Vec3::ZERO, |v, p| self.vec3(v, p))?;
         let file = self.file.parent().unwrap_or(Path::new("")).join(rel);
         let tris = load_obj_limited(&file, self.obj_limit).map_err(|e| self.err(&op, e))?;
-        for tri in tris {
-            let [a, b, c] = tri.p.map(|v| v * scale + translate);
+        for (corners, normals) in tris.iter() {
+            let [a, b, c] = corners.map(|v| v * scale + translate);
             if let Some(t) = Triangle::new(a, b, c) {
                 // A uniform scale and a translation leave the normals as they are.
-                if let Some(n) = tri.n {
+                if let Some(n) = normals {
                     built.normals.push((built.shapes.len(), n));
                 }
                 built.shapes.push(Shape::Triangle(t));

@@ -22,19 +22,32 @@ use std::path::Path;
 /// Largest OBJ file read, in bytes (about 20 million triangles in a compact file).
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 
-/// One triangle of an OBJ face.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ObjTriangle {
-    /// Corner positions, in the face's order.
-    pub p: [Vec3; 3],
-    /// Unit vertex normals of the corners, when the face names them.
-    pub n: Option<[Vec3; 3]>,
+/// The triangles of an OBJ file. The vertex normals of the smooth ones are kept aside,
+/// so that a flat mesh costs no more memory than its corner positions.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObjMesh {
+    /// Corner positions of every triangle, in the faces' order.
+    pub triangles: Vec<[Vec3; 3]>,
+    /// For the smooth triangles, in increasing order of their index into `triangles`:
+    /// that index and the unit normals of the three corners.
+    pub normals: Vec<(u32, [Vec3; 3])>,
+}
+
+impl ObjMesh {
+    /// Every triangle's corners, with its corners' normals when it is smooth.
+    pub fn iter(&self) -> impl Iterator<Item = ([Vec3; 3], Option<[Vec3; 3]>)> + '_ {
+        let mut normals = self.normals.iter().peekable();
+        self.triangles.iter().enumerate().map(move |(i, p)| {
+            let n = normals.next_if(|(k, _)| *k as usize == i).map(|(_, n)| *n);
+            (*p, n)
+        })
+    }
 }
 
 /// The triangles of every model in the OBJ file at `path`, or a message saying why it
 /// cannot be read (naming the file, and the line and column of a bad statement); files
 /// over `limit` bytes are refused.
-pub fn load_obj_limited(path: &Path, limit: u64) -> Result<Vec<ObjTriangle>, String> {
+pub fn load_obj_limited(path: &Path, limit: u64) -> Result<ObjMesh, String> {
     let bytes = read_limited(
         path,
         limit,
@@ -182,7 +195,7 @@ impl Reader<'_> {
         &self,
         col: usize,
         ws: impl Iterator<Item = (usize, &'w [u8])>,
-        out: &mut Vec<ObjTriangle>,
+        out: &mut ObjMesh,
     ) -> Result<(), String> {
         let mut corners = Vec::new();
         for (c, w) in ws {
@@ -207,13 +220,10 @@ impl Reader<'_> {
         let (_, first) = &corners[0];
         for pair in corners[1..].windows(2) {
             let (b, c) = (&pair[0].1, &pair[1].1);
-            out.push(ObjTriangle {
-                p: [p(first), p(b), p(c)],
-                n: match (n(first), n(b), n(c)) {
-                    (Some(x), Some(y), Some(z)) => Some([x, y, z]),
-                    _ => None,
-                },
-            });
+            if let (Some(x), Some(y), Some(z)) = (n(first), n(b), n(c)) {
+                out.normals.push((out.triangles.len() as u32, [x, y, z]));
+            }
+            out.triangles.push([p(first), p(b), p(c)]);
         }
         Ok(())
     }
@@ -226,7 +236,7 @@ fn shown(w: &[u8]) -> String {
 }
 
 /// The triangles of OBJ text `bytes`, naming `path` in errors.
-pub fn parse_obj(path: &Path, bytes: &[u8]) -> Result<Vec<ObjTriangle>, String> {
+pub fn parse_obj(path: &Path, bytes: &[u8]) -> Result<ObjMesh, String> {
     let mut r = Reader {
         path,
         line: 0,
@@ -234,7 +244,7 @@ pub fn parse_obj(path: &Path, bytes: &[u8]) -> Result<Vec<ObjTriangle>, String> 
         normals: Vec::new(),
         texcoords: 0,
     };
-    let mut tris = Vec::new();
+    let mut tris = ObjMesh::default();
     for line in bytes.split(|&b| b == b'\n') {
         r.line += 1;
         let mut ws = words(line);
@@ -265,8 +275,16 @@ pub fn parse_obj(path: &Path, bytes: &[u8]) -> Result<Vec<ObjTriangle>, String> 
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<Vec<ObjTriangle>, String> {
-        parse_obj(Path::new("m.obj"), text.as_bytes())
+    /// One triangle: corners and, when smooth, their normals.
+    #[derive(Debug)]
+    struct Tri {
+        p: [Vec3; 3],
+        n: Option<[Vec3; 3]>,
+    }
+
+    fn parse(text: &str) -> Result<Vec<Tri>, String> {
+        let m = parse_obj(Path::new("m.obj"), text.as_bytes())?;
+        Ok(m.iter().map(|(p, n)| Tri { p, n }).collect())
     }
 
     const SQUARE: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
