@@ -62,7 +62,7 @@ pub(super) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, r
                 beta *= *albedo;
                 specular_bounce = false;
                 let dir = Frame::from_normal(nn.ns).to_world(cosine_hemisphere(u1, u2));
-                if !nn.above(dir) {
+                if nn.is_smooth() && !nn.above(dir) {
                     // Drawn about ns but below the geometric surface: absorbed.
                     break;
                 }
