@@ -376,7 +376,11 @@ function gatherCard(e) {
 function eventCard(e, shadow) {
   switch (e.event) {
     case "camera_ray": return card("camera ray", el("div", { class: "mono" }, `from ${vec(e.origin)} towards ${vec(e.direction)}`));
-    case "hit": return card(`hit ${e.depth}: ${e.object_name}`, el("div", { class: "mono" }, `p = ${vec(e.point)}, n = ${vec(e.normal)}, t = ${fmt(e.distance)}`));
+    case "hit": {
+      // A smooth mesh triangle also has the interpolated normal that shading used.
+      const ns = e.shading_normal ? `, shading n = ${vec(e.shading_normal)}` : "";
+      return card(`hit ${e.depth}: ${e.object_name}`, el("div", { class: "mono" }, `p = ${vec(e.point)}, n = ${vec(e.normal)}${ns}, t = ${fmt(e.distance)}`));
+    }
     case "miss": return card(`ray ${e.depth} leaves the scene`);
     case "specular": return card(`specular bounce ${e.depth}: ${e.kind}`, el("div", { class: "mono" }, `Fresnel ${fmt(e.fresnel)}, weight ${vec(e.weight)}`));
     case "direct_light": {
