@@ -202,50 +202,6 @@ pub const JOBS: &[Job] = &[
         copies: &[("query-xz.png", "stages/caustic-query-xz.png")],
         slow: false,
     },
-    Job {
-        args: &[
-            "explain",
-            "scenes/cornell.json",
-            "--pixel",
-            "100,470",
-            "--out",
-            "{dir}",
-        ],
-        copies: &[("gather-global.png", "figures/cornell-gather-global.png")],
-        slow: false,
-    },
-    Job {
-        args: &[
-            "explain",
-            "scenes/caustic.json",
-            "--pixel",
-            "190,260",
-            "--out",
-            "{dir}",
-        ],
-        copies: &[("gather-caustic.png", "figures/caustic-gather-caustic.png")],
-        slow: false,
-    },
-    Job {
-        args: &[
-            "query",
-            "scenes/cornell.json",
-            "--pixel",
-            "100,470",
-            "--steps",
-            "--out",
-            "{dir}",
-        ],
-        copies: &[
-            ("query-xz.png", "figures/cornell-query-xz.png"),
-            ("query-step-20.png", "figures/cornell-query-step-20.png"),
-            (
-                "query-steps-sheet.png",
-                "figures/cornell-query-steps-sheet.png",
-            ),
-        ],
-        slow: false,
-    },
 ];
 
 /// The pictures of one gather and one search (explain --out, query --steps --out).
