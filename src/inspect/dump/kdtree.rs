@@ -29,21 +29,22 @@ fn cell_json(c: &Aabb) -> Value {
     obj([("min", vec3(c.min)), ("max", vec3(c.max))])
 }
 
+/// A node's split value; a leaf splits nothing, so its split is written as 0.
+fn split_json(n: &NodeInfo) -> Value {
+    num(if n.axis.is_some() {
+        n.split as f64
+    } else {
+        0.0
+    })
+}
+
 /// One node as a JSON record; `photon` is the stored index (emission order) of its photon.
 pub fn node_json(n: &NodeInfo, photon: Option<u32>) -> Value {
     obj([
         ("index", Value::from(n.index)),
         ("depth", Value::from(n.depth)),
         ("axis", Value::from(axis_name(n.axis))),
-        // A leaf splits nothing: its split is written as 0.
-        (
-            "split",
-            num(if n.axis.is_some() {
-                n.split as f64
-            } else {
-                0.0
-            }),
-        ),
+        ("split", split_json(n)),
         ("photon", Value::from(photon.map_or(-1, |p| p as i64))),
         ("cell", cell_json(&n.cell)),
     ])
@@ -191,14 +192,7 @@ pub fn top_levels_json(m: &MapStage, nodes: &[NodeInfo]) -> Value {
                     ("index", Value::from(n.index)),
                     ("depth", Value::from(n.depth)),
                     ("axis", Value::from(axis_name(n.axis))),
-                    (
-                        "split",
-                        num(if n.axis.is_some() {
-                            n.split as f64
-                        } else {
-                            0.0
-                        }),
-                    ),
+                    ("split", split_json(n)),
                     (
                         "photon",
                         Value::from(m.order.get(i).map_or(-1, |&p| p as i64)),
