@@ -68,8 +68,8 @@ fn caustic_figures_describe_themselves() {
     settings.render.height = 48;
     settings.photons.global = 400;
     settings.photons.caustic = 400;
-    // The global map's gather pictures need the eye pass to search it: without final
-    // gathering (which the shipped scene's defaults use) every diffuse hit does.
+    // Without final gathering (the shipped scene's default), so that the global map's
+    // gathers come from the eye pass itself rather than from a second, direct pass.
     settings.photons.final_gather = 0;
     let run = Run::new(&sc, &settings, &Silent);
     let figs = dump_figure_list(&run, &DumpOptions::default()).unwrap();
@@ -135,4 +135,31 @@ fn kdtree_steps_add_one_level_per_picture() {
         .find(|f| f.file() == "kdtree-steps-sheet.png")
         .unwrap();
     snap(&name("cornell", sheet.file()), &text(sheet, false));
+}
+
+/// Under final gathering the eye pass searches no global map at the eye hits; a dump
+/// then reads it directly in a second pass, so its global gathers are exactly those of
+/// the same dump with `--final-gather 0`, while its image is the final-gathered one.
+#[test]
+fn a_final_gathering_dump_shows_the_global_gather_it_replaces() {
+    let (sc, mut fg) = shipped("cornell.json");
+    fg.render.width = 24;
+    fg.render.height = 24;
+    fg.photons.global = 2_000;
+    assert!(fg.photons.final_gather > 0);
+    let mut direct = fg.clone();
+    direct.photons.final_gather = 0;
+    let a = Run::new(&sc, &fg, &Silent);
+    let b = Run::new(&sc, &direct, &Silent);
+    assert!(a.global_read_directly && !b.global_read_directly);
+    let globals = |r: &Run| -> Vec<_> {
+        r.pixels
+            .iter()
+            .map(|p| p.as_ref().and_then(|g| g.global))
+            .collect()
+    };
+    assert!(globals(&a).iter().filter(|g| g.is_some()).count() > 400);
+    assert_eq!(globals(&a), globals(&b));
+    // The picture is still final gathering's.
+    assert_ne!(a.frame.pixels, b.frame.pixels);
 }

@@ -130,6 +130,10 @@ pub fn json(run: &Run, w: &mut dyn std::io::Write) -> std::io::Result<()> {
                     .map(|p| vec3(p.as_ref().map_or(glam::Vec3::ZERO, |g| g.p))),
             ),
         ),
+        (
+            "global_read_directly",
+            Value::from(run.global_read_directly).into(),
+        ),
         ("global", map_columns(run, MapKind::Global)),
         ("caustic", map_columns(run, MapKind::Caustic)),
     ]);
@@ -185,8 +189,13 @@ fn gather_subtitle(run: &Run, map: MapKind) -> String {
         ),
     };
     let st = run.stage(map);
+    let direct = if map == MapKind::Global && run.global_read_directly {
+        " · read directly, as with --final-gather 0 (the image final-gathers instead)"
+    } else {
+        ""
+    };
     format!(
-        "{} · {} map: {} photons · n = {n}, maximum radius {} ({flag})",
+        "{} · {} map: {} photons · n = {n}, maximum radius {} ({flag}){direct}",
         run.scene_name(),
         map.name(),
         thousands(st.stored as u64),

@@ -145,6 +145,11 @@ pub struct Run<'a> {
     pub pixels: Vec<Option<PixelGather>>,
     /// The irradiance cache the eye pass interpolated, if it used one.
     pub cache: Option<crate::render::IrradianceCache>,
+    /// Whether the global-map gathers in `pixels` come from a second eye pass that
+    /// reads the global map directly (as `--final-gather 0` does): under final gathering
+    /// the eye pass searches no global map at the eye hits, and a dump that teaches the
+    /// gather shows the estimate final gathering replaces.
+    pub global_read_directly: bool,
 }
 
 impl<'a> Run<'a> {
@@ -191,14 +196,42 @@ impl<'a> Run<'a> {
                 frame: Frame::new(1, 1),
                 pixels: Vec::new(),
                 cache: None,
+                global_read_directly: false,
             };
         }
         let mut ctx = Context::with_progress(scene, settings, &maps, progress);
         // Only each pixel's best gather is kept, as soon as the pixel is done.
-        let (frame, pixels) =
+        let (frame, mut pixels) =
             render_frame_map(&ctx, PixelGatherRecorder::default, |r| r.best, progress);
         let cache = ctx.cache.take();
         drop(ctx);
+        let final_gathers = settings.render.method == crate::settings::Method::Jensen
+            && settings.photons.final_gather > 0
+            && !maps.global.map.is_empty();
+        if final_gathers {
+            // The same eye pass reading the global map directly; only each pixel's
+            // global-map gather is kept (the image, the caustic gathers and the radiance
+            // stay those of final gathering).
+            let mut direct = settings.clone();
+            direct.photons.final_gather = 0;
+            let ctx = Context::with_progress(scene, &direct, &maps, progress);
+            let (_, global) = render_frame_map(
+                &ctx,
+                PixelGatherRecorder::default,
+                |r| r.best.map(|b| (b.p, b.global)),
+                progress,
+            );
+            // Beyond the glass interfaces where both lobes are followed, an eye path
+            // picks its lobe at random, and the two passes draw different numbers: a
+            // gather is taken only where both passes reached the same point.
+            for (px, g) in pixels.iter_mut().zip(global) {
+                if let (Some(px), Some((p, g))) = (px, g) {
+                    if px.p == p {
+                        px.global = g;
+                    }
+                }
+            }
+        }
         Run {
             scene,
             settings,
@@ -206,6 +239,7 @@ impl<'a> Run<'a> {
             frame,
             pixels,
             cache,
+            global_read_directly: final_gathers,
         }
     }
 }
