@@ -401,7 +401,9 @@ pub struct GatherHit {
 /// ends within r of the edge where the two surfaces meet (exactly so for perpendicular
 /// planes: the distance from the end to that edge is h). There the estimate's disc
 /// reaches over the edge onto the other surface, whose photons it refuses by their
-/// normals while dividing by the whole disc's area, so it reads too little light.
+/// normals: divided by the whole disc it reads too little light, and divided by the part
+/// of the disc on its surface (the precomputed irradiance's coverage correction) it
+/// still assumes the light even over that part, where next to a corner it is not.
 /// Such a ray is taken one diffuse bounce further instead: the indirect light at its end
 /// is ρ times the radiance brought back by one cosine-distributed gather ray from there
 /// (read from the precomputed irradiance as usual), plus the caustic map's irradiance
@@ -409,8 +411,10 @@ pub struct GatherHit {
 /// bring back. This is Jensen's remedy for short final-gather rays (section 9.3.2: "if
 /// the ray is short, use a more accurate computation"), with the height above the tangent
 /// plane in place of the distance, so that grazing rays to far points are not refined.
-/// Measured on the Cornell box at 256×256 (examples/equal_time.rs), uncached final
-/// gathering made the top of a wall next to the ceiling 15–20% too dark without it.
+/// Measured on the Cornell box at 256×256 (examples/equal_time.rs), before the coverage
+/// correction existed, uncached final gathering made the top of a wall next to the
+/// ceiling 15–20% too dark without it; with the coverage correction alone, the floor and
+/// the face of the short block beside their common edge came out over 10% too bright.
 pub fn gather_ray(
     ctx: &Context,
     ray: &Ray,
