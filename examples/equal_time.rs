@@ -35,10 +35,14 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 const SIZE: u32 = 256;
-const REFERENCE_SPP: u32 = 4096;
+/// Frames in the reference unless `--reference-spp` asks for another count.
+const REFERENCE_SPP: u64 = 32768;
+/// The equal-time path tracer's first stream seed: far above the reference's.
+const PATHTRACE_SEED: u64 = 1 << 32;
 const BLOCK: u32 = 4;
 
 struct Reference {
+    frames: u64,
     mean: Vec<[f64; 3]>,
     var_of_mean: Vec<[f64; 3]>,
 }
@@ -64,56 +68,100 @@ fn pathtrace_frame(scene: &Scene, base: &Settings, seed: u64) -> Vec<Rgb> {
     render_frame(&Context::new(scene, &s, &maps), &Silent).pixels
 }
 
-fn reference(scene: &Scene, base: &Settings, path: &Path) -> Reference {
-    let n = (SIZE * SIZE) as usize;
-    if let Ok(mut f) = std::fs::File::open(path) {
+/// The reference's running sums: frames so far, and per pixel Σ L and Σ L² per channel.
+struct Sums {
+    frames: u64,
+    s1: Vec<[f64; 3]>,
+    s2: Vec<[f64; 3]>,
+}
+
+impl Sums {
+    fn read(path: &Path, n: usize) -> Option<Sums> {
         let mut bytes = Vec::new();
-        f.read_to_end(&mut bytes).unwrap();
-        if bytes.len() == n * 6 * 8 {
-            let v: Vec<f64> = bytes
-                .chunks_exact(8)
-                .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-                .collect();
-            let tri = |i: usize| [v[i], v[i + 1], v[i + 2]];
-            return Reference {
-                mean: (0..n).map(|i| tri(6 * i)).collect(),
-                var_of_mean: (0..n).map(|i| tri(6 * i + 3)).collect(),
-            };
+        std::fs::File::open(path)
+            .ok()?
+            .read_to_end(&mut bytes)
+            .ok()?;
+        if bytes.len() != 8 + n * 6 * 8 {
+            return None;
         }
+        let v: Vec<f64> = bytes[8..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        let tri = |i: usize| [v[i], v[i + 1], v[i + 2]];
+        Some(Sums {
+            frames: u64::from_le_bytes(bytes[..8].try_into().unwrap()),
+            s1: (0..n).map(|i| tri(6 * i)).collect(),
+            s2: (0..n).map(|i| tri(6 * i + 3)).collect(),
+        })
     }
-    eprintln!(
-        "rendering the reference ({REFERENCE_SPP} frames; cached in {})",
-        path.display()
-    );
+
+    /// Written to a temporary file and renamed, so an interrupted run keeps the last save.
+    fn write(&self, path: &Path) {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        let tmp = path.with_extension("tmp");
+        let mut bytes = self.frames.to_le_bytes().to_vec();
+        for (a, b) in self.s1.iter().zip(&self.s2) {
+            for x in a.iter().chain(b) {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        std::fs::File::create(&tmp)
+            .unwrap()
+            .write_all(&bytes)
+            .unwrap();
+        std::fs::rename(&tmp, path).unwrap();
+    }
+}
+
+/// The reference at `spp` frames: the cached sums, extended by the frames they lack
+/// (frame k has stream seed 1000 + k, so a longer reference contains a shorter one).
+fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference {
+    let n = (SIZE * SIZE) as usize;
+    let mut sums = Sums::read(path, n).unwrap_or(Sums {
+        frames: 0,
+        s1: vec![[0.0; 3]; n],
+        s2: vec![[0.0; 3]; n],
+    });
+    if sums.frames < spp {
+        eprintln!(
+            "rendering the reference: frames {} to {spp} (cached in {})",
+            sums.frames,
+            path.display()
+        );
+    }
     let t = Instant::now();
-    let mut s1 = vec![[0.0f64; 3]; n];
-    let mut s2 = vec![[0.0f64; 3]; n];
-    for k in 0..REFERENCE_SPP {
-        let f = pathtrace_frame(scene, base, 1000 + k as u64);
+    while sums.frames < spp {
+        let f = pathtrace_frame(scene, base, 1000 + sums.frames);
         for (i, p) in f.iter().enumerate() {
             for c in 0..3 {
                 let l = p[c] as f64;
-                s1[i][c] += l;
-                s2[i][c] += l * l;
+                sums.s1[i][c] += l;
+                sums.s2[i][c] += l * l;
             }
         }
-        if k % 256 == 255 {
-            eprintln!("  {} frames, {:.0} s", k + 1, t.elapsed().as_secs_f64());
+        sums.frames += 1;
+        if sums.frames % 512 == 0 || sums.frames == spp {
+            sums.write(path);
+            eprintln!(
+                "  {} frames, {:.0} s",
+                sums.frames,
+                t.elapsed().as_secs_f64()
+            );
         }
     }
-    let m = REFERENCE_SPP as f64;
-    let mean: Vec<[f64; 3]> = s1.iter().map(|s| s.map(|x| x / m)).collect();
-    let var_of_mean: Vec<[f64; 3]> = (0..n)
-        .map(|i| [0, 1, 2].map(|c| (s2[i][c] / m - mean[i][c].powi(2)).max(0.0) / (m - 1.0)))
+    // A longer cache than asked for is used whole: more frames only lower its noise.
+    let m = sums.frames as f64;
+    let mean: Vec<[f64; 3]> = sums.s1.iter().map(|s| s.map(|x| x / m)).collect();
+    let var_of_mean = (0..n)
+        .map(|i| [0, 1, 2].map(|c| (sums.s2[i][c] / m - mean[i][c].powi(2)).max(0.0) / (m - 1.0)))
         .collect();
-    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-    let mut f = std::fs::File::create(path).unwrap();
-    for i in 0..n {
-        for x in mean[i].iter().chain(var_of_mean[i].iter()) {
-            f.write_all(&x.to_le_bytes()).unwrap();
-        }
+    Reference {
+        frames: sums.frames,
+        mean,
+        var_of_mean,
     }
-    Reference { mean, var_of_mean }
 }
 
 /// Pixels whose centre ray sees a light's surface directly.
@@ -231,6 +279,55 @@ fn errors(img: &[[f64; 3]], r: &Reference, mask: &[bool]) -> Errors {
     }
 }
 
+/// Writes each 4×4 block's signed relative error over the image: red where the image is
+/// too bright, blue where too dark, full colour at 10%, grey within 2%.
+fn write_error_map(img: &[[f64; 3]], r: &Reference, mask: &[bool], path: &Path) {
+    let mut out = image::RgbImage::new(SIZE, SIZE);
+    for by in 0..SIZE / BLOCK {
+        for bx in 0..SIZE / BLOCK {
+            let (mut a, mut b) = (0.0, 0.0);
+            for y in by * BLOCK..(by + 1) * BLOCK {
+                for x in bx * BLOCK..(bx + 1) * BLOCK {
+                    let i = (y * SIZE + x) as usize;
+                    if !mask[i] {
+                        a += img[i].iter().sum::<f64>();
+                        b += r.mean[i].iter().sum::<f64>();
+                    }
+                }
+            }
+            let e = if b > 0.0 { (a - b) / b } else { 0.0 };
+            let t = ((e.abs() - 0.02) / 0.08).clamp(0.0, 1.0);
+            let grey = 96.0;
+            let c = if e.abs() <= 0.02 {
+                [grey; 3]
+            } else if e > 0.0 {
+                [
+                    grey + t * (255.0 - grey),
+                    grey * (1.0 - t),
+                    grey * (1.0 - t),
+                ]
+            } else {
+                [
+                    grey * (1.0 - t),
+                    grey * (1.0 - t),
+                    grey + t * (255.0 - grey),
+                ]
+            };
+            for y in by * BLOCK..(by + 1) * BLOCK {
+                for x in bx * BLOCK..(bx + 1) * BLOCK {
+                    let i = (y * SIZE + x) as usize;
+                    let l = (r.mean[i].iter().sum::<f64>() / 3.0)
+                        .clamp(0.0, 1.0)
+                        .powf(1.0 / 2.2);
+                    let px = c.map(|v| (v * (0.6 + 0.4 * l)) as u8);
+                    out.put_pixel(x, y, image::Rgb(px));
+                }
+            }
+        }
+    }
+    out.save(path).unwrap();
+}
+
 fn to_f64(v: &[Rgb]) -> Vec<[f64; 3]> {
     v.iter()
         .map(|p| [p.x as f64, p.y as f64, p.z as f64])
@@ -274,13 +371,17 @@ fn main() {
     if args.iter().any(|a| a == "--no-cache") {
         p.cache.enabled = false;
     }
+    if let Some(v) = flag("--seed") {
+        p.seed = v as u64;
+    }
     if let Some(v) = flag("--shadow-rays") {
         base.render.shadow_rays = v as u32;
     }
     let ref_path = root().join(format!(
-        "target/reference/cornell-{SIZE}-pathtrace-centre-{REFERENCE_SPP}.bin"
+        "target/reference/cornell-{SIZE}-pathtrace-centre-sums.bin"
     ));
-    let r = reference(&scene, &base, &ref_path);
+    let spp = flag("--reference-spp").map_or(REFERENCE_SPP, |v| v as u64);
+    let r = reference(&scene, &base, &ref_path, spp);
     let mask = light_mask(&scene);
 
     // 2. The defaults, timed from photons to frame.
@@ -294,6 +395,9 @@ fn main() {
     let frame = render_frame(&ctx, &Silent);
     let t_pm = t.elapsed().as_secs_f64();
     let e_pm = errors(&to_f64(&frame.pixels), &r, &mask);
+    if let Some(i) = args.iter().position(|a| a == "--error-map") {
+        write_error_map(&to_f64(&frame.pixels), &r, &mask, Path::new(&args[i + 1]));
+    }
 
     // 3. The path tracer: frames until the photon mapper's time, then until its RMSE.
     let n = (SIZE * SIZE) as usize;
@@ -303,7 +407,7 @@ fn main() {
     let mut equal_time: Option<(u32, f64, Errors)> = None;
     let mut equal_rmse: Option<(u32, f64, f64)> = None;
     loop {
-        let f = pathtrace_frame(&scene, &base, 2000 + frames as u64);
+        let f = pathtrace_frame(&scene, &base, PATHTRACE_SEED + frames as u64);
         for (a, p) in acc.iter_mut().zip(&f) {
             for c in 0..3 {
                 a[c] += p[c] as f64;
@@ -330,7 +434,7 @@ fn main() {
     }
     let (pt_frames, pt_time, e_pt) = equal_time.expect("the path tracer ran");
     let pct = |x: f64| x * 100.0;
-    println!("scenes/cornell.json at {SIZE}×{SIZE}, reference: path tracer, {REFERENCE_SPP} samples per pixel centre, light masked");
+    println!("scenes/cornell.json at {SIZE}×{SIZE}, reference: path tracer, {} samples per pixel centre, light masked", r.frames);
     println!(
         "photonscope defaults (jensen, final gather {} rays, irradiance cache a = {}, {records} records): {t_pm:.2} s (photon maps {t_maps:.2} s, cache {t_cache:.2} s, eye pass {:.2} s)",
         base.photons.final_gather,
@@ -382,7 +486,7 @@ fn main() {
     let out = json!({
         "scene": "scenes/cornell.json",
         "size": SIZE,
-        "reference_spp": REFERENCE_SPP,
+        "reference_spp": r.frames,
         "threads": rayon::current_num_threads(),
         "photon_mapper": {
             "final_gather": base.photons.final_gather,

@@ -58,12 +58,14 @@ pub fn render(a: &RenderArgs) -> Result<()> {
                     c.records.len(),
                     c.stats.points,
                     c.strata.rays(),
+                    c.records.iter().map(|r| r.rounds as f64).sum::<f64>()
+                        / c.records.len().max(1) as f64,
                     ctx.cache_time,
                 )
             });
             Ok((maps, frame, sppm, counts, t.elapsed(), cache))
         })??;
-    let cache_time = cache.map_or(std::time::Duration::ZERO, |c| c.3);
+    let cache_time = cache.map_or(std::time::Duration::ZERO, |c| c.4);
     let t = Instant::now();
     write_atomic(
         &a.out,
@@ -126,9 +128,9 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     }
     print!("{}", maps_report(&maps));
     print!("{}", energy_report(&scene, &maps));
-    if let Some((records, points, rays, t)) = cache {
+    if let Some((records, points, rays, rounds, t)) = cache {
         println!(
-            "irradiance cache: {records} records ({rays} gather rays each) for {points} diffuse points seen from the pixel centres, placed in {:.3} s",
+            "irradiance cache: {records} records ({rays} gather rays per round, {rounds:.2} rounds on average) for {points} diffuse points seen from the pixel centres, placed in {:.3} s",
             t.as_secs_f64()
         );
     }

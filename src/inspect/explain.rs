@@ -7,7 +7,7 @@ use super::text::{c3, count_of, ordinal, plural, shading_normal_text, sig, v3, N
 use crate::material::Rgb;
 use crate::photon::{Bound, MapKind};
 use crate::record::{CacheWeight, Event, EventLog, GatherRecord};
-use crate::render::cache::replay_record;
+use crate::render::cache::{replay_record, MAX_ROUNDS, PILOT, ROUND_TARGET};
 use crate::render::{linear_to_srgb8, render_pixel, Context, PixelAnomalies, Scratch};
 use glam::Vec3;
 use serde_json::Value;
@@ -83,6 +83,11 @@ pub fn explain_pixel(ctx: &Context, x: u32, y: u32) -> Explained {
     }
 }
 
+/// A fraction as a percentage with three significant digits.
+fn percent(x: f32) -> String {
+    format!("{}%", sig(100.0 * x as f64))
+}
+
 /// The cache's records made for this pixel, as text.
 fn records_made_text(out: &mut String, e: &Explained, rows: usize) {
     for events in &e.records_made {
@@ -92,6 +97,8 @@ fn records_made_text(out: &mut String, e: &Explained, rows: usize) {
             p,
             n,
             strata,
+            rounds,
+            pilot_rel_sd,
             irradiance,
             harmonic_distance,
             r,
@@ -121,10 +128,23 @@ fn records_made_text(out: &mut String, e: &Explained, rows: usize) {
         let reached = rays.iter().filter(|r| r.2.is_some()).count();
         let _ = writeln!(
             out,
-            "  {} gather rays ({} θ rings × {} φ sectors, one cosine-distributed ray per cell), {reached} reached a diffuse surface",
+            "  a pilot of {} rays: one ray's radiance varies by {} of its mean, so the gather takes {rounds} round{} (enough for {} / √(rounds · {}) ≤ {}, at most {})",
+            PILOT.rays(),
+            percent(*pilot_rel_sd),
+            if *rounds == 1 { "" } else { "s" },
+            percent(*pilot_rel_sd),
+            strata.0 * strata.1,
+            percent(ROUND_TARGET),
+            MAX_ROUNDS
+        );
+        let _ = writeln!(
+            out,
+            "  {} gather rays ({} θ rings × {} φ sectors, {} cosine-distributed ray{} per cell), {reached} reached a diffuse surface",
             rays.len(),
             strata.0,
-            strata.1
+            strata.1,
+            rounds,
+            if *rounds == 1 { "" } else { "s" }
         );
         for (index, dir, end, radiance) in rays.iter().take(rows) {
             let _ = writeln!(
@@ -897,6 +917,8 @@ fn cache_event_json(e: &Event) -> Option<Value> {
             p,
             n,
             strata,
+            rounds,
+            pilot_rel_sd,
             irradiance,
             harmonic_distance,
             r,
@@ -907,6 +929,8 @@ fn cache_event_json(e: &Event) -> Option<Value> {
             ("point", vec3(*p)),
             ("normal", vec3(*n)),
             ("strata", Value::from(vec![strata.0, strata.1])),
+            ("rounds", Value::from(*rounds)),
+            ("pilot_relative_sd", num(*pilot_rel_sd as f64)),
             ("irradiance", rgb(*irradiance)),
             // Infinite when every ray missed: written as null, never as a non-number.
             (

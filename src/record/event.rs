@@ -253,6 +253,11 @@ pub enum Event {
         n: Vec3,
         /// Strata of the gather: θ rings × φ sectors.
         strata: (u32, u32),
+        /// Rays per cell (the gather's rounds).
+        rounds: u32,
+        /// The pilot gather's relative standard deviation of one ray's radiance, which
+        /// chose the rounds.
+        pilot_rel_sd: f32,
         /// Irradiance E_i.
         irradiance: Rgb,
         /// Harmonic mean distance of the gather rays' first hits.

@@ -415,10 +415,33 @@ pub struct GatherHit {
 /// correction existed, uncached final gathering made the top of a wall next to the
 /// ceiling 15–20% too dark without it; with the coverage correction alone, the floor and
 /// the face of the short block beside their common edge came out over 10% too bright.
+///
+/// The bounce's own gather ray is refined the same way, up to [`SHORT_RAY_LEVELS`]
+/// bounces in all: in the corner itself (the foot of the short block) the next bounce's
+/// ray is short again, and its end, next to the same corner, reads the same blurred
+/// estimate.
 pub fn gather_ray(
     ctx: &Context,
     ray: &Ray,
     from: Option<Vec3>,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+) -> GatherHit {
+    gather_ray_levels(ctx, ray, from, SHORT_RAY_LEVELS, s, scratch)
+}
+
+/// How many diffuse bounces a short gather ray may be taken further, one after another
+/// (see [`gather_ray`]). Measured at the foot of the short block's front face in the
+/// Cornell box, 40 000 gather rays against the path tracer: the gathered radiance was
+/// 7.7% too bright with one bounce, 4.4% with two, 1.7% with three, 1.2% with four.
+pub const SHORT_RAY_LEVELS: u32 = 3;
+
+/// [`gather_ray`] with `levels` short-ray bounces left.
+fn gather_ray_levels(
+    ctx: &Context,
+    ray: &Ray,
+    from: Option<Vec3>,
+    levels: u32,
     s: &mut Sampler,
     scratch: &mut Scratch,
 ) -> GatherHit {
@@ -455,11 +478,11 @@ pub fn gather_ray(
                 let mut l = direct_light(scene, hit.p, nn, wo, material, 1, s, &mut NoRecord);
                 let near_edge = |k: u32| {
                     let height = from.map_or(f32::INFINITY, |nx| hit.t * ray.d.dot(nx).abs());
-                    bounce == 0 && height < ctx.maps.irradiance.radius(k)
+                    levels > 0 && bounce == 0 && height < ctx.maps.irradiance.radius(k)
                 };
                 match found {
                     Some((k, _)) if near_edge(k) => {
-                        l += *albedo * secondary_bounce(ctx, hit.p, nn, s, scratch);
+                        l += *albedo * secondary_bounce(ctx, hit.p, nn, levels - 1, s, scratch);
                         out.secondary = true;
                     }
                     Some((k, _)) => {
@@ -523,11 +546,13 @@ pub fn gather_ray(
 /// cosine-distributed gather ray from `y` (with f_r cos θ / pdf = ρ, the ray's radiance
 /// alone), plus the caustic map's irradiance at `y` over π (light arriving by mirrors and
 /// glass, which a gather ray that reaches a light does not bring back). The ray is drawn
-/// about the shading normal and brings nothing if it points below the geometric surface.
+/// about the shading normal and brings nothing if it points below the geometric surface;
+/// with `levels` left, it is itself refined when short.
 fn secondary_bounce(
     ctx: &Context,
     y: Vec3,
     nn: Normals,
+    levels: u32,
     s: &mut Sampler,
     scratch: &mut Scratch,
 ) -> Rgb {
@@ -537,10 +562,11 @@ fn secondary_bounce(
     let l = if nn.is_smooth() && !nn.above(dir) {
         Rgb::ZERO
     } else {
-        gather_ray(
+        gather_ray_levels(
             ctx,
             &Ray::new(offset_origin(y, nn.ng), dir),
-            None,
+            (levels > 0).then_some(n),
+            levels,
             s,
             scratch,
         )
@@ -553,4 +579,74 @@ fn secondary_bounce(
         crate::photon::irradiance_estimate(caustic, y, n, &ctx.caustic, &mut scratch.heap)
     };
     l + e_caustic * std::f32::consts::FRAC_1_PI
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::photon::{build_maps, BuildOptions};
+    use crate::progress::Silent;
+    use crate::rng::Stream;
+
+    /// At the foot of the Cornell box's short block, where most gather rays end on the
+    /// floor beside the block and are short, the radiance they bring back agrees with
+    /// the path tracer's along the same rays. Measured: with one short-ray bounce
+    /// +9.7% ± 0.7% (a bias the tolerance below rejects), with [`SHORT_RAY_LEVELS`] (3)
+    /// +2.2% ± 0.8%. Allowed: 3% (what is left of the estimate's blur at the last level,
+    /// and the n-nearest estimate's n/(n − 1)) plus 4 standard errors of the difference.
+    #[test]
+    fn short_rays_at_the_foot_of_a_block_agree_with_the_path_tracer() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.json");
+        let (scene, mut settings) = crate::scene::load_scene(&path).unwrap();
+        settings.photons.cache.enabled = false;
+        let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
+        let ctx = Context::new(&scene, &settings, &maps);
+        // The point pixel (174, 239) of a 256 × 256 view sees: on the block's front
+        // face, 0.6 units above the floor.
+        let eye = scene.camera.ray(174.5, 239.5, 256, 256);
+        let hit = scene.geometry.intersect(&eye, f32::INFINITY).unwrap();
+        assert!(hit.p.y < 1.0, "{:?}", hit.p);
+        let n = hit.normals(-eye.d).ng;
+        let frame = Frame::from_normal(n);
+        let origin = offset_origin(hit.p, n);
+        let mut scratch = Scratch::default();
+        let mut s = Sampler::new(7, Stream::Pixel, 1, 2);
+        let rays = 160_000;
+        let (mut ours, mut theirs, mut d2) = (0.0f64, 0.0f64, 0.0f64);
+        for i in 0..rays {
+            let (u1, u2) = s.next_2d();
+            let ray = Ray::new(origin, frame.to_world(cosine_hemisphere(u1, u2)));
+            if let Some(h) = scene.geometry.intersect(&ray, f32::INFINITY) {
+                if matches!(scene.material(h.tag), Material::Emitter { .. }) {
+                    continue; // the light seen from x is its shadow rays' part
+                }
+            }
+            let g = gather_ray(&ctx, &ray, Some(n), &mut s, &mut scratch).radiance;
+            let paths = 4;
+            let pt = (0..paths)
+                .map(|k| {
+                    let mut sp = Sampler::new(11, Stream::Pixel, i, k);
+                    super::super::pathtrace::radiance(&ctx, &ray, &mut sp, &mut NoRecord)
+                        .element_sum() as f64
+                })
+                .sum::<f64>()
+                / paths as f64;
+            let a = g.element_sum() as f64;
+            ours += a;
+            theirs += pt;
+            d2 += (a - pt) * (a - pt);
+        }
+        let k = rays as f64;
+        let diff = (ours - theirs) / k;
+        let se = ((d2 / k - diff * diff) / (k - 1.0)).sqrt();
+        let mean = theirs / k;
+        assert!(
+            diff.abs() < 0.03 * mean + 4.0 * se,
+            "gathered {:.5} vs path traced {:.5} (difference {:+.2}%, standard error {:.2}%)",
+            ours / k,
+            mean,
+            100.0 * diff / mean,
+            100.0 * se / mean
+        );
+    }
 }

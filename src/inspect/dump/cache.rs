@@ -41,6 +41,7 @@ pub fn json(run: &Run, cache: &IrradianceCache) -> String {
                 ("pixel", Value::from(vec![r.pixel % w, r.pixel / w])),
                 ("point_of_pixel", Value::from(r.point)),
                 ("pass", Value::from(r.pass)),
+                ("rounds", Value::from(r.rounds)),
             ])
         })
         .collect();

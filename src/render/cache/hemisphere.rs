@@ -66,35 +66,48 @@ pub struct HemisphereEstimate {
     pub grad_t: [Vec3; 3],
 }
 
-/// Casts one jittered cosine-distributed ray per cell of `strata` about `frame.n` and
-/// asks `radiance(cell, dir, s)` for the radiance and first-hit distance along it
-/// (drawing any further numbers from the same sampler). Cells are returned ring by
-/// ring (index j · N + k).
+/// Casts `rounds` jittered cosine-distributed rays per cell of `strata` about
+/// `frame.n` and asks `radiance(index, dir, s)` for the radiance and first-hit distance
+/// along each (drawing any further numbers from the same sampler); ray `index` is
+/// round · MN + cell. A cell keeps the mean radiance of its rays, and the direction and
+/// distance of its first ray. Cells are returned ring by ring (index j · N + k).
 pub fn gather_cells(
     frame: &Frame,
     strata: Strata,
+    rounds: u32,
     s: &mut Sampler,
     mut radiance: impl FnMut(u32, Vec3, &mut Sampler) -> (Rgb, f32),
 ) -> Vec<Cell> {
     let (m, n) = (strata.m, strata.n);
+    let rounds = rounds.max(1);
     let mut cells = Vec::with_capacity(strata.rays() as usize);
     for j in 0..m {
         for k in 0..n {
-            let (u1, u2) = s.next_2d();
-            let sin2 = ((j as f32 + u1) / m as f32).min(1.0);
-            let sin_theta = sin2.sqrt();
-            let cos_theta = (1.0 - sin2).max(0.0).sqrt();
-            let phi = 2.0 * PI * (k as f32 + u2) / n as f32;
-            let local = Vec3::new(sin_theta * phi.cos(), sin_theta * phi.sin(), cos_theta);
-            let dir = frame.to_world(local);
-            let (l, dist) = radiance(j * n + k, dir, s);
-            cells.push(Cell {
-                sin_theta,
-                phi,
-                dir,
-                l,
-                dist,
-            });
+            let mut first: Option<Cell> = None;
+            let mut sum = Rgb::ZERO;
+            // The rounds of one cell are drawn one after another, so that one round
+            // draws exactly what a gather of one round draws.
+            for round in 0..rounds {
+                let (u1, u2) = s.next_2d();
+                let sin2 = ((j as f32 + u1) / m as f32).min(1.0);
+                let sin_theta = sin2.sqrt();
+                let cos_theta = (1.0 - sin2).max(0.0).sqrt();
+                let phi = 2.0 * PI * (k as f32 + u2) / n as f32;
+                let local = Vec3::new(sin_theta * phi.cos(), sin_theta * phi.sin(), cos_theta);
+                let dir = frame.to_world(local);
+                let (l, dist) = radiance(round * m * n + j * n + k, dir, s);
+                sum += l;
+                first.get_or_insert(Cell {
+                    sin_theta,
+                    phi,
+                    dir,
+                    l,
+                    dist,
+                });
+            }
+            let mut cell = first.expect("at least one round");
+            cell.l = sum / rounds as f32;
+            cells.push(cell);
         }
     }
     cells
@@ -215,7 +228,7 @@ mod tests {
         let (mut ys, mut xs, mut es) = (Vec::new(), Vec::new(), Vec::new());
         for seed in 0..k {
             let mut s = Sampler::new(seed, Stream::Cache, 0, 0);
-            let cells = gather_cells(&frame(), strata, &mut s, |_, d, _| {
+            let cells = gather_cells(&frame(), strata, 1, &mut s, |_, d, _| {
                 (Rgb::splat(1.0 + d.x), f32::INFINITY)
             });
             let est = estimate(&frame(), strata, &cells);
@@ -253,7 +266,7 @@ mod tests {
         let h = 2.0;
         let strata = Strata::for_rays(16_384);
         let mut s = Sampler::new(3, Stream::Cache, 0, 0);
-        let cells = gather_cells(&frame(), strata, &mut s, |_, d, _| {
+        let cells = gather_cells(&frame(), strata, 1, &mut s, |_, d, _| {
             let t = h / d.z.max(1e-6);
             let y = d.y * t;
             (Rgb::splat(if y > 0.0 { 1.0 } else { 0.0 }), t)
@@ -263,6 +276,48 @@ mod tests {
         let g = est.grad_t[0];
         assert!((g.y - exact).abs() < 0.1 * exact, "{g} vs {exact}");
         assert!(g.x.abs() < 0.1 * exact, "{g}");
+    }
+
+    /// A cell of several rounds keeps the mean of its rays, and its first round draws
+    /// what a gather of one round draws.
+    #[test]
+    fn rounds_average_the_rays_of_a_cell() {
+        let strata = Strata::for_rays(64);
+        let sky = |_, d: Vec3, _: &mut Sampler| (Rgb::splat(d.z), 1.0);
+        let one = gather_cells(
+            &frame(),
+            strata,
+            1,
+            &mut Sampler::new(5, Stream::Cache, 0, 0),
+            sky,
+        );
+        let mut seen: Vec<(u32, f32)> = Vec::new();
+        let four = gather_cells(
+            &frame(),
+            strata,
+            4,
+            &mut Sampler::new(5, Stream::Cache, 0, 0),
+            |i, d, _| {
+                seen.push((i, d.z));
+                (Rgb::splat(d.z), 1.0)
+            },
+        );
+        assert_eq!(seen.len(), 4 * strata.rays() as usize);
+        assert_eq!(one[0].dir, four[0].dir);
+        let cell0: Vec<f32> = seen.iter().take(4).map(|s| s.1).collect();
+        assert_eq!(
+            seen.iter().take(4).map(|s| s.0).collect::<Vec<_>>(),
+            (0..4).map(|r| r * strata.rays()).collect::<Vec<_>>()
+        );
+        let mean = cell0.iter().sum::<f32>() / 4.0;
+        assert!(
+            (four[0].l.x - mean).abs() < 1e-6,
+            "{} vs {mean}",
+            four[0].l.x
+        );
+        // For L = cos θ, E = ∫ L cos θ dω = 2π/3.
+        let e = estimate(&frame(), strata, &four).e.x;
+        assert!((e - 2.0 * PI / 3.0).abs() < 0.1, "{e}");
     }
 
     #[test]

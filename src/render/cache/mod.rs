@@ -33,7 +33,7 @@ mod record;
 
 pub use build::build_cache;
 pub use hemisphere::{estimate, gather_cells, Cell, HemisphereEstimate, Strata};
-pub use record::{make_record, replay_record};
+pub use record::{make_record, replay_record, rounds_for, MAX_ROUNDS, PILOT, ROUND_TARGET};
 
 use crate::material::Rgb;
 use crate::record::{CacheWeight, Event, Recorder};
@@ -70,6 +70,8 @@ pub struct CacheRecord {
     pub point: u32,
     /// Placement pass (0 is the coarsest).
     pub pass: u32,
+    /// Rays per cell of its gather (the rounds its pilot chose).
+    pub rounds: u32,
 }
 
 impl CacheRecord {
@@ -218,6 +220,7 @@ mod tests {
             pixel: 0,
             point: 0,
             pass: 0,
+            rounds: 1,
         }
     }
 

@@ -12,6 +12,42 @@ use crate::rng::{Sampler, Stream};
 use crate::sampling::Frame;
 use glam::Vec3;
 
+/// The pilot gather that decides a record's rounds: 4 rings × 16 sectors.
+pub const PILOT: Strata = Strata { m: 4, n: 16 };
+
+/// Set in the pilot's stream index, which the record's own gather never uses: the
+/// pilot's rays are not those of the gather, and a record of one round draws exactly
+/// what it would without a pilot.
+const PILOT_STREAM: u64 = 1 << 32;
+
+/// Most rounds of a record's gather.
+pub const MAX_ROUNDS: u32 = 8;
+
+/// The relative standard error that one round of a record's gather may have, as
+/// predicted from the pilot for unstratified rays (stratification does better, by a
+/// factor the pilot cannot tell).
+pub const ROUND_TARGET: f32 = 0.05;
+
+/// The relative standard deviation of one ray's radiance (summed over channels):
+/// sample standard deviation over mean, 0 when the mean is 0.
+fn relative_sd(l: &[f32]) -> f32 {
+    let k = l.len() as f32;
+    let mean = l.iter().sum::<f32>() / k;
+    if mean <= 0.0 || l.len() < 2 {
+        return 0.0;
+    }
+    let var = l.iter().map(|x| (x - mean) * (x - mean)).sum::<f32>() / (k - 1.0);
+    var.sqrt() / mean
+}
+
+/// Rounds of the gather for a pilot's relative standard deviation per ray `rel_sd`:
+/// enough that rel_sd / √(rounds · MN) reaches [`ROUND_TARGET`], within 1 …
+/// [`MAX_ROUNDS`].
+pub fn rounds_for(rel_sd: f32, strata: Strata) -> u32 {
+    let want = rel_sd * rel_sd / (strata.rays() as f32 * ROUND_TARGET * ROUND_TARGET);
+    (want.ceil() as u32).clamp(1, MAX_ROUNDS)
+}
+
 /// Where a record is made: point, normal, and the work item that found it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Site {
@@ -52,8 +88,8 @@ pub fn make_record<R: Recorder>(
     let frame = Frame::from_normal(site.n);
     let origin = offset_origin(site.p, site.ng);
     let smooth = site.n != site.ng;
-    let cells = gather_cells(&frame, strata, &mut s, |j, dir, s| {
-        let g = if smooth && dir.dot(site.ng) <= 0.0 {
+    let ray = |dir: Vec3, s: &mut Sampler, scratch: &mut Scratch| {
+        if smooth && dir.dot(site.ng) <= 0.0 {
             // Drawn about the shading normal but below the geometric surface: a leak,
             // so it brings nothing (and, seeing no surface, counts as far away).
             crate::render::GatherHit {
@@ -65,7 +101,26 @@ pub fn make_record<R: Recorder>(
             }
         } else {
             gather_ray(ctx, &Ray::new(origin, dir), Some(site.n), s, scratch)
-        };
+        }
+    };
+    // The pilot: a small gather of its own stream, which only decides the rounds.
+    let mut pilot_s = Sampler::new(
+        ctx.settings.photons.seed,
+        Stream::Cache,
+        site.pixel as u64,
+        site.point as u64 | PILOT_STREAM,
+    );
+    let pilot: Vec<f32> = gather_cells(&frame, PILOT, 1, &mut pilot_s, |_, dir, s| {
+        let g = ray(dir, s, scratch);
+        (g.radiance, g.first_t)
+    })
+    .iter()
+    .map(|c| c.l.element_sum())
+    .collect();
+    let pilot_rel_sd = relative_sd(&pilot);
+    let rounds = rounds_for(pilot_rel_sd, strata);
+    let cells = gather_cells(&frame, strata, rounds, &mut s, |j, dir, s| {
+        let g = ray(dir, s, scratch);
         if R::ENABLED {
             rec.record(Event::FinalGatherRay {
                 index: j,
@@ -112,6 +167,8 @@ pub fn make_record<R: Recorder>(
             p: site.p,
             n: site.n,
             strata: (strata.m, strata.n),
+            rounds,
+            pilot_rel_sd,
             irradiance: est.e,
             harmonic_distance: est.harmonic_distance,
             r,
@@ -129,6 +186,7 @@ pub fn make_record<R: Recorder>(
         pixel: site.pixel,
         point: site.point,
         pass: site.pass,
+        rounds,
     }
 }
 
@@ -157,4 +215,23 @@ pub fn replay_record<R: Recorder>(
         &mut Scratch::default(),
         rec,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounds_follow_the_pilot() {
+        let strata = Strata::for_rays(512);
+        assert_eq!(rounds_for(0.0, strata), 1);
+        // rel_sd / √(k MN) = target exactly at rel_sd = target √(k MN).
+        let at = |k: f32| ROUND_TARGET * (k * strata.rays() as f32).sqrt();
+        assert_eq!(rounds_for(at(1.0) * 0.99, strata), 1);
+        assert_eq!(rounds_for(at(3.0) * 0.99, strata), 3);
+        assert_eq!(rounds_for(at(3.0) * 1.01, strata), 4);
+        assert_eq!(rounds_for(100.0, strata), MAX_ROUNDS);
+        assert_eq!(relative_sd(&[0.0, 0.0]), 0.0);
+        assert!((relative_sd(&[1.0, 3.0]) - 2f32.sqrt() / 2.0).abs() < 1e-6);
+    }
 }
