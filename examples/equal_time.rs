@@ -142,7 +142,7 @@ fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference
             }
         }
         sums.frames += 1;
-        if sums.frames % 512 == 0 || sums.frames == spp {
+        if sums.frames.is_multiple_of(512) || sums.frames == spp {
             sums.write(path);
             eprintln!(
                 "  {} frames, {:.0} s",

@@ -128,13 +128,13 @@ fn records_made_text(out: &mut String, e: &Explained, rows: usize) {
         let reached = rays.iter().filter(|r| r.2.is_some()).count();
         let _ = writeln!(
             out,
-            "  a pilot of {} rays: one ray's radiance varies by {} of its mean, so the gather takes {rounds} round{} (enough for {} / √(rounds · {}) ≤ {}, at most {})",
+            "  a pilot of {} rays (which only decides, and is not part of E): one ray's radiance varies by {} of its mean, so the gather takes {rounds} round{} (the fewest for {} / √(rounds · {}) ≤ {}, at most {})",
             PILOT.rays(),
             percent(*pilot_rel_sd),
             if *rounds == 1 { "" } else { "s" },
             percent(*pilot_rel_sd),
             strata.0 * strata.1,
-            percent(ROUND_TARGET),
+            format!("{:.0}%", 100.0 * ROUND_TARGET),
             MAX_ROUNDS
         );
         let _ = writeln!(
@@ -508,7 +508,7 @@ fn shading_text(out: &mut String, ev: &Event, events: &[Event], pad: &str, rows:
                 })
                 .count();
             let further = if secondary > 0 {
-                format!(", {secondary} ended too close to this point's tangent plane for it and were taken one diffuse bounce further")
+                format!(", {secondary} ended too close to this point's tangent plane for it and were taken one diffuse bounce further (or up to three, where the next ray was short again)")
             } else {
                 String::new()
             };
