@@ -128,13 +128,13 @@ fn records_made_text(out: &mut String, e: &Explained, rows: usize) {
         let reached = rays.iter().filter(|r| r.2.is_some()).count();
         let _ = writeln!(
             out,
-            "  a pilot of {} rays (which only decides, and is not part of E): one ray's radiance varies by {} of its mean, so the gather takes {rounds} round{} (the fewest for {} / √(rounds · {}) ≤ {}, at most {})",
+            "  a pilot of {} rays (which only decides, and is not part of E): one ray's radiance varies by {} of its mean, so the gather takes {rounds} round{} (the fewest for {} / √(rounds · {}) ≤ {:.0}%, at most {})",
             PILOT.rays(),
             percent(*pilot_rel_sd),
             if *rounds == 1 { "" } else { "s" },
             percent(*pilot_rel_sd),
             strata.0 * strata.1,
-            format!("{:.0}%", 100.0 * ROUND_TARGET),
+            100.0 * ROUND_TARGET,
             MAX_ROUNDS
         );
         let _ = writeln!(
