@@ -6,17 +6,21 @@
 //! ```
 //!
 //! Overrides: `--error A`, `--min-spacing R`, `--max-spacing R`, `--photons N`,
-//! `--gather N`, `--final-gather N`, `--shadow-rays N`; `--quick` stops the path tracer
-//! at equal time (the ratio then comes from 1/√t only).
+//! `--gather N`, `--final-gather N`, `--shadow-rays N`, `--seed S`, `--no-cache`;
+//! `--quick` stops the path tracer at equal time (the ratio then comes from 1/√t only);
+//! `--reference-spp N` asks for a reference of N frames; `--error-map FILE` writes a PNG
+//! of each 4×4 block's error over the reference's brightness (grey within 2%, red too
+//! bright, blue too dark, full colour at 10%).
 //!
 //! 1. A reference: the path tracer, `REFERENCE_SPP` independent one-sample frames
 //!    (seeds 1000, 1001, …) averaged per pixel, with each pixel's variance. Every frame
 //!    shoots its camera ray through the pixel centre, as the photon mapper does at one
 //!    sample per pixel, so both estimate the same pixel value and edges do not count as
-//!    error. It is cached in target/reference/ (several minutes on 2 cores, once).
+//!    error. Its running sums are cached in target/reference/ (about 13 minutes on 2
+//!    cores, once) and extended when more frames are asked for.
 //! 2. photonscope's defaults (jensen, final gathering through the irradiance cache),
 //!    timed from the photon passes to the finished frame.
-//! 3. The path tracer in the same wall time: one-sample frames (seeds 2000, …) added
+//! 3. The path tracer in the same wall time: one-sample frames (seeds 2³², …) added
 //!    until that time is spent; then more frames until its RMSE falls to the photon
 //!    mapper's (or 20 times the time has passed), which gives the time ratio at equal
 //!    RMSE, measured.

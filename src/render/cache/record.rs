@@ -2,6 +2,9 @@
 //! gather rays as uncached final gathering: followed through mirrors and glass, reading
 //! the precomputed irradiance where they end), read as irradiance, harmonic mean
 //! distance and gradients, with the radius of validity clamped to the spacing limits.
+//! A pilot of [`PILOT`] rays first decides how many rays each cell takes (its rounds),
+//! so that records where one ray's radiance varies most (a point that sees the Cornell
+//! box's open front) are not left noisier than the rest.
 
 use super::hemisphere::{estimate, gather_cells, Strata};
 use super::{CacheRecord, IrradianceCache};
