@@ -399,6 +399,10 @@ fn main() {
     let frame = render_frame(&ctx, &Silent);
     let t_pm = t.elapsed().as_secs_f64();
     let e_pm = errors(&to_f64(&frame.pixels), &r, &mask);
+    if let Some(i) = args.iter().position(|a| a == "--raw") {
+        let b: Vec<u8> = frame.pixels.iter().flat_map(|p| [p.x, p.y, p.z]).flat_map(|x| x.to_le_bytes()).collect();
+        std::fs::write(&args[i + 1], b).unwrap();
+    }
     if let Some(i) = args.iter().position(|a| a == "--error-map") {
         write_error_map(&to_f64(&frame.pixels), &r, &mask, Path::new(&args[i + 1]));
     }

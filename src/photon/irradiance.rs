@@ -115,6 +115,9 @@ pub struct IrradianceMap {
     /// maximum radius where fewer were found. Final gathering uses it to tell when a
     /// ray ends too close to an edge for the estimate to be trusted (jensen.rs).
     pub radius: Vec<f32>,
+    /// The radius a lookup first searches within (see [`IrradianceMap::lookup`]): half
+    /// the median of `radius`.
+    pub first_radius: f32,
 }
 
 impl IrradianceMap {
@@ -207,7 +210,12 @@ impl IrradianceMap {
             .flatten()
             .collect();
         progress.end();
-        let (irradiance, radius) = estimates.into_iter().unzip();
+        let (irradiance, radius): (Vec<Rgb>, Vec<f32>) = estimates.into_iter().unzip();
+        let first_radius = {
+            let mut r = radius.clone();
+            r.sort_by(f32::total_cmp);
+            r.get(r.len() / 2).map_or(0.0, |m| 0.5 * m)
+        };
         // The point's incoming direction is its normal, so the estimate's "behind" test
         // passes exactly when the normals face the same way.
         let records: Vec<Photon> = sources
@@ -229,11 +237,20 @@ impl IrradianceMap {
             map: PhotonMap::build(records),
             irradiance,
             radius,
+            first_radius,
         }
     }
 
     /// The point nearest to `x` within `max_radius` whose normal agrees with unit
     /// normal `n`: its index in [`IrradianceMap::irradiance`] and its position.
+    ///
+    /// The search first looks within [`IrradianceMap::first_radius`] (where a point
+    /// nearly always lies: there are about n / 4 points within a point's own estimate
+    /// radius), and within `max_radius` only if it finds none there. A point found
+    /// within the smaller radius is also the nearest within the larger, so the answer is
+    /// the same either way; the small first radius spares the search the far cells it
+    /// would otherwise defer on its way down (measured: the Cornell box's cache records
+    /// at 512 × 512 are made in 1.49 s instead of 1.70 s).
     pub fn lookup(
         &self,
         x: Vec3,
@@ -241,14 +258,21 @@ impl IrradianceMap {
         max_radius: f32,
         heap: &mut NearestHeap,
     ) -> Option<(u32, Vec3)> {
-        let found = self.map.locate(
-            x,
-            1,
-            max_radius * max_radius,
-            |ph| (ph.normal().dot(n) < NORMAL_COS_MIN).then_some(Reject::Normal),
-            heap,
-            &mut NoSearchRecord,
-        );
+        let accept = |ph: &Photon| (ph.normal().dot(n) < NORMAL_COS_MIN).then_some(Reject::Normal);
+        let first = self.first_radius.min(max_radius);
+        let mut found = self
+            .map
+            .locate(x, 1, first * first, accept, heap, &mut NoSearchRecord);
+        if found.count == 0 && first < max_radius {
+            found = self.map.locate(
+                x,
+                1,
+                max_radius * max_radius,
+                accept,
+                heap,
+                &mut NoSearchRecord,
+            );
+        }
         (found.count > 0).then(|| {
             let ph = self.map.get(heap.as_slice()[0].index);
             (ph.tag(), ph.position())
