@@ -10,7 +10,9 @@
 //! `--quick` stops the path tracer at equal time (the ratio then comes from 1/√t only);
 //! `--reference-spp N` asks for a reference of N frames; `--error-map FILE` writes a PNG
 //! of each 4×4 block's error over the reference's brightness (grey within 2%, red too
-//! bright, blue too dark, full colour at 10%).
+//! bright, blue too dark, full colour at 10%); `--raw FILE` writes the photon mapper's
+//! image as little-endian f32 R, G, B per pixel, row by row (to compare runs of several
+//! seeds).
 //!
 //! 1. A reference: the path tracer, `REFERENCE_SPP` independent one-sample frames
 //!    (seeds 1000, 1001, …) averaged per pixel, with each pixel's variance. Every frame
@@ -400,7 +402,12 @@ fn main() {
     let t_pm = t.elapsed().as_secs_f64();
     let e_pm = errors(&to_f64(&frame.pixels), &r, &mask);
     if let Some(i) = args.iter().position(|a| a == "--raw") {
-        let b: Vec<u8> = frame.pixels.iter().flat_map(|p| [p.x, p.y, p.z]).flat_map(|x| x.to_le_bytes()).collect();
+        let b: Vec<u8> = frame
+            .pixels
+            .iter()
+            .flat_map(|p| [p.x, p.y, p.z])
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
         std::fs::write(&args[i + 1], b).unwrap();
     }
     if let Some(i) = args.iter().position(|a| a == "--error-map") {
