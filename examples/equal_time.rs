@@ -8,9 +8,9 @@
 //! Overrides: `--error A`, `--min-spacing R`, `--max-spacing R`, `--photons N`,
 //! `--gather N`, `--final-gather N`, `--shadow-rays N`, `--seed S`, `--no-cache`;
 //! `--quick` stops the path tracer at equal time (the ratio then comes from 1/√t only);
-//! `--reference-spp N` asks for a reference of N frames; `--error-map FILE` writes a PNG
-//! of each 4×4 block's error over the reference's brightness (grey within 2%, red too
-//! bright, blue too dark, full colour at 10%); `--raw FILE` writes the photon mapper's
+//! `--reference-spp N` asks for a reference of N frames; `--error-map FILE` writes a figure
+//! of the blocks more than 2% off, by the size and sign of their error, over the dimmed
+//! reference (docs/equal-time-error.png); `--raw FILE` writes the photon mapper's
 //! image as little-endian f32 R, G, B per pixel, row by row (to compare runs of several
 //! seeds).
 //!
@@ -207,6 +207,45 @@ struct Errors {
     rel_rmse: f64,
 }
 
+/// One 4×4 block's sums of R + G + B over its unmasked pixels.
+struct Block {
+    /// The image's sum.
+    a: f64,
+    /// The reference's sum.
+    b: f64,
+    /// Unmasked pixels.
+    count: usize,
+    /// The variance of the reference's sum.
+    var: f64,
+}
+
+fn block(img: &[[f64; 3]], r: &Reference, mask: &[bool], bx: u32, by: u32) -> Block {
+    let (mut a, mut b, mut count, mut var) = (0.0, 0.0, 0, 0.0);
+    for y in by * BLOCK..(by + 1) * BLOCK {
+        for x in bx * BLOCK..(bx + 1) * BLOCK {
+            let i = (y * SIZE + x) as usize;
+            if !mask[i] {
+                a += img[i].iter().sum::<f64>();
+                b += r.mean[i].iter().sum::<f64>();
+                // R, G and B of a pixel come from the same paths: their errors add, so
+                // the variance of their sum is at most (Σ σ_c)².
+                var += r.var_of_mean[i]
+                    .iter()
+                    .map(|v| v.sqrt())
+                    .sum::<f64>()
+                    .powi(2);
+                count += 1;
+            }
+        }
+    }
+    Block { a, b, count, var }
+}
+
+/// Blocks cut by the light's mask are left out (fewer than half their pixels).
+fn counted(count: usize, b: f64) -> bool {
+    count >= (BLOCK * BLOCK / 2) as usize && b > 0.0
+}
+
 fn errors(img: &[[f64; 3]], r: &Reference, mask: &[bool]) -> Errors {
     let keep: Vec<usize> = (0..img.len()).filter(|&i| !mask[i]).collect();
     let mut mean = [0.0; 3];
@@ -231,27 +270,8 @@ fn errors(img: &[[f64; 3]], r: &Reference, mask: &[bool]) -> Errors {
     let mut ref_noise: Vec<f64> = Vec::new();
     for by in 0..SIZE / BLOCK {
         for bx in 0..SIZE / BLOCK {
-            let (mut a, mut b, mut count, mut var) = (0.0, 0.0, 0, 0.0);
-            for y in by * BLOCK..(by + 1) * BLOCK {
-                for x in bx * BLOCK..(bx + 1) * BLOCK {
-                    let i = (y * SIZE + x) as usize;
-                    if !mask[i] {
-                        a += img[i].iter().sum::<f64>();
-                        b += r.mean[i].iter().sum::<f64>();
-                        // R, G and B of a pixel come from the same paths: their
-                        // errors add, so the variance of their sum is at most
-                        // (Σ σ_c)².
-                        var += r.var_of_mean[i]
-                            .iter()
-                            .map(|v| v.sqrt())
-                            .sum::<f64>()
-                            .powi(2);
-                        count += 1;
-                    }
-                }
-            }
-            // Blocks cut by the light's mask are left out (fewer than half their pixels).
-            if count >= (BLOCK * BLOCK / 2) as usize && b > 0.0 {
+            let Block { a, b, count, var } = block(img, r, mask, bx, by);
+            if counted(count, b) {
                 let e = (a - b).abs() / b;
                 blocks += 1;
                 ref_noise.push(var.sqrt() / b);
@@ -285,53 +305,90 @@ fn errors(img: &[[f64; 3]], r: &Reference, mask: &[bool]) -> Errors {
     }
 }
 
-/// Writes each 4×4 block's signed relative error over the image: red where the image is
-/// too bright, blue where too dark, full colour at 10%, grey within 2%.
-fn write_error_map(img: &[[f64; 3]], r: &Reference, mask: &[bool], path: &Path) {
-    let mut out = image::RgbImage::new(SIZE, SIZE);
+/// The error map: the reference, dimmed, with every 4×4 block that is more than 2% off
+/// filled by the size and sign of its error, as a figure with its legend and notes.
+fn write_error_map(
+    img: &[[f64; 3]],
+    r: &Reference,
+    mask: &[bool],
+    e: &Errors,
+    what: &str,
+    path: &Path,
+) {
+    use photonscope::inspect::figure::{okabe_ito, Canvas, Figure, FigureDescription, Mark};
+    use photonscope::render::linear_to_srgb8;
+    // Two plot pixels per image pixel, so that a block is 8 × 8 on the page.
+    let zoom = 2;
+    let side = SIZE * zoom;
+    let mut plot = Canvas::new(side, side, photonscope::inspect::figure::BLACK).unwrap();
+    let rgb: Vec<u8> = (0..side * side)
+        .flat_map(|k| {
+            let i = ((k / side / zoom) * SIZE + (k % side) / zoom) as usize;
+            r.mean[i].map(|v| linear_to_srgb8(v as f32))
+        })
+        .collect();
+    plot.put_rgb8(&rgb, 0.45);
+    let classes = [
+        (
+            0.05,
+            f64::INFINITY,
+            okabe_ito::VERMILLION,
+            "more than 5% too bright",
+        ),
+        (0.02, 0.05, okabe_ito::ORANGE, "2–5% too bright"),
+        (-0.05, -0.02, okabe_ito::SKY_BLUE, "2–5% too dark"),
+        (
+            f64::NEG_INFINITY,
+            -0.05,
+            okabe_ito::BLUE,
+            "more than 5% too dark",
+        ),
+    ];
+    let mut counts = [0u32; 4];
     for by in 0..SIZE / BLOCK {
         for bx in 0..SIZE / BLOCK {
-            let (mut a, mut b) = (0.0, 0.0);
-            for y in by * BLOCK..(by + 1) * BLOCK {
-                for x in bx * BLOCK..(bx + 1) * BLOCK {
-                    let i = (y * SIZE + x) as usize;
-                    if !mask[i] {
-                        a += img[i].iter().sum::<f64>();
-                        b += r.mean[i].iter().sum::<f64>();
-                    }
-                }
+            let Block { a, b, count, .. } = block(img, r, mask, bx, by);
+            if !counted(count, b) {
+                continue;
             }
-            let e = if b > 0.0 { (a - b) / b } else { 0.0 };
-            let t = ((e.abs() - 0.02) / 0.08).clamp(0.0, 1.0);
-            let grey = 96.0;
-            let c = if e.abs() <= 0.02 {
-                [grey; 3]
-            } else if e > 0.0 {
-                [
-                    grey + t * (255.0 - grey),
-                    grey * (1.0 - t),
-                    grey * (1.0 - t),
-                ]
-            } else {
-                [
-                    grey * (1.0 - t),
-                    grey * (1.0 - t),
-                    grey + t * (255.0 - grey),
-                ]
-            };
-            for y in by * BLOCK..(by + 1) * BLOCK {
-                for x in bx * BLOCK..(bx + 1) * BLOCK {
-                    let i = (y * SIZE + x) as usize;
-                    let l = (r.mean[i].iter().sum::<f64>() / 3.0)
-                        .clamp(0.0, 1.0)
-                        .powf(1.0 / 2.2);
-                    let px = c.map(|v| (v * (0.6 + 0.4 * l)) as u8);
-                    out.put_pixel(x, y, image::Rgb(px));
-                }
+            let err = (a - b) / b;
+            if let Some(k) = classes.iter().position(|c| err > c.0 && err <= c.1) {
+                counts[k] += 1;
+                let (x, y, w) = (
+                    (bx * BLOCK * zoom) as i32,
+                    (by * BLOCK * zoom) as i32,
+                    (BLOCK * zoom) as i32,
+                );
+                plot.rect(x, y, w, w, classes[k].2);
             }
         }
     }
-    out.save(path).unwrap();
+    let pct = |x: f64| x * 100.0;
+    let mut d = FigureDescription::new(
+        "equal-time-error.png",
+        "compare",
+        "Each 4×4 block's error against a path-traced reference",
+        format!(
+            "cornell.json at {SIZE}×{SIZE} · {what} · reference: {} path-traced samples per pixel centre",
+            r.frames
+        ),
+    );
+    for (k, c) in classes.iter().enumerate() {
+        d = d.entry(format!("{} ({} blocks)", c.3, counts[k]), c.2, Mark::Area);
+    }
+    let d = d
+        .note(format!(
+            "Unmarked blocks are within 2% (the reference, dimmed, underneath): {:.1}% of the blocks; {:.1}% are within 5%; the worst is {:.1}% off.",
+            pct(e.blocks_within[0]),
+            pct(e.blocks_within[1]),
+            pct(e.worst_block)
+        ))
+        .note(format!(
+            "A block's error is its mean of R + G + B against the reference's; the reference's own standard error on a block is at most {:.2}%. Pixels that see the light are left out.",
+            pct(e.reference_block_noise.1)
+        ));
+    let fig = Figure::new(d, &plot).unwrap();
+    std::fs::write(path, fig.png().unwrap()).unwrap();
 }
 
 fn to_f64(v: &[Rgb]) -> Vec<[f64; 3]> {
@@ -411,7 +468,18 @@ fn main() {
         std::fs::write(&args[i + 1], b).unwrap();
     }
     if let Some(i) = args.iter().position(|a| a == "--error-map") {
-        write_error_map(&to_f64(&frame.pixels), &r, &mask, Path::new(&args[i + 1]));
+        let what = format!(
+            "photonscope's defaults, final gather {} rays, a = {}, {:.2} s",
+            base.photons.final_gather, base.photons.cache.error, t_pm
+        );
+        write_error_map(
+            &to_f64(&frame.pixels),
+            &r,
+            &mask,
+            &e_pm,
+            &what,
+            Path::new(&args[i + 1]),
+        );
     }
 
     // 3. The path tracer: frames until the photon mapper's time, then until its RMSE.
