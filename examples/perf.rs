@@ -759,7 +759,7 @@ fn recompute_pixel(ctx: &Context, x: u32, y: u32, heap: &mut NearestHeap) -> Opt
         n,
         wo,
         material,
-        s.render.shadow_rays,
+        photonscope::render::ShadowRays::of(&s.render),
         &mut sampler,
         &mut NoRecord,
     );

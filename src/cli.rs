@@ -429,6 +429,9 @@ pub struct SceneArgs {
     /// Shadow rays per area light at each diffuse hit of jensen (pathtrace uses one per vertex) [scene: render.shadow_rays, default 16].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub shadow_rays: Option<u32>,
+    /// Shadow rays per area light where a pilot of 4 finds a penumbra (0, or not above --shadow-rays: no pilot) [scene: render.penumbra_rays, default 64].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=4096))]
+    pub penumbra_rays: Option<u32>,
     /// sppm: iterations, each an eye pass and a photon pass [default 64].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub iterations: Option<u32>,
@@ -570,6 +573,9 @@ impl SceneArgs {
         if let Some(v) = self.shadow_rays {
             r.shadow_rays = v;
         }
+        if let Some(v) = self.penumbra_rays {
+            r.penumbra_rays = v;
+        }
     }
 
     /// The flags as they would be typed, to print commands that replay a computation.
@@ -628,6 +634,7 @@ impl SceneArgs {
         push("exposure", self.exposure.map(|v| v.to_string()));
         push("max-depth", self.max_depth.map(|v| v.to_string()));
         push("shadow-rays", self.shadow_rays.map(|v| v.to_string()));
+        push("penumbra-rays", self.penumbra_rays.map(|v| v.to_string()));
         push("iterations", self.iterations.map(|v| v.to_string()));
         push(
             "photons-per-iteration",

@@ -153,6 +153,9 @@ pub struct RenderSettings {
     pub max_depth: u32,
     /// Shadow rays per area light at each diffuse hit (stratified over the light).
     pub shadow_rays: u32,
+    /// Shadow rays per area light where a pilot finds a penumbra (adaptive shadow rays,
+    /// src/render/direct.rs); not above `shadow_rays`: no pilot, always `shadow_rays`.
+    pub penumbra_rays: u32,
     /// Image width in pixels.
     pub width: u32,
     /// Image height in pixels.

@@ -10,8 +10,8 @@ use photonscope::material::Material;
 use photonscope::photon::{
     build_maps, radiance_estimate, BuildOptions, GatherParams, MapKind, NearestHeap, Use,
 };
-use photonscope::record::NoRecord;
-use photonscope::render::direct_light;
+use photonscope::record::{Event, EventLog, NoRecord};
+use photonscope::render::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
 use photonscope::rng::{Sampler, Stream};
 use photonscope::{Estimator, Filter, Method, Silent};
 use std::f32::consts::PI;
@@ -59,7 +59,7 @@ fn point_light_over_plane_direct_term_is_exact() {
             Vec3::Y,
             Vec3::Y,
             m,
-            settings.render.shadow_rays,
+            ShadowRays::of(&settings.render),
             &mut s,
             &mut NoRecord,
         );
@@ -267,7 +267,7 @@ fn area_light_direct_term_matches_the_form_factor() {
         Vec3::Y,
         Vec3::Y,
         m,
-        settings.render.shadow_rays,
+        ShadowRays::of(&settings.render),
         &mut s,
         &mut NoRecord,
     );
@@ -281,9 +281,108 @@ fn area_light_direct_term_matches_the_form_factor() {
         Vec3::NEG_Y,
         Vec3::NEG_Y,
         m,
-        64,
+        ShadowRays::fixed(64),
         &mut s,
         &mut NoRecord,
     );
     assert_eq!(above, Vec3::ZERO);
+}
+
+/// The light of [`AREA`], and a large quad at half its height over x < 0: from the
+/// origin the quad's edge hides exactly the light's half with x < 0.
+const HALF_HIDDEN: &str = r#"{
+  "camera": {"eye": [0, 5, -5], "look_at": [0, 0, 0]},
+  "lights": [{"type": "area", "corner": [-0.5, 1, -0.25], "edge_u": [1, 0, 0], "edge_v": [0, 0, 0.5], "radiance": [3, 3, 3]}],
+  "materials": {"grey": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]}},
+  "objects": [
+    {"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "material": "grey"},
+    {"type": "quad", "vertices": [[-5, 0.5, -5], [0, 0.5, -5], [0, 0.5, 5], [-5, 0.5, 5]], "material": "grey"}
+  ],
+  "photons": {"global": 0, "caustic": 0},
+  "render": {"shadow_rays": 4, "penumbra_rays": 64}
+}"#;
+
+/// The rays the light got at `x`, and what the pilot saw: (rays, pilot).
+fn shadow_rays_at(
+    scene: &photonscope::scene::Scene,
+    rays: ShadowRays,
+    x: Vec3,
+) -> (u32, Option<(u32, u32)>) {
+    let mut log = EventLog::default();
+    let mut s = Sampler::new(3, Stream::Pixel, 0, 0);
+    direct_light(
+        scene,
+        x,
+        Vec3::Y,
+        Vec3::Y,
+        &scene.materials[0],
+        rays,
+        &mut s,
+        &mut log,
+    );
+    log.events
+        .iter()
+        .find_map(|e| match e {
+            Event::DirectLight { rays, pilot, .. } => Some((*rays, *pilot)),
+            _ => None,
+        })
+        .expect("one light, one direct-light event")
+}
+
+/// Adaptive shadow rays: the pilot sends the penumbra's count where part of the light is
+/// hidden and the plain count where all or none of it is, and the value it leads to is
+/// unbiased. Half of the light hidden gives exactly the two unhidden corner rectangles'
+/// form factor; 4000 evaluations with independent samplers must average to it within
+/// 4 standard errors (their spread measured, not assumed).
+#[test]
+fn adaptive_shadow_rays_find_the_penumbra_and_stay_unbiased() {
+    let (scene, settings) = scene_from("half-hidden.json", HALF_HIDDEN);
+    let rays = ShadowRays::of(&settings.render);
+    assert!(rays.adaptive());
+    let pilot = PILOT_SHADOW_RAYS;
+    assert_eq!(
+        shadow_rays_at(&scene, rays, Vec3::ZERO),
+        (64, Some((pilot, 2)))
+    );
+    assert_eq!(
+        shadow_rays_at(&scene, rays, Vec3::new(2.0, 0.0, 0.0)),
+        (4, Some((pilot, pilot)))
+    );
+    assert_eq!(
+        shadow_rays_at(&scene, rays, Vec3::new(-2.0, 0.0, 0.0)),
+        (4, Some((pilot, 0)))
+    );
+    // A fixed count has no pilot.
+    assert_eq!(
+        shadow_rays_at(&scene, ShadowRays::fixed(4), Vec3::ZERO),
+        (4, None)
+    );
+
+    let want = 0.5 * 3.0 * 2.0 * corner_form_factor(0.5, 0.25, 1.0);
+    let n = 4000;
+    let values: Vec<f64> = (0..n)
+        .map(|i| {
+            let mut s = Sampler::new(4, Stream::Pixel, i, 0);
+            let l = direct_light(
+                &scene,
+                Vec3::ZERO,
+                Vec3::Y,
+                Vec3::Y,
+                &scene.materials[0],
+                rays,
+                &mut s,
+                &mut NoRecord,
+            );
+            l.x as f64
+        })
+        .collect();
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    let se = (var / n as f64).sqrt();
+    assert!(se > 0.0, "the estimate varies from sampler to sampler");
+    assert!(
+        (mean - want).abs() < 4.0 * se,
+        "mean {mean} vs {want} (se {se}, {:.2}%)",
+        100.0 * (mean - want) / want
+    );
 }

@@ -556,6 +556,7 @@ fn direct_text(out: &mut String, ev: &Event, events: &[Event], names: &Names, pa
         light,
         rays,
         visible,
+        pilot,
         radiance,
     } = ev
     else {
@@ -587,6 +588,20 @@ fn direct_text(out: &mut String, ev: &Event, events: &[Event], names: &Names, pa
         .iter()
         .map(|(o, k)| format!("{k} by {}", names.object(o.unwrap_or(0))))
         .collect();
+    if let Some((p, seen)) = pilot {
+        let _ = writeln!(
+            out,
+            "{pad}  pilot towards light {light}: {}, {} the light: {}, so {} (the pilot only chooses the count)",
+            plural(*p, "shadow ray"),
+            count_of(*seen, "reaches", "reach"),
+            if *seen > 0 && seen < p {
+                "a penumbra"
+            } else {
+                "no penumbra"
+            },
+            plural(*rays, "ray"),
+        );
+    }
     let _ = writeln!(
         out,
         "{pad}  direct light from light {light}: {}, {} the light{}: {}",
@@ -819,12 +834,15 @@ fn shading_event_json(e: &Event, names: &Names) -> Option<Value> {
             light,
             rays,
             visible,
+            pilot,
             radiance,
         } => obj([
             ("event", Value::from("direct_light")),
             ("light", Value::from(*light)),
             ("rays", Value::from(*rays)),
             ("visible", Value::from(*visible)),
+            ("pilot_rays", Value::from(pilot.map_or(0, |p| p.0))),
+            ("pilot_visible", Value::from(pilot.map_or(0, |p| p.1))),
             ("radiance", rgb(*radiance)),
         ]),
         Event::FinalGatherRay {

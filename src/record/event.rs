@@ -201,6 +201,9 @@ pub enum Event {
         rays: u32,
         /// Of which reached the light.
         visible: u32,
+        /// The pilot that chose `rays` (adaptive shadow rays): its rays and how many of
+        /// them reached the light; none when the count was fixed.
+        pilot: Option<(u32, u32)>,
         /// Reflected radiance due to this light.
         radiance: Rgb,
     },

@@ -5,7 +5,7 @@
 //! indirect light (global map without its direct and caustic photons, or final
 //! gathering); the seed method reads the whole global map and adds the ambient term.
 
-use super::{direct_light, record_hit, Context, Scratch};
+use super::{direct_light, record_hit, Context, Scratch, ShadowRays};
 use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{GlossySample, Material, Rgb};
 use crate::photon::{radiance_estimate, MapKind, PhotonMap, Use};
@@ -217,7 +217,7 @@ fn shade_diffuse<R: Recorder>(
                 nn,
                 wo,
                 material,
-                ctx.settings.render.shadow_rays,
+                ShadowRays::of(&ctx.settings.render),
                 s,
                 rec,
             );
@@ -475,7 +475,16 @@ fn gather_ray_levels(
                         .lookup(hit.p, n, ctx.global.max_radius, &mut scratch.heap);
                 // Direct light by one shadow ray per light (stratified over an area
                 // light's single cell); the precomputed irradiance holds the rest.
-                let mut l = direct_light(scene, hit.p, nn, wo, material, 1, s, &mut NoRecord);
+                let mut l = direct_light(
+                    scene,
+                    hit.p,
+                    nn,
+                    wo,
+                    material,
+                    ShadowRays::fixed(1),
+                    s,
+                    &mut NoRecord,
+                );
                 let near_edge = |k: u32| {
                     let height = from.map_or(f32::INFINITY, |nx| hit.t * ray.d.dot(nx).abs());
                     levels > 0 && bounce == 0 && height < ctx.maps.irradiance.radius(k)

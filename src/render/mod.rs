@@ -13,7 +13,7 @@ mod pathtrace;
 pub mod sppm;
 
 pub use cache::IrradianceCache;
-pub use direct::{direct_light, strata};
+pub use direct::{direct_light, strata, ShadowRays, PILOT_SHADOW_RAYS};
 pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
 pub use jensen::{gather_ray, GatherHit};
 

@@ -1072,7 +1072,13 @@ impl Ctx<'_> {
                 v,
                 p,
                 "the render settings",
-                &["method", "exposure", "max_depth", "shadow_rays"],
+                &[
+                    "method",
+                    "exposure",
+                    "max_depth",
+                    "shadow_rays",
+                    "penumbra_rays",
+                ],
             )?,
             None => &empty,
         };
@@ -1092,6 +1098,8 @@ impl Ctx<'_> {
             exposure: self.opt(m, p, "exposure", 1.0, |v, p| self.positive(v, p))?,
             max_depth: self.opt(m, p, "max_depth", 16, |v, p| self.uint(v, p, 1, 1000))? as u32,
             shadow_rays: self.opt(m, p, "shadow_rays", 16, |v, p| self.uint(v, p, 1, 4096))? as u32,
+            penumbra_rays: self.opt(m, p, "penumbra_rays", 64, |v, p| self.uint(v, p, 0, 4096))?
+                as u32,
             width,
             height,
             spp,

@@ -45,6 +45,7 @@ pub fn settings_json(s: &Settings) -> Value {
                 ("exposure", num(r.exposure as f64)),
                 ("max_depth", Value::from(r.max_depth)),
                 ("shadow_rays", Value::from(r.shadow_rays)),
+                ("penumbra_rays", Value::from(r.penumbra_rays)),
             ]),
         ),
     ])

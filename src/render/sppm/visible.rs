@@ -7,7 +7,7 @@
 use crate::geometry::{offset_origin, Ray};
 use crate::material::{Material, Rgb};
 use crate::record::{Event, Recorder};
-use crate::render::{direct_light, record_hit};
+use crate::render::{direct_light, record_hit, ShadowRays};
 use crate::rng::{Sampler, Stream};
 use crate::scene::Scene;
 use crate::settings::{Settings, SppmDirect};
@@ -90,8 +90,17 @@ pub fn trace_visible<R: Recorder>(
         }
         if material.stores_photons() {
             if settings.sppm.direct == SppmDirect::ShadowRays {
-                l +=
-                    beta * direct_light(scene, hit.p, nn, wo, material, r.shadow_rays, &mut s, rec);
+                l += beta
+                    * direct_light(
+                        scene,
+                        hit.p,
+                        nn,
+                        wo,
+                        material,
+                        ShadowRays::of(r),
+                        &mut s,
+                        rec,
+                    );
             }
             // The visible point filters photons by, and evaluates the BRDF with, the
             // shading normal, as the photon-map estimate does.

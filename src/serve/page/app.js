@@ -385,7 +385,9 @@ function eventCard(e, shadow) {
     case "specular": return card(`specular bounce ${e.depth}: ${e.kind}`, el("div", { class: "mono" }, `Fresnel ${fmt(e.fresnel)}, weight ${vec(e.weight)}`));
     case "direct_light": {
       const s = shadow.filter((r) => r.light === e.light);
-      return card(`direct light from light ${e.light}`, el("div", {}, `${e.visible} of ${e.rays} shadow rays reach the light`),
+      // The adaptive shadow rays' pilot (4 rays to the light's corners) chose the count.
+      const pilot = e.pilot_rays ? el("div", { class: "muted" }, `pilot: ${e.pilot_visible} of ${e.pilot_rays} rays to the light's corners reach it: ${e.pilot_visible > 0 && e.pilot_visible < e.pilot_rays ? "a penumbra" : "no penumbra"}, so ${e.rays} rays`) : "";
+      return card(`direct light from light ${e.light}`, pilot, el("div", {}, `${e.visible} of ${e.rays} shadow rays reach the light`),
         el("div", { class: "mono" }, `L_direct = ${vec(e.radiance)}`),
         el("div", { class: "muted mono lines" }, s.slice(0, 4).map((r) => `${r.visible ? "reaches" : "blocked"} ${vec(r.point)}, cos ${short(r.cos)}`).join("\n") + (s.length > 4 ? `\n… ${s.length - 4} more shadow rays` : "")));
     }
