@@ -34,6 +34,7 @@ pub const JOBS: &[Job] = &[
         copies: &[("out.png", "mesh.png")],
         slow: false,
     },
+    // The README's comparison: the global map read directly, without final gathering.
     Job {
         args: &[
             "render",
@@ -41,10 +42,16 @@ pub const JOBS: &[Job] = &[
             "-o",
             "{out}",
             "--final-gather",
-            "64",
+            "0",
             "--quiet",
         ],
-        copies: &[("out.png", "cornell-final-gather.png")],
+        copies: &[("out.png", "cornell-no-final-gather.png")],
+        slow: true,
+    },
+    // The irradiance cache's records at the defaults (README, docs/performance.md).
+    Job {
+        args: &["dump", "scenes/cornell.json", "--out", "{dir}", "--quiet"],
+        copies: &[("cache.png", "cornell-cache.png")],
         slow: true,
     },
     Job {

@@ -100,6 +100,8 @@ pub fn figure(run: &Run, view: &View, cache: &IrradianceCache) -> Result<Figure>
         }
     });
     let s = &run.settings.photons;
+    let mean_rounds = cache.records.iter().map(|r| r.rounds as f64).sum::<f64>()
+        / cache.records.len().max(1) as f64;
     let d = FigureDescription::new(
         "cache.png",
         "gather",
@@ -109,9 +111,10 @@ pub fn figure(run: &Run, view: &View, cache: &IrradianceCache) -> Result<Figure>
             cache.records.len()
         ),
         format!(
-            "error bound a = {} (--cache-error) · {} gather rays per record (--final-gather) · radius of validity a R_i within {} … {} (--cache-min-spacing, --cache-max-spacing)",
+            "error bound a = {} (--cache-error) · {} gather rays per round (--final-gather), {} rounds per record on average · radius of validity a R_i within {} … {} (--cache-min-spacing, --cache-max-spacing)",
             label(s.cache.error as f64),
             cache.strata.rays(),
+            label(mean_rounds),
             label(s.cache.min_spacing as f64),
             label(s.cache.max_spacing as f64)
         ),
