@@ -13,6 +13,14 @@ pub fn shipped(name: &str) -> (Scene, Settings) {
     photonscope::load_scene(&repo().join("scenes").join(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// The snapshots of seed.json show the seed's own method, as `--method seed` selects it
+/// (the scene file defaults to jensen with final gathering, the clean picture).
+pub fn seed_method(scene: &str, settings: &mut Settings) {
+    if scene == "seed" {
+        settings.render.method = photonscope::Method::Seed;
+    }
+}
+
 /// The repository root.
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -2,7 +2,7 @@
 //! rendered pixel, query's result is the renderer's search, trace's photons are the
 //! stored ones; and their JSON is snapshot-tested.
 
-use crate::common::shipped;
+use crate::common::{seed_method, shipped};
 use crate::snapshots::snap;
 use glam::Vec3;
 use photonscope::inspect::answers::{search, QueryAt};
@@ -52,6 +52,7 @@ const TRACED: [(&str, &str, u32); 3] = [
 /// A shipped scene at 64×48 with 400 photons per map, and its debugger maps.
 fn setup(scene: &str) -> (Scene, Settings, PhotonMaps) {
     let (sc, mut settings) = shipped(&format!("{scene}.json"));
+    seed_method(scene, &mut settings);
     small(&mut settings);
     let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
     (sc, settings, maps)

@@ -5,7 +5,7 @@
 //! Review a change with `cargo insta review` (or accept all with
 //! `INSTA_UPDATE=always cargo test --release`), then commit the .snap files.
 
-use crate::common::{repo, shipped};
+use crate::common::{repo, seed_method, shipped};
 use photonscope::inspect::dump::{dump_files, DumpOptions, Run};
 use photonscope::Silent;
 use serde_json::Value;
@@ -59,6 +59,7 @@ fn pretty(v: &Value) -> String {
 
 fn dump_scene(scene: &str) {
     let (sc, mut settings) = shipped(&format!("{scene}.json"));
+    seed_method(scene, &mut settings);
     settings.render.width = 64;
     settings.render.height = 48;
     settings.photons.global = 400;

@@ -8,6 +8,8 @@ use std::path::Path;
 pub struct Job {
     /// The photonscope arguments; `{dir}` is a scratch folder, `{out}` a file in it.
     pub args: &'static [&'static str],
+    /// Commands run first in the same scratch folder (a reference render the job reads).
+    pub before: &'static [&'static [&'static str]],
     /// (file made in the scratch folder, path under docs/).
     pub copies: &'static [(&'static str, &'static str)],
     /// Takes more than a few seconds (full-size renders and dumps of 200,000 photons):
@@ -19,11 +21,13 @@ pub struct Job {
 pub const JOBS: &[Job] = &[
     Job {
         args: &["render", "scenes/cornell.json", "-o", "{out}", "--quiet"],
+        before: &[],
         copies: &[("out.png", "cornell.png")],
         slow: true,
     },
     Job {
         args: &["render", "scenes/caustic.json", "-o", "{out}", "--quiet"],
+        before: &[],
         copies: &[("out.png", "caustic.png")],
         slow: true,
     },
@@ -31,8 +35,114 @@ pub const JOBS: &[Job] = &[
     // a second, so the fast test checks it.
     Job {
         args: &["render", "scenes/mesh.json", "-o", "{out}", "--quiet"],
+        before: &[],
         copies: &[("out.png", "mesh.png")],
         slow: false,
+    },
+    // docs/glossy.md: glossy.json by each method, and SPPM's radius maps (the run that
+    // measures its error against a path-traced reference).
+    Job {
+        args: &["render", "scenes/glossy.json", "-o", "{out}", "--quiet"],
+        before: &[],
+        copies: &[("out.png", "glossy/jensen.png")],
+        slow: true,
+    },
+    Job {
+        args: &[
+            "render",
+            "scenes/glossy.json",
+            "--final-gather",
+            "0",
+            "-o",
+            "{out}",
+            "--quiet",
+        ],
+        before: &[],
+        copies: &[("out.png", "glossy/jensen-no-final-gather.png")],
+        slow: true,
+    },
+    Job {
+        args: &[
+            "render",
+            "scenes/glossy.json",
+            "--method",
+            "sppm",
+            "--iterations",
+            "64",
+            "--photons-per-iteration",
+            "50000",
+            "--radius",
+            "20",
+            "-o",
+            "{out}",
+            "--quiet",
+        ],
+        before: &[],
+        copies: &[("out.png", "glossy/sppm.png")],
+        slow: true,
+    },
+    Job {
+        args: &[
+            "render",
+            "scenes/glossy.json",
+            "--method",
+            "pathtrace",
+            "--spp",
+            "256",
+            "-o",
+            "{out}",
+            "--quiet",
+        ],
+        before: &[],
+        copies: &[("out.png", "glossy/pathtrace.png")],
+        slow: true,
+    },
+    Job {
+        args: &[
+            "dump",
+            "scenes/glossy.json",
+            "--method",
+            "sppm",
+            "--iterations",
+            "64",
+            "--photons-per-iteration",
+            "50000",
+            "--radius",
+            "20",
+            "--width",
+            "128",
+            "--height",
+            "128",
+            "--dump-every",
+            "16",
+            "--reference",
+            "{dir}/ref.pfm",
+            "--out",
+            "{dir}/dump",
+            "--quiet",
+        ],
+        before: &[&[
+            "render",
+            "scenes/glossy.json",
+            "--method",
+            "pathtrace",
+            "--spp",
+            "512",
+            "--width",
+            "128",
+            "--height",
+            "128",
+            "-o",
+            "{dir}/ref.pfm",
+            "--quiet",
+        ]],
+        // The dump's convergence.png is not kept here: its right panel is against
+        // seconds, which differ from run to run (docs/glossy.md gives its command).
+        copies: &[
+            ("dump/radius-0016.png", "glossy/radius-0016.png"),
+            ("dump/radius-0064.png", "glossy/radius-0064.png"),
+        ],
+        slow: true,
     },
     // The README's comparison: the global map read directly, without final gathering.
     Job {
@@ -45,12 +155,14 @@ pub const JOBS: &[Job] = &[
             "0",
             "--quiet",
         ],
+        before: &[],
         copies: &[("out.png", "cornell-no-final-gather.png")],
         slow: true,
     },
     // The irradiance cache's records at the defaults (README, docs/performance.md).
     Job {
         args: &["dump", "scenes/cornell.json", "--out", "{dir}", "--quiet"],
+        before: &[],
         copies: &[("cache.png", "cornell-cache.png")],
         slow: true,
     },
@@ -64,6 +176,7 @@ pub const JOBS: &[Job] = &[
             "{dir}",
             "--quiet",
         ],
+        before: &[],
         copies: &[
             ("photons.png", "stages/cornell-photons.png"),
             ("kdtree.png", "stages/cornell-kdtree.png"),
@@ -85,6 +198,7 @@ pub const JOBS: &[Job] = &[
             "{dir}",
             "--quiet",
         ],
+        before: &[],
         copies: &[
             ("photons.png", "stages/caustic-photons.png"),
             ("kdtree-xz.png", "stages/caustic-kdtree-xz.png"),
@@ -116,6 +230,7 @@ pub const JOBS: &[Job] = &[
             "caustic",
             "--quiet",
         ],
+        before: &[],
         copies: &[("photons.png", "figures/caustic-photons-caustic-map.png")],
         slow: true,
     },
@@ -134,6 +249,7 @@ pub const JOBS: &[Job] = &[
             "global",
             "--quiet",
         ],
+        before: &[],
         copies: &[
             (
                 "kdtree-steps-level-0.png",
@@ -173,6 +289,7 @@ pub const JOBS: &[Job] = &[
             "caustic",
             "--quiet",
         ],
+        before: &[],
         copies: &[(
             "caustic-kdtree-steps-sheet.png",
             "figures/caustic-caustic-kdtree-steps-sheet.png",
@@ -190,6 +307,7 @@ pub const JOBS: &[Job] = &[
             "--out",
             "{dir}",
         ],
+        before: &[],
         copies: &[("query-xz.png", "stages/cornell-query-xz.png")],
         slow: false,
     },
@@ -206,6 +324,7 @@ pub const JOBS: &[Job] = &[
             "--out",
             "{dir}",
         ],
+        before: &[],
         copies: &[("query-xz.png", "stages/caustic-query-xz.png")],
         slow: false,
     },
@@ -222,6 +341,7 @@ pub const DEBUGGER_JOBS: &[Job] = &[
             "--out",
             "{dir}",
         ],
+        before: &[],
         copies: &[("gather-global.png", "figures/cornell-gather-global.png")],
         slow: false,
     },
@@ -234,6 +354,7 @@ pub const DEBUGGER_JOBS: &[Job] = &[
             "--out",
             "{dir}",
         ],
+        before: &[],
         copies: &[("gather-caustic.png", "figures/caustic-gather-caustic.png")],
         slow: false,
     },
@@ -247,6 +368,7 @@ pub const DEBUGGER_JOBS: &[Job] = &[
             "--out",
             "{dir}",
         ],
+        before: &[],
         copies: &[
             ("query-xz.png", "figures/cornell-query-xz.png"),
             ("query-step-20.png", "figures/cornell-query-step-20.png"),
@@ -272,19 +394,22 @@ pub fn run(job: &Job, repo: &Path, scratch: &Path, docs: &Path) -> Result<(), St
     std::fs::create_dir_all(scratch).map_err(|e| e.to_string())?;
     let dir = scratch.to_string_lossy().to_string();
     let out = scratch.join("out.png").to_string_lossy().to_string();
-    let mut args = vec!["photonscope".to_string()];
-    for a in job.args {
-        let a = a.replace("{dir}", &dir).replace("{out}", &out);
-        // Scene paths are relative to the repository.
-        args.push(if a.starts_with("scenes/") {
-            repo.join(&a).to_string_lossy().to_string()
-        } else {
-            a
-        });
+    for command in job.before.iter().chain([&job.args]) {
+        let mut args = vec!["photonscope".to_string()];
+        for a in command.iter() {
+            let a = a.replace("{dir}", &dir).replace("{out}", &out);
+            // Scene paths are relative to the repository.
+            args.push(if a.starts_with("scenes/") {
+                repo.join(&a).to_string_lossy().to_string()
+            } else {
+                a
+            });
+        }
+        let cli =
+            photonscope::cli::Cli::try_parse_from(&args).map_err(|e| format!("{args:?}: {e}"))?;
+        // Query prints its explanation; the pictures are what matters here.
+        photonscope::commands::run(cli).map_err(|e| format!("{args:?}: {e}"))?;
     }
-    let cli = photonscope::cli::Cli::try_parse_from(&args).map_err(|e| format!("{args:?}: {e}"))?;
-    // Query prints its explanation; the pictures are what matters here.
-    photonscope::commands::run(cli).map_err(|e| format!("{args:?}: {e}"))?;
     for (from, to) in job.copies {
         let to = docs.join(to);
         if let Some(parent) = to.parent() {

@@ -6,6 +6,7 @@
 //! re-implements a step of the method.
 
 use super::figure::manifest_entry;
+use super::figure::ticks::label as tick_label;
 use super::figure::{
     Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, GREY, SCENE_UNIT,
     WHITE,
@@ -342,12 +343,8 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
     }
     // Legend with the fitted slopes, in the figure's frame.
     for (pts, col, name) in &series {
-        let slope = fitted_slope(pts).map_or("-".into(), |s| format!("{s:.2}"));
-        d = d.entry(
-            format!("{} (fitted slope {slope})", name.to_lowercase()),
-            *col,
-            Mark::Line,
-        );
+        let slope = fitted_slope(pts).map_or("-".into(), |s| format!("{s:.2}").replace('-', "−"));
+        d = d.entry(format!("{name} (fitted slope {slope})"), *col, Mark::Line);
     }
     d = d
         .entry("slope −1/3, the rate Hachisuka and Jensen give for α = 2/3", Color::rgb(200, 200, 200), Mark::Line)
@@ -385,14 +382,14 @@ fn series_of(run: &SppmRun) -> Vec<Series<'static>> {
     };
     let e = pts(&|s| s.error);
     if !e.is_empty() {
-        v.push((e, ERROR_COL, "RELATIVE RMS ERROR VS REFERENCE"));
+        v.push((e, ERROR_COL, "relative RMS error against the reference"));
     }
     // The first iteration's change is from a black image: not a change.
     let ch = pts(&|s| (s.iteration > 1).then_some(s.change));
     v.push((
         ch,
         CHANGE_COL,
-        "RELATIVE RMS CHANGE FROM THE PREVIOUS ITERATION",
+        "relative RMS change from the previous iteration",
     ));
     v
 }
@@ -422,7 +419,7 @@ fn draw_panel(c: &mut Canvas, p: &Panel, series: &[Series], last: f64) {
     while d as f64 <= ly1 + 1e-9 {
         let y = py(10f64.powi(d));
         c.polyline(&[(x0 as f32, y), ((x0 + pw) as f32, y)], false, 1.0, GREY);
-        c.label(&sig(10f64.powi(d)), x0 - 52, y as i32 - 3, 1, WHITE);
+        c.label(&tick_label(10f64.powi(d)), x0 - 40, y as i32 - 3, 1, WHITE);
         d += 1;
     }
     let ticks: Vec<f64> = (-4..7)
@@ -437,7 +434,7 @@ fn draw_panel(c: &mut Canvas, p: &Panel, series: &[Series], last: f64) {
             1.0,
             WHITE,
         );
-        c.label(&sig(t), x as i32 - 8, y0 + ph + 9, 1, WHITE);
+        c.label(&tick_label(t), x as i32 - 8, y0 + ph + 9, 1, WHITE);
     }
     c.label(
         &format!("{xname} (LOG SCALE)"),

@@ -319,13 +319,46 @@ pub fn kdtree_perspective_figure(
     Figure::new(d, &c)
 }
 
-/// The box an orthographic kd-tree view shows: the map's photons, or the scene when empty.
-fn view_bounds(run: &Run, m: &MapStage) -> Aabb {
+/// The box an orthographic kd-tree view shows, and how many photons lie outside it: the
+/// map's photons, or the scene when the map is empty. Photons on an unbounded plane can
+/// land thousands of times farther out than the rest (the seed scene's floor), and a view
+/// of all of them shows a dot in a corner; so where along some axis the photons reach
+/// more than twice as far as the scene's objects, lights and camera (grown by half their
+/// size), the view keeps to the latter.
+fn view_bounds(run: &Run, m: &MapStage) -> (Aabb, usize) {
     if m.map.is_empty() {
-        run.scene.bounds()
-    } else {
-        m.map.bounds()
+        return (run.scene.bounds(), 0);
     }
+    let all = m.map.bounds();
+    let scene = run.scene.bounds().with_point(run.scene.camera.eye);
+    let grow = 0.5 * scene.extent().max_element();
+    let (lo, hi) = (scene.min - Vec3::splat(grow), scene.max + Vec3::splat(grow));
+    if (0..3).all(|i| all.max[i] - all.min[i] <= 2.0 * (hi[i] - lo[i])) {
+        return (all, 0);
+    }
+    // Clipped along every axis alike, so that the view keeps the scene's proportions.
+    let core = Aabb {
+        min: all.min.max(lo),
+        max: all.max.min(hi),
+    };
+    let inside = |p: Vec3| (0..3).all(|i| p[i] >= core.min[i] && p[i] <= core.max[i]);
+    let outside = m
+        .map
+        .photons()
+        .iter()
+        .filter(|p| !inside(p.position()))
+        .count();
+    (core, outside)
+}
+
+/// The note of a view that leaves `outside` photons out (none when it shows them all).
+fn outside_note(d: FigureDescription, outside: usize) -> FigureDescription {
+    if outside == 0 {
+        return d;
+    }
+    d.note(format!(
+        "{outside} photons lie outside this view (far out on an unbounded plane) and are not drawn: the view keeps to the scene's objects, lights and camera."
+    ))
 }
 
 /// What a level picture emphasises.
@@ -406,7 +439,8 @@ pub fn kdtree_orthographic_figure(
     let nodes = m.map.nodes();
     let depth = tree_depth(&nodes);
     let levels = opts.depth.min(depth);
-    let mut o = Ortho::new(view_bounds(run, m), a, b)?;
+    let (bounds, outside) = view_bounds(run, m);
+    let mut o = Ortho::new(bounds, a, b)?;
     let lv = Levels {
         last: levels.saturating_sub(1),
         labelled: 1,
@@ -438,6 +472,7 @@ pub fn kdtree_orthographic_figure(
         .note(format!(
             "Planes along {along} are parallel to this view and not drawn; each node splits its cell at the median photon along the cell's longest axis (Jensen 2001, §6.3)."
         ));
+    d = outside_note(d, outside);
     Figure::new(d, &o.canvas)
 }
 
@@ -478,7 +513,7 @@ pub fn kdtree_step_figures(run: &Run, opts: &DumpOptions, map: MapKind) -> Resul
     let nodes = m.map.nodes();
     let depth = tree_depth(&nodes).min(MAX_STEP_LEVELS);
     let (a, b) = step_axes(&nodes, depth.min(4));
-    let bounds = view_bounds(run, m);
+    let (bounds, outside) = view_bounds(run, m);
     let along = AXIS_NAMES[3 - a - b];
     let pre = prefix(map);
     let mut figs = Vec::new();
@@ -530,9 +565,10 @@ pub fn kdtree_step_figures(run: &Run, opts: &DumpOptions, map: MapKind) -> Resul
                 Mark::Marker(MarkKind::Dot),
             )
             .note(step_note(l, planes, along));
+        d = outside_note(d, outside);
         figs.push(Figure::new(d, &o.canvas)?);
     }
-    figs.push(contact_sheet(run, m, map, &nodes, tiles, along)?);
+    figs.push(contact_sheet(run, m, map, &nodes, tiles, along, outside)?);
     Ok(figs)
 }
 
@@ -559,6 +595,7 @@ fn contact_sheet(
     nodes: &[NodeInfo],
     tiles: Vec<Canvas>,
     along: &str,
+    outside: usize,
 ) -> Result<Figure> {
     let n = tiles.len().max(1) as u32;
     let cols = n.min(4);
@@ -590,6 +627,7 @@ fn contact_sheet(
         .entry("photon", NEUTRAL, Mark::Marker(MarkKind::Dot))
         .entry("node photon of levels 0–3", WHITE, Mark::Marker(MarkKind::Dot))
         .note("Read left to right, top to bottom: each tile adds one level's planes (drawn thickest) to those above it.");
+    d = outside_note(d, outside);
     let _ = BLACK;
     Figure::new(d, &sheet)
 }

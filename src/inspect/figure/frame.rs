@@ -81,6 +81,9 @@ struct Layout {
     right: f32,
     /// Legend rows: entries' indices and their x offsets.
     legend: Vec<Vec<(usize, f32)>>,
+    /// Each legend entry's text, in lines: an entry wider than the figure is wrapped and
+    /// has its row to itself.
+    legend_lines: Vec<Vec<String>>,
     notes: Vec<String>,
     axes_bottom: f32,
 }
@@ -131,31 +134,44 @@ fn layout(d: &FigureDescription, pw: u32, ph: u32) -> Layout {
     } else {
         0.0
     };
-    // Legend: entries flow left to right and wrap.
+    // Legend: entries flow left to right and wrap; an entry too wide for one line is
+    // itself wrapped, on a row of its own.
     let swatch = st.text;
+    let legend_lines: Vec<Vec<String>> = d
+        .legend
+        .iter()
+        .map(|e| wrap(&e.label, st.text, inner - swatch - 6.0))
+        .collect();
     let mut legend: Vec<Vec<(usize, f32)>> = Vec::new();
     let mut x = 0.0;
     for (i, e) in d.legend.iter().enumerate() {
+        let long = legend_lines[i].len() > 1;
         let w = swatch + 6.0 + text_width(&e.label, st.text) + 2.0 * pad;
-        if legend.is_empty() || (x + w - 2.0 * pad > inner && x > 0.0) {
+        if legend.is_empty() || long || (x + w - 2.0 * pad > inner && x > 0.0) {
             legend.push(Vec::new());
             x = 0.0;
         }
         if let Some(r) = legend.last_mut() {
             r.push((i, x));
         }
-        x += w;
+        x = if long { inner + 2.0 * pad } else { x + w };
     }
+    let row_lines = |row: &Vec<(usize, f32)>| {
+        row.iter()
+            .map(|&(i, _)| legend_lines[i].len())
+            .max()
+            .unwrap_or(1)
+    };
+    let legend_height: f32 = legend
+        .iter()
+        .map(|r| row_lines(r) as f32 * lh(st.text) + 4.0)
+        .sum();
     let notes: Vec<String> = d
         .notes
         .iter()
         .flat_map(|n| wrap(n, st.small, inner))
         .collect();
-    let bottom = axes_bottom
-        + pad
-        + legend.len() as f32 * (lh(st.text) + 4.0)
-        + notes.len() as f32 * lh(st.small)
-        + pad;
+    let bottom = axes_bottom + pad + legend_height + notes.len() as f32 * lh(st.small) + pad;
     Layout {
         style: st,
         width: width as u32,
@@ -167,6 +183,7 @@ fn layout(d: &FigureDescription, pw: u32, ph: u32) -> Layout {
         bar_label,
         right,
         legend,
+        legend_lines,
         notes,
         axes_bottom,
     }
@@ -337,14 +354,24 @@ fn legend(c: &mut Canvas, l: &Layout, d: &FigureDescription) {
     let mut y = (l.plot.1 + l.plot_size.1) as f32 + l.axes_bottom + st.pad;
     let sw = st.text.round() as i32;
     for row in &l.legend {
+        let mut lines = 1;
         for &(i, dx) in row {
             let e = &d.legend[i];
             let x = (st.pad + dx).round() as i32;
             let yi = (y + (lh(st.text) - sw as f32) / 2.0).round() as i32;
             swatch(c, x, yi, sw, e.colour, e.mark);
-            c.text(&e.label, (x + sw + 6) as f32, y, st.text, INK);
+            for (k, line) in l.legend_lines[i].iter().enumerate() {
+                c.text(
+                    line,
+                    (x + sw + 6) as f32,
+                    y + k as f32 * lh(st.text),
+                    st.text,
+                    INK,
+                );
+            }
+            lines = lines.max(l.legend_lines[i].len());
         }
-        y += lh(st.text) + 4.0;
+        y += lines as f32 * lh(st.text) + 4.0;
     }
     for n in &l.notes {
         c.text(n, st.pad, y, st.small, MUTED);
