@@ -128,8 +128,8 @@ fn jittered(j: u32, (cols, rows): (u32, u32), s: &mut Sampler) -> (f32, f32) {
 /// lights: one shadow ray per point light, and per area light `rays.rays` rays
 /// stratified over it.
 ///
-/// Adaptive shadow rays (a departure from Jensen's fixed count, after the adaptive
-/// shadow testing of Ward 1991): when `rays.penumbra` exceeds `rays.rays`, a pilot of
+/// Adaptive shadow rays (a departure from Jensen's fixed count per area light): when
+/// `rays.penumbra` exceeds `rays.rays`, a pilot of
 /// [`PILOT_SHADOW_RAYS`] rays first looks at the corners of the area light. If some of
 /// them reach it and some do not, `x` is in a penumbra and gets `rays.penumbra` rays;
 /// otherwise `rays.rays`. The pilot only chooses the count: its rays are not part of the
