@@ -99,7 +99,7 @@ pub fn energy_report(scene: &Scene, maps: &PhotonMaps) -> String {
 /// ends most searches.
 pub const RADIUS_WARNING_SHARE: f64 = 0.25;
 
-/// One warning per map when more than [`RADIUS_WARNING_SHARE`] of its gathers stopped
+/// One warning per map when more than `RADIUS_WARNING_SHARE` of its gathers stopped
 /// at the maximum radius before finding n photons: their estimates average fewer
 /// photons than asked for, so they are noisier, and the radius is what to change.
 pub fn radius_warnings(counts: &GatherCounts, settings: &Settings) -> Vec<String> {

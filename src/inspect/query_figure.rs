@@ -394,7 +394,7 @@ fn step_figures(
 
 /// The search after its first `k` steps along axes `a` (right) and `b` (up), step `k`
 /// drawn thick: one frame of the browser debugger's step view, drawn as
-/// [`step_figures`] draws each of its pictures.
+/// `step_figures` draws each of its pictures.
 pub fn step_figure(
     q: &Query,
     stage: &MapStage,

@@ -134,7 +134,7 @@ impl IrradianceMap {
     /// Precomputes the irradiance at every [`IRRADIANCE_STRIDE`]-th photon of `global`
     /// with the estimate `params` (f_r = 1) over the photons that `params.use_photons`
     /// admits, each photon left out of its own estimate, and divided by the part of its
-    /// disc on the surface in `geometry` ([`disc_coverage`]; without a geometry, by the
+    /// disc on the surface in `geometry` (`disc_coverage`; without a geometry, by the
     /// whole disc).
     pub fn precompute(
         global: &PhotonMap,

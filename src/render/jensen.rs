@@ -416,7 +416,7 @@ pub struct GatherHit {
 /// ceiling 15–20% too dark without it; with the coverage correction alone, the floor and
 /// the face of the short block beside their common edge came out over 10% too bright.
 ///
-/// The bounce's own gather ray is refined the same way, up to [`SHORT_RAY_LEVELS`]
+/// The bounce's own gather ray is refined the same way, up to `SHORT_RAY_LEVELS`
 /// bounces in all: in the corner itself (the foot of the short block) the next bounce's
 /// ray is short again, and its end, next to the same corner, reads the same blurred
 /// estimate.

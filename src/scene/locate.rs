@@ -17,7 +17,7 @@ pub enum Segment {
 
 /// Splits `a.b[3].c` into segments. A key that is not a plain name (one holding `.`,
 /// `[`, quotes, spaces or control characters) is written as a JSON string in brackets,
-/// `materials["a.b"]`, as [`join_key`] makes it.
+/// `materials["a.b"]`, as `join_key` makes it.
 pub fn parse_path(path: &str) -> Vec<Segment> {
     let mut out = Vec::new();
     let b = path.as_bytes();

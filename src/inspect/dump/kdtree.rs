@@ -269,7 +269,7 @@ pub const PERSPECTIVE_LEVELS: u32 = 4;
 
 /// kdtree.png (caustic-kdtree.png for the caustic map): the splitting planes of the
 /// map's top levels, clipped to their cells and projected onto the camera view. At most
-/// [`PERSPECTIVE_LEVELS`] levels: each level is drawn thinner and fainter than its parent.
+/// `PERSPECTIVE_LEVELS` levels: each level is drawn thinner and fainter than its parent.
 pub fn kdtree_perspective_figure(
     run: &Run,
     view: &View,

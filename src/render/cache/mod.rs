@@ -22,7 +22,7 @@
 //! is continuous.
 //!
 //! Records are placed before the eye pass, where the cache asks for them, in passes
-//! whose order does not depend on threads (see [`build`]). The caustic map and the
+//! whose order does not depend on threads (see `build`). The caustic map and the
 //! direct light are still computed at every pixel: only the indirect diffuse
 //! irradiance is cached.
 
