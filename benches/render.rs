@@ -7,8 +7,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use photonscope::geometry::Ray;
+use photonscope::method::render_frame;
 use photonscope::photon::trace_pass;
-use photonscope::render::{render_frame, Context};
+use photonscope::render::Context;
 use photonscope::{build_maps, load_scene, BuildOptions, MapKind, Scene, Settings, Silent};
 use std::hint::black_box;
 use std::path::Path;

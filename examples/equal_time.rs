@@ -33,7 +33,8 @@
 //! mean) subtracted from the mean squared error. Writes target/equal-time.json.
 
 use photonscope::material::{Material, Rgb};
-use photonscope::render::{render_frame, Context};
+use photonscope::method::render_frame;
+use photonscope::render::Context;
 use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
 use serde_json::json;
 use std::io::{Read, Write};

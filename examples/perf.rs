@@ -28,12 +28,13 @@ use glam::Vec3;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use photonscope::geometry::Ray;
 use photonscope::material::{Material, Rgb};
+use photonscope::method::render_frame;
 use photonscope::output::{encode_image, ImageFormat};
 use photonscope::photon::{
     compact, radiance_estimate, trace_pass, Bound, Found, GatherParams, NearestHeap,
     NoSearchRecord, Photon, TracedPhoton, Use, NORMAL_COS_MIN,
 };
-use photonscope::render::{direct_light, render_frame, Context};
+use photonscope::render::{direct_light, Context};
 use photonscope::rng::{Sampler, Stream};
 use photonscope::{
     build_maps, load_scene, BuildOptions, MapKind, NoRecord, PhotonMap, Scene, Silent,

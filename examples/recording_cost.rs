@@ -6,9 +6,10 @@
 
 use photonscope::inspect::dump::{dump_files, DumpOptions, Run};
 use photonscope::inspect::pixel_gather::PixelGatherRecorder;
+use photonscope::method::{render_frame, render_frame_with};
 use photonscope::output::{encode_image, ImageFormat};
 use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::{render_frame, render_frame_with, Context};
+use photonscope::render::Context;
 use photonscope::{load_scene, Silent};
 use std::path::Path;
 use std::time::Instant;

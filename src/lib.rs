@@ -7,7 +7,7 @@
 //! ```
 //!
 //! [`load_scene`] reads a scene, [`build_maps`] runs the photon passes and balances the
-//! kd-trees, [`render_frame`] runs the eye pass, and [`write_image`] writes the result.
+//! kd-trees, [`render_frame`] runs the eye pass (as the method's registry entry says), and [`write_image`] writes the result.
 //! The debugger commands read the same values and call the same functions with a
 //! [`Recorder`] attached.
 
@@ -26,6 +26,7 @@ pub mod inspect;
 pub mod interrupt;
 pub mod light;
 pub mod material;
+pub mod method;
 pub mod output;
 pub mod photon;
 pub mod progress;
@@ -34,14 +35,16 @@ pub mod render;
 pub mod rng;
 pub mod sampling;
 pub mod scene;
+pub mod schema;
 pub mod serve;
 pub mod settings;
 
 pub use error::{Error, Result};
+pub use method::{render_frame, render_pixel};
 pub use output::write_image;
 pub use photon::{build_maps, BuildOptions, MapKind, PhotonMap, PhotonMaps};
 pub use progress::{Progress, Silent};
 pub use record::{EventLog, NoRecord, Recorder};
-pub use render::{render_frame, render_pixel, Context, Frame};
+pub use render::{Context, Frame};
 pub use scene::{load_scene, parse_scene, Scene};
 pub use settings::{Estimator, Filter, Method, Settings};

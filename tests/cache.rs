@@ -7,8 +7,9 @@
 
 use crate::common::{shipped, with_threads};
 use photonscope::material::{Material, Rgb};
+use photonscope::method::render_frame;
 use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::{render_frame, Context};
+use photonscope::render::Context;
 use photonscope::{Method, Scene, Settings, Silent};
 
 const W: u32 = 32;

@@ -5,20 +5,21 @@
 use crate::common::{seed_method, shipped};
 use crate::snapshots::snap;
 use glam::Vec3;
-use photonscope::inspect::answers::{search, QueryAt};
-use photonscope::inspect::dump::settings_json;
-use photonscope::inspect::explain::{explain_pixel, to_json, to_text as explain_text, ExplainText};
+use photonscope::inspect::answers::{search_in_order, QueryAt};
+use photonscope::inspect::explain::text::to_text as explain_text;
+use photonscope::inspect::explain::{answer, explain_pixel};
 use photonscope::inspect::gather_figure::gather_figures;
-use photonscope::inspect::json::to_text;
+use photonscope::inspect::query::figure::{frames, query_figures, MAX_FRAMES};
 use photonscope::inspect::query::{
-    run_query, run_query_in_order, to_json as query_json, SearchOrder, Step,
+    answer as query_answer, run_query, run_query_in_order, SearchOrder, Step,
 };
-use photonscope::inspect::query_figure::{frames, query_figures, MAX_FRAMES};
 use photonscope::inspect::text::Names;
-use photonscope::inspect::trace::{life_json, resolve_photon, trace_one, trace_range, PhotonRef};
+use photonscope::inspect::trace::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
+use photonscope::inspect::values::to_text;
+use photonscope::method::render_frame;
 use photonscope::photon::{build_maps, BuildOptions, MapKind, NearestHeap, NoSearchRecord, Use};
 use photonscope::record::Event;
-use photonscope::render::{render_frame, Context};
+use photonscope::render::Context;
 use photonscope::{Method, PhotonMaps, Scene, Settings, Silent};
 
 /// Snapshot names used by this module.
@@ -34,7 +35,102 @@ pub fn snapshot_names() -> Vec<String> {
     v.push("figure-explain-cornell-32-40".into());
     v.push("figure-query-cornell-32-40".into());
     v.push("query-caustic-point".into());
+    for (name, _) in TEXT_CASES {
+        v.push(format!("explain-text-{name}"));
+        v.push(format!("query-text-{name}"));
+    }
     v
+}
+
+/// The teaching product's text, snapshot-tested: one Cornell pixel at the defaults
+/// (final gathering through the cache), with `--final-gather 0`, and under SPPM.
+/// A named change to the settings.
+type Case = (&'static str, fn(&mut Settings));
+
+const TEXT_CASES: [Case; 3] = [
+    ("cornell-defaults", |_| {}),
+    ("cornell-final-gather-0", |s| s.photons.final_gather = 0),
+    ("cornell-sppm", |s| {
+        s.render.method = Method::Sppm;
+        s.sppm.iterations = 4;
+        s.sppm.photons_per_iteration = 2000;
+    }),
+];
+
+#[test]
+fn explain_and_query_text_snapshots() {
+    use photonscope::inspect::answers::{explain_answer, query_answer};
+    use photonscope::inspect::query::to_text as query_text;
+    for (name, set) in TEXT_CASES {
+        let (sc, mut settings) = shipped("cornell.json");
+        small(&mut settings);
+        settings.photons.global = 2000;
+        set(&mut settings);
+        let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
+        let ctx = Context::new(&sc, &settings, &maps);
+        let names = fixed_names(&sc, &maps, "cornell");
+        let a = explain_answer(&ctx, (20, 40), 0).unwrap();
+        // The text is the model's sentences: the header is the test's own.
+        snap(
+            &format!("explain-text-{name}"),
+            &explain_text(&a, &names, "explain cornell --pixel 20,40", 8),
+        );
+        let (q, _) = query_answer(
+            &ctx,
+            MapKind::Global,
+            QueryAt::Pixel(20, 40),
+            SearchOrder::Renderer,
+        )
+        .unwrap();
+        snap(&format!("query-text-{name}"), &query_text(&q));
+    }
+}
+
+#[test]
+fn sppm_explain_is_the_render_and_its_query_is_the_last_gather() {
+    use photonscope::inspect::answers::{explain_answer, query_answer};
+    let (sc, mut settings) = shipped("cornell.json");
+    small(&mut settings);
+    settings.render.width = 24;
+    settings.render.height = 18;
+    settings.render.method = Method::Sppm;
+    settings.sppm.iterations = 5;
+    settings.sppm.photons_per_iteration = 3000;
+    let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
+    let ctx = Context::new(&sc, &settings, &maps);
+    let frame = render_frame(&ctx, &Silent);
+    let mut queried = 0;
+    for y in (0..18).step_by(3) {
+        for x in (0..24).step_by(3) {
+            let a = explain_answer(&ctx, (x, y), 0).unwrap();
+            let l = frame.get(x, y).to_array().map(|c| c as f64);
+            assert_eq!(
+                a.radiance, l,
+                "pixel {x},{y}: explain's radiance is the render's"
+            );
+            let sppm = a.sppm.expect("an sppm explanation has the pixel's history");
+            assert_eq!(sppm.iterations.len(), 5);
+            let Some(last) = sppm.iterations.iter().rev().find(|i| i.visible) else {
+                continue;
+            };
+            let (q, none) = query_answer(
+                &ctx,
+                MapKind::Global,
+                QueryAt::Pixel(x, y),
+                SearchOrder::Renderer,
+            )
+            .unwrap();
+            assert!(none.is_none(), "sppm's search is not a kd-tree's");
+            assert_eq!(q.order, "sppm-grid");
+            assert_eq!(
+                q.found as u32, last.m,
+                "pixel {x},{y}: the query finds the photons the last gather used"
+            );
+            assert_eq!(q.r, last.r_gather);
+            queried += 1;
+        }
+    }
+    assert!(queried >= 20, "{queried} pixels queried");
 }
 
 const EXPLAINED: [(&str, (u32, u32)); 4] = [
@@ -181,7 +277,7 @@ fn explain_trace_and_query_snapshots() {
         let names = fixed_names(&sc, &maps, scene);
         snap(
             &format!("explain-{scene}-{x}-{y}"),
-            &to_text(&to_json(&e, 0, &names, settings_json(&settings))),
+            &to_text(&answer(&ctx, &e, 0, &names)),
         );
     }
     for (scene, map, id) in TRACED {
@@ -195,7 +291,7 @@ fn explain_trace_and_query_snapshots() {
         let names = fixed_names(&sc, &maps, scene);
         snap(
             &format!("trace-{scene}-{map}-{id}"),
-            &to_text(&life_json(&life, &names)),
+            &to_text(&life_answer(&life, &sc, &names, None)),
         );
     }
     let (sc, _, maps) = setup("cornell");
@@ -209,7 +305,10 @@ fn explain_trace_and_query_snapshots() {
         60.0,
         Use::IndirectOnly,
     );
-    snap("query-cornell-pixel", &to_text(&query_json(&q, &names)));
+    snap(
+        "query-cornell-pixel",
+        &to_text(&query_answer(&q, &maps.global, &names, "jensen")),
+    );
     let (sc, _, maps) = setup("caustic");
     let names = fixed_names(&sc, &maps, "caustic");
     let q = run_query(
@@ -221,7 +320,10 @@ fn explain_trace_and_query_snapshots() {
         30.0,
         Use::All,
     );
-    snap("query-caustic-point", &to_text(&query_json(&q, &names)));
+    snap(
+        "query-caustic-point",
+        &to_text(&query_answer(&q, &maps.caustic, &names, "jensen")),
+    );
 }
 
 #[test]
@@ -279,14 +381,15 @@ fn explain_indents_each_specular_branch_under_its_hit() {
     let (sc, settings, maps) = setup("caustic");
     let ctx = Context::new(&sc, &settings, &maps);
     let names = fixed_names(&sc, &maps, "caustic");
-    let t = ExplainText {
-        rows: 3,
-        header: "",
-    };
     let mut branches = 0;
     for y in (0..48).step_by(3) {
         for x in (0..64).step_by(3) {
-            let text = explain_text(&explain_pixel(&ctx, x, y), 0, &names, &t);
+            let text = explain_text(
+                &answer(&ctx, &explain_pixel(&ctx, x, y), 0, &names),
+                &names,
+                "",
+                3,
+            );
             for line in text.lines() {
                 let body = line.trim_start();
                 let ind = line.len() - body.len();
@@ -354,7 +457,13 @@ fn query_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> {
     let (sc, settings, maps) = setup_dense();
     crate::common::with_threads(threads, || {
         let ctx = Context::new(&sc, &settings, &maps);
-        let q = search(&ctx, MapKind::Global, QueryAt::Pixel(32, 40)).unwrap();
+        let q = search_in_order(
+            &ctx,
+            MapKind::Global,
+            QueryAt::Pixel(32, 40),
+            SearchOrder::Renderer,
+        )
+        .unwrap();
         query_figures(&q, &maps.global, "cornell.json", true).unwrap()
     })
 }

@@ -1,9 +1,10 @@
 //! Byte-identical results with any number of threads (issue 2, part 11d).
 
 use crate::common::{shipped, with_threads};
+use photonscope::method::render_frame;
 use photonscope::output::{encode_image, ImageFormat};
 use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::{render_frame, Context};
+use photonscope::render::Context;
 use photonscope::{Method, Silent};
 
 fn render_bytes(method: Method, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {

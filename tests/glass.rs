@@ -3,8 +3,9 @@
 //! caustic under a small area light.
 
 use crate::common::scene_from;
+use photonscope::method::render_frame;
 use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::{render_frame, Context};
+use photonscope::render::Context;
 use photonscope::{Method, Silent};
 
 /// A camera at the centre of a glass sphere (ior 1.5) looking at an area light of

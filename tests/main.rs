@@ -15,6 +15,7 @@ mod http;
 mod kdtree;
 mod methods;
 mod physics;
+mod schema;
 mod serve;
 mod smooth;
 mod snapshots;

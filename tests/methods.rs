@@ -9,9 +9,10 @@
 
 use crate::common::shipped;
 use photonscope::material::Rgb;
+use photonscope::method::{render_frame, render_sample};
 use photonscope::photon::{build_maps, BuildOptions};
 use photonscope::record::NoRecord;
-use photonscope::render::{render_frame, render_sample, Context, Scratch};
+use photonscope::render::{Context, Scratch};
 use photonscope::{Method, Silent};
 use rayon::prelude::*;
 

@@ -71,6 +71,7 @@ fn api_answers_are_the_commands_own_bytes() {
             api.body == cmd,
             "explain {pixel} differs from the command's JSON"
         );
+        crate::schema::assert_valid_text("explain.schema.json", &api.text());
     }
     let api = get(&s.addr, "/api/query?x=20&y=70&map=global");
     let cmd = cli(&with(
@@ -78,12 +79,29 @@ fn api_answers_are_the_commands_own_bytes() {
         &with(&SMALL, &["--pixel", "20,70", "--json"]),
     ));
     assert!(api.body == cmd, "query differs: {}", api.text());
+    crate::schema::assert_valid_text("query.schema.json", &api.text());
+    let api = get(&s.addr, "/api/query?x=20&y=70&map=global&order=book");
+    let cmd = cli(&with(
+        &["query"],
+        &with(&SMALL, &["--pixel", "20,70", "--json", "--order", "book"]),
+    ));
+    assert!(
+        api.body == cmd,
+        "query --order book differs: {}",
+        api.text()
+    );
     let api = get(&s.addr, "/api/trace?photon=17&map=global");
     let cmd = cli(&with(
         &["trace"],
         &with(&SMALL, &["--photon", "17", "--json"]),
     ));
     assert!(api.body == cmd, "trace differs: {}", api.text());
+    crate::schema::assert_valid_text("trace.schema.json", &api.text());
+    crate::schema::assert_valid_text("api-info.schema.json", &get(&s.addr, "/api/info").text());
+    crate::schema::assert_valid_text(
+        "api-status.schema.json",
+        &get(&s.addr, "/api/status").text(),
+    );
 
     // The render and the overlays: the very files `dump` writes.
     let dir = temp_dir("serve-dump");
@@ -447,4 +465,64 @@ fn same_as_plot(png: &[u8], framed: &[u8], manifest: &[u8], name: &str) -> bool 
     let b = image::load_from_memory(framed).unwrap().to_rgb8();
     (a.width(), a.height()) == (w, h)
         && (0..h).all(|j| (0..w).all(|i| a.get_pixel(i, j) == b.get_pixel(x + i, y + j)))
+}
+
+/// A small SPPM run: the page's render is `render --method sppm`'s, and its explain and
+/// query are the commands' bytes (issue 18 part 3).
+const SPPM: [&str; 11] = [
+    "scenes/cornell.json",
+    "--width",
+    "48",
+    "--height",
+    "48",
+    "--method",
+    "sppm",
+    "--iterations",
+    "4",
+    "--photons-per-iteration",
+    "3000",
+];
+
+#[test]
+fn sppm_serves_the_render_and_the_commands_answers() {
+    let s = Server::start(&SPPM);
+    s.wait_for_run(1);
+    let dir = temp_dir("serve-sppm");
+    let pfm = dir.join("sppm.pfm");
+    let p = pfm.to_string_lossy().to_string();
+    cli(&with(&["render"], &with(&SPPM, &["-o", &p, "--quiet"])));
+    let bytes = std::fs::read(&pfm).unwrap();
+    // The PFM's pixels, bottom row first, after its three header lines.
+    let mut nl = 0;
+    let start = bytes.iter().position(|&b| {
+        nl += (b == b'\n') as u32;
+        nl == 3
+    });
+    let data = &bytes[start.unwrap() + 1..];
+    let rad = get(&s.addr, "/api/radiance").body;
+    assert_eq!(rad.len(), 48 * 48 * 12);
+    for y in 0..48 {
+        for x in 0..48 {
+            let a = (y * 48 + x) * 12;
+            let b = ((47 - y) * 48 + x) * 12;
+            assert!(rad[a..a + 12] == data[b..b + 12], "pixel {x},{y}");
+        }
+    }
+    for (x, y) in [(24, 40), (10, 10)] {
+        let pixel = format!("{x},{y}");
+        let api = get(&s.addr, &format!("/api/explain?x={x}&y={y}"));
+        let cmd = cli(&with(
+            &["explain"],
+            &with(&SPPM, &["--pixel", &pixel, "--json"]),
+        ));
+        assert!(api.body == cmd, "explain {pixel} differs");
+        crate::schema::assert_valid_text("explain.schema.json", &api.text());
+    }
+    let api = get(&s.addr, "/api/query?x=24&y=40&map=global");
+    let cmd = cli(&with(
+        &["query"],
+        &with(&SPPM, &["--pixel", "24,40", "--json"]),
+    ));
+    assert!(api.body == cmd, "query differs: {}", api.text());
+    crate::schema::assert_valid_text("query.schema.json", &api.text());
 }

@@ -4,8 +4,9 @@
 
 use crate::common::{scene_from, temp_dir};
 use photonscope::material::Rgb;
+use photonscope::method::render_frame;
 use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::{render_frame, Context};
+use photonscope::render::Context;
 use photonscope::{Method, Silent};
 use std::f32::consts::PI;
 use std::fmt::Write;

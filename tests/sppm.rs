@@ -11,9 +11,10 @@
 
 use crate::common::{scene_from, shipped};
 use glam::Vec3;
+use photonscope::method::render_sample;
 use photonscope::record::NoRecord;
 use photonscope::render::sppm::{render_sppm, IterationStats, SppmOptions, SppmRun};
-use photonscope::render::{render_sample, Context, Scratch};
+use photonscope::render::{Context, Scratch};
 use photonscope::settings::SppmDirect;
 use photonscope::{Frame, Scene, Settings, Silent};
 use rayon::prelude::*;

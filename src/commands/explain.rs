@@ -3,25 +3,23 @@
 use crate::cli::{ExplainArgs, MapArg, OrderArg, QueryArgs, TraceArgs};
 use crate::error::{Error, Result};
 use crate::inspect::answers::{
-    check_explain, check_trace, explain_json, query_json_in_order, search_in_order, stage,
-    trace_json, QueryAt, TraceWhat,
+    check_explain, query_answer, stage, trace_answer, QueryAt, TraceReply, TraceWhat,
 };
-use crate::inspect::explain::{explain_pixel, to_text, ExplainText};
+use crate::inspect::explain::text::to_text as explain_text;
+use crate::inspect::explain::{answer, explain_pixel};
 use crate::inspect::figure::write_files;
 use crate::inspect::gather_figure::gather_files;
+use crate::inspect::query::figure::query_files;
 use crate::inspect::query::{to_text as query_text, SearchOrder};
-use crate::inspect::query_figure::query_files;
-use crate::inspect::sppm::{pixel_json, pixel_table};
 use crate::inspect::text::{plural, Names};
-use crate::inspect::trace::{ledger_text, life_text, resolve_photon, trace_one, trace_range};
-use crate::photon::{build_maps, BuildOptions, MapKind, MapStage, PhotonMaps};
-use crate::render::sppm::watch_pixel;
+use crate::inspect::trace::life_text;
+use crate::inspect::values::to_text;
+use crate::photon::{build_maps, BuildOptions, MapKind, PhotonMaps};
 use crate::render::Context;
 use crate::scene::Scene;
-use crate::settings::{Method, Settings};
+use crate::settings::Settings;
 use crate::Silent;
 use glam::Vec3;
-use std::fmt::Write;
 
 /// Named files to write.
 type Files = Vec<(String, Vec<u8>)>;
@@ -52,52 +50,18 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
         let maps = maps_for_debugging(&scene, &settings, a.scene.budget())?;
         let ctx = Context::new(&scene, &settings, &maps);
+        crate::interrupt::check()?;
         let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
+        crate::interrupt::check()?;
         let files = match &a.out {
-            Some(_) => match gather_files(&ctx, &e, a.sample as usize) {
-                Ok(files) => files,
-                // With final gathering the eye pass searches no map at a diffuse hit: the
-                // picture then shows the global map's estimate that final gathering
-                // replaces, computed by the same function with --final-gather 0.
-                Err(err) if settings.photons.final_gather > 0 => {
-                    let mut direct = settings.clone();
-                    direct.photons.final_gather = 0;
-                    let ctx = Context::new(&scene, &direct, &maps);
-                    let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
-                    let files = gather_files(&ctx, &e, a.sample as usize).map_err(|_| err)?;
-                    if !a.scene.quiet {
-                        eprintln!(
-                            "photonscope: note: pixel {},{} takes its indirect light from final gathering; \
-                             the gather pictures show the global map's estimate at its diffuse hits as \
-                             --final-gather 0 computes it",
-                            a.pixel.0, a.pixel.1
-                        );
-                    }
-                    files
-                }
-                Err(err) => return Err(err),
-            },
+            Some(_) => explain_files(&scene, &settings, &maps, &ctx, &e, a)?,
             None => Vec::new(),
         };
-        // sppm: the eye path of iteration --sample, then R, N and τ over the iterations.
-        let steps = (settings.render.method == Method::Sppm)
-            .then(|| watch_pixel(&scene, &settings, a.pixel.0, a.pixel.1));
-        if a.json {
-            let text = explain_json(&ctx, a.pixel, a.sample)?;
-            let text = match &steps {
-                Some(st) => {
-                    let mut v: serde_json::Value = serde_json::from_str(&text)
-                        .map_err(|e| Error::input(format!("explain JSON: {e}")))?;
-                    if let serde_json::Value::Object(m) = &mut v {
-                        m.insert("sppm_iterations".into(), pixel_json(st));
-                    }
-                    crate::inspect::json::to_text(&v)
-                }
-                None => text,
-            };
-            return Ok((text, files));
-        }
         let names = Names::for_run(&scene, &maps, &settings);
+        let model = answer(&ctx, &e, a.sample as usize, &names);
+        if a.json {
+            return Ok((to_text(&model), files));
+        }
         let r = &settings.render;
         let header = format!(
             "photonscope explain {} --pixel {},{}: method {}, {}x{} pixels, {} per pixel",
@@ -109,21 +73,46 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             r.height,
             plural(r.spp, "sample")
         );
-        let t = ExplainText {
-            rows: a.rows,
-            header: &header,
-        };
-        let mut text = to_text(&e, a.sample as usize, &names, &t);
-        if let Some(st) = &steps {
-            text.push_str(&pixel_table(st, 64));
-        }
-        Ok((text, files))
+        Ok((explain_text(&model, &names, &header, a.rows), files))
     })??;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;
     }
     print!("{text}");
     Ok(())
+}
+
+/// explain --out's pictures of the pixel's gathers. With final gathering the eye pass
+/// searches no map at a diffuse hit: the pictures then show the global map's estimate
+/// that final gathering replaces, computed by the same function with --final-gather 0.
+fn explain_files(
+    scene: &Scene,
+    settings: &Settings,
+    maps: &PhotonMaps,
+    ctx: &Context,
+    e: &crate::inspect::explain::Explained,
+    a: &ExplainArgs,
+) -> Result<Files> {
+    match gather_files(ctx, e, a.sample as usize) {
+        Ok(files) => Ok(files),
+        Err(err) if settings.photons.final_gather > 0 => {
+            let mut direct = settings.clone();
+            direct.photons.final_gather = 0;
+            let ctx = Context::new(scene, &direct, maps);
+            let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
+            let files = gather_files(&ctx, &e, a.sample as usize).map_err(|_| err)?;
+            if !a.scene.quiet {
+                eprintln!(
+                    "photonscope: note: pixel {},{} takes its indirect light from final gathering; \
+                     the gather pictures show the global map's estimate at its diffuse hits as \
+                     --final-gather 0 computes it",
+                    a.pixel.0, a.pixel.1
+                );
+            }
+            Ok(files)
+        }
+        Err(err) => Err(err),
+    }
 }
 
 fn kind(m: MapArg) -> MapKind {
@@ -145,47 +134,28 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
     };
     let text = a.scene.with_threads(|| -> Result<String> {
         let maps = maps_for_debugging(&scene, &settings, a.scene.budget())?;
-        if a.json {
-            let ctx = Context::new(&scene, &settings, &maps);
-            return trace_json(&ctx, k, what);
-        }
-        check_trace(&maps, k, what)?;
-        let st = stage(&maps, k);
-        if let TraceWhat::Range(lo, hi) = what {
-            return Ok(trace_range_text(&scene, &settings, st, (lo, hi)));
-        }
-        let r = what
-            .photon_ref()
-            .ok_or_else(|| Error::input("no photon named"))?;
-        let (id, how) = resolve_photon(st, r).map_err(Error::input)?;
-        let life = trace_one(&scene, &st.pass, id, settings.photons.seed);
-        let mut out = String::new();
-        if let Some(how) = how {
-            let _ = writeln!(out, "{how}");
-        }
-        if a.map.is_none() && !maps.caustic.map.is_empty() {
-            let _ = writeln!(
-                out,
-                "(the global map's pass: --map caustic traces the caustic map's photon instead)"
-            );
-        }
-        let names = Names::for_run(&scene, &maps, &settings);
-        out.push_str(&life_text(&life, &scene, &names));
-        Ok(out)
+        let reply = trace_answer(&scene, &settings, &maps, k, what)?;
+        Ok(match reply {
+            TraceReply::Range(r) if a.json => to_text(&r),
+            TraceReply::Life(l) if a.json => to_text(&l),
+            TraceReply::Range(r) => range_text(&r, k),
+            TraceReply::Life(l) => {
+                let mut out = String::new();
+                if a.map.is_none() && !maps.caustic.map.is_empty() {
+                    out.push_str("(the global map's pass: --map caustic traces the caustic map's photon instead)\n");
+                }
+                out.push_str(&life_text(&l));
+                out
+            }
+        })
     })??;
     print!("{text}");
     Ok(())
 }
 
-/// `trace --range A..B`: the energy accounting of a run of photons.
-fn trace_range_text(
-    scene: &Scene,
-    settings: &Settings,
-    st: &MapStage,
-    (lo, hi): (u32, u32),
-) -> String {
-    let k = st.pass.kind;
-    let r = trace_range(scene, &st.pass, lo, hi, settings.photons.seed);
+/// `trace --range A..B` as text: the energy accounting of a run of photons.
+fn range_text(r: &crate::inspect::trace::RangeAnswer, k: MapKind) -> String {
+    let [lo, hi] = r.range;
     let mut out = format!(
         "photons {lo}..{hi} of the {} pass ({}): {} stored\n",
         k.name(),
@@ -197,8 +167,9 @@ fn trace_range_text(
             "  (energy accounting covers the global pass, whose photons leave in every direction)\n",
         );
     }
-    for (i, l) in r.ledger.iter().enumerate() {
-        ledger_text(&mut out, i, l);
+    for l in r.lights.iter().flat_map(|l| &l.text) {
+        out.push_str(l);
+        out.push('\n');
     }
     out
 }
@@ -239,31 +210,19 @@ pub fn query(a: &QueryArgs) -> Result<()> {
     };
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
         let maps = maps_for_debugging(&scene, &settings, a.scene.budget())?;
-        let ctx = Context::new(&scene, &settings, &maps);
-        let st = stage(&maps, k);
-        let q = search_in_order(&ctx, k, at, order)?;
-        let files = if a.out.is_some() {
-            query_files(&q, st, &scene.path, &settings, a.steps)?
-        } else {
-            Vec::new()
+        // The search reads no irradiance cache: build none.
+        let ctx = Context::without_cache(&scene, &settings, &maps);
+        let (model, q) = query_answer(&ctx, k, at, order)?;
+        let files = match (&a.out, &q) {
+            (Some(_), Some(q)) => query_files(q, &model, stage(&maps, k), &scene.path, &settings, a.steps)?,
+            (Some(_), None) => {
+                return Err(Error::input(
+                    "query --out draws a kd-tree search; under --method sppm the search at a pixel is SPPM's grid search, which --json and the text show",
+                ))
+            }
+            (None, _) => Vec::new(),
         };
-        if a.json {
-            return Ok((query_json_in_order(&ctx, k, at, order)?, files));
-        }
-        let names = Names::for_run(&scene, &maps, &settings);
-        let mut text = query_text(&q, st, &names);
-        if st.map.is_empty() {
-            let _ = writeln!(
-                text,
-                "the {} map is empty{}",
-                k.name(),
-                st.note
-                    .clone()
-                    .map(|n| format!(": {n}"))
-                    .unwrap_or_default()
-            );
-        }
-        Ok((text, files))
+        Ok((if a.json { to_text(&model) } else { query_text(&model) }, files))
     })??;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;

@@ -3,12 +3,13 @@
 use super::{energy_report, maps_report, radius_warnings, Bars};
 use crate::cli::RenderArgs;
 use crate::error::Result;
+use crate::method::render_frame_with;
 use crate::output::{check_output, encode_image, write_atomic};
 use crate::photon::{build_maps, BuildOptions};
 use crate::progress::Progress;
 use crate::record::GatherCounts;
 use crate::render::sppm::{render_sppm, SppmOptions};
-use crate::render::{render_frame_with, Context};
+use crate::render::Context;
 use crate::settings::Method;
 use std::time::Instant;
 

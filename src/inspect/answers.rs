@@ -1,21 +1,27 @@
-//! The debugger's answers exactly as the command line prints them in JSON: one function
-//! per question (`explain`, `trace`, `query`), called by both the `photonscope`
-//! subcommands and the browser debugger (`photonscope serve`), so that the two cannot
-//! drift apart — the server's API returns the very bytes the command prints.
+//! The debugger's answers: one function per question (`explain`, `trace`, `query`)
+//! that checks the question against the run and builds its model, called by both the
+//! `photonscope` subcommands and the browser debugger (`photonscope serve`), so that
+//! the server's API returns the very bytes the command prints with `--json`.
 //!
 //! Each function first checks its question against the run (pixel inside the image,
 //! photon inside the pass) with the same message the command line gives.
 
-use super::dump::settings_json;
-use super::explain::{explain_pixel, to_json as explain_to_json};
-use super::json;
+use super::explain::{answer as explain_model, explain_pixel, ExplainAnswer};
 use super::pixel_gather::PixelGatherRecorder;
-use super::query::{run_query_in_order, to_json as query_to_json, Query, SearchOrder};
+use super::query::{
+    answer as query_model, run_query_in_order, sppm_answer, Query, QueryAnswer, SearchOrder,
+};
 use super::text::Names;
-use super::trace::{life_json, range_json, resolve_photon, trace_one, trace_range, PhotonRef};
+use super::trace::{
+    life_answer, range_answer, resolve_photon, trace_one, trace_range, PhotonRef, RangeAnswer,
+    TraceAnswer,
+};
+use super::values::to_text;
 use crate::error::{Error, Result};
+use crate::method::{self, Renders};
 use crate::photon::{MapKind, MapStage, PhotonMaps, Use};
-use crate::render::{render_pixel, Context, PixelAnomalies, Scratch};
+use crate::render::{Context, PixelAnomalies, Scratch};
+use crate::scene::Scene;
 use crate::settings::Settings;
 use glam::Vec3;
 
@@ -33,26 +39,34 @@ pub fn check_pixel(settings: &Settings, (x, y): (u32, u32)) -> Result<()> {
 /// Checks a pixel and a sample index of it.
 pub fn check_explain(settings: &Settings, pixel: (u32, u32), sample: u32) -> Result<()> {
     check_pixel(settings, pixel)?;
-    if sample >= settings.render.spp {
+    let samples = match method::info(settings.render.method).renders {
+        Renders::PerRay => settings.render.spp,
+        Renders::PerFrame => settings.sppm.iterations,
+    };
+    if sample >= samples {
+        let what = match method::info(settings.render.method).renders {
+            Renders::PerRay => "samples per pixel",
+            Renders::PerFrame => "iterations",
+        };
         return Err(Error::input(format!(
-            "--sample {} is not below the {} samples per pixel",
-            sample, settings.render.spp
+            "--sample {sample} is not below the {samples} {what}"
         )));
     }
     Ok(())
 }
 
-/// `photonscope explain --json`: pixel `pixel`, sample `sample`, as JSON text.
-pub fn explain_json(ctx: &Context, pixel: (u32, u32), sample: u32) -> Result<String> {
+/// `photonscope explain`: the model of pixel `pixel`, sample `sample`.
+pub fn explain_answer(ctx: &Context, pixel: (u32, u32), sample: u32) -> Result<ExplainAnswer> {
     check_explain(ctx.settings, pixel, sample)?;
     let e = explain_pixel(ctx, pixel.0, pixel.1);
+    crate::interrupt::check()?;
     let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
-    Ok(json::to_text(&explain_to_json(
-        &e,
-        sample as usize,
-        &names,
-        settings_json(ctx.settings),
-    )))
+    Ok(explain_model(ctx, &e, sample as usize, &names))
+}
+
+/// `photonscope explain --json`: pixel `pixel`, sample `sample`, as JSON text.
+pub fn explain_json(ctx: &Context, pixel: (u32, u32), sample: u32) -> Result<String> {
+    Ok(to_text(&explain_answer(ctx, pixel, sample)?))
 }
 
 /// One map's stage.
@@ -105,40 +119,61 @@ pub fn check_trace(maps: &PhotonMaps, k: MapKind, what: TraceWhat) -> Result<()>
     }
 }
 
-/// `photonscope trace --json` of map `k`'s pass, as JSON text.
-pub fn trace_json(ctx: &Context, k: MapKind, what: TraceWhat) -> Result<String> {
-    check_trace(ctx.maps, k, what)?;
-    let st = stage(ctx.maps, k);
-    let seed = ctx.settings.photons.seed;
+/// `trace`'s answer: one photon's life, or a range's accounting.
+pub enum TraceReply {
+    /// One photon.
+    Life(TraceAnswer),
+    /// A range.
+    Range(RangeAnswer),
+}
+
+/// `photonscope trace` of map `k`'s pass: the model of its answer. It reads only the
+/// scene, the settings and the maps' passes (no eye pass, no cache).
+pub fn trace_answer(
+    scene: &Scene,
+    settings: &Settings,
+    maps: &PhotonMaps,
+    k: MapKind,
+    what: TraceWhat,
+) -> Result<TraceReply> {
+    check_trace(maps, k, what)?;
+    let st = stage(maps, k);
+    let seed = settings.photons.seed;
     Ok(match what {
         TraceWhat::Range(lo, hi) => {
-            json::to_text(&range_json(&trace_range(ctx.scene, &st.pass, lo, hi, seed)))
+            TraceReply::Range(range_answer(&trace_range(scene, &st.pass, lo, hi, seed)))
         }
         w => {
             let r = w.photon_ref().unwrap_or(PhotonRef::Emission(0));
-            let (id, _) = resolve_photon(st, r).map_err(Error::input)?;
-            let life = trace_one(ctx.scene, &st.pass, id, seed);
-            let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
-            json::to_text(&life_json(&life, &names))
+            let (id, how) = resolve_photon(st, r).map_err(Error::input)?;
+            let life = trace_one(scene, &st.pass, id, seed);
+            let names = Names::for_run(scene, maps, settings);
+            TraceReply::Life(life_answer(&life, scene, &names, how))
         }
     })
+}
+
+/// `photonscope trace --json` of map `k`'s pass, as JSON text.
+pub fn trace_json(ctx: &Context, k: MapKind, what: TraceWhat) -> Result<String> {
+    Ok(
+        match trace_answer(ctx.scene, ctx.settings, ctx.maps, k, what)? {
+            TraceReply::Life(a) => to_text(&a),
+            TraceReply::Range(a) => to_text(&a),
+        },
+    )
 }
 
 /// Where `query` searches.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum QueryAt {
-    /// At this pixel's diffuse hit, exactly as the renderer's gather there.
+    /// At this pixel, exactly as the method's own search there.
     Pixel(u32, u32),
     /// At a point, optionally with the surface normal photons are tested against.
     Point(Vec3, Option<Vec3>),
 }
 
-/// Runs `query`'s recorded search in map `k`, in the renderer's order.
-pub fn search(ctx: &Context, k: MapKind, at: QueryAt) -> Result<Query> {
-    search_in_order(ctx, k, at, SearchOrder::Renderer)
-}
-
-/// Runs `query`'s recorded search in map `k`, in `order`.
+/// Runs `query`'s recorded kd-tree search in map `k`, in `order` (`None` under a
+/// per-frame method at a pixel, whose search is not a kd-tree's: see [`query_answer`]).
 pub fn search_in_order(
     ctx: &Context,
     k: MapKind,
@@ -153,7 +188,7 @@ pub fn search_in_order(
         QueryAt::Pixel(x, y) => {
             check_pixel(ctx.settings, (x, y))?;
             let mut rec = PixelGatherRecorder::default();
-            render_pixel(
+            crate::method::render_pixel(
                 ctx,
                 x,
                 y,
@@ -182,20 +217,31 @@ pub fn search_in_order(
     ))
 }
 
-/// `photonscope query --json` in map `k`, as JSON text.
-pub fn query_json(ctx: &Context, k: MapKind, at: QueryAt) -> Result<String> {
-    query_json_in_order(ctx, k, at, SearchOrder::Renderer)
-}
-
-/// `photonscope query --json --order ORDER` in map `k`, as JSON text (its `steps` are
-/// the search step by step, what `query --steps` draws).
-pub fn query_json_in_order(
+/// `photonscope query`: the model of the search, and the recorded kd-tree search it was
+/// made from (for the step pictures; `None` for SPPM's own search at a pixel).
+pub fn query_answer(
     ctx: &Context,
     k: MapKind,
     at: QueryAt,
     order: SearchOrder,
-) -> Result<String> {
+) -> Result<(QueryAnswer, Option<Query>)> {
+    let method = ctx.settings.render.method;
+    if let (QueryAt::Pixel(x, y), Renders::PerFrame) = (at, method::info(method).renders) {
+        check_pixel(ctx.settings, (x, y))?;
+        let fs = method::frame_search(ctx, x, y).ok_or_else(|| {
+            Error::input(format!(
+                "pixel {x},{y}: no SPPM iteration left a visible point there, so SPPM makes no search at it"
+            ))
+        })?;
+        return Ok((sppm_answer(ctx, &fs), None));
+    }
     let q = search_in_order(ctx, k, at, order)?;
     let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
-    Ok(json::to_text(&query_to_json(&q, &names)))
+    let a = query_model(&q, stage(ctx.maps, k), &names, method.name());
+    Ok((a, Some(q)))
+}
+
+/// `photonscope query --json --order ORDER` in map `k`, as JSON text.
+pub fn query_json(ctx: &Context, k: MapKind, at: QueryAt, order: SearchOrder) -> Result<String> {
+    Ok(to_text(&query_answer(ctx, k, at, order)?.0))
 }

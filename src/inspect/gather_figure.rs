@@ -16,11 +16,13 @@ use super::figure::{
     encode_set, okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, WHITE,
 };
 use super::json::{obj, rgb};
-use super::text::{c3, ordinal, plural, sig};
+use super::text::{ordinal, plural, sig};
 use crate::error::Result;
+use crate::inspect::gather::Formula;
+use crate::method::render_pixel;
 use crate::photon::{admit, GatherParams, MapKind, NearestHeap, NoSearchRecord, PhotonMap, Reject};
 use crate::record::{Bound, Event, GatherRecord};
-use crate::render::{linear_to_srgb8, render_pixel, Context, PixelAnomalies, Scratch};
+use crate::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
 use glam::Vec3;
 use rayon::prelude::*;
 use serde_json::Value;
@@ -514,43 +516,11 @@ fn describe(
 
 /// The estimate's arithmetic, one step a line, for the space under the inset.
 fn arithmetic(g: &GatherRecord) -> Vec<String> {
-    let mut v = vec![
-        format!("n = {}, found {}", g.n_wanted, g.found),
-        format!("Σ f_r·Φ_p·w = {}", c3(g.sum)),
-        format!(
-            "π r² = π × {}² = {}",
-            sig(g.r as f64),
-            sig((PI * g.r * g.r) as f64)
-        ),
-    ];
-    if g.estimator_factor != 1.0 {
-        v.push(format!("× (n−1)/n = {}", sig(g.estimator_factor as f64)));
-    }
-    if g.filter_norm != 1.0 {
-        v.push(format!(
-            "× filter normalisation {}",
-            sig(g.filter_norm as f64)
-        ));
-    }
-    v.push("L = Σ f_r·Φ_p·w / (π r²) =".to_string());
-    v.push(format!("   {}", c3(g.estimate)));
-    v
+    Formula::of(g).lines
 }
 
-/// Jensen's equation 7.6 with this estimate's numbers, every factor included.
+/// Jensen's equation 7.6 with this estimate's numbers, every factor included: the
+/// gather model's formula.
 pub fn formula(g: &GatherRecord) -> String {
-    let mut factor = String::new();
-    if g.estimator_factor != 1.0 {
-        factor.push_str(&format!(" × (n−1)/n = {}", sig(g.estimator_factor as f64)));
-    }
-    if g.filter_norm != 1.0 {
-        factor.push_str(&format!(" × filter {}", sig(g.filter_norm as f64)));
-    }
-    format!(
-        "L = Σ f_r·Φ_p·w / (π r²){} = {} / (π × {}²){factor} = {}",
-        if factor.is_empty() { "" } else { " × c" },
-        c3(g.sum),
-        sig(g.r as f64),
-        c3(g.estimate)
-    )
+    Formula::of(g).text
 }

@@ -1,18 +1,26 @@
 //! The debugger's views, above the pipeline: dumps (JSON), figures (tiny-skia) and the
-//! explain / trace / query explanations. They read the pipeline's values and the events
-//! recorded through [`crate::record`]; nothing below this module imports it.
+//! explain / trace / query explanations. Each question has a model (plain serde types
+//! that carry every number and sentence shown) and renderings of it; they read the
+//! pipeline's values and the events recorded through [`crate::record`]; nothing below
+//! this module imports it.
 
 pub mod answers;
 pub mod dump;
 pub mod explain;
 pub mod figure;
+pub mod gather;
 pub mod gather_figure;
 pub mod json;
 pub mod pixel_gather;
 pub mod query;
-pub mod query_figure;
 pub mod sppm;
 pub mod text;
 pub mod trace;
+pub mod values;
 
 pub use figure::canvas;
+
+/// The version of every JSON the debugger writes (dumps, explain, trace, query, the
+/// server's API). It goes up with every incompatible change; docs/schema/ holds the
+/// schema of each.
+pub const SCHEMA_VERSION: u32 = 2;

@@ -12,7 +12,8 @@ use super::figure::{
     WHITE,
 };
 use super::json::{num, obj, rgb, to_text};
-use super::text::{c3, sig};
+use super::text::sig;
+use super::values::{c3, d3, sum3, t3, Num, Num3};
 use crate::error::{Error, Result};
 use crate::render::sppm::{IterationStats, PixelStep, Snapshot, SppmRun};
 use crate::render::Frame;
@@ -481,55 +482,89 @@ fn fitted_slope(pts: &[(f64, f64, f64)]) -> Option<f64> {
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
-/// explain's table of one pixel over the iterations: what each iteration gathered
-/// and the statistics after its update. At most about `rows` rows: beyond that every
-/// k-th iteration is shown, and always the last.
-pub fn pixel_table(steps: &[PixelStep], rows: usize) -> String {
-    let mut out = String::new();
-    out.push_str("sppm: this pixel over the iterations (Hachisuka and Jensen 2009):\n");
-    out.push_str("  N_{i+1} = N_i + α M_i,  R_{i+1} = R_i √((N_i + α M_i)/(N_i + M_i)),  τ_{i+1} = (τ_i + Φ_i) R_{i+1}²/R_i²,  L = direct/i + τ/(π R² i)\n");
-    out.push_str("  iter  visible  R_i (gathered within)    M_i  Φ_i (mean of RGB)      N_{i+1}    R_{i+1}   τ_{i+1} (mean)  L (RGB)\n");
-    let k = steps.len().div_ceil(rows.max(1)).max(1);
-    for (j, s) in steps.iter().enumerate() {
-        if j % k != 0 && j + 1 != steps.len() {
-            continue;
-        }
-        out.push_str(&format!(
-            "  {:>4}  {:<7}  {:>21}  {:>5}  {:>17}  {:>11}  {:>9}  {:>14}  {}\n",
-            s.iteration,
-            if s.visible { "yes" } else { "no" },
-            sig(s.r_gather as f64),
-            s.gathered.m,
-            sig(s.gathered.phi.element_sum() / 3.0),
-            sig(s.after.n),
-            sig(s.after.r as f64),
-            sig(s.after.tau.element_sum() / 3.0),
-            c3(s.radiance)
-        ));
-    }
-    out
+/// One iteration of one SPPM pixel: what it gathered and its statistics after the
+/// update (Hachisuka and Jensen 2009).
+#[derive(Clone, Debug, serde::Serialize, schemars::JsonSchema)]
+pub struct SppmIterationView {
+    /// Iterations done (1-based).
+    pub iteration: u32,
+    /// Whether this iteration's eye path left a visible point.
+    pub visible: bool,
+    /// The radius R_i this iteration gathered within.
+    pub r_gather: Num,
+    /// Photons gathered, M_i.
+    pub m: u32,
+    /// Their flux Φ_i.
+    pub phi: Num3,
+    /// N_{i+1}.
+    pub n: Num,
+    /// R_{i+1}.
+    pub r: Num,
+    /// τ_{i+1}.
+    pub tau: Num3,
+    /// The pixel's radiance after the update.
+    pub radiance: Num3,
 }
 
-/// The same steps as JSON, one record per iteration.
-pub fn pixel_json(steps: &[PixelStep]) -> Value {
-    Value::Array(
-        steps
-            .iter()
-            .map(|s| {
-                obj([
-                    ("iteration", Value::from(s.iteration)),
-                    ("visible", Value::from(s.visible)),
-                    ("r_gather", num(s.r_gather as f64)),
-                    ("m", Value::from(s.gathered.m)),
-                    ("phi", rgb(s.gathered.phi.as_vec3())),
-                    ("n", num(s.after.n)),
-                    ("r", num(s.after.r as f64)),
-                    ("tau", rgb(s.after.tau.as_vec3())),
-                    ("radiance", rgb(s.radiance)),
-                ])
-            })
-            .collect(),
-    )
+/// One SPPM pixel over its iterations (explain under `--method sppm`).
+#[derive(Clone, Debug, serde::Serialize, schemars::JsonSchema)]
+pub struct SppmPixelView {
+    /// The update rules, in one line.
+    pub formula: String,
+    /// Every iteration.
+    pub iterations: Vec<SppmIterationView>,
+}
+
+impl SppmPixelView {
+    /// The view of a pixel's steps.
+    pub fn of(steps: &[PixelStep]) -> Self {
+        SppmPixelView {
+            formula: "N_{i+1} = N_i + α M_i,  R_{i+1} = R_i √((N_i + α M_i)/(N_i + M_i)),  τ_{i+1} = (τ_i + Φ_i) R_{i+1}²/R_i²,  L = direct/i + τ/(π R² i)".to_string(),
+            iterations: steps
+                .iter()
+                .map(|s| SppmIterationView {
+                    iteration: s.iteration,
+                    visible: s.visible,
+                    r_gather: Num::new(s.r_gather),
+                    m: s.gathered.m,
+                    phi: d3(s.gathered.phi),
+                    n: Num::new(s.after.n),
+                    r: Num::new(s.after.r),
+                    tau: d3(s.after.tau),
+                    radiance: c3(s.radiance),
+                })
+                .collect(),
+        }
+    }
+
+    /// explain's table of the pixel over the iterations. At most about `rows` rows:
+    /// beyond that every k-th iteration is shown, and always the last.
+    pub fn table(&self, rows: usize) -> String {
+        let mut out = String::new();
+        out.push_str("sppm: this pixel over the iterations (Hachisuka and Jensen 2009):\n");
+        out.push_str(&format!("  {}\n", self.formula));
+        out.push_str("  iter  visible  R_i (gathered within)    M_i  Φ_i (mean of RGB)      N_{i+1}    R_{i+1}   τ_{i+1} (mean)  L (RGB)\n");
+        let steps = &self.iterations;
+        let k = steps.len().div_ceil(rows.max(1)).max(1);
+        for (j, s) in steps.iter().enumerate() {
+            if j % k != 0 && j + 1 != steps.len() {
+                continue;
+            }
+            out.push_str(&format!(
+                "  {:>4}  {:<7}  {:>21}  {:>5}  {:>17}  {:>11}  {:>9}  {:>14}  {}\n",
+                s.iteration,
+                if s.visible { "yes" } else { "no" },
+                s.r_gather.to_string(),
+                s.m,
+                sig(sum3(&s.phi) / 3.0),
+                s.n.to_string(),
+                s.r.to_string(),
+                sig(sum3(&s.tau) / 3.0),
+                t3(&s.radiance)
+            ));
+        }
+        out
+    }
 }
 
 /// Every file of an sppm dump, in manifest order: sppm.json and convergence.png, then

@@ -274,7 +274,7 @@ struct Deferred {
 
 /// Depth of heap node `i` (the root is 0).
 #[inline]
-fn depth_of(i: usize) -> u32 {
+pub fn depth_of(i: usize) -> u32 {
     usize::BITS - (i + 1).leading_zeros() - 1
 }
 

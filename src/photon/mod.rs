@@ -16,8 +16,8 @@ pub use estimate::{
 };
 pub use irradiance::{IrradianceMap, IRRADIANCE_STRIDE};
 pub use kdtree::{
-    left_subtree_size, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo, PhotonMap,
-    Reject, SearchRecorder,
+    depth_of, left_subtree_size, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo,
+    PhotonMap, Reject, SearchRecorder,
 };
 pub use stored::{decode_rgbe, encode_rgbe, Photon, LEAF};
 pub use trace::{

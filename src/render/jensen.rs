@@ -21,7 +21,7 @@ use glam::Vec3;
 pub const SPLIT_DEPTH: u32 = 2;
 
 /// Radiance arriving along eye ray `ray` after `depth` specular bounces.
-pub(super) fn eye_radiance<R: Recorder>(
+pub(crate) fn eye_radiance<R: Recorder>(
     ctx: &Context,
     ray: &Ray,
     depth: u32,

@@ -2,14 +2,14 @@
 //!
 //! Each pixel sample has its own random stream (seed, pixel, sample) and pixels are
 //! computed independently, so a frame is byte-identical with any number of threads.
-//! [`render_pixel`] is the one function that says what a pixel is; `render` calls it
-//! for every pixel and `explain` for one, with a recorder attached.
+//! `crate::method::render_pixel` is the one function that says what a pixel is;
+//! `render` calls it for every pixel and `explain` for one, with a recorder attached.
 
 pub mod cache;
 mod direct;
 mod film;
-mod jensen;
-mod pathtrace;
+pub(crate) mod jensen;
+pub(crate) mod pathtrace;
 pub mod sppm;
 
 pub use cache::IrradianceCache;
@@ -21,8 +21,7 @@ use crate::geometry::{Normals, SurfaceHit};
 use crate::material::Rgb;
 use crate::photon::{caustic_params, global_params, GatherParams, NearestHeap, PhotonMaps, Use};
 use crate::progress::{Progress, Silent};
-use crate::record::{Event, NoRecord, Recorder};
-use crate::rng::{Sampler, Stream};
+use crate::record::{Event, Recorder};
 use crate::scene::Scene;
 use crate::settings::{Method, Settings};
 use rayon::prelude::*;
@@ -39,8 +38,9 @@ pub struct Context<'a> {
     pub caustic: GatherParams,
     /// Gather settings of the global estimate (indirect only for jensen, all for seed).
     pub global: GatherParams,
-    /// The irradiance cache, when final gathering uses one.
-    pub cache: Option<IrradianceCache>,
+    /// The irradiance cache, when final gathering uses one: placed for this context,
+    /// or borrowed from a run that placed it (serve answers every question from one).
+    pub cache: Option<std::borrow::Cow<'a, IrradianceCache>>,
     /// Time spent placing the cache's records.
     pub cache_time: std::time::Duration,
 }
@@ -52,6 +52,36 @@ impl<'a> Context<'a> {
         Self::with_progress(scene, settings, maps, &Silent)
     }
 
+    /// The context without an irradiance cache: for what reads none (`query`, the
+    /// stage dumps' second pass). Final gathering, where the settings ask for it, is then
+    /// made uncached at each point.
+    pub fn without_cache(scene: &'a Scene, settings: &'a Settings, maps: &'a PhotonMaps) -> Self {
+        Self::with_cache(scene, settings, maps, None)
+    }
+
+    /// The context with `cache` already placed (serve keeps a run's cache and answers
+    /// every question from it instead of placing it again).
+    pub fn with_cache(
+        scene: &'a Scene,
+        settings: &'a Settings,
+        maps: &'a PhotonMaps,
+        cache: Option<&'a IrradianceCache>,
+    ) -> Self {
+        let use_photons = match settings.render.method {
+            Method::Jensen => Use::IndirectOnly,
+            _ => Use::All,
+        };
+        Context {
+            scene,
+            settings,
+            maps,
+            caustic: caustic_params(settings),
+            global: global_params(settings, use_photons),
+            cache: cache.map(std::borrow::Cow::Borrowed),
+            cache_time: std::time::Duration::ZERO,
+        }
+    }
+
     /// [`Context::new`], reporting the cache's placement to `progress`.
     pub fn with_progress(
         scene: &'a Scene,
@@ -59,22 +89,10 @@ impl<'a> Context<'a> {
         maps: &'a PhotonMaps,
         progress: &dyn Progress,
     ) -> Self {
-        let use_photons = match settings.render.method {
-            Method::Jensen => Use::IndirectOnly,
-            _ => Use::All,
-        };
-        let mut ctx = Context {
-            scene,
-            settings,
-            maps,
-            caustic: caustic_params(settings),
-            global: global_params(settings, use_photons),
-            cache: None,
-            cache_time: std::time::Duration::ZERO,
-        };
+        let mut ctx = Self::with_cache(scene, settings, maps, None);
         if ctx.uses_cache() {
             let t = std::time::Instant::now();
-            ctx.cache = Some(cache::build_cache(&ctx, progress));
+            ctx.cache = Some(std::borrow::Cow::Owned(cache::build_cache(&ctx, progress)));
             ctx.cache_time = t.elapsed();
         }
         ctx
@@ -97,104 +115,18 @@ pub struct Scratch {
     pub heap: NearestHeap,
 }
 
-/// The radiance of sample `sample` of pixel (`x`, `y`).
-pub fn render_sample<R: Recorder>(
-    ctx: &Context,
-    x: u32,
-    y: u32,
-    sample: u32,
-    scratch: &mut Scratch,
-    rec: &mut R,
-) -> Rgb {
-    let r = &ctx.settings.render;
-    if r.method == Method::Sppm {
-        // One SPPM eye path (iteration `sample`): the light it finds without photons.
-        // The photons' part needs every pixel's statistics: see `sppm::render_sppm`.
-        return sppm::trace_visible(ctx.scene, ctx.settings, x, y, sample, rec).0;
-    }
-    let pixel = y as u64 * r.width as u64 + x as u64;
-    let mut s = Sampler::new(
-        ctx.settings.photons.seed,
-        Stream::Pixel,
-        pixel,
-        sample as u64,
-    );
-    // One sample goes through the pixel centre; more are jittered over the pixel.
-    let (jx, jy) = if r.spp == 1 { (0.5, 0.5) } else { s.next_2d() };
-    let ray = ctx
-        .scene
-        .camera
-        .ray(x as f32 + jx, y as f32 + jy, r.width, r.height);
-    if R::ENABLED {
-        rec.record(Event::CameraRay { x, y, sample, ray });
-    }
-    let l = match r.method {
-        Method::Jensen | Method::Seed => jensen::eye_radiance(ctx, &ray, 0, &mut s, scratch, rec),
-        Method::Pathtrace => pathtrace::radiance(ctx, &ray, &mut s, rec),
-        // Returned above; no SPPM sample is traced here.
-        Method::Sppm => Rgb::ZERO,
-    };
-    if R::ENABLED {
-        rec.record(Event::Sample {
-            sample,
-            radiance: l,
-        });
-    }
-    l
-}
-
-/// The radiance of pixel (`x`, `y`): the mean of its samples, as written to a float
-/// image. Samples that are not finite or negative are counted in `anomalies` and
-/// count as black.
-pub fn render_pixel<R: Recorder>(
-    ctx: &Context,
-    x: u32,
-    y: u32,
-    scratch: &mut Scratch,
-    anomalies: &mut PixelAnomalies,
-    rec: &mut R,
-) -> Rgb {
-    let spp = ctx.settings.render.spp;
-    let mut sum = Rgb::ZERO;
-    for k in 0..spp {
-        let l = render_sample(ctx, x, y, k, scratch, rec);
-        if l.is_finite() && l.min_element() >= 0.0 {
-            sum += l;
-        } else {
-            anomalies.note(x, y, k);
-        }
-    }
-    sum / spp as f32
-}
-
-/// Renders the whole frame in parallel, row by row (for sppm: all its iterations).
-pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
-    if ctx.settings.render.method == Method::Sppm {
-        let opts = sppm::SppmOptions::default();
-        return sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress).frame;
-    }
-    render_frame_with(ctx, || NoRecord, progress).0
-}
-
-/// Renders the whole frame with a fresh recorder from `make` for every pixel, and
-/// returns the recorders in pixel order (row-major from the top-left).
-pub fn render_frame_with<R: Recorder + Send>(
-    ctx: &Context,
-    make: impl Fn() -> R + Sync,
-    progress: &dyn Progress,
-) -> (Frame, Vec<R>) {
-    render_frame_map(ctx, make, |r| r, progress)
-}
-
-/// Renders the whole frame with a fresh recorder from `make` for every pixel, and
-/// returns what `keep` makes of each pixel's recorder, in pixel order. `keep` runs
-/// as soon as the pixel is done, so only what it keeps is held for the whole frame.
-/// Rows left after a cancel or Ctrl-C are skipped (black, with fresh recorders): the
-/// caller checks [`crate::interrupt::check`] and discards the frame.
-pub fn render_frame_map<R: Recorder + Send, T: Send>(
+/// The eye pass's driver: every pixel of the frame through `pixel` in parallel, row by
+/// row, with a fresh recorder from `make` for each, keeping what `keep` makes of it, in
+/// pixel order (row-major from the top-left). `keep` runs as soon as the pixel is done,
+/// so only what it keeps is held for the whole frame. Rows left after a cancel or
+/// Ctrl-C are skipped (black, with fresh recorders): the caller checks
+/// [`crate::interrupt::check`] and discards the frame. What a pixel is, per method, is
+/// `crate::method::render_pixel`.
+pub fn render_rows<R: Recorder + Send, T: Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     keep: impl Fn(R) -> T + Sync,
+    pixel: impl Fn(&Context, u32, u32, &mut Scratch, &mut PixelAnomalies, &mut R) -> Rgb + Sync,
     progress: &dyn Progress,
 ) -> (Frame, Vec<T>) {
     let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
@@ -216,7 +148,7 @@ pub fn render_frame_map<R: Recorder + Send, T: Send>(
             let row = (0..w)
                 .map(|x| {
                     let mut rec = make();
-                    let l = render_pixel(ctx, x, y, scratch, &mut anomalies, &mut rec);
+                    let l = pixel(ctx, x, y, scratch, &mut anomalies, &mut rec);
                     recs.push(keep(rec));
                     l
                 })

@@ -19,7 +19,7 @@ use crate::sampling::{cosine_hemisphere, Frame};
 pub const ROULETTE_AFTER: u32 = 3;
 
 /// Radiance along eye ray `ray`.
-pub(super) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, rec: &mut R) -> Rgb {
+pub(crate) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, rec: &mut R) -> Rgb {
     let scene = ctx.scene;
     let mut l = Rgb::ZERO;
     let mut beta = Rgb::ONE;

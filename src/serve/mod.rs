@@ -10,6 +10,7 @@
 //! refuses foreign Host headers, serves only its embedded page and its API, bounds
 //! request bodies, and refuses a run that would not fit in memory before it starts.
 
+pub mod api;
 mod form;
 mod guard;
 mod memory;

@@ -5,15 +5,15 @@
 
 use super::session::Finished;
 use crate::error::{Error, Result};
-use crate::inspect::answers::{search, stage, QueryAt};
+use crate::inspect::answers::{search_in_order, stage, QueryAt};
 use crate::inspect::canvas::{Canvas, Color, WHITE};
 use crate::inspect::dump::{view_figure, DumpOptions, Stages};
 use crate::inspect::explain::explain_pixel;
-use crate::inspect::query_figure::step_figure;
+use crate::inspect::query::figure::step_figure;
+use crate::inspect::query::SearchOrder;
 use crate::inspect::trace::trace_one;
 use crate::photon::MapKind;
 use crate::record::{Decision, Event};
-use crate::render::Context;
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -113,7 +113,7 @@ fn circle(f: &Finished, p: Vec3, n: Vec3, r: f32) -> Option<Vec<(f32, f32)>> {
 /// on black for the page, which shows the legend beside the picture.
 pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Vec<u8>> {
     let run = &f.run;
-    let ctx = Context::new(run.scene, run.settings, &run.maps);
+    let ctx = f.context();
     let e = explain_pixel(&ctx, x, y);
     let mut c = marks_canvas(f, legend)?;
     let s = f.view.scale() as f32;
@@ -283,6 +283,7 @@ pub fn search_step(
     (x, y): (u32, u32),
     k: usize,
     plane: &str,
+    order: SearchOrder,
 ) -> Result<Vec<u8>> {
     let axes = match plane {
         "xy" => (0, 1),
@@ -295,7 +296,7 @@ pub fn search_step(
         }
     };
     let run = &f.run;
-    let ctx = Context::new(run.scene, run.settings, &run.maps);
-    let q = search(&ctx, map, QueryAt::Pixel(x, y))?;
+    let ctx = f.context();
+    let q = search_in_order(&ctx, map, QueryAt::Pixel(x, y), order)?;
     step_figure(&q, stage(&run.maps, map), &run.scene_name(), k, axes)?.png()
 }

@@ -4,15 +4,17 @@
 //! second implementation of any stage. No route reads a file: the page is compiled in
 //! and the scene is the one given on the command line.
 
+use super::api::{InfoAnswer, RefusedFields, Started, StatusAnswer};
 use super::form;
 use super::overlay::{self, MAX_DEPTH, VIEW_PICTURES};
 use super::page;
 use super::session::{Finished, Session};
 use crate::error::Error;
 use crate::inspect::answers::{explain_json, query_json, trace_json, QueryAt, TraceWhat};
-use crate::inspect::json::{num, obj};
+use crate::inspect::json::obj;
+use crate::inspect::query::SearchOrder;
+use crate::inspect::values::to_text;
 use crate::photon::MapKind;
-use crate::render::Context;
 use axum::body::{Body, Bytes};
 use axum::extract::{Query, State};
 use axum::http::{header, StatusCode};
@@ -147,92 +149,12 @@ async fn blocking<T: Send + 'static>(
         .map_err(|e| Refusal(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))
 }
 
-fn run_json(f: &Finished) -> Value {
-    let st = f.run.settings;
-    let (p, r) = (&st.photons, &st.render);
-    let values = obj([
-        ("photons", Value::from(p.global)),
-        ("caustic_photons", Value::from(p.caustic)),
-        ("gather", Value::from(p.gather)),
-        ("radius", Value::from(p.max_radius.to_string())),
-        ("method", Value::from(r.method.name())),
-        ("final_gather", Value::from(p.final_gather)),
-        ("estimator", Value::from(p.estimator.name())),
-        ("filter", Value::from(p.filter.name())),
-        ("width", Value::from(r.width)),
-        ("height", Value::from(r.height)),
-        ("spp", Value::from(r.spp)),
-    ]);
-    let timings: Vec<Value> = f
-        .timings
-        .iter()
-        .map(|(n, t)| obj([("stage", Value::from(*n)), ("seconds", num(*t))]))
-        .collect();
-    obj([
-        ("id", Value::from(f.id)),
-        ("width", Value::from(f.run.frame.width)),
-        ("height", Value::from(f.run.frame.height)),
-        ("overlay_scale", Value::from(f.view.scale())),
-        ("exposure", num(r.exposure as f64)),
-        ("flags", Value::from(f.flags.to_flags())),
-        ("settings", values),
-        ("timings", Value::Array(timings)),
-        ("global_stored", Value::from(f.run.maps.global.stored)),
-        ("caustic_stored", Value::from(f.run.maps.caustic.stored)),
-    ])
-}
-
 async fn info(State(s): State<Arc<Session>>) -> Answer {
-    let runs = [s.current(), s.previous()].map(|f| f.as_deref().map_or(Value::Null, run_json));
-    let [current, previous] = runs;
-    let v = obj([
-        ("scene", Value::from(s.base.scene.display().to_string())),
-        ("current", current),
-        ("previous", previous),
-        (
-            "fields",
-            Value::Array(form::FIELDS.iter().map(|(n, _)| Value::from(*n)).collect()),
-        ),
-        (
-            "overlays",
-            Value::Array(VIEW_PICTURES.iter().map(|n| Value::from(*n)).collect()),
-        ),
-        (
-            "max_depth",
-            Value::from(crate::inspect::dump::kdtree_levels_drawn()),
-        ),
-    ]);
-    Ok(json_text(crate::inspect::json::to_text(&v)))
+    Ok(json_text(to_text(&InfoAnswer::of(&s))))
 }
 
 async fn status(State(s): State<Arc<Session>>) -> Answer {
-    let job = match s.job() {
-        None => Value::Null,
-        Some(j) => {
-            let (stage, done, total, secs) = j.status();
-            let (state, error) = match &*j.outcome.lock().unwrap() {
-                None => ("running", String::new()),
-                Some(Ok(())) => ("done", String::new()),
-                Some(Err(e)) => ("stopped", e.clone()),
-            };
-            obj([
-                ("id", Value::from(j.id)),
-                ("state", Value::from(state)),
-                ("stage", Value::from(stage)),
-                ("done", Value::from(done)),
-                ("total", Value::from(total)),
-                ("seconds", num(secs)),
-                ("error", Value::from(error)),
-            ])
-        }
-    };
-    let id = |f: Option<Arc<Finished>>| f.map_or(Value::Null, |f| Value::from(f.id));
-    let v = obj([
-        ("job", job),
-        ("current", id(s.current())),
-        ("previous", id(s.previous())),
-    ]);
-    Ok(json_text(crate::inspect::json::to_text(&v)))
+    Ok(json_text(to_text(&StatusAnswer::of(&s))))
 }
 
 async fn render_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
@@ -289,15 +211,7 @@ async fn explain(State(s): State<Arc<Session>>, p: Params) -> Answer {
     let f = finished(&s, &p)?;
     let xy = pixel(&p)?;
     let sample: u32 = param(&p, "sample", Some(0))?;
-    let text = blocking(&s, move |_| {
-        let run = &f.run;
-        explain_json(
-            &Context::new(run.scene, run.settings, &run.maps),
-            xy,
-            sample,
-        )
-    })
-    .await??;
+    let text = blocking(&s, move |_| explain_json(&f.context(), xy, sample)).await??;
     Ok(json_text(text))
 }
 
@@ -307,12 +221,7 @@ async fn trace(State(s): State<Arc<Session>>, p: Params) -> Answer {
     let id: u32 = param(&p, "photon", None)?;
     let map = map_param(&p)?;
     let text = blocking(&s, move |_| {
-        let run = &f.run;
-        trace_json(
-            &Context::new(run.scene, run.settings, &run.maps),
-            map,
-            TraceWhat::Photon(id),
-        )
+        trace_json(&f.context(), map, TraceWhat::Photon(id))
     })
     .await??;
     Ok(json_text(text))
@@ -323,16 +232,23 @@ async fn query(State(s): State<Arc<Session>>, p: Params) -> Answer {
     let f = finished(&s, &p)?;
     let xy = pixel(&p)?;
     let map = map_param(&p)?;
+    let order = order_param(&p)?;
     let text = blocking(&s, move |_| {
-        let run = &f.run;
-        query_json(
-            &Context::new(run.scene, run.settings, &run.maps),
-            map,
-            QueryAt::Pixel(xy.0, xy.1),
-        )
+        query_json(&f.context(), map, QueryAt::Pixel(xy.0, xy.1), order)
     })
     .await??;
     Ok(json_text(text))
+}
+
+/// `order=renderer|book` (default: the renderer's).
+fn order_param(p: &Params) -> Result<SearchOrder, Refusal> {
+    match p.get("order").map(String::as_str) {
+        None | Some("renderer") => Ok(SearchOrder::Renderer),
+        Some("book") => Ok(SearchOrder::Book),
+        Some(o) => Err(bad(format!(
+            "`order={o}`: the orders are renderer and book"
+        ))),
+    }
 }
 
 fn check_pixel(f: &Finished, xy: (u32, u32)) -> Result<(), Refusal> {
@@ -393,6 +309,7 @@ async fn step_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
     let f = finished(&s, &p)?;
     let xy = pixel(&p)?;
     let map = map_param(&p)?;
+    let order = order_param(&p)?;
     let k: usize = param(&p, "step", Some(0))?;
     let plane = p.get("plane").cloned().unwrap_or_else(|| "xz".into());
     if !["xy", "xz", "yz"].contains(&plane.as_str()) {
@@ -401,7 +318,7 @@ async fn step_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
         )));
     }
     Ok(png(blocking(&s, move |_| {
-        overlay::search_step(&f, map, xy, k, &plane)
+        overlay::search_step(&f, map, xy, k, &plane, order)
     })
     .await??))
 }
@@ -428,27 +345,17 @@ async fn rerender(State(s): State<Arc<Session>>, body: Bytes) -> Answer {
     let flags = match form::apply(&base, &fields) {
         Ok(f) => f,
         Err(errors) => {
-            let errors: serde_json::Map<String, Value> = errors
-                .into_iter()
-                .map(|(k, m)| (k, Value::from(m)))
-                .collect();
-            let v = obj([("errors", Value::Object(errors))]);
-            return Ok((
-                StatusCode::UNPROCESSABLE_ENTITY,
-                json_text(crate::inspect::json::to_text(&v)),
-            )
-                .into_response());
+            let v = RefusedFields {
+                errors: errors.into_iter().collect(),
+            };
+            return Ok((StatusCode::UNPROCESSABLE_ENTITY, json_text(to_text(&v))).into_response());
         }
     };
     let job = s
         .start(flags)
         .map_err(|e| Refusal(StatusCode::UNPROCESSABLE_ENTITY, e.to_string()))?;
-    let v = obj([("job", Value::from(job.id))]);
-    Ok((
-        StatusCode::ACCEPTED,
-        json_text(crate::inspect::json::to_text(&v)),
-    )
-        .into_response())
+    let v = Started { job: job.id };
+    Ok((StatusCode::ACCEPTED, json_text(to_text(&v))).into_response())
 }
 
 /// An embedded file of the page.

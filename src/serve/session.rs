@@ -43,6 +43,19 @@ pub struct Finished {
     pub overlays: OverlayCache,
 }
 
+impl Finished {
+    /// The eye pass's context over this run, with the run's own irradiance cache: every
+    /// question is answered from the run as computed, nothing is placed again.
+    pub fn context(&self) -> crate::render::Context<'_> {
+        crate::render::Context::with_cache(
+            self.run.scene,
+            self.run.settings,
+            &self.run.maps,
+            self.run.cache.as_ref(),
+        )
+    }
+}
+
 /// What a run in progress has done so far; the pipeline reports into it.
 #[derive(Default)]
 pub struct Job {

@@ -24,15 +24,16 @@ pub use view::View;
 use super::pixel_gather::{PixelGather, PixelGatherRecorder};
 use crate::error::Result;
 use crate::inspect::figure::Figure;
+use crate::method::render_frame_map;
 use crate::output::OutputDir;
 use crate::photon::{build_maps, BuildOptions, MapKind, MapStage, PhotonMaps};
 use crate::progress::Progress;
-use crate::render::{render_frame_map, Context, Frame};
+use crate::render::{Context, Frame};
 use crate::scene::Scene;
 use crate::settings::Settings;
 
 /// Version of the dump files' layout, recorded in manifest.json.
-pub const SCHEMA_VERSION: u32 = 1;
+pub use super::SCHEMA_VERSION;
 
 /// Which stages to dump.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -203,7 +204,7 @@ impl<'a> Run<'a> {
         // Only each pixel's best gather is kept, as soon as the pixel is done.
         let (frame, mut pixels) =
             render_frame_map(&ctx, PixelGatherRecorder::default, |r| r.best, progress);
-        let cache = ctx.cache.take();
+        let cache = ctx.cache.take().map(std::borrow::Cow::into_owned);
         drop(ctx);
         let final_gathers = settings.render.method == crate::settings::Method::Jensen
             && settings.photons.final_gather > 0

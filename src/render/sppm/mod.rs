@@ -150,17 +150,36 @@ pub fn gather(
     grid: Option<&PhotonGrid>,
     photons: &[TracedPhoton],
 ) -> IterationGather {
+    gather_observed(scene, vp, r, grid, photons, &mut |_, _, _| {})
+}
+
+/// [`gather`], telling `seen` of every photon it tests: its index, its squared
+/// distance, and `Ok(())` when it is used or the reason it is not (`query` under SPPM).
+pub fn gather_observed(
+    scene: &Scene,
+    vp: &VisiblePoint,
+    r: f32,
+    grid: Option<&PhotonGrid>,
+    photons: &[TracedPhoton],
+    seen: &mut impl FnMut(u32, f32, Result<(), Refusal>),
+) -> IterationGather {
     let r2 = r * r;
     let material = &scene.materials[vp.material as usize];
     let mut found: Vec<u32> = Vec::new();
     let mut test = |i: u32| {
         let ph = &photons[i as usize];
-        if ph.p.distance_squared(vp.p) < r2
-            && ph.wi.dot(vp.n) > 0.0
-            && ph.n.dot(vp.n) >= NORMAL_COS_MIN
-        {
+        let d2 = ph.p.distance_squared(vp.p);
+        let verdict = if d2 >= r2 {
+            Err(Refusal::Outside)
+        } else if ph.wi.dot(vp.n) <= 0.0 {
+            Err(Refusal::Behind)
+        } else if ph.n.dot(vp.n) < NORMAL_COS_MIN {
+            Err(Refusal::Normal)
+        } else {
             found.push(i);
-        }
+            Ok(())
+        };
+        seen(i, d2, verdict);
     };
     match grid {
         Some(g) => g.for_each_near(vp.p, r, &mut test),
@@ -176,6 +195,17 @@ pub fn gather(
         m: found.len() as u32,
         phi: phi * vp.beta.as_dvec3(),
     }
+}
+
+/// Why SPPM's gather does not use a photon it tests.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Refusal {
+    /// Not within the pixel's radius.
+    Outside,
+    /// It arrives from behind the surface.
+    Behind,
+    /// Its surface faces another way.
+    Normal,
 }
 
 /// One pixel's statistics over every iteration, computed for that pixel alone (its

@@ -358,44 +358,47 @@ async function onClick(ev) {
 // ---- the pixel panel -------------------------------------------------------------------
 function card(title, ...children) { return el("div", { class: "card" }, el("h3", {}, title), ...children); }
 
+// Every number and sentence below comes from the explain model (/api/explain is
+// `explain --json`); the page lays them out and computes nothing.
+function lines(text) { return el("div", { class: "mono lines" }, (text || []).map((l) => l.trim()).filter(Boolean).join("\n")); }
+
 function gatherCard(e) {
   const photons = e.photons || [];
-  const area = `π r² = π · ${fmt(e.r)}² = ${fmt(Math.PI * e.r * e.r)}`;
-  const formula = `L = Σ f_r Φ_p w / (π r²) × ${fmt(e.estimator_factor)} / ${fmt(e.filter_norm)}\n  = ${vec(e.sum)} / ${fmt(Math.PI * e.r * e.r)}\n  = ${vec(e.estimate)}   (${area})`;
   const rows = photons.slice(0, 10).map((p) => el("tr", { class: "click", title: "follow this photon", onclick: () => followPhoton(e.map, p.emission) },
-    el("td", {}, p.photon), el("td", {}, p.emission), el("td", {}, short(p.distance)), el("td", {}, svec(p.power)), el("td", {}, svec(p.contribution))));
-  const rej = e.rejected || {};
+    el("td", {}, p.photon), el("td", {}, p.emission), el("td", {}, short(p.distance)), el("td", {}, svec(p.power)), el("td", {}, svec(p.contribution)), el("td", {}, `${short(p.share)}%`)));
+  const rej = e.rejected;
   return card(`${e.map} map estimate`,
-    el("div", {}, `n = ${e.n} wanted, ${e.found} found in r = ${fmt(e.r)} (max ${fmt(e.max_radius)}); stopped by: ${e.bound === "n" ? "n photons" : "the maximum radius"}`),
-    el("div", { class: "muted" }, `refused: ${rej.behind || 0} from behind, ${rej.normal || 0} other surface, ${rej.excluded || 0} not used by this estimate; ${rej.outside_r || 0} pushed out by nearer ones`),
-    el("div", { class: "formula" }, formula),
-    photons.length ? el("table", { class: "data nowrap" }, el("tr", {}, el("th", {}, "photon"), el("th", {}, "emission"), el("th", {}, "d"), el("th", {}, "Φ_p (rgb)"), el("th", {}, "term (rgb)")), ...rows) : "",
+    lines(e.search),
+    el("div", { class: "muted", id: "gather-refused" }, `refused within r: ${rej.behind} from behind, ${rej.normal} other surface, ${rej.excluded} not used by this estimate; ${e.evicted} pushed out by nearer ones`),
+    el("div", { class: "formula", id: "gather-formula" }, (e.formula.lines || []).join("\n")),
+    el("div", { class: "muted mono" }, e.formula.text),
+    photons.length ? el("table", { class: "data nowrap" }, el("tr", {}, el("th", {}, "photon"), el("th", {}, "emission"), el("th", {}, "d"), el("th", {}, "Φ_p (rgb)"), el("th", {}, "term (rgb)"), el("th", {}, "share")), ...rows) : "",
     photons.length > 10 ? el("div", { class: "muted" }, `nearest 10 of ${photons.length} photons used (all are in the JSON); click a row to follow the photon`) : "");
 }
 
-function eventCard(e, shadow) {
+function lookupCard(e) {
+  const recs = e.records || [];
+  return card("irradiance cache lookup", lines(e.text),
+    el("div", { class: "muted mono lines" }, recs.slice(0, 6).map((r) => r.text.trim()).join("\n") + (recs.length > 6 ? `\n… ${recs.length - 6} more records` : "")),
+    el("div", { class: "mono" }, `E = Σ w E_i / Σ w = ${vec(e.irradiance)}`));
+}
+
+function sppmCard(s) {
+  const it = s.iterations || [];
+  const show = it.length <= 8 ? it : [...it.slice(0, 4), ...it.slice(-4)];
+  return card(`SPPM: this pixel over ${it.length} iterations`, el("div", { class: "muted mono" }, s.formula),
+    el("table", { class: "data nowrap" }, el("tr", {}, el("th", {}, "i"), el("th", {}, "R_i"), el("th", {}, "M_i"), el("th", {}, "N"), el("th", {}, "R"), el("th", {}, "L (rgb)")),
+      ...show.map((r) => el("tr", {}, el("td", {}, r.iteration), el("td", {}, short(r.r_gather)), el("td", {}, r.m), el("td", {}, short(r.n)), el("td", {}, short(r.r)), el("td", {}, svec(r.radiance))))));
+}
+
+function eventCard(e) {
   switch (e.event) {
-    case "camera_ray": return card("camera ray", el("div", { class: "mono" }, `from ${vec(e.origin)} towards ${vec(e.direction)}`));
-    case "hit": {
-      // A smooth mesh triangle also has the interpolated normal that shading used.
-      const ns = e.shading_normal ? `, shading n = ${vec(e.shading_normal)}` : "";
-      return card(`hit ${e.depth}: ${e.object_name}`, el("div", { class: "mono" }, `p = ${vec(e.point)}, n = ${vec(e.normal)}${ns}, t = ${fmt(e.distance)}`));
-    }
-    case "miss": return card(`ray ${e.depth} leaves the scene`);
-    case "specular": return card(`specular bounce ${e.depth}: ${e.kind}`, el("div", { class: "mono" }, `Fresnel ${fmt(e.fresnel)}, weight ${vec(e.weight)}`));
-    case "direct_light": {
-      const s = shadow.filter((r) => r.light === e.light);
-      // The adaptive shadow rays' pilot (4 rays to the light's corners) chose the count.
-      const pilot = e.pilot_rays ? el("div", { class: "muted" }, `pilot: ${e.pilot_visible} of ${e.pilot_rays} rays to the light's corners reach it: ${e.pilot_visible > 0 && e.pilot_visible < e.pilot_rays ? "a penumbra" : "no penumbra"}, so ${e.rays} rays`) : "";
-      return card(`direct light from light ${e.light}`, pilot, el("div", {}, `${e.visible} of ${e.rays} shadow rays reach the light`),
-        el("div", { class: "mono" }, `L_direct = ${vec(e.radiance)}`),
-        el("div", { class: "muted mono lines" }, s.slice(0, 4).map((r) => `${r.visible ? "reaches" : "blocked"} ${vec(r.point)}, cos ${short(r.cos)}`).join("\n") + (s.length > 4 ? `\n… ${s.length - 4} more shadow rays` : "")));
-    }
+    case "camera_ray": return card("camera ray", lines(e.text));
+    case "hit": return card(`hit ${e.depth}: ${e.object_name}`, lines(e.text));
     case "gather": return gatherCard(e);
-    case "final_gather": return card("final gather", el("div", { class: "mono" }, `${e.rays} rays, L = ${vec(e.radiance)}`));
-    case "diffuse": return card("diffuse surface: the sum", el("div", { class: "formula" },
-      `L = direct + caustic + indirect + ambient\n  = ${vec(e.direct)} + ${vec(e.caustic)}\n  + ${vec(e.indirect)} + ${vec(e.ambient)}\n  = ${vec(e.total)}`));
-    default: return null;
+    case "cache_lookup": return lookupCard(e);
+    case "shadow_ray": case "final_gather_ray": return null;
+    default: return (e.text && e.text.some((l) => l.trim())) ? card(e.event.replace(/_/g, " "), lines(e.text)) : null;
   }
 }
 
@@ -406,12 +409,14 @@ async function selectPixel(x, y) {
   try {
     const e = await api(`/api/explain?x=${x}&y=${y}&${runQuery()}`);
     state.explain = e;
-    const shadow = e.events.filter((v) => v.event === "shadow_ray");
     panel.replaceChildren(el("h2", {}, `Pixel ${x},${y} · run ${r.id}`),
       el("div", {}, "radiance L = ", el("span", { class: "big", id: "pixel-radiance", "data-radiance": JSON.stringify(e.radiance) }, e.radiance.map(fmt).join(" "))),
       el("div", { class: "muted" }, `sRGB ${e.srgb8.join(", ")} at exposure ${fmt(e.exposure)}; ${e.samples} sample(s), showing sample ${e.sample}`),
       el("div", { class: "muted mono" }, `photonscope explain ${state.info.scene} --pixel ${x},${y} ${r.flags} --json`));
-    $("explain-body").replaceChildren(...e.events.map((v) => eventCard(v, shadow)).filter(Boolean));
+    const cards = e.events.map(eventCard).filter(Boolean);
+    if (e.sppm) cards.push(sppmCard(e.sppm));
+    cards.push(card("the pixel", lines(e.summary)));
+    $("explain-body").replaceChildren(...cards);
     $("explain-panel").hidden = false;
   } catch (err) {
     panel.replaceChildren(el("h2", {}, `Pixel ${x},${y}`), el("p", { class: "error" }, err.message));
@@ -426,7 +431,7 @@ async function loadSearch() {
   const map = $("search-map").value;
   const [x, y] = state.pixel;
   try {
-    state.query = await api(`/api/query?x=${x}&y=${y}&map=${map}&${runQuery()}`);
+    state.query = await api(`/api/query?x=${x}&y=${y}&map=${map}&order=${$("search-order").value}&${runQuery()}`);
   } catch (err) {
     state.query = null;
     $("search-panel").hidden = false;
@@ -440,14 +445,10 @@ async function loadSearch() {
   setStep(0);
 }
 
+// The step's sentence is the query model's (query's text prints the same one).
 function describeStep(s) {
-  if (!s) return "before the search: the heap is empty and r is the maximum radius";
-  switch (s.step) {
-    case "visit": return `visit node ${s.node} (depth ${s.depth}): split ${s.axis} = ${fmt(s.split)}, query − split = ${fmt(s.delta)}, near side first: node ${s.first}`;
-    case "prune": return `prune the subtree at node ${s.node}: plane distance² ${fmt(s.plane_distance2)} ≥ r² ${fmt(s.r2)}`;
-    case "consider": return `photon at node ${s.node}: d² = ${fmt(s.d2)} → ${s.outcome.replace(/_/g, " ")}${s.evicted >= 0 ? ` (evicts node ${s.evicted})` : ""}; r² now ${fmt(s.r2)}`;
-    default: return JSON.stringify(s);
-  }
+  if (!s) return state.query ? state.query.header.join("\n") : "";
+  return s.text.trim();
 }
 
 function setStep(k) {
@@ -458,7 +459,7 @@ function setStep(k) {
   $("step-out").textContent = `${state.step} / ${q.steps.length}`;
   $("step-text").textContent = describeStep(q.steps[state.step - 1]);
   const [x, y] = state.pixel;
-  const src = `/api/step.png?x=${x}&y=${y}&map=${q.map}&step=${state.step}&plane=${$("search-plane").value}&${runQuery()}`;
+  const src = `/api/step.png?x=${x}&y=${y}&map=${q.map}&order=${$("search-order").value}&step=${state.step}&plane=${$("search-plane").value}&${runQuery()}`;
   $("step-img").src = src;
   $("step-link").href = src;
 }
@@ -471,16 +472,10 @@ async function followPhoton(map, id) {
   const body = $("photon-body");
   try {
     const t = await api(`/api/trace?photon=${id}&map=${map}&${runQuery()}`);
-    const rows = [];
-    for (const e of t.events) {
-      if (e.event === "emitted") rows.push(el("tr", {}, el("td", {}, "emitted"), el("td", {}, `light ${e.light}`), el("td", {}, svec(e.power)), el("td", {}, `from ${svec(e.origin)}`)));
-      else if (e.event === "hit") rows.push(el("tr", {}, el("td", {}, `hit ${e.bounce}`), el("td", {}, e.material), el("td", {}, ""), el("td", {}, `at ${svec(e.point)}`)));
-      else if (e.event === "stored") rows.push(el("tr", {}, el("td", {}, "stored"), el("td", {}, `#${e.stored_index}`), el("td", {}, svec(e.power)), el("td", {}, [e.direct ? "direct" : "", e.caustic ? "caustic" : ""].join(" "))));
-      else if (e.event === "roulette") rows.push(el("tr", {}, el("td", {}, "roulette"), el("td", {}, e.decision), el("td", {}, svec(e.power_after)), el("td", {}, `ξ ${short(e.xi)} vs P_d ${short(e.p_diffuse)}, P_s ${short(e.p_specular)}`)));
-      else rows.push(el("tr", {}, el("td", {}, e.event), el("td", { colspan: "3" }, Object.entries(e).filter(([k]) => k !== "event").map(([k, v]) => `${k} ${svec(v)}`).join(", "))));
-    }
+    const rows = t.events.map((e) => el("tr", {}, el("td", {}, e.event), el("td", { class: "mono lines" }, e.text.map((l) => l.trim()).join("\n"))));
     body.replaceChildren(el("div", {}, `photon ${t.emission} of the ${t.map} pass (${t.emitted} emitted); ${t.stored.length} stored`),
-      el("table", { class: "data" }, el("tr", {}, el("th", {}, "step"), el("th", {}, ""), el("th", {}, "Φ (rgb)"), el("th", {}, "")), ...rows),
+      el("div", { class: "muted" }, t.header.join(" ")),
+      el("table", { class: "data" }, el("tr", {}, el("th", {}, "step"), el("th", {}, "what happened")), ...rows),
       el("div", { class: "muted mono" }, `photonscope trace ${state.info.scene} --photon ${id} --map ${map} ${runInfo().flags} --json`));
   } catch (err) {
     body.replaceChildren(el("p", { class: "error" }, err.message));
@@ -515,6 +510,7 @@ function wire() {
   $("step-prev").addEventListener("click", () => setStep(state.step - 1));
   $("step-next").addEventListener("click", () => setStep(state.step + 1));
   $("search-map").addEventListener("change", loadSearch);
+  $("search-order").addEventListener("change", loadSearch);
   $("search-plane").addEventListener("change", () => setStep(state.step));
   document.addEventListener("keydown", (ev) => {
     if (ev.target instanceof HTMLInputElement && ev.target.type === "text") return;

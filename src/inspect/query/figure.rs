@@ -7,16 +7,16 @@
 //! no search makes more than [`MAX_FRAMES`] pictures, and query-steps-sheet.png puts them
 //! side by side. Every picture is drawn from the recorded steps: nothing is searched again.
 
-use super::dump::settings_json;
-use super::figure::{
+use super::{Query, QueryAnswer, Step};
+use crate::error::Result;
+use crate::geometry::Aabb;
+use crate::inspect::dump::settings_json;
+use crate::inspect::figure::{
     encode_set, okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho,
     AXIS_NAMES, GREY, WHITE,
 };
-use super::json::{obj, vec3};
-use super::query::{step_text, Query, Step};
-use super::text::{plural, sig, v3};
-use crate::error::Result;
-use crate::geometry::Aabb;
+use crate::inspect::json::{obj, vec3};
+use crate::inspect::text::{plural, sig, v3};
 use crate::photon::{Consider, MapStage, NodeInfo};
 use crate::settings::Settings;
 use glam::Vec3;
@@ -311,32 +311,14 @@ fn step_axes(q: &Query) -> (usize, usize) {
     }
 }
 
-/// What the steps `from..to` did, as lines (the first few) for the picture's notes.
+/// What the steps `from..to` did, as lines (the first few) for the picture's notes:
+/// the model's sentences of those steps.
 fn frame_notes(q: &Query, stage: &MapStage, from: usize, to: usize) -> Vec<String> {
-    let mut held = 0usize;
-    for s in &q.steps[..from] {
-        if matches!(
-            s,
-            Step::Consider {
-                outcome: Consider::Inserted,
-                ..
-            }
-        ) {
-            held += 1;
-        }
-    }
+    let views = super::step_views(q, stage.map.len());
     let mut lines = Vec::new();
-    let mut shown = 0;
-    for s in &q.steps[from..to] {
-        let mut line = String::new();
-        step_text(&mut line, q, s, stage.map.len(), &mut held);
-        let line = line.trim().to_string();
-        if !line.is_empty() {
-            if shown < 4 {
-                lines.push(line);
-            }
-            shown += 1;
-        }
+    let shown = to.saturating_sub(from);
+    for v in views.iter().skip(from).take(shown.min(4)) {
+        lines.push(v.text.trim().to_string());
     }
     if shown > 4 {
         lines.push(format!(
@@ -491,6 +473,7 @@ pub fn pictures(q: &Query, stage: &MapStage, scene_name: &str) -> Result<Vec<(St
 /// `query --out` writes.
 pub fn query_files(
     q: &Query,
+    model: &QueryAnswer,
     stage: &MapStage,
     scene: &std::path::Path,
     settings: &Settings,
@@ -510,7 +493,7 @@ pub fn query_files(
         ("map", Value::from(q.map.name())),
         ("order", Value::from(q.order.name())),
         ("point", vec3(q.p)),
-        ("steps", Value::from(q.steps.len())),
+        ("steps", Value::from(model.steps.len())),
         (
             "step_pictures",
             Value::from(if steps { frames(&q.steps).len() } else { 0 }),

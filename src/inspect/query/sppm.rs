@@ -1,0 +1,134 @@
+//! `query --pixel` under SPPM: the search SPPM itself makes — the photons of the
+//! pixel's last iteration within its radius R_i around that iteration's visible point,
+//! found through the hash grid SPPM gathers with — recorded photon by photon.
+
+use super::model::{Counts, FoundPhoton, QueryAnswer, StepData, StepView};
+use super::uses_name;
+use crate::inspect::text::plural;
+use crate::inspect::values::{c3, t3, v3, Num};
+use crate::method::FrameSearch;
+use crate::photon::{Use, NORMAL_COS_MIN};
+use crate::render::sppm::{gather_observed, iteration_photons, PhotonGrid, Refusal};
+use crate::render::Context;
+
+/// The model of SPPM's own search at a pixel's last visible point.
+pub fn sppm_answer(ctx: &Context, fs: &FrameSearch) -> QueryAnswer {
+    let photons = iteration_photons(ctx.scene, ctx.settings, fs.iteration);
+    let grid = PhotonGrid::build(&photons, fs.r.max(f32::MIN_POSITIVE));
+    let mut steps = Vec::new();
+    let mut used: Vec<(u32, f32)> = Vec::new();
+    let g = gather_observed(
+        ctx.scene,
+        &fs.vp,
+        fs.r,
+        Some(&grid),
+        &photons,
+        &mut |i, d2, v| {
+            let (outcome, what) = match v {
+                Ok(()) => {
+                    used.push((i, d2));
+                    (
+                        "inserted".to_string(),
+                        format!("within R_i: used ({} so far)", used.len()),
+                    )
+                }
+                Err(Refusal::Outside) => ("outside".to_string(), "not within R_i".to_string()),
+                Err(Refusal::Behind) => (
+                    "rejected_behind".to_string(),
+                    "refused (behind)".to_string(),
+                ),
+                Err(Refusal::Normal) => (
+                    "rejected_normal".to_string(),
+                    "refused (normal)".to_string(),
+                ),
+            };
+            let d2 = Num::new(d2);
+            steps.push(StepView {
+                text: format!(
+                    "  photon {i} of iteration {}: d² = {d2} → {what}",
+                    fs.iteration + 1
+                ),
+                data: StepData::Consider {
+                    node: i,
+                    d2,
+                    outcome,
+                    evicted: -1,
+                    r2: Num::new(fs.r * fs.r),
+                },
+                indent: 0,
+            });
+        },
+    );
+    used.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let found = used
+        .iter()
+        .map(|&(i, d2)| {
+            let ph = &photons[i as usize];
+            FoundPhoton {
+                node: i,
+                photon: i,
+                emission: ph.id,
+                distance: Num::new(d2.sqrt()),
+                position: v3(ph.p),
+                // trace follows the photon maps' passes, not an SPPM iteration's.
+                trace: String::new(),
+            }
+        })
+        .collect();
+    let mut counts: Counts = super::counts(&steps, photons.len());
+    counts.never_looked_at = photons.len().saturating_sub(counts.tested);
+    let r = Num::new(fs.r);
+    let phi = c3(g.phi.as_vec3());
+    let header = vec![
+        format!(
+            "sppm: the search SPPM makes for this pixel in its last iteration with a visible point (iteration {} of {}): the photons of that iteration's pass ({}) within the pixel's radius R_i = {r} of its visible point {}, normal {}",
+            fs.iteration + 1,
+            ctx.settings.sppm.iterations,
+            plural(photons.len() as u64, "photon"),
+            t3(&v3(fs.vp.p)),
+            t3(&v3(fs.vp.n))
+        ),
+        format!(
+            "order: the cells of SPPM's hash grid (cell size {r}) that the disc of radius R_i overlaps; every photon in them is tested: d² < R_i², arriving from the surface's side, on a surface whose normal is within cos {} of this one",
+            Num::new(NORMAL_COS_MIN)
+        ),
+    ];
+    let result = vec![
+        String::new(),
+        format!(
+            "{} tested ({} farther than R_i, {} refused), {} used, {} of {} never looked at",
+            counts.tested,
+            counts.outside,
+            counts.refused,
+            counts.inserted,
+            counts.never_looked_at,
+            photons.len()
+        ),
+        format!(
+            "result: M_i = {}, Φ_i = {} (the pixel's history in explain has the same M_i and Φ_i)",
+            g.m,
+            t3(&phi)
+        ),
+    ];
+    QueryAnswer {
+        schema_version: crate::inspect::SCHEMA_VERSION,
+        method: ctx.settings.render.method.name().to_string(),
+        map: "global".to_string(),
+        order: "sppm-grid".to_string(),
+        point: v3(fs.vp.p),
+        has_normal: true,
+        normal: v3(fs.vp.n),
+        n: g.m as usize,
+        max_radius: r,
+        uses: uses_name(Use::All).to_string(),
+        r,
+        found: g.m as usize,
+        bound: "radius".to_string(),
+        evicted: 0,
+        counts,
+        header,
+        steps,
+        result,
+        photons: found,
+    }
+}

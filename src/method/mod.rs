@@ -1,0 +1,285 @@
+//! The render methods, in one registry: each method's name, the maps it needs,
+//! whether it renders per ray or per frame, and what it contributes to `explain` and
+//! `query`. render, dump, explain, query, trace and serve all go through here, so no
+//! method is special-cased anywhere else.
+//!
+//! The shading code itself stays with the eye pass (`render::jensen`, `render::pathtrace`,
+//! `render::sppm`); this module says which of it a method runs.
+
+use crate::material::Rgb;
+use crate::photon::{MapKind, Use};
+use crate::progress::Progress;
+use crate::record::{Event, NoRecord, Recorder};
+use crate::render::sppm::{self, watch_pixel, PixelStep, VisiblePoint};
+use crate::render::{self, Context, Frame, PixelAnomalies, Scratch};
+use crate::rng::{Sampler, Stream};
+use crate::settings::Method;
+
+/// How a method makes its image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Renders {
+    /// Each pixel sample is one eye path whose radiance depends on that path alone
+    /// (and the maps made before the eye pass).
+    PerRay,
+    /// The image is made by passes over the whole frame: a pixel's value depends on
+    /// every iteration (SPPM).
+    PerFrame,
+}
+
+/// What one method is and needs.
+#[derive(Clone, Copy, Debug)]
+pub struct MethodInfo {
+    /// The method.
+    pub method: Method,
+    /// What it is, in one line (`--help`, the page, the docs).
+    pub summary: &'static str,
+    /// Whether it reads the photon maps built before the eye pass.
+    pub uses_maps: bool,
+    /// Which photons its global-map estimate uses.
+    pub global_photons: Use,
+    /// Per ray or per frame.
+    pub renders: Renders,
+    /// What `explain` shows beyond the eye path of one sample.
+    pub explains: &'static str,
+    /// What `query --pixel` searches.
+    pub queries: &'static str,
+}
+
+/// Every method, in the order `--help` and the page list them.
+pub const METHODS: [MethodInfo; 4] = [
+    MethodInfo {
+        method: Method::Jensen,
+        summary: "Jensen's two-pass method: shadow rays, specular recursion, the caustic map, and final gathering (or the global map read directly)",
+        uses_maps: true,
+        global_photons: Use::IndirectOnly,
+        renders: Renders::PerRay,
+        explains: "the eye path of one sample: its hits, shadow rays, estimates, final gathering and cache lookups",
+        queries: "the global or caustic map's n-nearest search at the pixel's diffuse hit, as the estimate makes it",
+    },
+    MethodInfo {
+        method: Method::Seed,
+        summary: "the CS 580 seed's method: the global map read straight at the first diffuse hit, plus the material's ambient term",
+        uses_maps: true,
+        global_photons: Use::All,
+        renders: Renders::PerRay,
+        explains: "the eye path of one sample and the global map's estimate at its diffuse hit",
+        queries: "the global map's n-nearest search at the pixel's diffuse hit",
+    },
+    MethodInfo {
+        method: Method::Pathtrace,
+        summary: "an unbiased path tracer with next-event estimation: the reference",
+        uses_maps: false,
+        global_photons: Use::All,
+        renders: Renders::PerRay,
+        explains: "the path of one sample: its hits, shadow rays and throughput per bounce",
+        queries: "nothing of its own (it reads no photon map): the photon maps' search at the pixel's diffuse hit, for comparison",
+    },
+    MethodInfo {
+        method: Method::Sppm,
+        summary: "stochastic progressive photon mapping (Hachisuka and Jensen 2009): per-pixel radii that shrink over iterations of eye paths and photons",
+        uses_maps: false,
+        global_photons: Use::All,
+        renders: Renders::PerFrame,
+        explains: "one iteration's eye path (--sample picks it) and the pixel's R, N and τ over every iteration; the radiance is the last iteration's",
+        queries: "the photons within the pixel's radius around its last iteration's visible point, among that iteration's photons, through the grid SPPM uses",
+    },
+];
+
+/// The registry's entry of `m`.
+pub fn info(m: Method) -> &'static MethodInfo {
+    METHODS
+        .iter()
+        .find(|i| i.method == m)
+        .unwrap_or(&METHODS[0])
+}
+
+/// The radiance of sample `sample` of pixel (`x`, `y`) under a per-ray method; under
+/// a per-frame method (SPPM), the eye path of iteration `sample` and the light it finds
+/// without photons (the rest needs every pixel: see [`pixel_story`]).
+pub fn render_sample<R: Recorder>(
+    ctx: &Context,
+    x: u32,
+    y: u32,
+    sample: u32,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    let r = &ctx.settings.render;
+    if r.method == Method::Sppm {
+        return sppm::trace_visible(ctx.scene, ctx.settings, x, y, sample, rec).0;
+    }
+    let pixel = y as u64 * r.width as u64 + x as u64;
+    let mut s = Sampler::new(
+        ctx.settings.photons.seed,
+        Stream::Pixel,
+        pixel,
+        sample as u64,
+    );
+    // One sample goes through the pixel centre; more are jittered over the pixel.
+    let (jx, jy) = if r.spp == 1 { (0.5, 0.5) } else { s.next_2d() };
+    let ray = ctx
+        .scene
+        .camera
+        .ray(x as f32 + jx, y as f32 + jy, r.width, r.height);
+    if R::ENABLED {
+        rec.record(Event::CameraRay { x, y, sample, ray });
+    }
+    let l = match r.method {
+        Method::Pathtrace => render::pathtrace::radiance(ctx, &ray, &mut s, rec),
+        _ => render::jensen::eye_radiance(ctx, &ray, 0, &mut s, scratch, rec),
+    };
+    if R::ENABLED {
+        rec.record(Event::Sample {
+            sample,
+            radiance: l,
+        });
+    }
+    l
+}
+
+/// The radiance of pixel (`x`, `y`) under a per-ray method: the mean of its samples,
+/// as written to a float image. Samples that are not finite or negative are counted in
+/// `anomalies` and count as black.
+pub fn render_pixel<R: Recorder>(
+    ctx: &Context,
+    x: u32,
+    y: u32,
+    scratch: &mut Scratch,
+    anomalies: &mut PixelAnomalies,
+    rec: &mut R,
+) -> Rgb {
+    let spp = ctx.settings.render.spp;
+    let mut sum = Rgb::ZERO;
+    for k in 0..spp {
+        let l = render_sample(ctx, x, y, k, scratch, rec);
+        if l.is_finite() && l.min_element() >= 0.0 {
+            sum += l;
+        } else {
+            anomalies.note(x, y, k);
+        }
+    }
+    sum / spp as f32
+}
+
+/// Renders the whole frame as the method does (for SPPM: all its iterations).
+pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
+    match info(ctx.settings.render.method).renders {
+        Renders::PerFrame => {
+            let opts = sppm::SppmOptions::default();
+            sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress).frame
+        }
+        Renders::PerRay => render_frame_with(ctx, || NoRecord, progress).0,
+    }
+}
+
+/// Renders the whole frame with a fresh recorder from `make` for every pixel, and
+/// returns the recorders in pixel order (row-major from the top-left). Under a
+/// per-frame method the recorders see each pixel's first eye path and the frame is
+/// the method's own.
+pub fn render_frame_with<R: Recorder + Send>(
+    ctx: &Context,
+    make: impl Fn() -> R + Sync,
+    progress: &dyn Progress,
+) -> (Frame, Vec<R>) {
+    render_frame_map(ctx, make, |r| r, progress)
+}
+
+/// Renders the whole frame with a fresh recorder from `make` for every pixel, and
+/// returns what `keep` makes of each pixel's recorder, in pixel order. `keep` runs
+/// as soon as the pixel is done, so only what it keeps is held for the whole frame.
+/// Under a per-frame method the recorders see each pixel's first eye path, and the
+/// frame is the method's own render.
+pub fn render_frame_map<R: Recorder + Send, T: Send>(
+    ctx: &Context,
+    make: impl Fn() -> R + Sync,
+    keep: impl Fn(R) -> T + Sync,
+    progress: &dyn Progress,
+) -> (Frame, Vec<T>) {
+    let (frame, recs) = render::render_rows(ctx, make, keep, render_pixel, progress);
+    match info(ctx.settings.render.method).renders {
+        Renders::PerRay => (frame, recs),
+        Renders::PerFrame => (render_frame(ctx, progress), recs),
+    }
+}
+
+/// What a method adds to one pixel's explanation beyond the eye path of one sample.
+#[derive(Clone, Debug)]
+pub enum PixelStory {
+    /// Nothing: the pixel is the mean of its samples' eye paths.
+    EyePath,
+    /// SPPM: the pixel's statistics after every iteration; its radiance is the last.
+    Sppm(Vec<PixelStep>),
+}
+
+impl PixelStory {
+    /// The pixel's radiance, when the story decides it (rather than the eye paths).
+    pub fn radiance(&self) -> Option<Rgb> {
+        match self {
+            PixelStory::EyePath => None,
+            PixelStory::Sppm(steps) => Some(steps.last().map_or(Rgb::ZERO, |s| s.radiance)),
+        }
+    }
+}
+
+/// The method's story of pixel (`x`, `y`): for SPPM its statistics over every
+/// iteration, computed for that pixel alone with the render's own functions, so its
+/// last radiance is the render's value bit for bit.
+pub fn pixel_story(ctx: &Context, x: u32, y: u32) -> PixelStory {
+    match info(ctx.settings.render.method).renders {
+        Renders::PerRay => PixelStory::EyePath,
+        Renders::PerFrame => PixelStory::Sppm(watch_pixel(ctx.scene, ctx.settings, x, y)),
+    }
+}
+
+/// Where a pixel's search happens under a per-frame method: the pixel's last
+/// iteration's visible point, the radius it gathered within, and that iteration.
+pub struct FrameSearch {
+    /// The visible point.
+    pub vp: VisiblePoint,
+    /// The radius R_i of that iteration.
+    pub r: f32,
+    /// The iteration (0-based).
+    pub iteration: u32,
+}
+
+/// The SPPM search of pixel (`x`, `y`): its last iteration with a visible point, with
+/// the radius it gathered within (`None` when no iteration left one).
+pub fn frame_search(ctx: &Context, x: u32, y: u32) -> Option<FrameSearch> {
+    let PixelStory::Sppm(steps) = pixel_story(ctx, x, y) else {
+        return None;
+    };
+    let last = steps.iter().rev().find(|s| s.visible)?;
+    let iteration = last.iteration - 1;
+    let (_, vp) = sppm::trace_visible(ctx.scene, ctx.settings, x, y, iteration, &mut NoRecord);
+    vp.map(|vp| FrameSearch {
+        vp,
+        r: last.r_gather,
+        iteration,
+    })
+}
+
+/// The maps a method's `query --pixel` may search.
+pub fn searchable_maps(m: Method) -> &'static [MapKind] {
+    match info(m).renders {
+        Renders::PerRay => &[MapKind::Global, MapKind::Caustic],
+        Renders::PerFrame => &[MapKind::Global],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_method_has_one_entry() {
+        for m in [
+            Method::Jensen,
+            Method::Seed,
+            Method::Pathtrace,
+            Method::Sppm,
+        ] {
+            assert_eq!(METHODS.iter().filter(|i| i.method == m).count(), 1);
+            assert_eq!(info(m).method, m);
+        }
+    }
+}

@@ -1,0 +1,75 @@
+//! The JSON Schema of every debugger answer and of the server's API, generated from
+//! its model type (schemars).
+//! docs/schema/ holds them, written by `photonscope schema --out docs/schema`; a test
+//! fails when the committed files and the types differ.
+
+use crate::inspect::explain::ExplainAnswer;
+use crate::inspect::query::QueryAnswer;
+use crate::inspect::trace::{RangeAnswer, TraceAnswer};
+use crate::serve::api::{InfoAnswer, RefusedFields, Started, StatusAnswer};
+use schemars::generate::SchemaSettings;
+use schemars::JsonSchema;
+
+/// One schema: its file name and its text.
+pub struct SchemaFile {
+    /// File name under docs/schema/.
+    pub file: &'static str,
+    /// The answer it describes.
+    pub describes: &'static str,
+    /// The schema as JSON text (draft 2020-12).
+    pub text: String,
+}
+
+fn schema_of<T: JsonSchema>() -> String {
+    let mut g = SchemaSettings::draft2020_12().into_generator();
+    let s = g.root_schema_for::<T>();
+    let mut text = serde_json::to_string_pretty(&s).unwrap_or_default();
+    text.push('\n');
+    text
+}
+
+/// Every schema, in a fixed order.
+pub fn schemas() -> Vec<SchemaFile> {
+    vec![
+        SchemaFile {
+            file: "explain.schema.json",
+            describes: "explain --json and /api/explain",
+            text: schema_of::<ExplainAnswer>(),
+        },
+        SchemaFile {
+            file: "query.schema.json",
+            describes: "query --json and /api/query",
+            text: schema_of::<QueryAnswer>(),
+        },
+        SchemaFile {
+            file: "trace.schema.json",
+            describes: "trace --json and /api/trace",
+            text: schema_of::<TraceAnswer>(),
+        },
+        SchemaFile {
+            file: "trace-range.schema.json",
+            describes: "trace --range A..B --json",
+            text: schema_of::<RangeAnswer>(),
+        },
+        SchemaFile {
+            file: "api-info.schema.json",
+            describes: "/api/info",
+            text: schema_of::<InfoAnswer>(),
+        },
+        SchemaFile {
+            file: "api-status.schema.json",
+            describes: "/api/status",
+            text: schema_of::<StatusAnswer>(),
+        },
+        SchemaFile {
+            file: "api-render-started.schema.json",
+            describes: "POST /api/render, accepted (202)",
+            text: schema_of::<Started>(),
+        },
+        SchemaFile {
+            file: "api-render-refused.schema.json",
+            describes: "POST /api/render, refused fields (422)",
+            text: schema_of::<RefusedFields>(),
+        },
+    ]
+}

@@ -1,0 +1,216 @@
+//! The models of the server's own answers, `/api/info` and `/api/status`: what the page
+//! reads about the runs. Serialised as they are; their schemas are in docs/schema/.
+
+use super::session::{Finished, Session};
+use crate::inspect::values::Num;
+use schemars::JsonSchema;
+use serde::Serialize;
+
+/// The settings a run was made with, as the page's form shows them.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct RunSettings {
+    /// Global photons.
+    pub photons: u64,
+    /// Caustic photons.
+    pub caustic_photons: u64,
+    /// n of the global estimate.
+    pub gather: usize,
+    /// The maximum radius, as written.
+    pub radius: String,
+    /// The render method.
+    pub method: String,
+    /// Final-gather rays (0: the global map read directly).
+    pub final_gather: u32,
+    /// The estimator.
+    pub estimator: String,
+    /// The filter.
+    pub filter: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+}
+
+/// One stage's time.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct Timing {
+    /// The stage.
+    pub stage: String,
+    /// Seconds.
+    pub seconds: Num,
+}
+
+/// One finished run.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct RunView {
+    /// The run's id.
+    pub id: u64,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Overlay pixels per image pixel.
+    pub overlay_scale: u32,
+    /// Exposure.
+    pub exposure: Num,
+    /// The command-line flags that reproduce it.
+    pub flags: String,
+    /// Its settings.
+    pub settings: RunSettings,
+    /// Seconds per stage.
+    pub timings: Vec<Timing>,
+    /// Photons stored in the global map.
+    pub global_stored: usize,
+    /// Photons stored in the caustic map.
+    pub caustic_stored: usize,
+}
+
+impl RunView {
+    /// The view of a finished run.
+    pub(crate) fn of(f: &Finished) -> Self {
+        let st = f.run.settings;
+        let (p, r) = (&st.photons, &st.render);
+        RunView {
+            id: f.id,
+            width: f.run.frame.width,
+            height: f.run.frame.height,
+            overlay_scale: f.view.scale(),
+            exposure: Num::new(r.exposure),
+            flags: f.flags.to_flags(),
+            settings: RunSettings {
+                photons: p.global,
+                caustic_photons: p.caustic,
+                gather: p.gather,
+                radius: p.max_radius.to_string(),
+                method: r.method.name().to_string(),
+                final_gather: p.final_gather,
+                estimator: p.estimator.name().to_string(),
+                filter: p.filter.name().to_string(),
+                width: r.width,
+                height: r.height,
+                spp: r.spp,
+            },
+            timings: f
+                .timings
+                .iter()
+                .map(|(n, t)| Timing {
+                    stage: n.to_string(),
+                    seconds: Num::new(*t),
+                })
+                .collect(),
+            global_stored: f.run.maps.global.stored,
+            caustic_stored: f.run.maps.caustic.stored,
+        }
+    }
+}
+
+/// `/api/info`: the scene, the current and previous runs, and what the page may ask for.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct InfoAnswer {
+    /// The scene file.
+    pub scene: String,
+    /// The newest finished run.
+    pub current: Option<RunView>,
+    /// The one before it (the A/B comparison).
+    pub previous: Option<RunView>,
+    /// The settings the form may change.
+    pub fields: Vec<String>,
+    /// The overlays, by dump file name.
+    pub overlays: Vec<String>,
+    /// The deepest kd-tree level the overlays draw.
+    pub max_depth: u32,
+}
+
+impl InfoAnswer {
+    /// The answer for `s`.
+    pub(crate) fn of(s: &Session) -> Self {
+        InfoAnswer {
+            scene: s.base.scene.display().to_string(),
+            current: s.current().as_deref().map(RunView::of),
+            previous: s.previous().as_deref().map(RunView::of),
+            fields: super::form::FIELDS
+                .iter()
+                .map(|(n, _)| n.to_string())
+                .collect(),
+            overlays: super::overlay::VIEW_PICTURES
+                .iter()
+                .map(|n| n.to_string())
+                .collect(),
+            max_depth: crate::inspect::dump::kdtree_levels_drawn(),
+        }
+    }
+}
+
+/// A run in progress, or the last one started.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct JobView {
+    /// Its id.
+    pub id: u64,
+    /// `running`, `done` or `stopped`.
+    pub state: String,
+    /// The stage it is in.
+    pub stage: String,
+    /// Work done in the stage.
+    pub done: u64,
+    /// Work in the stage.
+    pub total: u64,
+    /// Seconds since it started.
+    pub seconds: Num,
+    /// Why it stopped (empty otherwise).
+    pub error: String,
+}
+
+/// `/api/status`: the job, and which runs are finished.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct StatusAnswer {
+    /// The last job started.
+    pub job: Option<JobView>,
+    /// The newest finished run's id.
+    pub current: Option<u64>,
+    /// The previous finished run's id.
+    pub previous: Option<u64>,
+}
+
+impl StatusAnswer {
+    /// The answer for `s`.
+    pub(crate) fn of(s: &Session) -> Self {
+        let job = s.job().map(|j| {
+            let (stage, done, total, secs) = j.status();
+            let (state, error) = match &*j.outcome.lock().unwrap_or_else(|e| e.into_inner()) {
+                None => ("running", String::new()),
+                Some(Ok(())) => ("done", String::new()),
+                Some(Err(e)) => ("stopped", e.clone()),
+            };
+            JobView {
+                id: j.id,
+                state: state.to_string(),
+                stage: stage.to_string(),
+                done,
+                total,
+                seconds: Num::new(secs),
+                error,
+            }
+        });
+        StatusAnswer {
+            job,
+            current: s.current().map(|f| f.id),
+            previous: s.previous().map(|f| f.id),
+        }
+    }
+}
+
+/// `POST /api/render` refused: each refused field of the form with its message (422).
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct RefusedFields {
+    /// Message per field, by the field's name.
+    pub errors: std::collections::BTreeMap<String, String>,
+}
+
+/// `POST /api/render` accepted: the new run's job (202).
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct Started {
+    /// The job's id, as `/api/status` reports it.
+    pub job: u64,
+}
