@@ -268,3 +268,109 @@ fn the_old_page_bugs_would_fail_this_test() {
     assert!(!known.contains("outside_r"));
     assert!(known.contains("bound_d2") && known.contains("evicted"));
 }
+
+/// The backticked snake-case names of docs/dumps.md between `from` and `to` headings.
+fn documented(from: &str, to: &str) -> BTreeSet<String> {
+    let doc = std::fs::read_to_string(repo().join("docs/dumps.md")).unwrap();
+    let a = doc
+        .find(from)
+        .unwrap_or_else(|| panic!("docs/dumps.md has no {from}"));
+    let b = doc[a..].find(to).map_or(doc.len(), |k| a + k);
+    let mut out = BTreeSet::new();
+    for part in doc[a..b].split('`').skip(1).step_by(2) {
+        if !part.is_empty()
+            && part
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        {
+            out.insert(part.to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn dumps_md_documents_every_schema_key_and_no_other() {
+    // Each answer's section of docs/dumps.md against its schema: every property is
+    // named there, and every key-like name there is a property or a value of one.
+    let sections = [
+        (
+            "explain.schema.json",
+            "## `explain --json`",
+            "## `trace --photon",
+        ),
+        (
+            "trace.schema.json",
+            "## `trace --photon",
+            "## `trace --range",
+        ),
+        (
+            "trace-range.schema.json",
+            "## `trace --range",
+            "## `query --json`",
+        ),
+        (
+            "query.schema.json",
+            "## `query --json`",
+            "## The server's own answers",
+        ),
+    ];
+    // Values and words the sections name in backticks that are not keys.
+    let values: BTreeSet<&str> = [
+        "global",
+        "caustic",
+        "n",
+        "radius",
+        "reflect",
+        "refract",
+        "glossy",
+        "none",
+        "diffuse",
+        "specular",
+        "absorb",
+        "outside",
+        "rejected_behind",
+        "rejected_normal",
+        "rejected_excluded",
+        "inserted",
+        "inserted_evicting",
+        "renderer",
+        "book",
+        "jensen",
+        "sppm",
+        "pathtrace",
+        "seed",
+        "event",
+        "step",
+        "indent",
+        "text",
+        "penumbra_rays",
+        "spp",
+        "max_depth",
+        "render_pixel",
+        // Other files' and commands' names: photons.json's `id`, the scene's `objects`.
+        "id",
+        "objects",
+        "render",
+    ]
+    .into_iter()
+    .collect();
+    for (file, from, to) in sections {
+        let mut props = BTreeSet::new();
+        property_names(&schema(file), &mut props);
+        let doc = documented(from, to);
+        let missing: Vec<_> = props.iter().filter(|p| !doc.contains(*p)).collect();
+        assert!(
+            missing.is_empty(),
+            "{file}: keys docs/dumps.md does not document: {missing:?}"
+        );
+        let unknown: Vec<_> = doc
+            .iter()
+            .filter(|d| !props.contains(*d) && !values.contains(d.as_str()))
+            .collect();
+        assert!(
+            unknown.is_empty(),
+            "{file}: docs/dumps.md documents keys the schema lacks: {unknown:?}"
+        );
+    }
+}
