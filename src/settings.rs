@@ -17,6 +17,14 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method, in the order `--help` and the page list them.
+    pub const ALL: [Method; 4] = [
+        Method::Jensen,
+        Method::Seed,
+        Method::Pathtrace,
+        Method::Sppm,
+    ];
+
     /// The name used in scene files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -50,6 +58,9 @@ pub enum Estimator {
 }
 
 impl Estimator {
+    /// Every estimator.
+    pub const ALL: [Estimator; 2] = [Estimator::Jensen, Estimator::Unbiased];
+
     /// The name used in scene files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -80,6 +91,9 @@ pub enum Filter {
 }
 
 impl Filter {
+    /// Every filter.
+    pub const ALL: [Filter; 3] = [Filter::Box, Filter::Cone, Filter::Gaussian];
+
     /// The name used in scene files and on the command line.
     pub fn name(self) -> &'static str {
         match self {

@@ -318,16 +318,69 @@ fn the_page_in_headless_chromium() {
         "--json",
     ]))
     .unwrap();
+    // The panel's sentence of each step is the query model's, number for number.
+    let step_text = || {
+        d.script("return document.getElementById('step-text').textContent")
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
     let third = &q["steps"][2];
-    let text = d.script("return document.getElementById('step-text').textContent");
-    let text = text.as_str().unwrap();
-    assert!(
-        text.starts_with(third["step"].as_str().unwrap()),
-        "{text} vs {third}"
+    assert_eq!(
+        step_text(),
+        third["text"].as_str().unwrap().trim(),
+        "step 3"
     );
+    // A prune step shows the distance bound the search compared (the page once read
+    // a key no answer has and printed "undefined").
+    let prune = q["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|s| s["step"] == "prune")
+        .expect("the search prunes a subtree");
+    d.script(&format!(
+        "const s = document.getElementById('step'); s.value = '{}'; s.dispatchEvent(new Event('input'));",
+        prune + 1
+    ));
+    let text = step_text();
+    assert_eq!(text, q["steps"][prune]["text"].as_str().unwrap().trim());
     assert!(
-        text.contains(&format!("node {}", third["node"])),
-        "{text} vs {third}"
+        !text.contains("undefined") && text.contains("distance²"),
+        "{text}"
+    );
+    let bound = q["steps"][prune]["bound_d2"].as_f64().unwrap();
+    assert!(
+        text.contains(&format!("{}", bound.round() as i64))
+            || text.contains(&format!("{bound:.1}"))
+            || text.contains(&format!("{bound:.3}")),
+        "{text} does not show bound_d2 {bound}"
+    );
+    // The gather card's eviction count is explain's.
+    let e: Value = serde_json::from_slice(&cli(&[
+        "explain",
+        "scenes/cornell.json",
+        "--pixel",
+        "100,470",
+        "--final-gather",
+        "0",
+        "--json",
+    ]))
+    .unwrap();
+    let gather = e["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["event"] == "gather" && v["map"] == "global")
+        .expect("a global gather at the pixel");
+    let refused = d.script("return document.getElementById('gather-refused-global').textContent");
+    assert!(
+        refused
+            .as_str()
+            .unwrap()
+            .contains(&format!("{} pushed out", gather["evicted"])),
+        "{refused} vs evicted {}",
+        gather["evicted"]
     );
     d.script("document.getElementById('search-panel').scrollIntoView()");
     d.screenshot("web-search.png");
@@ -383,4 +436,42 @@ fn the_page_in_headless_chromium() {
         "return document.getElementById('legend').textContent.includes('run 1')",
     );
     d.screenshot("web-diff.png");
+    // With a cone filter the estimate is multiplied by the filter's normalisation: the
+    // card shows explain's formula, line for line.
+    d.click("#layer-render");
+    d.script("document.getElementById('f-filter').value = 'cone'");
+    d.click("#render-button");
+    let _ = panel_radiance(&d, 3);
+    let e: Value = serde_json::from_slice(&cli(&[
+        "explain",
+        "scenes/cornell.json",
+        "--pixel",
+        "100,470",
+        "--gather",
+        "30",
+        "--filter",
+        "cone",
+        "--final-gather",
+        "0",
+        "--json",
+    ]))
+    .unwrap();
+    let gather = e["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["event"] == "gather" && v["map"] == "global")
+        .expect("a global gather at the pixel");
+    let lines: Vec<&str> = gather["formula"]["lines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap())
+        .collect();
+    assert!(
+        lines.iter().any(|l| l.contains("filter normalisation")),
+        "{lines:?}"
+    );
+    let shown = d.wait("the cone formula", "const f = document.getElementById('gather-formula-global'); return f && f.textContent.includes('filter') ? f.textContent : null");
+    assert_eq!(shown.as_str().unwrap(), lines.join("\n"));
 }

@@ -3,6 +3,7 @@
 
 use super::session::{Finished, Session};
 use crate::inspect::values::Num;
+use crate::settings::{Estimator, Filter, Method};
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -117,6 +118,9 @@ pub struct InfoAnswer {
     pub previous: Option<RunView>,
     /// The settings the form may change.
     pub fields: Vec<String>,
+    /// The choices of the fields that take one of a few names (method, estimator,
+    /// filter), from their enums.
+    pub choices: std::collections::BTreeMap<String, Vec<String>>,
     /// The overlays, by dump file name.
     pub overlays: Vec<String>,
     /// The deepest kd-tree level the overlays draw.
@@ -134,6 +138,14 @@ impl InfoAnswer {
                 .iter()
                 .map(|(n, _)| n.to_string())
                 .collect(),
+            choices: [
+                ("method", Method::ALL.map(|m| m.name()).to_vec()),
+                ("estimator", Estimator::ALL.map(|e| e.name()).to_vec()),
+                ("filter", Filter::ALL.map(|f| f.name()).to_vec()),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v.into_iter().map(String::from).collect()))
+            .collect(),
             overlays: super::overlay::VIEW_PICTURES
                 .iter()
                 .map(|n| n.to_string())

@@ -37,18 +37,15 @@ const runInfo = () => state.info && state.info[state.run];
 const runQuery = () => `run=${state.run}`;
 
 // ---- the settings panel -------------------------------------------------------------
-const CHOICES = {
-  method: ["jensen", "seed", "pathtrace"],
-  estimator: ["jensen", "unbiased"],
-  filter: ["none", "cone", "gaussian"],
-};
 const LABELS = {
   photons: "photons", caustic_photons: "caustic photons", gather: "n (gather)", radius: "max radius",
   method: "method", final_gather: "final gather", estimator: "estimator", filter: "filter",
   width: "width", height: "height", spp: "spp",
 };
 
+// The choices come from /api/info, which takes them from photonscope's own enums.
 function buildForm(fields) {
+  const CHOICES = state.info.choices;
   const box = $("fields");
   box.replaceChildren();
   for (const name of fields) {
@@ -369,8 +366,8 @@ function gatherCard(e) {
   const rej = e.rejected;
   return card(`${e.map} map estimate`,
     lines(e.search),
-    el("div", { class: "muted", id: "gather-refused" }, `refused within r: ${rej.behind} from behind, ${rej.normal} other surface, ${rej.excluded} not used by this estimate; ${e.evicted} pushed out by nearer ones`),
-    el("div", { class: "formula", id: "gather-formula" }, (e.formula.lines || []).join("\n")),
+    el("div", { class: "muted", id: `gather-refused-${e.map}` }, `refused within r: ${rej.behind} from behind, ${rej.normal} other surface, ${rej.excluded} not used by this estimate; ${e.evicted} pushed out by nearer ones`),
+    el("div", { class: "formula", id: `gather-formula-${e.map}` }, (e.formula.lines || []).join("\n")),
     el("div", { class: "muted mono" }, e.formula.text),
     photons.length ? el("table", { class: "data nowrap" }, el("tr", {}, el("th", {}, "photon"), el("th", {}, "emission"), el("th", {}, "d"), el("th", {}, "Φ_p (rgb)"), el("th", {}, "term (rgb)"), el("th", {}, "share")), ...rows) : "",
     photons.length > 10 ? el("div", { class: "muted" }, `nearest 10 of ${photons.length} photons used (all are in the JSON); click a row to follow the photon`) : "");
