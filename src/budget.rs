@@ -9,7 +9,7 @@
 //! with exit code 2 and a message naming the size, the estimate and the flag to change.
 
 use crate::error::{Error, Result};
-use crate::photon::{Photon, PhotonMaps, TracedPhoton};
+use crate::photon::{Photon, PhotonMaps, PhotonPass, TracedPhoton};
 use crate::settings::Settings;
 
 /// Budget used when the system does not say how much memory is available.
@@ -22,6 +22,17 @@ pub const BYTES_PER_STORED_PHOTON: u64 = 2 * std::mem::size_of::<TracedPhoton>()
     + 2 * std::mem::size_of::<Photon>() as u64
     + 4
     + 12;
+
+/// Bytes held per stored photon by a debugging run (dump, explain, trace, query, the
+/// browser debugger), which keeps the traced photons after balancing and finds their
+/// heap order through a hash table of their records: [`BYTES_PER_STORED_PHOTON`], the
+/// kept traced record, and the table's entry (key, list and its index, about 64 bytes).
+pub const BYTES_PER_KEPT_PHOTON: u64 =
+    BYTES_PER_STORED_PHOTON + std::mem::size_of::<TracedPhoton>() as u64 + 64;
+
+/// Bytes held per photon of one SPPM iteration: the traced record twice (chunk results
+/// and the joined list) and the photon grid's hash key, bucket start and order.
+pub const BYTES_PER_SPPM_PHOTON: u64 = 2 * std::mem::size_of::<TracedPhoton>() as u64 + 8 + 8 + 4;
 
 /// Bytes of mesh data (triangles, their vertices, BVH nodes) per byte of OBJ text, at
 /// worst: a face line of 6 bytes (`f 1 2 3`) becomes about 100 bytes of triangle, BVH
@@ -38,15 +49,21 @@ pub struct Budget {
 }
 
 impl Budget {
-    /// `--max-memory` when given, otherwise what the system has available.
+    /// `--max-memory` when given, otherwise what the system has available; when both
+    /// are known, the smaller (a flag cannot lift a cgroup's or a resource limit).
     pub fn new(max_memory: Option<u64>) -> Self {
-        match max_memory {
-            Some(bytes) => Budget {
+        let system = available();
+        match (max_memory, system) {
+            (Some(bytes), Some(have)) if have < bytes => Budget {
+                bytes: have,
+                from_flag: false,
+            },
+            (Some(bytes), _) => Budget {
                 bytes,
                 from_flag: true,
             },
-            None => Budget {
-                bytes: available().unwrap_or(FALLBACK_BYTES),
+            (None, have) => Budget {
+                bytes: have.unwrap_or(FALLBACK_BYTES),
                 from_flag: false,
             },
         }
@@ -62,7 +79,10 @@ impl Budget {
         if self.from_flag {
             format!("the --max-memory limit of {}", human(self.bytes))
         } else {
-            format!("the {} of memory available", human(self.bytes))
+            format!(
+                "the {} of memory available (MemAvailable, the cgroup's limit and the process's resource limits; --max-memory lowers it)",
+                human(self.bytes)
+            )
         }
     }
 
@@ -84,6 +104,18 @@ impl Budget {
         self.bytes.saturating_sub(reserved) / BYTES_PER_STORED_PHOTON
     }
 
+    /// The most photons a debugging run's maps may store (their traced photons kept,
+    /// [`BYTES_PER_KEPT_PHOTON`] each) once `reserved` bytes are set aside.
+    pub fn photon_limit_kept(&self, reserved: u64) -> u64 {
+        self.bytes.saturating_sub(reserved) / BYTES_PER_KEPT_PHOTON
+    }
+
+    /// The most photons one SPPM iteration may store ([`BYTES_PER_SPPM_PHOTON`] each)
+    /// once `reserved` bytes are set aside.
+    pub fn photon_limit_traced(&self, reserved: u64) -> u64 {
+        self.bytes.saturating_sub(reserved) / BYTES_PER_SPPM_PHOTON
+    }
+
     /// The largest OBJ file that fits the budget.
     pub fn obj_limit(&self) -> u64 {
         (self.bytes / BYTES_PER_OBJ_BYTE).min(crate::scene::MAX_OBJ_BYTES)
@@ -91,21 +123,172 @@ impl Budget {
 
     /// An error if a photon pass stopped at the budget's photon limit.
     pub fn check_maps(&self, maps: &PhotonMaps) -> Result<()> {
-        for (stage, flag) in [
-            (&maps.global, "--photons"),
-            (&maps.caustic, "--caustic-photons"),
-        ] {
-            if let Some(limit) = stage.pass.over_limit {
-                return Err(Error::input(format!(
-                    "the {} photon pass ({} photons emitted) would store more than {limit} photons, about {} at {BYTES_PER_STORED_PHOTON} bytes each, more than fits {}; emit fewer photons ({flag}), or raise --max-memory",
-                    stage.pass.kind.name(),
-                    stage.pass.emitted,
-                    human(limit.saturating_mul(BYTES_PER_STORED_PHOTON)),
-                    self.describe()
-                )));
-            }
+        self.check_pass(&maps.global.pass, "--photons")?;
+        self.check_pass(&maps.caustic.pass, "--caustic-photons")
+    }
+
+    /// An error if `pass` stopped at the budget's photon limit; `flag` sets its photon
+    /// count.
+    pub fn check_pass(&self, pass: &PhotonPass, flag: &str) -> Result<()> {
+        if let Some(limit) = pass.over_limit {
+            let what = if flag == "--photons-per-iteration" {
+                format!("an sppm iteration ({} photons emitted)", pass.emitted)
+            } else {
+                format!(
+                    "the {} photon pass ({} photons emitted)",
+                    pass.kind.name(),
+                    pass.emitted
+                )
+            };
+            return Err(Error::input(format!(
+                "{what} would store more than {limit} photons, more than fits {}; emit fewer photons ({flag}), or raise --max-memory",
+                self.describe()
+            )));
         }
         Ok(())
+    }
+}
+
+/// What a command keeps of a run, for [`Budget::check_run`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Holds {
+    /// `render`: the frame and the maps the method reads.
+    Render,
+    /// `dump`: both maps with their traced photons, the frame and a record per pixel
+    /// (for sppm: the kept iterations' statistics).
+    Dump,
+    /// `explain`, `trace`, `query`: both maps with their traced photons and the frame.
+    Debug,
+    /// The browser debugger's run: what `dump` holds, and the overlay view.
+    Serve,
+}
+
+/// Photons traced to estimate how many photons a pass stores per photon emitted.
+pub const PROBE_PHOTONS: u64 = 1024;
+
+/// Photons stored per photon emitted by a pass of `emitted` photons for `kind`,
+/// estimated from [`PROBE_PHOTONS`] photons spread evenly over the emission indices
+/// (so over every light). A closed scene of white walls stores tens; an open one less
+/// than one. Deterministic: the probe traces the pass's own photons.
+pub fn stores_per_photon(
+    scene: &crate::scene::Scene,
+    kind: crate::photon::MapKind,
+    emitted: u64,
+    seed: u64,
+) -> f64 {
+    use crate::photon::{trace_photon, Emitters, LightLedger, MapKind, PhotonAnomalies};
+    if emitted == 0 || (kind == MapKind::Caustic && scene.specular_targets.is_empty()) {
+        return 0.0;
+    }
+    let emitters = Emitters::new(scene, kind, emitted);
+    let n = emitted.min(PROBE_PHOTONS);
+    let mut out = Vec::new();
+    let mut ledger = vec![LightLedger::default(); scene.lights.len()];
+    let mut anomalies = PhotonAnomalies::default();
+    let mut stored = 0u64;
+    for k in 0..n {
+        let id = (k as u128 * emitted as u128 / n as u128) as u32;
+        trace_photon(
+            scene,
+            &emitters,
+            kind,
+            id,
+            seed,
+            &mut out,
+            &mut ledger,
+            &mut anomalies,
+            &mut crate::record::NoRecord,
+        );
+        stored += out.len() as u64;
+        out.clear();
+    }
+    stored as f64 / n as f64
+}
+
+impl Budget {
+    /// Refuses (exit code 2), before anything large is allocated, a run whose estimate
+    /// exceeds the budget: the pixels' share for what `holds` keeps, and the photons the
+    /// maps (or one SPPM iteration) would store, from [`stores_per_photon`]. render,
+    /// dump, explain, trace, query and the browser debugger all check here, with the
+    /// same estimate; the photon passes then stop at the budget's photon limit as the
+    /// photons accrue (the estimate can be off where a probe of a thousand photons
+    /// misses a rare long path).
+    pub fn check_run(
+        &self,
+        scene: &crate::scene::Scene,
+        settings: &Settings,
+        holds: Holds,
+    ) -> Result<()> {
+        use crate::photon::MapKind;
+        use crate::settings::Method;
+        let (w, h) = (settings.render.width, settings.render.height);
+        let method = settings.render.method;
+        let p = &settings.photons;
+        if method == Method::Sppm && holds != Holds::Debug {
+            let every = (holds != Holds::Render).then_some((settings.sppm.iterations / 4).max(1));
+            let pixels = sppm_bytes(settings, every);
+            self.check(
+                &format!("sppm over {w}x{h} pixels"),
+                pixels,
+                "lower --width and --height",
+            )?;
+            let per = settings.sppm.photons_per_iteration;
+            let rate = stores_per_photon(scene, MapKind::Global, per, p.seed);
+            let photons = (rate * per as f64) as u64;
+            return self.check(
+                &format!(
+                    "an sppm iteration of {per} photons (storing about {photons}, {} per photon emitted)",
+                    sig2(rate)
+                ),
+                pixels.saturating_add(photons.saturating_mul(BYTES_PER_SPPM_PHOTON)),
+                "emit fewer photons per iteration (--photons-per-iteration)",
+            );
+        }
+        let (reserved, per_photon, all_maps) = match holds {
+            Holds::Render => (frame_bytes(settings), BYTES_PER_STORED_PHOTON, false),
+            Holds::Debug => (frame_bytes(settings), BYTES_PER_KEPT_PHOTON, true),
+            Holds::Dump | Holds::Serve => (dump_bytes(settings), BYTES_PER_KEPT_PHOTON, true),
+        };
+        self.check(
+            &format!("a run of {w}x{h} pixels"),
+            reserved,
+            "lower --width and --height",
+        )?;
+        let global = all_maps || matches!(method, Method::Jensen | Method::Seed);
+        let caustic = all_maps || method == Method::Jensen;
+        let rate_g = if global {
+            stores_per_photon(scene, MapKind::Global, p.global, p.seed)
+        } else {
+            0.0
+        };
+        let rate_c = if caustic {
+            stores_per_photon(scene, MapKind::Caustic, p.caustic, p.seed)
+        } else {
+            0.0
+        };
+        let stored = (rate_g * p.global as f64 + rate_c * p.caustic as f64) as u64;
+        self.check(
+            &format!(
+                "the photon maps ({} global photons storing about {} each, {} caustic photons about {} each: about {stored} stored)",
+                p.global,
+                sig2(rate_g),
+                p.caustic,
+                sig2(rate_c)
+            ),
+            reserved.saturating_add(stored.saturating_mul(per_photon)),
+            "emit fewer photons (--photons, --caustic-photons)",
+        )
+    }
+}
+
+/// Two significant digits, for the estimate's rates.
+fn sig2(x: f64) -> String {
+    if x >= 10.0 {
+        format!("{x:.0}")
+    } else if x >= 1.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.2}")
     }
 }
 
@@ -122,12 +305,65 @@ pub fn dump_bytes(settings: &Settings) -> u64 {
     frame_bytes(settings) + pixels(settings) * (record + 3 + canvases)
 }
 
+/// Bytes an SPPM render holds besides its photons: per pixel its statistics, the
+/// iteration's eye path and gather, the current and previous images and the 8-bit copy,
+/// and with `snapshot_every` (dump) the radius, N, τ and image of each kept iteration.
+pub fn sppm_bytes(settings: &Settings, snapshot_every: Option<u32>) -> u64 {
+    use crate::render::sppm::{IterationGather, SppmPixel, VisiblePoint};
+    use std::mem::size_of;
+    let per_pixel = size_of::<SppmPixel>()
+        + size_of::<(crate::material::Rgb, Option<VisiblePoint>)>()
+        + size_of::<IterationGather>()
+        + 2 * 12;
+    let snapshots = snapshot_every.map_or(0, |e| (settings.sppm.iterations / e.max(1)) as u64 + 1);
+    frame_bytes(settings)
+        .saturating_add(pixels(settings).saturating_mul(per_pixel as u64))
+        .saturating_add(
+            pixels(settings)
+                .saturating_mul(4 + 4 + 12 + 12)
+                .saturating_mul(snapshots),
+        )
+}
+
 fn pixels(settings: &Settings) -> u64 {
     settings.render.width as u64 * settings.render.height as u64
 }
 
-/// What the system has available: MemAvailable, or a cgroup's remaining limit if lower.
+/// What the system has available: MemAvailable, or a cgroup's remaining limit if lower,
+/// or what the process's own resource limits leave (`ulimit -v`, `ulimit -d`: the
+/// address space or data size it may still map) if lower still.
 pub fn available() -> Option<u64> {
+    let mut have = meminfo_and_cgroup();
+    if let Some(left) = rlimit_left() {
+        have = Some(have.map_or(left, |h| h.min(left)));
+    }
+    have
+}
+
+/// What the address-space and data-size limits of this process leave it (from
+/// /proc/self/limits and /proc/self/status); `None` when neither is set.
+fn rlimit_left() -> Option<u64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let soft = |name: &str| -> Option<u64> {
+        let line = limits.lines().find(|l| l.starts_with(name))?;
+        line[name.len()..].split_whitespace().next()?.parse().ok()
+    };
+    let used = |key: &str| -> u64 {
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix(key))
+            .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            .map_or(0, |kb| kb * 1024)
+    };
+    let left = [
+        soft("Max address space").map(|l| l.saturating_sub(used("VmSize:"))),
+        soft("Max data size").map(|l| l.saturating_sub(used("VmData:"))),
+    ];
+    left.into_iter().flatten().min()
+}
+
+fn meminfo_and_cgroup() -> Option<u64> {
     let meminfo = std::fs::read_to_string("/proc/meminfo").ok()?;
     let kb: u64 = meminfo
         .lines()

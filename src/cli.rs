@@ -461,16 +461,31 @@ pub struct SceneArgs {
 impl SceneArgs {
     /// Loads the scene and applies the overrides.
     pub fn load(&self) -> Result<(Scene, Settings)> {
-        let (scene, mut settings) = load_scene_with(&self.scene, self.budget().obj_limit())?;
+        let (scene, file_settings) = load_scene_with(&self.scene, self.budget().obj_limit())?;
+        let settings = self.settings_over(&file_settings)?;
+        Ok((scene, settings))
+    }
+
+    /// The settings these flags give on top of a scene file's `file` settings, checked:
+    /// the one validation every command and the browser debugger's runs go through
+    /// (each flag's own range is clap's; this checks what only the flags and the file
+    /// together decide, such as the cache's pair of spacings).
+    pub fn settings_over(&self, file: &Settings) -> Result<Settings> {
+        let mut settings = file.clone();
         self.apply(&mut settings);
         let c = &settings.photons.cache;
         if c.min_spacing > c.max_spacing {
+            let shown = |flag: Option<f32>, v: f32, key: &str| match flag {
+                Some(f) => format!("{f} (--{key})"),
+                None => format!("{v} (the scene's photons.{})", key.replace('-', "_")),
+            };
             return Err(crate::Error::input(format!(
-                "the cache's smallest spacing {} is larger than its largest {} (--cache-min-spacing, --cache-max-spacing)",
-                c.min_spacing, c.max_spacing
+                "the cache's smallest spacing {} is larger than its largest {}: the smallest must not exceed the largest (--cache-min-spacing, --cache-max-spacing)",
+                shown(self.cache_min_spacing, c.min_spacing, "cache-min-spacing"),
+                shown(self.cache_max_spacing, c.max_spacing, "cache-max-spacing")
             )));
         }
-        Ok((scene, settings))
+        Ok(settings)
     }
 
     /// The memory budget (`--max-memory`, or what the system has available).

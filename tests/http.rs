@@ -121,14 +121,16 @@ pub fn get(addr: &str, path: &str) -> Answer {
     raw(addr, "GET", path, Some(addr), &[], b"")
 }
 
-/// POST a JSON body with the right Host header.
+/// POST a JSON body as the debugger's own page does: the right Host and Origin headers
+/// and `Content-Type: application/json`.
 pub fn post_json(addr: &str, path: &str, body: &serde_json::Value) -> Answer {
+    let origin = format!("http://{addr}");
     raw(
         addr,
         "POST",
         path,
         Some(addr),
-        &[("Content-Type", "application/json")],
+        &[("Content-Type", "application/json"), ("Origin", &origin)],
         body.to_string().as_bytes(),
     )
 }

@@ -16,6 +16,7 @@ mod kdtree;
 mod methods;
 mod physics;
 mod serve;
+mod siege;
 mod smooth;
 mod snapshots;
 mod sppm;

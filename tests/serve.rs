@@ -396,11 +396,13 @@ fn hostile_requests_get_a_4xx_and_the_server_survives() {
         raw(a, "POST", "/api/render", Some(a), &[], &big).status,
         413
     );
+    let origin = format!("http://{a}");
+    let own: &[(&str, &str)] = &[("Content-Type", "application/json"), ("Origin", &origin)];
     assert_eq!(
-        raw(a, "POST", "/api/render", Some(a), &[], b"{not json").status,
+        raw(a, "POST", "/api/render", Some(a), own, b"{not json").status,
         400
     );
-    assert_eq!(raw(a, "POST", "/", Some(a), &[], b"x").status, 405);
+    assert_eq!(raw(a, "POST", "/", Some(a), own, b"x").status, 405);
     assert_eq!(raw(a, "GET", "/api/render", Some(a), &[], b"").status, 405);
     // A run that cannot fit in memory is refused before it starts, with the reason.
     let huge = post_json(
@@ -409,10 +411,7 @@ fn hostile_requests_get_a_4xx_and_the_server_survives() {
         &json!({"photons": "100000000", "width": "16384", "height": "16384"}),
     );
     assert_eq!(huge.status, 422, "{}", huge.text());
-    assert!(huge.json()["error"]
-        .as_str()
-        .unwrap()
-        .contains("GiB available"));
+    assert!(huge.json()["error"].as_str().unwrap().contains("of memory"));
     assert_eq!(get(a, "/api/status").json()["job"]["id"], 1);
     // Still serving.
     assert_eq!(get(a, "/").status, 200);

@@ -60,9 +60,11 @@ fn run_with(scene: &Scene, settings: &Settings, reference: &Frame) -> SppmRun {
             snapshot_every: Some(settings.sppm.iterations),
             watch: None,
             reference: Some(reference),
+            budget: None,
         },
         &Silent,
     )
+    .unwrap()
 }
 
 fn report(name: &str, run: &SppmRun, at: &[u32]) -> f64 {
@@ -263,7 +265,9 @@ fn sppm_is_identical_with_any_thread_count_and_explain_agrees() {
     settings.sppm.photons_per_iteration = 5_000;
     let run = |threads| {
         crate::common::with_threads(threads, || {
-            render_sppm(&scene, &settings, &SppmOptions::default(), &Silent).frame
+            render_sppm(&scene, &settings, &SppmOptions::default(), &Silent)
+                .unwrap()
+                .frame
         })
     };
     let (a, b) = (run(1), run(2));
@@ -276,7 +280,7 @@ fn sppm_is_identical_with_any_thread_count_and_explain_agrees() {
     assert_eq!(bits(&a), bits(&b));
     // explain's pixel, computed alone, is the render's pixel to the bit.
     for (x, y) in [(12, 12), (3, 20), (20, 2)] {
-        let steps = photonscope::render::sppm::watch_pixel(&scene, &settings, x, y);
+        let steps = photonscope::render::sppm::watch_pixel(&scene, &settings, x, y, None).unwrap();
         let last = steps.last().unwrap().radiance;
         assert_eq!(
             last.to_array().map(f32::to_bits),

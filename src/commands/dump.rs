@@ -39,7 +39,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
     let budget = a.scene.budget();
     let bars = Bars::new(a.scene.quiet);
     if settings.render.method == Method::Sppm {
-        return dump_sppm(a, &scene, &settings, &bars);
+        return dump_sppm(a, &scene, &settings, budget, &bars);
     }
     let (files, caustic_note, caustic_stored) = a.scene.with_threads(|| -> Result<_> {
         let frame_bytes = crate::budget::dump_bytes(&settings);
@@ -51,7 +51,13 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
             frame_bytes,
             "lower --width and --height",
         )?;
-        let run = Run::with_limit(&scene, &settings, budget.photon_limit(frame_bytes), &bars);
+        budget.check_run(&scene, &settings, crate::budget::Holds::Dump)?;
+        let run = Run::with_limit(
+            &scene,
+            &settings,
+            budget.photon_limit_kept(frame_bytes),
+            &bars,
+        );
         crate::interrupt::check()?;
         budget.check_maps(&run.maps)?;
         let mut out = OutputDir::create(&a.out)?;
@@ -78,21 +84,42 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
 }
 
 /// `dump` for the sppm method: the progressive statistics instead of the photon maps.
-fn dump_sppm(a: &DumpArgs, scene: &Scene, settings: &Settings, bars: &Bars) -> Result<()> {
+fn dump_sppm(
+    a: &DumpArgs,
+    scene: &Scene,
+    settings: &Settings,
+    budget: crate::budget::Budget,
+    bars: &Bars,
+) -> Result<()> {
     let (w, h) = (settings.render.width, settings.render.height);
+    let every = a
+        .dump_every
+        .unwrap_or((settings.sppm.iterations / 4).max(1));
+    budget.check_run(scene, settings, crate::budget::Holds::Dump)?;
+    budget.check(
+        &format!("an sppm dump of {w}x{h} pixels"),
+        crate::budget::sppm_bytes(settings, Some(every)),
+        "lower --width and --height, or keep fewer iterations (--dump-every)",
+    )?;
     let reference = match &a.reference {
         Some(p) => Some((p.as_path(), read_reference(p, w, h)?)),
         None => None,
     };
-    let every = a
-        .dump_every
-        .unwrap_or((settings.sppm.iterations / 4).max(1));
+    if let Some((p, f)) = &reference {
+        if crate::render::sppm::is_black(f) && !a.scene.quiet {
+            eprintln!(
+                "photonscope: note: the reference {} is black everywhere: the relative error against it is undefined, and sppm.json and the convergence plot leave it out",
+                crate::scene::shown_path(p)
+            );
+        }
+    }
     let files = a.scene.with_threads(|| {
         sppm::dump_files(
             scene,
             settings,
             every,
             reference.as_ref().map(|(p, f)| (*p, f)),
+            budget,
             bars,
         )
     })??;

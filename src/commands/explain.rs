@@ -32,8 +32,9 @@ fn maps_for_debugging(
     settings: &Settings,
     budget: crate::budget::Budget,
 ) -> Result<PhotonMaps> {
+    budget.check_run(scene, settings, crate::budget::Holds::Debug)?;
     let opts = BuildOptions {
-        max_stored: Some(budget.photon_limit(crate::budget::frame_bytes(settings))),
+        max_stored: Some(budget.photon_limit_kept(crate::budget::frame_bytes(settings))),
         ..BuildOptions::DEBUG
     };
     let maps = build_maps(scene, settings, opts, &Silent);
@@ -80,8 +81,18 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             None => Vec::new(),
         };
         // sppm: the eye path of iteration --sample, then R, N and τ over the iterations.
-        let steps = (settings.render.method == Method::Sppm)
-            .then(|| watch_pixel(&scene, &settings, a.pixel.0, a.pixel.1));
+        let steps = match settings.render.method {
+            Method::Sppm => Some(watch_pixel(
+                &scene,
+                &settings,
+                a.pixel.0,
+                a.pixel.1,
+                Some(a.scene.budget()),
+            )?),
+            _ => None,
+        };
+        // An explanation cut short by Ctrl-C is not printed as if it were complete.
+        crate::interrupt::check()?;
         if a.json {
             let text = explain_json(&ctx, a.pixel, a.sample)?;
             let text = match &steps {
@@ -119,6 +130,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         }
         Ok((text, files))
     })??;
+    crate::interrupt::check()?;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;
     }
@@ -173,6 +185,7 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         out.push_str(&life_text(&life, &scene, &names));
         Ok(out)
     })??;
+    crate::interrupt::check()?;
     print!("{text}");
     Ok(())
 }
@@ -265,6 +278,7 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         }
         Ok((text, files))
     })??;
+    crate::interrupt::check()?;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;
     }

@@ -28,6 +28,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         frame_bytes,
         "lower --width and --height",
     )?;
+    budget.check_run(&scene, &settings, crate::budget::Holds::Render)?;
     let bars = Bars::new(a.scene.quiet);
     let (maps, frame, sppm, counts, render_time, cache) =
         a.scene.with_threads(|| -> Result<_> {
@@ -42,7 +43,11 @@ pub fn render(a: &RenderArgs) -> Result<()> {
             crate::interrupt::check()?;
             let t = Instant::now();
             let (frame, sppm, counts) = if settings.render.method == Method::Sppm {
-                let run = render_sppm(&scene, &settings, &SppmOptions::default(), &bars);
+                let opts = SppmOptions {
+                    budget: Some(budget),
+                    ..SppmOptions::default()
+                };
+                let run = render_sppm(&scene, &settings, &opts, &bars)?;
                 (run.frame.clone(), Some(run), GatherCounts::default())
             } else {
                 // The counting recorder adds one increment per gather and changes no pixel.
@@ -134,7 +139,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
             t.as_secs_f64()
         );
     }
-    for w in radius_warnings(&counts, &settings) {
+    for w in radius_warnings(&counts, &settings, &maps) {
         println!("{w}");
     }
     let build = maps.global.balance_time + maps.caustic.balance_time;

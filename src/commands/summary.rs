@@ -102,38 +102,64 @@ pub const RADIUS_WARNING_SHARE: f64 = 0.25;
 /// One warning per map when more than `RADIUS_WARNING_SHARE` of its gathers stopped
 /// at the maximum radius before finding n photons: their estimates average fewer
 /// photons than asked for, so they are noisier, and the radius is what to change.
-pub fn radius_warnings(counts: &GatherCounts, settings: &Settings) -> Vec<String> {
+///
+/// A gather that found fewer than n photons stopped at the maximum radius; when that
+/// radius spans the whole map (or the map stores fewer than n photons in all), no
+/// radius would have helped: the map holds fewer than n admissible photons there, and
+/// the warning says so and suggests more photons or a smaller n instead.
+pub fn radius_warnings(
+    counts: &GatherCounts,
+    settings: &Settings,
+    maps: &PhotonMaps,
+) -> Vec<String> {
     let p = &settings.photons;
     let mut out = Vec::new();
-    for (map, n, r, flags) in [
+    for (map, n, r, stage, radius_flag, photons_flag, n_flag) in [
         (
             MapKind::Global,
             p.gather,
             p.max_radius,
-            "--radius or --photons",
+            &maps.global,
+            "--radius",
+            "--photons",
+            "--gather",
         ),
         (
             MapKind::Caustic,
             p.caustic_gather,
             p.caustic_max_radius,
-            "--caustic-radius or --caustic-photons",
+            &maps.caustic,
+            "--caustic-radius",
+            "--caustic-photons",
+            "--caustic-gather",
         ),
     ] {
         let (all, by_radius) = counts.of(map);
         if all == 0 || (by_radius as f64) <= RADIUS_WARNING_SHARE * all as f64 {
             continue;
         }
-        out.push(format!(
-            "warning: {:.0}% of the {} map's {all} gathers stopped at the maximum radius {} before finding n = {n} photons; raise {flags}{}",
-            100.0 * by_radius as f64 / all as f64,
-            map.name(),
-            crate::inspect::figure::ticks::label(r as f64),
-            if map == MapKind::Caustic {
-                " (expected away from the caustics, where few caustic photons land)"
-            } else {
-                ""
-            }
-        ));
+        let share = 100.0 * by_radius as f64 / all as f64;
+        let caustic_note = if map == MapKind::Caustic {
+            " (expected away from the caustics, where few caustic photons land)"
+        } else {
+            ""
+        };
+        let bounds = stage.map.bounds();
+        let spans_map = stage.stored < n || (!bounds.is_empty() && r >= bounds.diagonal());
+        if spans_map {
+            out.push(format!(
+                "warning: {share:.0}% of the {} map's {all} gathers found fewer than n = {n} photons: the map holds fewer than {n} admissible photons there ({} stored in all, and a gather admits only those arriving on its side of a surface facing its way), so the maximum radius {} did not stop them; emit more photons ({photons_flag}) or lower n ({n_flag}){caustic_note}",
+                map.name(),
+                stage.stored,
+                crate::inspect::figure::ticks::label(r as f64),
+            ));
+        } else {
+            out.push(format!(
+                "warning: {share:.0}% of the {} map's {all} gathers stopped at the maximum radius {} before finding n = {n} photons; raise {radius_flag} or {photons_flag}{caustic_note}",
+                map.name(),
+                crate::inspect::figure::ticks::label(r as f64),
+            ));
+        }
     }
     out
 }
@@ -150,7 +176,10 @@ mod tests {
             global: (100, 25),
             caustic: (100, 26),
         };
-        let w = radius_warnings(&c, &s);
+        let mut maps = PhotonMaps::default();
+        maps.global.stored = 100_000;
+        maps.caustic.stored = 100_000;
+        let w = radius_warnings(&c, &s, &maps);
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(
             w[0].contains("26% of the caustic map's 100 gathers"),
@@ -158,6 +187,16 @@ mod tests {
             w[0]
         );
         assert!(w[0].contains("--caustic-radius"), "{}", w[0]);
-        assert!(radius_warnings(&GatherCounts::default(), &s).is_empty());
+        assert!(w[0].contains("stopped at the maximum radius"), "{}", w[0]);
+        assert!(radius_warnings(&GatherCounts::default(), &s, &maps).is_empty());
+        // Fewer photons in the whole map than n: no radius helps, and the warning says so.
+        maps.caustic.stored = 10;
+        let w = radius_warnings(&c, &s, &maps);
+        assert!(
+            w[0].contains("holds fewer than 50 admissible photons") && !w[0].contains("stopped at"),
+            "{}",
+            w[0]
+        );
+        assert!(w[0].contains("--caustic-photons") && w[0].contains("--caustic-gather"));
     }
 }

@@ -22,26 +22,46 @@ use std::path::Path;
 
 /// Reads a reference image written by `photonscope render -o FILE.pfm` (linear float
 /// RGB, little-endian, bottom row first), checking its size against `w` × `h`.
+///
+/// Like every input it is read only when it is a regular file (a FIFO, a device or a
+/// folder is refused before it is opened, so the read can neither hang nor grow without
+/// bound), and its size is checked against its header before the pixels are read: a
+/// file that is missing, unreadable, not a regular file, of another size than its header
+/// says, or not a PFM is an input error (exit code 2) naming the file.
 pub fn read_reference(path: &Path, w: u32, h: u32) -> Result<Frame> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, "read", e))?;
+    use std::io::Read;
+    let shown = crate::scene::shown_path(path);
+    let refuse = |why: String| Error::input(format!("--reference {shown}: {why}"));
+    let meta = std::fs::metadata(path).map_err(|e| refuse(format!("cannot read it: {e}")))?;
+    if !meta.is_file() {
+        return Err(refuse(
+            "not a regular file (a folder, FIFO or device is never read)".into(),
+        ));
+    }
+    // The header: "PF", width, height, scale, each followed by one whitespace byte; a
+    // header longer than 256 bytes is no PFM that photonscope writes.
+    let mut file = std::fs::File::open(path).map_err(|e| refuse(format!("cannot read it: {e}")))?;
+    let mut head = Vec::with_capacity(256);
+    (&mut file)
+        .take(256)
+        .read_to_end(&mut head)
+        .map_err(|e| refuse(format!("cannot read it: {e}")))?;
     let bad = |why: &str| {
         Error::input(format!(
-            "{}: not a reference image: {why} (write one with `photonscope render -o FILE.pfm`)",
-            path.display()
+            "{shown}: not a reference image: {why} (write one with `photonscope render -o FILE.pfm`)"
         ))
     };
-    // Header: "PF", width, height, scale, each followed by one whitespace byte.
     let mut fields = Vec::new();
     let mut at = 0;
     while fields.len() < 4 {
         let start = at;
-        while at < bytes.len() && !bytes[at].is_ascii_whitespace() {
+        while at < head.len() && !head[at].is_ascii_whitespace() {
             at += 1;
         }
-        if at >= bytes.len() {
+        if at >= head.len() {
             return Err(bad("the header is cut short"));
         }
-        fields.push(String::from_utf8_lossy(&bytes[start..at]).to_string());
+        fields.push(String::from_utf8_lossy(&head[start..at]).to_string());
         at += 1;
     }
     if fields[0] != "PF" {
@@ -53,16 +73,27 @@ pub fn read_reference(path: &Path, w: u32, h: u32) -> Result<Frame> {
     };
     if (fw, fh) != (w, h) {
         return Err(Error::input(format!(
-            "{}: the reference is {fw}x{fh} pixels but the render is {w}x{h}",
-            path.display()
+            "{shown}: the reference is {fw}x{fh} pixels but the render is {w}x{h}"
         )));
+    }
+    let n = w as usize * h as usize;
+    let expected = at as u64 + n as u64 * 12;
+    if meta.len() != expected {
+        return Err(bad(&format!(
+            "it is {} bytes, but its header says {fw}x{fh} pixels, {expected} bytes with the header",
+            meta.len()
+        )));
+    }
+    let mut bytes = head;
+    (&mut file)
+        .take(expected + 1 - bytes.len() as u64)
+        .read_to_end(&mut bytes)
+        .map_err(|e| refuse(format!("cannot read it: {e}")))?;
+    if bytes.len() as u64 != expected {
+        return Err(bad("it changed size while it was read"));
     }
     let little = fields[3].parse::<f32>().is_ok_and(|s| s < 0.0);
     let data = &bytes[at..];
-    let n = w as usize * h as usize;
-    if data.len() < n * 12 {
-        return Err(bad("it holds fewer pixels than its header says"));
-    }
     let mut f = Frame::new(w, h);
     for row in 0..h as usize {
         // The file's first row is the image's bottom row.
@@ -127,7 +158,10 @@ fn settings_json(settings: &Settings) -> Value {
 }
 
 /// sppm.json: the settings and every iteration's figures (the convergence plot's data).
+/// Against a reference that is black everywhere the relative error is undefined: the
+/// iterations then have no `error`, and `error_undefined` says why.
 pub fn run_json(run: &SppmRun, settings: &Settings, reference: Option<&Path>) -> String {
+    let undefined = reference.is_some() && run.stats.iter().all(|s| s.error.is_none());
     let mut v = obj([
         ("schema_version", Value::from(1)),
         ("sppm", settings_json(settings)),
@@ -140,6 +174,14 @@ pub fn run_json(run: &SppmRun, settings: &Settings, reference: Option<&Path>) ->
             Value::from(
                 "change: RMS over pixels and channels of (image_i - image_(i-1)) / RMS of image_i; error: RMS of (image_i - reference) / RMS of reference",
             ),
+        ),
+        (
+            "error_undefined",
+            if undefined {
+                Value::from("the reference is black everywhere (its RMS is 0): the relative error is undefined")
+            } else {
+                Value::Null
+            },
         ),
         (
             "iterations",
@@ -541,6 +583,7 @@ pub fn dump_files(
     settings: &Settings,
     every: u32,
     reference: Option<(&Path, &Frame)>,
+    budget: crate::budget::Budget,
     progress: &dyn crate::progress::Progress,
 ) -> Result<Vec<(String, Vec<u8>)>> {
     use crate::render::sppm::{render_sppm, SppmOptions};
@@ -548,8 +591,9 @@ pub fn dump_files(
         snapshot_every: Some(every.max(1)),
         watch: None,
         reference: reference.map(|r| r.1),
+        budget: Some(budget),
     };
-    let run = render_sppm(scene, settings, &opts, progress);
+    let run = render_sppm(scene, settings, &opts, progress)?;
     let name = scene
         .path
         .file_name()

@@ -162,7 +162,7 @@ impl IrradianceMap {
             })
             .copied()
             .collect();
-        let tree = PhotonMap::build(kept);
+        let tree = PhotonMap::build_until(kept, &|| progress.cancelled());
         let params = &GatherParams {
             use_photons: Use::All,
             ..*params
@@ -172,6 +172,10 @@ impl IrradianceMap {
         let estimates: Vec<(Rgb, f32)> = sources
             .par_chunks(CHUNK)
             .map_init(NearestHeap::new, |heap, chunk| {
+                if progress.cancelled() {
+                    // Thrown away by the caller; the lengths stay right.
+                    return vec![(Rgb::ZERO, 0.0); chunk.len()];
+                }
                 let v: Vec<(Rgb, f32)> = chunk
                     .iter()
                     .map(|&i| {

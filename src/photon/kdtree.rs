@@ -308,14 +308,18 @@ pub fn left_subtree_size(m: usize) -> usize {
 
 /// Arranges `items` so that each subtree is contiguous with its root at
 /// `left_subtree_size(len)`, choosing the split axis from the cell `cell`.
+/// Subtrees at least this large look at the stop condition before they are balanced.
+const STOP_CHECK: usize = 1 << 12;
+
 fn balance<T: Send>(
     items: &mut [T],
     cell: Aabb,
     pos: &(impl Fn(&T) -> [f32; 3] + Sync),
     set_axis: &(impl Fn(&mut T, u8) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
 ) {
     let m = items.len();
-    if m == 0 {
+    if m == 0 || (m >= STOP_CHECK && stop()) {
         return;
     }
     if m == 1 {
@@ -359,12 +363,12 @@ fn balance<T: Send>(
     let right = &mut rest[1..];
     if m > PARALLEL_BALANCE {
         rayon::join(
-            || balance(left, lo_cell, pos, set_axis),
-            || balance(right, hi_cell, pos, set_axis),
+            || balance(left, lo_cell, pos, set_axis, stop),
+            || balance(right, hi_cell, pos, set_axis, stop),
         );
     } else {
-        balance(left, lo_cell, pos, set_axis);
-        balance(right, hi_cell, pos, set_axis);
+        balance(left, lo_cell, pos, set_axis, stop);
+        balance(right, hi_cell, pos, set_axis, stop);
     }
 }
 
@@ -426,14 +430,24 @@ fn bounds_of(photons: &[Photon]) -> Aabb {
 
 impl PhotonMap {
     /// Balances `photons` into a map (O(n log n): one median selection per level).
-    pub fn build(mut photons: Vec<Photon>) -> PhotonMap {
+    pub fn build(photons: Vec<Photon>) -> PhotonMap {
+        Self::build_until(photons, &|| false)
+    }
+
+    /// [`PhotonMap::build`], giving up as soon as `stop` says so (Ctrl-C, a cancelled
+    /// run): the map is then empty, and the caller throws it away.
+    pub fn build_until(mut photons: Vec<Photon>, stop: &(dyn Fn() -> bool + Sync)) -> PhotonMap {
         let bounds = bounds_of(&photons);
         balance(
             &mut photons,
             bounds,
             &|p: &Photon| p.pos,
             &|p: &mut Photon, a| p.set_axis(a),
+            stop,
         );
+        if stop() {
+            return PhotonMap::default();
+        }
         PhotonMap {
             photons: heap_order(&photons),
             bounds,
@@ -449,6 +463,15 @@ impl PhotonMap {
     /// type. The order is recovered afterwards from the records; photons whose records
     /// are identical, which no estimate can tell apart, get their indices in heap order.
     pub fn build_with_order(photons: Vec<Photon>) -> (PhotonMap, Vec<u32>) {
+        Self::build_with_order_until(photons, &|| false)
+    }
+
+    /// [`PhotonMap::build_with_order`], giving up (an empty map and order) as soon as
+    /// `stop` says so.
+    pub fn build_with_order_until(
+        photons: Vec<Photon>,
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> (PhotonMap, Vec<u32>) {
         let mut index: std::collections::HashMap<[u32; 5], Vec<u32>> =
             std::collections::HashMap::with_capacity(photons.len());
         for (i, p) in photons.iter().enumerate() {
@@ -457,7 +480,10 @@ impl PhotonMap {
         for v in index.values_mut() {
             v.reverse();
         }
-        let map = Self::build(photons);
+        let map = Self::build_until(photons, stop);
+        if stop() {
+            return (PhotonMap::default(), Vec::new());
+        }
         let order = map
             .photons
             .iter()

@@ -21,8 +21,8 @@ pub use kdtree::{
 };
 pub use stored::{decode_rgbe, encode_rgbe, Photon, LEAF};
 pub use trace::{
-    trace_pass, trace_pass_limited, trace_photon, Emitters, LightLedger, PhotonAnomalies,
-    PhotonPass, TracedPhoton, CHUNK, MAX_BOUNCES,
+    trace_pass, trace_pass_in, trace_pass_limited, trace_photon, Emitters, LightLedger,
+    PhotonAnomalies, PhotonPass, TracedPhoton, CHUNK, MAX_BOUNCES,
 };
 
 use crate::progress::Progress;
@@ -109,9 +109,7 @@ fn build_stage(
         },
         emitted,
     );
-    let mut pass = trace_pass_limited(scene, kind, emitted, seed, max_stored, &|n| {
-        progress.advance(n)
-    });
+    let mut pass = trace_pass_in(scene, kind, emitted, seed, max_stored, progress);
     progress.end();
     let trace_time = t0.elapsed();
     let t1 = Instant::now();
@@ -126,11 +124,16 @@ fn build_stage(
     let records: Vec<Photon> = pass.photons.par_iter().map(compact).collect();
     let stored = pass.photons.len();
     let stored_power = pass.stored_power();
-    let (map, order) = if opts.keep_traced {
-        PhotonMap::build_with_order(records)
+    let stop = || progress.cancelled();
+    let (map, order) = if progress.cancelled() {
+        // A cancelled run is thrown away: nothing is balanced.
+        pass.photons = Vec::new();
+        (PhotonMap::default(), Vec::new())
+    } else if opts.keep_traced {
+        PhotonMap::build_with_order_until(records, &stop)
     } else {
         pass.photons = Vec::new();
-        (PhotonMap::build(records), Vec::new())
+        (PhotonMap::build_until(records, &stop), Vec::new())
     };
     progress.advance(1);
     progress.end();

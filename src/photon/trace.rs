@@ -194,7 +194,35 @@ pub fn trace_pass_limited(
     max_stored: u64,
     progress: &(dyn Fn(u64) + Sync),
 ) -> PhotonPass {
-    use std::sync::atomic::{AtomicU64, Ordering};
+    struct Callback<'a>(&'a (dyn Fn(u64) + Sync));
+    impl crate::progress::Progress for Callback<'_> {
+        fn begin(&self, _stage: &'static str, _total: u64) {}
+        fn advance(&self, n: u64) {
+            (self.0)(n)
+        }
+        fn end(&self) {}
+    }
+    trace_pass_in(scene, kind, emitted, seed, max_stored, &Callback(progress))
+}
+
+/// Photons traced between two looks at the stop conditions (the memory limit, Ctrl-C,
+/// a cancelled run), within a chunk: a closed scene of white walls stores tens of
+/// photons per photon emitted, so the count of stored photons is kept up to date as
+/// they accrue, not only at the end of each chunk.
+const CHECK_EVERY: u64 = 256;
+
+/// [`trace_pass_limited`], reporting into `progress` and stopping (with nothing
+/// stored) as soon as `progress` says the run was cancelled or Ctrl-C was pressed
+/// ([`crate::progress::Progress::cancelled`]); the caller checks it before using the pass.
+pub fn trace_pass_in(
+    scene: &Scene,
+    kind: MapKind,
+    emitted: u64,
+    seed: u64,
+    max_stored: u64,
+    progress: &dyn crate::progress::Progress,
+) -> PhotonPass {
+    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
     let emitters = Emitters::new(scene, kind, emitted);
     // The reasons in the order a user fixes them: a scene without specular objects
     // has no caustics whatever the count; a count of 0 comes before visibility.
@@ -210,7 +238,17 @@ pub fn trace_pass_limited(
         _ => None,
     };
     let stored = AtomicU64::new(0);
-    let stop = || crate::interrupt::requested() || stored.load(Ordering::Relaxed) > max_stored;
+    let cancelled = AtomicBool::new(false);
+    let stop = || {
+        if cancelled.load(Ordering::Relaxed) {
+            return true;
+        }
+        if progress.cancelled() || crate::interrupt::requested() {
+            cancelled.store(true, Ordering::Relaxed);
+            return true;
+        }
+        stored.load(Ordering::Relaxed) > max_stored
+    };
     let emitted = if empty_reason.is_some() { 0 } else { emitted };
     let chunks = emitted.div_ceil(CHUNK as u64);
     let lights = scene.lights.len();
@@ -225,7 +263,15 @@ pub fn trace_pass_limited(
             if stop() {
                 return (out, ledger, anomalies);
             }
+            let mut counted = 0;
             for i in start..end {
+                if (i - start) % CHECK_EVERY == CHECK_EVERY - 1 {
+                    stored.fetch_add((out.len() - counted) as u64, Ordering::Relaxed);
+                    counted = out.len();
+                    if stop() {
+                        return (out, ledger, anomalies);
+                    }
+                }
                 trace_photon(
                     scene,
                     &emitters,
@@ -238,13 +284,13 @@ pub fn trace_pass_limited(
                     &mut NoRecord,
                 );
             }
-            stored.fetch_add(out.len() as u64, Ordering::Relaxed);
-            progress(end - start);
+            stored.fetch_add((out.len() - counted) as u64, Ordering::Relaxed);
+            progress.advance(end - start);
             (out, ledger, anomalies)
         })
         .collect();
     let over_limit = (stored.into_inner() > max_stored).then_some(max_stored);
-    let results = if over_limit.is_some() || crate::interrupt::requested() {
+    let results = if over_limit.is_some() || cancelled.into_inner() {
         Vec::new()
     } else {
         results

@@ -171,7 +171,10 @@ pub fn render_pixel<R: Recorder>(
 pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
     if ctx.settings.render.method == Method::Sppm {
         let opts = sppm::SppmOptions::default();
-        return sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress).frame;
+        // A cancelled run's frame is thrown away by the caller.
+        let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
+        return sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress)
+            .map_or_else(|_| Frame::new(w, h), |r| r.frame);
     }
     render_frame_with(ctx, || NoRecord, progress).0
 }

@@ -45,6 +45,12 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Settings)> {
 pub fn load_scene_with(path: &Path, obj_limit: u64) -> Result<(Scene, Settings)> {
     let bytes = read_limited(path, MAX_SCENE_BYTES, "scene file", "")
         .map_err(|e| Error::input(format!("{}: {e}", shown_path(path))))?;
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the JSON;
+    // positions in messages count from the character after it.
+    let bytes = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
+        Some(rest) => rest.to_vec(),
+        None => bytes,
+    };
     let source = String::from_utf8(bytes).map_err(|e| {
         let (line, col) = line_col_bytes(e.as_bytes(), e.utf8_error().valid_up_to());
         Error::input(format!(
@@ -491,7 +497,10 @@ impl Ctx<'_> {
         if fov >= 180.0 {
             return Err(self.err(
                 "camera.fov_deg",
-                format!("must be below 180 degrees, got {fov}"),
+                format!(
+                    "must be below 180 degrees, got {}",
+                    self.written("camera.fov_deg")
+                ),
             ));
         }
         let width = self.opt(m, p, "width", 512, |v, p| self.uint(v, p, 1, 16384))? as u32;
@@ -559,7 +568,7 @@ impl Ctx<'_> {
                     if (0.01..=1.0).contains(&r) {
                         Ok(r)
                     } else {
-                        Err(self.err(p, format!("must lie in [0.01, 1], got {r}")))
+                        Err(self.err(p, format!("must lie in [0.01, 1], got {}", self.written(p))))
                     }
                 })?,
             },
@@ -1035,7 +1044,7 @@ impl Ctx<'_> {
         let error = self.opt(m, p, "cache_error", DEFAULT_CACHE_ERROR, |v, p| {
             let a = self.positive(v, p)?;
             if a > 1.0 {
-                return Err(self.err(p, format!("must be at most 1, got {a}")));
+                return Err(self.err(p, format!("must be at most 1, got {}", self.written(p))));
             }
             Ok(a)
         })?;
@@ -1045,9 +1054,21 @@ impl Ctx<'_> {
         let min_spacing = spacing("cache_min_spacing", DEFAULT_CACHE_MIN_SPACING_FRACTION)?;
         let max_spacing = spacing("cache_max_spacing", DEFAULT_CACHE_MAX_SPACING_FRACTION)?;
         if min_spacing > max_spacing {
+            // The values as written, or the defaults as computed where a key is absent.
+            let shown = |key: &str, v: f32| {
+                if m.contains_key(key) {
+                    self.written(&join(p, key))
+                } else {
+                    format!("{v} (its default)")
+                }
+            };
             return Err(self.err(
                 &join(p, "cache_min_spacing"),
-                format!("{min_spacing} is larger than cache_max_spacing {max_spacing}"),
+                format!(
+                    "{} is larger than cache_max_spacing {}",
+                    shown("cache_min_spacing", min_spacing),
+                    shown("cache_max_spacing", max_spacing)
+                ),
             ));
         }
         Ok(CacheSettings {

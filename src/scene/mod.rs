@@ -9,7 +9,8 @@ mod locate;
 mod obj;
 
 pub use load::{
-    load_scene, load_scene_with, parse_scene, parse_scene_with, MAX_IOR, MAX_SCENE_BYTES,
+    load_scene, load_scene_with, parse_scene, parse_scene_with, read_limited, shown_path, MAX_IOR,
+    MAX_SCENE_BYTES,
 };
 pub use load::{
     DEFAULT_CAUSTIC_PHOTONS, DEFAULT_CAUSTIC_RADIUS_FRACTION, DEFAULT_GLOBAL_PHOTONS,

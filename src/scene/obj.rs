@@ -245,6 +245,8 @@ pub fn parse_obj(path: &Path, bytes: &[u8]) -> Result<ObjMesh, String> {
         texcoords: 0,
     };
     let mut tris = ObjMesh::default();
+    // A UTF-8 byte-order mark is not part of the first line's first word.
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     for line in bytes.split(|&b| b == b'\n') {
         r.line += 1;
         let mut ws = words(line);
@@ -288,6 +290,14 @@ mod tests {
     }
 
     const SQUARE: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n";
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let t = parse("\u{feff}v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        assert_eq!(t.len(), 1);
+        let e = parse("\u{feff}v 0 0 0\nv 1 0 0\nf 1 2 4\n").unwrap_err();
+        assert!(e.contains(":3:"), "{e}");
+    }
 
     #[test]
     fn faces_without_normals_are_flat_and_quads_become_fans() {

@@ -24,11 +24,13 @@ pub const FIELDS: [(&str, &str); 11] = [
 /// Parses `photonscope render SCENE --out x.png FLAGS…` with clap and returns its
 /// scene flags, or clap's message (without the `error: ` prefix).
 fn parse(scene: &str, flags: &[(&str, &str)]) -> Result<SceneArgs, String> {
-    let mut argv: Vec<String> = ["photonscope", "render", scene, "--out", "unused.png"]
+    let mut argv: Vec<String> = ["photonscope", "render", "--out", "unused.png"]
         .map(String::from)
         .to_vec();
     // `--flag=value`, so that a value such as `-1` is read as the flag's value.
     argv.extend(flags.iter().map(|(flag, value)| format!("{flag}={value}")));
+    // The scene last, after `--`: a path that starts with `-` is a path, not a flag.
+    argv.extend(["--".to_string(), scene.to_string()]);
     match Cli::try_parse_from(argv) {
         Ok(Cli {
             command: Command::Render(r),

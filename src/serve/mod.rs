@@ -7,8 +7,11 @@
 //! server stack: well kept, with graceful shutdown and request-size limits built in)
 //! over the same library functions the commands call; it adds no second
 //! implementation of any stage. It is safe by default: it listens on 127.0.0.1 only,
-//! refuses foreign Host headers, serves only its embedded page and its API, bounds
-//! request bodies, and refuses a run that would not fit in memory before it starts.
+//! refuses foreign Host headers and state-changing requests from other origins
+//! ([`guard`]), serves only its embedded page and its API, bounds request bodies,
+//! connections and their time ([`accept_loop`]), runs one pipeline at a time on one
+//! worker thread ([`worker`]), and refuses a run that would not fit in the memory budget
+//! before it starts.
 
 mod form;
 mod guard;
@@ -17,6 +20,7 @@ mod overlay;
 mod page;
 mod routes;
 mod session;
+mod worker;
 
 pub use memory::estimate as memory_estimate;
 pub use session::Session;
@@ -27,9 +31,26 @@ use crate::scene::load_scene;
 use axum::extract::DefaultBodyLimit;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::Arc;
+use std::time::Duration;
 
 /// Largest request body accepted (the settings panel sends a few hundred bytes).
 pub const MAX_BODY: usize = 16 * 1024;
+
+/// How long a client may take to send a request's headers, and how long a kept-alive
+/// connection may wait idle for its next request.
+pub const HEADER_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// The longest a connection may stay open, whatever it does (a client that never reads
+/// its answer would otherwise hold it for ever).
+pub const CONNECTION_LIFETIME: Duration = Duration::from_secs(120);
+
+/// Most connections open at once; fewer when the process may open few files (the cap
+/// leaves room below `ulimit -n` for the server's own files).
+pub const MAX_CONNECTIONS: usize = 256;
+
+/// Threads of the server's runtime that run blocking work (drawing overlays, answering
+/// explain, query and trace): however many requests arrive, no more are made.
+pub const BLOCKING_THREADS: usize = 4;
 
 /// Runs `photonscope serve` until Ctrl-C or SIGTERM.
 pub fn serve(a: &ServeArgs) -> Result<()> {
@@ -41,9 +62,13 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
         );
     }
     let session = Arc::new(Session::new(scene, file_settings, a.scene.clone())?);
-    memory::check(&session.settings_for(&a.scene))?;
+    // The first run's settings and memory, checked exactly as `render` checks them:
+    // refused here, before the server starts, with exit code 2.
+    let settings = session.settings_for(&a.scene)?;
+    memory::check(session.scene, &settings, a.scene.budget())?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
+        .max_blocking_threads(BLOCKING_THREADS)
         .enable_all()
         .build()
         .map_err(|e| Error::input(format!("cannot start the server's runtime: {e}")))?;
@@ -74,13 +99,96 @@ async fn run(session: Arc<Session>, addr: SocketAddr, open: bool) -> Result<()> 
             Arc::new(guard::allowed_hosts(bound)),
             guard::host_check,
         ));
-    axum::serve(listener, app)
-        .with_graceful_shutdown(stop_signal())
-        .await
-        .map_err(|e| Error::input(format!("the server stopped: {e}")))?;
+    tokio::select! {
+        _ = accept_loop(listener, app, connection_cap()) => {},
+        _ = stop_signal() => {},
+    }
     session.cancel();
     eprintln!("photonscope: stopped");
     Ok(())
+}
+
+/// The cap on open connections: [`MAX_CONNECTIONS`], or fewer when the soft limit on
+/// open files (`ulimit -n`) leaves less room (32 files are kept for the server itself).
+fn connection_cap() -> usize {
+    let soft = std::fs::read_to_string("/proc/self/limits")
+        .ok()
+        .and_then(|t| {
+            let line = t.lines().find(|l| l.starts_with("Max open files"))?;
+            line["Max open files".len()..]
+                .split_whitespace()
+                .next()?
+                .parse::<usize>()
+                .ok()
+        });
+    match soft {
+        Some(n) => MAX_CONNECTIONS.min(n.saturating_sub(32)).max(4),
+        None => MAX_CONNECTIONS,
+    }
+}
+
+/// Accepts connections until the process stops, serving each with hyper's HTTP/1 with
+/// the router behind it, within bounds that no client can lift:
+///
+/// - at most `cap` connections at once: beyond it, a new connection gets a short 503
+///   and is closed at once (so a flood of idle connections cannot fill the file table);
+/// - [`HEADER_TIMEOUT`] to send a request's headers (a client that sends half of them
+///   is dropped), [`guard::BODY_TIMEOUT`] for its body, [`CONNECTION_LIFETIME`] in all;
+/// - an accept that fails (no file descriptor left, the kernel out of memory) is retried
+///   after a pause that doubles up to a second: the loop neither spins nor ends, and
+///   answers again as soon as descriptors are free.
+async fn accept_loop(listener: tokio::net::TcpListener, app: axum::Router, cap: usize) {
+    use hyper_util::rt::{TokioIo, TokioTimer};
+    use tower::ServiceExt;
+    let open = Arc::new(tokio::sync::Semaphore::new(cap));
+    let mut pause = Duration::from_millis(10);
+    let mut said = false;
+    loop {
+        let (stream, _) = match listener.accept().await {
+            Ok(c) => {
+                pause = Duration::from_millis(10);
+                said = false;
+                c
+            }
+            Err(e) => {
+                if !said {
+                    eprintln!("photonscope: warning: cannot accept a connection ({e}); retrying");
+                    said = true;
+                }
+                tokio::time::sleep(pause).await;
+                pause = (pause * 2).min(Duration::from_secs(1));
+                continue;
+            }
+        };
+        let Ok(permit) = open.clone().try_acquire_owned() else {
+            // Over the cap: one short answer if the socket takes it now, then close.
+            let _ = stream.try_write(
+                b"HTTP/1.1 503 Service Unavailable\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: 61\r\n\r\n{\"error\": \"too many connections are open: try again shortly\"}",
+            );
+            drop(stream);
+            continue;
+        };
+        let reached = stream.local_addr().ok();
+        let app = app.clone();
+        tokio::spawn(async move {
+            let service = hyper::service::service_fn(
+                move |mut req: hyper::Request<hyper::body::Incoming>| {
+                    if let Some(r) = reached {
+                        req.extensions_mut().insert(guard::Reached(r));
+                    }
+                    app.clone().oneshot(req.map(axum::body::Body::new))
+                },
+            );
+            let mut builder = hyper::server::conn::http1::Builder::new();
+            builder
+                .timer(TokioTimer::new())
+                .header_read_timeout(HEADER_TIMEOUT)
+                .max_buf_size(64 * 1024);
+            let conn = builder.serve_connection(TokioIo::new(stream), service);
+            let _ = tokio::time::timeout(CONNECTION_LIFETIME, conn).await;
+            drop(permit);
+        });
+    }
 }
 
 /// Resolves at Ctrl-C (SIGINT) or SIGTERM.

@@ -2,12 +2,14 @@
 //! the pipeline (current and previous, for the A/B toggle), and the one run in progress.
 //!
 //! A run is exactly `dump`'s [`Run::new`]: both photon maps with their traced photons,
-//! the frame and every pixel's gather summary. One pipeline runs at a time: a new
-//! request raises the running one's cancel flag (read by the pipeline through
-//! [`Progress::cancelled`]) and waits for it to stop before starting; requests that
-//! arrive meanwhile are answered from the last finished run.
+//! the frame and every pixel's gather summary. One pipeline runs at a time, on the one
+//! worker thread (`super::worker`): a new request raises the running one's cancel flag
+//! (read by every stage through [`Progress::cancelled`]) and puts its run in the
+//! worker's slot, replacing any run still waiting there; requests that arrive meanwhile
+//! are answered from the last finished run.
 
 use super::memory;
+use super::worker::Worker;
 use crate::cli::SceneArgs;
 use crate::error::Result;
 use crate::inspect::dump::{Run, View};
@@ -16,7 +18,7 @@ use crate::scene::Scene;
 use crate::settings::Settings;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
 /// Overlays drawn so far, by name and kd-tree depth.
@@ -24,6 +26,9 @@ pub type OverlayCache = Mutex<HashMap<(String, u32), Arc<super::overlay::Overlay
 
 /// The latest and the previous finished runs.
 type Runs = (Option<Arc<Finished>>, Option<Arc<Finished>>);
+
+/// A run waiting for the worker: its job, flags and checked settings.
+type Queued = (Arc<Job>, SceneArgs, Settings);
 
 /// A finished run of the pipeline.
 pub struct Finished {
@@ -93,7 +98,7 @@ impl Progress for Job {
     }
     fn end(&self) {}
     fn cancelled(&self) -> bool {
-        self.cancel.load(Ordering::Relaxed)
+        self.cancel.load(Ordering::Relaxed) || crate::interrupt::requested()
     }
 }
 
@@ -114,6 +119,8 @@ pub struct Session {
     next_id: AtomicU64,
     /// Every distinct [`Settings`] a run was made with (see [`Session::intern`]).
     interned: Mutex<Vec<&'static Settings>>,
+    /// The one thread that runs the pipeline, started with the first run.
+    worker: OnceLock<Arc<Worker<Queued>>>,
 }
 
 impl Session {
@@ -140,15 +147,14 @@ impl Session {
             pipeline: Mutex::new(()),
             next_id: AtomicU64::new(1),
             interned: Mutex::new(Vec::new()),
+            worker: OnceLock::new(),
         })
     }
 
-    /// The settings that `flags` give on top of the scene file, exactly as
-    /// [`SceneArgs::load`] makes them.
-    pub fn settings_for(&self, flags: &SceneArgs) -> Settings {
-        let mut s = self.file_settings.clone();
-        flags.apply(&mut s);
-        s
+    /// The settings that `flags` give on top of the scene file, made and checked
+    /// exactly as [`SceneArgs::load`] makes and checks them for `render`.
+    pub fn settings_for(&self, flags: &SceneArgs) -> Result<Settings> {
+        flags.settings_over(&self.file_settings)
     }
 
     /// A `'static` copy of `s` for a [`Run`] to borrow. Runs outlive any one request,
@@ -185,29 +191,56 @@ impl Session {
         self.pool.install(f)
     }
 
-    /// Starts a run with `flags` on its own thread, cancelling the one in progress.
-    /// A run that would not fit in memory is refused here, before it starts.
+    /// Starts a run with `flags` on the worker, cancelling the one in progress and
+    /// replacing one still waiting. A run whose settings `render` would refuse, or that
+    /// would not fit in the memory budget, is refused here, before it starts.
     pub fn start(self: &Arc<Self>, flags: SceneArgs) -> Result<Arc<Job>> {
-        let settings = self.settings_for(&flags);
+        let settings = self.settings_for(&flags)?;
         // The runs kept for the A/B toggle are already counted in the memory in use.
-        memory::check(&settings)?;
+        memory::check(self.scene, &settings, flags.budget())?;
+        let worker = match self.worker.get() {
+            Some(w) => w.clone(),
+            None => {
+                let me = self.clone();
+                let w = Worker::spawn(move |(job, flags, settings): Queued| {
+                    me.run(job, flags, settings)
+                })
+                .map_err(|e| crate::Error::input(format!("cannot start the run's thread: {e}")))?;
+                self.worker.get_or_init(|| w).clone()
+            }
+        };
         let job = Arc::new(Job {
             id: self.next_id.fetch_add(1, Ordering::Relaxed),
             ..Job::default()
         });
-        if let Some(old) = self.job.lock().unwrap().replace(job.clone()) {
+        // Held while the run is queued, so that concurrent requests queue in the
+        // order they become the current job.
+        let mut current = self.job.lock().unwrap();
+        if let Some(old) = current.replace(job.clone()) {
             old.cancel();
         }
-        let me = self.clone();
-        let j = job.clone();
-        std::thread::spawn(move || me.run(j, flags, settings));
+        if let Some((replaced, _, _)) = worker.submit((job.clone(), flags, settings)) {
+            replaced.cancel();
+            *replaced.outcome.lock().unwrap() =
+                Some(Err("replaced by a newer run before it started".into()));
+        }
+        drop(current);
         Ok(job)
     }
 
     fn run(&self, job: Arc<Job>, flags: SceneArgs, settings: Settings) {
-        self.pipeline_run(&job, flags, settings);
+        let run = std::panic::AssertUnwindSafe(|| self.pipeline_run(&job, flags, settings));
+        if let Err(panic) = std::panic::catch_unwind(run) {
+            let why = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            *job.outcome.lock().unwrap_or_else(|e| e.into_inner()) =
+                Some(Err(format!("internal error: the run failed ({why})")));
+        }
         let (_, _, _, t) = job.status();
-        *job.took.lock().unwrap() = Some(t);
+        *job.took.lock().unwrap_or_else(|e| e.into_inner()) = Some(t);
     }
 
     fn pipeline_run(&self, job: &Arc<Job>, flags: SceneArgs, settings: Settings) {
@@ -220,12 +253,18 @@ impl Session {
         let settings = self.intern(settings);
         let t0 = Instant::now();
         let scene = self.scene;
+        let budget = flags.budget();
         let (run, eye) = self.pool.install(|| {
-            let run = Run::new(scene, settings, job.as_ref());
+            let limit = budget.photon_limit_kept(memory::reserved(settings));
+            let run = Run::with_limit(scene, settings, limit, job.as_ref());
             (run, Instant::now())
         });
         if job.cancelled() {
             *job.outcome.lock().unwrap() = Some(Err("cancelled by a newer run".into()));
+            return;
+        }
+        if let Err(e) = budget.check_maps(&run.maps) {
+            *job.outcome.lock().unwrap() = Some(Err(e.to_string()));
             return;
         }
         let total = t0.elapsed();
@@ -276,8 +315,11 @@ impl Session {
         *job.outcome.lock().unwrap() = Some(Ok(()));
     }
 
-    /// Stops the run in progress (at shut-down).
+    /// Stops the run in progress and the worker (at shut-down).
     pub fn cancel(&self) {
+        if let Some(w) = self.worker.get() {
+            w.close();
+        }
         if let Some(j) = self.job() {
             j.cancel();
         }

@@ -150,6 +150,9 @@ pub fn build_cache(ctx: &Context, progress: &dyn Progress) -> IrradianceCache {
     }
     progress.begin("placing irradiance-cache records", schedule.len() as u64);
     for (pass, &(stride, sub, first)) in schedule.iter().enumerate() {
+        if progress.cancelled() {
+            break;
+        }
         let sites: Vec<Site> = (0..w * h)
             .filter(|&i| visited(i % w, i / w, stride, sub, first))
             .flat_map(|i| {
@@ -172,7 +175,9 @@ pub fn build_cache(ctx: &Context, progress: &dyn Progress) -> IrradianceCache {
             .par_iter()
             .with_min_len(8)
             .map_init(Scratch::default, |scratch, site| {
-                (!cache.covers(site.p, site.n))
+                // A cancelled run (Ctrl-C, a newer run in the debugger) is thrown away:
+                // the records left are skipped.
+                (!progress.cancelled() && !cache.covers(site.p, site.n))
                     .then(|| make_record(ctx, *site, strata, 0, scratch, &mut NoRecord))
             })
             .collect();

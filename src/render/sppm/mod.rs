@@ -29,6 +29,7 @@ pub use grid::PhotonGrid;
 pub use pixel::{IterationGather, SppmPixel};
 pub use visible::{trace_visible, VisiblePoint};
 
+use crate::error::{Error, Result};
 use crate::material::Rgb;
 use crate::photon::{trace_pass, MapKind, TracedPhoton, NORMAL_COS_MIN};
 use crate::progress::Progress;
@@ -50,6 +51,10 @@ pub struct SppmOptions<'a> {
     pub watch: Option<(u32, u32)>,
     /// Measure every iteration's image against this one (same size).
     pub reference: Option<&'a Frame>,
+    /// The memory budget: an iteration whose photons would not fit in what is left of
+    /// it after the pixels' statistics stops the run with the budget's message. `None`:
+    /// no limit (library use and tests).
+    pub budget: Option<crate::budget::Budget>,
 }
 
 /// One iteration's figures, for the convergence plot.
@@ -138,6 +143,51 @@ pub fn iteration_photons(scene: &Scene, settings: &Settings, i: u32) -> Vec<Trac
     pass.photons
 }
 
+/// [`iteration_photons`] storing at most `max_stored` photons, stopping with
+/// [`Error::Interrupted`] when `progress` is cancelled (Ctrl-C, a newer run) and with the
+/// budget's message when the pass would store more.
+pub fn iteration_photons_within(
+    scene: &Scene,
+    settings: &Settings,
+    i: u32,
+    budget: Option<(crate::budget::Budget, u64)>,
+    progress: &dyn Progress,
+) -> Result<Vec<TracedPhoton>> {
+    let seed = sub_seed(settings.photons.seed, Stream::SppmPhotons, i as u64);
+    let limit = budget.map_or(u64::MAX, |(_, l)| l);
+    let mut pass = crate::photon::trace_pass_in(
+        scene,
+        MapKind::Global,
+        settings.sppm.photons_per_iteration,
+        seed,
+        limit,
+        &Quiet(progress),
+    );
+    if progress.cancelled() {
+        return Err(Error::Interrupted);
+    }
+    if let Some((b, _)) = budget {
+        b.check_pass(&pass, "--photons-per-iteration")?;
+    }
+    if settings.sppm.direct == SppmDirect::ShadowRays {
+        pass.photons.retain(|p| !p.flags.direct);
+    }
+    Ok(pass.photons)
+}
+
+/// A progress that passes on only the cancellation: an iteration's photon pass is not
+/// a stage of its own on the progress bar.
+struct Quiet<'a>(&'a dyn Progress);
+
+impl Progress for Quiet<'_> {
+    fn begin(&self, _stage: &'static str, _total: u64) {}
+    fn advance(&self, _n: u64) {}
+    fn end(&self) {}
+    fn cancelled(&self) -> bool {
+        self.0.cancelled()
+    }
+}
+
 /// M_i and Φ_i = β Σ f_r(ω_p, ω_o) Φ_p over the photons within `r` of `vp` that arrive
 /// from its side and lie on a surface facing the same way (the radiance estimate's
 /// tests, [`NORMAL_COS_MIN`]), with the BRDF evaluated for each photon's direction.
@@ -181,13 +231,30 @@ pub fn gather(
 /// One pixel's statistics over every iteration, computed for that pixel alone (its
 /// eye paths, every photon pass, a scan of the photons): the same numbers as the
 /// full render's, since a pixel's statistics depend on nothing else.
-pub fn watch_pixel(scene: &Scene, settings: &Settings, x: u32, y: u32) -> Vec<PixelStep> {
+///
+/// It stops with [`Error::Interrupted`] at Ctrl-C (checked at every iteration and
+/// within each photon pass), and with the budget's message when an iteration's photons
+/// would not fit in `budget`.
+pub fn watch_pixel(
+    scene: &Scene,
+    settings: &Settings,
+    x: u32,
+    y: u32,
+    budget: Option<crate::budget::Budget>,
+) -> Result<Vec<PixelStep>> {
     let alpha = settings.sppm.alpha as f64;
     let mut px = SppmPixel::new(settings.photons.max_radius);
     let mut steps = Vec::new();
+    let silent = crate::progress::Silent;
+    let step_bytes = std::mem::size_of::<PixelStep>() as u64;
     for i in 0..settings.sppm.iterations {
+        if silent.cancelled() {
+            return Err(Error::Interrupted);
+        }
+        let held = (steps.len() as u64 + 1) * step_bytes;
+        let b = budget.map(|b| (b, b.photon_limit_traced(held)));
         let (l, vp) = trace_visible(scene, settings, x, y, i, &mut NoRecord);
-        let photons = iteration_photons(scene, settings, i);
+        let photons = iteration_photons_within(scene, settings, i, b, &silent)?;
         let r = px.r;
         let g = match &vp {
             Some(vp) => gather(scene, vp, r, None, &photons),
@@ -204,7 +271,7 @@ pub fn watch_pixel(scene: &Scene, settings: &Settings, x: u32, y: u32) -> Vec<Pi
             radiance: px.radiance(i + 1),
         });
     }
-    steps
+    Ok(steps)
 }
 
 fn image(pixels: &[SppmPixel], k: u32, w: u32, h: u32) -> Frame {
@@ -213,29 +280,53 @@ fn image(pixels: &[SppmPixel], k: u32, w: u32, h: u32) -> Frame {
     f
 }
 
-/// RMS of a − b over RMS of b, over every pixel and channel.
+/// RMS of a − b over RMS of b, over every pixel and channel (0 when b is black
+/// everywhere; see [`relative_error`] for a measure against a reference).
 pub fn relative_rms(a: &Frame, b: &Frame) -> f64 {
+    relative_error(a, b).unwrap_or(0.0)
+}
+
+/// RMS of a − b over RMS of b, over every pixel and channel; `None` when b is black
+/// everywhere (or its RMS is not a finite positive number): the relative error against
+/// such a reference is undefined, not 0.
+pub fn relative_error(a: &Frame, b: &Frame) -> Option<f64> {
     let (mut d, mut s) = (0.0f64, 0.0f64);
     for (x, y) in a.pixels.iter().zip(&b.pixels) {
         d += (*x - *y).as_dvec3().length_squared();
         s += y.as_dvec3().length_squared();
     }
-    if s > 0.0 {
-        (d / s).sqrt()
-    } else {
-        0.0
-    }
+    (s > 0.0 && s.is_finite()).then(|| (d / s).sqrt())
+}
+
+/// Whether `f` is black everywhere (every channel of every pixel 0): measured against
+/// such a reference, the relative error is undefined.
+pub fn is_black(f: &Frame) -> bool {
+    relative_error(f, f).is_none()
 }
 
 /// Renders `scene` by SPPM with `settings.sppm`, its initial radius being the global
 /// map's maximum radius (`photons.max_radius`, `--radius`).
+///
+/// It stops with [`Error::Interrupted`] when `progress` is cancelled (Ctrl-C, a newer
+/// run in the debugger; checked in every pass of every iteration), and with the
+/// budget's message (exit code 2) when the pixels or an iteration's photons would not fit
+/// in `opts.budget`.
 pub fn render_sppm(
     scene: &Scene,
     settings: &Settings,
     opts: &SppmOptions,
     progress: &dyn Progress,
-) -> SppmRun {
+) -> Result<SppmRun> {
     let (w, h) = (settings.render.width, settings.render.height);
+    let held = crate::budget::sppm_bytes(settings, opts.snapshot_every);
+    if let Some(b) = opts.budget {
+        b.check(
+            &format!("sppm over {w}x{h} pixels"),
+            held,
+            "lower --width and --height",
+        )?;
+    }
+    let budget = opts.budget.map(|b| (b, b.photon_limit_traced(held)));
     let sp = &settings.sppm;
     let alpha = sp.alpha as f64;
     let mut pixels = vec![SppmPixel::new(settings.photons.max_radius); (w * h) as usize];
@@ -250,17 +341,28 @@ pub fn render_sppm(
     let t0 = Instant::now();
     progress.begin("sppm iterations", sp.iterations as u64);
     for i in 0..sp.iterations {
+        if progress.cancelled() {
+            return Err(Error::Interrupted);
+        }
         // 1. Eye pass: this iteration's visible points.
         let t = Instant::now();
         let eye: Vec<(Rgb, Option<VisiblePoint>)> = (0..w * h)
             .into_par_iter()
             .with_min_len(64)
-            .map(|p| trace_visible(scene, settings, p % w, p / w, i, &mut NoRecord))
+            .map(|p| {
+                if progress.cancelled() {
+                    return (Rgb::ZERO, None);
+                }
+                trace_visible(scene, settings, p % w, p / w, i, &mut NoRecord)
+            })
             .collect();
         run.times[0] += t.elapsed();
+        if progress.cancelled() {
+            return Err(Error::Interrupted);
+        }
         // 2. Photon pass.
         let t = Instant::now();
-        let photons = iteration_photons(scene, settings, i);
+        let photons = iteration_photons_within(scene, settings, i, budget, progress)?;
         run.times[1] += t.elapsed();
         // 3. Each pixel gathers within its own radius and updates R, N, τ.
         let t = Instant::now();
@@ -316,7 +418,7 @@ pub fn render_sppm(
                 / gathered.len().max(1) as f64,
             mean_n: pixels.iter().map(|p| p.n).sum::<f64>() / pixels.len().max(1) as f64,
             change: relative_rms(&prev, &frame),
-            error: opts.reference.map(|r| relative_rms(&frame, r)),
+            error: opts.reference.and_then(|r| relative_error(&frame, r)),
         });
         let snap = opts
             .snapshot_every
@@ -335,5 +437,5 @@ pub fn render_sppm(
     }
     progress.end();
     run.frame = prev;
-    run
+    Ok(run)
 }
