@@ -714,7 +714,7 @@ fn a_cancelled_serve_run_frees_the_worker_within_about_a_second() {
     assert_eq!(r.status, 202, "{}", r.text());
     s.wait(30, "the new run", |st| st["current"] == 2);
     assert!(
-        t.elapsed() < Duration::from_secs(8),
+        t.elapsed() < Duration::from_secs(4),
         "the replacement took {:?}",
         t.elapsed()
     );
@@ -869,5 +869,65 @@ fn messages_quote_values_as_written_and_a_byte_order_mark_is_skipped() {
     assert!(
         text.contains("--photons") && text.contains("--gather"),
         "{text}"
+    );
+}
+
+/// The peak resident memory of `photonscope ARGS` in KiB, read from /proc while it runs
+/// (VmHWM only grows, so the last reading before it ends is its peak but for the
+/// printing at the end).
+fn peak_kib(args: &[&str], cwd: &Path) -> u64 {
+    let mut child = bin()
+        .args(args)
+        .current_dir(cwd)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut peak = 0;
+    let t = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if let Ok(s) = std::fs::read_to_string(format!("/proc/{}/status", child.id())) {
+            if let Some(kib) = s
+                .lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+            {
+                peak = peak.max(kib);
+            }
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(120),
+            "{args:?} did not end"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    peak
+}
+
+#[test]
+fn explain_memory_does_not_grow_with_the_samples_it_does_not_print() {
+    let dir = temp_dir("siege-explain-memory");
+    write_scene(&dir, "s.json", SMALL);
+    let args = |spp: &'static str| {
+        [
+            "explain",
+            "s.json",
+            "--pixel",
+            "16,12",
+            "--spp",
+            spp,
+            "--final-gather",
+            "1024",
+            "--irradiance-cache",
+            "false",
+            "--json",
+        ]
+    };
+    let few = peak_kib(&args("10"), &dir);
+    let many = peak_kib(&args("1000"), &dir);
+    // Each sample's 1024 final-gather rays used to be kept: about 0.2 MiB a sample.
+    assert!(
+        many < few + 24 * 1024,
+        "explain peaked at {few} KiB with 10 samples and {many} KiB with 1000"
     );
 }

@@ -6,7 +6,7 @@ use crate::inspect::answers::{
     check_explain, check_trace, explain_json, query_json_in_order, search_in_order, stage,
     trace_json, QueryAt, TraceWhat,
 };
-use crate::inspect::explain::{explain_pixel, to_text, ExplainText};
+use crate::inspect::explain::{explain_pixel_keeping, to_text, ExplainText};
 use crate::inspect::figure::write_files;
 use crate::inspect::gather_figure::gather_files;
 use crate::inspect::query::{to_text as query_text, SearchOrder};
@@ -53,7 +53,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
         let maps = maps_for_debugging(&scene, &settings, a.scene.budget())?;
         let ctx = Context::new(&scene, &settings, &maps);
-        let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
+        let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
         let files = match &a.out {
             Some(_) => match gather_files(&ctx, &e, a.sample as usize) {
                 Ok(files) => files,
@@ -64,7 +64,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
                     let mut direct = settings.clone();
                     direct.photons.final_gather = 0;
                     let ctx = Context::new(&scene, &direct, &maps);
-                    let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
+                    let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
                     let files = gather_files(&ctx, &e, a.sample as usize).map_err(|_| err)?;
                     if !a.scene.quiet {
                         eprintln!(

@@ -7,7 +7,7 @@
 //! photon inside the pass) with the same message the command line gives.
 
 use super::dump::settings_json;
-use super::explain::{explain_pixel, to_json as explain_to_json};
+use super::explain::{explain_pixel_keeping, to_json as explain_to_json};
 use super::json;
 use super::pixel_gather::PixelGatherRecorder;
 use super::query::{run_query_in_order, to_json as query_to_json, Query, SearchOrder};
@@ -45,7 +45,8 @@ pub fn check_explain(settings: &Settings, pixel: (u32, u32), sample: u32) -> Res
 /// `photonscope explain --json`: pixel `pixel`, sample `sample`, as JSON text.
 pub fn explain_json(ctx: &Context, pixel: (u32, u32), sample: u32) -> Result<String> {
     check_explain(ctx.settings, pixel, sample)?;
-    let e = explain_pixel(ctx, pixel.0, pixel.1);
+    // Only the sample shown keeps its events: memory does not grow with --spp.
+    let e = explain_pixel_keeping(ctx, pixel.0, pixel.1, Some(sample as usize));
     let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
     Ok(json::to_text(&explain_to_json(
         &e,

@@ -6,7 +6,7 @@ use super::json::{num, obj, rgb, vec3, with_glossy, with_shading_normal};
 use super::text::{c3, count_of, ordinal, plural, shading_normal_text, sig, v3, Names};
 use crate::material::Rgb;
 use crate::photon::{Bound, MapKind};
-use crate::record::{CacheWeight, Event, EventLog, GatherRecord};
+use crate::record::{CacheWeight, Event, EventLog, GatherRecord, Recorder};
 use crate::render::cache::{replay_record, MAX_ROUNDS, PILOT, ROUND_TARGET};
 use crate::render::{linear_to_srgb8, render_pixel, Context, PixelAnomalies, Scratch};
 use glam::Vec3;
@@ -40,23 +40,27 @@ pub struct Explained {
 
 /// Renders pixel (`x`, `y`) with a recorder attached.
 pub fn explain_pixel(ctx: &Context, x: u32, y: u32) -> Explained {
-    let mut log = EventLog::default();
+    explain_pixel_keeping(ctx, x, y, None)
+}
+
+/// [`explain_pixel`] keeping the events of sample `keep` only (all with `None`): the
+/// other samples are still rendered (their radiance goes into the pixel and into
+/// `sample_radiance`) but their events are dropped as they are made, so memory does
+/// not grow with the number of samples beyond the one explained.
+pub fn explain_pixel_keeping(ctx: &Context, x: u32, y: u32, keep: Option<usize>) -> Explained {
+    let mut log = SampleLog {
+        keep,
+        samples: Vec::new(),
+        sample_radiance: Vec::new(),
+    };
     let mut scratch = Scratch::default();
     let mut anomalies = PixelAnomalies::default();
     let radiance = render_pixel(ctx, x, y, &mut scratch, &mut anomalies, &mut log);
-    let mut samples: Vec<Vec<Event>> = Vec::new();
-    let mut sample_radiance = Vec::new();
-    for e in log.events {
-        if matches!(e, Event::CameraRay { .. }) {
-            samples.push(Vec::new());
-        }
-        if let Event::Sample { radiance, .. } = e {
-            sample_radiance.push(radiance);
-        }
-        if let Some(s) = samples.last_mut() {
-            s.push(e);
-        }
-    }
+    let SampleLog {
+        samples,
+        sample_radiance,
+        ..
+    } = log;
     let exposure = ctx.settings.render.exposure;
     let srgb8 = (radiance * exposure).to_array().map(linear_to_srgb8);
     let pixel = y * ctx.settings.render.width + x;
@@ -80,6 +84,33 @@ pub fn explain_pixel(ctx: &Context, x: u32, y: u32) -> Explained {
         exposure,
         records_made,
         cache_error: ctx.cache.as_ref().map_or(0.0, |c| c.error),
+    }
+}
+
+/// Keeps each sample's events (or only those of sample `keep`) and every sample's
+/// radiance, as the events arrive.
+struct SampleLog {
+    keep: Option<usize>,
+    samples: Vec<Vec<Event>>,
+    sample_radiance: Vec<Rgb>,
+}
+
+impl Recorder for SampleLog {
+    const ENABLED: bool = true;
+    const DETAIL: bool = true;
+    fn record(&mut self, e: Event) {
+        if matches!(e, Event::CameraRay { .. }) {
+            self.samples.push(Vec::new());
+        }
+        if let Event::Sample { radiance, .. } = e {
+            self.sample_radiance.push(radiance);
+        }
+        let at = self.samples.len().wrapping_sub(1);
+        if self.keep.is_none_or(|k| k == at) {
+            if let Some(s) = self.samples.last_mut() {
+                s.push(e);
+            }
+        }
     }
 }
 

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::inspect::answers::{search, stage, QueryAt};
 use crate::inspect::canvas::{Canvas, Color, WHITE};
 use crate::inspect::dump::{view_figure, DumpOptions, Stages};
-use crate::inspect::explain::explain_pixel;
+use crate::inspect::explain::explain_pixel_keeping;
 use crate::inspect::query_figure::step_figure;
 use crate::inspect::trace::trace_one;
 use crate::photon::MapKind;
@@ -114,7 +114,7 @@ fn circle(f: &Finished, p: Vec3, n: Vec3, r: f32) -> Option<Vec<(f32, f32)>> {
 pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Vec<u8>> {
     let run = &f.run;
     let ctx = Context::new(run.scene, run.settings, &run.maps);
-    let e = explain_pixel(&ctx, x, y);
+    let e = explain_pixel_keeping(&ctx, x, y, Some(0));
     let mut c = marks_canvas(f, legend)?;
     let s = f.view.scale() as f32;
     let mut counts = [0usize; 2];
