@@ -411,13 +411,18 @@ fn the_server_recovers_when_file_descriptors_run_out() {
         .and_then(|r| r.split('/').next())
         .unwrap()
         .to_string();
-    // 150 idle connections: far more than the server may open files.
+    // 150 connections that send half their headers and stay open: far more than the
+    // server may open files.
     let held: Vec<TcpStream> = (0..150)
-        .filter_map(|_| TcpStream::connect(&a).ok())
+        .filter_map(|_| {
+            let mut c = TcpStream::connect(&a).ok()?;
+            c.write_all(b"GET /api/status HTTP/1.1\r\nHost: ").ok()?;
+            Some(c)
+        })
         .collect();
     std::thread::sleep(Duration::from_millis(500));
-    drop(held);
-    // Once they are gone the server answers again, within a bounded wait.
+    // While they are still held, the server answers again within a bounded wait (the
+    // connections it took time out, the others were refused at once).
     let t = Instant::now();
     loop {
         let ok = std::panic::catch_unwind(|| get(&a, "/api/status").status == 200).unwrap_or(false);
@@ -430,6 +435,8 @@ fn the_server_recovers_when_file_descriptors_run_out() {
         );
         std::thread::sleep(Duration::from_millis(200));
     }
+    drop(held);
+    assert_eq!(get(&a, "/api/status").status, 200);
     assert!(child.try_wait().unwrap().is_none(), "the server ended");
     let _ = child.kill();
     let _ = child.wait();

@@ -192,8 +192,10 @@ mod tests {
         // Fewer photons in the whole map than n: no radius helps, and the warning says so.
         maps.caustic.stored = 10;
         let w = radius_warnings(&c, &s, &maps);
+        let n = s.photons.caustic_gather;
         assert!(
-            w[0].contains("holds fewer than 50 admissible photons") && !w[0].contains("stopped at"),
+            w[0].contains(&format!("holds fewer than {n} admissible photons"))
+                && !w[0].contains("stopped at"),
             "{}",
             w[0]
         );
