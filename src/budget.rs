@@ -269,7 +269,7 @@ impl Budget {
         let stored = (rate_g * p.global as f64 + rate_c * p.caustic as f64) as u64;
         self.check(
             &format!(
-                "the photon maps ({} global photons storing about {} each, {} caustic photons about {} each: about {stored} stored)",
+                "storing the photon maps (the global photon pass: {} photons emitted, about {} stored each; the caustic photon pass: {} emitted, about {} each; about {stored} stored photons in all)",
                 p.global,
                 sig2(rate_g),
                 p.caustic,
