@@ -17,6 +17,7 @@ mod methods;
 mod physics;
 mod schema;
 mod serve;
+mod siege;
 mod smooth;
 mod snapshots;
 mod sppm;

@@ -6,7 +6,7 @@ use crate::inspect::answers::{
     check_explain, query_answer, stage, trace_answer, QueryAt, TraceReply, TraceWhat,
 };
 use crate::inspect::explain::text::to_text as explain_text;
-use crate::inspect::explain::{answer, explain_pixel};
+use crate::inspect::explain::{answer, explain_pixel_keeping};
 use crate::inspect::figure::write_files;
 use crate::inspect::gather_figure::gather_files;
 use crate::inspect::query::figure::query_files;
@@ -30,8 +30,9 @@ fn maps_for_debugging(
     settings: &Settings,
     budget: crate::budget::Budget,
 ) -> Result<PhotonMaps> {
+    budget.check_run(scene, settings, crate::budget::Holds::Debug)?;
     let opts = BuildOptions {
-        max_stored: Some(budget.photon_limit(crate::budget::frame_bytes(settings))),
+        max_stored: Some(budget.photon_limit_kept(crate::budget::frame_bytes(settings))),
         ..BuildOptions::DEBUG
     };
     let maps = build_maps(scene, settings, opts, &Silent);
@@ -51,7 +52,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         let maps = maps_for_debugging(&scene, &settings, a.scene.budget())?;
         let ctx = Context::new(&scene, &settings, &maps);
         crate::interrupt::check()?;
-        let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
+        let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
         crate::interrupt::check()?;
         let files = match &a.out {
             Some(_) => explain_files(&scene, &settings, &maps, &ctx, &e, a)?,
@@ -59,6 +60,8 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         };
         let names = Names::for_run(&scene, &maps, &settings);
         let model = answer(&ctx, &e, a.sample as usize, &names);
+        // An explanation cut short by Ctrl-C is not printed as if it were complete.
+        crate::interrupt::check()?;
         if a.json {
             return Ok((to_text(&model), files));
         }
@@ -75,6 +78,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         );
         Ok((explain_text(&model, &names, &header, a.rows), files))
     })??;
+    crate::interrupt::check()?;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;
     }
@@ -99,7 +103,7 @@ fn explain_files(
             let mut direct = settings.clone();
             direct.photons.final_gather = 0;
             let ctx = Context::new(scene, &direct, maps);
-            let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
+            let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
             let files = gather_files(&ctx, &e, a.sample as usize).map_err(|_| err)?;
             if !a.scene.quiet {
                 eprintln!(
@@ -149,6 +153,7 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
             }
         })
     })??;
+    crate::interrupt::check()?;
     print!("{text}");
     Ok(())
 }
@@ -224,6 +229,7 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         };
         Ok((if a.json { to_text(&model) } else { query_text(&model) }, files))
     })??;
+    crate::interrupt::check()?;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;
     }

@@ -6,7 +6,7 @@
 //! Each function first checks its question against the run (pixel inside the image,
 //! photon inside the pass) with the same message the command line gives.
 
-use super::explain::{answer as explain_model, explain_pixel, ExplainAnswer};
+use super::explain::{answer as explain_model, explain_pixel_keeping, ExplainAnswer};
 use super::pixel_gather::PixelGatherRecorder;
 use super::query::{
     answer as query_model, run_query_in_order, sppm_answer, Query, QueryAnswer, SearchOrder,
@@ -58,7 +58,8 @@ pub fn check_explain(settings: &Settings, pixel: (u32, u32), sample: u32) -> Res
 /// `photonscope explain`: the model of pixel `pixel`, sample `sample`.
 pub fn explain_answer(ctx: &Context, pixel: (u32, u32), sample: u32) -> Result<ExplainAnswer> {
     check_explain(ctx.settings, pixel, sample)?;
-    let e = explain_pixel(ctx, pixel.0, pixel.1);
+    // Only the sample shown keeps its events: memory does not grow with --spp.
+    let e = explain_pixel_keeping(ctx, pixel.0, pixel.1, Some(sample as usize));
     crate::interrupt::check()?;
     let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
     Ok(explain_model(ctx, &e, sample as usize, &names))

@@ -166,7 +166,10 @@ pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
     match info(ctx.settings.render.method).renders {
         Renders::PerFrame => {
             let opts = sppm::SppmOptions::default();
-            sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress).frame
+            // A cancelled run's frame is thrown away by the caller.
+            let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
+            sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress)
+                .map_or_else(|_| Frame::new(w, h), |r| r.frame)
         }
         Renders::PerRay => render_frame_with(ctx, || NoRecord, progress).0,
     }
@@ -227,7 +230,11 @@ impl PixelStory {
 pub fn pixel_story(ctx: &Context, x: u32, y: u32) -> PixelStory {
     match info(ctx.settings.render.method).renders {
         Renders::PerRay => PixelStory::EyePath,
-        Renders::PerFrame => PixelStory::Sppm(watch_pixel(ctx.scene, ctx.settings, x, y)),
+        // Interrupted, the story is cut short: the commands check the interrupt before
+        // they print, so it is never shown as complete.
+        Renders::PerFrame => {
+            PixelStory::Sppm(watch_pixel(ctx.scene, ctx.settings, x, y, None).unwrap_or_default())
+        }
     }
 }
 
