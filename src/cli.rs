@@ -35,6 +35,102 @@ pub enum Command {
     /// Serve the debugger in a browser: click a pixel, step its search, follow a photon,
     /// change the settings and render again (docs/web.md).
     Serve(ServeArgs),
+    /// Check another renderer's images or photon map of a scene against photonscope's
+    /// same estimator at the same settings (docs/check.md); exit 0 pass, 3 fail, 2 bad input.
+    Check(CheckArgs),
+    /// Write the scene for another renderer: pbrt-v4 or Mitsuba 3 (docs/check.md).
+    Export(ExportArgs),
+}
+
+fn fraction(s: &str) -> std::result::Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if v > 0.0 && v < 0.5 {
+        Ok(v)
+    } else {
+        Err(format!("must lie strictly between 0 and 0.5, got {s}"))
+    }
+}
+
+fn tolerance(s: &str) -> std::result::Result<f64, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number"))?;
+    if (0.0..1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("must be at least 0 and below 1, got {s}"))
+    }
+}
+
+/// `photonscope check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Flags shared by every command that renders: photonscope's estimator and settings,
+    /// which must be those the images were rendered with.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// The other renderer's images of SCENE: .pfm or .exr (linear), .ppm or .png (8-bit
+    /// sRGB after the exposure); several images rendered with different seeds give their
+    /// own variance.
+    #[arg(value_name = "IMAGE", required_unless_present = "photon_map")]
+    pub images: Vec<PathBuf>,
+    /// Check this photon map instead of images: CSV or JSON Lines (docs/check.md), or
+    /// photonscope's own photons.json. (--photons stays the photon count, which must be
+    /// the one the map was traced with.)
+    #[arg(long, value_name = "FILE", conflicts_with = "images")]
+    pub photon_map: Option<PathBuf>,
+    /// K, photonscope's renders with independent seeds [default: 16].
+    #[arg(long, value_name = "K", default_value_t = crate::check::DEFAULT_SEEDS, value_parser = clap::value_parser!(u32).range(2..=4096))]
+    pub seeds: u32,
+    /// Block side in pixels.
+    #[arg(long, value_name = "PX", default_value_t = crate::check::DEFAULT_BLOCK, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub block: u32,
+    /// Family-wise significance α: the chance of failing a correct renderer.
+    #[arg(long, value_name = "A", default_value_t = crate::check::DEFAULT_SIGNIFICANCE, value_parser = fraction)]
+    pub significance: f64,
+    /// Relative tolerance T: a block fails only where its difference is significantly
+    /// more than T times photonscope's value.
+    #[arg(long, value_name = "T", default_value_t = crate::check::DEFAULT_TOLERANCE, value_parser = tolerance)]
+    pub tolerance: f64,
+    /// Do not try the classic mistakes when blocks fail (saves a few renders).
+    #[arg(long)]
+    pub no_diagnosis: bool,
+    /// Print the report as JSON (schema: docs/schema/check.schema.json).
+    #[arg(long)]
+    pub json: bool,
+    /// Also write check.png, zscore.png and manifest.json into this folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// A renderer `photonscope export` writes for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExportTarget {
+    /// pbrt-v4's scene format.
+    #[value(name = "pbrt-v4")]
+    PbrtV4,
+    /// Mitsuba 3's XML scene format.
+    #[value(name = "mitsuba3")]
+    Mitsuba3,
+}
+
+/// `photonscope export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// Scene file (JSON, see docs/scene-format.md).
+    #[arg(value_name = "SCENE")]
+    pub scene: PathBuf,
+    /// The renderer to write for.
+    #[arg(long, value_enum)]
+    pub to: ExportTarget,
+    /// The file to write (.pbrt or .xml); OBJ meshes are written beside it.
+    #[arg(short, long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Samples per pixel the exported scene asks for.
+    #[arg(long, value_name = "N", default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub spp: u32,
+    /// Refuse (exit 2, nothing written) when something does not translate exactly;
+    /// without it each such thing is a printed warning.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// `photonscope serve`.
@@ -130,6 +226,11 @@ pub struct ExplainArgs {
     /// Print JSON instead of text (schema in docs/dumps.md).
     #[arg(long)]
     pub json: bool,
+    /// Explain the pixel with another renderer's photon map (CSV, JSON Lines or
+    /// photons.json, docs/check.md) in place of photonscope's, balanced by photonscope's
+    /// kd-tree.
+    #[arg(long, value_name = "FILE")]
+    pub photon_map: Option<PathBuf>,
 }
 
 /// `photonscope trace`.
@@ -287,6 +388,8 @@ pub enum MethodArg {
     Jensen,
     /// The seed's method: the global map read at the first diffuse hit, plus ambient.
     Seed,
+    /// The seed's pseudo-code exactly as written: cube directions, k_d (N·L), 2π r².
+    SeedAsWritten,
     /// Unbiased path tracing with next-event estimation (the reference).
     Pathtrace,
     /// Stochastic progressive photon mapping: iterations of eye paths and photons.
@@ -535,6 +638,7 @@ impl SceneArgs {
             r.method = match m {
                 MethodArg::Jensen => Method::Jensen,
                 MethodArg::Seed => Method::Seed,
+                MethodArg::SeedAsWritten => Method::SeedAsWritten,
                 MethodArg::Pathtrace => Method::Pathtrace,
                 MethodArg::Sppm => Method::Sppm,
             };

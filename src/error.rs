@@ -25,6 +25,9 @@ pub enum Error {
     },
     /// Ctrl-C or SIGTERM stopped the run; nothing was written (exit code 130).
     Interrupted,
+    /// `photonscope check` ran and the images or photons failed it (exit code 3); the
+    /// report was printed already.
+    CheckFailed(String),
 }
 
 impl Error {
@@ -42,12 +45,14 @@ impl Error {
         }
     }
 
-    /// The process exit code for this error: 2 for bad input, 1 for I/O.
+    /// The process exit code for this error: 2 for bad input, 1 for I/O, 3 for a failed
+    /// check, 130 for an interrupt.
     pub fn exit_code(&self) -> u8 {
         match self {
             Error::Input(_) => 2,
             Error::Io { .. } => 1,
             Error::Interrupted => 130,
+            Error::CheckFailed(_) => 3,
         }
     }
 }
@@ -61,6 +66,7 @@ impl fmt::Display for Error {
                 action,
                 source,
             } => write!(f, "cannot {action} {}: {source}", path.display()),
+            Error::CheckFailed(m) => f.write_str(m),
             Error::Interrupted => f.write_str(
                 "interrupted: stopped before finishing; no output was written or changed",
             ),

@@ -18,9 +18,11 @@
 
 pub mod budget;
 pub mod camera;
+pub mod check;
 pub mod cli;
 pub mod commands;
 pub mod error;
+pub mod export;
 pub mod geometry;
 pub mod inspect;
 pub mod interrupt;

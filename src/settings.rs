@@ -9,6 +9,10 @@ pub enum Method {
     Jensen,
     /// The seed's method: the global map read straight at the first diffuse hit.
     Seed,
+    /// The seed's method exactly as its pseudo-code reads, mistakes included: photon
+    /// directions normalised from the cube [-1,1]³, f_r = k_d (N·L) and a division by
+    /// 2π r² (see [`Planted::seed_as_written`]); for comparing with `seed`.
+    SeedAsWritten,
     /// An unbiased path tracer with next-event estimation: the reference.
     Pathtrace,
     /// Stochastic progressive photon mapping (Hachisuka and Jensen 2009): iterations of
@@ -22,9 +26,16 @@ impl Method {
         match self {
             Method::Jensen => "jensen",
             Method::Seed => "seed",
+            Method::SeedAsWritten => "seed-as-written",
             Method::Pathtrace => "pathtrace",
             Method::Sppm => "sppm",
         }
+    }
+
+    /// Whether this is one of the seed's methods (the global map read at the first
+    /// diffuse hit, plus the ambient term).
+    pub fn is_seed(self) -> bool {
+        matches!(self, Method::Seed | Method::SeedAsWritten)
     }
 
     /// Parses a scene-file or command-line name.
@@ -32,6 +43,7 @@ impl Method {
         match s {
             "jensen" => Some(Method::Jensen),
             "seed" => Some(Method::Seed),
+            "seed-as-written" => Some(Method::SeedAsWritten),
             "pathtrace" => Some(Method::Pathtrace),
             "sppm" => Some(Method::Sppm),
             _ => None,
@@ -207,4 +219,57 @@ pub struct Settings {
     pub render: RenderSettings,
     /// SPPM's iterations (used by the sppm method only).
     pub sppm: SppmSettings,
+}
+
+/// Classic photon-mapping mistakes, planted on purpose: `--method seed-as-written` plants
+/// the seed's three, and `photonscope check`'s tests and measurements plant each one to
+/// show that check catches it. A loaded scene has none.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Planted {
+    /// Divide the radiance estimate by 2π r² instead of π r² (the seed's pseudo-code).
+    pub two_pi_r2: bool,
+    /// Use f_r = k_d (N·L) per photon instead of the Lambertian ρ/π (the seed's).
+    pub kd_cos: bool,
+    /// Emit point-light photons in directions normalised from a uniform point of the
+    /// cube [-1,1]³ instead of uniformly over the sphere (the seed's).
+    pub cube_directions: bool,
+    /// After Russian roulette keep the power Φ ρ instead of Φ ρ / P (not dividing by
+    /// the survival probability).
+    pub no_survival_division: bool,
+    /// Count direct light twice: the global map's direct photons in the estimate as
+    /// well as the shadow rays (jensen method).
+    pub direct_twice: bool,
+}
+
+impl Planted {
+    /// The seed's pseudo-code as written: cube directions, k_d (N·L) and 2π r².
+    pub const fn seed_as_written() -> Planted {
+        Planted {
+            two_pi_r2: true,
+            kd_cos: true,
+            cube_directions: true,
+            no_survival_division: false,
+            direct_twice: false,
+        }
+    }
+
+    /// Both sets together.
+    pub fn or(self, o: Planted) -> Planted {
+        Planted {
+            two_pi_r2: self.two_pi_r2 || o.two_pi_r2,
+            kd_cos: self.kd_cos || o.kd_cos,
+            cube_directions: self.cube_directions || o.cube_directions,
+            no_survival_division: self.no_survival_division || o.no_survival_division,
+            direct_twice: self.direct_twice || o.direct_twice,
+        }
+    }
+
+    /// What a scene's planted mistakes and the render method plant together.
+    pub fn effective(self, method: Method) -> Planted {
+        if method == Method::SeedAsWritten {
+            self.or(Planted::seed_as_written())
+        } else {
+            self
+        }
+    }
 }

@@ -2,11 +2,13 @@
 
 mod browser;
 mod cache;
+mod check;
 mod common;
 mod debugger;
 mod determinism;
 mod docs_pictures;
 mod errors;
+mod export;
 mod faults;
 mod figures;
 mod fuzz;

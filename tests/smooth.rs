@@ -65,12 +65,7 @@ fn sphere_obj(lon: usize, lat: usize, smooth: bool) -> String {
 /// The sphere (analytic, or the mesh at `obj`) lit by a point light, seen from the
 /// front at 64 × 64, on its own in black space: every pixel's light is direct.
 fn sphere_scene(object: &str, method: Method) -> String {
-    let method = match method {
-        Method::Jensen => "jensen",
-        Method::Pathtrace => "pathtrace",
-        Method::Sppm => "sppm",
-        Method::Seed => "seed",
-    };
+    let method = method.name();
     format!(
         r#"{{
   "camera": {{"eye": [0, 0, -4], "look_at": [0, 0, 0], "fov_deg": 32, "width": 64, "height": 64}},

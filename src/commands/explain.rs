@@ -50,7 +50,13 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         crate::output::check_folder_target(dir)?;
     }
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
-        let maps = maps_for_debugging(&scene, &settings, a.scene.budget())?;
+        let maps = match &a.photon_map {
+            // Another renderer's photons, in photonscope's kd-trees, in place of its own.
+            Some(f) => crate::check::photon_file::maps_from_file(
+                &crate::check::photon_file::read_photon_file(f, &scene)?,
+            ),
+            None => maps_for_debugging(&scene, &settings, a.scene.budget())?,
+        };
         let ctx = Context::new(&scene, &settings, &maps);
         let e = explain_pixel(&ctx, a.pixel.0, a.pixel.1);
         let files = match &a.out {

@@ -1,14 +1,19 @@
 //! The subcommands: each loads the scene, runs the library's pipeline, and reports.
 
 mod bars;
+mod check;
+mod check_photons;
 mod dump;
 mod explain;
+mod export;
 mod render;
 mod summary;
 
 pub use bars::Bars;
+pub use check::check;
 pub use dump::dump;
 pub use explain::{explain, query, trace};
+pub use export::export;
 pub use render::render;
 pub use summary::{energy_report, maps_report, radius_warnings};
 
@@ -24,5 +29,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Trace(a) => trace(&a),
         Command::Query(a) => query(&a),
         Command::Serve(a) => crate::serve::serve(&a),
+        Command::Check(a) => check(&a),
+        Command::Export(a) => export(&a),
     }
 }

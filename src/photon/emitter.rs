@@ -107,7 +107,29 @@ impl GlobalEmitter {
         let l = light_of(&self.ranges, id)?;
         let (a, b) = self.ranges[l];
         let n = (b - a) as f32;
-        Some((l, n / self.total as f32, scene.lights[l].emit(s, 1.0 / n)))
+        let mut e = scene.lights[l].emit(s, 1.0 / n);
+        if scene.planted.cube_directions && e.normal == Vec3::ZERO {
+            // Planted mistake (the seed's pseudo-code): a uniform point of the cube
+            // [-1,1]³, normalised. Its density over directions is π/6 · (1/max|ω_i|)³
+            // times the uniform 1/(4π): 0.52 towards the faces, 2.7 towards the corners.
+            e.dir = cube_direction(s);
+        }
+        Some((l, n / self.total as f32, e))
+    }
+}
+
+/// A direction normalised from a uniform point of the cube [-1,1]³ (the seed's
+/// emission, kept only as a planted mistake).
+fn cube_direction(s: &mut Sampler) -> Vec3 {
+    loop {
+        let v = Vec3::new(
+            2.0 * s.next_f32() - 1.0,
+            2.0 * s.next_f32() - 1.0,
+            2.0 * s.next_f32() - 1.0,
+        );
+        if v.length_squared() > 1e-12 {
+            return v.normalize();
+        }
     }
 }
 

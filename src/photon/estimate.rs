@@ -40,6 +40,9 @@ pub enum Use {
     /// All but the direct photons (the precomputed irradiance that final-gather rays
     /// read, where direct light is computed by a shadow ray).
     AllButDirect,
+    /// All but the caustic photons: the jensen method's indirect term with the planted
+    /// mistake of counting direct light twice (its photons and its shadow rays).
+    AllButCaustic,
 }
 
 /// How to run one estimate.
@@ -121,6 +124,11 @@ pub fn admit(ph: &Photon, n: Vec3, use_photons: Use) -> Option<Reject> {
                 return Some(Reject::Excluded);
             }
         }
+        Use::AllButCaustic => {
+            if ph.flags().caustic {
+                return Some(Reject::Excluded);
+            }
+        }
     }
     if ph.wi().dot(n) <= 0.0 {
         return Some(Reject::Behind);
@@ -149,6 +157,22 @@ pub fn radiance_estimate<R: Recorder>(
     gather(map, kind, x, n, params, false, heap, rec, |wi| {
         material.brdf(wi, wo, n)
     })
+}
+
+/// [`radiance_estimate`] with the BRDF given per photon by `brdf(ω_i)` instead of the
+/// material's (the planted f_r = k_d (N·L) mistake of `--method seed-as-written`).
+#[allow(clippy::too_many_arguments)]
+pub fn radiance_estimate_with<R: Recorder>(
+    map: &PhotonMap,
+    kind: MapKind,
+    x: Vec3,
+    n: Vec3,
+    params: &GatherParams,
+    heap: &mut NearestHeap,
+    rec: &mut R,
+    brdf: impl Fn(Vec3) -> Rgb,
+) -> Rgb {
+    gather(map, kind, x, n, params, false, heap, rec, brdf)
 }
 
 /// Irradiance at `x` with unit normal `n`: the same estimate with f_r = 1 (used to

@@ -158,6 +158,7 @@ impl IrradianceMap {
                     Use::All => true,
                     Use::IndirectOnly => !(f.direct || f.caustic),
                     Use::AllButDirect => !f.direct,
+                    Use::AllButCaustic => !f.caustic,
                 }
             })
             .copied()

@@ -11,7 +11,8 @@ mod trace;
 pub use crate::record::{Bound, MapKind, PhotonFlags};
 pub use emitter::{CausticEmitter, GlobalEmitter};
 pub use estimate::{
-    admit, irradiance_estimate, irradiance_estimate_excluding, radiance_estimate, GatherParams,
+    admit, irradiance_estimate, irradiance_estimate_excluding, radiance_estimate,
+    radiance_estimate_with, GatherParams,
     Use, NORMAL_COS_MIN,
 };
 pub use irradiance::{IrradianceMap, IRRADIANCE_STRIDE};
@@ -185,7 +186,18 @@ pub fn build_maps(
         ..MapStage::default()
     };
     // sppm traces its own photons, a pass per iteration.
-    let want_global = opts.all_maps || matches!(method, Method::Jensen | Method::Seed);
+    let want_global = opts.all_maps || method == Method::Jensen || method.is_seed();
+    // seed-as-written plants the seed's cube directions in the photon pass.
+    let planted_scene;
+    let scene = if scene.planted.effective(method) != scene.planted {
+        planted_scene = Scene {
+            planted: scene.planted.effective(method),
+            ..scene.clone()
+        };
+        &planted_scene
+    } else {
+        scene
+    };
     let want_caustic = opts.all_maps || method == Method::Jensen;
     let limit = opts.max_stored.unwrap_or(u64::MAX);
     let global = if want_global {
@@ -229,7 +241,14 @@ pub fn build_maps(
         maps.irradiance = IrradianceMap::precompute(
             &maps.global.map,
             Some(&scene.geometry),
-            &global_params(settings, Use::AllButDirect),
+            &global_params(
+                settings,
+                if scene.planted.direct_twice {
+                    Use::All
+                } else {
+                    Use::AllButDirect
+                },
+            ),
             progress,
         );
         maps.irradiance_time = t.elapsed();

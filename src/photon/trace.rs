@@ -313,6 +313,7 @@ pub fn trace_photon<R: Recorder>(
         power: e.power,
         specular_only: true,
         bounce: 0,
+        keep_survival: scene.planted.no_survival_division,
     };
     loop {
         if path.bounce >= MAX_BOUNCES {
@@ -436,6 +437,8 @@ struct PhotonPath {
     specular_only: bool,
     /// Surfaces hit before the current one.
     bounce: u32,
+    /// Planted mistake: the survivor's power is not divided by its survival probability.
+    keep_survival: bool,
 }
 
 /// Whether a photon path goes on after a diffuse hit.
@@ -526,13 +529,19 @@ impl PhotonPath {
         let nn = hit.normals(wi);
         let n = nn.ng;
         let (pd, ps) = material.roulette(self.power);
+        // The planted mistake keeps Φ ρ: a survivor's power is then ρ/P times too small.
+        let (div_d, div_s) = if self.keep_survival {
+            (1.0, 1.0)
+        } else {
+            (pd, ps)
+        };
         let xi = s.next_f32();
         let before = self.power;
         let mut lobe_loss = Rgb::ZERO;
         let mut glossy = None;
         let (decision, next, fresnel, lobe) = if xi < pd {
             // Diffuse reflection: a cosine-distributed direction, power Φ ρ_d / P_d.
-            self.power = self.power * material.diffuse_albedo() / pd;
+            self.power = self.power * material.diffuse_albedo() / div_d;
             self.specular_only = false;
             let (u1, u2) = s.next_2d();
             let d = Frame::from_normal(nn.ns).to_world(cosine_hemisphere(u1, u2));
@@ -553,7 +562,7 @@ impl PhotonPath {
             let front = hit.ng.dot(wi) > 0.0;
             let lobes = material.specular(wi, nn, front).expect("specular material");
             let chosen = lobes.choose(s);
-            let survived = self.power * material.specular_albedo() / ps;
+            let survived = self.power * material.specular_albedo() / div_s;
             self.power = survived * chosen.weight;
             lobe_loss = survived - self.power;
             glossy = chosen.glossy;

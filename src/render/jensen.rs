@@ -8,11 +8,11 @@
 use super::{direct_light, record_hit, Context, Scratch, ShadowRays};
 use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{GlossySample, Material, Rgb};
-use crate::photon::{radiance_estimate, MapKind, PhotonMap, Use};
+use crate::photon::{radiance_estimate, radiance_estimate_with, MapKind, PhotonMap, Use};
 use crate::record::{Event, NoRecord, Recorder, SpecularKind};
 use crate::rng::Sampler;
 use crate::sampling::{cosine_hemisphere, Frame};
-use crate::settings::Method;
+use crate::settings::{Method, Planted};
 use glam::Vec3;
 
 /// Glass interfaces at which both the reflected and the refracted ray are followed;
@@ -191,8 +191,9 @@ fn shade_diffuse<R: Recorder>(
     // The photon estimates filter photons by, and evaluate the BRDF with, the shading
     // normal (src/photon/estimate.rs), as do the cache's weights.
     let n = nn.ns;
+    let planted = ctx.scene.planted.effective(ctx.settings.render.method);
     let (direct, caustic, indirect, ambient) = match ctx.settings.render.method {
-        Method::Seed => {
+        Method::Seed | Method::SeedAsWritten => {
             let indirect = estimate(
                 &maps.global.map,
                 MapKind::Global,
@@ -201,6 +202,7 @@ fn shade_diffuse<R: Recorder>(
                 wo,
                 material,
                 &ctx.global,
+                planted,
                 scratch,
                 rec,
             );
@@ -229,6 +231,7 @@ fn shade_diffuse<R: Recorder>(
                 wo,
                 material,
                 &ctx.caustic,
+                planted,
                 scratch,
                 rec,
             );
@@ -253,6 +256,7 @@ fn shade_diffuse<R: Recorder>(
                     wo,
                     material,
                     &ctx.global,
+                    planted,
                     scratch,
                     rec,
                 )
@@ -283,12 +287,26 @@ fn estimate<R: Recorder>(
     wo: Vec3,
     material: &Material,
     params: &crate::photon::GatherParams,
+    planted: Planted,
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
     // An empty map estimates nothing; a recorder still hears that it was asked.
     if map.is_empty() && !R::ENABLED {
         return Rgb::ZERO;
+    }
+    if planted.two_pi_r2 || planted.kd_cos {
+        // Planted mistakes (the seed's pseudo-code): f_r = k_d (N·L) per photon, and a
+        // division by 2π r², half the disc's area π r².
+        let kd = material.diffuse_albedo();
+        let l = radiance_estimate_with(map, kind, x, n, params, &mut scratch.heap, rec, |wi| {
+            if planted.kd_cos {
+                kd * wi.dot(n).max(0.0)
+            } else {
+                material.brdf(wi, wo, n)
+            }
+        });
+        return if planted.two_pi_r2 { l * 0.5 } else { l };
     }
     radiance_estimate(
         map,

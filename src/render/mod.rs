@@ -60,6 +60,7 @@ impl<'a> Context<'a> {
         progress: &dyn Progress,
     ) -> Self {
         let use_photons = match settings.render.method {
+            Method::Jensen if scene.planted.direct_twice => Use::AllButCaustic,
             Method::Jensen => Use::IndirectOnly,
             _ => Use::All,
         };
@@ -129,7 +130,9 @@ pub fn render_sample<R: Recorder>(
         rec.record(Event::CameraRay { x, y, sample, ray });
     }
     let l = match r.method {
-        Method::Jensen | Method::Seed => jensen::eye_radiance(ctx, &ray, 0, &mut s, scratch, rec),
+        Method::Jensen | Method::Seed | Method::SeedAsWritten => {
+            jensen::eye_radiance(ctx, &ray, 0, &mut s, scratch, rec)
+        }
         Method::Pathtrace => pathtrace::radiance(ctx, &ray, &mut s, rec),
         // Returned above; no SPPM sample is traced here.
         Method::Sppm => Rgb::ZERO,

@@ -146,6 +146,7 @@ pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Sc
         file_objects,
         geometry,
         specular_targets: parts.specular_targets,
+        planted: Default::default(),
     };
     let diag = cx.scene_size(&scene, top)?;
     let photons = cx.photons(top.get("photons"), diag)?;
@@ -1089,7 +1090,7 @@ impl Ctx<'_> {
                     self.err(
                         p,
                         format!(
-                            "unknown method {}; expected jensen, seed, pathtrace or sppm",
+                            "unknown method {}; expected jensen, seed, seed-as-written, pathtrace or sppm",
                             quoted(s)
                         ),
                     )

@@ -16,7 +16,7 @@ pub use load::{
     DEFAULT_RADIUS_FRACTION,
 };
 pub use locate::{line_col, locate, parse_path, Segment};
-pub use obj::MAX_OBJ_BYTES;
+pub use obj::{load_obj_limited, ObjMesh, MAX_OBJ_BYTES};
 
 use crate::camera::Camera;
 use crate::geometry::{Aabb, Geometry, Tag};
@@ -86,6 +86,9 @@ pub struct Scene {
     pub geometry: Geometry,
     /// Bounding spheres of the specular objects.
     pub specular_targets: Vec<SpecularTarget>,
+    /// Mistakes planted on purpose in the photon pass and the estimates (none in a
+    /// loaded scene; `photonscope check`'s tests and measurements set them).
+    pub planted: crate::settings::Planted,
 }
 
 impl Scene {

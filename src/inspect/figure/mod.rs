@@ -42,7 +42,7 @@ pub use canvas::{Canvas, Color, BLACK, GREY, WHITE};
 pub use describe::{Axes, Axis, ColourBar, FigureDescription, LegendEntry, Mark};
 pub use display::{DisplayList, MarkKind, Prim};
 pub use ortho::{Ortho, AXIS_NAMES, SCENE_UNIT};
-pub use palette::{cividis, depth_colour, okabe_ito, viridis, Palette, NEUTRAL};
+pub use palette::{cividis, coolwarm, depth_colour, okabe_ito, viridis, Palette, NEUTRAL};
 pub use ticks::Scale;
 
 use crate::error::{Error, Result};

@@ -43,6 +43,21 @@ pub fn cividis(t: f32) -> Color {
     ramp(&STOPS, t)
 }
 
+/// Moreland's diverging "cool to warm" map (Moreland 2009, "Diverging Color Maps for
+/// Scientific Visualization"), from 5 of its published colours: blue through grey to red,
+/// for signed quantities centred on 0 (blue and red stay apart for red-green
+/// deficiencies).
+pub fn coolwarm(t: f32) -> Color {
+    const STOPS: [(u8, u8, u8); 5] = [
+        (59, 76, 192),
+        (141, 176, 254),
+        (221, 221, 221),
+        (244, 154, 123),
+        (180, 4, 38),
+    ];
+    ramp(&STOPS, t)
+}
+
 /// A colour map by name, as the figure descriptions name it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Palette {
@@ -50,6 +65,8 @@ pub enum Palette {
     Viridis,
     /// [`cividis`].
     Cividis,
+    /// [`coolwarm`], diverging: for signed quantities with 0 in the middle.
+    Coolwarm,
 }
 
 impl Palette {
@@ -58,6 +75,7 @@ impl Palette {
         match self {
             Palette::Viridis => viridis(t),
             Palette::Cividis => cividis(t),
+            Palette::Coolwarm => coolwarm(t),
         }
     }
 
@@ -66,6 +84,7 @@ impl Palette {
         match self {
             Palette::Viridis => "viridis",
             Palette::Cividis => "cividis",
+            Palette::Coolwarm => "coolwarm",
         }
     }
 }

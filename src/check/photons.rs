@@ -1,0 +1,429 @@
+//! `photonscope check --photon-map FILE`: another renderer's photon map against
+//! photonscope's for the same scene and photon count, surface by surface.
+//!
+//! Each photon path is independent, so any total over the stored photons (the power on
+//! a surface, the count on it) is a sum of N independent per-path terms, and its
+//! variance is Σ S_i² − (Σ S_i)²/N over photonscope's N paths: the same per-path sum of
+//! squares that the energy books' Russian-roulette noise (`LightLedger::expected_noise`)
+//! is built from. The other map is taken to have the same variance (the same photon
+//! count), so a difference is tested with z = Δ / (σ √2). The shape of the density over
+//! each surface's cells (a grid over the scene) and of the incoming directions' cos θ
+//! are compared with two-sample χ² tests. Holm's correction runs over every test.
+
+use super::photon_file::{surface_under, PhotonFile};
+use super::report::r6;
+use super::welch::holm;
+use crate::photon::{build_maps, BuildOptions, MapKind, TracedPhoton};
+use crate::scene::Scene;
+use crate::settings::Settings;
+use schemars::JsonSchema;
+use serde::Serialize;
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+use std::fmt::Write;
+
+/// Cells per axis of the density grid over the scene's bounds.
+pub const GRID: usize = 8;
+/// Bins of cos θ in the direction test.
+pub const COS_BINS: usize = 10;
+/// Cells with fewer photons (both maps together) are pooled into one.
+pub const MIN_CELL: u64 = 10;
+
+/// The photon-map report.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct PhotonReport {
+    /// Always "photonscope-check-photons/1".
+    pub schema: String,
+    /// The scene file.
+    pub scene: String,
+    /// The photon file.
+    pub file: String,
+    /// Its format ("csv", "jsonl", "photons.json").
+    pub format: String,
+    /// Photons emitted, photonscope's side (`--photons`).
+    pub emitted: u64,
+    /// photonscope's seed.
+    pub seed: u64,
+    /// Family-wise significance.
+    pub significance: f64,
+    /// Whether no test failed.
+    pub pass: bool,
+    /// The global map's comparison (the caustic map's when the file has only caustic
+    /// photons is not compared: see docs/check.md).
+    pub total: Quantity,
+    /// Per surface, most photons first.
+    pub surfaces: Vec<SurfacePhotons>,
+    /// The failed tests, one sentence each.
+    pub failures: Vec<String>,
+    /// What the failures point to.
+    pub diagnosis: Vec<String>,
+}
+
+/// One compared quantity: the other map's value, photonscope's, its noise and the test.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct Quantity {
+    /// The other map's value.
+    pub theirs: f64,
+    /// photonscope's.
+    pub ours: f64,
+    /// The standard deviation of one map's value from its paths' noise.
+    pub sigma: f64,
+    /// (theirs − ours) / (σ √2).
+    pub z: f64,
+    /// Holm-adjusted p-value.
+    pub p: f64,
+}
+
+/// A χ² test of two histograms' shapes.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct Chi2 {
+    /// The statistic.
+    pub chi2: f64,
+    /// Degrees of freedom.
+    pub df: u32,
+    /// Holm-adjusted p-value.
+    pub p: f64,
+}
+
+/// One surface's comparison.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct SurfacePhotons {
+    /// Object index.
+    pub object: u32,
+    /// "plane 0", "sphere 3".
+    pub name: String,
+    /// Material name.
+    pub material: String,
+    /// Stored power (sum of the channels, W).
+    pub power: Quantity,
+    /// Stored photons.
+    pub count: Quantity,
+    /// Density over the surface's cells.
+    pub density: Chi2,
+    /// The distribution of cos θ of the incoming directions.
+    pub directions: Chi2,
+}
+
+/// Per-path sums of `f` over each path's stored photons (`None` for no surface).
+struct Tally {
+    theirs: f64,
+    ours: f64,
+    sum_sq: f64,
+    n: f64,
+}
+
+impl Tally {
+    fn quantity(&self) -> (f64, f64, f64, f64) {
+        let var = (self.sum_sq - self.ours * self.ours / self.n).max(0.0);
+        let sigma = var.sqrt();
+        let z = if sigma > 0.0 {
+            (self.theirs - self.ours) / (sigma * std::f64::consts::SQRT_2)
+        } else if self.theirs == self.ours {
+            0.0
+        } else {
+            1e9 * (self.theirs - self.ours).signum()
+        };
+        let p = statrs::function::erf::erfc(z.abs() / std::f64::consts::SQRT_2);
+        (sigma, z, p, 0.0)
+    }
+}
+
+fn tally(ours: &[(TracedPhoton, Option<u32>)], theirs: &[(TracedPhoton, Option<u32>)], n: u64, on: Option<u32>, f: impl Fn(&TracedPhoton) -> f64) -> Tally {
+    let pick = |o: &Option<u32>| on.is_none() || *o == on;
+    let t = theirs.iter().filter(|p| pick(&p.1)).map(|p| f(&p.0)).sum();
+    // Group photonscope's photons by path: they are stored in emission order.
+    let (mut sum, mut sum_sq, mut cur, mut id) = (0.0, 0.0, 0.0, u32::MAX);
+    for (p, o) in ours {
+        if p.id != id {
+            sum_sq += cur * cur;
+            cur = 0.0;
+            id = p.id;
+        }
+        if pick(o) {
+            let v = f(p);
+            cur += v;
+            sum += v;
+        }
+    }
+    sum_sq += cur * cur;
+    Tally {
+        theirs: t,
+        ours: sum,
+        sum_sq,
+        n: n.max(1) as f64,
+    }
+}
+
+/// The two-sample χ² of histograms `a` and `b` (Press et al., Numerical Recipes,
+/// `chstwo`, with unequal totals): Σ (√(B/A) a_j − √(A/B) b_j)² / (a_j + b_j) over the
+/// bins, small bins pooled, with one degree of freedom fewer than bins.
+pub fn chi2_two_sample(a: &[u64], b: &[u64]) -> (f64, u32, f64) {
+    let (sa, sb) = (a.iter().sum::<u64>() as f64, b.iter().sum::<u64>() as f64);
+    if sa == 0.0 || sb == 0.0 {
+        return (0.0, 0, 1.0);
+    }
+    let mut bins: Vec<(f64, f64)> = Vec::new();
+    let mut rest = (0.0, 0.0);
+    for (&x, &y) in a.iter().zip(b) {
+        if x + y >= MIN_CELL {
+            bins.push((x as f64, y as f64));
+        } else {
+            rest.0 += x as f64;
+            rest.1 += y as f64;
+        }
+    }
+    if rest.0 + rest.1 > 0.0 {
+        bins.push(rest);
+    }
+    if bins.len() < 2 {
+        return (0.0, 0, 1.0);
+    }
+    let (ka, kb) = ((sb / sa).sqrt(), (sa / sb).sqrt());
+    let chi2: f64 = bins
+        .iter()
+        .map(|&(x, y)| (ka * x - kb * y).powi(2) / (x + y))
+        .sum();
+    let df = bins.len() as u32 - 1;
+    let p = ChiSquared::new(df as f64).map_or(1.0, |d| d.sf(chi2));
+    (chi2, df, p)
+}
+
+fn cell(scene: &Scene, p: glam::Vec3) -> usize {
+    let b = scene.geometry.bounds();
+    let e = b.extent().max(glam::Vec3::splat(1e-6));
+    let t = ((p - b.min) / e * GRID as f32).clamp(glam::Vec3::ZERO, glam::Vec3::splat(GRID as f32 - 1.0));
+    (t.x as usize * GRID + t.y as usize) * GRID + t.z as usize
+}
+
+fn cos_bin(p: &TracedPhoton) -> usize {
+    ((p.wi.dot(p.n).clamp(0.0, 0.9999) * COS_BINS as f32) as usize).min(COS_BINS - 1)
+}
+
+/// Compares the global map of `file` with photonscope's at `settings` (seed `seed`).
+pub fn compare(scene: &Scene, settings: &Settings, file: &PhotonFile, file_name: &str, seed: u64, significance: f64) -> PhotonReport {
+    let mut s = settings.clone();
+    s.photons.seed = seed;
+    let maps = build_maps(scene, &s, BuildOptions::DEBUG, &crate::progress::Silent);
+    let emitted = maps.global.pass.emitted;
+    let ours: Vec<(TracedPhoton, Option<u32>)> = maps
+        .global
+        .pass
+        .photons
+        .iter()
+        .map(|p| (*p, surface_under(scene, p.p, p.wi).map(|u| u.0)))
+        .collect();
+    let theirs: Vec<(TracedPhoton, Option<u32>)> = file
+        .photons
+        .iter()
+        .filter(|p| p.map == MapKind::Global)
+        .map(|p| (p.photon, p.object))
+        .collect();
+    let power = |p: &TracedPhoton| p.power.element_sum() as f64;
+    let one = |_: &TracedPhoton| 1.0;
+    let mut objects: Vec<(u32, usize)> = Vec::new();
+    for (_, o) in ours.iter().chain(&theirs) {
+        if let Some(o) = o {
+            match objects.iter_mut().find(|x| x.0 == *o) {
+                Some(x) => x.1 += 1,
+                None => objects.push((*o, 1)),
+            }
+        }
+    }
+    objects.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    // Raw p-values in a fixed order: total power, then per surface power, count,
+    // density, directions.
+    let mut raw: Vec<f64> = Vec::new();
+    let total = tally(&ours, &theirs, emitted, None, power);
+    let (sig, z, p, _) = total.quantity();
+    raw.push(p);
+    let mut rows = Vec::new();
+    for &(o, _) in &objects {
+        let tp = tally(&ours, &theirs, emitted, Some(o), power);
+        let tc = tally(&ours, &theirs, emitted, Some(o), one);
+        let hist = |v: &[(TracedPhoton, Option<u32>)], bins: usize, f: &dyn Fn(&TracedPhoton) -> usize| {
+            let mut h = vec![0u64; bins];
+            for (p, oo) in v {
+                if *oo == Some(o) {
+                    h[f(p)] += 1;
+                }
+            }
+            h
+        };
+        let cellf = |p: &TracedPhoton| cell(scene, p.p);
+        let dens = chi2_two_sample(&hist(&theirs, GRID * GRID * GRID, &cellf), &hist(&ours, GRID * GRID * GRID, &cellf));
+        let dirs = chi2_two_sample(&hist(&theirs, COS_BINS, &cos_bin), &hist(&ours, COS_BINS, &cos_bin));
+        let (qp, qc) = (tp.quantity(), tc.quantity());
+        raw.extend([qp.2, qc.2, dens.2, dirs.2]);
+        rows.push((o, tp, qp, tc, qc, dens, dirs));
+    }
+    let (rejected, adj) = holm(&raw, significance);
+    let q = |t: &Tally, (sigma, z, _, _): (f64, f64, f64, f64), p: f64| Quantity {
+        theirs: r6(t.theirs),
+        ours: r6(t.ours),
+        sigma: r6(sigma),
+        z: r6(z),
+        p: r6(p),
+    };
+    let mut failures = Vec::new();
+    if rejected[0] {
+        failures.push(format!(
+            "total stored power {} W against photonscope's {} W (z {:+.1}, ratio {})",
+            r6(total.theirs),
+            r6(total.ours),
+            z,
+            r6(total.theirs / total.ours.max(1e-30))
+        ));
+    }
+    let mut surfaces = Vec::new();
+    for (k, (o, tp, qp, tc, qc, dens, dirs)) in rows.into_iter().enumerate() {
+        let base = 1 + 4 * k;
+        let name = super::object_name(scene, o);
+        let material = scene
+            .objects
+            .get(o as usize)
+            .and_then(|i| scene.material_names.get(i.material as usize))
+            .cloned()
+            .unwrap_or_default();
+        let what = ["stored power", "photon count", "density over its cells", "incoming directions (cos θ)"];
+        for (j, w) in what.iter().enumerate() {
+            if rejected[base + j] {
+                let detail = match j {
+                    0 => format!("{} W vs {} W, ratio {}, z {:+.1}", r6(tp.theirs), r6(tp.ours), r6(tp.theirs / tp.ours.max(1e-30)), qp.1),
+                    1 => format!("{} vs {}, z {:+.1}", tc.theirs, tc.ours, qc.1),
+                    2 => format!("χ² {:.1} with {} degrees of freedom", dens.0, dens.1),
+                    _ => format!("χ² {:.1} with {} degrees of freedom", dirs.0, dirs.1),
+                };
+                failures.push(format!("{name} ({material}): {w} differs: {detail}"));
+            }
+        }
+        surfaces.push(SurfacePhotons {
+            object: o,
+            name,
+            material,
+            power: q(&tp, qp, adj[base]),
+            count: q(&tc, qc, adj[base + 1]),
+            density: Chi2 { chi2: r6(dens.0), df: dens.1, p: r6(adj[base + 2]) },
+            directions: Chi2 { chi2: r6(dirs.0), df: dirs.1, p: r6(adj[base + 3]) },
+        });
+    }
+    let diagnosis = diagnose(scene, &surfaces, &rejected, total.theirs / total.ours.max(1e-30));
+    PhotonReport {
+        schema: "photonscope-check-photons/1".into(),
+        scene: scene.path.display().to_string(),
+        file: file_name.to_string(),
+        format: file.format.clone(),
+        emitted,
+        seed,
+        significance,
+        pass: failures.is_empty(),
+        total: q(&total, (sig, z, p, 0.0), adj[0]),
+        surfaces,
+        failures,
+        diagnosis,
+    }
+}
+
+/// What the failed tests point to, by the pattern of what failed.
+fn diagnose(scene: &Scene, s: &[SurfacePhotons], rejected: &[bool], total_ratio: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    let fails = |j: usize| (0..s.len()).filter(|k| rejected[1 + 4 * k + j]).count();
+    let (power, count, dens, dirs) = (fails(0), fails(1), fails(2), fails(3));
+    let point = scene.lights.iter().any(|l| matches!(l, crate::light::Light::Point { .. }));
+    if dens + dirs > 0 && point {
+        out.push(format!(
+            "the photons land with another density ({dens} surfaces) or arrive from other directions ({dirs}): emission directions that are not uniform over the sphere, such as points of the cube [-1,1]³ normalised"
+        ));
+    } else if dens + dirs > 0 {
+        out.push(format!(
+            "the photons land with another density ({dens} surfaces) or arrive from other directions ({dirs}): check the emission and bounce directions"
+        ));
+    }
+    let too_dark = s.iter().filter(|x| x.power.z < 0.0).count();
+    if power > 0 && count == 0 && dens + dirs == 0 && too_dark * 2 > s.len() {
+        out.push(format!(
+            "the photons land where photonscope's do, but carry too little power (total ratio {}): survivors of Russian roulette not divided by their survival probability",
+            r6(total_ratio)
+        ));
+    } else if power > 0 && count == 0 && dens + dirs == 0 {
+        out.push(format!(
+            "the photons land where photonscope's do but with other power (total ratio {}): check the power scaling (1/n_e at emission, ρ/P after roulette)",
+            r6(total_ratio)
+        ));
+    }
+    if count > 0 && dens + dirs == 0 {
+        out.push(format!(
+            "{count} surfaces hold another number of photons: check the photon count (--photons), the Russian-roulette probabilities and where photons are stored"
+        ));
+    }
+    out
+}
+
+/// The report as text.
+pub fn to_text(r: &PhotonReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "check the photon map {} ({}) against photonscope's global map of {} ({} photons emitted, seed {})",
+        r.file, r.format, r.scene, r.emitted, r.seed
+    );
+    let _ = writeln!(
+        s,
+        "test: z-tests of power and counts against the per-path noise (the energy books' Russian-roulette noise), two-sample χ² of density and directions; significance {} after Holm's correction",
+        r.significance
+    );
+    let t = &r.total;
+    let _ = writeln!(s, "total stored power: {} W, photonscope {} W ± {} (z {:+.2})", t.theirs, t.ours, t.sigma, t.z);
+    let _ = writeln!(s, "{:<22} {:>10} {:>10} {:>7} {:>8} {:>8} {:>7} {:>7}", "surface", "power", "ours", "z", "count", "ours", "p dens", "p dir");
+    for x in &r.surfaces {
+        let _ = writeln!(
+            s,
+            "{:<22} {:>10} {:>10} {:>+7.2} {:>8} {:>8} {:>7.3} {:>7.3}",
+            format!("{} ({})", x.name, x.material),
+            x.power.theirs,
+            x.power.ours,
+            x.power.z,
+            x.count.theirs,
+            x.count.ours,
+            x.density.p,
+            x.directions.p
+        );
+    }
+    let _ = writeln!(s, "{}: {} tests failed", if r.pass { "PASS" } else { "FAIL" }, r.failures.len());
+    for f in &r.failures {
+        let _ = writeln!(s, "  {f}");
+    }
+    for d in &r.diagnosis {
+        let _ = writeln!(s, "diagnosis: {d}");
+    }
+    s
+}
+
+/// The JSON Schema of the report (docs/schema/check-photons.schema.json).
+pub fn schema_json() -> String {
+    let schema = schemars::schema_for!(PhotonReport);
+    let mut s = serde_json::to_string_pretty(&schema).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// χ² of (10, 20, 30) against (20, 20, 20) by hand: totals equal, so the statistic
+    /// is Σ (a − b)²/(a + b) = 100/30 + 0 + 100/50 = 5.3333, 2 degrees of freedom,
+    /// p = e^(−χ²/2) = 0.069483.
+    #[test]
+    fn chi2_matches_a_hand_computation() {
+        let (c, df, p) = chi2_two_sample(&[10, 20, 30], &[20, 20, 20]);
+        assert!((c - 16.0 / 3.0).abs() < 1e-9, "{c}");
+        assert_eq!(df, 2);
+        assert!((p - (-c / 2.0).exp()).abs() < 1e-9, "{p}");
+    }
+
+    /// Unequal totals: the same shape twice as often is no difference at all.
+    #[test]
+    fn chi2_compares_shapes_not_totals() {
+        let (c, _, p) = chi2_two_sample(&[10, 20, 30], &[20, 40, 60]);
+        assert!(c.abs() < 1e-9 && (p - 1.0).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,291 @@
+//! The report of `photonscope check`: one serde value that the text, the JSON (schema in
+//! docs/schema/check.schema.json, generated from these types) and the figures render.
+
+use super::image::Encoding;
+use schemars::JsonSchema;
+use serde::Serialize;
+use std::fmt::Write;
+
+/// The version tag of the report's JSON.
+pub const SCHEMA: &str = "photonscope-check/1";
+
+/// Everything `photonscope check` found.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct CheckReport {
+    /// Always "photonscope-check/1".
+    pub schema: String,
+    /// The scene file.
+    pub scene: String,
+    /// The images checked.
+    pub images: Vec<String>,
+    /// How the images store radiance.
+    pub encoding: Encoding,
+    /// photonscope's estimator the images are compared with.
+    pub estimator: EstimatorSettings,
+    /// How the test was run.
+    pub test: TestSettings,
+    /// Whether no block is significantly further from photonscope than the tolerance.
+    pub pass: bool,
+    /// The images' mean over photonscope's mean, per channel (R, G, B).
+    pub mean_ratio: [f64; 3],
+    /// The blocks that fail, most significant first.
+    pub failing: Vec<BlockResult>,
+    /// Blocks significantly different from photonscope but within the tolerance.
+    pub within_tolerance: Vec<BlockResult>,
+    /// The surfaces the failing blocks cover, most failing blocks first.
+    pub surfaces: Vec<SurfaceResult>,
+    /// Which classic mistake, if any, explains the failing blocks.
+    pub diagnosis: Option<Diagnosis>,
+    /// Every block's z-score (x̄ − ȳ)/se, row by row from the top left.
+    pub z: Vec<f64>,
+    /// Sentences about how to read the result (variance source, quantisation).
+    pub remarks: Vec<String>,
+}
+
+/// The render settings photonscope's reference used (every render flag applies).
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct EstimatorSettings {
+    /// Render method.
+    pub method: String,
+    /// Global-map photons.
+    pub photons: u64,
+    /// Caustic-map photons.
+    pub caustic_photons: u64,
+    /// n of the global estimate.
+    pub gather: u64,
+    /// Maximum global gather radius.
+    pub radius: f64,
+    /// Final-gather rays (0 = off).
+    pub final_gather: u32,
+    /// Density estimator ("jensen" or "unbiased").
+    pub estimator: String,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// The flags given, as typed.
+    pub flags: String,
+}
+
+/// How the test was run.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct TestSettings {
+    /// K, photonscope's independent seeds.
+    pub seeds: u32,
+    /// The first of photonscope's seeds (they are consecutive).
+    pub first_seed: u64,
+    /// Block side in pixels.
+    pub block: u32,
+    /// Columns of blocks.
+    pub columns: u32,
+    /// Rows of blocks.
+    pub rows: u32,
+    /// Family-wise significance α.
+    pub significance: f64,
+    /// Relative tolerance T: a block fails only where |x̄ − ȳ| > T ȳ significantly.
+    pub tolerance: f64,
+    /// The multiple-test correction ("holm").
+    pub correction: String,
+    /// Where the images' variance comes from: "images" (two or more) or "photonscope"
+    /// (one image: photonscope's seeds stand in for it).
+    pub variance_from: String,
+}
+
+/// One block's result.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct BlockResult {
+    /// Block index, row by row.
+    pub index: u32,
+    /// Left pixel.
+    pub x: u32,
+    /// Top pixel.
+    pub y: u32,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// (x̄ − ȳ)/se.
+    pub z: f64,
+    /// "too bright" or "too dark".
+    pub sign: String,
+    /// x̄ / ȳ.
+    pub ratio: f64,
+    /// The images' block mean x̄ (mean of the channels).
+    pub image_mean: f64,
+    /// photonscope's block mean ȳ.
+    pub photonscope_mean: f64,
+    /// Holm-adjusted p-value of the test against the tolerance.
+    pub p: f64,
+    /// The surfaces the block sees, "object (material)", most pixels first.
+    pub surfaces: Vec<String>,
+}
+
+/// A surface that failing blocks cover.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct SurfaceResult {
+    /// Object index in the scene file (lights' surfaces follow the file's objects).
+    pub object: u32,
+    /// "sphere 3", "plane 0", ...
+    pub name: String,
+    /// Its material's name.
+    pub material: String,
+    /// Failing blocks in which it has pixels.
+    pub failing_blocks: u32,
+    /// The images' mean over photonscope's mean on its pixels.
+    pub ratio: f64,
+    /// "too bright" or "too dark".
+    pub sign: String,
+}
+
+/// The classic mistakes tried against the failing blocks.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct Diagnosis {
+    /// The best-matching mistake's name, when one matches.
+    pub mistake: Option<String>,
+    /// Its key ("two-pi-r2", "kd-cos", ...).
+    pub key: Option<String>,
+    /// One sentence for the reader.
+    pub sentence: String,
+    /// Every mistake tried, best fit first.
+    pub candidates: Vec<Candidate>,
+}
+
+/// One mistake tried: photonscope rendered it and compared its block ratios with the
+/// images'.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct Candidate {
+    /// Key ("none" for no mistake at all).
+    pub key: String,
+    /// Name.
+    pub name: String,
+    /// Median over the blocks of |ln(observed ratio) − ln(the mistake's ratio)|.
+    pub misfit: f64,
+    /// The mistake's mean ratio over the failing blocks.
+    pub predicted_ratio: f64,
+}
+
+/// Rounds to 6 significant digits (every float of the report); NaN reads as 0 and an
+/// infinite z (a difference where neither side has noise) as ±10⁹.
+pub fn r6(x: f64) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return if x.is_infinite() { x.signum() * 1e9 } else { 0.0 };
+    }
+    let e = x.abs().log10().floor() as i32;
+    let f = 10f64.powi(5 - e);
+    (x * f).round() / f
+}
+
+/// The report as text.
+pub fn to_text(r: &CheckReport) -> String {
+    let mut s = String::new();
+    let t = &r.test;
+    let e = &r.estimator;
+    let _ = writeln!(
+        s,
+        "check {} against photonscope's {} ({} photons, n = {}, {}x{}, {} spp{}{})",
+        r.images.join(", "),
+        e.method,
+        e.photons,
+        e.gather,
+        e.width,
+        e.height,
+        e.spp,
+        if e.final_gather > 0 {
+            format!(", final gather {}", e.final_gather)
+        } else {
+            String::new()
+        },
+        if e.flags.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", e.flags)
+        }
+    );
+    let _ = writeln!(
+        s,
+        "test: Welch's t-test in each of {} blocks of {} px ({}x{}) against {} photonscope seeds from {}, tolerance T = {}%, significance {} after Holm's correction",
+        t.columns * t.rows,
+        t.block,
+        t.columns,
+        t.rows,
+        t.seeds,
+        t.first_seed,
+        r6(100.0 * t.tolerance),
+        t.significance
+    );
+    for m in &r.remarks {
+        let _ = writeln!(s, "note: {m}");
+    }
+    let _ = writeln!(
+        s,
+        "mean ratio image / photonscope: R {}, G {}, B {}",
+        r.mean_ratio[0], r.mean_ratio[1], r.mean_ratio[2]
+    );
+    let _ = writeln!(
+        s,
+        "{}: {} of {} blocks fail; {} differ significantly but within the tolerance",
+        if r.pass { "PASS" } else { "FAIL" },
+        r.failing.len(),
+        t.columns * t.rows,
+        r.within_tolerance.len()
+    );
+    for (title, list) in [
+        ("failing blocks", &r.failing),
+        ("within tolerance (notes)", &r.within_tolerance),
+    ] {
+        if list.is_empty() {
+            continue;
+        }
+        let _ = writeln!(s, "{title}:");
+        for b in list.iter().take(20) {
+            let _ = writeln!(
+                s,
+                "  block {:>3} at x {}..{}, y {}..{}: z {:+.2}, {} (ratio {}), p {:.2e}; {}",
+                b.index,
+                b.x,
+                b.x + b.width,
+                b.y,
+                b.y + b.height,
+                b.z,
+                b.sign,
+                b.ratio,
+                b.p,
+                b.surfaces.join(", ")
+            );
+        }
+        if list.len() > 20 {
+            let _ = writeln!(s, "  ... and {} more (--json lists all)", list.len() - 20);
+        }
+    }
+    if !r.surfaces.is_empty() {
+        let _ = writeln!(s, "surfaces of the failing blocks:");
+        for f in &r.surfaces {
+            let _ = writeln!(
+                s,
+                "  {} ({}): {} failing blocks, {} (ratio {})",
+                f.name, f.material, f.failing_blocks, f.sign, f.ratio
+            );
+        }
+    }
+    if let Some(d) = &r.diagnosis {
+        let _ = writeln!(s, "diagnosis: {}", d.sentence);
+        for c in &d.candidates {
+            let _ = writeln!(
+                s,
+                "  {:<58} misfit {:>7.3}, ratio {}",
+                c.name, c.misfit, c.predicted_ratio
+            );
+        }
+    }
+    s
+}
+
+/// The JSON Schema of the report, as docs/schema/check.schema.json holds it.
+pub fn schema_json() -> String {
+    let schema = schemars::schema_for!(CheckReport);
+    let mut s = serde_json::to_string_pretty(&schema).unwrap_or_default();
+    s.push('\n');
+    s
+}

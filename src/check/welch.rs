@@ -1,0 +1,240 @@
+//! Welch's t-test against a tolerance margin, and Holm's correction over many tests.
+//!
+//! The test follows Jung et al. 2020 ("Detecting Bias in Monte Carlo Renderers using
+//! Welch's t-test", JCGT 9(2)): the other renderer's block means x₁…x_M and
+//! photonscope's y₁…y_K over independent seeds are two samples whose means are compared
+//! without assuming equal variances, with the Welch–Satterthwaite degrees of freedom.
+//!
+//! Departure from a plain t-test: two renderers of the same scene never agree to the
+//! last bit, and with enough seeds any difference becomes significant. The null
+//! hypothesis is therefore |μ_x − μ_y| ≤ T μ_y for a relative tolerance T. It is the
+//! union of two one-sided hypotheses, μ_x ≤ (1 + T) μ_y and μ_x ≥ (1 − T) μ_y; each is
+//! tested with the statistic of the contrast μ_x − (1 ± T) μ_y, and the p-value is twice
+//! the smaller one-sided p-value (for T = 0 exactly the two-sided Welch test).
+//!
+//! With a single image (M = 1) the other renderer's variance cannot be estimated; it is
+//! taken to be photonscope's (the same estimator at the same settings), so the test is
+//! the prediction test of a new draw, t = (x − (1 ± T) ȳ) / (s_y √(1 + (1 ± T)²/K)) with
+//! K − 1 degrees of freedom.
+
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+/// Mean and unbiased sample variance (n − 1 in the denominator) of `v`.
+pub fn mean_var(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    if v.is_empty() {
+        return (0.0, 0.0);
+    }
+    let m = v.iter().sum::<f64>() / n;
+    if v.len() < 2 {
+        return (m, 0.0);
+    }
+    let ss = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>();
+    (m, ss / (n - 1.0))
+}
+
+/// The upper tail P(T > t) of Student's t distribution with `df` degrees of freedom.
+pub fn t_upper_tail(t: f64, df: f64) -> f64 {
+    if t.is_nan() {
+        return 1.0;
+    }
+    if t == f64::INFINITY {
+        return 0.0;
+    }
+    if t == f64::NEG_INFINITY {
+        return 1.0;
+    }
+    match StudentsT::new(0.0, 1.0, df.max(1e-9)) {
+        Ok(d) => d.sf(t).clamp(0.0, 1.0),
+        Err(_) => 1.0,
+    }
+}
+
+/// One block's test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Welch {
+    /// x̄ − ȳ.
+    pub diff: f64,
+    /// The standard error of x̄ − ȳ.
+    pub se: f64,
+    /// z = (x̄ − ȳ) / se, the difference in standard errors (0 when se = 0 and x̄ = ȳ).
+    pub z: f64,
+    /// The p-value of "no difference at all" (T = 0), two-sided.
+    pub p_zero: f64,
+    /// The p-value of "the difference is within the tolerance T", two-sided.
+    pub p_margin: f64,
+    /// Welch–Satterthwaite degrees of freedom (of the T = 0 contrast).
+    pub df: f64,
+}
+
+/// One-sided p-value of μ_x − c μ_y > 0 (`sign` = 1) or < 0 (`sign` = −1).
+fn one_sided(x: &[f64], y: &[f64], c: f64, sign: f64) -> (f64, f64, f64) {
+    let (mx, vx) = mean_var(x);
+    let (my, vy) = mean_var(y);
+    let (m, k) = (x.len() as f64, y.len() as f64);
+    let d = mx - c * my;
+    // The variance of x̄: its own sample's, or (one image) photonscope's per-image one.
+    let (a, dfa) = if x.len() >= 2 {
+        (vx / m, m - 1.0)
+    } else {
+        (vy, k - 1.0)
+    };
+    let b = c * c * vy / k;
+    let se2 = a + b;
+    let se = se2.sqrt();
+    let df = if x.len() >= 2 {
+        let den = a * a / dfa + b * b / (k - 1.0);
+        if den > 0.0 {
+            se2 * se2 / den
+        } else {
+            m + k - 2.0
+        }
+    } else {
+        k - 1.0
+    };
+    let p = if se > 0.0 {
+        t_upper_tail(sign * d / se, df)
+    } else if sign * d > 0.0 {
+        0.0
+    } else {
+        1.0
+    };
+    (p, d, df)
+}
+
+/// Welch's test of the other renderer's block means `x` against photonscope's `y`
+/// (at least 2), with relative tolerance `tolerance` ≥ 0.
+pub fn welch(x: &[f64], y: &[f64], tolerance: f64) -> Welch {
+    let (mx, _) = mean_var(x);
+    let (my, vy) = mean_var(y);
+    let (m, k) = (x.len() as f64, y.len() as f64);
+    let vx = if x.len() >= 2 { mean_var(x).1 } else { vy * m };
+    let se = (vx / m + vy / k).sqrt();
+    let diff = mx - my;
+    let z = if se > 0.0 {
+        diff / se
+    } else if diff == 0.0 {
+        0.0
+    } else {
+        diff.signum() * f64::INFINITY
+    };
+    let (up0, _, df) = one_sided(x, y, 1.0, 1.0);
+    let (dn0, _, _) = one_sided(x, y, 1.0, -1.0);
+    let (up, _, _) = one_sided(x, y, 1.0 + tolerance, 1.0);
+    let (dn, _, _) = one_sided(x, y, 1.0 - tolerance, -1.0);
+    Welch {
+        diff,
+        se,
+        z,
+        p_zero: (2.0 * up0.min(dn0)).min(1.0),
+        p_margin: (2.0 * up.min(dn)).min(1.0),
+        df,
+    }
+}
+
+/// Holm's step-down correction: which of the p-values `p` are rejected at family-wise
+/// significance `alpha`, and each one's adjusted p-value (monotone, at most 1).
+pub fn holm(p: &[f64], alpha: f64) -> (Vec<bool>, Vec<f64>) {
+    let m = p.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| p[a].total_cmp(&p[b]).then(a.cmp(&b)));
+    let mut adjusted = vec![1.0; m];
+    let mut running: f64 = 0.0;
+    for (rank, &i) in order.iter().enumerate() {
+        let a = ((m - rank) as f64 * p[i]).min(1.0);
+        running = running.max(a);
+        adjusted[i] = running;
+    }
+    let rejected = adjusted.iter().map(|&a| a <= alpha).collect();
+    (rejected, adjusted)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Student's t quantiles from the standard tables: P(T > t) for (t, df).
+    #[test]
+    fn t_tail_matches_the_tables() {
+        for (t, df, p) in [
+            (2.228_138_851_986, 10.0, 0.025),
+            (1.812_461_122_811, 10.0, 0.05),
+            (2.946_712_883_462, 15.0, 0.005),
+            (1.959_963_984_540, 1e9, 0.025),
+            (12.706_204_736_17, 1.0, 0.025),
+            (0.0, 7.0, 0.5),
+        ] {
+            let got = t_upper_tail(t, df);
+            assert!((got - p).abs() < 1e-6 * p, "t {t} df {df}: {got} vs {p}");
+        }
+    }
+
+    /// Samples with unequal variances (the third example of Wikipedia's "Welch's
+    /// t-test" page); the reference numbers were computed independently in Python (the
+    /// tail by numerical integration of the t density): x̄ = 19.37, s_x² = 1.449,
+    /// ȳ = 21.59, s_y² = 17.003053, t = −2.225512, ν = 24.524635, p = 0.0354845.
+    #[test]
+    fn welch_matches_an_independent_computation() {
+        let x = [19.8, 20.4, 19.6, 17.8, 18.5, 18.9, 18.3, 18.9, 19.5, 22.0];
+        let y = [
+            28.2, 26.6, 20.1, 23.3, 25.2, 22.1, 17.7, 27.6, 20.6, 13.7, 23.2, 17.5, 20.6, 18.0,
+            23.9, 21.6, 24.3, 20.4, 23.9, 13.3,
+        ];
+        let w = welch(&x, &y, 0.0);
+        assert!((w.diff - (19.37 - 21.59)).abs() < 1e-9);
+        let se = (1.449_f64 / 10.0 + 17.003_052_631_578_95 / 20.0).sqrt();
+        assert!((w.se - se).abs() < 1e-9, "{} vs {se}", w.se);
+        assert!((w.z + 2.225_512_04).abs() < 1e-6, "{}", w.z);
+        assert!((w.df - 24.524_634_94).abs() < 1e-6, "{}", w.df);
+        assert!((w.p_zero - 0.035_484_53).abs() < 1e-6, "{}", w.p_zero);
+    }
+
+    #[test]
+    fn a_margin_forgives_differences_within_it_and_not_beyond() {
+        let y: Vec<f64> = (0..32).map(|i| 1.0 + 0.001 * ((i * 7 % 11) as f64 - 5.0)).collect();
+        // 3% brighter, measured very precisely: significant at T = 0, within T = 5%.
+        let x = [1.03, 1.0301, 1.0299, 1.03];
+        let w = welch(&x, &y, 0.05);
+        assert!(w.p_zero < 1e-6 && w.p_margin > 0.5, "{w:?}");
+        // 10% brighter: beyond the 5% margin, significantly.
+        let x = [1.10, 1.1001, 1.0999, 1.10];
+        let w = welch(&x, &y, 0.05);
+        assert!(w.p_margin < 1e-6 && w.z > 0.0, "{w:?}");
+        // 10% darker likewise, with a negative z.
+        let x = [0.90, 0.9001, 0.8999, 0.90];
+        let w = welch(&x, &y, 0.05);
+        assert!(w.p_margin < 1e-6 && w.z < 0.0, "{w:?}");
+    }
+
+    /// One image: the prediction test t = (x − ȳ) / (s_y √(1 + 1/K)), K − 1 degrees.
+    #[test]
+    fn a_single_image_borrows_photonscopes_variance() {
+        let y = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let w = welch(&[6.0], &y, 0.0);
+        let s = 2.5_f64.sqrt();
+        let t = 3.0 / (s * (1.0_f64 + 1.0 / 5.0).sqrt());
+        assert!((w.z - t).abs() < 1e-12, "{} vs {t}", w.z);
+        assert_eq!(w.df, 4.0);
+        assert!((w.p_zero - 2.0 * t_upper_tail(t, 4.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn identical_constant_blocks_pass_and_different_ones_fail() {
+        let w = welch(&[0.0], &[0.0, 0.0, 0.0], 0.0);
+        assert_eq!((w.p_zero, w.p_margin, w.z), (1.0, 1.0, 0.0));
+        let w = welch(&[1.0], &[0.0, 0.0, 0.0], 0.05);
+        assert_eq!(w.p_margin, 0.0);
+    }
+
+    /// Holm's adjusted p-values, computed by hand for p = (0.01, 0.04, 0.03, 0.005):
+    /// sorted 0.005·4 = 0.02, 0.01·3 = 0.03, 0.03·2 = 0.06, 0.04·1 → max(0.06, 0.04).
+    #[test]
+    fn holm_matches_a_hand_computation() {
+        let (rej, adj) = holm(&[0.01, 0.04, 0.03, 0.005], 0.05);
+        let want = [0.03, 0.06, 0.06, 0.02];
+        for (a, w) in adj.iter().zip(want) {
+            assert!((a - w).abs() < 1e-12, "{adj:?}");
+        }
+        assert_eq!(rej, vec![true, false, false, true]);
+    }
+}
