@@ -58,7 +58,7 @@ fn pbrt_v4_cornell_box_field_by_field() {
                 area.push(params.get("L").unwrap().rgb().unwrap());
             }
             Ok(Element::MakeNamedMaterial { name, params }) => {
-                named.push((name.to_string(), params.string("type").unwrap().to_string(), params.get("reflectance").map(|r| r.rgb().unwrap())));
+                named.push((name.to_string(), params.string("type").unwrap().trim_matches('"').to_string(), params.get("reflectance").map(|r| r.rgb().unwrap())));
             }
             Ok(Element::Shape { .. }) => shapes += 1,
             Ok(_) => {}

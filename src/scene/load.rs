@@ -76,7 +76,7 @@ pub fn read_limited(
     }
     let f = std::fs::File::open(path).map_err(|e| format!("cannot read {what}: {e}"))?;
     let mut out = Vec::with_capacity(meta.len() as usize);
-    f.take(limit + 1)
+    f.take(limit.saturating_add(1))
         .read_to_end(&mut out)
         .map_err(|e| format!("cannot read {what}: {e}"))?;
     if out.len() as u64 > limit {
