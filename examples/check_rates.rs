@@ -18,7 +18,9 @@ use photonscope::{load_scene, Scene, Settings, Silent};
 use std::path::Path;
 
 fn scene(name: &str) -> (Scene, Settings) {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name);
     load_scene(&p).expect("scene")
 }
 
@@ -67,7 +69,10 @@ fn trial(
 }
 
 fn main() {
-    let args: Vec<u64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let args: Vec<u64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
     let trials = args.first().copied().unwrap_or(100);
     let power_trials = args.get(1).copied().unwrap_or(20);
     let (sc, s) = seed_scene();
@@ -107,13 +112,48 @@ fn main() {
         x
     };
     let cases: Vec<(&str, &str, (Scene, Settings), (Scene, Settings))> = vec![
-        ("2π r² instead of π r²", "two-pi-r2", (sc.clone(), s.clone()), (plant(&sc, |p| p.two_pi_r2 = true), s.clone())),
-        ("f_r = k_d (N·L)", "kd-cos", (sc.clone(), s.clone()), (plant(&sc, |p| p.kd_cos = true), s.clone())),
-        ("cube directions", "cube-directions", (sc.clone(), s.clone()), (plant(&sc, |p| p.cube_directions = true), s.clone())),
-        ("no division by the survival probability", "no-survival-division", (sc.clone(), s.clone()), (plant(&sc, |p| p.no_survival_division = true), s.clone())),
-        ("direct light counted twice", "direct-twice", (cb.clone(), cs.clone()), (plant(&cb, |p| p.direct_twice = true), cs.clone())),
-        ("n where the unbiased estimate uses n − 1 (n = 8)", "n-minus-one", (sc.clone(), small_n.clone()), (sc.clone(), small_n_wrong.clone())),
-        ("the seed as written (all three)", "seed-as-written", (sc.clone(), s.clone()), (sc.clone(), as_written.clone())),
+        (
+            "2π r² instead of π r²",
+            "two-pi-r2",
+            (sc.clone(), s.clone()),
+            (plant(&sc, |p| p.two_pi_r2 = true), s.clone()),
+        ),
+        (
+            "f_r = k_d (N·L)",
+            "kd-cos",
+            (sc.clone(), s.clone()),
+            (plant(&sc, |p| p.kd_cos = true), s.clone()),
+        ),
+        (
+            "cube directions",
+            "cube-directions",
+            (sc.clone(), s.clone()),
+            (plant(&sc, |p| p.cube_directions = true), s.clone()),
+        ),
+        (
+            "no division by the survival probability",
+            "no-survival-division",
+            (sc.clone(), s.clone()),
+            (plant(&sc, |p| p.no_survival_division = true), s.clone()),
+        ),
+        (
+            "direct light counted twice",
+            "direct-twice",
+            (cb.clone(), cs.clone()),
+            (plant(&cb, |p| p.direct_twice = true), cs.clone()),
+        ),
+        (
+            "n where the unbiased estimate uses n − 1 (n = 8)",
+            "n-minus-one",
+            (sc.clone(), small_n.clone()),
+            (sc.clone(), small_n_wrong.clone()),
+        ),
+        (
+            "the seed as written (all three)",
+            "seed-as-written",
+            (sc.clone(), s.clone()),
+            (sc.clone(), as_written.clone()),
+        ),
     ];
     for (name, key, r, i) in &cases {
         let (mut failed, mut named) = (0, 0);
@@ -122,7 +162,13 @@ fn main() {
             failed += f as u32;
             named += (f && k.as_deref() == Some(*key)) as u32;
         }
-        let scene_name = if *key == "direct-twice" { "cornell 48×48 jensen" } else { "seed 64×48 seed" };
-        println!("| {name} | {scene_name} | {failed} / {power_trials} | {named} / {power_trials} |");
+        let scene_name = if *key == "direct-twice" {
+            "cornell 48×48 jensen"
+        } else {
+            "seed 64×48 seed"
+        };
+        println!(
+            "| {name} | {scene_name} | {failed} / {power_trials} | {named} / {power_trials} |"
+        );
     }
 }

@@ -117,7 +117,13 @@ fn a_converged_path_traced_cornell_box_passes_against_pathtrace() {
 /// Plants `plant` into photonscope's own render (seed 11) and checks it against the
 /// clean settings: it must fail, too bright or too dark as `bright` says, with the
 /// diagnosis `key`.
-fn caught(scene: &Scene, s: &Settings, planted: (Scene, Settings), key: &str, bright: bool) -> CheckReport {
+fn caught(
+    scene: &Scene,
+    s: &Settings,
+    planted: (Scene, Settings),
+    key: &str,
+    bright: bool,
+) -> CheckReport {
     let r = reference(scene, s);
     let img = render_seed(&planted.0, &planted.1, 11);
     let rep = check(&r, vec![img]);
@@ -125,19 +131,33 @@ fn caught(scene: &Scene, s: &Settings, planted: (Scene, Settings), key: &str, br
     assert!(!rep.pass, "{key}: passed\n{text}");
     let d = rep.diagnosis.as_ref().expect("a diagnosis");
     assert_eq!(d.key.as_deref(), Some(key), "{text}");
-    let (b, dk) = rep.failing.iter().fold((0, 0), |(b, dk), f| {
-        if f.z > 0.0 {
-            (b + 1, dk)
-        } else {
-            (b, dk + 1)
-        }
-    });
-    assert!(if bright { b > dk } else { dk > b }, "{key}: {b} too bright, {dk} too dark\n{text}");
-    assert!(!rep.surfaces.is_empty() && !rep.failing[0].surfaces.is_empty(), "{text}");
+    let (b, dk) =
+        rep.failing.iter().fold(
+            (0, 0),
+            |(b, dk), f| {
+                if f.z > 0.0 {
+                    (b + 1, dk)
+                } else {
+                    (b, dk + 1)
+                }
+            },
+        );
+    assert!(
+        if bright { b > dk } else { dk > b },
+        "{key}: {b} too bright, {dk} too dark\n{text}"
+    );
+    assert!(
+        !rep.surfaces.is_empty() && !rep.failing[0].surfaces.is_empty(),
+        "{text}"
+    );
     rep
 }
 
-fn planted(scene: &Scene, s: &Settings, f: impl Fn(&mut photonscope::settings::Planted)) -> (Scene, Settings) {
+fn planted(
+    scene: &Scene,
+    s: &Settings,
+    f: impl Fn(&mut photonscope::settings::Planted),
+) -> (Scene, Settings) {
     let mut sc = scene.clone();
     f(&mut sc.planted);
     (sc, s.clone())
@@ -146,7 +166,13 @@ fn planted(scene: &Scene, s: &Settings, f: impl Fn(&mut photonscope::settings::P
 #[test]
 fn two_pi_r_squared_is_caught_as_half_as_bright() {
     let (scene, s) = seed_scene();
-    let rep = caught(&scene, &s, planted(&scene, &s, |p| p.two_pi_r2 = true), "two-pi-r2", false);
+    let rep = caught(
+        &scene,
+        &s,
+        planted(&scene, &s, |p| p.two_pi_r2 = true),
+        "two-pi-r2",
+        false,
+    );
     // The estimate is halved; the ambient term (about 1% of the light) is not.
     for c in rep.mean_ratio {
         assert!((0.48..0.56).contains(&c), "{:?}", rep.mean_ratio);
@@ -157,13 +183,25 @@ fn two_pi_r_squared_is_caught_as_half_as_bright() {
 fn kd_times_cosine_is_caught_by_name() {
     let (scene, s) = seed_scene();
     // Σ k_d (N·L) Φ against Σ (ρ/π) Φ: π cos θ times brighter, more than 1 for θ < 71°.
-    caught(&scene, &s, planted(&scene, &s, |p| p.kd_cos = true), "kd-cos", true);
+    caught(
+        &scene,
+        &s,
+        planted(&scene, &s, |p| p.kd_cos = true),
+        "kd-cos",
+        true,
+    );
 }
 
 #[test]
 fn cube_directions_are_caught_by_name() {
     let (scene, s) = seed_scene();
-    let rep = caught(&scene, &s, planted(&scene, &s, |p| p.cube_directions = true), "cube-directions", false);
+    let rep = caught(
+        &scene,
+        &s,
+        planted(&scene, &s, |p| p.cube_directions = true),
+        "cube-directions",
+        false,
+    );
     // The density ratio lies between π/6 (towards a face) and 2.72 (a corner).
     for b in &rep.failing {
         assert!((0.4..3.0).contains(&b.ratio), "{b:?}");
@@ -180,13 +218,23 @@ fn forgetting_the_survival_probability_is_caught_as_too_dark() {
         "no-survival-division",
         false,
     );
-    assert!(rep.failing.iter().all(|b| b.ratio < 1.0), "{:?}", rep.failing);
+    assert!(
+        rep.failing.iter().all(|b| b.ratio < 1.0),
+        "{:?}",
+        rep.failing
+    );
 }
 
 #[test]
 fn direct_light_counted_twice_is_caught_as_too_bright() {
     let (scene, s) = cornell_scene();
-    let rep = caught(&scene, &s, planted(&scene, &s, |p| p.direct_twice = true), "direct-twice", true);
+    let rep = caught(
+        &scene,
+        &s,
+        planted(&scene, &s, |p| p.direct_twice = true),
+        "direct-twice",
+        true,
+    );
     // Adding the direct light once more can at most double a block (all of its light
     // direct), and never darkens one.
     for b in &rep.failing {
@@ -220,7 +268,13 @@ fn the_seed_as_written_fails_against_the_seed_method() {
 #[test]
 fn eight_bit_images_are_compared_after_the_same_quantisation() {
     let (scene, s) = seed_scene();
-    let r = Reference::new(&scene, &s, CheckOptions::default(), Encoding::Srgb8, &photonscope::Silent);
+    let r = Reference::new(
+        &scene,
+        &s,
+        CheckOptions::default(),
+        Encoding::Srgb8,
+        &photonscope::Silent,
+    );
     let e = s.render.exposure;
     let ok = InputImage {
         frame: quantised(&render_seed(&scene, &s, 4), e),
@@ -228,7 +282,11 @@ fn eight_bit_images_are_compared_after_the_same_quantisation() {
     };
     let rep = r.check(&["ok.png".into()], &[ok], "");
     assert!(rep.pass, "{}", photonscope::check::report::to_text(&rep));
-    assert!(rep.remarks.iter().any(|m| m.contains("8-bit")), "{:?}", rep.remarks);
+    assert!(
+        rep.remarks.iter().any(|m| m.contains("8-bit")),
+        "{:?}",
+        rep.remarks
+    );
     let (sc, st) = planted(&scene, &s, |p| p.two_pi_r2 = true);
     let bad = InputImage {
         frame: quantised(&render_seed(&sc, &st, 4), e),
@@ -251,8 +309,18 @@ fn bin(args: &[&str]) -> (i32, String, String) {
 }
 
 const SMALL: [&str; 12] = [
-    "--method", "seed", "--width", "64", "--height", "48", "--photons", "100000", "--gather", "100",
-    "--final-gather", "0",
+    "--method",
+    "seed",
+    "--width",
+    "64",
+    "--height",
+    "48",
+    "--photons",
+    "100000",
+    "--gather",
+    "100",
+    "--final-gather",
+    "0",
 ];
 
 /// The command line: exit 0 on pass, 3 on fail with the JSON report, its figures, and
@@ -263,7 +331,15 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
     let scene = repo().join("scenes/seed.json");
     let scene = scene.to_str().unwrap();
     let good = dir.join("good.pfm");
-    let mut args = vec!["render", scene, "-q", "--seed", "9", "-o", good.to_str().unwrap()];
+    let mut args = vec![
+        "render",
+        scene,
+        "-q",
+        "--seed",
+        "9",
+        "-o",
+        good.to_str().unwrap(),
+    ];
     args.extend(SMALL);
     assert_eq!(bin(&args).0, 0);
     let mut args = vec!["check", scene, good.to_str().unwrap(), "-q"];
@@ -272,7 +348,9 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
     assert_eq!(code, 0, "{out}{err}");
     assert!(out.contains("PASS"), "{out}");
     // A half-bright image: exit 3, with the JSON report and the figures.
-    let f = photonscope::check::image::read_image(&good, 1.0).unwrap().frame;
+    let f = photonscope::check::image::read_image(&good, 1.0)
+        .unwrap()
+        .frame;
     let mut half = f.clone();
     for p in &mut half.pixels {
         *p *= 0.5;
@@ -280,30 +358,55 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
     let bad = dir.join("half.pfm");
     photonscope::write_image(&bad, &half, 1.0).unwrap();
     let figs = dir.join("figs");
-    let mut args = vec!["check", scene, bad.to_str().unwrap(), "-q", "--json", "--out", figs.to_str().unwrap()];
+    let mut args = vec![
+        "check",
+        scene,
+        bad.to_str().unwrap(),
+        "-q",
+        "--json",
+        "--out",
+        figs.to_str().unwrap(),
+    ];
     args.extend(SMALL);
     let (code, out, err) = bin(&args);
     assert_eq!(code, 3, "{out}{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["pass"], false);
     assert_eq!(v["schema"], "photonscope-check/1");
-    assert!(v["failing"].as_array().unwrap().iter().all(|b| b["sign"] == "too dark"));
+    assert!(v["failing"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|b| b["sign"] == "too dark"));
     for f in ["check.png", "zscore.png", "manifest.json"] {
         assert!(figs.join(f).is_file(), "{f}");
     }
     // Bad input: a wrong size, a file that is not an image.
-    let mut args = vec!["check", scene, good.to_str().unwrap(), "-q", "--width", "32"];
+    let mut args = vec![
+        "check",
+        scene,
+        good.to_str().unwrap(),
+        "-q",
+        "--width",
+        "32",
+    ];
     args.extend(&SMALL[..2]);
     let (code, _, err) = bin(&args);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("good.pfm: the image is 64x48 pixels but"), "{err}");
+    assert!(
+        err.contains("good.pfm: the image is 64x48 pixels but"),
+        "{err}"
+    );
     let junk = dir.join("junk.pfm");
     std::fs::write(&junk, b"PF\n64 48\n-1.0\nshort").unwrap();
     let mut args = vec!["check", scene, junk.to_str().unwrap(), "-q"];
     args.extend(SMALL);
     let (code, _, err) = bin(&args);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("junk.pfm: the header says 64x48 pixels"), "{err}");
+    assert!(
+        err.contains("junk.pfm: the header says 64x48 pixels"),
+        "{err}"
+    );
 }
 
 /// docs/schema/check.schema.json is the schema generated from the report's types
@@ -317,15 +420,28 @@ fn the_committed_schema_is_the_generated_one() {
         std::fs::write(&path, &generated).unwrap();
     }
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
-    assert_eq!(committed, generated, "docs/schema/check.schema.json is stale");
+    assert_eq!(
+        committed, generated,
+        "docs/schema/check.schema.json is stale"
+    );
 }
 
 // ---- photon maps: check --photon-map and explain --photon-map ----
 
 /// seed.json's settings for the photon-map tests, as flags and as settings.
 const MAP_FLAGS: [&str; 12] = [
-    "--method", "seed", "--width", "64", "--height", "48", "--photons", "50000", "--gather", "50",
-    "--final-gather", "0",
+    "--method",
+    "seed",
+    "--width",
+    "64",
+    "--height",
+    "48",
+    "--photons",
+    "50000",
+    "--gather",
+    "50",
+    "--final-gather",
+    "0",
 ];
 
 fn map_scene() -> (Scene, Settings) {
@@ -340,12 +456,28 @@ fn map_scene() -> (Scene, Settings) {
 fn map_csv(scene: &Scene, s: &Settings, seed: u64, normals: bool) -> String {
     let mut st = s.clone();
     st.photons.seed = seed;
-    let maps = photonscope::build_maps(scene, &st, photonscope::BuildOptions::DEBUG, &photonscope::Silent);
-    let mut out = String::from(if normals { "x,y,z,r,g,b,wx,wy,wz,nx,ny,nz,depth\n" } else { "x,y,z,r,g,b,wx,wy,wz\n" });
+    let maps = photonscope::build_maps(
+        scene,
+        &st,
+        photonscope::BuildOptions::DEBUG,
+        &photonscope::Silent,
+    );
+    let mut out = String::from(if normals {
+        "x,y,z,r,g,b,wx,wy,wz,nx,ny,nz,depth\n"
+    } else {
+        "x,y,z,r,g,b,wx,wy,wz\n"
+    });
     for p in &maps.global.pass.photons {
         let v = |a: glam::Vec3| format!("{},{},{}", a.x, a.y, a.z);
         if normals {
-            out.push_str(&format!("{},{},{},{},{}\n", v(p.p), v(p.power), v(p.wi), v(p.n), p.depth));
+            out.push_str(&format!(
+                "{},{},{},{},{}\n",
+                v(p.p),
+                v(p.power),
+                v(p.wi),
+                v(p.n),
+                p.depth
+            ));
         } else {
             out.push_str(&format!("{},{},{}\n", v(p.p), v(p.power), v(p.wi)));
         }
@@ -355,7 +487,13 @@ fn map_csv(scene: &Scene, s: &Settings, seed: u64, normals: bool) -> String {
 
 fn check_map(file: &std::path::Path, extra: &[&str]) -> (i32, String, String) {
     let scene = repo().join("scenes/seed.json");
-    let mut args = vec!["check", scene.to_str().unwrap(), "-q", "--photon-map", file.to_str().unwrap()];
+    let mut args = vec![
+        "check",
+        scene.to_str().unwrap(),
+        "-q",
+        "--photon-map",
+        file.to_str().unwrap(),
+    ];
     args.extend(MAP_FLAGS);
     args.extend(extra);
     bin(&args)
@@ -384,7 +522,10 @@ fn another_seeds_photon_map_passes_in_every_format() {
         .skip(1)
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            format!("{{\"p\": [{},{},{}], \"power\": [{},{},{}], \"wi\": [{},{},{}]}}\n", f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8])
+            format!(
+                "{{\"p\": [{},{},{}], \"power\": [{},{},{}], \"wi\": [{},{},{}]}}\n",
+                f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]
+            )
         })
         .collect();
     std::fs::write(&jl, lines).unwrap();
@@ -393,7 +534,17 @@ fn another_seeds_photon_map_passes_in_every_format() {
     // photonscope's own photons.json, from `dump`.
     let scene_path = repo().join("scenes/seed.json");
     let dump = dir.join("dump");
-    let mut args = vec!["dump", scene_path.to_str().unwrap(), "-q", "--stage", "photons", "--seed", "8", "--out", dump.to_str().unwrap()];
+    let mut args = vec![
+        "dump",
+        scene_path.to_str().unwrap(),
+        "-q",
+        "--stage",
+        "photons",
+        "--seed",
+        "8",
+        "--out",
+        dump.to_str().unwrap(),
+    ];
     args.extend(MAP_FLAGS);
     assert_eq!(bin(&args).0, 0);
     let (code, out, err) = check_map(&dump.join("photons.json"), &[]);
@@ -411,7 +562,10 @@ fn a_cube_direction_map_fails_on_density_and_directions() {
     let (code, out, err) = check_map(&csv, &[]);
     assert_eq!(code, 3, "{out}{err}");
     assert!(out.contains("density over its cells differs"), "{out}");
-    assert!(out.contains("diagnosis: the photons land with another density"), "{out}");
+    assert!(
+        out.contains("diagnosis: the photons land with another density"),
+        "{out}"
+    );
     assert!(out.contains("cube [-1,1]³"), "{out}");
 }
 
@@ -425,12 +579,26 @@ fn a_map_without_the_survival_division_fails_on_power_not_counts() {
     let (code, out, err) = check_map(&csv, &["--json"]);
     assert_eq!(code, 3, "{out}{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let fails: Vec<&str> = v["failures"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
-    assert!(fails.iter().any(|f| f.contains("stored power differs")), "{fails:?}");
-    assert!(!fails.iter().any(|f| f.contains("photon count differs")), "{fails:?}");
+    let fails: Vec<&str> = v["failures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    assert!(
+        fails.iter().any(|f| f.contains("stored power differs")),
+        "{fails:?}"
+    );
+    assert!(
+        !fails.iter().any(|f| f.contains("photon count differs")),
+        "{fails:?}"
+    );
     assert!(v["total"]["z"].as_f64().unwrap() < 0.0);
     let d = v["diagnosis"].to_string();
-    assert!(d.contains("not divided by their survival probability"), "{d}");
+    assert!(
+        d.contains("not divided by their survival probability"),
+        "{d}"
+    );
 }
 
 #[test]
@@ -440,11 +608,21 @@ fn bad_photon_files_name_the_line_and_field() {
     std::fs::write(&csv, "x,y,z,r,g,b,wx,wy\n1,2,3,4,5,6,7,8\n").unwrap();
     let (code, _, err) = check_map(&csv, &[]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("bad.csv:1: the header has no column `wz`"), "{err}");
-    std::fs::write(&csv, "x,y,z,r,g,b,wx,wy,wz\n0,0,0,1,1,1,0,1,0\n0,0,0,1,nan,1,0,1,0\n").unwrap();
+    assert!(
+        err.contains("bad.csv:1: the header has no column `wz`"),
+        "{err}"
+    );
+    std::fs::write(
+        &csv,
+        "x,y,z,r,g,b,wx,wy,wz\n0,0,0,1,1,1,0,1,0\n0,0,0,1,nan,1,0,1,0\n",
+    )
+    .unwrap();
     let (code, _, err) = check_map(&csv, &[]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("bad.csv:3: g: `nan` is not a finite number"), "{err}");
+    assert!(
+        err.contains("bad.csv:3: g: `nan` is not a finite number"),
+        "{err}"
+    );
 }
 
 /// explain --photon-map builds photonscope's kd-tree over the file's photons: the
@@ -457,12 +635,23 @@ fn explain_reads_a_photon_file_with_photonscopes_kd_tree() {
     std::fs::write(&csv, map_csv(&scene, &s, 1, true)).unwrap();
     let scene_path = repo().join("scenes/seed.json");
     let run = |extra: &[&str]| {
-        let mut args = vec!["explain", scene_path.to_str().unwrap(), "-q", "--pixel", "30,30", "--seed", "1"];
+        let mut args = vec![
+            "explain",
+            scene_path.to_str().unwrap(),
+            "-q",
+            "--pixel",
+            "30,30",
+            "--seed",
+            "1",
+        ];
         args.extend(MAP_FLAGS);
         args.extend(extra);
         let (code, out, err) = bin(&args);
         assert_eq!(code, 0, "{err}");
-        out.lines().find(|l| l.starts_with("pixel radiance")).unwrap().to_string()
+        out.lines()
+            .find(|l| l.starts_with("pixel radiance"))
+            .unwrap()
+            .to_string()
     };
     let own = run(&[]);
     assert_eq!(run(&["--photon-map", csv.to_str().unwrap()]), own);
@@ -495,5 +684,8 @@ fn the_committed_photon_schema_is_the_generated_one() {
         std::fs::write(&path, &generated).unwrap();
     }
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
-    assert_eq!(committed, generated, "docs/schema/check-photons.schema.json is stale");
+    assert_eq!(
+        committed, generated,
+        "docs/schema/check-photons.schema.json is stale"
+    );
 }

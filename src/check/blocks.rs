@@ -82,11 +82,7 @@ pub fn surfaces_seen(scene: &Scene, width: u32, height: u32) -> Vec<Option<(u32,
 }
 
 /// The surfaces a block covers: (object, material, pixels), most pixels first.
-pub fn block_surfaces(
-    seen: &[Option<(u32, u32)>],
-    width: u32,
-    b: &Block,
-) -> Vec<(u32, u32, u32)> {
+pub fn block_surfaces(seen: &[Option<(u32, u32)>], width: u32, b: &Block) -> Vec<(u32, u32, u32)> {
     let mut counts: Vec<(u32, u32, u32)> = Vec::new();
     for y in b.y..b.y + b.h {
         for x in b.x..b.x + b.w {

@@ -32,7 +32,16 @@ fn subtitle(r: &CheckReport) -> String {
     )
 }
 
-fn outline(c: &mut Canvas, x: u32, y: u32, w: u32, h: u32, s: u32, width: f32, col: crate::inspect::figure::Color) {
+fn outline(
+    c: &mut Canvas,
+    x: u32,
+    y: u32,
+    w: u32,
+    h: u32,
+    s: u32,
+    width: f32,
+    col: crate::inspect::figure::Color,
+) {
     let (x0, y0) = ((x * s) as f32 + 1.0, (y * s) as f32 + 1.0);
     let (x1, y1) = (((x + w) * s) as f32 - 1.0, ((y + h) * s) as f32 - 1.0);
     c.polyline(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1)], true, width, col);
@@ -54,7 +63,16 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
     }
     plot.put_rgb8(&big, 0.8);
     for b in &r.within_tolerance {
-        outline(&mut plot, b.x, b.y, b.width, b.height, s, 1.5, okabe_ito::YELLOW);
+        outline(
+            &mut plot,
+            b.x,
+            b.y,
+            b.width,
+            b.height,
+            s,
+            1.5,
+            okabe_ito::YELLOW,
+        );
     }
     for b in &r.failing {
         let col = if b.z >= 0.0 {
@@ -78,7 +96,7 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
     .entry("failing block, too bright", okabe_ito::VERMILLION, Mark::Line)
     .entry("failing block, too dark", okabe_ito::SKY_BLUE, Mark::Line)
     .entry(
-        "significantly different but within the tolerance (note)",
+        "significantly different, not significantly beyond the tolerance (note)",
         okabe_ito::YELLOW,
         Mark::Line,
     )
@@ -94,7 +112,9 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
     if let Some(dg) = &r.diagnosis {
         d = d.note(format!(
             "Diagnosis: {}.",
-            dg.mistake.as_deref().unwrap_or("no classic mistake matches")
+            dg.mistake
+                .as_deref()
+                .unwrap_or("no classic mistake matches")
         ));
     }
     Figure::new(d, &plot)
@@ -110,15 +130,14 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
     let s = scale_for(w);
     let mut plot = Canvas::new(w * s, h * s, BLACK)
         .ok_or_else(|| crate::Error::input("the image is too large to draw"))?;
-    let zmax = r
-        .z
-        .iter()
-        .map(|z| z.abs())
-        .fold(0.0f64, f64::max)
-        .clamp(3.0, 12.0)
-        .ceil();
+    let zmax =
+        r.z.iter()
+            .map(|z| z.abs())
+            .fold(0.0f64, f64::max)
+            .clamp(3.0, 12.0)
+            .ceil();
     let bar = ColourBar::new(
-        "z = (image − photonscope) / standard error",
+        "z-score of the block",
         "standard errors",
         Palette::Coolwarm,
         -zmax,
@@ -126,7 +145,13 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
     );
     for (b, &z) in reference.blocks.iter().zip(&r.z) {
         let c = bar.colour(z.clamp(-zmax, zmax));
-        plot.rect((b.x * s) as i32, (b.y * s) as i32, (b.w * s) as i32, (b.h * s) as i32, c);
+        plot.rect(
+            (b.x * s) as i32,
+            (b.y * s) as i32,
+            (b.w * s) as i32,
+            (b.h * s) as i32,
+            c,
+        );
     }
     for b in &r.failing {
         outline(&mut plot, b.x, b.y, b.width, b.height, s, 3.0, BLACK);
@@ -139,7 +164,7 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
     )
     .entry("failing block", BLACK, Mark::Line)
     .note(format!(
-        "z is the plain difference in standard errors; a block fails only where the difference beyond the tolerance T = {}% is significant, so a large |z| inside the tolerance is a note, not a failure.",
+        "z = (image − photonscope) / standard error of the difference. A block fails only where the difference beyond the tolerance T = {}% is significant; a large |z| within it is a note, not a failure.",
         100.0 * r.test.tolerance
     ))
     .note(format!(

@@ -62,24 +62,23 @@ pub fn read_image(path: &Path, exposure: f32) -> Result<InputImage> {
         .map(|e| e.to_ascii_lowercase());
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, "read", e))?;
     let bad = |why: String| Error::input(format!("{}: {why}", path.display()));
-    let (frame, encoding) = match ext.as_deref() {
-        Some("pfm") => (read_pfm(&bytes).map_err(bad)?, Encoding::Linear),
-        Some("ppm") => (
-            decode8(read_ppm(&bytes).map_err(bad)?, exposure),
-            Encoding::Srgb8,
-        ),
-        Some("exr") => (read_exr(&bytes).map_err(bad)?, Encoding::Linear),
-        Some("png") => (
-            decode8(read_png(&bytes).map_err(bad)?, exposure),
-            Encoding::Srgb8,
-        ),
-        _ => {
-            return Err(bad(
+    let (frame, encoding) =
+        match ext.as_deref() {
+            Some("pfm") => (read_pfm(&bytes).map_err(bad)?, Encoding::Linear),
+            Some("ppm") => (
+                decode8(read_ppm(&bytes).map_err(bad)?, exposure),
+                Encoding::Srgb8,
+            ),
+            Some("exr") => (read_exr(&bytes).map_err(bad)?, Encoding::Linear),
+            Some("png") => (
+                decode8(read_png(&bytes).map_err(bad)?, exposure),
+                Encoding::Srgb8,
+            ),
+            _ => return Err(bad(
                 "unknown image extension; check reads .pfm, .exr (linear), .ppm, .png (8-bit sRGB)"
                     .into(),
-            ))
-        }
-    };
+            )),
+        };
     if let Some((i, p)) = frame
         .pixels
         .iter()

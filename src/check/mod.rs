@@ -13,8 +13,8 @@
 pub mod blocks;
 pub mod figure;
 pub mod image;
-pub mod photon_file;
 pub mod mistakes;
+pub mod photon_file;
 pub mod photons;
 pub mod report;
 pub mod welch;

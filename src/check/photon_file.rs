@@ -88,7 +88,10 @@ fn read_csv(text: &str, path: &Path) -> Result<Vec<Raw>> {
     let Some((_, head)) = lines.next() else {
         return Err(Error::input(format!("{}: no header line", path.display())));
     };
-    let cols: Vec<String> = head.split(',').map(|c| c.trim().to_ascii_lowercase()).collect();
+    let cols: Vec<String> = head
+        .split(',')
+        .map(|c| c.trim().to_ascii_lowercase())
+        .collect();
     let col = |name: &str| cols.iter().position(|c| c == name);
     let need = ["x", "y", "z", "r", "g", "b", "wx", "wy", "wz"];
     let mut idx = [0usize; 9];
@@ -110,13 +113,17 @@ fn read_csv(text: &str, path: &Path) -> Result<Vec<Raw>> {
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
         let at = |what: &str| Error::input(format!("{}:{}: {what}", path.display(), i + 1));
         let num = |c: usize| -> Result<f32> {
-            let s = f.get(c).ok_or_else(|| at(&format!("column {} is missing", cols[c])))?;
+            let s = f
+                .get(c)
+                .ok_or_else(|| at(&format!("column {} is missing", cols[c])))?;
             s.parse::<f32>()
                 .ok()
                 .filter(|v| v.is_finite())
                 .ok_or_else(|| at(&format!("{}: `{s}` is not a finite number", cols[c])))
         };
-        let v = |a: usize, b: usize, c: usize| -> Result<Vec3> { Ok(Vec3::new(num(a)?, num(b)?, num(c)?)) };
+        let v = |a: usize, b: usize, c: usize| -> Result<Vec3> {
+            Ok(Vec3::new(num(a)?, num(b)?, num(c)?))
+        };
         let n = match normal {
             Some([a, b, c]) => Some(v(a, b, c)?),
             None => None,
@@ -146,13 +153,19 @@ fn read_jsonl(text: &str, path: &Path) -> Result<Vec<Raw>> {
         }
         let at = |what: &str| Error::input(format!("{}:{}: {what}", path.display(), i + 1));
         let v: Value = serde_json::from_str(line).map_err(|e| at(&format!("not JSON: {e}")))?;
-        let get = |k: &str| v3(&v[k]).ok_or_else(|| at(&format!("{k}: expected an array of 3 finite numbers")));
+        let get = |k: &str| {
+            v3(&v[k]).ok_or_else(|| at(&format!("{k}: expected an array of 3 finite numbers")))
+        };
         let raw = Raw {
             map: map_of(v["map"].as_str(), &at)?,
             p: get("p")?,
             power: get("power")?,
             wi: get("wi")?,
-            n: if v["n"].is_null() { None } else { Some(get("n")?) },
+            n: if v["n"].is_null() {
+                None
+            } else {
+                Some(get("n")?)
+            },
             depth: v["depth"].as_u64().map_or(1, |d| d.min(255) as u8),
         };
         out.push(check_raw(raw, &at)?);
@@ -169,8 +182,7 @@ fn read_dump(v: &Value, path: &Path) -> Result<(Vec<Raw>, (u64, u64))> {
         if m["every"].as_u64().unwrap_or(1) > 1 {
             return Err(at(&format!(
                 "every: lists only every {}-th photon; dump again with --dump-limit of at least {}",
-                m["every"],
-                m["stored"]
+                m["every"], m["stored"]
             )));
         }
         let e = m["emitted"].as_u64().unwrap_or(0);
@@ -181,7 +193,9 @@ fn read_dump(v: &Value, path: &Path) -> Result<(Vec<Raw>, (u64, u64))> {
         }
         for (i, p) in m["photons"].as_array().into_iter().flatten().enumerate() {
             let at = |f: &str| Error::input(format!("{}: {key}.photons[{i}].{f}", path.display()));
-            let get = |k: &str| v3(&p[k]).ok_or_else(|| at(&format!("{k}: expected an array of 3 finite numbers")));
+            let get = |k: &str| {
+                v3(&p[k]).ok_or_else(|| at(&format!("{k}: expected an array of 3 finite numbers")))
+            };
             let raw = Raw {
                 map: kind,
                 p: get("position")?,

@@ -127,7 +127,13 @@ impl Tally {
     }
 }
 
-fn tally(ours: &[(TracedPhoton, Option<u32>)], theirs: &[(TracedPhoton, Option<u32>)], n: u64, on: Option<u32>, f: impl Fn(&TracedPhoton) -> f64) -> Tally {
+fn tally(
+    ours: &[(TracedPhoton, Option<u32>)],
+    theirs: &[(TracedPhoton, Option<u32>)],
+    n: u64,
+    on: Option<u32>,
+    f: impl Fn(&TracedPhoton) -> f64,
+) -> Tally {
     let pick = |o: &Option<u32>| on.is_none() || *o == on;
     let t = theirs.iter().filter(|p| pick(&p.1)).map(|p| f(&p.0)).sum();
     // Group photonscope's photons by path: they are stored in emission order.
@@ -190,7 +196,8 @@ pub fn chi2_two_sample(a: &[u64], b: &[u64]) -> (f64, u32, f64) {
 fn cell(scene: &Scene, p: glam::Vec3) -> usize {
     let b = scene.geometry.bounds();
     let e = b.extent().max(glam::Vec3::splat(1e-6));
-    let t = ((p - b.min) / e * GRID as f32).clamp(glam::Vec3::ZERO, glam::Vec3::splat(GRID as f32 - 1.0));
+    let t = ((p - b.min) / e * GRID as f32)
+        .clamp(glam::Vec3::ZERO, glam::Vec3::splat(GRID as f32 - 1.0));
     (t.x as usize * GRID + t.y as usize) * GRID + t.z as usize
 }
 
@@ -199,7 +206,14 @@ fn cos_bin(p: &TracedPhoton) -> usize {
 }
 
 /// Compares the global map of `file` with photonscope's at `settings` (seed `seed`).
-pub fn compare(scene: &Scene, settings: &Settings, file: &PhotonFile, file_name: &str, seed: u64, significance: f64) -> PhotonReport {
+pub fn compare(
+    scene: &Scene,
+    settings: &Settings,
+    file: &PhotonFile,
+    file_name: &str,
+    seed: u64,
+    significance: f64,
+) -> PhotonReport {
     let mut s = settings.clone();
     s.photons.seed = seed;
     let maps = build_maps(scene, &s, BuildOptions::DEBUG, &crate::progress::Silent);
@@ -239,18 +253,25 @@ pub fn compare(scene: &Scene, settings: &Settings, file: &PhotonFile, file_name:
     for &(o, _) in &objects {
         let tp = tally(&ours, &theirs, emitted, Some(o), power);
         let tc = tally(&ours, &theirs, emitted, Some(o), one);
-        let hist = |v: &[(TracedPhoton, Option<u32>)], bins: usize, f: &dyn Fn(&TracedPhoton) -> usize| {
-            let mut h = vec![0u64; bins];
-            for (p, oo) in v {
-                if *oo == Some(o) {
-                    h[f(p)] += 1;
+        let hist =
+            |v: &[(TracedPhoton, Option<u32>)], bins: usize, f: &dyn Fn(&TracedPhoton) -> usize| {
+                let mut h = vec![0u64; bins];
+                for (p, oo) in v {
+                    if *oo == Some(o) {
+                        h[f(p)] += 1;
+                    }
                 }
-            }
-            h
-        };
+                h
+            };
         let cellf = |p: &TracedPhoton| cell(scene, p.p);
-        let dens = chi2_two_sample(&hist(&theirs, GRID * GRID * GRID, &cellf), &hist(&ours, GRID * GRID * GRID, &cellf));
-        let dirs = chi2_two_sample(&hist(&theirs, COS_BINS, &cos_bin), &hist(&ours, COS_BINS, &cos_bin));
+        let dens = chi2_two_sample(
+            &hist(&theirs, GRID * GRID * GRID, &cellf),
+            &hist(&ours, GRID * GRID * GRID, &cellf),
+        );
+        let dirs = chi2_two_sample(
+            &hist(&theirs, COS_BINS, &cos_bin),
+            &hist(&ours, COS_BINS, &cos_bin),
+        );
         let (qp, qc) = (tp.quantity(), tc.quantity());
         raw.extend([qp.2, qc.2, dens.2, dirs.2]);
         rows.push((o, tp, qp, tc, qc, dens, dirs));
@@ -283,11 +304,22 @@ pub fn compare(scene: &Scene, settings: &Settings, file: &PhotonFile, file_name:
             .and_then(|i| scene.material_names.get(i.material as usize))
             .cloned()
             .unwrap_or_default();
-        let what = ["stored power", "photon count", "density over its cells", "incoming directions (cos θ)"];
+        let what = [
+            "stored power",
+            "photon count",
+            "density over its cells",
+            "incoming directions (cos θ)",
+        ];
         for (j, w) in what.iter().enumerate() {
             if rejected[base + j] {
                 let detail = match j {
-                    0 => format!("{} W vs {} W, ratio {}, z {:+.1}", r6(tp.theirs), r6(tp.ours), r6(tp.theirs / tp.ours.max(1e-30)), qp.1),
+                    0 => format!(
+                        "{} W vs {} W, ratio {}, z {:+.1}",
+                        r6(tp.theirs),
+                        r6(tp.ours),
+                        r6(tp.theirs / tp.ours.max(1e-30)),
+                        qp.1
+                    ),
                     1 => format!("{} vs {}, z {:+.1}", tc.theirs, tc.ours, qc.1),
                     2 => format!("χ² {:.1} with {} degrees of freedom", dens.0, dens.1),
                     _ => format!("χ² {:.1} with {} degrees of freedom", dirs.0, dirs.1),
@@ -301,11 +333,24 @@ pub fn compare(scene: &Scene, settings: &Settings, file: &PhotonFile, file_name:
             material,
             power: q(&tp, qp, adj[base]),
             count: q(&tc, qc, adj[base + 1]),
-            density: Chi2 { chi2: r6(dens.0), df: dens.1, p: r6(adj[base + 2]) },
-            directions: Chi2 { chi2: r6(dirs.0), df: dirs.1, p: r6(adj[base + 3]) },
+            density: Chi2 {
+                chi2: r6(dens.0),
+                df: dens.1,
+                p: r6(adj[base + 2]),
+            },
+            directions: Chi2 {
+                chi2: r6(dirs.0),
+                df: dirs.1,
+                p: r6(adj[base + 3]),
+            },
         });
     }
-    let diagnosis = diagnose(scene, &surfaces, &rejected, total.theirs / total.ours.max(1e-30));
+    let diagnosis = diagnose(
+        scene,
+        &surfaces,
+        &rejected,
+        total.theirs / total.ours.max(1e-30),
+    );
     PhotonReport {
         schema: "photonscope-check-photons/1".into(),
         scene: scene.path.display().to_string(),
@@ -323,11 +368,19 @@ pub fn compare(scene: &Scene, settings: &Settings, file: &PhotonFile, file_name:
 }
 
 /// What the failed tests point to, by the pattern of what failed.
-fn diagnose(scene: &Scene, s: &[SurfacePhotons], rejected: &[bool], total_ratio: f64) -> Vec<String> {
+fn diagnose(
+    scene: &Scene,
+    s: &[SurfacePhotons],
+    rejected: &[bool],
+    total_ratio: f64,
+) -> Vec<String> {
     let mut out = Vec::new();
     let fails = |j: usize| (0..s.len()).filter(|k| rejected[1 + 4 * k + j]).count();
     let (power, count, dens, dirs) = (fails(0), fails(1), fails(2), fails(3));
-    let point = scene.lights.iter().any(|l| matches!(l, crate::light::Light::Point { .. }));
+    let point = scene
+        .lights
+        .iter()
+        .any(|l| matches!(l, crate::light::Light::Point { .. }));
     if dens + dirs > 0 && point {
         out.push(format!(
             "the photons land with another density ({dens} surfaces) or arrive from other directions ({dirs}): emission directions that are not uniform over the sphere, such as points of the cube [-1,1]³ normalised"
@@ -371,8 +424,16 @@ pub fn to_text(r: &PhotonReport) -> String {
         r.significance
     );
     let t = &r.total;
-    let _ = writeln!(s, "total stored power: {} W, photonscope {} W ± {} (z {:+.2})", t.theirs, t.ours, t.sigma, t.z);
-    let _ = writeln!(s, "{:<22} {:>10} {:>10} {:>7} {:>8} {:>8} {:>7} {:>7}", "surface", "power", "ours", "z", "count", "ours", "p dens", "p dir");
+    let _ = writeln!(
+        s,
+        "total stored power: {} W, photonscope {} W ± {} (z {:+.2})",
+        t.theirs, t.ours, t.sigma, t.z
+    );
+    let _ = writeln!(
+        s,
+        "{:<22} {:>10} {:>10} {:>7} {:>8} {:>8} {:>7} {:>7}",
+        "surface", "power", "ours", "z", "count", "ours", "p dens", "p dir"
+    );
     for x in &r.surfaces {
         let _ = writeln!(
             s,
@@ -387,7 +448,12 @@ pub fn to_text(r: &PhotonReport) -> String {
             x.directions.p
         );
     }
-    let _ = writeln!(s, "{}: {} tests failed", if r.pass { "PASS" } else { "FAIL" }, r.failures.len());
+    let _ = writeln!(
+        s,
+        "{}: {} tests failed",
+        if r.pass { "PASS" } else { "FAIL" },
+        r.failures.len()
+    );
     for f in &r.failures {
         let _ = writeln!(s, "  {f}");
     }

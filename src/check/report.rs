@@ -170,7 +170,11 @@ pub struct Candidate {
 /// infinite z (a difference where neither side has noise) as ±10⁹.
 pub fn r6(x: f64) -> f64 {
     if !x.is_finite() || x == 0.0 {
-        return if x.is_infinite() { x.signum() * 1e9 } else { 0.0 };
+        return if x.is_infinite() {
+            x.signum() * 1e9
+        } else {
+            0.0
+        };
     }
     let e = x.abs().log10().floor() as i32;
     let f = 10f64.powi(5 - e);
@@ -225,7 +229,7 @@ pub fn to_text(r: &CheckReport) -> String {
     );
     let _ = writeln!(
         s,
-        "{}: {} of {} blocks fail; {} differ significantly but within the tolerance",
+        "{}: {} of {} blocks fail; {} more differ significantly, but not significantly beyond the tolerance",
         if r.pass { "PASS" } else { "FAIL" },
         r.failing.len(),
         t.columns * t.rows,
@@ -233,7 +237,10 @@ pub fn to_text(r: &CheckReport) -> String {
     );
     for (title, list) in [
         ("failing blocks", &r.failing),
-        ("within tolerance (notes)", &r.within_tolerance),
+        (
+            "significantly different, but not significantly beyond the tolerance (notes)",
+            &r.within_tolerance,
+        ),
     ] {
         if list.is_empty() {
             continue;

@@ -191,7 +191,9 @@ mod tests {
 
     #[test]
     fn a_margin_forgives_differences_within_it_and_not_beyond() {
-        let y: Vec<f64> = (0..32).map(|i| 1.0 + 0.001 * ((i * 7 % 11) as f64 - 5.0)).collect();
+        let y: Vec<f64> = (0..32)
+            .map(|i| 1.0 + 0.001 * ((i * 7 % 11) as f64 - 5.0))
+            .collect();
         // 3% brighter, measured very precisely: significant at T = 0, within T = 5%.
         let x = [1.03, 1.0301, 1.0299, 1.03];
         let w = welch(&x, &y, 0.05);

@@ -93,7 +93,10 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     } else {
         print!("{}", to_text(&report));
         if let Some(dir) = &a.out {
-            println!("wrote {}/check.png, zscore.png, manifest.json", dir.display());
+            println!(
+                "wrote {}/check.png, zscore.png, manifest.json",
+                dir.display()
+            );
         }
     }
     if report.pass {

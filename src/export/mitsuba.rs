@@ -82,11 +82,22 @@ pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<
     let (eye, target, up, fov) = ex.camera();
     let mut s = String::new();
     let _ = writeln!(s, "<?xml version=\"1.0\" encoding=\"utf-8\"?>");
-    let _ = writeln!(s, "<!-- {}: exported by photonscope for Mitsuba 3 -->", esc(&ex.scene.path.display().to_string()));
+    let _ = writeln!(
+        s,
+        "<!-- {}: exported by photonscope for Mitsuba 3 -->",
+        esc(&ex.scene.path.display().to_string())
+    );
     let _ = writeln!(s, "<scene version=\"3.0.0\">");
-    let _ = writeln!(s, "  <integrator type=\"path\"><integer name=\"max_depth\" value=\"{}\"/></integrator>", r.max_depth);
+    let _ = writeln!(
+        s,
+        "  <integrator type=\"path\"><integer name=\"max_depth\" value=\"{}\"/></integrator>",
+        r.max_depth
+    );
     let _ = writeln!(s, "  <sensor type=\"perspective\">");
-    let _ = writeln!(s, "    <float name=\"fov\" value=\"{fov}\"/>\n    <string name=\"fov_axis\" value=\"y\"/>");
+    let _ = writeln!(
+        s,
+        "    <float name=\"fov\" value=\"{fov}\"/>\n    <string name=\"fov_axis\" value=\"y\"/>"
+    );
     let _ = writeln!(
         s,
         "    <transform name=\"to_world\"><lookat origin=\"{}\" target=\"{}\" up=\"{}\"/></transform>",
@@ -94,7 +105,11 @@ pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<
         v3(target),
         v3(up)
     );
-    let _ = writeln!(s, "    <sampler type=\"independent\"><integer name=\"sample_count\" value=\"{}\"/></sampler>", ex.spp);
+    let _ = writeln!(
+        s,
+        "    <sampler type=\"independent\"><integer name=\"sample_count\" value=\"{}\"/></sampler>",
+        ex.spp
+    );
     let _ = writeln!(
         s,
         "    <film type=\"hdrfilm\"><integer name=\"width\" value=\"{}\"/><integer name=\"height\" value=\"{}\"/><string name=\"pixel_format\" value=\"rgb\"/><rfilter type=\"box\"/></film>",

@@ -102,7 +102,12 @@ pub fn neutral<'a>(
     let mut objects = Vec::new();
     let mut notes = Vec::new();
     for (i, o) in objs.iter().enumerate() {
-        let at = |f: &str| Error::input(format!("{}: objects[{i}].{f}: not readable", path.display()));
+        let at = |f: &str| {
+            Error::input(format!(
+                "{}: objects[{i}].{f}: not readable",
+                path.display()
+            ))
+        };
         let name = o["material"].as_str().unwrap_or("");
         let material = scene
             .material_names
@@ -111,7 +116,9 @@ pub fn neutral<'a>(
             .ok_or_else(|| at("material"))?;
         let kind = o["type"].as_str().unwrap_or("").to_string();
         let verts = |k: usize| -> Result<Vec<Vec3>> {
-            let v: Option<Vec<Vec3>> = o["vertices"].as_array().map(|a| a.iter().filter_map(vec3).collect());
+            let v: Option<Vec<Vec3>> = o["vertices"]
+                .as_array()
+                .map(|a| a.iter().filter_map(vec3).collect());
             v.filter(|v| v.len() == k).ok_or_else(|| at("vertices"))
         };
         let shape = match kind.as_str() {
@@ -138,7 +145,12 @@ pub fn neutral<'a>(
                 let n = vec3(&o["normal"]).ok_or_else(|| at("normal"))?.normalize();
                 let (t, b) = tangents(n);
                 let h = 0.5 * size;
-                let c = [p - t * h - b * h, p + t * h - b * h, p + t * h + b * h, p - t * h + b * h];
+                let c = [
+                    p - t * h - b * h,
+                    p + t * h - b * h,
+                    p + t * h + b * h,
+                    p - t * h + b * h,
+                ];
                 notes.push(format!(
                     "objects[{i}] (plane) is written as a square quad {} units wide centred on its point",
                     crate::inspect::text::sig(size as f64)
@@ -226,7 +238,12 @@ impl Exported<'_> {
                 edge_v,
                 ..
             } => {
-                let (a, b, c, d) = (corner, corner + edge_u, corner + edge_u + edge_v, corner + edge_v);
+                let (a, b, c, d) = (
+                    corner,
+                    corner + edge_u,
+                    corner + edge_u + edge_v,
+                    corner + edge_v,
+                );
                 if edge_u.cross(edge_v).dot(l.normal()) >= 0.0 {
                     Some([[a, b, c], [a, c, d]])
                 } else {
@@ -283,8 +300,14 @@ pub fn export(
         crate::output::write_atomic(&dir.join(name), bytes)?;
     }
     crate::output::write_atomic(out, text.as_bytes())?;
-    let mut lines: Vec<String> = warnings.into_iter().map(|w| format!("warning: {w}")).collect();
+    let mut lines: Vec<String> = warnings
+        .into_iter()
+        .map(|w| format!("warning: {w}"))
+        .collect();
     lines.extend(ex.notes.iter().map(|n| format!("note: {n}")));
-    lines.extend(side.iter().map(|(n, _)| format!("wrote {}", dir.join(n).display())));
+    lines.extend(
+        side.iter()
+            .map(|(n, _)| format!("wrote {}", dir.join(n).display())),
+    );
     Ok(lines)
 }

@@ -85,7 +85,11 @@ fn ply(p: &[[Vec3; 3]], n: Option<&Vec<[Vec3; 3]>>) -> Vec<u8> {
     if n.is_some() {
         s.push_str("property float nx\nproperty float ny\nproperty float nz\n");
     }
-    let _ = write!(s, "element face {}\nproperty list uchar int vertex_indices\nend_header\n", p.len());
+    let _ = write!(
+        s,
+        "element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        p.len()
+    );
     for (i, t) in p.iter().enumerate() {
         for (k, v) in t.iter().enumerate() {
             match n {
@@ -112,12 +116,18 @@ pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<
     let (eye, target, up, fov) = ex.camera();
     // pbrt's fov spans the shorter axis; photonscope's the vertical one.
     let fov = if r.width < r.height {
-        2.0 * ((fov.to_radians() * 0.5).tan() * r.width as f32 / r.height as f32).atan().to_degrees()
+        2.0 * ((fov.to_radians() * 0.5).tan() * r.width as f32 / r.height as f32)
+            .atan()
+            .to_degrees()
     } else {
         fov
     };
     let mut s = String::new();
-    let _ = writeln!(s, "# {}: exported by photonscope for pbrt-v4", ex.scene.path.display());
+    let _ = writeln!(
+        s,
+        "# {}: exported by photonscope for pbrt-v4",
+        ex.scene.path.display()
+    );
     let _ = writeln!(s, "Scale -1 1 1");
     let _ = writeln!(s, "LookAt {}  {}  {}", v3(eye), v3(target), v3(up));
     let _ = writeln!(s, "Camera \"perspective\" \"float fov\" [{fov}]");
@@ -129,8 +139,16 @@ pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<
     // The box filter of radius 0.5 (pbrt-v4's default radius): each sample counts for
     // its own pixel only, as in photonscope.
     let _ = writeln!(s, "PixelFilter \"box\"");
-    let _ = writeln!(s, "Sampler \"independent\" \"integer pixelsamples\" [{}]", ex.spp);
-    let _ = writeln!(s, "Integrator \"path\" \"integer maxdepth\" [{}]", r.max_depth);
+    let _ = writeln!(
+        s,
+        "Sampler \"independent\" \"integer pixelsamples\" [{}]",
+        ex.spp
+    );
+    let _ = writeln!(
+        s,
+        "Integrator \"path\" \"integer maxdepth\" [{}]",
+        r.max_depth
+    );
     let _ = writeln!(s, "WorldBegin");
     for (name, m) in ex.scene.material_names.iter().zip(&ex.scene.materials) {
         if matches!(m, Material::Emitter { .. }) {
@@ -153,7 +171,11 @@ pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<
             Light::Area { radiance, .. } => {
                 let tris = Exported::light_triangles(l).unwrap_or_default();
                 let _ = writeln!(s, "AttributeBegin");
-                let _ = writeln!(s, "  AreaLightSource \"diffuse\" \"rgb L\" [{}]", v3(*radiance));
+                let _ = writeln!(
+                    s,
+                    "  AreaLightSource \"diffuse\" \"rgb L\" [{}]",
+                    v3(*radiance)
+                );
                 let _ = writeln!(s, "  Material \"diffuse\" \"rgb reflectance\" [0 0 0]");
                 let _ = writeln!(s, "  {}", triangles(&tris, None));
                 let _ = writeln!(s, "AttributeEnd");

@@ -12,8 +12,7 @@ pub use crate::record::{Bound, MapKind, PhotonFlags};
 pub use emitter::{CausticEmitter, GlobalEmitter};
 pub use estimate::{
     admit, irradiance_estimate, irradiance_estimate_excluding, radiance_estimate,
-    radiance_estimate_with, GatherParams,
-    Use, NORMAL_COS_MIN,
+    radiance_estimate_with, GatherParams, Use, NORMAL_COS_MIN,
 };
 pub use irradiance::{IrradianceMap, IRRADIANCE_STRIDE};
 pub use kdtree::{
