@@ -47,19 +47,18 @@ fn cornell_scene() -> (Scene, Settings) {
     (sc, s)
 }
 
-/// One trial: does the image (rendered from `image`) fail against `reference`, and
-/// with which diagnosis?
-fn trial(
-    reference: (&Scene, &Settings),
-    image: (&Scene, &Settings),
-    t: u64,
-    opts: CheckOptions,
-) -> (bool, Option<String>) {
+/// photonscope's reference for trial `t`: K seeds of its own, from 1 000 000 + 1000 t.
+fn reference<'a>(sc: &'a Scene, s: &'a Settings, t: u64) -> Reference<'a> {
     let opts = CheckOptions {
         first_seed: FIRST_SEED + 1000 * t,
-        ..opts
+        ..CheckOptions::default()
     };
-    let r = Reference::new(reference.0, reference.1, opts, Encoding::Linear, &Silent);
+    Reference::new(sc, s, opts, Encoding::Linear, &Silent)
+}
+
+/// Checks photonscope's render of `image` at seed `t` against `r`: failed, and the
+/// diagnosis's key.
+fn check(r: &Reference, image: (&Scene, &Settings), t: u64) -> (bool, Option<String>) {
     let img = InputImage {
         frame: render_seed(image.0, image.1, t),
         encoding: Encoding::Linear,
@@ -67,6 +66,8 @@ fn trial(
     let rep = r.check(&["image".into()], &[img], "");
     (!rep.pass, rep.diagnosis.and_then(|d| d.key))
 }
+
+const CONFIGS: [(f64, f64); 4] = [(0.05, 0.0), (0.01, 0.0), (0.05, 0.05), (0.01, 0.05)];
 
 fn main() {
     let args: Vec<u64> = std::env::args()
@@ -76,28 +77,34 @@ fn main() {
     let trials = args.first().copied().unwrap_or(100);
     let power_trials = args.get(1).copied().unwrap_or(20);
     let (sc, s) = seed_scene();
+    // False failures: one image and one reference per trial, every (α, T) read from it.
+    let mut fails = [0u32; CONFIGS.len()];
+    for t in 1..=trials {
+        let mut r = reference(&sc, &s, t);
+        let img = InputImage {
+            frame: render_seed(&sc, &s, t),
+            encoding: Encoding::Linear,
+        };
+        for (k, &(alpha, tol)) in CONFIGS.iter().enumerate() {
+            r.options.significance = alpha;
+            r.options.tolerance = tol;
+            r.options.diagnose = false;
+            fails[k] += !r
+                .check(&["image".into()], std::slice::from_ref(&img), "")
+                .pass as u32;
+        }
+    }
     println!("## False failures: correct images (another seed), {trials} independent trials\n");
     println!("| significance α | tolerance T | failures | rate | 1.5 α |");
     println!("|---|---|---|---|---|");
-    for (alpha, tol) in [(0.05, 0.0), (0.01, 0.0), (0.05, 0.05), (0.01, 0.05)] {
-        let opts = CheckOptions {
-            significance: alpha,
-            tolerance: tol,
-            diagnose: false,
-            ..CheckOptions::default()
-        };
-        let fails = (1..=trials)
-            .filter(|&t| trial((&sc, &s), (&sc, &s), t, opts).0)
-            .count();
+    for (k, &(alpha, tol)) in CONFIGS.iter().enumerate() {
         println!(
-            "| {alpha} | {tol} | {fails} / {trials} | {:.3} | {:.3} |",
-            fails as f64 / trials as f64,
+            "| {alpha} | {tol} | {} / {trials} | {:.3} | {:.3} |",
+            fails[k],
+            fails[k] as f64 / trials as f64,
             1.5 * alpha
         );
     }
-    println!("\n## Power: planted mistakes, {power_trials} independent trials each (α = 0.01, T = 0.05, K = 16)\n");
-    println!("| mistake | scene | failed | named correctly |");
-    println!("|---|---|---|---|");
     let (cb, cs) = cornell_scene();
     let mut small_n = s.clone();
     small_n.photons.gather = 8;
@@ -111,64 +118,73 @@ fn main() {
         f(&mut x.planted);
         x
     };
-    let cases: Vec<(&str, &str, (Scene, Settings), (Scene, Settings))> = vec![
+    // The mistakes, grouped by the reference they are checked against.
+    let seed_cases: Vec<(&str, &str, Scene, Settings)> = vec![
         (
             "2π r² instead of π r²",
             "two-pi-r2",
-            (sc.clone(), s.clone()),
-            (plant(&sc, |p| p.two_pi_r2 = true), s.clone()),
+            plant(&sc, |p| p.two_pi_r2 = true),
+            s.clone(),
         ),
         (
             "f_r = k_d (N·L)",
             "kd-cos",
-            (sc.clone(), s.clone()),
-            (plant(&sc, |p| p.kd_cos = true), s.clone()),
+            plant(&sc, |p| p.kd_cos = true),
+            s.clone(),
         ),
         (
             "cube directions",
             "cube-directions",
-            (sc.clone(), s.clone()),
-            (plant(&sc, |p| p.cube_directions = true), s.clone()),
+            plant(&sc, |p| p.cube_directions = true),
+            s.clone(),
         ),
         (
             "no division by the survival probability",
             "no-survival-division",
-            (sc.clone(), s.clone()),
-            (plant(&sc, |p| p.no_survival_division = true), s.clone()),
-        ),
-        (
-            "direct light counted twice",
-            "direct-twice",
-            (cb.clone(), cs.clone()),
-            (plant(&cb, |p| p.direct_twice = true), cs.clone()),
-        ),
-        (
-            "n where the unbiased estimate uses n − 1 (n = 8)",
-            "n-minus-one",
-            (sc.clone(), small_n.clone()),
-            (sc.clone(), small_n_wrong.clone()),
+            plant(&sc, |p| p.no_survival_division = true),
+            s.clone(),
         ),
         (
             "the seed as written (all three)",
             "seed-as-written",
-            (sc.clone(), s.clone()),
-            (sc.clone(), as_written.clone()),
+            sc.clone(),
+            as_written.clone(),
         ),
     ];
-    for (name, key, r, i) in &cases {
-        let (mut failed, mut named) = (0, 0);
-        for t in 1..=power_trials {
-            let (f, k) = trial((&r.0, &r.1), (&i.0, &i.1), t, CheckOptions::default());
-            failed += f as u32;
-            named += (f && k.as_deref() == Some(*key)) as u32;
+    let mut counts = vec![(0u32, 0u32); seed_cases.len() + 2];
+    for t in 1..=power_trials {
+        let r = reference(&sc, &s, t);
+        for (k, (_, key, isc, ist)) in seed_cases.iter().enumerate() {
+            let (f, got) = check(&r, (isc, ist), t);
+            counts[k].0 += f as u32;
+            counts[k].1 += (f && got.as_deref() == Some(*key)) as u32;
         }
-        let scene_name = if *key == "direct-twice" {
-            "cornell 48×48 jensen"
-        } else {
-            "seed 64×48 seed"
-        };
-        println!(
-            "| {name} | {scene_name} | {failed} / {power_trials} | {named} / {power_trials} |"
-        );
+        let r = reference(&sc, &small_n, t);
+        let (f, got) = check(&r, (&sc, &small_n_wrong), t);
+        let k = seed_cases.len();
+        counts[k].0 += f as u32;
+        counts[k].1 += (f && got.as_deref() == Some("n-minus-one")) as u32;
+        let r = reference(&cb, &cs, t);
+        let twice = plant(&cb, |p| p.direct_twice = true);
+        let (f, got) = check(&r, (&twice, &cs), t);
+        counts[k + 1].0 += f as u32;
+        counts[k + 1].1 += (f && got.as_deref() == Some("direct-twice")) as u32;
+    }
+    println!("\n## Power: planted mistakes, {power_trials} independent trials each (α = 0.01, T = 0.05, K = 16)\n");
+    println!("| mistake | scene | failed | named correctly |");
+    println!("|---|---|---|---|");
+    let names: Vec<(&str, &str)> = seed_cases
+        .iter()
+        .map(|c| (c.0, "seed 64×48, seed method"))
+        .chain([
+            (
+                "n where the unbiased estimate uses n − 1 (n = 8)",
+                "seed 64×48, seed method, n = 8",
+            ),
+            ("direct light counted twice", "cornell 48×48, jensen"),
+        ])
+        .collect();
+    for ((name, scene), (f, n)) in names.iter().zip(&counts) {
+        println!("| {name} | {scene} | {f} / {power_trials} | {n} / {power_trials} |");
     }
 }

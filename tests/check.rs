@@ -664,8 +664,8 @@ fn explain_reads_a_photon_file_with_photonscopes_kd_tree() {
                 return format!("{l}\n");
             }
             let mut f: Vec<String> = l.split(',').map(str::to_string).collect();
-            for c in 3..6 {
-                f[c] = (f[c].parse::<f32>().unwrap() * 0.5).to_string();
+            for c in f.iter_mut().skip(3).take(3) {
+                *c = (c.parse::<f32>().unwrap() * 0.5).to_string();
             }
             f.join(",") + "\n"
         })

@@ -32,12 +32,10 @@ fn subtitle(r: &CheckReport) -> String {
     )
 }
 
+/// Outlines the block at (x, y) of size w × h pixels, on a plot `s` times larger.
 fn outline(
     c: &mut Canvas,
-    x: u32,
-    y: u32,
-    w: u32,
-    h: u32,
+    [x, y, w, h]: [u32; 4],
     s: u32,
     width: f32,
     col: crate::inspect::figure::Color,
@@ -65,10 +63,7 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
     for b in &r.within_tolerance {
         outline(
             &mut plot,
-            b.x,
-            b.y,
-            b.width,
-            b.height,
+            [b.x, b.y, b.width, b.height],
             s,
             1.5,
             okabe_ito::YELLOW,
@@ -80,7 +75,7 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
         } else {
             okabe_ito::SKY_BLUE
         };
-        outline(&mut plot, b.x, b.y, b.width, b.height, s, 3.0, col);
+        outline(&mut plot, [b.x, b.y, b.width, b.height], s, 3.0, col);
     }
     let verdict = if r.pass { "PASS" } else { "FAIL" };
     let mut d = FigureDescription::new(
@@ -154,7 +149,7 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
         );
     }
     for b in &r.failing {
-        outline(&mut plot, b.x, b.y, b.width, b.height, s, 3.0, BLACK);
+        outline(&mut plot, [b.x, b.y, b.width, b.height], s, 3.0, BLACK);
     }
     let mut d = FigureDescription::new(
         "zscore.png",

@@ -24,6 +24,7 @@ use crate::progress::{Progress, Silent};
 use crate::render::{render_frame, Context, Frame};
 use crate::scene::Scene;
 use crate::settings::Settings;
+
 use blocks::{block_mean, block_surfaces, grid, surfaces_seen, Block};
 use image::{quantised, Encoding, InputImage};
 use mistakes::{misfit, Mistake, MATCH_SHARE};
@@ -209,114 +210,138 @@ pub fn object_name(scene: &Scene, o: u32) -> String {
     }
 }
 
-fn analyse(r: &Reference, names: &[String], images: &[InputImage], flags: &str) -> CheckReport {
-    let opts = r.options;
-    let scene = r.scene;
-    let w = r.settings.render.width;
-    // Each block: the images' block means x, photonscope's y, the test.
-    let tests: Vec<(Vec<f64>, welch::Welch)> = r
-        .blocks
+/// Each block: the images' block means x and the test against photonscope's.
+fn block_tests(r: &Reference, images: &[InputImage]) -> Vec<(Vec<f64>, welch::Welch)> {
+    r.blocks
         .iter()
         .zip(&r.means)
         .map(|(b, y)| {
             let x: Vec<f64> = images.iter().map(|i| block_mean(&i.frame, b)).collect();
-            let t = welch::welch(&x, y, opts.tolerance);
+            let t = welch::welch(&x, y, r.options.tolerance);
             (x, t)
         })
-        .collect();
-    let p_margin: Vec<f64> = tests.iter().map(|t| t.1.p_margin).collect();
-    let p_zero: Vec<f64> = tests.iter().map(|t| t.1.p_zero).collect();
-    let (fail, adj) = welch::holm(&p_margin, opts.significance);
-    let (diff, adj0) = welch::holm(&p_zero, opts.significance);
-    let surface_label = |o: u32, m: u32| {
-        format!(
-            "{} ({})",
-            object_name(scene, o),
-            scene.material_names.get(m as usize).map_or("?", |s| s)
-        )
-    };
-    let result = |i: usize, p: f64| {
-        let b = &r.blocks[i];
-        let (x, t) = &tests[i];
-        let xm = x.iter().sum::<f64>() / x.len() as f64;
-        let ym = r.means[i].iter().sum::<f64>() / r.means[i].len() as f64;
-        BlockResult {
-            index: i as u32,
-            x: b.x,
-            y: b.y,
-            width: b.w,
-            height: b.h,
-            z: r6(t.z),
-            sign: sign(t.z),
-            ratio: r6(if ym > 0.0 { xm / ym } else { 0.0 }),
-            image_mean: r6(xm),
-            photonscope_mean: r6(ym),
-            p: r6(p),
-            surfaces: block_surfaces(&r.seen, w, b)
-                .iter()
-                .take(4)
-                .map(|&(o, m, _)| surface_label(o, m))
-                .collect(),
-        }
-    };
-    let mut failing: Vec<BlockResult> = (0..fail.len())
-        .filter(|&i| fail[i])
-        .map(|i| result(i, adj[i]))
-        .collect();
-    let mut within: Vec<BlockResult> = (0..diff.len())
-        .filter(|&i| diff[i] && !fail[i])
-        .map(|i| result(i, adj0[i]))
-        .collect();
-    let by_z = |a: &BlockResult, b: &BlockResult| b.z.abs().total_cmp(&a.z.abs());
-    failing.sort_by(by_z);
-    within.sort_by(by_z);
-    // The images' mean frame, for ratios per channel and per surface.
-    let mut xbar = Frame::new(w, r.settings.render.height);
+        .collect()
+}
+
+/// "object (material)" for a surface of the scene.
+fn surface_label(scene: &Scene, o: u32, m: u32) -> String {
+    format!(
+        "{} ({})",
+        object_name(scene, o),
+        scene.material_names.get(m as usize).map_or("?", |s| s)
+    )
+}
+
+/// Block `i`'s line in the report, with the adjusted p-value `p`.
+fn block_result(
+    r: &Reference,
+    tests: &[(Vec<f64>, welch::Welch)],
+    i: usize,
+    p: f64,
+) -> BlockResult {
+    let b = &r.blocks[i];
+    let (x, t) = &tests[i];
+    let xm = x.iter().sum::<f64>() / x.len() as f64;
+    let ym = r.means[i].iter().sum::<f64>() / r.means[i].len() as f64;
+    BlockResult {
+        index: i as u32,
+        x: b.x,
+        y: b.y,
+        width: b.w,
+        height: b.h,
+        z: r6(t.z),
+        sign: sign(t.z),
+        ratio: r6(if ym > 0.0 { xm / ym } else { 0.0 }),
+        image_mean: r6(xm),
+        photonscope_mean: r6(ym),
+        p: r6(p),
+        surfaces: block_surfaces(&r.seen, r.settings.render.width, b)
+            .iter()
+            .take(4)
+            .map(|&(o, m, _)| surface_label(r.scene, o, m))
+            .collect(),
+    }
+}
+
+/// The mean of the images.
+fn mean_frame(images: &[InputImage], w: u32, h: u32) -> Frame {
+    let mut xbar = Frame::new(w, h);
     for img in images {
         for (s, p) in xbar.pixels.iter_mut().zip(&img.frame.pixels) {
             *s += *p / images.len() as f32;
         }
     }
+    xbar
+}
+
+/// The report's sentences on how to read it.
+fn remarks(r: &Reference, images: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    if images == 1 {
+        out.push(format!(
+            "one image: its variance is taken from photonscope's {} seeds (the same estimator at the same settings has the same variance); give two or more images rendered with different seeds to measure theirs",
+            r.options.seeds
+        ));
+    }
+    if r.encoding == Encoding::Srgb8 {
+        out.push(format!(
+            "8-bit sRGB images (exposure {}): photonscope's frames were rounded and clipped the same way before the test, so quantisation is on both sides; clipped (white) pixels carry no information",
+            r.exposure
+        ));
+    }
+    out
+}
+
+fn estimator_settings(s: &Settings, flags: &str) -> report::EstimatorSettings {
+    let p = &s.photons;
+    report::EstimatorSettings {
+        method: s.render.method.name().to_string(),
+        photons: p.global,
+        caustic_photons: p.caustic,
+        gather: p.gather as u64,
+        radius: r6(p.max_radius as f64),
+        final_gather: p.final_gather,
+        estimator: p.estimator.name().to_string(),
+        width: s.render.width,
+        height: s.render.height,
+        spp: s.render.spp,
+        flags: flags.to_string(),
+    }
+}
+
+fn analyse(r: &Reference, names: &[String], images: &[InputImage], flags: &str) -> CheckReport {
+    let opts = r.options;
+    let tests = block_tests(r, images);
+    let p_margin: Vec<f64> = tests.iter().map(|t| t.1.p_margin).collect();
+    let p_zero: Vec<f64> = tests.iter().map(|t| t.1.p_zero).collect();
+    let (fail, adj) = welch::holm(&p_margin, opts.significance);
+    let (diff, adj0) = welch::holm(&p_zero, opts.significance);
+    let mut failing: Vec<BlockResult> = (0..fail.len())
+        .filter(|&i| fail[i])
+        .map(|i| block_result(r, &tests, i, adj[i]))
+        .collect();
+    let mut within: Vec<BlockResult> = (0..diff.len())
+        .filter(|&i| diff[i] && !fail[i])
+        .map(|i| block_result(r, &tests, i, adj0[i]))
+        .collect();
+    let by_z = |a: &BlockResult, b: &BlockResult| b.z.abs().total_cmp(&a.z.abs());
+    failing.sort_by(by_z);
+    within.sort_by(by_z);
+    // The images' mean frame, for ratios per channel and per surface.
+    let xbar = mean_frame(images, r.settings.render.width, r.settings.render.height);
     let total = |f: &Frame, c: usize| f.pixels.iter().map(|p| p[c] as f64).sum::<f64>();
     let mean_ratio = [0, 1, 2].map(|c| {
         let y = total(&r.mean_frame, c);
         r6(if y > 0.0 { total(&xbar, c) / y } else { 0.0 })
     });
-    let surfaces = failing_surfaces(r, &fail, &xbar, &surface_label);
+    let surfaces = failing_surfaces(r, &fail, &xbar);
     let diagnosis = (opts.diagnose && !failing.is_empty()).then(|| diagnose(r, &tests, &fail));
-    let mut remarks = Vec::new();
-    if images.len() == 1 {
-        remarks.push(format!(
-            "one image: its variance is taken from photonscope's {} seeds (the same estimator at the same settings has the same variance); give two or more images rendered with different seeds to measure theirs",
-            opts.seeds
-        ));
-    }
-    if r.encoding == Encoding::Srgb8 {
-        remarks.push(format!(
-            "8-bit sRGB images (exposure {}): photonscope's frames were rounded and clipped the same way before the test, so quantisation is on both sides; clipped (white) pixels carry no information",
-            r.exposure
-        ));
-    }
-    let s = r.settings;
-    let p = &s.photons;
     CheckReport {
         schema: report::SCHEMA.to_string(),
-        scene: scene.path.display().to_string(),
+        scene: r.scene.path.display().to_string(),
         images: names.to_vec(),
         encoding: r.encoding,
-        estimator: report::EstimatorSettings {
-            method: s.render.method.name().to_string(),
-            photons: p.global,
-            caustic_photons: p.caustic,
-            gather: p.gather as u64,
-            radius: r6(p.max_radius as f64),
-            final_gather: p.final_gather,
-            estimator: p.estimator.name().to_string(),
-            width: s.render.width,
-            height: s.render.height,
-            spp: s.render.spp,
-            flags: flags.to_string(),
-        },
+        estimator: estimator_settings(r.settings, flags),
         test: report::TestSettings {
             seeds: opts.seeds,
             first_seed: opts.first_seed,
@@ -340,21 +365,15 @@ fn analyse(r: &Reference, names: &[String], images: &[InputImage], flags: &str) 
         surfaces,
         diagnosis,
         z: tests.iter().map(|t| r6(t.1.z)).collect(),
-        remarks,
+        remarks: remarks(r, images.len()),
     }
 }
 
 /// The surfaces the failing blocks see, with their ratio over all their pixels.
-fn failing_surfaces(
-    r: &Reference,
-    fail: &[bool],
-    xbar: &Frame,
-    label: &dyn Fn(u32, u32) -> String,
-) -> Vec<SurfaceResult> {
+fn failing_surfaces(r: &Reference, fail: &[bool], xbar: &Frame) -> Vec<SurfaceResult> {
     let w = r.settings.render.width;
     let mut out: Vec<(u32, u32, u32)> = Vec::new();
-    for (i, b) in r.blocks.iter().enumerate().filter(|(i, _)| fail[*i]) {
-        let _ = i;
+    for (_, b) in r.blocks.iter().enumerate().filter(|(i, _)| fail[*i]) {
         for (o, m, _) in block_surfaces(&r.seen, w, b) {
             match out.iter_mut().find(|s| s.0 == o && s.1 == m) {
                 Some(s) => s.2 += 1,
@@ -373,11 +392,9 @@ fn failing_surfaces(
                 }
             }
             let ratio = if ys > 0.0 { xs / ys } else { 0.0 };
-            let name = label(o, m);
-            let cut = name.find(" (").unwrap_or(name.len());
             SurfaceResult {
                 object: o,
-                name: name[..cut].to_string(),
+                name: object_name(r.scene, o),
                 material: r
                     .scene
                     .material_names

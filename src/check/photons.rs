@@ -205,6 +205,135 @@ fn cos_bin(p: &TracedPhoton) -> usize {
     ((p.wi.dot(p.n).clamp(0.0, 0.9999) * COS_BINS as f32) as usize).min(COS_BINS - 1)
 }
 
+/// Photons tagged with the object they lie on.
+type Tagged = Vec<(TracedPhoton, Option<u32>)>;
+
+/// One surface's tallies and histograms, before the correction.
+struct Row {
+    object: u32,
+    power: Tally,
+    count: Tally,
+    density: (f64, u32, f64),
+    directions: (f64, u32, f64),
+}
+
+/// The surfaces either map has photons on, most photons first.
+fn objects_of(ours: &Tagged, theirs: &Tagged) -> Vec<u32> {
+    let mut objects: Vec<(u32, usize)> = Vec::new();
+    for o in ours.iter().chain(theirs).filter_map(|p| p.1) {
+        match objects.iter_mut().find(|x| x.0 == o) {
+            Some(x) => x.1 += 1,
+            None => objects.push((o, 1)),
+        }
+    }
+    objects.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    objects.into_iter().map(|o| o.0).collect()
+}
+
+fn row(scene: &Scene, ours: &Tagged, theirs: &Tagged, emitted: u64, o: u32) -> Row {
+    let hist = |v: &Tagged, bins: usize, f: &dyn Fn(&TracedPhoton) -> usize| {
+        let mut h = vec![0u64; bins];
+        for (p, _) in v.iter().filter(|p| p.1 == Some(o)) {
+            h[f(p)] += 1;
+        }
+        h
+    };
+    let cells = GRID * GRID * GRID;
+    let cellf = |p: &TracedPhoton| cell(scene, p.p);
+    Row {
+        object: o,
+        power: tally(ours, theirs, emitted, Some(o), |p| {
+            p.power.element_sum() as f64
+        }),
+        count: tally(ours, theirs, emitted, Some(o), |_| 1.0),
+        density: chi2_two_sample(&hist(theirs, cells, &cellf), &hist(ours, cells, &cellf)),
+        directions: chi2_two_sample(
+            &hist(theirs, COS_BINS, &cos_bin),
+            &hist(ours, COS_BINS, &cos_bin),
+        ),
+    }
+}
+
+fn quantity(t: &Tally, p: f64) -> Quantity {
+    let (sigma, z, _, _) = t.quantity();
+    Quantity {
+        theirs: r6(t.theirs),
+        ours: r6(t.ours),
+        sigma: r6(sigma),
+        z: r6(z),
+        p: r6(p),
+    }
+}
+
+/// The surfaces' results, and a sentence for each of their failed tests; `rejected`
+/// and `adj` hold four tests per row after the first (the total's).
+fn surface_results(
+    scene: &Scene,
+    rows: &[Row],
+    rejected: &[bool],
+    adj: &[f64],
+) -> (Vec<SurfacePhotons>, Vec<String>) {
+    let mut failures = Vec::new();
+    let mut out = Vec::new();
+    let ratio = |t: &Tally| r6(t.theirs / t.ours.max(1e-30));
+    for (k, r) in rows.iter().enumerate() {
+        let base = 1 + 4 * k;
+        let name = super::object_name(scene, r.object);
+        let material = scene
+            .objects
+            .get(r.object as usize)
+            .and_then(|i| scene.material_names.get(i.material as usize))
+            .cloned()
+            .unwrap_or_default();
+        let details = [
+            format!(
+                "stored power differs: {} W vs {} W, ratio {}, z {:+.1}",
+                r6(r.power.theirs),
+                r6(r.power.ours),
+                ratio(&r.power),
+                r.power.quantity().1
+            ),
+            format!(
+                "photon count differs: {} vs {}, z {:+.1}",
+                r.count.theirs,
+                r.count.ours,
+                r.count.quantity().1
+            ),
+            format!(
+                "density over its cells differs: χ² {:.1} with {} degrees of freedom",
+                r.density.0, r.density.1
+            ),
+            format!(
+                "incoming directions (cos θ) differ: χ² {:.1} with {} degrees of freedom",
+                r.directions.0, r.directions.1
+            ),
+        ];
+        for (j, d) in details.iter().enumerate() {
+            if rejected[base + j] {
+                failures.push(format!("{name} ({material}): {d}"));
+            }
+        }
+        out.push(SurfacePhotons {
+            object: r.object,
+            name,
+            material,
+            power: quantity(&r.power, adj[base]),
+            count: quantity(&r.count, adj[base + 1]),
+            density: Chi2 {
+                chi2: r6(r.density.0),
+                df: r.density.1,
+                p: r6(adj[base + 2]),
+            },
+            directions: Chi2 {
+                chi2: r6(r.directions.0),
+                df: r.directions.1,
+                p: r6(adj[base + 3]),
+            },
+        });
+    }
+    (out, failures)
+}
+
 /// Compares the global map of `file` with photonscope's at `settings` (seed `seed`).
 pub fn compare(
     scene: &Scene,
@@ -218,139 +347,52 @@ pub fn compare(
     s.photons.seed = seed;
     let maps = build_maps(scene, &s, BuildOptions::DEBUG, &crate::progress::Silent);
     let emitted = maps.global.pass.emitted;
-    let ours: Vec<(TracedPhoton, Option<u32>)> = maps
+    let ours: Tagged = maps
         .global
         .pass
         .photons
         .iter()
         .map(|p| (*p, surface_under(scene, p.p, p.wi).map(|u| u.0)))
         .collect();
-    let theirs: Vec<(TracedPhoton, Option<u32>)> = file
+    let theirs: Tagged = file
         .photons
         .iter()
         .filter(|p| p.map == MapKind::Global)
         .map(|p| (p.photon, p.object))
         .collect();
-    let power = |p: &TracedPhoton| p.power.element_sum() as f64;
-    let one = |_: &TracedPhoton| 1.0;
-    let mut objects: Vec<(u32, usize)> = Vec::new();
-    for (_, o) in ours.iter().chain(&theirs) {
-        if let Some(o) = o {
-            match objects.iter_mut().find(|x| x.0 == *o) {
-                Some(x) => x.1 += 1,
-                None => objects.push((*o, 1)),
-            }
-        }
-    }
-    objects.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    // Raw p-values in a fixed order: total power, then per surface power, count,
-    // density, directions.
-    let mut raw: Vec<f64> = Vec::new();
-    let total = tally(&ours, &theirs, emitted, None, power);
-    let (sig, z, p, _) = total.quantity();
-    raw.push(p);
-    let mut rows = Vec::new();
-    for &(o, _) in &objects {
-        let tp = tally(&ours, &theirs, emitted, Some(o), power);
-        let tc = tally(&ours, &theirs, emitted, Some(o), one);
-        let hist =
-            |v: &[(TracedPhoton, Option<u32>)], bins: usize, f: &dyn Fn(&TracedPhoton) -> usize| {
-                let mut h = vec![0u64; bins];
-                for (p, oo) in v {
-                    if *oo == Some(o) {
-                        h[f(p)] += 1;
-                    }
-                }
-                h
-            };
-        let cellf = |p: &TracedPhoton| cell(scene, p.p);
-        let dens = chi2_two_sample(
-            &hist(&theirs, GRID * GRID * GRID, &cellf),
-            &hist(&ours, GRID * GRID * GRID, &cellf),
-        );
-        let dirs = chi2_two_sample(
-            &hist(&theirs, COS_BINS, &cos_bin),
-            &hist(&ours, COS_BINS, &cos_bin),
-        );
-        let (qp, qc) = (tp.quantity(), tc.quantity());
-        raw.extend([qp.2, qc.2, dens.2, dirs.2]);
-        rows.push((o, tp, qp, tc, qc, dens, dirs));
+    let total = tally(&ours, &theirs, emitted, None, |p| {
+        p.power.element_sum() as f64
+    });
+    let rows: Vec<Row> = objects_of(&ours, &theirs)
+        .into_iter()
+        .map(|o| row(scene, &ours, &theirs, emitted, o))
+        .collect();
+    // Raw p-values in a fixed order: the total power, then per surface its power,
+    // count, density and directions.
+    let mut raw = vec![total.quantity().2];
+    for r in &rows {
+        raw.extend([
+            r.power.quantity().2,
+            r.count.quantity().2,
+            r.density.2,
+            r.directions.2,
+        ]);
     }
     let (rejected, adj) = holm(&raw, significance);
-    let q = |t: &Tally, (sigma, z, _, _): (f64, f64, f64, f64), p: f64| Quantity {
-        theirs: r6(t.theirs),
-        ours: r6(t.ours),
-        sigma: r6(sigma),
-        z: r6(z),
-        p: r6(p),
-    };
     let mut failures = Vec::new();
+    let total_ratio = total.theirs / total.ours.max(1e-30);
     if rejected[0] {
         failures.push(format!(
             "total stored power {} W against photonscope's {} W (z {:+.1}, ratio {})",
             r6(total.theirs),
             r6(total.ours),
-            z,
-            r6(total.theirs / total.ours.max(1e-30))
+            total.quantity().1,
+            r6(total_ratio)
         ));
     }
-    let mut surfaces = Vec::new();
-    for (k, (o, tp, qp, tc, qc, dens, dirs)) in rows.into_iter().enumerate() {
-        let base = 1 + 4 * k;
-        let name = super::object_name(scene, o);
-        let material = scene
-            .objects
-            .get(o as usize)
-            .and_then(|i| scene.material_names.get(i.material as usize))
-            .cloned()
-            .unwrap_or_default();
-        let what = [
-            "stored power",
-            "photon count",
-            "density over its cells",
-            "incoming directions (cos θ)",
-        ];
-        for (j, w) in what.iter().enumerate() {
-            if rejected[base + j] {
-                let detail = match j {
-                    0 => format!(
-                        "{} W vs {} W, ratio {}, z {:+.1}",
-                        r6(tp.theirs),
-                        r6(tp.ours),
-                        r6(tp.theirs / tp.ours.max(1e-30)),
-                        qp.1
-                    ),
-                    1 => format!("{} vs {}, z {:+.1}", tc.theirs, tc.ours, qc.1),
-                    2 => format!("χ² {:.1} with {} degrees of freedom", dens.0, dens.1),
-                    _ => format!("χ² {:.1} with {} degrees of freedom", dirs.0, dirs.1),
-                };
-                failures.push(format!("{name} ({material}): {w} differs: {detail}"));
-            }
-        }
-        surfaces.push(SurfacePhotons {
-            object: o,
-            name,
-            material,
-            power: q(&tp, qp, adj[base]),
-            count: q(&tc, qc, adj[base + 1]),
-            density: Chi2 {
-                chi2: r6(dens.0),
-                df: dens.1,
-                p: r6(adj[base + 2]),
-            },
-            directions: Chi2 {
-                chi2: r6(dirs.0),
-                df: dirs.1,
-                p: r6(adj[base + 3]),
-            },
-        });
-    }
-    let diagnosis = diagnose(
-        scene,
-        &surfaces,
-        &rejected,
-        total.theirs / total.ours.max(1e-30),
-    );
+    let (surfaces, more) = surface_results(scene, &rows, &rejected, &adj);
+    failures.extend(more);
+    let diagnosis = diagnose(scene, &surfaces, &rejected, total_ratio);
     PhotonReport {
         schema: "photonscope-check-photons/1".into(),
         scene: scene.path.display().to_string(),
@@ -360,7 +402,7 @@ pub fn compare(
         seed,
         significance,
         pass: failures.is_empty(),
-        total: q(&total, (sig, z, p, 0.0), adj[0]),
+        total: quantity(&total, adj[0]),
         surfaces,
         failures,
         diagnosis,

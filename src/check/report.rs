@@ -235,6 +235,32 @@ pub fn to_text(r: &CheckReport) -> String {
         t.columns * t.rows,
         r.within_tolerance.len()
     );
+    write_blocks(&mut s, r);
+    if !r.surfaces.is_empty() {
+        let _ = writeln!(s, "surfaces of the failing blocks:");
+        for f in &r.surfaces {
+            let _ = writeln!(
+                s,
+                "  {} ({}): {} failing blocks, {} (ratio {})",
+                f.name, f.material, f.failing_blocks, f.sign, f.ratio
+            );
+        }
+    }
+    if let Some(d) = &r.diagnosis {
+        let _ = writeln!(s, "diagnosis: {}", d.sentence);
+        for c in &d.candidates {
+            let _ = writeln!(
+                s,
+                "  {:<58} misfit {:>7.3}, ratio {}",
+                c.name, c.misfit, c.predicted_ratio
+            );
+        }
+    }
+    s
+}
+
+/// The failing blocks and the notes, at most 20 of each.
+fn write_blocks(s: &mut String, r: &CheckReport) {
     for (title, list) in [
         ("failing blocks", &r.failing),
         (
@@ -266,27 +292,6 @@ pub fn to_text(r: &CheckReport) -> String {
             let _ = writeln!(s, "  ... and {} more (--json lists all)", list.len() - 20);
         }
     }
-    if !r.surfaces.is_empty() {
-        let _ = writeln!(s, "surfaces of the failing blocks:");
-        for f in &r.surfaces {
-            let _ = writeln!(
-                s,
-                "  {} ({}): {} failing blocks, {} (ratio {})",
-                f.name, f.material, f.failing_blocks, f.sign, f.ratio
-            );
-        }
-    }
-    if let Some(d) = &r.diagnosis {
-        let _ = writeln!(s, "diagnosis: {}", d.sentence);
-        for c in &d.candidates {
-            let _ = writeln!(
-                s,
-                "  {:<58} misfit {:>7.3}, ratio {}",
-                c.name, c.misfit, c.predicted_ratio
-            );
-        }
-    }
-    s
 }
 
 /// The JSON Schema of the report, as docs/schema/check.schema.json holds it.

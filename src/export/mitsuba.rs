@@ -74,25 +74,11 @@ fn obj(p: &[[Vec3; 3]], n: Option<&Vec<[Vec3; 3]>>) -> Vec<u8> {
     s.into_bytes()
 }
 
-/// The XML text, the side files (name, bytes) and the warnings.
-pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<String>) {
-    let warnings = ex.common_warnings();
-    let mut side = Vec::new();
+/// The camera, film and sampler.
+fn sensor(ex: &Exported) -> String {
     let r = &ex.settings.render;
     let (eye, target, up, fov) = ex.camera();
     let mut s = String::new();
-    let _ = writeln!(s, "<?xml version=\"1.0\" encoding=\"utf-8\"?>");
-    let _ = writeln!(
-        s,
-        "<!-- {}: exported by photonscope for Mitsuba 3 -->",
-        esc(&ex.scene.path.display().to_string())
-    );
-    let _ = writeln!(s, "<scene version=\"3.0.0\">");
-    let _ = writeln!(
-        s,
-        "  <integrator type=\"path\"><integer name=\"max_depth\" value=\"{}\"/></integrator>",
-        r.max_depth
-    );
     let _ = writeln!(s, "  <sensor type=\"perspective\">");
     let _ = writeln!(
         s,
@@ -116,13 +102,15 @@ pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<
         r.width, r.height
     );
     let _ = writeln!(s, "  </sensor>");
-    for (name, m) in ex.scene.material_names.iter().zip(&ex.scene.materials) {
-        s.push_str(&bsdf(name, m));
-    }
-    for l in &ex.scene.lights {
-        match *l {
-            Light::Point { position, power } => {
-                let _ = writeln!(
+    s
+}
+
+/// A point light, or an area light as an emitting rectangle.
+fn light(l: &Light) -> String {
+    let mut s = String::new();
+    match *l {
+        Light::Point { position, power } => {
+            let _ = writeln!(
                     s,
                     "  <emitter type=\"point\"><point name=\"position\" x=\"{}\" y=\"{}\" z=\"{}\"/>{}</emitter>",
                     position.x,
@@ -130,33 +118,60 @@ pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<
                     position.z,
                     rgb("intensity", Exported::intensity(power))
                 );
-            }
-            Light::Area {
-                corner,
-                edge_u,
-                edge_v,
-                radiance,
-            } => {
-                // The rectangle spans [-1,1]² in its xy plane with its normal along +z:
-                // columns u/2, v/2, n and the centre.
-                let (a, b, n) = (edge_u * 0.5, edge_v * 0.5, l.normal());
-                let c = corner + a + b;
-                let m = [
-                    [a.x, b.x, n.x, c.x],
-                    [a.y, b.y, n.y, c.y],
-                    [a.z, b.z, n.z, c.z],
-                    [0.0, 0.0, 0.0, 1.0],
-                ];
-                let vals: Vec<String> = m.iter().flatten().map(|v| v.to_string()).collect();
-                let _ = writeln!(
+        }
+        Light::Area {
+            corner,
+            edge_u,
+            edge_v,
+            radiance,
+        } => {
+            // The rectangle spans [-1,1]² in its xy plane with its normal along +z:
+            // columns u/2, v/2, n and the centre.
+            let (a, b, n) = (edge_u * 0.5, edge_v * 0.5, l.normal());
+            let c = corner + a + b;
+            let m = [
+                [a.x, b.x, n.x, c.x],
+                [a.y, b.y, n.y, c.y],
+                [a.z, b.z, n.z, c.z],
+                [0.0, 0.0, 0.0, 1.0],
+            ];
+            let vals: Vec<String> = m.iter().flatten().map(|v| v.to_string()).collect();
+            let _ = writeln!(
                     s,
                     "  <shape type=\"rectangle\"><transform name=\"to_world\"><matrix value=\"{}\"/></transform><bsdf type=\"diffuse\">{}</bsdf><emitter type=\"area\">{}</emitter></shape>",
                     vals.join(" "),
                     rgb("reflectance", Rgb::ZERO),
                     rgb("radiance", radiance)
                 );
-            }
         }
+    }
+    s
+}
+
+/// The XML text, the side files (name, bytes) and the warnings.
+pub fn write(ex: &Exported, stem: &str) -> super::Written {
+    let warnings = ex.common_warnings();
+    let mut side = Vec::new();
+    let r = &ex.settings.render;
+    let mut s = String::new();
+    let _ = writeln!(s, "<?xml version=\"1.0\" encoding=\"utf-8\"?>");
+    let _ = writeln!(
+        s,
+        "<!-- {}: exported by photonscope for Mitsuba 3 -->",
+        esc(&ex.scene.path.display().to_string())
+    );
+    let _ = writeln!(s, "<scene version=\"3.0.0\">");
+    let _ = writeln!(
+        s,
+        "  <integrator type=\"path\"><integer name=\"max_depth\" value=\"{}\"/></integrator>",
+        r.max_depth
+    );
+    s.push_str(&sensor(ex));
+    for (name, m) in ex.scene.material_names.iter().zip(&ex.scene.materials) {
+        s.push_str(&bsdf(name, m));
+    }
+    for l in &ex.scene.lights {
+        s.push_str(&light(l));
     }
     for (i, o) in ex.objects.iter().enumerate() {
         let id = esc(&ex.scene.material_names[o.material]);

@@ -261,6 +261,9 @@ impl Exported<'_> {
     }
 }
 
+/// What a writer returns: the scene text, the side files (name, bytes) and the warnings.
+pub type Written = (String, Vec<(String, Vec<u8>)>, Vec<String>);
+
 /// "[r, g, b]".
 pub fn rgb_text(c: Rgb) -> String {
     format!("[{}, {}, {}]", c.x, c.y, c.z)

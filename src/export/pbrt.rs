@@ -109,7 +109,7 @@ fn ply(p: &[[Vec3; 3]], n: Option<&Vec<[Vec3; 3]>>) -> Vec<u8> {
 }
 
 /// The .pbrt text, the side files (name, bytes) and the warnings.
-pub fn write(ex: &Exported, stem: &str) -> (String, Vec<(String, Vec<u8>)>, Vec<String>) {
+pub fn write(ex: &Exported, stem: &str) -> super::Written {
     let mut warnings = ex.common_warnings();
     let mut side = Vec::new();
     let r = &ex.settings.render;
