@@ -19,6 +19,44 @@ pub struct Job {
 
 /// Every picture of docs/.
 pub const JOBS: &[Job] = &[
+    // docs/check.md's worked example: the seed as its pseudo-code reads, checked against
+    // the seed's method.
+    Job {
+        args: &[
+            "check",
+            "scenes/seed.json",
+            "{dir}/student.pfm",
+            "--method",
+            "seed",
+            "--width",
+            "256",
+            "--height",
+            "192",
+            "--quiet",
+            "--out",
+            "{dir}/figs",
+        ],
+        before: &[&[
+            "render",
+            "scenes/seed.json",
+            "--method",
+            "seed-as-written",
+            "--width",
+            "256",
+            "--height",
+            "192",
+            "--seed",
+            "42",
+            "--quiet",
+            "-o",
+            "{dir}/student.pfm",
+        ]],
+        copies: &[
+            ("figs/check.png", "check/check.png"),
+            ("figs/zscore.png", "check/zscore.png"),
+        ],
+        slow: true,
+    },
     Job {
         args: &["render", "scenes/cornell.json", "-o", "{out}", "--quiet"],
         before: &[],
@@ -407,8 +445,12 @@ pub fn run(job: &Job, repo: &Path, scratch: &Path, docs: &Path) -> Result<(), St
         }
         let cli =
             photonscope::cli::Cli::try_parse_from(&args).map_err(|e| format!("{args:?}: {e}"))?;
-        // Query prints its explanation; the pictures are what matters here.
-        photonscope::commands::run(cli).map_err(|e| format!("{args:?}: {e}"))?;
+        // Query prints its explanation; the pictures are what matters here. A failed
+        // check (docs/check.md's worked example) still writes its figures.
+        match photonscope::commands::run(cli) {
+            Ok(()) | Err(photonscope::Error::CheckFailed(_)) => {}
+            Err(e) => return Err(format!("{args:?}: {e}")),
+        }
     }
     for (from, to) in job.copies {
         let to = docs.join(to);
