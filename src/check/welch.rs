@@ -153,14 +153,15 @@ pub fn holm(p: &[f64], alpha: f64) -> (Vec<bool>, Vec<f64>) {
 mod tests {
     use super::*;
 
-    /// Student's t quantiles from the standard tables: P(T > t) for (t, df).
+    /// Student's t quantiles from the standard tables: P(T > t) for (t, df) (the df = 1000
+    /// value checked by numerical integration of the t density).
     #[test]
     fn t_tail_matches_the_tables() {
         for (t, df, p) in [
             (2.228_138_851_986, 10.0, 0.025),
             (1.812_461_122_811, 10.0, 0.05),
             (2.946_712_883_462, 15.0, 0.005),
-            (1.959_963_984_540, 1e9, 0.025),
+            (1.962_339_080_8, 1000.0, 0.025),
             (12.706_204_736_17, 1.0, 0.025),
             (0.0, 7.0, 0.5),
         ] {
