@@ -20,7 +20,8 @@ pub struct SchemaFile {
     pub text: String,
 }
 
-fn schema_of<T: JsonSchema>() -> String {
+/// The schema of `T` as JSON text (draft 2020-12), as docs/schema/ holds it.
+pub fn schema_of<T: JsonSchema>() -> String {
     let mut g = SchemaSettings::draft2020_12().into_generator();
     let s = g.root_schema_for::<T>();
     let mut text = serde_json::to_string_pretty(&s).unwrap_or_default();
@@ -50,6 +51,16 @@ pub fn schemas() -> Vec<SchemaFile> {
             file: "trace-range.schema.json",
             describes: "trace --range A..B --json",
             text: schema_of::<RangeAnswer>(),
+        },
+        SchemaFile {
+            file: "check.schema.json",
+            describes: "check --json",
+            text: crate::check::report::schema_json(),
+        },
+        SchemaFile {
+            file: "check-photons.schema.json",
+            describes: "check --photon-map FILE --json",
+            text: crate::check::photons::schema_json(),
         },
         SchemaFile {
             file: "api-info.schema.json",

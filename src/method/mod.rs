@@ -46,7 +46,7 @@ pub struct MethodInfo {
 }
 
 /// Every method, in the order `--help` and the page list them.
-pub const METHODS: [MethodInfo; 4] = [
+pub const METHODS: [MethodInfo; 5] = [
     MethodInfo {
         method: Method::Jensen,
         summary: "Jensen's two-pass method: shadow rays, specular recursion, the caustic map, and final gathering (or the global map read directly)",
@@ -63,6 +63,15 @@ pub const METHODS: [MethodInfo; 4] = [
         global_photons: Use::All,
         renders: Renders::PerRay,
         explains: "the eye path of one sample and the global map's estimate at its diffuse hit",
+        queries: "the global map's n-nearest search at the pixel's diffuse hit",
+    },
+    MethodInfo {
+        method: Method::SeedAsWritten,
+        summary: "the seed's pseudo-code exactly as written (2π r², f_r = k_d (N·L), directions from the cube): what `photonscope check` diagnoses by name",
+        uses_maps: true,
+        global_photons: Use::All,
+        renders: Renders::PerRay,
+        explains: "the eye path of one sample and the global map's estimate at its diffuse hit, with the seed's own formula",
         queries: "the global map's n-nearest search at the pixel's diffuse hit",
     },
     MethodInfo {

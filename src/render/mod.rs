@@ -68,6 +68,7 @@ impl<'a> Context<'a> {
         cache: Option<&'a IrradianceCache>,
     ) -> Self {
         let use_photons = match settings.render.method {
+            Method::Jensen if scene.planted.direct_twice => Use::AllButCaustic,
             Method::Jensen => Use::IndirectOnly,
             _ => Use::All,
         };

@@ -82,7 +82,7 @@ pub fn read_limited(
     }
     let f = std::fs::File::open(path).map_err(|e| format!("cannot read {what}: {e}"))?;
     let mut out = Vec::with_capacity(meta.len() as usize);
-    f.take(limit + 1)
+    f.take(limit.saturating_add(1))
         .read_to_end(&mut out)
         .map_err(|e| format!("cannot read {what}: {e}"))?;
     if out.len() as u64 > limit {
@@ -152,6 +152,7 @@ pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Sc
         file_objects,
         geometry,
         specular_targets: parts.specular_targets,
+        planted: Default::default(),
     };
     let diag = cx.scene_size(&scene, top)?;
     let photons = cx.photons(top.get("photons"), diag)?;
@@ -1110,7 +1111,7 @@ impl Ctx<'_> {
                     self.err(
                         p,
                         format!(
-                            "unknown method {}; expected jensen, seed, pathtrace or sppm",
+                            "unknown method {}; expected jensen, seed, seed-as-written, pathtrace or sppm",
                             quoted(s)
                         ),
                     )
