@@ -432,16 +432,22 @@ pub struct SceneArgs {
     /// Shadow rays per area light where a pilot of 4 finds a penumbra (0, or not above --shadow-rays: no pilot) [scene: render.penumbra_rays, default 64].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=4096))]
     pub penumbra_rays: Option<u32>,
+    /// Samples of a pixel whose probe rays (centre and corners) meet more than one surface or normal: adaptive supersampling of geometric edges, jensen only (0, or not above --spp: off) [scene: render.edge_samples, default 16].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(0..=4096))]
+    pub edge_samples: Option<u32>,
     /// sppm: iterations, each an eye pass and a photon pass [default 64].
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub iterations: Option<u32>,
     /// sppm: photons emitted per iteration, M [default 100000].
     #[arg(long, value_name = "M", value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     pub photons_per_iteration: Option<u64>,
-    /// sppm: fraction α of each iteration's photons kept, in (0, 1) [default 2/3]. The
-    /// initial radius is --radius.
+    /// sppm: fraction α of each iteration's photons kept, in (0, 1) [default 2/3].
     #[arg(long, value_name = "A", value_parser = alpha)]
     pub alpha: Option<f32>,
+    /// sppm: initial radius R0, in scene units [default: the median distance to the
+    /// 32nd nearest photon of the first photon pass].
+    #[arg(long, value_name = "R", value_parser = positive_f32)]
+    pub sppm_radius: Option<f32>,
     /// sppm: where direct light comes from [default shadow].
     #[arg(long, value_enum, value_name = "FROM")]
     pub sppm_direct: Option<SppmDirectArg>,
@@ -549,6 +555,9 @@ impl SceneArgs {
         if let Some(v) = self.alpha {
             q.alpha = v;
         }
+        if let Some(v) = self.sppm_radius {
+            q.initial_radius = Some(v);
+        }
         if let Some(v) = self.sppm_direct {
             q.direct = match v {
                 SppmDirectArg::Shadow => SppmDirect::ShadowRays,
@@ -575,6 +584,9 @@ impl SceneArgs {
         }
         if let Some(v) = self.penumbra_rays {
             r.penumbra_rays = v;
+        }
+        if let Some(v) = self.edge_samples {
+            r.edge_samples = v;
         }
     }
 
@@ -635,12 +647,14 @@ impl SceneArgs {
         push("max-depth", self.max_depth.map(|v| v.to_string()));
         push("shadow-rays", self.shadow_rays.map(|v| v.to_string()));
         push("penumbra-rays", self.penumbra_rays.map(|v| v.to_string()));
+        push("edge-samples", self.edge_samples.map(|v| v.to_string()));
         push("iterations", self.iterations.map(|v| v.to_string()));
         push(
             "photons-per-iteration",
             self.photons_per_iteration.map(|v| v.to_string()),
         );
         push("alpha", self.alpha.map(|v| v.to_string()));
+        push("sppm-radius", self.sppm_radius.map(|v| v.to_string()));
         push(
             "sppm-direct",
             self.sppm_direct

@@ -162,6 +162,10 @@ pub struct RenderSettings {
     pub height: u32,
     /// Camera samples per pixel.
     pub spp: u32,
+    /// Samples of a pixel whose probe rays meet more than one surface (adaptive
+    /// supersampling of geometric edges, jensen only; src/render/edges.rs); not above
+    /// `spp`: off.
+    pub edge_samples: u32,
 }
 
 /// Where stochastic progressive photon mapping takes direct light from.
@@ -185,6 +189,9 @@ pub struct SppmSettings {
     pub alpha: f32,
     /// Where direct light comes from.
     pub direct: SppmDirect,
+    /// Initial radius R_0 (`--sppm-radius`); `None`: chosen from the first photon
+    /// pass's density (`sppm::initial_radius`).
+    pub initial_radius: Option<f32>,
 }
 
 impl Default for SppmSettings {
@@ -194,6 +201,7 @@ impl Default for SppmSettings {
             photons_per_iteration: 100_000,
             alpha: 2.0 / 3.0,
             direct: SppmDirect::ShadowRays,
+            initial_radius: None,
         }
     }
 }

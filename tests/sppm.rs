@@ -60,6 +60,7 @@ fn run_with(scene: &Scene, settings: &Settings, reference: &Frame) -> SppmRun {
             snapshot_every: Some(settings.sppm.iterations),
             watch: None,
             reference: Some(reference),
+            on_iteration: None,
         },
         &Silent,
     )
@@ -130,6 +131,7 @@ fn sppm_point_light_over_plane_converges_to_the_analytic_radiance() {
     settings.sppm.direct = SppmDirect::Photons;
     settings.sppm.iterations = 64;
     settings.sppm.photons_per_iteration = 100_000;
+    settings.sppm.initial_radius = Some(settings.photons.max_radius);
     let reference = plane_image(&scene, &settings);
     let run = run_with(&scene, &settings, &reference);
     let at = [4, 16, 64];
@@ -150,6 +152,7 @@ fn sppm_closed_sphere_converges_to_the_white_furnace_answer() {
     let (scene, mut settings) = scene_from("sphere.json", SPHERE);
     settings.sppm.iterations = 64;
     settings.sppm.photons_per_iteration = 50_000;
+    settings.sppm.initial_radius = Some(settings.photons.max_radius);
     // Inside a closed diffuse sphere with a point light at its centre the radiance is
     // the same everywhere: direct ρ/π · P/(4π r²) plus indirect ρ² P/(4π² r² (1 − ρ)),
     // in all ρ P / (4π² r² (1 − ρ)). A search ball of radius R about a point of the
@@ -342,4 +345,150 @@ fn sppm_and_glossy_bad_input_is_one_clear_message() {
     assert!(!dump.join("sppm.json").exists());
     assert!(!out.exists());
     photonscope::load_scene(&crate::common::repo().join("scenes/glossy.json")).unwrap();
+}
+
+/// A floor (y = 0, x > 0) meeting a black wall (x = 0), lit by a point light over the
+/// floor: the wall reflects nothing and casts no shadow on the floor (light and floor
+/// both lie at x > 0), so the floor's radiance is the plane's analytic answer, but
+/// every disc within R of the wall reaches over the edge where no floor photon can be.
+const WALL: &str = r#"{
+  "camera": {"eye": [1, 4, 0], "look_at": [1, 0, 0], "up": [0, 0, 1], "fov_deg": 30, "width": 32, "height": 32},
+  "lights": [{"type": "point", "position": [1, 1, 0], "power": [1000, 1000, 1000]}],
+  "materials": {"grey": {"type": "diffuse", "albedo": [0.5, 0.5, 0.5]},
+                "black": {"type": "diffuse", "albedo": [0, 0, 0]}},
+  "objects": [{"type": "quad", "vertices": [[0, 0, -10], [10, 0, -10], [10, 0, 10], [0, 0, 10]], "material": "grey"},
+              {"type": "quad", "vertices": [[0, 0, -10], [0, 0, 10], [0, 10, 10], [0, 10, -10]], "material": "black"}],
+  "photons": {"max_radius": 0.4, "seed": 5}
+}"#;
+
+/// ρ/π · P/(4π) · cos θ / d² for the wall scene's light at (1, 1, 0).
+fn wall_radiance(x: Vec3) -> f32 {
+    plane_radiance(x - Vec3::new(1.0, 0.0, 0.0))
+}
+
+/// The wall scene's analytic image (8 × 8 points per pixel, black where the ray misses
+/// the floor) and, per pixel, the distance from its centre's floor point to the wall.
+fn wall_image(scene: &Scene, settings: &Settings) -> (Frame, Vec<f32>) {
+    let (w, h) = (settings.render.width, settings.render.height);
+    let mut f = Frame::new(w, h);
+    let mut dist = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let floor = |u: f32, v: f32| {
+                let ray = scene.camera.ray(x as f32 + u, y as f32 + v, w, h);
+                let p = ray.o + ray.d * (-ray.o.y / ray.d.y);
+                (p.x > 0.0).then_some(p)
+            };
+            let mut sum = 0.0;
+            for j in 0..8 {
+                for i in 0..8 {
+                    if let Some(p) = floor((i as f32 + 0.5) / 8.0, (j as f32 + 0.5) / 8.0) {
+                        sum += wall_radiance(p);
+                    }
+                }
+            }
+            f.pixels[(y * w + x) as usize] = Vec3::splat(sum / 64.0);
+            dist.push(floor(0.5, 0.5).map_or(-1.0, |p| p.x));
+        }
+    }
+    (f, dist)
+}
+
+#[test]
+fn sppm_edge_bias_vanishes_as_the_radius_shrinks() {
+    // Along an inside edge SPPM's disc reaches over onto the wall, whose photons the
+    // normal test refuses. Dividing by the whole π R² reads low by the missing part of
+    // the disc, half at the edge itself, whatever R: the strip along the wall would stay
+    // dark by a fixed fraction as R shrinks. With the coverage correction the estimate
+    // is the mean radiance over the part of the disc on the floor, whose centre lies up
+    // to 4R/(3π) from the visible point, on the side away from the wall: a first-order
+    // blur that shrinks with R. So the strip must not come out dark beyond its noise
+    // (and half a percent for the quantised coverage, 32 probes, which averages out
+    // over the jittered visible points), nor brighter than that plus the first-order
+    // blur; and its error must shrink with R0 (at least halve from R0 = 0.4 to 0.1:
+    // first order predicts a quarter).
+    let (scene, mut settings) = scene_from("wall.json", WALL);
+    settings.sppm.direct = SppmDirect::Photons;
+    settings.sppm.iterations = 64;
+    settings.sppm.photons_per_iteration = 100_000;
+    let (reference, dist) = wall_image(&scene, &settings);
+    // Pixels whose centre sees the floor within 0.2 of the wall (three pixels). Those
+    // that straddle the edge see the black wall beyond it, in the reference as in the
+    // render.
+    let strip: Vec<usize> = (0..dist.len())
+        .filter(|&i| dist[i] > 0.0 && dist[i] < 0.2)
+        .collect();
+    assert!(strip.len() >= 64, "strip of {} pixels", strip.len());
+    let mut at_end = Vec::new();
+    for r0 in [0.4f32, 0.1] {
+        settings.sppm.initial_radius = Some(r0);
+        let run = render_sppm(
+            &scene,
+            &settings,
+            &SppmOptions {
+                snapshot_every: Some(16),
+                watch: None,
+                reference: Some(&reference),
+                on_iteration: None,
+            },
+            &Silent,
+        );
+        for snap in &run.snapshots {
+            let (mut a, mut b, mut var) = (0.0f64, 0.0f64, 0.0f64);
+            for &i in &strip {
+                let (img, want) = (snap.frame.pixels[i].x as f64, reference.pixels[i].x as f64);
+                a += img;
+                b += want;
+                // Relative noise of a density estimate from N photons: 1/√N.
+                var += want * want / (snap.n[i] as f64).max(1.0);
+            }
+            // Neighbouring pixels share photons: the sum's noise counted twice over.
+            let sigma = 2.0 * var.sqrt() / b;
+            let bias = a / b - 1.0;
+            eprintln!(
+                "wall, R0 {r0}: iteration {:>2}: strip of {} pixels {:+.2}% (noise ±{:.2}%), mean R {:.3}",
+                snap.iteration,
+                strip.len(),
+                100.0 * bias,
+                100.0 * sigma,
+                run.stats[snap.iteration as usize - 1].mean_radius
+            );
+            if snap.iteration == settings.sppm.iterations {
+                let mean_r = run.stats[snap.iteration as usize - 1].mean_radius;
+                at_end.push((r0, bias, sigma, mean_r));
+            }
+        }
+    }
+    // The first-order blur's bound: the centroid's offset 4R/(3π) (a half disc, at
+    // the edge itself) times the largest relative gradient of the radiance along the
+    // strip.
+    let gradient = strip
+        .iter()
+        .map(|&i| {
+            let x = Vec3::new(dist[i], 0.0, 0.0);
+            let (h, l) = (1e-3, wall_radiance(x));
+            let d = (wall_radiance(x + Vec3::X * h) - wall_radiance(x - Vec3::X * h)) / (2.0 * h);
+            (d / l).abs() as f64
+        })
+        .fold(0.0, f64::max);
+    for &(r0, bias, sigma, mean_r) in &at_end {
+        let blur = 4.0 / (3.0 * std::f64::consts::PI) * mean_r * gradient;
+        eprintln!("wall, R0 {r0}: first-order blur bound {:.2}%", 100.0 * blur);
+        // Without the correction the strip would be dark by the missing share of its
+        // discs (a fifth or more): below the lower bound.
+        assert!(
+            bias > -(3.0 * sigma + 0.005) && bias < 3.0 * sigma + 0.005 + blur,
+            "R0 {r0}: the strip along the wall is {:+.2}% off (noise {:.2}%, blur bound {:.2}%)",
+            100.0 * bias,
+            100.0 * sigma,
+            100.0 * blur
+        );
+    }
+    let ((_, large, sigma_large, _), (_, small, sigma_small, _)) = (at_end[0], at_end[1]);
+    assert!(
+        small.abs() < 0.5 * large.abs() + 3.0 * (sigma_small + sigma_large),
+        "the strip's error did not shrink with R: {:+.2}% at R0 0.4, {:+.2}% at R0 0.1",
+        100.0 * large,
+        100.0 * small
+    );
 }

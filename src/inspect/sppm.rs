@@ -106,7 +106,7 @@ fn stats_json(s: &IterationStats) -> Value {
     v
 }
 
-fn settings_json(settings: &Settings) -> Value {
+fn settings_json(settings: &Settings, initial_radius: f32) -> Value {
     let q = &settings.sppm;
     obj([
         ("iterations", Value::from(q.iterations)),
@@ -115,7 +115,7 @@ fn settings_json(settings: &Settings) -> Value {
             Value::from(q.photons_per_iteration),
         ),
         ("alpha", num(q.alpha as f64)),
-        ("initial_radius", num(settings.photons.max_radius as f64)),
+        ("initial_radius", num(initial_radius as f64)),
         (
             "direct",
             Value::from(match q.direct {
@@ -130,7 +130,7 @@ fn settings_json(settings: &Settings) -> Value {
 pub fn run_json(run: &SppmRun, settings: &Settings, reference: Option<&Path>) -> String {
     let mut v = obj([
         ("schema_version", Value::from(1)),
-        ("sppm", settings_json(settings)),
+        ("sppm", settings_json(settings, run.initial_radius)),
         (
             "reference",
             reference.map_or(Value::Null, |p| Value::from(p.display().to_string())),
@@ -138,7 +138,7 @@ pub fn run_json(run: &SppmRun, settings: &Settings, reference: Option<&Path>) ->
         (
             "error_definition",
             Value::from(
-                "change: RMS over pixels and channels of (image_i - image_(i-1)) / RMS of image_i; error: RMS of (image_i - reference) / RMS of reference",
+                "change: RMS over pixels and channels of (image_i - image_(i-1)) / RMS of image_i; error: RMS of (image_i - reference) / RMS of reference over the pixels whose centre ray sees no light and that lie more than 2 pixels from one that does (lights masked)",
             ),
         ),
         (
@@ -349,7 +349,7 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
     d = d
         .entry("slope −1/3, the rate Hachisuka and Jensen give for α = 2/3", Color::rgb(200, 200, 200), Mark::Line)
         .note("Left: against iterations. Right: against seconds of rendering. Both axes are logarithmic.")
-        .note("Error: RMS over pixels and channels of (image − reference) / RMS of the reference. Change: the same between successive iterations.");
+        .note("Error: RMS over pixels and channels of (image − reference) / RMS of the reference, lights masked (pixels that see a light, and 2 pixels around them). Change: the same between successive iterations, over every pixel.");
     Figure::new(d, &c)
 }
 
@@ -382,7 +382,11 @@ fn series_of(run: &SppmRun) -> Vec<Series<'static>> {
     };
     let e = pts(&|s| s.error);
     if !e.is_empty() {
-        v.push((e, ERROR_COL, "relative RMS error against the reference"));
+        v.push((
+            e,
+            ERROR_COL,
+            "relative RMS error against the reference, lights masked",
+        ));
     }
     // The first iteration's change is from a black image: not a change.
     let ch = pts(&|s| (s.iteration > 1).then_some(s.change));
@@ -548,6 +552,7 @@ pub fn dump_files(
         snapshot_every: Some(every.max(1)),
         watch: None,
         reference: reference.map(|r| r.1),
+        on_iteration: None,
     };
     let run = render_sppm(scene, settings, &opts, progress);
     let name = scene
@@ -591,7 +596,7 @@ pub fn dump_files(
         ("schema_version", Value::from(1)),
         ("scene", Value::from(scene.path.display().to_string())),
         ("settings", super::dump::settings_json(settings)),
-        ("sppm", settings_json(settings)),
+        ("sppm", settings_json(settings, run.initial_radius)),
         ("dump_every", Value::from(every.max(1))),
         ("files", Value::Array(list)),
     ]);

@@ -288,6 +288,17 @@ pub enum Event {
         /// Path throughput after the bounce.
         beta: Rgb,
     },
+    /// Sample `sample` of `samples` spread over the pixel in strata, taken because the
+    /// pixel's probe rays met `surfaces` different surfaces or normals (adaptive
+    /// supersampling of edges, src/render/edges.rs); recorded after its camera ray.
+    EdgeSample {
+        /// Sample number.
+        sample: u32,
+        /// Samples of the pixel.
+        samples: u32,
+        /// Distinct surfaces among the probes.
+        surfaces: u32,
+    },
     /// The radiance of one camera sample.
     Sample {
         /// Sample number.
@@ -390,6 +401,7 @@ impl Event {
             Event::CacheRecordMade { .. } => "cache_record_made",
             Event::Diffuse { .. } => "diffuse",
             Event::PathBounce { .. } => "path_bounce",
+            Event::EdgeSample { .. } => "edge_sample",
             Event::Sample { .. } => "sample",
             Event::PhotonEmitted { .. } => "photon_emitted",
             Event::PhotonHit { .. } => "photon_hit",

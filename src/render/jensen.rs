@@ -242,6 +242,19 @@ fn shade_diffuse<R: Recorder>(
                 };
                 match cached {
                     Some(e) => material.diffuse_albedo() * std::f32::consts::FRAC_1_PI * e,
+                    // An edge pixel's sub-sample looks up, it does not gather
+                    // (src/render/edges.rs): out of the cache's reach, the global map.
+                    None if scratch.lookup_only() && ctx.cache.is_some() => estimate(
+                        &maps.global.map,
+                        MapKind::Global,
+                        x,
+                        n,
+                        wo,
+                        material,
+                        &ctx.global,
+                        scratch,
+                        rec,
+                    ),
                     None => final_gather(ctx, x, nn, wo, material, s, scratch, rec),
                 }
             } else {

@@ -7,6 +7,8 @@
 
 pub mod cache;
 mod direct;
+pub mod edges;
+mod error;
 mod film;
 mod jensen;
 mod pathtrace;
@@ -14,6 +16,7 @@ pub mod sppm;
 
 pub use cache::IrradianceCache;
 pub use direct::{direct_light, strata, ShadowRays, PILOT_SHADOW_RAYS};
+pub use error::{light_mask, masked_relative_rms, LIGHT_MARGIN};
 pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
 pub use jensen::{gather_ray, GatherHit};
 
@@ -95,6 +98,8 @@ impl<'a> Context<'a> {
 pub struct Scratch {
     /// Candidate heap of the nearest-photon searches.
     pub heap: NearestHeap,
+    /// Set while an edge pixel's sub-samples are shaded ([`edges`]).
+    lookup_only: bool,
 }
 
 /// The radiance of sample `sample` of pixel (`x`, `y`).
@@ -103,6 +108,21 @@ pub fn render_sample<R: Recorder>(
     x: u32,
     y: u32,
     sample: u32,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    render_sample_in(ctx, x, y, sample, None, scratch, rec)
+}
+
+/// Sample `sample` of pixel (`x`, `y`); with `edge` = Some((n, surfaces)) it is one of
+/// the n sub-samples of an edge pixel whose probes met `surfaces` surfaces, placed in
+/// its stratum ([`edges::stratum`]).
+fn render_sample_in<R: Recorder>(
+    ctx: &Context,
+    x: u32,
+    y: u32,
+    sample: u32,
+    edge: Option<(u32, u32)>,
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
@@ -119,14 +139,29 @@ pub fn render_sample<R: Recorder>(
         pixel,
         sample as u64,
     );
-    // One sample goes through the pixel centre; more are jittered over the pixel.
-    let (jx, jy) = if r.spp == 1 { (0.5, 0.5) } else { s.next_2d() };
+    // One sample goes through the pixel centre; more are jittered over the pixel, and
+    // an edge pixel's sub-samples each within its stratum.
+    let (jx, jy) = match edge {
+        Some((n, _)) => {
+            let (u, v) = s.next_2d();
+            edges::stratum(sample, n, u, v)
+        }
+        None if r.spp == 1 => (0.5, 0.5),
+        None => s.next_2d(),
+    };
     let ray = ctx
         .scene
         .camera
         .ray(x as f32 + jx, y as f32 + jy, r.width, r.height);
     if R::ENABLED {
         rec.record(Event::CameraRay { x, y, sample, ray });
+        if let Some((samples, surfaces)) = edge {
+            rec.record(Event::EdgeSample {
+                sample,
+                samples,
+                surfaces,
+            });
+        }
     }
     let l = match r.method {
         Method::Jensen | Method::Seed => jensen::eye_radiance(ctx, &ray, 0, &mut s, scratch, rec),
@@ -145,7 +180,8 @@ pub fn render_sample<R: Recorder>(
 
 /// The radiance of pixel (`x`, `y`): the mean of its samples, as written to a float
 /// image. Samples that are not finite or negative are counted in `anomalies` and
-/// count as black.
+/// count as black. A jensen pixel whose probe rays find a geometric edge takes
+/// `edge_samples` stratified sub-samples instead of `spp` samples ([`edges`]).
 pub fn render_pixel<R: Recorder>(
     ctx: &Context,
     x: u32,
@@ -154,16 +190,19 @@ pub fn render_pixel<R: Recorder>(
     anomalies: &mut PixelAnomalies,
     rec: &mut R,
 ) -> Rgb {
-    let spp = ctx.settings.render.spp;
+    let edge = edges::edge_surfaces(ctx, x, y).map(|s| (ctx.settings.render.edge_samples, s));
+    let spp = edge.map_or(ctx.settings.render.spp, |e| e.0);
+    scratch.lookup_only = edge.is_some();
     let mut sum = Rgb::ZERO;
     for k in 0..spp {
-        let l = render_sample(ctx, x, y, k, scratch, rec);
+        let l = render_sample_in(ctx, x, y, k, edge, scratch, rec);
         if l.is_finite() && l.min_element() >= 0.0 {
             sum += l;
         } else {
             anomalies.note(x, y, k);
         }
     }
+    scratch.lookup_only = false;
     sum / spp as f32
 }
 

@@ -1078,6 +1078,7 @@ impl Ctx<'_> {
                     "max_depth",
                     "shadow_rays",
                     "penumbra_rays",
+                    "edge_samples",
                 ],
             )?,
             None => &empty,
@@ -1099,6 +1100,8 @@ impl Ctx<'_> {
             max_depth: self.opt(m, p, "max_depth", 16, |v, p| self.uint(v, p, 1, 1000))? as u32,
             shadow_rays: self.opt(m, p, "shadow_rays", 16, |v, p| self.uint(v, p, 1, 4096))? as u32,
             penumbra_rays: self.opt(m, p, "penumbra_rays", 64, |v, p| self.uint(v, p, 0, 4096))?
+                as u32,
+            edge_samples: self.opt(m, p, "edge_samples", 16, |v, p| self.uint(v, p, 0, 4096))?
                 as u32,
             width,
             height,

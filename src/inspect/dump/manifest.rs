@@ -46,6 +46,7 @@ pub fn settings_json(s: &Settings) -> Value {
                 ("max_depth", Value::from(r.max_depth)),
                 ("shadow_rays", Value::from(r.shadow_rays)),
                 ("penumbra_rays", Value::from(r.penumbra_rays)),
+                ("edge_samples", Value::from(r.edge_samples)),
             ]),
         ),
     ])

@@ -30,10 +30,13 @@ pub use pixel::{IterationGather, SppmPixel};
 pub use visible::{trace_visible, VisiblePoint};
 
 use crate::material::Rgb;
-use crate::photon::{trace_pass, MapKind, TracedPhoton, NORMAL_COS_MIN};
+use crate::photon::{
+    disc_coverage, trace_pass, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonMap, Reject,
+    TracedPhoton, NORMAL_COS_MIN,
+};
 use crate::progress::Progress;
 use crate::record::NoRecord;
-use crate::render::Frame;
+use crate::render::{light_mask, masked_relative_rms, Frame, LIGHT_MARGIN};
 use crate::rng::{sub_seed, Stream};
 use crate::scene::Scene;
 use crate::settings::{Settings, SppmDirect};
@@ -42,7 +45,7 @@ use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 /// What a caller wants kept besides the image.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Default)]
 pub struct SppmOptions<'a> {
     /// Keep the radius, N and τ maps after every K-th iteration (and the last).
     pub snapshot_every: Option<u32>,
@@ -50,6 +53,20 @@ pub struct SppmOptions<'a> {
     pub watch: Option<(u32, u32)>,
     /// Measure every iteration's image against this one (same size).
     pub reference: Option<&'a Frame>,
+    /// Called after every iteration with the iterations done and the image so far
+    /// (examples/sppm_time.rs measures its error against CPU time this way).
+    pub on_iteration: Option<&'a (dyn Fn(u32, &Frame) + Sync)>,
+}
+
+impl std::fmt::Debug for SppmOptions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SppmOptions")
+            .field("snapshot_every", &self.snapshot_every)
+            .field("watch", &self.watch)
+            .field("reference", &self.reference.is_some())
+            .field("on_iteration", &self.on_iteration.is_some())
+            .finish()
+    }
 }
 
 /// One iteration's figures, for the convergence plot.
@@ -71,7 +88,8 @@ pub struct IterationStats {
     pub mean_n: f64,
     /// RMS change of the image since the previous iteration, relative to its RMS.
     pub change: f64,
-    /// RMS difference from the reference, relative to the reference's RMS.
+    /// RMS difference from the reference, relative to the reference's RMS, with the
+    /// pixels that see a light masked ([`masked_relative_rms`], [`light_mask`]).
     pub error: Option<f64>,
 }
 
@@ -120,6 +138,8 @@ pub struct SppmRun {
     pub history: Vec<PixelStep>,
     /// Time in the eye passes, photon passes and gathers.
     pub times: [Duration; 3],
+    /// The initial radius R_0 the pixels started from ([`initial_radius`]).
+    pub initial_radius: f32,
 }
 
 /// Iteration `i`'s photons, first hits dropped when direct light comes from shadow rays.
@@ -138,9 +158,93 @@ pub fn iteration_photons(scene: &Scene, settings: &Settings, i: u32) -> Vec<Trac
     pass.photons
 }
 
-/// M_i and Φ_i = β Σ f_r(ω_p, ω_o) Φ_p over the photons within `r` of `vp` that arrive
-/// from its side and lie on a surface facing the same way (the radiance estimate's
-/// tests, [`NORMAL_COS_MIN`]), with the BRDF evaluated for each photon's direction.
+/// Neighbours whose distance sets the default initial radius ([`initial_radius`]).
+pub const INITIAL_NEIGHBOURS: usize = 32;
+
+/// Photons of the first pass at which [`initial_radius`] measures the distance.
+const INITIAL_SAMPLES: usize = 2048;
+
+/// The initial radius R_0: `settings.sppm.initial_radius` when given, else the median,
+/// over up to 2,048 photons of iteration 0's pass (every k-th in emission order, those
+/// the pixels gather: first hits dropped when direct light comes from shadow rays), of
+/// the distance to the [`INITIAL_NEIGHBOURS`]-th nearest other photon of that pass on a
+/// surface facing the same way. The first iteration's discs then hold about that many
+/// photons where a typical photon lands; darker places start with fewer and shrink more
+/// slowly (N grows by α M). It follows the photon count (R_0 ∝ 1/√M) and the scene's
+/// size and lighting, where a fixed R_0 fits one scene at one M. Falls back to the
+/// global map's `max_radius` when the pass stores too few photons to measure.
+///
+/// Departure from Hachisuka and Jensen, who leave R_0 to the user (the 2008 paper
+/// starts from an n-nearest radius per hit point, as here but per pixel); smallppm
+/// takes twice the pixel footprint, pbrt-v3 a fixed radius of 1 scene unit.
+pub fn initial_radius(scene: &Scene, settings: &Settings) -> f32 {
+    if let Some(r) = settings.sppm.initial_radius {
+        return r;
+    }
+    let fallback = settings.photons.max_radius;
+    let photons = iteration_photons(scene, settings, 0);
+    if photons.len() <= INITIAL_NEIGHBOURS {
+        return fallback;
+    }
+    let map = PhotonMap::build(
+        photons
+            .iter()
+            .map(|ph| Photon::new(ph.p, ph.power, ph.wi, ph.n, ph.flags))
+            .collect(),
+    );
+    let stride = photons.len().div_ceil(INITIAL_SAMPLES);
+    let mut heap = NearestHeap::new();
+    let mut d: Vec<f32> = photons
+        .iter()
+        .step_by(stride)
+        .filter_map(|ph| {
+            let accept = |q: &Photon| (q.normal().dot(ph.n) < NORMAL_COS_MIN).then_some(Reject::Normal);
+            // n + 1: the photon finds itself at distance 0.
+            let found = map.locate(
+                ph.p,
+                INITIAL_NEIGHBOURS + 1,
+                f32::INFINITY,
+                accept,
+                &mut heap,
+                &mut NoSearchRecord,
+            );
+            (found.count > INITIAL_NEIGHBOURS)
+                .then(|| heap.as_slice().iter().map(|nb| nb.d2).fold(0.0, f32::max).sqrt())
+        })
+        .collect();
+    if d.is_empty() {
+        return fallback;
+    }
+    d.sort_by(f32::total_cmp);
+    let r = d[d.len() / 2];
+    if r.is_finite() && r > 0.0 {
+        r
+    } else {
+        fallback
+    }
+}
+
+/// M_i and Φ_i = β Σ f_r(ω_p, ω_o) Φ_p / f over the photons within `r` of `vp` that
+/// arrive from its side and lie on a surface facing the same way (the radiance
+/// estimate's tests, [`NORMAL_COS_MIN`]), with the BRDF evaluated for each photon's
+/// direction, and f the part of the disc of radius `r` on the visible point's surface
+/// that photons can reach ([`disc_coverage`]).
+///
+/// Departure from Hachisuka and Jensen: the papers divide every pixel's flux by the
+/// whole π R². Near an inside edge (a wall meeting the floor, a block standing on it)
+/// the disc reaches over the edge, where no photon of this surface can be: photons on
+/// the other face are refused by the normal test, rightly, but the whole area still
+/// divides, and the estimate reads low by the missing fraction (half at the edge, three
+/// quarters in a corner). Measured on the Cornell box at R0 = 40: the image's mean was
+/// 2.2% dark after 16 iterations and the top corners 11–13% dark after 64. Dividing by
+/// f π R² instead is the correction the precomputed irradiance already makes
+/// (src/photon/irradiance.rs, its second departure). Φ_i is divided by f before it
+/// enters τ, so τ_k / (π R_k²) = Σ_i Φ_i / (f_i π R_i²) holds for any f_i: the radiance
+/// is the mean of each iteration's corrected estimate, and f may change from one
+/// iteration to the next (the visible point and R_i do). The radius schedule (N and
+/// M) is the papers'. As R shrinks, f tends to 1 everywhere except on the edge itself,
+/// so the correction, like the bias it removes, vanishes in the limit.
+///
 /// The sum runs in emission order, whatever the grid's cells, so `explain` (which
 /// scans the photons of one pixel) gets the render's bits exactly.
 pub fn gather(
@@ -166,15 +270,21 @@ pub fn gather(
         Some(g) => g.for_each_near(vp.p, r, &mut test),
         None => (0..photons.len() as u32).for_each(&mut test),
     }
+    if found.is_empty() {
+        // Nothing to divide: the update skips this iteration (pixel.rs).
+        return IterationGather::default();
+    }
     found.sort_unstable();
     let mut phi = DVec3::ZERO;
     for &i in &found {
         let ph = &photons[i as usize];
         phi += (material.brdf(ph.wi, vp.wo, vp.n) * ph.power).as_dvec3();
     }
+    let coverage = disc_coverage(&scene.geometry, vp.p, vp.n, r);
     IterationGather {
         m: found.len() as u32,
-        phi: phi * vp.beta.as_dvec3(),
+        phi: phi * vp.beta.as_dvec3() / coverage as f64,
+        coverage,
     }
 }
 
@@ -183,7 +293,7 @@ pub fn gather(
 /// full render's, since a pixel's statistics depend on nothing else.
 pub fn watch_pixel(scene: &Scene, settings: &Settings, x: u32, y: u32) -> Vec<PixelStep> {
     let alpha = settings.sppm.alpha as f64;
-    let mut px = SppmPixel::new(settings.photons.max_radius);
+    let mut px = SppmPixel::new(initial_radius(scene, settings));
     let mut steps = Vec::new();
     for i in 0..settings.sppm.iterations {
         let (l, vp) = trace_visible(scene, settings, x, y, i, &mut NoRecord);
@@ -227,8 +337,9 @@ pub fn relative_rms(a: &Frame, b: &Frame) -> f64 {
     }
 }
 
-/// Renders `scene` by SPPM with `settings.sppm`, its initial radius being the global
-/// map's maximum radius (`photons.max_radius`, `--radius`).
+/// Renders `scene` by SPPM with `settings.sppm`, from the initial radius
+/// [`initial_radius`]. Stops early, after a whole iteration, when `progress` reports
+/// itself cancelled (a caller's time budget).
 pub fn render_sppm(
     scene: &Scene,
     settings: &Settings,
@@ -238,18 +349,28 @@ pub fn render_sppm(
     let (w, h) = (settings.render.width, settings.render.height);
     let sp = &settings.sppm;
     let alpha = sp.alpha as f64;
-    let mut pixels = vec![SppmPixel::new(settings.photons.max_radius); (w * h) as usize];
+    let r0 = initial_radius(scene, settings);
+    let mut pixels = vec![SppmPixel::new(r0); (w * h) as usize];
     let mut run = SppmRun {
         frame: Frame::new(w, h),
         stats: Vec::new(),
         snapshots: Vec::new(),
         history: Vec::new(),
         times: [Duration::ZERO; 3],
+        initial_radius: r0,
     };
     let mut prev = Frame::new(w, h);
+    // The error leaves out the pixels that see a light (src/render/error.rs).
+    let mask = match opts.reference {
+        Some(_) => light_mask(scene, w, h, LIGHT_MARGIN),
+        None => Vec::new(),
+    };
     let t0 = Instant::now();
     progress.begin("sppm iterations", sp.iterations as u64);
     for i in 0..sp.iterations {
+        if i > 0 && progress.cancelled() {
+            break;
+        }
         // 1. Eye pass: this iteration's visible points.
         let t = Instant::now();
         let eye: Vec<(Rgb, Option<VisiblePoint>)> = (0..w * h)
@@ -316,7 +437,7 @@ pub fn render_sppm(
                 / gathered.len().max(1) as f64,
             mean_n: pixels.iter().map(|p| p.n).sum::<f64>() / pixels.len().max(1) as f64,
             change: relative_rms(&prev, &frame),
-            error: opts.reference.map(|r| relative_rms(&frame, r)),
+            error: opts.reference.map(|r| masked_relative_rms(&frame, r, &mask)),
         });
         let snap = opts
             .snapshot_every
@@ -329,6 +450,9 @@ pub fn render_sppm(
                 tau: pixels.iter().map(|p| p.tau.as_vec3()).collect(),
                 frame: frame.clone(),
             });
+        }
+        if let Some(f) = opts.on_iteration {
+            f(k, &frame);
         }
         prev = frame;
         progress.advance(1);

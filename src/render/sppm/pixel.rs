@@ -39,8 +39,12 @@ pub struct SppmPixel {
 pub struct IterationGather {
     /// M_i, photons found within R_i.
     pub m: u32,
-    /// Φ_i = β Σ f_r Φ_p over those photons.
+    /// Φ_i = β Σ f_r Φ_p over those photons, divided by `coverage`.
     pub phi: DVec3,
+    /// The fraction of the disc of radius R_i that lies on the visible point's surface
+    /// where photons can land (1 away from edges; see `sppm::gather`); 0 when
+    /// nothing was gathered.
+    pub coverage: f32,
 }
 
 impl SppmPixel {
@@ -105,6 +109,7 @@ mod tests {
                 &IterationGather {
                     m,
                     phi: DVec3::splat(m as f64 * phi),
+                    coverage: 1.0,
                 },
                 alpha,
             );
@@ -123,6 +128,7 @@ mod tests {
             &IterationGather {
                 m: 30,
                 phi: DVec3::splat(3.0),
+                coverage: 1.0,
             },
             0.5,
         );
