@@ -316,6 +316,12 @@ fn main() {
         s.sppm.alpha = a as f32;
     }
     s.sppm.initial_radius = num("--radius").map(|v| v as f32);
+    if let Some(v) = num("--shadow-rays") {
+        s.render.shadow_rays = v as u32;
+    }
+    if let Some(v) = num("--penumbra-rays") {
+        s.render.penumbra_rays = v as u32;
+    }
     let budget = Budget {
         start: cpu_seconds(),
         budget: num("--budget").unwrap_or(100.0),
@@ -351,6 +357,12 @@ fn main() {
         s.sppm.alpha,
         run.stats.len(),
         rows.last().map_or(0.0, |r| r.1)
+    );
+    println!(
+        "  wall time in eye passes {:.1} s, photon passes {:.1} s, gathers {:.1} s",
+        run.times[0].as_secs_f64(),
+        run.times[1].as_secs_f64(),
+        run.times[2].as_secs_f64()
     );
     for (k, t, e) in &rows {
         if k.is_power_of_two() || *k as usize == rows.len() {

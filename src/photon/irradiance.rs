@@ -73,25 +73,10 @@ pub const COVERAGE_MIN: f32 = 0.25;
 /// fold between their two triangles hid probes from the centre (measured: the red wall
 /// came out 1.8% too bright on average).
 pub fn disc_coverage(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> f32 {
-    let frame = Frame::from_normal(n);
-    let lift = 0.1 * r;
-    let from = x + n * lift;
-    let covered = |rho: f32, phi: f32| {
-        let q = from + frame.to_world(Vec3::new(rho * phi.cos(), rho * phi.sin(), 0.0));
-        let along = q - from;
-        let dist = along.length();
-        if dist > 0.0 && geometry.occluded(&Ray::new(from, along / dist), dist) {
-            return false;
-        }
-        let below = geometry.intersect(&Ray::new(q, -n), lift + 0.5 * r);
-        below.is_some_and(|h| h.ng.dot(n).abs() >= NORMAL_COS_MIN)
-    };
-    // Most discs lie wholly on their surface, and an edge that cuts a disc crosses its
-    // rim: when RIM_PROBES points on the rim are all covered, the disc is taken as whole.
-    let tau = std::f32::consts::TAU;
-    if (0..RIM_PROBES).all(|i| covered(r, tau * i as f32 / RIM_PROBES as f32)) {
+    if disc_is_whole(geometry, x, n, r) {
         return 1.0;
     }
+    let covered = probe(geometry, x, n, r);
     let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
     let inside = (0..COVERAGE_PROBES)
         .filter(|&i| {
@@ -100,6 +85,34 @@ pub fn disc_coverage(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> f32 {
         })
         .count();
     (inside as f32 / COVERAGE_PROBES as f32).max(COVERAGE_MIN)
+}
+
+/// Whether [`disc_coverage`] takes the disc as whole: its [`RIM_PROBES`] points on the
+/// rim are all covered.
+pub fn disc_is_whole(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> bool {
+    let covered = probe(geometry, x, n, r);
+    // Most discs lie wholly on their surface, and an edge that cuts a disc crosses its
+    // rim: when RIM_PROBES points on the rim are all covered, the disc is taken as whole.
+    let tau = std::f32::consts::TAU;
+    (0..RIM_PROBES).all(|i| covered(r, tau * i as f32 / RIM_PROBES as f32))
+}
+
+/// The probe of [`disc_coverage`]: whether the point at distance rho and angle phi in
+/// the disc's tangent frame is covered.
+fn probe(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> impl Fn(f32, f32) -> bool + '_ {
+    let frame = Frame::from_normal(n);
+    let lift = 0.1 * r;
+    let from = x + n * lift;
+    move |rho: f32, phi: f32| {
+        let q = from + frame.to_world(Vec3::new(rho * phi.cos(), rho * phi.sin(), 0.0));
+        let along = q - from;
+        let dist = along.length();
+        if dist > 0.0 && geometry.occluded(&Ray::new(from, along / dist), dist) {
+            return false;
+        }
+        let below = geometry.intersect(&Ray::new(q, -n), lift + 0.5 * r);
+        below.is_some_and(|h| h.ng.dot(n).abs() >= NORMAL_COS_MIN)
+    }
 }
 
 /// The points where irradiance was precomputed, balanced for nearest-point lookups.

@@ -10,8 +10,9 @@
 //! any thread count without atomics or fixed-point sums. Memory is one iteration's
 //! photons: two `u32` per photon besides the photons themselves. A kd-tree would do
 //! the same searches; the grid is built in O(M) by a counting sort, and with a cell as
-//! large as the largest radius a search reads at most 3 × 3 × 3 cells, a box of
-//! (3R)³ (cells of 2R would read 2 × 2 × 2 cells but a box of (4R)³).
+//! large as the radius a search reads at most 3 × 3 × 3 cells, a box of (3R)³ (cells
+//! of 2R would read 2 × 2 × 2 cells but a box of (4R)³). The cells are as large as
+//! the pixels' median radius; a larger radius reads more cells.
 
 use crate::photon::TracedPhoton;
 use glam::Vec3;
@@ -24,6 +25,10 @@ pub struct PhotonGrid {
     start: Vec<u32>,
     /// Photon indices, bucket by bucket, in emission order within a bucket.
     order: Vec<u32>,
+    /// The photons' positions in the same order, so that a search reads them in a
+    /// row (measured: the search took 29% of an SPPM render when it read each
+    /// photon's position through its index).
+    pos: Vec<Vec3>,
 }
 
 fn cell_of(p: Vec3, cell: f32) -> [i32; 3] {
@@ -60,30 +65,41 @@ impl PhotonGrid {
             order[fill[k] as usize] = i as u32;
             fill[k] += 1;
         }
-        PhotonGrid { cell, start, order }
+        let pos = order.iter().map(|&i| photons[i as usize].p).collect();
+        PhotonGrid {
+            cell,
+            start,
+            order,
+            pos,
+        }
     }
 
-    /// Calls `f` with the index of every photon that may lie within `r` of `x` (each
-    /// once, in a fixed order); the caller tests the distance.
+    /// Calls `f` with the index of every photon that lies closer than `r` to `x` (each
+    /// once, in a fixed order).
     pub fn for_each_near(&self, x: Vec3, r: f32, mut f: impl FnMut(u32)) {
+        let r2 = r * r;
         let buckets = self.start.len() - 1;
         let lo = cell_of(x - Vec3::splat(r), self.cell);
         let hi = cell_of(x + Vec3::splat(r), self.cell);
         // Distinct buckets only: two cells may hash to one bucket.
-        let mut seen: Vec<usize> = Vec::with_capacity(27);
+        let cells = ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1)) as usize;
+        let mut seen: Vec<usize> = Vec::with_capacity(cells);
         for cz in lo[2]..=hi[2] {
             for cy in lo[1]..=hi[1] {
                 for cx in lo[0]..=hi[0] {
                     let b = hash([cx, cy, cz], buckets);
-                    if !seen.contains(&b) {
-                        seen.push(b);
-                    }
+                    seen.push(b);
                 }
             }
         }
+        seen.sort_unstable();
+        seen.dedup();
         for b in seen {
-            for &i in &self.order[self.start[b] as usize..self.start[b + 1] as usize] {
-                f(i);
+            let range = self.start[b] as usize..self.start[b + 1] as usize;
+            for (&i, p) in self.order[range.clone()].iter().zip(&self.pos[range]) {
+                if p.distance_squared(x) < r2 {
+                    f(i);
+                }
             }
         }
     }

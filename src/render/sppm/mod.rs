@@ -31,7 +31,7 @@ pub use visible::{trace_visible, VisiblePoint};
 
 use crate::material::Rgb;
 use crate::photon::{
-    disc_coverage, trace_pass, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonMap, Reject,
+    disc_coverage, disc_is_whole, trace_pass, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonMap, Reject,
     TracedPhoton, NORMAL_COS_MIN,
 };
 use crate::progress::Progress;
@@ -40,7 +40,7 @@ use crate::render::{light_mask, masked_relative_rms, Frame, LIGHT_MARGIN};
 use crate::rng::{sub_seed, Stream};
 use crate::scene::Scene;
 use crate::settings::{Settings, SppmDirect};
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -224,11 +224,64 @@ pub fn initial_radius(scene: &Scene, settings: &Settings) -> f32 {
     }
 }
 
+/// A disc known to lie wholly on its surface, remembered per pixel so that later,
+/// smaller discs inside it skip the coverage probes ([`gather`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WholeDisc {
+    /// Centre.
+    pub p: Vec3,
+    /// Unit normal.
+    pub n: Vec3,
+    /// Radius; 0: none known.
+    pub r: f32,
+}
+
+/// How much larger than R_i the disc is whose rim [`gather`] probes first: a whole
+/// disc of radius (1 + this) R_i still holds the disc of radius R_i about any point
+/// within this × R_i of its centre (the pixel's next jittered visible points).
+pub const WHOLE_MARGIN: f32 = 0.5;
+
+impl WholeDisc {
+    /// Whether the disc of radius `r` about `p` (unit normal `n`) lies inside this one,
+    /// on the same plane.
+    fn holds(&self, p: Vec3, n: Vec3, r: f32) -> bool {
+        self.r > 0.0
+            && n.dot(self.n) >= 0.9999
+            && (p - self.p).dot(self.n).abs() <= 1e-3 * self.r
+            && p.distance(self.p) + r <= self.r
+    }
+}
+
+/// The coverage f of the disc of radius `r` about visible point `vp`, with the pixel's
+/// remembered whole disc `whole`: 1 without probing when a whole disc holds it;
+/// otherwise the rim of a disc (1 + [`WHOLE_MARGIN`]) times larger is probed first, and
+/// when it is whole it is remembered (the shrinking discs of the pixel's later
+/// iterations then lie inside it); else [`disc_coverage`] at `r`. The result is what
+/// `disc_coverage(vp, r)` gives, since a disc inside a whole one is whole by the same
+/// rim test's rule; only the number of rays differs (measured on the Cornell box at
+/// R0 = 40: most pixels probe once in the whole run).
+pub fn coverage(scene: &Scene, vp: &VisiblePoint, r: f32, whole: &mut WholeDisc) -> f32 {
+    if whole.holds(vp.p, vp.n, r) {
+        return 1.0;
+    }
+    let big = r * (1.0 + WHOLE_MARGIN);
+    if disc_is_whole(&scene.geometry, vp.p, vp.n, big) {
+        *whole = WholeDisc {
+            p: vp.p,
+            n: vp.n,
+            r: big,
+        };
+        return 1.0;
+    }
+    disc_coverage(&scene.geometry, vp.p, vp.n, r)
+}
+
 /// M_i and Φ_i = β Σ f_r(ω_p, ω_o) Φ_p / f over the photons within `r` of `vp` that
 /// arrive from its side and lie on a surface facing the same way (the radiance
 /// estimate's tests, [`NORMAL_COS_MIN`]), with the BRDF evaluated for each photon's
 /// direction, and f the part of the disc of radius `r` on the visible point's surface
-/// that photons can reach ([`disc_coverage`]).
+/// that photons can reach ([`disc_coverage`], through [`coverage`] with the pixel's
+/// remembered whole disc `whole`).
 ///
 /// Departure from Hachisuka and Jensen: the papers divide every pixel's flux by the
 /// whole π R². Near an inside edge (a wall meeting the floor, a block standing on it)
@@ -253,6 +306,7 @@ pub fn gather(
     r: f32,
     grid: Option<&PhotonGrid>,
     photons: &[TracedPhoton],
+    whole: &mut WholeDisc,
 ) -> IterationGather {
     let r2 = r * r;
     let material = &scene.materials[vp.material as usize];
@@ -280,7 +334,7 @@ pub fn gather(
         let ph = &photons[i as usize];
         phi += (material.brdf(ph.wi, vp.wo, vp.n) * ph.power).as_dvec3();
     }
-    let coverage = disc_coverage(&scene.geometry, vp.p, vp.n, r);
+    let coverage = coverage(scene, vp, r, whole);
     IterationGather {
         m: found.len() as u32,
         phi: phi * vp.beta.as_dvec3() / coverage as f64,
@@ -294,13 +348,14 @@ pub fn gather(
 pub fn watch_pixel(scene: &Scene, settings: &Settings, x: u32, y: u32) -> Vec<PixelStep> {
     let alpha = settings.sppm.alpha as f64;
     let mut px = SppmPixel::new(initial_radius(scene, settings));
+    let mut whole = WholeDisc::default();
     let mut steps = Vec::new();
     for i in 0..settings.sppm.iterations {
         let (l, vp) = trace_visible(scene, settings, x, y, i, &mut NoRecord);
         let photons = iteration_photons(scene, settings, i);
         let r = px.r;
         let g = match &vp {
-            Some(vp) => gather(scene, vp, r, None, &photons),
+            Some(vp) => gather(scene, vp, r, None, &photons, &mut whole),
             None => IterationGather::default(),
         };
         px.direct += l.as_dvec3();
@@ -351,6 +406,7 @@ pub fn render_sppm(
     let alpha = sp.alpha as f64;
     let r0 = initial_radius(scene, settings);
     let mut pixels = vec![SppmPixel::new(r0); (w * h) as usize];
+    let mut wholes = vec![WholeDisc::default(); (w * h) as usize];
     let mut run = SppmRun {
         frame: Frame::new(w, h),
         stats: Vec::new(),
@@ -385,19 +441,30 @@ pub fn render_sppm(
         run.times[1] += t.elapsed();
         // 3. Each pixel gathers within its own radius and updates R, N, τ.
         let t = Instant::now();
-        let r_max = pixels
+        // Cells as large as the median radius: a typical search reads 3 × 3 × 3 cells,
+        // a pixel with a larger radius more. (Cells as large as the largest radius,
+        // which a few dark pixels keep near R0, made every search read a box of (3
+        // R_max)³: measured at R0 = 40 on the Cornell box, the gathers took 60% of the
+        // time.) The sums do not depend on the cells (emission order, see `gather`).
+        let mut radii: Vec<f32> = pixels
             .iter()
             .zip(&eye)
             .filter(|(_, e)| e.1.is_some())
             .map(|(p, _)| p.r)
-            .fold(0.0f32, f32::max);
-        let grid = PhotonGrid::build(&photons, r_max.max(f32::MIN_POSITIVE));
+            .collect();
+        let cell = if radii.is_empty() {
+            0.0
+        } else {
+            let mid = radii.len() / 2;
+            *radii.select_nth_unstable_by(mid, f32::total_cmp).1
+        };
+        let grid = PhotonGrid::build(&photons, cell.max(f32::MIN_POSITIVE));
         let gathers: Vec<IterationGather> = eye
             .par_iter()
-            .zip(pixels.par_iter())
+            .zip(pixels.par_iter().zip(wholes.par_iter_mut()))
             .with_min_len(64)
-            .map(|((_, vp), px)| match vp {
-                Some(vp) => gather(scene, vp, px.r, Some(&grid), &photons),
+            .map(|((_, vp), (px, whole))| match vp {
+                Some(vp) => gather(scene, vp, px.r, Some(&grid), &photons, whole),
                 None => IterationGather::default(),
             })
             .collect();
