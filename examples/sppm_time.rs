@@ -13,7 +13,8 @@
 //! `sppm::initial_radius`), `--photons M` (per iteration, default 100,000), `--alpha A`,
 //! `--budget S` (CPU seconds of SPPM, default 100), `--iterations N` (at most, default
 //! 100,000), `--reference-spp N` (default 4096), `--spp N` (for `--method jensen`),
-//! `--out FILE` (default target/sppm-time.json).
+//! `--edge-samples N` (for `--method jensen`; 0: one sample per pixel everywhere),
+//! `--shadow-rays N`, `--penumbra-rays N`, `--out FILE` (default target/sppm-time.json).
 //!
 //! 1. The reference: the path tracer with N samples per pixel jittered over the pixel
 //!    (SPPM jitters its eye paths, and so does the default method's supersampling at
@@ -282,6 +283,9 @@ fn main() {
         if let Some(v) = num("--spp") {
             s.render.spp = v as u32;
         }
+        if let Some(v) = num("--edge-samples") {
+            s.render.edge_samples = v as u32;
+        }
         let c0 = cpu_seconds();
         let t = Instant::now();
         let maps = build_maps(&scene, &s, BuildOptions::default(), &Silent);
@@ -290,8 +294,9 @@ fn main() {
         let (cpu, wall) = (cpu_seconds() - c0, t.elapsed().as_secs_f64());
         let e = errors(&frame.pixels, &r, &mask, w, h);
         println!(
-            "jensen, spp {}: {cpu:.2} CPU-s ({wall:.2} s wall); mean {} {} {}; worst of the 16 grid blocks {:.2}%; 4×4-pixel blocks within 2%: {:.1}%; relative RMSE {:.4} (raw {:.4})",
+            "jensen, spp {}, edge samples {}: {cpu:.2} CPU-s ({wall:.2} s wall); mean {} {} {}; worst of the 16 grid blocks {:.2}%; 4×4-pixel blocks within 2%: {:.1}%; relative RMSE {:.4} (raw {:.4})",
             s.render.spp,
+            s.render.edge_samples,
             pct(e.mean[0]),
             pct(e.mean[1]),
             pct(e.mean[2]),
