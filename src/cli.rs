@@ -444,8 +444,8 @@ pub struct SceneArgs {
     /// sppm: fraction α of each iteration's photons kept, in (0, 1) [default 2/3].
     #[arg(long, value_name = "A", value_parser = alpha)]
     pub alpha: Option<f32>,
-    /// sppm: initial radius R0, in scene units [default: the median distance to the
-    /// 32nd nearest photon of the first photon pass].
+    /// sppm: initial radius R0, in scene units [default: the median distance from a
+    /// photon of the first pass to its 256th nearest]. --radius does not set it.
     #[arg(long, value_name = "R", value_parser = positive_f32)]
     pub sppm_radius: Option<f32>,
     /// sppm: where direct light comes from [default shadow].

@@ -159,7 +159,7 @@ pub fn iteration_photons(scene: &Scene, settings: &Settings, i: u32) -> Vec<Trac
 }
 
 /// Neighbours whose distance sets the default initial radius ([`initial_radius`]).
-pub const INITIAL_NEIGHBOURS: usize = 32;
+pub const INITIAL_NEIGHBOURS: usize = 256;
 
 /// Photons of the first pass at which [`initial_radius`] measures the distance.
 const INITIAL_SAMPLES: usize = 2048;
