@@ -63,6 +63,10 @@ fn settings_for(base: &Settings, method: Method, seed: u64) -> Settings {
     s.render.width = SIZE;
     s.render.height = SIZE;
     s.render.spp = 1;
+    // The reference goes through the pixel centres: so does every sample here, edges
+    // included (examples/sppm_time.rs measures the supersampled defaults against a
+    // reference averaged over each pixel).
+    s.render.edge_samples = 0;
     s.photons.seed = seed;
     s
 }

@@ -34,10 +34,14 @@
 //! noise (its variance of the mean) subtracted from the mean square.
 
 use photonscope::material::Rgb;
-use photonscope::render::sppm::{render_sppm, SppmOptions};
-use photonscope::render::{light_mask, render_frame, render_sample, Context, Scratch, LIGHT_MARGIN};
-use photonscope::{build_maps, load_scene, BuildOptions, Method, Progress, Scene, Settings, Silent};
 use photonscope::record::NoRecord;
+use photonscope::render::sppm::{render_sppm, SppmOptions};
+use photonscope::render::{
+    light_mask, render_frame, render_sample, Context, Scratch, LIGHT_MARGIN,
+};
+use photonscope::{
+    build_maps, load_scene, BuildOptions, Method, Progress, Scene, Settings, Silent,
+};
 use rayon::prelude::*;
 use serde_json::json;
 use std::io::{Read, Write};
@@ -71,7 +75,10 @@ struct Reference {
 
 fn read_sums(path: &Path, n: usize) -> Option<(u64, Vec<f64>)> {
     let mut bytes = Vec::new();
-    std::fs::File::open(path).ok()?.read_to_end(&mut bytes).ok()?;
+    std::fs::File::open(path)
+        .ok()?
+        .read_to_end(&mut bytes)
+        .ok()?;
     if bytes.len() != 8 + n * 6 * 8 {
         return None;
     }
@@ -90,7 +97,10 @@ fn write_sums(path: &Path, frames: u64, v: &[f64]) {
     for x in v {
         bytes.extend_from_slice(&x.to_le_bytes());
     }
-    std::fs::File::create(&tmp).unwrap().write_all(&bytes).unwrap();
+    std::fs::File::create(&tmp)
+        .unwrap()
+        .write_all(&bytes)
+        .unwrap();
     std::fs::rename(&tmp, path).unwrap();
 }
 
@@ -132,12 +142,19 @@ fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference
         }
         frames += batch as u64;
         write_sums(path, frames, &v);
-        eprintln!("reference: {frames} of {spp} samples per pixel, {:.0} s", t.elapsed().as_secs_f64());
+        eprintln!(
+            "reference: {frames} of {spp} samples per pixel, {:.0} s",
+            t.elapsed().as_secs_f64()
+        );
     }
     let m = frames as f64;
-    let mean: Vec<[f64; 3]> = (0..n).map(|i| [0, 1, 2].map(|c| v[6 * i + c] / m)).collect();
+    let mean: Vec<[f64; 3]> = (0..n)
+        .map(|i| [0, 1, 2].map(|c| v[6 * i + c] / m))
+        .collect();
     let var_of_mean = (0..n)
-        .map(|i| [0, 1, 2].map(|c| (v[6 * i + c + 3] / m - mean[i][c].powi(2)).max(0.0) / (m - 1.0)))
+        .map(|i| {
+            [0, 1, 2].map(|c| (v[6 * i + c + 3] / m - mean[i][c].powi(2)).max(0.0) / (m - 1.0))
+        })
         .collect();
     Reference {
         frames,
@@ -257,7 +274,12 @@ fn main() {
             .and_then(|i| args.get(i + 1))
             .cloned()
     };
-    let num = |name: &str| arg(name).map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("{name} takes a number")));
+    let num = |name: &str| {
+        arg(name).map(|v| {
+            v.parse::<f64>()
+                .unwrap_or_else(|_| panic!("{name} takes a number"))
+        })
+    };
     let scene_path = root().join(arg("--scene").unwrap_or("scenes/cornell.json".into()));
     let (scene, mut base) = load_scene(&scene_path).unwrap_or_else(|e| panic!("{e}"));
     let w = num("--size").map_or(256, |v| v as u32);
@@ -266,8 +288,14 @@ fn main() {
     base.render.height = h;
     base.render.spp = 1;
     let spp = num("--reference-spp").map_or(4096, |v| v as u64);
-    let stem = scene_path.file_stem().unwrap().to_string_lossy().to_string();
-    let ref_path = root().join(format!("target/reference/{stem}-{w}x{h}-pathtrace-pixel-sums.bin"));
+    let stem = scene_path
+        .file_stem()
+        .unwrap()
+        .to_string_lossy()
+        .to_string();
+    let ref_path = root().join(format!(
+        "target/reference/{stem}-{w}x{h}-pathtrace-pixel-sums.bin"
+    ));
     let r = reference(&scene, &base, &ref_path, spp);
     let mask = light_mask(&scene, w, h, LIGHT_MARGIN);
     let out_path = arg("--out").map_or(root().join("target/sppm-time.json"), PathBuf::from);
@@ -305,7 +333,10 @@ fn main() {
             e.rel_rmse,
             e.rel_rmse_raw
         );
-        println!("  grid blocks: {}", e.grid.iter().map(|x| pct(*x)).collect::<Vec<_>>().join(" "));
+        println!(
+            "  grid blocks: {}",
+            e.grid.iter().map(|x| pct(*x)).collect::<Vec<_>>().join(" ")
+        );
         let out = json!({"scene": stem, "width": w, "height": h, "reference_spp": r.frames,
             "method": "jensen", "spp": s.render.spp, "cpu_seconds": cpu, "wall_seconds": wall, "errors": e});
         std::fs::write(&out_path, serde_json::to_string_pretty(&out).unwrap()).unwrap();
@@ -357,7 +388,11 @@ fn main() {
     println!(
         "sppm: R0 {:.3} ({}), {} photons per iteration, α {:.3}, {} iterations in {:.1} CPU-s",
         run.initial_radius,
-        if s.sppm.initial_radius.is_some() { "given" } else { "chosen from the photon density" },
+        if s.sppm.initial_radius.is_some() {
+            "given"
+        } else {
+            "chosen from the photon density"
+        },
         s.sppm.photons_per_iteration,
         s.sppm.alpha,
         run.stats.len(),

@@ -545,7 +545,11 @@ fn shading_text(out: &mut String, ev: &Event, events: &[Event], pad: &str, rows:
         Event::Sample { sample, radiance } => {
             let _ = writeln!(out, "  sample {sample} radiance: {}", c3(*radiance));
         }
-        Event::EdgeSample { sample, samples, surfaces } => {
+        Event::EdgeSample {
+            sample,
+            samples,
+            surfaces,
+        } => {
             let _ = writeln!(out, "  edge sub-sample {} of {samples}: the pixel's centre and corner rays met {surfaces} surfaces", sample + 1);
         }
         _ => {}

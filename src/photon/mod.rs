@@ -14,7 +14,9 @@ pub use estimate::{
     admit, irradiance_estimate, irradiance_estimate_excluding, radiance_estimate, GatherParams,
     Use, NORMAL_COS_MIN,
 };
-pub use irradiance::{disc_coverage, disc_is_whole, IrradianceMap, COVERAGE_MIN, IRRADIANCE_STRIDE};
+pub use irradiance::{
+    disc_coverage, disc_is_whole, IrradianceMap, COVERAGE_MIN, IRRADIANCE_STRIDE,
+};
 pub use kdtree::{
     left_subtree_size, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo, PhotonMap,
     Reject, SearchRecorder,

@@ -31,8 +31,8 @@ pub use visible::{trace_visible, VisiblePoint};
 
 use crate::material::Rgb;
 use crate::photon::{
-    disc_coverage, disc_is_whole, trace_pass, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonMap, Reject,
-    TracedPhoton, NORMAL_COS_MIN,
+    disc_coverage, disc_is_whole, trace_pass, MapKind, NearestHeap, NoSearchRecord, Photon,
+    PhotonMap, Reject, TracedPhoton, NORMAL_COS_MIN,
 };
 use crate::progress::Progress;
 use crate::record::NoRecord;
@@ -198,7 +198,8 @@ pub fn initial_radius(scene: &Scene, settings: &Settings) -> f32 {
         .iter()
         .step_by(stride)
         .filter_map(|ph| {
-            let accept = |q: &Photon| (q.normal().dot(ph.n) < NORMAL_COS_MIN).then_some(Reject::Normal);
+            let accept =
+                |q: &Photon| (q.normal().dot(ph.n) < NORMAL_COS_MIN).then_some(Reject::Normal);
             // n + 1: the photon finds itself at distance 0.
             let found = map.locate(
                 ph.p,
@@ -208,8 +209,13 @@ pub fn initial_radius(scene: &Scene, settings: &Settings) -> f32 {
                 &mut heap,
                 &mut NoSearchRecord,
             );
-            (found.count > INITIAL_NEIGHBOURS)
-                .then(|| heap.as_slice().iter().map(|nb| nb.d2).fold(0.0, f32::max).sqrt())
+            (found.count > INITIAL_NEIGHBOURS).then(|| {
+                heap.as_slice()
+                    .iter()
+                    .map(|nb| nb.d2)
+                    .fold(0.0, f32::max)
+                    .sqrt()
+            })
         })
         .collect();
     if d.is_empty() {
@@ -504,7 +510,9 @@ pub fn render_sppm(
                 / gathered.len().max(1) as f64,
             mean_n: pixels.iter().map(|p| p.n).sum::<f64>() / pixels.len().max(1) as f64,
             change: relative_rms(&prev, &frame),
-            error: opts.reference.map(|r| masked_relative_rms(&frame, r, &mask)),
+            error: opts
+                .reference
+                .map(|r| masked_relative_rms(&frame, r, &mask)),
         });
         let snap = opts
             .snapshot_every
