@@ -1,7 +1,8 @@
 //! Adaptive supersampling of geometric edges: a pixel whose camera rays through its
 //! centre and its four corners meet different surfaces (another object, a normal that
-//! turns, nothing) is shaded by [`EDGE_STRATA`]² sub-samples, one jittered in each
-//! cell of a grid over the pixel, instead of one through its centre.
+//! turns, nothing) is shaded by `edge_samples` sub-samples (16 by default: a 4 × 4
+//! grid), one jittered in each cell of a grid over the pixel, instead of one through
+//! its centre.
 //!
 //! One sample per pixel through the centre gives an edge pixel all or nothing of each
 //! surface: measured on the Cornell box at 256 × 256 against a path-traced reference
@@ -21,10 +22,6 @@ use super::{Context, Scratch};
 use crate::geometry::Ray;
 use crate::settings::Method;
 use glam::Vec3;
-
-/// Cells per side of the grid of sub-samples over an edge pixel, at the default
-/// `edge_samples` = 16.
-pub const EDGE_STRATA: u32 = 4;
 
 /// Cosine below which two probes' normals count as different surfaces (26°): the
 /// faces of a box differ by 90°, the triangles of a smooth mesh by a few degrees.

@@ -262,10 +262,10 @@ impl WholeDisc {
 /// remembered whole disc `whole`: 1 without probing when a whole disc holds it;
 /// otherwise the rim of a disc (1 + [`WHOLE_MARGIN`]) times larger is probed first, and
 /// when it is whole it is remembered (the shrinking discs of the pixel's later
-/// iterations then lie inside it); else [`disc_coverage`] at `r`. The result is what
-/// `disc_coverage(vp, r)` gives, since a disc inside a whole one is whole by the same
-/// rim test's rule; only the number of rays differs (measured on the Cornell box at
-/// R0 = 40: most pixels probe once in the whole run).
+/// iterations then lie inside it); else [`disc_coverage`] at `r`. A disc inside one
+/// whose rim is covered is taken as whole, the rule `disc_coverage` itself applies to
+/// its own rim; on the Cornell box the images came out the same to the last printed
+/// digit of every error with and without the memory, in fewer rays.
 pub fn coverage(scene: &Scene, vp: &VisiblePoint, r: f32, whole: &mut WholeDisc) -> f32 {
     if whole.holds(vp.p, vp.n, r) {
         return 1.0;
@@ -294,8 +294,9 @@ pub fn coverage(scene: &Scene, vp: &VisiblePoint, r: f32, whole: &mut WholeDisc)
 /// the disc reaches over the edge, where no photon of this surface can be: photons on
 /// the other face are refused by the normal test, rightly, but the whole area still
 /// divides, and the estimate reads low by the missing fraction (half at the edge, three
-/// quarters in a corner). Measured on the Cornell box at R0 = 40: the image's mean was
-/// 2.2% dark after 16 iterations and the top corners 11–13% dark after 64. Dividing by
+/// quarters in a corner). Measured on the Cornell box at R0 = 40 against pbrt-v2's path
+/// tracer (issue 22): the image's mean was 2.2% dark after 16 iterations and the top
+/// corners 11–13% dark after 64. Dividing by
 /// f π R² instead is the correction the precomputed irradiance already makes
 /// (src/photon/irradiance.rs, its second departure). Φ_i is divided by f before it
 /// enters τ, so τ_k / (π R_k²) = Σ_i Φ_i / (f_i π R_i²) holds for any f_i: the radiance
