@@ -243,19 +243,18 @@ fn errors(img: &[Rgb], r: &Reference, mask: &[bool], w: u32, h: u32) -> Errors {
     }
 }
 
-/// Writes down the CPU time at the end of every iteration, and stops the run when the
-/// budget is spent.
+/// One iteration: its number, the CPU seconds so far and the image's errors.
+type Row = (u32, f64, Errors);
+
+/// Stops the run when the CPU budget is spent.
 struct Budget {
     start: f64,
     budget: f64,
-    at: Mutex<Vec<f64>>,
 }
 
 impl Progress for Budget {
     fn begin(&self, _: &'static str, _: u64) {}
-    fn advance(&self, _: u64) {
-        self.at.lock().unwrap().push(cpu_seconds() - self.start);
-    }
+    fn advance(&self, _: u64) {}
     fn end(&self) {}
     fn cancelled(&self) -> bool {
         cpu_seconds() - self.start >= self.budget
@@ -361,10 +360,9 @@ fn main() {
     let budget = Budget {
         start: cpu_seconds(),
         budget: num("--budget").unwrap_or(100.0),
-        at: Mutex::new(Vec::new()),
     };
     // Every iteration's errors; the CPU time they take is not counted.
-    let measured: Mutex<(f64, Vec<(u32, f64, Errors)>)> = Mutex::new((0.0, Vec::new()));
+    let measured: Mutex<(f64, Vec<Row>)> = Mutex::new((0.0, Vec::new()));
     let hook = |k: u32, f: &photonscope::Frame| {
         let c = cpu_seconds();
         let mut m = measured.lock().unwrap();

@@ -44,6 +44,9 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
+/// A function called after every iteration with the iterations done and the image.
+pub type IterationHook<'a> = &'a (dyn Fn(u32, &Frame) + Sync);
+
 /// What a caller wants kept besides the image.
 #[derive(Clone, Copy, Default)]
 pub struct SppmOptions<'a> {
@@ -55,7 +58,7 @@ pub struct SppmOptions<'a> {
     pub reference: Option<&'a Frame>,
     /// Called after every iteration with the iterations done and the image so far
     /// (examples/sppm_time.rs measures its error against CPU time this way).
-    pub on_iteration: Option<&'a (dyn Fn(u32, &Frame) + Sync)>,
+    pub on_iteration: Option<IterationHook<'a>>,
 }
 
 impl std::fmt::Debug for SppmOptions<'_> {
