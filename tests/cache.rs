@@ -25,6 +25,8 @@ fn small(method: Method) -> (Scene, Settings) {
     s.render.method = method;
     s.render.width = W;
     s.render.height = W;
+    // Every sample through the pixel centre, as the reference's: no edge supersampling.
+    s.render.edge_samples = 0;
     (scene, s)
 }
 

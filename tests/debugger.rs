@@ -96,7 +96,10 @@ fn explain_radiance_equals_rendered_pixel_for_every_method() {
                         frame.get(x, y).to_array(),
                         "{scene} {method:?} pixel {x},{y}"
                     );
-                    assert_eq!(e.samples.len(), 2);
+                    // An edge pixel of jensen takes its 16 sub-samples instead.
+                    let edge = photonscope::render::edges::edge_surfaces(&ctx, x, y);
+                    let want = edge.map_or(2, |_| settings.render.edge_samples as usize);
+                    assert_eq!(e.samples.len(), want, "{scene} {method:?} pixel {x},{y}");
                 }
             }
         }

@@ -59,6 +59,9 @@ fn render(method: Method) -> Vec<Rgb> {
     settings.render.method = method;
     settings.render.width = W;
     settings.render.height = H;
+    // The reference's samples all go through the pixel centres: so do these, edges
+    // included (no edge supersampling).
+    settings.render.edge_samples = 0;
     if method == Method::Seed {
         // The seed method reads the global map at every pixel: it keeps the 100 photons
         // per estimate that cornell.json used before final gathering (which reads the
