@@ -445,7 +445,7 @@ pub struct SceneArgs {
     #[arg(long, value_name = "A", value_parser = alpha)]
     pub alpha: Option<f32>,
     /// sppm: initial radius R0, in scene units [default: the median distance from a
-    /// photon of the first pass to its 256th nearest]. --radius does not set it.
+    /// photon of the first pass to its 256th nearest, at most --radius].
     #[arg(long, value_name = "R", value_parser = positive_f32)]
     pub sppm_radius: Option<f32>,
     /// sppm: where direct light comes from [default shadow].

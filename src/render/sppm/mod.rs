@@ -174,8 +174,11 @@ const INITIAL_SAMPLES: usize = 2048;
 /// surface facing the same way. The first iteration's discs then hold about that many
 /// photons where a typical photon lands; darker places start with fewer and shrink more
 /// slowly (N grows by α M). It follows the photon count (R_0 ∝ 1/√M) and the scene's
-/// size and lighting, where a fixed R_0 fits one scene at one M. Falls back to the
-/// global map's `max_radius` when the pass stores too few photons to measure.
+/// size and lighting, where a fixed R_0 fits one scene at one M. It is at most the
+/// global map's `max_radius`, which also stands in when the pass stores too few photons
+/// to measure: the search is a ball, and a ball larger than the scene's gather bound can
+/// reach through a thin surface to photons on the far side that face the same way (a
+/// floor over a lit sphere).
 ///
 /// Departure from Hachisuka and Jensen, who leave R_0 to the user (the 2008 paper
 /// starts from an n-nearest radius per hit point, as here but per pixel); smallppm
@@ -227,7 +230,7 @@ pub fn initial_radius(scene: &Scene, settings: &Settings) -> f32 {
     d.sort_by(f32::total_cmp);
     let r = d[d.len() / 2];
     if r.is_finite() && r > 0.0 {
-        r
+        r.min(fallback)
     } else {
         fallback
     }
