@@ -351,6 +351,7 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
         // Other files' and commands' names: photons.json's `id`, the scene's `objects`.
         "id",
         "objects",
+        "edge_samples",
         "render",
     ]
     .into_iter()

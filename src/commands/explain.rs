@@ -60,6 +60,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         crate::interrupt::check()?;
         let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
         crate::interrupt::check()?;
+        crate::inspect::answers::check_sample_of(&e, a.sample)?;
         let files = match &a.out {
             Some(_) => explain_files(&scene, &settings, &maps, &ctx, &e, a)?,
             None => Vec::new(),

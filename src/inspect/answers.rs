@@ -40,7 +40,8 @@ pub fn check_pixel(settings: &Settings, (x, y): (u32, u32)) -> Result<()> {
 pub fn check_explain(settings: &Settings, pixel: (u32, u32), sample: u32) -> Result<()> {
     check_pixel(settings, pixel)?;
     let samples = match method::info(settings.render.method).renders {
-        Renders::PerRay => settings.render.spp,
+        // An edge pixel takes `edge_samples` sub-samples instead of `spp`.
+        Renders::PerRay => settings.render.spp.max(settings.render.edge_samples),
         Renders::PerFrame => settings.sppm.iterations,
     };
     if sample >= samples {
@@ -61,8 +62,22 @@ pub fn explain_answer(ctx: &Context, pixel: (u32, u32), sample: u32) -> Result<E
     // Only the sample shown keeps its events: memory does not grow with --spp.
     let e = explain_pixel_keeping(ctx, pixel.0, pixel.1, Some(sample as usize));
     crate::interrupt::check()?;
+    check_sample_of(&e, sample)?;
     let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
     Ok(explain_model(ctx, &e, sample as usize, &names))
+}
+
+/// Checks that the explained pixel has sample `sample`: an edge pixel takes
+/// `edge_samples` sub-samples, any other `spp` samples (or SPPM's iterations).
+pub fn check_sample_of(e: &crate::inspect::explain::Explained, sample: u32) -> Result<()> {
+    let n = e.samples.len();
+    if (sample as usize) < n || matches!(e.story, crate::method::PixelStory::Sppm(_)) {
+        return Ok(());
+    }
+    Err(Error::input(format!(
+        "--sample {sample} is not below the {n} samples of pixel {},{}",
+        e.x, e.y
+    )))
 }
 
 /// `photonscope explain --json`: pixel `pixel`, sample `sample`, as JSON text.

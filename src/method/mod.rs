@@ -113,6 +113,21 @@ pub fn render_sample<R: Recorder>(
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
+    render_sample_in(ctx, x, y, sample, None, scratch, rec)
+}
+
+/// Sample `sample` of pixel (`x`, `y`); with `edge` = Some((n, surfaces)) it is one of
+/// the n sub-samples of an edge pixel whose probes met `surfaces` surfaces, placed in
+/// its stratum (`render::edges::stratum`).
+fn render_sample_in<R: Recorder>(
+    ctx: &Context,
+    x: u32,
+    y: u32,
+    sample: u32,
+    edge: Option<(u32, u32)>,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
     let r = &ctx.settings.render;
     if r.method == Method::Sppm {
         return sppm::trace_visible(ctx.scene, ctx.settings, x, y, sample, rec).0;
@@ -124,14 +139,29 @@ pub fn render_sample<R: Recorder>(
         pixel,
         sample as u64,
     );
-    // One sample goes through the pixel centre; more are jittered over the pixel.
-    let (jx, jy) = if r.spp == 1 { (0.5, 0.5) } else { s.next_2d() };
+    // One sample goes through the pixel centre; more are jittered over the pixel, and
+    // an edge pixel's sub-samples each within its stratum.
+    let (jx, jy) = match edge {
+        Some((n, _)) => {
+            let (u, v) = s.next_2d();
+            render::edges::stratum(sample, n, u, v)
+        }
+        None if r.spp == 1 => (0.5, 0.5),
+        None => s.next_2d(),
+    };
     let ray = ctx
         .scene
         .camera
         .ray(x as f32 + jx, y as f32 + jy, r.width, r.height);
     if R::ENABLED {
         rec.record(Event::CameraRay { x, y, sample, ray });
+        if let Some((samples, surfaces)) = edge {
+            rec.record(Event::EdgeSample {
+                sample,
+                samples,
+                surfaces,
+            });
+        }
     }
     let l = match r.method {
         Method::Pathtrace => render::pathtrace::radiance(ctx, &ray, &mut s, rec),
@@ -148,7 +178,9 @@ pub fn render_sample<R: Recorder>(
 
 /// The radiance of pixel (`x`, `y`) under a per-ray method: the mean of its samples,
 /// as written to a float image. Samples that are not finite or negative are counted in
-/// `anomalies` and count as black.
+/// `anomalies` and count as black. A jensen pixel whose probe rays find a geometric
+/// edge takes `edge_samples` stratified sub-samples instead of `spp` samples
+/// (`render::edges`), each reading the irradiance cache rather than gathering.
 pub fn render_pixel<R: Recorder>(
     ctx: &Context,
     x: u32,
@@ -157,16 +189,20 @@ pub fn render_pixel<R: Recorder>(
     anomalies: &mut PixelAnomalies,
     rec: &mut R,
 ) -> Rgb {
-    let spp = ctx.settings.render.spp;
+    let edge =
+        render::edges::edge_surfaces(ctx, x, y).map(|s| (ctx.settings.render.edge_samples, s));
+    let spp = edge.map_or(ctx.settings.render.spp, |e| e.0);
+    scratch.lookup_only = edge.is_some();
     let mut sum = Rgb::ZERO;
     for k in 0..spp {
-        let l = render_sample(ctx, x, y, k, scratch, rec);
+        let l = render_sample_in(ctx, x, y, k, edge, scratch, rec);
         if l.is_finite() && l.min_element() >= 0.0 {
             sum += l;
         } else {
             anomalies.note(x, y, k);
         }
     }
+    scratch.lookup_only = false;
     sum / spp as f32
 }
 

@@ -7,6 +7,8 @@
 
 pub mod cache;
 mod direct;
+pub mod edges;
+mod error;
 mod film;
 pub(crate) mod jensen;
 pub(crate) mod pathtrace;
@@ -14,6 +16,7 @@ pub mod sppm;
 
 pub use cache::IrradianceCache;
 pub use direct::{direct_light, strata, ShadowRays, PILOT_SHADOW_RAYS};
+pub use error::{light_mask, masked_relative_rms, LIGHT_MARGIN};
 pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
 pub use jensen::{gather_ray, GatherHit};
 
@@ -114,6 +117,8 @@ impl<'a> Context<'a> {
 pub struct Scratch {
     /// Candidate heap of the nearest-photon searches.
     pub heap: NearestHeap,
+    /// Set while an edge pixel's sub-samples are shaded ([`edges`]).
+    pub(crate) lookup_only: bool,
 }
 
 /// The eye pass's driver: every pixel of the frame through `pixel` in parallel, row by

@@ -224,6 +224,16 @@ pub enum EventView {
         /// Path throughput β.
         beta: Num3,
     },
+    /// One of an edge pixel's sub-samples (adaptive supersampling where the pixel's
+    /// centre and corner probe rays meet different surfaces).
+    EdgeSample {
+        /// The sub-sample.
+        sample: u32,
+        /// Sub-samples of the pixel.
+        samples: u32,
+        /// Distinct surfaces the probes met.
+        surfaces: u32,
+    },
     /// A sample's radiance.
     Sample {
         /// Sample index.

@@ -185,6 +185,21 @@ fn path_step(ev: &Event, depth: u32, names: &Names) -> Option<Step> {
                 text,
             )
         }
+        Event::EdgeSample {
+            sample,
+            samples,
+            surfaces,
+        } => step(
+            EventView::EdgeSample {
+                sample: *sample,
+                samples: *samples,
+                surfaces: *surfaces,
+            },
+            0,
+            vec![format!(
+                "  edge sub-sample {sample} of {samples}: the pixel's centre and corner probe rays met {surfaces} surfaces, so it takes {samples} stratified sub-samples that read the irradiance cache (no gather of their own)"
+            )],
+        ),
         Event::DepthLimit { depth: d } => step(
             EventView::DepthLimit { depth: *d },
             indent(d.saturating_sub(1)),

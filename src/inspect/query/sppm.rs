@@ -8,7 +8,7 @@ use crate::inspect::text::plural;
 use crate::inspect::values::{c3, t3, v3, Num};
 use crate::method::FrameSearch;
 use crate::photon::{Use, NORMAL_COS_MIN};
-use crate::render::sppm::{gather_observed, iteration_photons, PhotonGrid, Refusal};
+use crate::render::sppm::{gather_observed, iteration_photons, PhotonGrid, Refusal, WholeDisc};
 use crate::render::Context;
 
 /// The model of SPPM's own search at a pixel's last visible point.
@@ -23,6 +23,7 @@ pub fn sppm_answer(ctx: &Context, fs: &FrameSearch) -> QueryAnswer {
         fs.r,
         Some(&grid),
         &photons,
+        &mut WholeDisc::default(),
         &mut |i, d2, v| {
             let (outcome, what) = match v {
                 Ok(()) => {
@@ -105,7 +106,7 @@ pub fn sppm_answer(ctx: &Context, fs: &FrameSearch) -> QueryAnswer {
             photons.len()
         ),
         format!(
-            "result: M_i = {}, Φ_i = {} (the pixel's history in explain has the same M_i and Φ_i)",
+            "result: M_i = {}, Φ_i = {} (M_i is the one in explain's history of the pixel)",
             g.m,
             t3(&phi)
         ),

@@ -31,19 +31,25 @@ pub use visible::{trace_visible, VisiblePoint};
 
 use crate::error::{Error, Result};
 use crate::material::Rgb;
-use crate::photon::{trace_pass, MapKind, TracedPhoton, NORMAL_COS_MIN};
+use crate::photon::{
+    disc_coverage, disc_is_whole, trace_pass, MapKind, NearestHeap, NoSearchRecord, Photon,
+    PhotonMap, Reject, TracedPhoton, NORMAL_COS_MIN,
+};
 use crate::progress::Progress;
 use crate::record::NoRecord;
-use crate::render::Frame;
+use crate::render::{light_mask, masked_relative_rms, Frame, LIGHT_MARGIN};
 use crate::rng::{sub_seed, Stream};
 use crate::scene::Scene;
 use crate::settings::{Settings, SppmDirect};
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
+/// A function called after every iteration with the iterations done and the image.
+pub type IterationHook<'a> = &'a (dyn Fn(u32, &Frame) + Sync);
+
 /// What a caller wants kept besides the image.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Default)]
 pub struct SppmOptions<'a> {
     /// Keep the radius, N and τ maps after every K-th iteration (and the last).
     pub snapshot_every: Option<u32>,
@@ -55,6 +61,25 @@ pub struct SppmOptions<'a> {
     /// it after the pixels' statistics stops the run with the budget's message. `None`:
     /// no limit (library use and tests).
     pub budget: Option<crate::budget::Budget>,
+    /// Called after every iteration with the iterations done and the image so far
+    /// (examples/sppm_time.rs measures its error against CPU time this way).
+    pub on_iteration: Option<IterationHook<'a>>,
+    /// Asked after every whole iteration: `true` ends the render there, with the
+    /// iterations done (a caller's time budget; a cancel or Ctrl-C is an error instead).
+    pub stop_early: Option<&'a (dyn Fn() -> bool + Sync)>,
+}
+
+impl std::fmt::Debug for SppmOptions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SppmOptions")
+            .field("snapshot_every", &self.snapshot_every)
+            .field("watch", &self.watch)
+            .field("reference", &self.reference.is_some())
+            .field("on_iteration", &self.on_iteration.is_some())
+            .field("budget", &self.budget.is_some())
+            .field("stop_early", &self.stop_early.is_some())
+            .finish()
+    }
 }
 
 /// One iteration's figures, for the convergence plot.
@@ -76,7 +101,8 @@ pub struct IterationStats {
     pub mean_n: f64,
     /// RMS change of the image since the previous iteration, relative to its RMS.
     pub change: f64,
-    /// RMS difference from the reference, relative to the reference's RMS.
+    /// RMS difference from the reference, relative to the reference's RMS, with the
+    /// pixels that see a light masked ([`masked_relative_rms`], [`light_mask`]).
     pub error: Option<f64>,
 }
 
@@ -125,6 +151,8 @@ pub struct SppmRun {
     pub history: Vec<PixelStep>,
     /// Time in the eye passes, photon passes and gathers.
     pub times: [Duration; 3],
+    /// The initial radius R_0 the pixels started from ([`initial_radius`]).
+    pub initial_radius: f32,
 }
 
 /// Iteration `i`'s photons, first hits dropped when direct light comes from shadow rays.
@@ -188,9 +216,156 @@ impl Progress for Quiet<'_> {
     }
 }
 
-/// M_i and Φ_i = β Σ f_r(ω_p, ω_o) Φ_p over the photons within `r` of `vp` that arrive
-/// from its side and lie on a surface facing the same way (the radiance estimate's
-/// tests, [`NORMAL_COS_MIN`]), with the BRDF evaluated for each photon's direction.
+/// Neighbours whose distance sets the default initial radius ([`initial_radius`]).
+pub const INITIAL_NEIGHBOURS: usize = 256;
+
+/// Photons of the first pass at which [`initial_radius`] measures the distance.
+const INITIAL_SAMPLES: usize = 2048;
+
+/// The initial radius R_0: `settings.sppm.initial_radius` when given, else the median,
+/// over up to 2,048 photons of iteration 0's pass (every k-th in emission order, those
+/// the pixels gather: first hits dropped when direct light comes from shadow rays), of
+/// the distance to the [`INITIAL_NEIGHBOURS`]-th nearest other photon of that pass on a
+/// surface facing the same way. The first iteration's discs then hold about that many
+/// photons where a typical photon lands; darker places start with fewer and shrink more
+/// slowly (N grows by α M). It follows the photon count (R_0 ∝ 1/√M) and the scene's
+/// size and lighting, where a fixed R_0 fits one scene at one M. It is at most the
+/// global map's `max_radius`, which also stands in when the pass stores too few photons
+/// to measure: the search is a ball, and a ball larger than the scene's gather bound can
+/// reach through a thin surface to photons on the far side that face the same way (a
+/// floor over a lit sphere).
+///
+/// Departure from Hachisuka and Jensen, who leave R_0 to the user (the 2008 paper
+/// starts from an n-nearest radius per hit point, as here but per pixel); smallppm
+/// takes twice the pixel footprint, pbrt-v3 a fixed radius of 1 scene unit.
+pub fn initial_radius(scene: &Scene, settings: &Settings) -> f32 {
+    if let Some(r) = settings.sppm.initial_radius {
+        return r;
+    }
+    let fallback = settings.photons.max_radius;
+    let photons = iteration_photons(scene, settings, 0);
+    if photons.len() <= INITIAL_NEIGHBOURS {
+        return fallback;
+    }
+    let map = PhotonMap::build(
+        photons
+            .iter()
+            .map(|ph| Photon::new(ph.p, ph.power, ph.wi, ph.n, ph.flags))
+            .collect(),
+    );
+    let stride = photons.len().div_ceil(INITIAL_SAMPLES);
+    let mut heap = NearestHeap::new();
+    let mut d: Vec<f32> = photons
+        .iter()
+        .step_by(stride)
+        .filter_map(|ph| {
+            let accept =
+                |q: &Photon| (q.normal().dot(ph.n) < NORMAL_COS_MIN).then_some(Reject::Normal);
+            // n + 1: the photon finds itself at distance 0.
+            let found = map.locate(
+                ph.p,
+                INITIAL_NEIGHBOURS + 1,
+                f32::INFINITY,
+                accept,
+                &mut heap,
+                &mut NoSearchRecord,
+            );
+            (found.count > INITIAL_NEIGHBOURS).then(|| {
+                heap.as_slice()
+                    .iter()
+                    .map(|nb| nb.d2)
+                    .fold(0.0, f32::max)
+                    .sqrt()
+            })
+        })
+        .collect();
+    if d.is_empty() {
+        return fallback;
+    }
+    d.sort_by(f32::total_cmp);
+    let r = d[d.len() / 2];
+    if r.is_finite() && r > 0.0 {
+        r.min(fallback)
+    } else {
+        fallback
+    }
+}
+
+/// A disc known to lie wholly on its surface, remembered per pixel so that later,
+/// smaller discs inside it skip the coverage probes ([`gather`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WholeDisc {
+    /// Centre.
+    pub p: Vec3,
+    /// Unit normal.
+    pub n: Vec3,
+    /// Radius; 0: none known.
+    pub r: f32,
+}
+
+/// How much larger than R_i the disc is whose rim [`gather`] probes first: a whole
+/// disc of radius (1 + this) R_i still holds the disc of radius R_i about any point
+/// within this × R_i of its centre (the pixel's next jittered visible points).
+pub const WHOLE_MARGIN: f32 = 0.5;
+
+impl WholeDisc {
+    /// Whether the disc of radius `r` about `p` (unit normal `n`) lies inside this one,
+    /// on the same plane.
+    fn holds(&self, p: Vec3, n: Vec3, r: f32) -> bool {
+        self.r > 0.0
+            && n.dot(self.n) >= 0.9999
+            && (p - self.p).dot(self.n).abs() <= 1e-3 * self.r
+            && p.distance(self.p) + r <= self.r
+    }
+}
+
+/// The coverage f of the disc of radius `r` about visible point `vp`, with the pixel's
+/// remembered whole disc `whole`: 1 without probing when a whole disc holds it;
+/// otherwise the rim of a disc (1 + [`WHOLE_MARGIN`]) times larger is probed first, and
+/// when it is whole it is remembered (the shrinking discs of the pixel's later
+/// iterations then lie inside it); else [`disc_coverage`] at `r`. A disc inside one
+/// whose rim is covered is taken as whole, the rule `disc_coverage` itself applies to
+/// its own rim; on the Cornell box the images came out the same to the last printed
+/// digit of every error with and without the memory, in fewer rays.
+pub fn coverage(scene: &Scene, vp: &VisiblePoint, r: f32, whole: &mut WholeDisc) -> f32 {
+    if whole.holds(vp.p, vp.n, r) {
+        return 1.0;
+    }
+    let big = r * (1.0 + WHOLE_MARGIN);
+    if disc_is_whole(&scene.geometry, vp.p, vp.n, big) {
+        *whole = WholeDisc {
+            p: vp.p,
+            n: vp.n,
+            r: big,
+        };
+        return 1.0;
+    }
+    disc_coverage(&scene.geometry, vp.p, vp.n, r)
+}
+
+/// M_i and Φ_i = β Σ f_r(ω_p, ω_o) Φ_p / f over the photons within `r` of `vp` that
+/// arrive from its side and lie on a surface facing the same way (the radiance
+/// estimate's tests, [`NORMAL_COS_MIN`]), with the BRDF evaluated for each photon's
+/// direction, and f the part of the disc of radius `r` on the visible point's surface
+/// that photons can reach ([`disc_coverage`], through [`coverage`] with the pixel's
+/// remembered whole disc `whole`).
+///
+/// Departure from Hachisuka and Jensen: the papers divide every pixel's flux by the
+/// whole π R². Near an inside edge (a wall meeting the floor, a block standing on it)
+/// the disc reaches over the edge, where no photon of this surface can be: photons on
+/// the other face are refused by the normal test, rightly, but the whole area still
+/// divides, and the estimate reads low by the missing fraction (half at the edge, three
+/// quarters in a corner). Measured on the Cornell box at R0 = 40 against pbrt-v2's path
+/// tracer (issue 22): the image's mean was 2.2% dark after 16 iterations and the top
+/// corners 11–13% dark after 64. Dividing by
+/// f π R² instead is the correction the precomputed irradiance already makes
+/// (src/photon/irradiance.rs, its second departure). Φ_i is divided by f before it
+/// enters τ, so τ_k / (π R_k²) = Σ_i Φ_i / (f_i π R_i²) holds for any f_i: the radiance
+/// is the mean of each iteration's corrected estimate, and f may change from one
+/// iteration to the next (the visible point and R_i do). The radius schedule (N and
+/// M) is the papers'. As R shrinks, f tends to 1 everywhere except on the edge itself,
+/// so the correction, like the bias it removes, vanishes in the limit.
+///
 /// The sum runs in emission order, whatever the grid's cells, so `explain` (which
 /// scans the photons of one pixel) gets the render's bits exactly.
 pub fn gather(
@@ -199,8 +374,9 @@ pub fn gather(
     r: f32,
     grid: Option<&PhotonGrid>,
     photons: &[TracedPhoton],
+    whole: &mut WholeDisc,
 ) -> IterationGather {
-    gather_observed(scene, vp, r, grid, photons, &mut |_, _, _| {})
+    gather_observed(scene, vp, r, grid, photons, whole, &mut |_, _, _| {})
 }
 
 /// [`gather`], telling `seen` of every photon it tests: its index, its squared
@@ -211,6 +387,7 @@ pub fn gather_observed(
     r: f32,
     grid: Option<&PhotonGrid>,
     photons: &[TracedPhoton],
+    whole: &mut WholeDisc,
     seen: &mut impl FnMut(u32, f32, std::result::Result<(), Refusal>),
 ) -> IterationGather {
     let r2 = r * r;
@@ -235,15 +412,21 @@ pub fn gather_observed(
         Some(g) => g.for_each_near(vp.p, r, &mut test),
         None => (0..photons.len() as u32).for_each(&mut test),
     }
+    if found.is_empty() {
+        // Nothing to divide: the update skips this iteration (pixel.rs).
+        return IterationGather::default();
+    }
     found.sort_unstable();
     let mut phi = DVec3::ZERO;
     for &i in &found {
         let ph = &photons[i as usize];
         phi += (material.brdf(ph.wi, vp.wo, vp.n) * ph.power).as_dvec3();
     }
+    let coverage = coverage(scene, vp, r, whole);
     IterationGather {
         m: found.len() as u32,
-        phi: phi * vp.beta.as_dvec3(),
+        phi: phi * vp.beta.as_dvec3() / coverage as f64,
+        coverage,
     }
 }
 
@@ -273,7 +456,8 @@ pub fn watch_pixel(
     budget: Option<crate::budget::Budget>,
 ) -> Result<Vec<PixelStep>> {
     let alpha = settings.sppm.alpha as f64;
-    let mut px = SppmPixel::new(settings.photons.max_radius);
+    let mut px = SppmPixel::new(initial_radius(scene, settings));
+    let mut whole = WholeDisc::default();
     let mut steps = Vec::new();
     let silent = crate::progress::Silent;
     let step_bytes = std::mem::size_of::<PixelStep>() as u64;
@@ -287,7 +471,7 @@ pub fn watch_pixel(
         let photons = iteration_photons_within(scene, settings, i, b, &silent)?;
         let r = px.r;
         let g = match &vp {
-            Some(vp) => gather(scene, vp, r, None, &photons),
+            Some(vp) => gather(scene, vp, r, None, &photons, &mut whole),
             None => IterationGather::default(),
         };
         px.direct += l.as_dvec3();
@@ -334,13 +518,14 @@ pub fn is_black(f: &Frame) -> bool {
     relative_error(f, f).is_none()
 }
 
-/// Renders `scene` by SPPM with `settings.sppm`, its initial radius being the global
-/// map's maximum radius (`photons.max_radius`, `--radius`).
+/// Renders `scene` by SPPM with `settings.sppm`, from the initial radius
+/// [`initial_radius`].
 ///
 /// It stops with [`Error::Interrupted`] when `progress` is cancelled (Ctrl-C, a newer
 /// run in the debugger; checked in every pass of every iteration), and with the
 /// budget's message (exit code 2) when the pixels or an iteration's photons would not fit
-/// in `opts.budget`.
+/// in `opts.budget`. A caller that wants to stop after a time budget says so in `opts.stop_early`
+/// (examples/sppm_time.rs).
 pub fn render_sppm(
     scene: &Scene,
     settings: &Settings,
@@ -359,20 +544,31 @@ pub fn render_sppm(
     let budget = opts.budget.map(|b| (b, b.photon_limit_traced(held)));
     let sp = &settings.sppm;
     let alpha = sp.alpha as f64;
-    let mut pixels = vec![SppmPixel::new(settings.photons.max_radius); (w * h) as usize];
+    let r0 = initial_radius(scene, settings);
+    let mut pixels = vec![SppmPixel::new(r0); (w * h) as usize];
+    let mut wholes = vec![WholeDisc::default(); (w * h) as usize];
     let mut run = SppmRun {
         frame: Frame::new(w, h),
         stats: Vec::new(),
         snapshots: Vec::new(),
         history: Vec::new(),
         times: [Duration::ZERO; 3],
+        initial_radius: r0,
     };
     let mut prev = Frame::new(w, h);
+    // The error leaves out the pixels that see a light (src/render/error.rs).
+    let mask = match opts.reference {
+        Some(_) => light_mask(scene, w, h, LIGHT_MARGIN),
+        None => Vec::new(),
+    };
     let t0 = Instant::now();
     progress.begin("sppm iterations", sp.iterations as u64);
     for i in 0..sp.iterations {
         if progress.cancelled() {
             return Err(Error::Interrupted);
+        }
+        if i > 0 && opts.stop_early.is_some_and(|stop| stop()) {
+            break;
         }
         // 1. Eye pass: this iteration's visible points.
         let t = Instant::now();
@@ -396,19 +592,30 @@ pub fn render_sppm(
         run.times[1] += t.elapsed();
         // 3. Each pixel gathers within its own radius and updates R, N, τ.
         let t = Instant::now();
-        let r_max = pixels
+        // Cells as large as the median radius: a typical search reads 3 × 3 × 3 cells,
+        // a pixel with a larger radius more. (Cells as large as the largest radius,
+        // which a few dark pixels keep near R0, made every search read a box of (3
+        // R_max)³: measured at R0 = 40 on the Cornell box, the gathers took 60% of the
+        // time.) The sums do not depend on the cells (emission order, see `gather`).
+        let mut radii: Vec<f32> = pixels
             .iter()
             .zip(&eye)
             .filter(|(_, e)| e.1.is_some())
             .map(|(p, _)| p.r)
-            .fold(0.0f32, f32::max);
-        let grid = PhotonGrid::build(&photons, r_max.max(f32::MIN_POSITIVE));
+            .collect();
+        let cell = if radii.is_empty() {
+            0.0
+        } else {
+            let mid = radii.len() / 2;
+            *radii.select_nth_unstable_by(mid, f32::total_cmp).1
+        };
+        let grid = PhotonGrid::build(&photons, cell.max(f32::MIN_POSITIVE));
         let gathers: Vec<IterationGather> = eye
             .par_iter()
-            .zip(pixels.par_iter())
+            .zip(pixels.par_iter().zip(wholes.par_iter_mut()))
             .with_min_len(64)
-            .map(|((_, vp), px)| match vp {
-                Some(vp) => gather(scene, vp, px.r, Some(&grid), &photons),
+            .map(|((_, vp), (px, whole))| match vp {
+                Some(vp) => gather(scene, vp, px.r, Some(&grid), &photons, whole),
                 None => IterationGather::default(),
             })
             .collect();
@@ -448,7 +655,9 @@ pub fn render_sppm(
                 / gathered.len().max(1) as f64,
             mean_n: pixels.iter().map(|p| p.n).sum::<f64>() / pixels.len().max(1) as f64,
             change: relative_rms(&prev, &frame),
-            error: opts.reference.and_then(|r| relative_error(&frame, r)),
+            error: opts
+                .reference
+                .and_then(|r| masked_relative_rms(&frame, r, &mask)),
         });
         let snap = opts
             .snapshot_every
@@ -461,6 +670,9 @@ pub fn render_sppm(
                 tau: pixels.iter().map(|p| p.tau.as_vec3()).collect(),
                 frame: frame.clone(),
             });
+        }
+        if let Some(f) = opts.on_iteration {
+            f(k, &frame);
         }
         prev = frame;
         progress.advance(1);
