@@ -25,7 +25,11 @@ fn snapshot_names() -> Vec<String> {
 }
 
 /// Asserts `text` against snapshot `name` (which must be listed in `snapshot_names`).
+/// Paths under the checkout are written relative to it, so a snapshot does not depend on
+/// where the repository was cloned.
 pub fn snap(name: &str, text: &str) {
+    let root = format!("{}/", repo().display());
+    let text = &text.replace(&root, "");
     assert!(
         snapshot_names().iter().any(|n| n == name),
         "snapshot {name} is not registered"
