@@ -3,6 +3,9 @@
 //! docs/schema/ holds them, written by `photonscope schema --out docs/schema`; a test
 //! fails when the committed files and the types differ.
 
+use crate::inspect::dump::model::{
+    CacheFile, GatherFile, KdtreeFile, PhotonsFile, SppmFile, SppmSnapshotFile,
+};
 use crate::inspect::explain::ExplainAnswer;
 use crate::inspect::query::QueryAnswer;
 use crate::inspect::trace::{RangeAnswer, TraceAnswer};
@@ -61,6 +64,36 @@ pub fn schemas() -> Vec<SchemaFile> {
             file: "check-photons.schema.json",
             describes: "check --photon-map FILE --json",
             text: crate::check::photons::schema_json(),
+        },
+        SchemaFile {
+            file: "dump-photons.schema.json",
+            describes: "dump's photons.json",
+            text: schema_of::<PhotonsFile<'static>>(),
+        },
+        SchemaFile {
+            file: "dump-kdtree.schema.json",
+            describes: "dump's kdtree.json",
+            text: schema_of::<KdtreeFile<'static>>(),
+        },
+        SchemaFile {
+            file: "dump-gather.schema.json",
+            describes: "dump's gather.json",
+            text: schema_of::<GatherFile<'static>>(),
+        },
+        SchemaFile {
+            file: "dump-cache.schema.json",
+            describes: "dump's cache.json (with final gathering through the irradiance cache)",
+            text: schema_of::<CacheFile>(),
+        },
+        SchemaFile {
+            file: "dump-sppm.schema.json",
+            describes: "dump --method sppm's sppm.json",
+            text: schema_of::<SppmFile>(),
+        },
+        SchemaFile {
+            file: "dump-sppm-iter.schema.json",
+            describes: "dump --method sppm's sppm-iter-K.json",
+            text: schema_of::<SppmSnapshotFile>(),
         },
         SchemaFile {
             file: "api-info.schema.json",

@@ -5,19 +5,20 @@
 //! Everything here reads an [`SppmRun`] or a list of [`PixelStep`]s; nothing
 //! re-implements a step of the method.
 
+use super::dump::model::{SppmFile, SppmSettings, SppmSnapshotFile};
 use super::figure::manifest_entry;
 use super::figure::ticks::label as tick_label;
 use super::figure::{
     Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, GREY, SCENE_UNIT,
     WHITE,
 };
-use super::json::{num, obj, rgb, to_text};
+use super::json::{obj, to_text, write_model};
 use super::text::sig;
 use super::values::{c3, d3, sum3, t3, Num, Num3};
 use crate::error::{Error, Result};
 use crate::render::sppm::{IterationStats, PixelStep, Snapshot, SppmRun};
 use crate::render::Frame;
-use crate::settings::{Settings, SppmDirect};
+use crate::settings::Settings;
 use serde_json::Value;
 use std::path::Path;
 
@@ -119,104 +120,22 @@ pub fn read_reference(path: &Path, w: u32, h: u32) -> Result<Frame> {
     Ok(f)
 }
 
-fn stats_json(s: &IterationStats) -> Value {
-    // Without a reference there is no error: the field is left out (never null).
-    let mut v = obj([
-        ("iteration", Value::from(s.iteration)),
-        ("seconds", num(s.seconds)),
-        ("emitted", Value::from(s.emitted)),
-        ("photons", Value::from(s.photons)),
-        ("visible", Value::from(s.visible)),
-        ("mean_radius", num(s.mean_radius)),
-        ("mean_n", num(s.mean_n)),
-        ("change", num(s.change)),
-        ("error", s.error.map_or(Value::Null, num)),
-    ]);
-    if let Value::Object(m) = &mut v {
-        m.retain(|_, x| !x.is_null());
-    }
-    v
-}
-
-fn settings_json(settings: &Settings, initial_radius: f32) -> Value {
-    let q = &settings.sppm;
-    obj([
-        ("iterations", Value::from(q.iterations)),
-        (
-            "photons_per_iteration",
-            Value::from(q.photons_per_iteration),
-        ),
-        ("alpha", num(q.alpha as f64)),
-        ("initial_radius", num(initial_radius as f64)),
-        (
-            "direct",
-            Value::from(match q.direct {
-                SppmDirect::ShadowRays => "shadow rays",
-                SppmDirect::Photons => "photons",
-            }),
-        ),
-    ])
-}
-
 /// sppm.json: the settings and every iteration's figures (the convergence plot's data).
-/// Against a reference that is black everywhere the relative error is undefined: the
-/// iterations then have no `error`, and `error_undefined` says why.
 pub fn run_json(run: &SppmRun, settings: &Settings, reference: Option<&Path>) -> String {
-    let undefined = reference.is_some() && run.stats.iter().all(|s| s.error.is_none());
-    let mut v = obj([
-        ("schema_version", Value::from(1)),
-        ("sppm", settings_json(settings, run.initial_radius)),
-        (
-            "reference",
-            reference.map_or(Value::Null, |p| Value::from(p.display().to_string())),
-        ),
-        (
-            "error_definition",
-            Value::from(
-                "change: RMS over pixels and channels of (image_i - image_(i-1)) / RMS of image_i; error: RMS of (image_i - reference) / RMS of reference over the pixels whose centre ray sees no light and that lie more than 2 pixels from one that does (lights masked)",
-            ),
-        ),
-        (
-            "error_undefined",
-            if undefined {
-                Value::from("the reference is black everywhere (its RMS is 0): the relative error is undefined")
-            } else {
-                Value::Null
-            },
-        ),
-        (
-            "iterations",
-            Value::Array(run.stats.iter().map(stats_json).collect()),
-        ),
-    ]);
-    if let Value::Object(m) = &mut v {
-        m.retain(|_, x| !x.is_null());
-    }
-    to_text(&v)
+    model_text(&SppmFile::of(run, settings, reference))
 }
 
 /// sppm-iter-K.json: the radius, N and τ of every pixel after iteration K.
 pub fn snapshot_json(s: &Snapshot, width: u32, height: u32) -> String {
-    let v = obj([
-        ("schema_version", Value::from(1)),
-        ("iteration", Value::from(s.iteration)),
-        ("width", Value::from(width)),
-        ("height", Value::from(height)),
-        (
-            "pixel_order",
-            Value::from("row-major from the top-left pixel; index = y * width + x"),
-        ),
-        (
-            "radius",
-            Value::Array(s.radius.iter().map(|&r| num(r as f64)).collect()),
-        ),
-        (
-            "n",
-            Value::Array(s.n.iter().map(|&n| num(n as f64)).collect()),
-        ),
-        ("tau", Value::Array(s.tau.iter().map(|&t| rgb(t)).collect())),
-    ]);
-    to_text(&v)
+    model_text(&SppmSnapshotFile::of(s, width, height))
+}
+
+/// A model in the dumps' layout.
+fn model_text<T: serde::Serialize>(m: &T) -> String {
+    let mut out = Vec::new();
+    // Writing into memory cannot fail; a model always serialises.
+    let _ = write_model(&mut out, m);
+    String::from_utf8(out).unwrap_or_default()
 }
 
 /// Which map of a snapshot a heatmap shows.
@@ -673,10 +592,14 @@ pub fn dump_files(
         files.push((f.file().to_string(), png));
     }
     let manifest = obj([
-        ("schema_version", Value::from(1)),
+        ("schema_version", Value::from(super::SCHEMA_VERSION)),
         ("scene", Value::from(scene.path.display().to_string())),
         ("settings", super::dump::settings_json(settings)),
-        ("sppm", settings_json(settings, run.initial_radius)),
+        (
+            "sppm",
+            serde_json::to_value(SppmSettings::of(settings, run.initial_radius))
+                .unwrap_or_default(),
+        ),
         ("dump_every", Value::from(every.max(1))),
         ("files", Value::Array(list)),
     ]);

@@ -1,68 +1,20 @@
 //! cache.json and cache.png: the irradiance cache's records, where the placement passes
 //! put them and how far each one reaches (its radius of validity a R_i).
 
+use super::model::CacheFile;
 use super::{Run, View};
 use crate::error::Result;
 use crate::inspect::figure::ticks::label;
 use crate::inspect::figure::{okabe_ito, Figure, FigureDescription, Mark};
-use crate::inspect::json::{num, obj, rgb, to_text, vec3};
 use crate::render::IrradianceCache;
 use crate::sampling::Frame;
-use serde_json::Value;
 
 /// Points on the drawn circle of a record's radius of validity.
 const CIRCLE_POINTS: usize = 32;
 
 /// cache.json: the cache's settings, its placement passes and every record.
 pub fn json(run: &Run, cache: &IrradianceCache) -> String {
-    let w = run.settings.render.width;
-    let c = &run.settings.photons.cache;
-    let records: Vec<Value> = cache
-        .records
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            obj([
-                ("record", Value::from(i)),
-                ("point", vec3(r.p)),
-                ("normal", vec3(r.n)),
-                ("irradiance", rgb(r.e)),
-                // Infinite when every gather ray left the scene: null, never a non-number.
-                (
-                    "harmonic_distance",
-                    if r.harmonic_distance.is_finite() {
-                        num(r.harmonic_distance as f64)
-                    } else {
-                        Value::Null
-                    },
-                ),
-                ("r", num(r.r as f64)),
-                ("radius_of_validity", num((cache.error * r.r) as f64)),
-                ("pixel", Value::from(vec![r.pixel % w, r.pixel / w])),
-                ("point_of_pixel", Value::from(r.point)),
-                ("pass", Value::from(r.pass)),
-                ("rounds", Value::from(r.rounds)),
-            ])
-        })
-        .collect();
-    let passes: Vec<Value> = cache
-        .stats
-        .strides
-        .iter()
-        .zip(&cache.stats.per_pass)
-        .map(|(s, n)| obj([("stride", Value::from(*s)), ("records", Value::from(*n))]))
-        .collect();
-    to_text(&obj([
-        ("error_bound", num(c.error as f64)),
-        ("min_spacing", num(c.min_spacing as f64)),
-        ("max_spacing", num(c.max_spacing as f64)),
-        ("strata", Value::from(vec![cache.strata.m, cache.strata.n])),
-        ("gather_rays", Value::from(cache.strata.rays())),
-        ("candidate_pixels", Value::from(cache.stats.pixels)),
-        ("candidate_points", Value::from(cache.stats.points)),
-        ("passes", Value::Array(passes)),
-        ("records", Value::Array(records)),
-    ]))
+    crate::inspect::values::to_text(&CacheFile::of(run.settings, cache))
 }
 
 /// cache.png: a dot per record over the dimmed render, and the circle of its radius of

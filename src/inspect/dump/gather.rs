@@ -2,6 +2,7 @@
 //! radiance estimate and the bound that stopped its search.
 
 use super::kdtree::prefix;
+use super::model::{gathers_of, GatherFile};
 use super::photons::thousands;
 use super::{Run, View};
 use crate::error::Result;
@@ -9,135 +10,23 @@ use crate::inspect::figure::ticks::label;
 use crate::inspect::figure::{
     okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, GREY, SCENE_UNIT,
 };
-use crate::inspect::json::{num, obj, rgb, vec3, write_doc, Doc};
+use crate::inspect::json::write_model;
 use crate::inspect::pixel_gather::GatherSummary;
-use crate::material::Rgb;
 use crate::photon::{Bound, MapKind};
-use serde_json::Value;
 
 fn pick(run: &Run, map: MapKind) -> Vec<Option<GatherSummary>> {
-    run.pixels
-        .iter()
-        .map(|p| {
-            p.as_ref().and_then(|g| match map {
-                MapKind::Global => g.global,
-                MapKind::Caustic => g.caustic,
-            })
-        })
-        .collect()
-}
-
-fn stats(v: impl Iterator<Item = f64> + Clone) -> Value {
-    let n = v.clone().count();
-    if n == 0 {
-        return obj([("min", num(0.0)), ("max", num(0.0)), ("mean", num(0.0))]);
-    }
-    let (lo, hi) = v
-        .clone()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(x), b.max(x))
-        });
-    obj([
-        ("min", num(lo)),
-        ("max", num(hi)),
-        ("mean", num(v.sum::<f64>() / n as f64)),
-    ])
-}
-
-/// The columns of one map, each streamed from the per-pixel records.
-fn map_columns<'a>(run: &'a Run<'a>, map: MapKind) -> Doc<'a> {
-    let g = move || {
-        run.pixels.iter().map(move |p| {
-            p.as_ref().and_then(|g| match map {
-                MapKind::Global => g.global,
-                MapKind::Caustic => g.caustic,
-            })
-        })
-    };
-    let searched = || g().flatten();
-    let n = searched().count();
-    let by_n = searched().filter(|s| s.bound == Bound::Count).count();
-    let summary = obj([
-        ("searched", Value::from(n)),
-        ("r", stats(searched().map(|s| s.r as f64))),
-        ("found", stats(searched().map(|s| s.found as f64))),
-        ("bound_n", Value::from(by_n)),
-        ("bound_radius", Value::from(n - by_n)),
-        (
-            "estimate_mean",
-            rgb(if n == 0 {
-                Rgb::ZERO
-            } else {
-                searched().map(|s| s.estimate).sum::<Rgb>() / n as f32
-            }),
-        ),
-    ]);
-    Doc::object([
-        ("summary", summary.into()),
-        (
-            "r",
-            Doc::scalars(g().map(|s| s.map_or(Value::from(0), |s| num(s.r as f64)))),
-        ),
-        (
-            "found",
-            Doc::scalars(g().map(|s| Value::from(s.map_or(0, |s| s.found)))),
-        ),
-        (
-            "bound",
-            Doc::scalars(g().map(|s| Value::from(s.map_or("none", |s| s.bound.name())))),
-        ),
-        (
-            "estimate",
-            Doc::records(g().map(|s| rgb(s.map_or(Rgb::ZERO, |s| s.estimate)))),
-        ),
-    ])
+    gathers_of(&run.pixels, map).collect()
 }
 
 /// gather.json, streamed into `w` one pixel at a time.
 pub fn json(run: &Run, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-    let (width, height) = (run.frame.width, run.frame.height);
-    let hits = run.pixels.iter().filter(|p| p.is_some()).count();
-    let d = Doc::object([
-        ("schema_version", Value::from(super::SCHEMA_VERSION).into()),
-        ("width", Value::from(width).into()),
-        ("height", Value::from(height).into()),
-        (
-            "method",
-            Value::from(run.settings.render.method.name()).into(),
-        ),
-        ("sample", Value::from(0).into()),
-        (
-            "pixel_order",
-            Value::from("row-major from the top-left pixel; index = y * width + x").into(),
-        ),
-        (
-            "summary",
-            obj([
-                ("pixels", Value::from(width as u64 * height as u64)),
-                ("diffuse_hits", Value::from(hits)),
-            ])
-            .into(),
-        ),
-        (
-            "hit",
-            Doc::scalars(run.pixels.iter().map(|p| Value::from(p.is_some()))),
-        ),
-        (
-            "position",
-            Doc::records(
-                run.pixels
-                    .iter()
-                    .map(|p| vec3(p.as_ref().map_or(glam::Vec3::ZERO, |g| g.p))),
-            ),
-        ),
-        (
-            "global_read_directly",
-            Value::from(run.global_read_directly).into(),
-        ),
-        ("global", map_columns(run, MapKind::Global)),
-        ("caustic", map_columns(run, MapKind::Caustic)),
-    ]);
-    write_doc(w, d)
+    let file = GatherFile::of(
+        &run.pixels,
+        (run.frame.width, run.frame.height),
+        run.settings.render.method.name(),
+        run.global_read_directly,
+    );
+    write_model(w, &file)
 }
 
 /// A quantity of the gathers drawn as a heatmap.

@@ -1,6 +1,7 @@
 //! kdtree.json and the kd-tree pictures: splitting planes over the camera view and
 //! the classic orthographic views of cells and photons.
 
+use super::model::{Axis, KdtreeFile, TreeDump};
 use super::photons::thousands;
 use super::{DumpOptions, Run, View};
 use crate::error::Result;
@@ -9,133 +10,26 @@ use crate::inspect::figure::{
     depth_colour, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho, AXIS_NAMES,
     BLACK, NEUTRAL, WHITE,
 };
-use crate::inspect::json::{num, obj, vec3, write_doc, Doc};
+use crate::inspect::json::write_model;
 use crate::inspect::text::sig;
 use crate::photon::{MapKind, MapStage, NodeInfo};
 use glam::Vec3;
-use serde_json::Value;
 
-/// The name of a split axis.
+/// The name of a split axis: "x", "y", "z", or "leaf" for `None`.
 pub fn axis_name(a: Option<u8>) -> &'static str {
-    match a {
-        Some(0) => "x",
-        Some(1) => "y",
-        Some(2) => "z",
-        _ => "leaf",
-    }
-}
-
-fn cell_json(c: &Aabb) -> Value {
-    obj([("min", vec3(c.min)), ("max", vec3(c.max))])
-}
-
-/// A node's split value; a leaf splits nothing, so its split is written as 0.
-fn split_json(n: &NodeInfo) -> Value {
-    num(if n.axis.is_some() {
-        n.split as f64
-    } else {
-        0.0
-    })
-}
-
-/// One node as a JSON record; `photon` is the stored index (emission order) of its photon.
-pub fn node_json(n: &NodeInfo, photon: Option<u32>) -> Value {
-    obj([
-        ("index", Value::from(n.index)),
-        ("depth", Value::from(n.depth)),
-        ("axis", Value::from(axis_name(n.axis))),
-        ("split", split_json(n)),
-        ("photon", Value::from(photon.map_or(-1, |p| p as i64))),
-        ("cell", cell_json(&n.cell)),
-    ])
-}
-
-/// The summary of a tree: size, depth, and how balanced it is.
-pub fn tree_summary(m: &MapStage, nodes: &[NodeInfo]) -> Value {
-    let n = nodes.len();
-    // The depth measured on the nodes, against the least depth any binary tree of n
-    // nodes can have, ⌊log2 n⌋ + 1: equal for a balanced tree.
-    let depth = nodes.iter().map(|x| x.depth + 1).max().unwrap_or(0);
-    let optimal = usize::BITS - n.leading_zeros();
-    let mut levels = vec![0u64; depth as usize];
-    let (mut min_leaf, mut max_leaf, mut leaves) = (u32::MAX, 0, 0);
-    for node in nodes {
-        levels[node.depth as usize] += 1;
-        if node.axis.is_none() {
-            leaves += 1;
-            min_leaf = min_leaf.min(node.depth);
-            max_leaf = max_leaf.max(node.depth);
-        }
-    }
-    let root_left = crate::photon::left_subtree_size(n);
-    let axes = [0u8, 1, 2].map(|a| nodes.iter().filter(|x| x.axis == Some(a)).count());
-    obj([
-        ("nodes", Value::from(n)),
-        ("depth", Value::from(depth)),
-        ("optimal_depth", Value::from(optimal)),
-        ("leaves", Value::from(leaves)),
-        (
-            "min_leaf_depth",
-            Value::from(if leaves > 0 { min_leaf } else { 0 }),
-        ),
-        ("max_leaf_depth", Value::from(max_leaf)),
-        ("root_left_subtree", Value::from(root_left)),
-        (
-            "root_right_subtree",
-            Value::from(n.saturating_sub(root_left + 1)),
-        ),
-        ("nodes_per_level", Value::from(levels)),
-        (
-            "splits_per_axis",
-            obj([
-                ("x", Value::from(axes[0])),
-                ("y", Value::from(axes[1])),
-                ("z", Value::from(axes[2])),
-            ]),
-        ),
-        (
-            "bytes_per_photon",
-            Value::from(std::mem::size_of::<crate::photon::Photon>()),
-        ),
-        ("memory_bytes", Value::from(m.map.memory_bytes())),
-        ("bounds", cell_json(&m.map.bounds())),
-    ])
-}
-
-fn map_json<'a>(m: &'a MapStage, nodes: &'a [NodeInfo], opts: &DumpOptions) -> Doc<'a> {
-    let mut summary = tree_summary(m, nodes);
-    let every = super::photons::stride(nodes.len(), opts.dump_limit);
-    // Heap order is breadth-first: when the tree has more than dump_limit nodes, the
-    // first ones listed are its top levels, complete.
-    let listed = nodes.len().min(opts.dump_limit);
-    summary["listing"] = Value::from(if every == 1 {
-        "all nodes, in heap order".to_string()
-    } else {
-        format!(
-            "the first {listed} nodes in heap order (the top levels); the tree has more than dump_limit"
-        )
-    });
-    summary["listed"] = Value::from(listed);
-    summary["top_levels"] = top_levels_json(m, nodes);
-    let heap = nodes[..listed]
-        .iter()
-        .map(|n| node_json(n, m.order.get(n.index as usize).copied()));
-    Doc::extend(summary, [("heap", Doc::records(heap))])
+    Axis::of(a).name()
 }
 
 /// kdtree.json, streamed into `w` (its node listing is made one node at a time).
 pub fn json(run: &Run, opts: &DumpOptions, w: &mut dyn std::io::Write) -> std::io::Result<()> {
     let (global, caustic) = (run.maps.global.map.nodes(), run.maps.caustic.map.nodes());
-    let d = Doc::object([
-        ("schema_version", Value::from(super::SCHEMA_VERSION).into()),
-        (
-            "layout",
-            Value::from("left-balanced implicit heap: node i has children 2i+1 and 2i+2").into(),
-        ),
-        ("global", map_json(&run.maps.global, &global, opts)),
-        ("caustic", map_json(&run.maps.caustic, &caustic, opts)),
-    ]);
-    write_doc(w, d)
+    let file = KdtreeFile {
+        schema_version: super::SCHEMA_VERSION,
+        layout: "left-balanced implicit heap: node i has children 2i+1 and 2i+2".to_string(),
+        global: TreeDump::of(&run.maps.global, &global, opts.dump_limit),
+        caustic: TreeDump::of(&run.maps.caustic, &caustic, opts.dump_limit),
+    };
+    write_model(w, &file)
 }
 
 /// The rectangle where `node`'s splitting plane crosses its cell.
@@ -159,51 +53,6 @@ fn plane_corners(n: &NodeInfo) -> Option<[Vec3; 4]> {
         corners[k] = p;
     }
     Some(corners)
-}
-
-/// The number of nodes in each node's subtree (heap layout: children 2i + 1, 2i + 2).
-pub fn subtree_sizes(n: usize) -> Vec<usize> {
-    let mut size = vec![1usize; n];
-    for i in (0..n).rev() {
-        for c in [2 * i + 1, 2 * i + 2] {
-            if c < n {
-                size[i] += size[c];
-            }
-        }
-    }
-    size
-}
-
-/// Levels whose nodes kdtree.json details with their photon counts on each side.
-pub const DETAILED_LEVELS: u32 = 4;
-
-/// The nodes of the top [`DETAILED_LEVELS`] levels: axis, split, and the photons on each
-/// side, so that the median choice can be followed.
-pub fn top_levels_json(m: &MapStage, nodes: &[NodeInfo]) -> Value {
-    let size = subtree_sizes(nodes.len());
-    let at = |i: usize| size.get(i).copied().unwrap_or(0);
-    Value::Array(
-        nodes
-            .iter()
-            .filter(|n| n.depth < DETAILED_LEVELS)
-            .map(|n| {
-                let i = n.index as usize;
-                obj([
-                    ("index", Value::from(n.index)),
-                    ("depth", Value::from(n.depth)),
-                    ("axis", Value::from(axis_name(n.axis))),
-                    ("split", split_json(n)),
-                    (
-                        "photon",
-                        Value::from(m.order.get(i).map_or(-1, |&p| p as i64)),
-                    ),
-                    ("photons_in_cell", Value::from(at(i))),
-                    ("photons_below", Value::from(at(2 * i + 1))),
-                    ("photons_above", Value::from(at(2 * i + 2))),
-                ])
-            })
-            .collect(),
-    )
 }
 
 /// The prefix of a map's picture names: "" for the global map, "caustic-" for the caustic map.

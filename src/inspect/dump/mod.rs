@@ -9,6 +9,7 @@ mod cache;
 mod gather;
 mod kdtree;
 mod manifest;
+pub mod model;
 mod photons;
 mod view;
 
@@ -18,7 +19,8 @@ pub use kdtree::{
     axis_name, kdtree_orthographic_figure, kdtree_perspective_figure, kdtree_step_figures,
 };
 pub use manifest::settings_json;
-pub use photons::{photon_json, photons_figure, visible};
+pub use model::{PhotonFlag, PhotonRecord};
+pub use photons::{photons_figure, visible};
 pub use view::View;
 
 use super::pixel_gather::{PixelGather, PixelGatherRecorder};

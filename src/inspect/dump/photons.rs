@@ -1,81 +1,12 @@
 //! photons.json and photons.png: the stored photons of both maps.
 
+use super::model::{MapPhotons, PhotonsFile};
 use super::{DumpOptions, MapChoice, Run, View};
 use crate::error::Result;
 use crate::geometry::Ray;
 use crate::inspect::figure::{okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind};
-use crate::inspect::json::{dvec3, obj, rgb, vec3, write_doc, Doc};
-use crate::photon::{MapKind, MapStage, TracedPhoton};
-use serde_json::Value;
-
-/// The photon's flags as a list of names.
-pub fn flag_names(p: &TracedPhoton) -> Value {
-    let mut v = Vec::new();
-    if p.flags.direct {
-        v.push(Value::from("direct"));
-    }
-    if p.flags.caustic {
-        v.push(Value::from("caustic"));
-    }
-    Value::Array(v)
-}
-
-/// One stored photon as a JSON record; `id` is its index among the map's stored photons.
-pub fn photon_json(id: usize, p: &TracedPhoton) -> Value {
-    obj([
-        ("id", Value::from(id)),
-        ("emission", Value::from(p.id)),
-        ("position", vec3(p.p)),
-        ("power", rgb(p.power)),
-        ("wi", vec3(p.wi)),
-        ("normal", vec3(p.n)),
-        ("depth", Value::from(p.depth)),
-        ("light", Value::from(p.light)),
-        ("flags", flag_names(p)),
-    ])
-}
-
-/// The stride that keeps at most `limit` of `n` items.
-pub fn stride(n: usize, limit: usize) -> usize {
-    if n <= limit || limit == 0 {
-        1
-    } else {
-        n.div_ceil(limit)
-    }
-}
-
-fn map_json<'a>(m: &'a MapStage, per_light: Vec<u64>, opts: &DumpOptions) -> Doc<'a> {
-    let photons = &m.pass.photons;
-    let every = stride(photons.len(), opts.dump_limit);
-    let listed = photons
-        .iter()
-        .enumerate()
-        .step_by(every)
-        .map(|(i, p)| photon_json(i, p));
-    let direct = photons.iter().filter(|p| p.flags.direct).count();
-    let caustic = photons.iter().filter(|p| p.flags.caustic).count();
-    let summary = obj([
-        ("emitted", Value::from(m.pass.emitted)),
-        ("stored", Value::from(m.stored)),
-        ("stored_power", dvec3(m.stored_power)),
-        ("stored_direct", Value::from(direct)),
-        ("stored_caustic", Value::from(caustic)),
-        ("emitted_per_light", Value::from(per_light)),
-        ("note", Value::from(m.note.clone().unwrap_or_default())),
-        ("dump_limit", Value::from(opts.dump_limit)),
-        ("every", Value::from(every)),
-        ("listed", Value::from(photons.len().div_ceil(every))),
-        (
-            "listing",
-            Value::from(if every == 1 {
-                "all stored photons, in emission order".to_string()
-            } else {
-                format!("every k-th stored photon with k = {every}, in emission order (more than dump_limit are stored)")
-            }),
-        ),
-    ]);
-    Doc::extend(summary, [("photons", Doc::records(listed))])
-}
+use crate::inspect::json::write_model;
+use crate::photon::{MapKind, TracedPhoton};
 
 /// photons.json, streamed into `w`.
 pub fn json(run: &Run, opts: &DumpOptions, w: &mut dyn std::io::Write) -> std::io::Result<()> {
@@ -88,16 +19,13 @@ pub fn json(run: &Run, opts: &DumpOptions, w: &mut dyn std::io::Write) -> std::i
     } else {
         c
     };
-    let d = Doc::object([
-        ("schema_version", Value::from(super::SCHEMA_VERSION).into()),
-        (
-            "float_digits",
-            Value::from(crate::inspect::json::SIGNIFICANT_DIGITS).into(),
-        ),
-        ("global", map_json(&run.maps.global, g, opts)),
-        ("caustic", map_json(&run.maps.caustic, c, opts)),
-    ]);
-    write_doc(w, d)
+    let file = PhotonsFile {
+        schema_version: super::SCHEMA_VERSION,
+        float_digits: crate::inspect::json::SIGNIFICANT_DIGITS,
+        global: MapPhotons::of(&run.maps.global, g, opts.dump_limit),
+        caustic: MapPhotons::of(&run.maps.caustic, c, opts.dump_limit),
+    };
+    write_model(w, &file)
 }
 
 /// Whether the camera sees the point `p` (nothing in front of it on the eye ray).

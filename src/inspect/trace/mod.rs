@@ -7,6 +7,7 @@ pub use model::{LifeEvent, LifeStep, RangeAnswer, TraceAnswer};
 
 use super::text::{plural, sig, Names};
 use super::values::{c3, d3, t3, v3, Num};
+use crate::inspect::dump::PhotonRecord;
 use crate::light::Light;
 use crate::photon::{
     trace_photon, Emitters, LightLedger, MapKind, MapStage, PhotonAnomalies, PhotonPass,
@@ -178,7 +179,7 @@ pub fn life_answer(
         stored: l
             .stored
             .iter()
-            .map(|(i, p)| crate::inspect::dump::photon_json(*i, p))
+            .map(|(i, p)| PhotonRecord::of(*i, p))
             .collect(),
     }
 }

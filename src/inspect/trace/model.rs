@@ -120,7 +120,7 @@ pub struct TraceAnswer {
     /// The steps.
     pub events: Vec<LifeStep>,
     /// The photons it stored, as photons.json lists them.
-    pub stored: Vec<serde_json::Value>,
+    pub stored: Vec<crate::inspect::dump::PhotonRecord>,
 }
 
 /// One bounce of a light's energy accounting.

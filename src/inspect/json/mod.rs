@@ -1,6 +1,12 @@
 //! JSON for the dumps: numbers rounded to a fixed number of significant digits, never
 //! NaN or infinity, and a layout that keeps one record per line.
 
+mod layout;
+mod listing;
+
+pub use layout::{write_model, LONG_RECORD};
+pub use listing::Listing;
+
 use crate::material::Rgb;
 use glam::Vec3;
 use serde_json::{Map, Value};
@@ -203,145 +209,9 @@ fn write_value(out: &mut String, v: &Value, indent: usize) {
     }
 }
 
-/// A JSON document whose long lists are made one element at a time while it is
-/// written, so that a dump of a million pixels never holds a million `Value`s.
-/// [`write_doc`] lays it out exactly as [`to_text`] lays out the equivalent `Value`.
-pub enum Doc<'a> {
-    /// A value held whole (small).
-    Value(Value),
-    /// An object whose fields are documents.
-    Object(Vec<(String, Doc<'a>)>),
-    /// A list of scalars, made on the fly (written on one line).
-    Scalars(Box<dyn Iterator<Item = Value> + 'a>),
-    /// A list of records or vectors, made on the fly (one element per line).
-    Records(Box<dyn Iterator<Item = Value> + 'a>),
-}
-
-impl<'a> Doc<'a> {
-    /// An object from (key, document) pairs, in order.
-    pub fn object(pairs: impl IntoIterator<Item = (&'a str, Doc<'a>)>) -> Self {
-        Doc::Object(pairs.into_iter().map(|(k, d)| (k.to_string(), d)).collect())
-    }
-
-    /// An object whose first fields are those of the object `v` (nothing if `v` is not
-    /// an object), followed by `more`.
-    pub fn extend(v: Value, more: impl IntoIterator<Item = (&'a str, Doc<'a>)>) -> Self {
-        let mut fields: Vec<(String, Doc<'a>)> = match v {
-            Value::Object(m) => m.into_iter().map(|(k, x)| (k, Doc::Value(x))).collect(),
-            _ => Vec::new(),
-        };
-        fields.extend(more.into_iter().map(|(k, d)| (k.to_string(), d)));
-        Doc::Object(fields)
-    }
-
-    /// A list of scalars from an iterator.
-    pub fn scalars(it: impl Iterator<Item = Value> + 'a) -> Self {
-        Doc::Scalars(Box::new(it))
-    }
-
-    /// A list of records (or vectors) from an iterator.
-    pub fn records(it: impl Iterator<Item = Value> + 'a) -> Self {
-        Doc::Records(Box::new(it))
-    }
-}
-
-impl From<Value> for Doc<'_> {
-    fn from(v: Value) -> Self {
-        Doc::Value(v)
-    }
-}
-
-/// Writes `doc` followed by a newline, in the layout of [`to_text`].
-pub fn write_doc(w: &mut dyn std::io::Write, doc: Doc) -> std::io::Result<()> {
-    write_doc_at(w, doc, 0)?;
-    w.write_all(b"\n")
-}
-
-fn write_doc_at(w: &mut dyn std::io::Write, doc: Doc, indent: usize) -> std::io::Result<()> {
-    let pad = |n: usize| "  ".repeat(n);
-    let mut buf = String::new();
-    match doc {
-        Doc::Value(v) => {
-            write_value(&mut buf, &v, indent);
-            w.write_all(buf.as_bytes())
-        }
-        Doc::Object(fields) if fields.is_empty() => w.write_all(b"{}"),
-        Doc::Object(fields) => {
-            w.write_all(b"{\n")?;
-            let n = fields.len();
-            for (i, (k, x)) in fields.into_iter().enumerate() {
-                let key = serde_json::to_string(&k).unwrap_or_default();
-                write!(w, "{}{key}: ", pad(indent + 1))?;
-                write_doc_at(w, x, indent + 1)?;
-                w.write_all(if i + 1 < n { b",\n" } else { b"\n" })?;
-            }
-            write!(w, "{}}}", pad(indent))
-        }
-        Doc::Scalars(it) => {
-            w.write_all(b"[")?;
-            for (i, x) in it.enumerate() {
-                buf.clear();
-                if i > 0 {
-                    buf.push_str(", ");
-                }
-                write_compact(&mut buf, &x);
-                w.write_all(buf.as_bytes())?;
-            }
-            w.write_all(b"]")
-        }
-        Doc::Records(mut it) => {
-            let Some(first) = it.next() else {
-                return w.write_all(b"[]");
-            };
-            w.write_all(b"[\n")?;
-            let mut next = Some(first);
-            while let Some(x) = next {
-                next = it.next();
-                // The same element layout as `write_value`'s list of records.
-                buf.clear();
-                buf.push_str(&pad(indent + 1));
-                let start = buf.len();
-                write_compact(&mut buf, &x);
-                if buf.len() - start > 240 {
-                    buf.truncate(start);
-                    write_value(&mut buf, &x, indent + 1);
-                }
-                buf.push_str(if next.is_some() { ",\n" } else { "\n" });
-                w.write_all(buf.as_bytes())?;
-            }
-            write!(w, "{}]", pad(indent))
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn streamed_documents_match_values() {
-        let v = obj([
-            ("a", Value::from(vec![1, 2])),
-            (
-                "b",
-                Value::Array(vec![obj([("x", num(0.5))]), vec3(Vec3::ONE)]),
-            ),
-            ("c", Value::Array(vec![])),
-            ("d", obj([("e", Value::from("f"))])),
-        ]);
-        let d = Doc::object([
-            ("a", Doc::scalars([1, 2].into_iter().map(Value::from))),
-            (
-                "b",
-                Doc::records([obj([("x", num(0.5))]), vec3(Vec3::ONE)].into_iter()),
-            ),
-            ("c", Doc::records(std::iter::empty())),
-            ("d", Doc::object([("e", Value::from("f").into())])),
-        ]);
-        let mut out = Vec::new();
-        write_doc(&mut out, d).unwrap();
-        assert_eq!(String::from_utf8(out).unwrap(), to_text(&v));
-    }
 
     #[test]
     fn rounding_and_non_finite() {
