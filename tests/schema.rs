@@ -278,6 +278,8 @@ fn documented(from: &str, to: &str) -> BTreeSet<String> {
     let b = doc[a..].find(to).map_or(doc.len(), |k| a + k);
     let mut out = BTreeSet::new();
     for part in doc[a..b].split('`').skip(1).step_by(2) {
+        // A quoted value (`"leaf"`) names the value.
+        let part = part.trim_matches('"');
         if !part.is_empty()
             && part
                 .chars()
@@ -293,24 +295,49 @@ fn documented(from: &str, to: &str) -> BTreeSet<String> {
 fn dumps_md_documents_every_schema_key_and_no_other() {
     // Each answer's section of docs/dumps.md against its schema: every property is
     // named there, and every key-like name there is a property or a value of one.
-    let sections = [
+    let sections: [(&[&str], &str, &str); 9] = [
         (
-            "explain.schema.json",
+            &["dump-photons.schema.json"],
+            "## photons.json",
+            "## photons.png",
+        ),
+        (
+            &["dump-kdtree.schema.json"],
+            "## kdtree.json",
+            "## kdtree.png",
+        ),
+        (
+            &["dump-gather.schema.json"],
+            "## gather.json",
+            "## radius.png",
+        ),
+        (
+            &["dump-cache.schema.json"],
+            "## cache.json, cache.png",
+            "## render.png",
+        ),
+        (
+            &["dump-sppm.schema.json", "dump-sppm-iter.schema.json"],
+            "## `dump --method sppm`",
+            "## The debugger's answers",
+        ),
+        (
+            &["explain.schema.json"],
             "## `explain --json`",
             "## `trace --photon",
         ),
         (
-            "trace.schema.json",
+            &["trace.schema.json"],
             "## `trace --photon",
             "## `trace --range",
         ),
         (
-            "trace-range.schema.json",
+            &["trace-range.schema.json"],
             "## `trace --range",
             "## `query --json`",
         ),
         (
-            "query.schema.json",
+            &["query.schema.json"],
             "## `query --json`",
             "## The server's own answers",
         ),
@@ -353,12 +380,24 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
         "objects",
         "edge_samples",
         "render",
+        "lights",
+        "photon",
+        "stored_index",
+        "dump",
+        "dump_limit",
+        "x",
+        "y",
+        "z",
+        "leaf",
     ]
     .into_iter()
     .collect();
-    for (file, from, to) in sections {
+    for (files, from, to) in sections {
         let mut props = BTreeSet::new();
-        property_names(&schema(file), &mut props);
+        for file in files {
+            property_names(&schema(file), &mut props);
+        }
+        let file = files.join(" + ");
         let doc = documented(from, to);
         let missing: Vec<_> = props.iter().filter(|p| !doc.contains(*p)).collect();
         assert!(
@@ -374,4 +413,96 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
             "{file}: docs/dumps.md documents keys the schema lacks: {unknown:?}"
         );
     }
+}
+
+/// The schema of a file `dump` writes, by its name; `None` for pictures and for
+/// manifest.json.
+fn dump_schema(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "photons.json" => "dump-photons.schema.json",
+        "kdtree.json" => "dump-kdtree.schema.json",
+        "gather.json" => "dump-gather.schema.json",
+        "cache.json" => "dump-cache.schema.json",
+        "sppm.json" => "dump-sppm.schema.json",
+        n if n.starts_with("sppm-iter-") && n.ends_with(".json") => "dump-sppm-iter.schema.json",
+        _ => return None,
+    })
+}
+
+#[test]
+fn every_json_file_dump_writes_validates_against_its_schema() {
+    use photonscope::inspect::dump::{dump_files, DumpOptions, Run};
+    let mut checked = BTreeSet::new();
+    // The Cornell box at its defaults (final gathering: cache.json too), and the caustic
+    // scene (a caustic map).
+    for (scene, final_gather) in [("cornell.json", None), ("caustic.json", Some(0))] {
+        let (sc, mut settings) = crate::common::shipped(scene);
+        settings.render.width = 40;
+        settings.render.height = 30;
+        settings.photons.global = 500;
+        settings.photons.caustic = 500;
+        if let Some(f) = final_gather {
+            settings.photons.final_gather = f;
+        }
+        let run = Run::new(&sc, &settings, &photonscope::Silent);
+        for (name, bytes) in dump_files(&run, &DumpOptions::default()).unwrap() {
+            if let Some(file) = dump_schema(&name) {
+                assert_valid_text(file, std::str::from_utf8(&bytes).unwrap());
+                checked.insert(name);
+            }
+        }
+    }
+    let (sc, mut settings) = crate::common::shipped("cornell.json");
+    settings.render.width = 24;
+    settings.render.height = 18;
+    settings.render.method = photonscope::Method::Sppm;
+    settings.sppm.iterations = 3;
+    settings.sppm.photons_per_iteration = 1000;
+    let files = photonscope::inspect::sppm::dump_files(
+        &sc,
+        &settings,
+        1,
+        None,
+        photonscope::budget::Budget::new(None),
+        &photonscope::Silent,
+    )
+    .unwrap();
+    for (name, bytes) in files {
+        if let Some(file) = dump_schema(&name) {
+            assert_valid_text(file, std::str::from_utf8(&bytes).unwrap());
+            checked.insert(name);
+        }
+    }
+    for name in [
+        "photons.json",
+        "kdtree.json",
+        "gather.json",
+        "cache.json",
+        "sppm.json",
+    ] {
+        assert!(
+            checked.contains(name),
+            "{name} was not written: {checked:?}"
+        );
+    }
+    assert!(checked.iter().any(|n| n.starts_with("sppm-iter-")));
+}
+
+#[test]
+fn a_dump_schema_rejects_a_key_its_model_lacks() {
+    // The dump models deny unknown fields: a misspelt key in a reader's fixture fails.
+    let s = schema("dump-photons.schema.json");
+    let v = jsonschema::validator_for(&s).unwrap();
+    let map = serde_json::json!({
+        "emitted": 0, "stored": 0, "stored_power": [0, 0, 0], "stored_direct": 0,
+        "stored_caustic": 0, "emitted_per_light": [], "note": "", "dump_limit": 1,
+        "every": 1, "listed": 0, "listing": "", "photons": []
+    });
+    let good = serde_json::json!({
+        "schema_version": 2, "float_digits": 6, "global": map, "caustic": map
+    });
+    assert!(v.is_valid(&good));
+    let mut bad = good.clone();
+    bad["global"]["plane_distance2"] = serde_json::json!(1);
+    assert!(!v.is_valid(&bad));
 }

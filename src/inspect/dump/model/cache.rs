@@ -12,6 +12,8 @@ use serde::Serialize;
 #[derive(Serialize, JsonSchema, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CacheFile {
+    /// The dumps' schema version (docs/dumps.md).
+    pub schema_version: u32,
     /// Ward's error bound a (--cache-error).
     pub error_bound: Num,
     /// The least radius of validity a R_i (--cache-min-spacing).
@@ -100,6 +102,7 @@ impl CacheFile {
         let w = settings.render.width;
         let c = &settings.photons.cache;
         CacheFile {
+            schema_version: crate::inspect::SCHEMA_VERSION,
             error_bound: Num::new(c.error),
             min_spacing: Num::new(c.min_spacing),
             max_spacing: Num::new(c.max_spacing),

@@ -100,7 +100,7 @@ impl SppmSettings {
         let q = &settings.sppm;
         SppmSettings {
             iterations: q.iterations,
-            photons_per_iteration: q.photons_per_iteration as u64,
+            photons_per_iteration: q.photons_per_iteration,
             alpha: Num::new(q.alpha),
             initial_radius: Num::new(initial_radius),
             direct: match q.direct {
