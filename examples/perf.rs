@@ -415,10 +415,7 @@ fn fmt(v: f64) -> String {
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("thread pool")
+    photonscope::pool::pool(Some(threads as u32)).expect("thread pool")
 }
 
 /// The fastest of `reps` runs of `PhotonMap::build` on a pool of `threads`, in

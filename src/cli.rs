@@ -785,16 +785,6 @@ impl SceneArgs {
 
     /// Runs `f` on a thread pool of `--threads` workers (all cores by default).
     pub fn with_threads<T: Send>(&self, f: impl FnOnce() -> T + Send) -> Result<T> {
-        let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(t) = self.threads {
-            b = b.num_threads(t as usize);
-        }
-        let pool = b.build().map_err(|e| {
-            crate::Error::input(format!(
-                "cannot start {} threads: {e}",
-                self.threads.unwrap_or(0)
-            ))
-        })?;
-        Ok(pool.install(f))
+        Ok(crate::pool::pool(self.threads)?.install(f))
     }
 }

@@ -31,6 +31,7 @@ pub mod material;
 pub mod method;
 pub mod output;
 pub mod photon;
+pub mod pool;
 pub mod progress;
 pub mod record;
 pub mod render;
@@ -40,6 +41,7 @@ pub mod scene;
 pub mod schema;
 pub mod serve;
 pub mod settings;
+pub mod timings;
 
 pub use error::{Error, Result};
 pub use method::{render_frame, render_pixel};

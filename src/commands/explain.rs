@@ -3,7 +3,7 @@
 use crate::cli::{ExplainArgs, MapArg, OrderArg, QueryArgs, TraceArgs};
 use crate::error::{Error, Result};
 use crate::inspect::answers::{
-    check_explain, query_answer, stage, trace_answer, QueryAt, TraceReply, TraceWhat,
+    check_explain, query_answer, trace_answer, QueryAt, TraceReply, TraceWhat,
 };
 use crate::inspect::explain::text::to_text as explain_text;
 use crate::inspect::explain::{answer, explain_pixel_keeping};
@@ -226,7 +226,7 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         let ctx = Context::without_cache(&scene, &settings, &maps);
         let (model, q) = query_answer(&ctx, k, at, order)?;
         let files = match (&a.out, &q) {
-            (Some(_), Some(q)) => query_files(q, &model, stage(&maps, k), &scene.path, &settings, a.steps)?,
+            (Some(_), Some(q)) => query_files(q, &model, maps.stage(k), &scene.path, &settings, a.steps)?,
             (Some(_), None) => {
                 return Err(Error::input(
                     "query --out draws a kd-tree search; under --method sppm the search at a pixel is SPPM's grid search, which --json and the text show",

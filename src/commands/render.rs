@@ -11,6 +11,7 @@ use crate::record::GatherCounts;
 use crate::render::sppm::{render_sppm, SppmOptions};
 use crate::render::Context;
 use crate::settings::Method;
+use crate::timings::Timings;
 use std::time::Instant;
 
 /// Runs `photonscope render`.
@@ -80,28 +81,18 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     let write_time = t.elapsed();
     // --timings prints its table even with --quiet: it was asked for explicitly.
     if a.timings {
-        println!("timings:");
-        let mut rows = vec![
-            ("scene load + BVH", load_time),
-            ("global photon tracing", maps.global.trace_time),
-            ("global map balancing", maps.global.balance_time),
-            ("caustic photon tracing", maps.caustic.trace_time),
-            ("caustic map balancing", maps.caustic.balance_time),
-            ("irradiance precomputation", maps.irradiance_time),
-            ("irradiance-cache records", cache_time),
-            ("eye pass", render_time),
-            ("writing the image", write_time),
-        ];
+        let mut t = Timings::new();
+        t.push("scene load + BVH", load_time)
+            .photon_stages(&maps)
+            .push("irradiance-cache records", cache_time)
+            .push("eye pass", render_time);
         if let Some(run) = &sppm {
-            let at = rows.len() - 1;
-            rows.insert(at, ("  sppm gathers + updates", run.times[2]));
-            rows.insert(at, ("  sppm photon passes", run.times[1]));
-            rows.insert(at, ("  sppm eye paths", run.times[0]));
+            t.push("  sppm eye paths", run.times[0])
+                .push("  sppm photon passes", run.times[1])
+                .push("  sppm gathers + updates", run.times[2]);
         }
-        for (name, d) in rows {
-            println!("  {name:<28}{:>9.3} s", d.as_secs_f64());
-        }
-        println!("  {:<28}{:>9.3} s", "total", t0.elapsed().as_secs_f64());
+        t.push("writing the image", write_time);
+        print!("{}", t.to_text(t0.elapsed()));
     }
     if a.scene.quiet {
         return Ok(());

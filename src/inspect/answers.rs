@@ -19,7 +19,7 @@ use super::trace::{
 use super::values::to_text;
 use crate::error::{Error, Result};
 use crate::method::{self, Renders};
-use crate::photon::{MapKind, MapStage, PhotonMaps, Use};
+use crate::photon::{MapKind, PhotonMaps, Use};
 use crate::render::{Context, PixelAnomalies, Scratch};
 use crate::scene::Scene;
 use crate::settings::Settings;
@@ -85,14 +85,6 @@ pub fn explain_json(ctx: &Context, pixel: (u32, u32), sample: u32) -> Result<Str
     Ok(to_text(&explain_answer(ctx, pixel, sample)?))
 }
 
-/// One map's stage.
-pub fn stage(maps: &PhotonMaps, k: MapKind) -> &MapStage {
-    match k {
-        MapKind::Global => &maps.global,
-        MapKind::Caustic => &maps.caustic,
-    }
-}
-
 /// What `trace` follows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TraceWhat {
@@ -120,7 +112,7 @@ impl TraceWhat {
 
 /// Checks that the photons asked for were emitted in map `k`'s pass.
 pub fn check_trace(maps: &PhotonMaps, k: MapKind, what: TraceWhat) -> Result<()> {
-    let st = stage(maps, k);
+    let st = maps.stage(k);
     let emitted = st.pass.emitted;
     match what {
         TraceWhat::Range(lo, hi) if hi as u64 > emitted => Err(Error::input(format!(
@@ -153,7 +145,7 @@ pub fn trace_answer(
     what: TraceWhat,
 ) -> Result<TraceReply> {
     check_trace(maps, k, what)?;
-    let st = stage(maps, k);
+    let st = maps.stage(k);
     let seed = settings.photons.seed;
     Ok(match what {
         TraceWhat::Range(lo, hi) => {
@@ -222,7 +214,7 @@ pub fn search_in_order(
         QueryAt::Point(p, normal) => (p, normal, Use::All),
     };
     Ok(run_query_in_order(
-        stage(ctx.maps, k),
+        ctx.maps.stage(k),
         k,
         p,
         normal,
@@ -253,7 +245,7 @@ pub fn query_answer(
     }
     let q = search_in_order(ctx, k, at, order)?;
     let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
-    let a = query_model(&q, stage(ctx.maps, k), &names, method.name());
+    let a = query_model(&q, ctx.maps.stage(k), &names, method.name());
     Ok((a, Some(q)))
 }
 

@@ -272,16 +272,6 @@ fn crop(ctx: &Context, cx: i64, cy: i64, half: i64) -> Result<Crop> {
     })
 }
 
-/// The disc's outline: `steps` points of the circle of radius `r` around `p` in the plane (t, b).
-fn disc(p: Vec3, t: Vec3, b: Vec3, r: f32, steps: usize) -> Vec<Vec3> {
-    (0..steps)
-        .map(|i| {
-            let a = i as f32 / steps as f32 * 2.0 * PI;
-            p + (t * a.cos() + b * a.sin()) * r
-        })
-        .collect()
-}
-
 /// The crop with the disc and the photons drawn over it.
 fn render_panel(
     ctx: &Context,
@@ -297,7 +287,7 @@ fn render_panel(
     // The crop is centred on the point's projection (on the pixel itself when the point
     // is behind the eye), large enough for the disc.
     let (px, py) = project(g.p).unwrap_or((e.x as f32 + 0.5, e.y as f32 + 0.5));
-    let ring = disc(g.p, t, b, g.r, 72);
+    let ring = super::figure::disc_outline(g.p, (t, b), g.r, 72);
     let disc_px = ring
         .iter()
         .filter_map(|&q| project(q))

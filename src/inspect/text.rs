@@ -119,10 +119,7 @@ impl<'a> Names<'a> {
 
     /// (stored index, emission index) of the photon at heap index `heap` of `map`.
     pub fn photon(&self, map: MapKind, heap: u32) -> (u32, u32) {
-        let stage = match map {
-            MapKind::Global => &self.maps.global,
-            MapKind::Caustic => &self.maps.caustic,
-        };
+        let stage = self.maps.stage(map);
         let stored = stage.order.get(heap as usize).copied().unwrap_or(u32::MAX);
         let emission = stage
             .pass

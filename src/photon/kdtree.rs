@@ -903,10 +903,7 @@ mod tests {
 
     #[test]
     fn heap_order_on_two_threads_is_the_serial_one() {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
+        let pool = crate::pool::pool(Some(2)).unwrap();
         for n in [
             0usize, 1, 2, 3, 65_536, 65_537, 100_000, 131_071, 131_072, 200_003,
         ] {

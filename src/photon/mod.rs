@@ -67,6 +67,16 @@ pub struct PhotonMaps {
     pub irradiance_time: Duration,
 }
 
+impl PhotonMaps {
+    /// The stage of `map`.
+    pub fn stage(&self, map: MapKind) -> &MapStage {
+        match map {
+            MapKind::Global => &self.global,
+            MapKind::Caustic => &self.caustic,
+        }
+    }
+}
+
 /// What to build beyond what the render method needs.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BuildOptions {

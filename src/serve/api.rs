@@ -95,10 +95,11 @@ impl RunView {
             },
             timings: f
                 .timings
+                .rows
                 .iter()
                 .map(|(n, t)| Timing {
                     stage: n.to_string(),
-                    seconds: Num::new(*t),
+                    seconds: Num::new(t.as_secs_f64()),
                 })
                 .collect(),
             global_stored: f.run.maps.global.stored,

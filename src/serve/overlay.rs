@@ -5,7 +5,7 @@
 
 use super::session::Finished;
 use crate::error::{Error, Result};
-use crate::inspect::answers::{search_in_order, stage, QueryAt};
+use crate::inspect::answers::{search_in_order, QueryAt};
 use crate::inspect::canvas::{Canvas, Color, WHITE};
 use crate::inspect::dump::{view_figure, DumpOptions, Stages};
 use crate::inspect::explain::explain_pixel_keeping;
@@ -124,7 +124,7 @@ pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Vec<u8
             MapKind::Global => (GLOBAL_MARK, 0),
             MapKind::Caustic => (CAUSTIC_MARK, 1),
         };
-        let map = &stage(&run.maps, g.map).map;
+        let map = &run.maps.stage(g.map).map;
         for ph in &g.photons {
             if let Some((px, py, _)) = f.view.project(map.get(ph.index).position()) {
                 c.dot(
@@ -187,7 +187,7 @@ pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<
     let run = &f.run;
     let life = trace_one(
         run.scene,
-        &stage(&run.maps, map).pass,
+        &run.maps.stage(map).pass,
         id,
         run.settings.photons.seed,
     );
@@ -260,7 +260,7 @@ pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<
 pub fn photon_at(f: &Finished, map: MapKind, px: f32, py: f32, reach: f32) -> Option<u32> {
     let run = &f.run;
     let mut best: Option<(f32, u32)> = None;
-    for p in &stage(&run.maps, map).pass.photons {
+    for p in &run.maps.stage(map).pass.photons {
         let Some((x, y, _)) = f.view.project(p.p) else {
             continue;
         };
@@ -298,5 +298,5 @@ pub fn search_step(
     let run = &f.run;
     let ctx = f.context();
     let q = search_in_order(&ctx, map, QueryAt::Pixel(x, y), order)?;
-    step_figure(&q, stage(&run.maps, map), &run.scene_name(), k, axes)?.png()
+    step_figure(&q, run.maps.stage(map), &run.scene_name(), k, axes)?.png()
 }

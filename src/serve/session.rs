@@ -16,10 +16,11 @@ use crate::inspect::dump::{Run, View};
 use crate::progress::Progress;
 use crate::scene::Scene;
 use crate::settings::Settings;
+use crate::timings::Timings;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Overlays drawn so far, by name and kd-tree depth.
 pub type OverlayCache = Mutex<HashMap<(String, u32), Arc<super::overlay::Overlay>>>;
@@ -40,8 +41,8 @@ pub struct Finished {
     pub run: Run<'static>,
     /// The camera view the overlays draw on.
     pub view: View,
-    /// Seconds per stage, in pipeline order, and the total.
-    pub timings: Vec<(&'static str, f64)>,
+    /// Each stage's time, in pipeline order, and the total.
+    pub timings: Timings,
     /// render.png, as `dump` writes it.
     pub render_png: Vec<u8>,
     /// Overlays drawn so far, by name and kd-tree depth.
@@ -139,16 +140,7 @@ pub struct Session {
 impl Session {
     /// A session over `scene` with the command line's flags.
     pub fn new(scene: Scene, file_settings: Settings, base: SceneArgs) -> Result<Self> {
-        let mut b = rayon::ThreadPoolBuilder::new();
-        if let Some(t) = base.threads {
-            b = b.num_threads(t as usize);
-        }
-        let pool = b.build().map_err(|e| {
-            crate::Error::input(format!(
-                "cannot start {} threads: {e}",
-                base.threads.unwrap_or(0)
-            ))
-        })?;
+        let pool = crate::pool::pool(base.threads)?;
         Ok(Session {
             // The scene lives as long as the server, which is the whole process.
             scene: Box::leak(Box::new(scene)),
@@ -281,23 +273,12 @@ impl Session {
             return;
         }
         let total = t0.elapsed();
-        let maps = &run.maps;
-        let build = maps.global.trace_time
-            + maps.global.balance_time
-            + maps.caustic.trace_time
-            + maps.caustic.balance_time
-            + maps.irradiance_time;
-        let eye_pass = (eye - t0).saturating_sub(build);
-        let secs = |d: Duration| d.as_secs_f64();
-        let timings = vec![
-            ("global photon tracing", secs(maps.global.trace_time)),
-            ("global map balancing", secs(maps.global.balance_time)),
-            ("caustic photon tracing", secs(maps.caustic.trace_time)),
-            ("caustic map balancing", secs(maps.caustic.balance_time)),
-            ("irradiance precomputation", secs(maps.irradiance_time)),
-            ("eye pass", secs(eye_pass)),
-            ("total", secs(total)),
-        ];
+        let eye_pass = (eye - t0).saturating_sub(Timings::photon_time(&run.maps));
+        let mut timings = Timings::new();
+        timings
+            .photon_stages(&run.maps)
+            .push("eye pass", eye_pass)
+            .push("total", total);
         let view = View::new(&run);
         let png = crate::output::encode_png_rgb8(
             &run.frame.to_srgb8(settings.render.exposure),

@@ -158,10 +158,7 @@ pub struct Run<'a> {
 impl<'a> Run<'a> {
     /// The stage of `map`.
     pub fn stage(&self, map: MapKind) -> &MapStage {
-        match map {
-            MapKind::Global => &self.maps.global,
-            MapKind::Caustic => &self.maps.caustic,
-        }
+        self.maps.stage(map)
     }
 
     /// The scene file's name, for titles.

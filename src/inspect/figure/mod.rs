@@ -113,6 +113,23 @@ impl Figure {
     }
 }
 
+/// The outline of a gather disc (or any circle in a surface's tangent plane): `steps`
+/// points of the circle of radius `r` around `p` in the plane spanned by the unit
+/// vectors `t` and `b`.
+pub fn disc_outline(
+    p: glam::Vec3,
+    (t, b): (glam::Vec3, glam::Vec3),
+    r: f32,
+    steps: usize,
+) -> Vec<glam::Vec3> {
+    (0..steps)
+        .map(|i| {
+            let a = i as f32 / steps as f32 * std::f32::consts::TAU;
+            p + (t * a.cos() + b * a.sin()) * r
+        })
+        .collect()
+}
+
 /// A manifest entry for a file of `bytes` bytes named `name`, with its figure's description.
 pub fn manifest_entry(name: &str, bytes: usize, figure: Option<Value>) -> Value {
     let mut o = obj([("name", Value::from(name)), ("bytes", Value::from(bytes))]);

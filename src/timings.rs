@@ -1,0 +1,54 @@
+//! The timings table of a run: each stage's wall-clock time, in pipeline order, as
+//! `render --timings` prints it and `/api/status` returns it.
+
+use crate::photon::PhotonMaps;
+use std::time::Duration;
+
+/// Each stage's wall-clock time, in pipeline order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// (stage, time) rows.
+    pub rows: Vec<(&'static str, Duration)>,
+}
+
+impl Timings {
+    /// An empty table.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Appends a stage.
+    pub fn push(&mut self, stage: &'static str, d: Duration) -> &mut Self {
+        self.rows.push((stage, d));
+        self
+    }
+
+    /// Appends the photon stages of `maps`: each map's tracing and balancing and the
+    /// irradiance precomputation.
+    pub fn photon_stages(&mut self, maps: &PhotonMaps) -> &mut Self {
+        self.push("global photon tracing", maps.global.trace_time)
+            .push("global map balancing", maps.global.balance_time)
+            .push("caustic photon tracing", maps.caustic.trace_time)
+            .push("caustic map balancing", maps.caustic.balance_time)
+            .push("irradiance precomputation", maps.irradiance_time)
+    }
+
+    /// The time of the photon stages of `maps` together.
+    pub fn photon_time(maps: &PhotonMaps) -> Duration {
+        Timings::new().photon_stages(maps).sum()
+    }
+
+    /// The sum of the rows.
+    pub fn sum(&self) -> Duration {
+        self.rows.iter().map(|r| r.1).sum()
+    }
+
+    /// The table as text, one row per stage and a last row `total`.
+    pub fn to_text(&self, total: Duration) -> String {
+        let mut out = String::from("timings:\n");
+        for (name, d) in self.rows.iter().chain([&("total", total)]) {
+            out.push_str(&format!("  {name:<28}{:>9.3} s\n", d.as_secs_f64()));
+        }
+        out
+    }
+}
