@@ -254,8 +254,9 @@ impl Budget {
             reserved,
             "lower --width and --height",
         )?;
-        let global = all_maps || matches!(method, Method::Jensen | Method::Seed);
-        let caustic = all_maps || method == Method::Jensen;
+        let needs = crate::method::info(method);
+        let global = all_maps || needs.global_map;
+        let caustic = all_maps || needs.caustic_map;
         let rate_g = if global {
             stores_per_photon(scene, MapKind::Global, p.global, p.seed)
         } else {

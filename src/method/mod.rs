@@ -33,8 +33,13 @@ pub struct MethodInfo {
     pub method: Method,
     /// What it is, in one line (`--help`, the page, the docs).
     pub summary: &'static str,
-    /// Whether it reads the photon maps built before the eye pass.
-    pub uses_maps: bool,
+    /// Whether it reads the global photon map built before the eye pass.
+    pub global_map: bool,
+    /// Whether it reads the caustic photon map built before the eye pass.
+    pub caustic_map: bool,
+    /// Whether it final-gathers when `--final-gather` is above 0 (the precomputed
+    /// irradiance and the irradiance cache).
+    pub final_gathers: bool,
     /// Which photons its global-map estimate uses.
     pub global_photons: Use,
     /// Per ray or per frame.
@@ -50,7 +55,9 @@ pub const METHODS: [MethodInfo; 5] = [
     MethodInfo {
         method: Method::Jensen,
         summary: "Jensen's two-pass method: shadow rays, specular recursion, the caustic map, and final gathering (or the global map read directly)",
-        uses_maps: true,
+        global_map: true,
+        caustic_map: true,
+        final_gathers: true,
         global_photons: Use::IndirectOnly,
         renders: Renders::PerRay,
         explains: "the eye path of one sample: its hits, shadow rays, estimates, final gathering and cache lookups",
@@ -59,7 +66,9 @@ pub const METHODS: [MethodInfo; 5] = [
     MethodInfo {
         method: Method::Seed,
         summary: "the CS 580 seed's method: the global map read straight at the first diffuse hit, plus the material's ambient term",
-        uses_maps: true,
+        global_map: true,
+        caustic_map: false,
+        final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
         explains: "the eye path of one sample and the global map's estimate at its diffuse hit",
@@ -68,7 +77,9 @@ pub const METHODS: [MethodInfo; 5] = [
     MethodInfo {
         method: Method::SeedAsWritten,
         summary: "the seed's pseudo-code exactly as written (2π r², f_r = k_d (N·L), directions from the cube): what `photonscope check` diagnoses by name",
-        uses_maps: true,
+        global_map: true,
+        caustic_map: false,
+        final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
         explains: "the eye path of one sample and the global map's estimate at its diffuse hit, with the seed's own formula",
@@ -77,7 +88,9 @@ pub const METHODS: [MethodInfo; 5] = [
     MethodInfo {
         method: Method::Pathtrace,
         summary: "an unbiased path tracer with next-event estimation: the reference",
-        uses_maps: false,
+        global_map: false,
+        caustic_map: false,
+        final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
         explains: "the path of one sample: its hits, shadow rays and throughput per bounce",
@@ -86,7 +99,9 @@ pub const METHODS: [MethodInfo; 5] = [
     MethodInfo {
         method: Method::Sppm,
         summary: "stochastic progressive photon mapping (Hachisuka and Jensen 2009): per-pixel radii that shrink over iterations of eye paths and photons",
-        uses_maps: false,
+        global_map: false,
+        caustic_map: false,
+        final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerFrame,
         explains: "one iteration's eye path (--sample picks it) and the pixel's R, N and τ over every iteration; the radiance is the last iteration's",
@@ -100,6 +115,16 @@ pub fn info(m: Method) -> &'static MethodInfo {
         .iter()
         .find(|i| i.method == m)
         .unwrap_or(&METHODS[0])
+}
+
+/// Which photons the global-map estimate of `m` uses in `scene`: the registry's
+/// answer, except that a planted "direct light counted twice" (`photonscope check`'s
+/// mistakes) makes an indirect-only estimate read the direct photons too.
+pub fn global_photons(m: Method, scene: &crate::scene::Scene) -> Use {
+    match info(m).global_photons {
+        Use::IndirectOnly if scene.planted.direct_twice => Use::AllButCaustic,
+        u => u,
+    }
 }
 
 /// The radiance of sample `sample` of pixel (`x`, `y`) under a per-ray method; under

@@ -29,7 +29,7 @@ pub use trace::{
 
 use crate::progress::Progress;
 use crate::scene::Scene;
-use crate::settings::{Method, Settings};
+use crate::settings::Settings;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -200,7 +200,8 @@ pub fn build_maps(
         ..MapStage::default()
     };
     // sppm traces its own photons, a pass per iteration.
-    let want_global = opts.all_maps || method == Method::Jensen || method.is_seed();
+    let needs = crate::method::info(method);
+    let want_global = opts.all_maps || needs.global_map;
     // seed-as-written plants the seed's cube directions in the photon pass.
     let planted_scene;
     let scene = if scene.planted.effective(method) != scene.planted {
@@ -212,7 +213,7 @@ pub fn build_maps(
     } else {
         scene
     };
-    let want_caustic = opts.all_maps || method == Method::Jensen;
+    let want_caustic = opts.all_maps || needs.caustic_map;
     let limit = opts.max_stored.unwrap_or(u64::MAX);
     let global = if want_global {
         build_stage(
@@ -246,7 +247,7 @@ pub fn build_maps(
         caustic,
         ..PhotonMaps::default()
     };
-    if method == Method::Jensen
+    if needs.final_gathers
         && p.final_gather > 0
         && !maps.global.map.is_empty()
         && !progress.cancelled()

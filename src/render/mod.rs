@@ -22,11 +22,11 @@ pub use jensen::{gather_ray, GatherHit};
 
 use crate::geometry::{Normals, SurfaceHit};
 use crate::material::Rgb;
-use crate::photon::{caustic_params, global_params, GatherParams, NearestHeap, PhotonMaps, Use};
+use crate::photon::{caustic_params, global_params, GatherParams, NearestHeap, PhotonMaps};
 use crate::progress::{Progress, Silent};
 use crate::record::{Event, Recorder};
 use crate::scene::Scene;
-use crate::settings::{Method, Settings};
+use crate::settings::Settings;
 use rayon::prelude::*;
 
 /// Everything the eye pass reads: scene, settings and photon maps.
@@ -70,11 +70,7 @@ impl<'a> Context<'a> {
         maps: &'a PhotonMaps,
         cache: Option<&'a IrradianceCache>,
     ) -> Self {
-        let use_photons = match settings.render.method {
-            Method::Jensen if scene.planted.direct_twice => Use::AllButCaustic,
-            Method::Jensen => Use::IndirectOnly,
-            _ => Use::All,
-        };
+        let use_photons = crate::method::global_photons(settings.render.method, scene);
         Context {
             scene,
             settings,
@@ -105,7 +101,7 @@ impl<'a> Context<'a> {
     /// Whether the eye pass interpolates final gathering from an irradiance cache.
     pub fn uses_cache(&self) -> bool {
         let p = &self.settings.photons;
-        self.settings.render.method == Method::Jensen
+        crate::method::info(self.settings.render.method).final_gathers
             && p.final_gather > 0
             && p.cache.enabled
             && !self.maps.irradiance.is_empty()

@@ -205,7 +205,7 @@ impl<'a> Run<'a> {
             render_frame_map(&ctx, PixelGatherRecorder::default, |r| r.best, progress);
         let cache = ctx.cache.take().map(std::borrow::Cow::into_owned);
         drop(ctx);
-        let final_gathers = settings.render.method == crate::settings::Method::Jensen
+        let final_gathers = crate::method::info(settings.render.method).final_gathers
             && settings.photons.final_gather > 0
             && !maps.global.map.is_empty();
         if final_gathers {
