@@ -1,0 +1,275 @@
+//! Reading a scene file: JSON syntax, then every field checked and converted, with
+//! errors of the form `FILE:LINE:COL: FIELD: what is wrong`.
+
+use super::locate::{duplicate_key, join_key, line_col, locate, parse_path, quoted, written_at};
+use super::obj::load_obj_limited;
+use super::{ObjectInfo, Scene, SpecularTarget, TargetShape};
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+use crate::geometry::{Aabb, Geometry, Plane, Shape, Sphere, Tag, Triangle};
+use crate::light::Light;
+use crate::material::{Material, Rgb};
+use crate::settings::{
+    CacheSettings, Estimator, Filter, Method, PhotonSettings, RenderSettings, Settings,
+};
+use glam::Vec3;
+use serde_json::{Map, Value};
+use std::fmt::Display;
+use std::path::Path;
+
+/// Default global photons emitted.
+pub const DEFAULT_GLOBAL_PHOTONS: u64 = 200_000;
+/// Default caustic photons emitted.
+pub const DEFAULT_CAUSTIC_PHOTONS: u64 = 100_000;
+/// Default maximum global gather radius, as a fraction of the scene's bounding-box diagonal.
+pub const DEFAULT_RADIUS_FRACTION: f32 = 0.05;
+/// Default maximum caustic gather radius, as a fraction of the scene's diagonal.
+pub const DEFAULT_CAUSTIC_RADIUS_FRACTION: f32 = 0.01;
+/// Default error bound a of the irradiance cache (Ward et al. 1988 suggest 0.1 to 0.3).
+pub const DEFAULT_CACHE_ERROR: f32 = 0.2;
+/// Default smallest radius of validity of a cache record, as a fraction of the diagonal.
+pub const DEFAULT_CACHE_MIN_SPACING_FRACTION: f32 = 0.005;
+/// Default largest radius of validity of a cache record, as a fraction of the diagonal.
+pub const DEFAULT_CACHE_MAX_SPACING_FRACTION: f32 = 0.1;
+
+/// Largest scene file read, in bytes. Scene files describe objects and settings; the
+/// geometry of big meshes lives in OBJ files, which have their own limit.
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
+
+/// Reads and validates the scene file at `path`.
+pub fn load_scene(path: &Path) -> Result<(Scene, Settings)> {
+    load_scene_with(path, super::obj::MAX_OBJ_BYTES)
+}
+
+/// [`load_scene`], reading OBJ files of at most `obj_limit` bytes (the memory budget's).
+pub fn load_scene_with(path: &Path, obj_limit: u64) -> Result<(Scene, Settings)> {
+    let bytes = read_limited(path, MAX_SCENE_BYTES, "scene file", "")
+        .map_err(|e| Error::input(format!("{}: {e}", shown_path(path))))?;
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part of the JSON;
+    // positions in messages count from the character after it.
+    let bytes = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
+        Some(rest) => rest.to_vec(),
+        None => bytes,
+    };
+    let source = String::from_utf8(bytes).map_err(|e| {
+        let (line, col) = line_col_bytes(e.as_bytes(), e.utf8_error().valid_up_to());
+        Error::input(format!(
+            "{}:{line}:{col}: invalid UTF-8 in the scene file",
+            shown_path(path)
+        ))
+    })?;
+    parse_scene_with(path, &source, obj_limit)
+}
+
+/// Reads at most `limit` bytes of the regular file at `path`, or says why not. Only
+/// regular files are opened: a FIFO, a device such as /dev/zero or a folder is refused
+/// before it is opened, so a read can neither hang nor grow without bound.
+pub fn read_limited(
+    path: &Path,
+    limit: u64,
+    what: &str,
+    flag: &str,
+) -> std::result::Result<Vec<u8>, String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {what}: {e}"))?;
+    if !meta.is_file() {
+        return Err(format!("cannot read {what}: it is not a regular file"));
+    }
+    let too_big =
+        |n: u64| format!("the {what} is {n} bytes, more than the limit of {limit} bytes{flag}");
+    if meta.len() > limit {
+        return Err(too_big(meta.len()));
+    }
+    let f = std::fs::File::open(path).map_err(|e| format!("cannot read {what}: {e}"))?;
+    let mut out = Vec::with_capacity(meta.len() as usize);
+    f.take(limit.saturating_add(1))
+        .read_to_end(&mut out)
+        .map_err(|e| format!("cannot read {what}: {e}"))?;
+    if out.len() as u64 > limit {
+        return Err(too_big(out.len() as u64));
+    }
+    Ok(out)
+}
+
+/// A path for a message, with control characters escaped.
+pub fn shown_path(path: &Path) -> String {
+    path.display().to_string().escape_debug().to_string()
+}
+
+fn line_col_bytes(b: &[u8], offset: usize) -> (usize, usize) {
+    line_col(&String::from_utf8_lossy(&b[..offset.min(b.len())]), offset)
+}
+
+/// Validates scene text `source`, naming `path` in errors and resolving OBJ paths
+/// relative to it. The steps, in order: JSON syntax and duplicate keys, camera,
+/// materials, lights, objects, the area lights' surfaces, the values derived from all
+/// of them (bounds, default radii), then the photon and render settings.
+pub fn parse_scene(path: &Path, source: &str) -> Result<(Scene, Settings)> {
+    parse_scene_with(path, source, super::obj::MAX_OBJ_BYTES)
+}
+
+/// [`parse_scene`], reading OBJ files of at most `obj_limit` bytes.
+pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Scene, Settings)> {
+    let cx = Ctx {
+        file: path,
+        source,
+        obj_limit,
+    };
+    let root = cx.syntax()?;
+    let top = cx.object(
+        &root,
+        "",
+        "the scene",
+        &[
+            "camera",
+            "lights",
+            "materials",
+            "objects",
+            "photons",
+            "render",
+        ],
+    )?;
+    let cam = cx.object(
+        cx.get(top, "", "camera")?,
+        "camera",
+        "the camera",
+        CAMERA_KEYS,
+    )?;
+    let (camera, width, height, spp) = cx.camera(cam)?;
+    let (mut materials, mut material_names) = cx.materials(top)?;
+    let lights = cx.lights(top)?;
+    let mut parts = cx.objects(top, &materials, &material_names)?;
+    let file_objects = parts.objects.len();
+    add_light_surfaces(&lights, &mut materials, &mut material_names, &mut parts);
+    let geometry = Geometry::with_normals(parts.shapes, parts.normals, parts.planes);
+    let scene = Scene {
+        path: path.to_path_buf(),
+        camera,
+        lights,
+        materials,
+        material_names,
+        objects: parts.objects,
+        file_objects,
+        geometry,
+        specular_targets: parts.specular_targets,
+        planted: Default::default(),
+    };
+    let diag = cx.scene_size(&scene, top)?;
+    let photons = cx.photons(top.get("photons"), diag)?;
+    let render = cx.render(top.get("render"), width, height, spp)?;
+    Ok((
+        scene,
+        Settings {
+            photons,
+            render,
+            sppm: Default::default(),
+        },
+    ))
+}
+
+/// The surfaces and targets that the scene file's "objects" became.
+#[derive(Default)]
+struct Parts {
+    shapes: Vec<(Shape, Tag)>,
+    /// Vertex normals of the smooth triangles, by index into `shapes`.
+    normals: Vec<(usize, [Vec3; 3])>,
+    planes: Vec<(Plane, Tag)>,
+    objects: Vec<ObjectInfo>,
+    specular_targets: Vec<SpecularTarget>,
+}
+
+/// Area lights are surfaces too: they are seen by the camera and absorb photons. Each
+/// gets an emitter material and two triangles after the file's objects.
+fn add_light_surfaces(
+    lights: &[Light],
+    materials: &mut Vec<Material>,
+    material_names: &mut Vec<String>,
+    parts: &mut Parts,
+) {
+    let file_objects = parts.objects.len();
+    for (k, l) in lights.iter().enumerate() {
+        if let Light::Area {
+            corner,
+            edge_u,
+            edge_v,
+            radiance,
+        } = l
+        {
+            let material = materials.len() as u32;
+            materials.push(Material::Emitter {
+                radiance: *radiance,
+            });
+            material_names.push(format!("light {k}"));
+            let tag = Tag {
+                object: (file_objects + k) as u32,
+                material,
+            };
+            let (a, b, c, d) = (
+                *corner,
+                *corner + *edge_u,
+                *corner + *edge_u + *edge_v,
+                *corner + *edge_v,
+            );
+            for t in [Triangle::new(a, b, c), Triangle::new(a, c, d)]
+                .into_iter()
+                .flatten()
+            {
+                parts.shapes.push((Shape::Triangle(t), tag));
+            }
+            parts.objects.push(ObjectInfo {
+                kind: "area light",
+                material,
+                primitives: 2,
+            });
+        } else {
+            parts.objects.push(ObjectInfo {
+                kind: "point light",
+                material: u32::MAX,
+                primitives: 0,
+            });
+        }
+    }
+}
+
+/// The largest index of refraction accepted (and 1/MAX_IOR the smallest). Real
+/// materials lie between 1 and about 4 (germanium); far outside, the squared relative
+/// index in the Fresnel and refraction formulas overflows a 32-bit float.
+pub const MAX_IOR: f32 = 16.0;
+
+const CAMERA_KEYS: &[&str] = &["eye", "look_at", "up", "fov_deg", "width", "height", "spp"];
+
+/// What one entry of "objects" became.
+struct Built {
+    kind: &'static str,
+    material: u32,
+    shapes: Vec<Shape>,
+    /// Vertex normals of the smooth triangles, by index into `shapes`.
+    normals: Vec<(usize, [Vec3; 3])>,
+    plane: Option<Plane>,
+    vertices: Vec<Vec3>,
+}
+
+struct Ctx<'a> {
+    file: &'a Path,
+    source: &'a str,
+    obj_limit: u64,
+}
+
+fn join(path: &str, key: &str) -> String {
+    join_key(path, key)
+}
+
+fn kind_of(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "a list",
+        Value::Object(_) => "an object",
+    }
+}
+
+mod settings;
+mod values;
+mod world;
