@@ -2,7 +2,7 @@
 //! mistake, for docs/check.md.
 //!
 //! ```text
-//! cargo run --release --example check_rates -- [TRIALS] [POWER_TRIALS]
+//! cargo run --release --example check_rates -- [TRIALS (200)] [POWER_TRIALS (50)]
 //! ```
 //!
 //! Every trial is independent: the image is photonscope's own render with seed t (the
@@ -12,6 +12,7 @@
 //! no final gathering) for direct light counted twice.
 
 use photonscope::check::image::{Encoding, InputImage};
+use photonscope::check::welch::t_upper_tail;
 use photonscope::check::{render_seed, CheckOptions, Reference, FIRST_SEED};
 use photonscope::settings::{Estimator, Method};
 use photonscope::{load_scene, Scene, Settings, Silent};
@@ -69,16 +70,28 @@ fn check(r: &Reference, image: (&Scene, &Settings), t: u64) -> (bool, Option<Str
 
 const CONFIGS: [(f64, f64); 4] = [(0.05, 0.0), (0.01, 0.0), (0.05, 0.05), (0.01, 0.05)];
 
+/// The Wilson score interval (95%) of a binomial rate k / n.
+fn wilson(k: u32, n: u64) -> (f64, f64) {
+    let (n, p, z) = (n as f64, k as f64 / n as f64, 1.959_964);
+    let centre = (p + z * z / (2.0 * n)) / (1.0 + z * z / n);
+    let half = z / (1.0 + z * z / n) * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
 fn main() {
     let args: Vec<u64> = std::env::args()
         .skip(1)
         .filter_map(|a| a.parse().ok())
         .collect();
-    let trials = args.first().copied().unwrap_or(100);
-    let power_trials = args.get(1).copied().unwrap_or(20);
+    let trials = args.first().copied().unwrap_or(200);
+    let power_trials = args.get(1).copied().unwrap_or(50);
     let (sc, s) = seed_scene();
     // False failures: one image and one reference per trial, every (α, T) read from it.
     let mut fails = [0u32; CONFIGS.len()];
+    // Per block, before Holm: how often one block's two-sided p (T = 0) is below 0.05
+    // and 0.01, and the largest |z| of each trial.
+    let (mut block_tests, mut below5, mut below1) = (0u64, 0u64, 0u64);
+    let mut worst: Vec<f64> = Vec::new();
     for t in 1..=trials {
         let mut r = reference(&sc, &s, t);
         let img = InputImage {
@@ -89,20 +102,47 @@ fn main() {
             r.options.significance = alpha;
             r.options.tolerance = tol;
             r.options.diagnose = false;
-            fails[k] += !r
-                .check(&["image".into()], std::slice::from_ref(&img), "")
-                .pass as u32;
+            let rep = r.check(&["image".into()], std::slice::from_ref(&img), "");
+            fails[k] += !rep.pass as u32;
+            if k == 0 {
+                // One image: t with K − 1 degrees of freedom.
+                let df = r.options.seeds as f64 - 1.0;
+                for z in &rep.z {
+                    let p = 2.0 * t_upper_tail(z.abs(), df);
+                    block_tests += 1;
+                    below5 += (p < 0.05) as u64;
+                    below1 += (p < 0.01) as u64;
+                }
+                worst.push(rep.z.iter().fold(0.0f64, |m, z| m.max(z.abs())));
+            }
         }
     }
     println!("## False failures: correct images (another seed), {trials} independent trials\n");
-    println!("| significance α | tolerance T | failures | rate | 1.5 α |");
-    println!("|---|---|---|---|---|");
+    println!("| significance α | tolerance T | failures | rate | 95% interval (Wilson) | 1.5 α |");
+    println!("|---|---|---|---|---|---|");
     for (k, &(alpha, tol)) in CONFIGS.iter().enumerate() {
+        let (lo, hi) = wilson(fails[k], trials);
         println!(
-            "| {alpha} | {tol} | {} / {trials} | {:.3} | {:.3} |",
+            "| {alpha} | {tol} | {} / {trials} | {:.3} | {lo:.3} – {hi:.3} | {:.3} |",
             fails[k],
             fails[k] as f64 / trials as f64,
             1.5 * alpha
+        );
+    }
+    let share = |k: u64| k as f64 / block_tests.max(1) as f64;
+    println!(
+        "\nPer block before Holm's correction (T = 0, {block_tests} block tests): p < 0.05 in {:.4}, p < 0.01 in {:.4}",
+        share(below5),
+        share(below1)
+    );
+    worst.sort_by(f64::total_cmp);
+    if !worst.is_empty() {
+        let q = |f: f64| worst[((worst.len() - 1) as f64 * f) as usize];
+        println!(
+            "largest |z| of a trial: median {:.2}, 95th percentile {:.2}, maximum {:.2}",
+            q(0.5),
+            q(0.95),
+            q(1.0)
         );
     }
     let (cb, cs) = cornell_scene();
@@ -171,8 +211,8 @@ fn main() {
         counts[k + 1].1 += (f && got.as_deref() == Some("direct-twice")) as u32;
     }
     println!("\n## Power: planted mistakes, {power_trials} independent trials each (α = 0.01, T = 0.05, K = 16)\n");
-    println!("| mistake | scene | failed | named correctly |");
-    println!("|---|---|---|---|");
+    println!("| mistake | scene | failed (power) | 95% interval | named correctly |");
+    println!("|---|---|---|---|---|");
     let names: Vec<(&str, &str)> = seed_cases
         .iter()
         .map(|c| (c.0, "seed 64×48, seed method"))
@@ -185,6 +225,9 @@ fn main() {
         ])
         .collect();
     for ((name, scene), (f, n)) in names.iter().zip(&counts) {
-        println!("| {name} | {scene} | {f} / {power_trials} | {n} / {power_trials} |");
+        let (lo, hi) = wilson(*f, power_trials);
+        println!(
+            "| {name} | {scene} | {f} / {power_trials} | {lo:.2} – {hi:.2} | {n} / {power_trials} |"
+        );
     }
 }

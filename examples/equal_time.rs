@@ -32,12 +32,16 @@
 //! divided by the reference's mean, with the reference's own noise (its variance of the
 //! mean) subtracted from the mean squared error. Writes target/equal-time.json.
 
+#[allow(dead_code)] // each example uses part of it
+#[path = "reference/mod.rs"]
+mod reference_sums;
+use reference_sums::{Reference, Sums};
+
 use photonscope::material::{Material, Rgb};
 use photonscope::method::render_frame;
 use photonscope::render::Context;
 use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
 use serde_json::json;
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -47,12 +51,6 @@ const REFERENCE_SPP: u64 = 32768;
 /// The equal-time path tracer's first stream seed: far above the reference's.
 const PATHTRACE_SEED: u64 = 1 << 32;
 const BLOCK: u32 = 4;
-
-struct Reference {
-    frames: u64,
-    mean: Vec<[f64; 3]>,
-    var_of_mean: Vec<[f64; 3]>,
-}
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -79,62 +77,11 @@ fn pathtrace_frame(scene: &Scene, base: &Settings, seed: u64) -> Vec<Rgb> {
     render_frame(&Context::new(scene, &s, &maps), &Silent).pixels
 }
 
-/// The reference's running sums: frames so far, and per pixel Σ L and Σ L² per channel.
-struct Sums {
-    frames: u64,
-    s1: Vec<[f64; 3]>,
-    s2: Vec<[f64; 3]>,
-}
-
-impl Sums {
-    fn read(path: &Path, n: usize) -> Option<Sums> {
-        let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .ok()?
-            .read_to_end(&mut bytes)
-            .ok()?;
-        if bytes.len() != 8 + n * 6 * 8 {
-            return None;
-        }
-        let v: Vec<f64> = bytes[8..]
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-            .collect();
-        let tri = |i: usize| [v[i], v[i + 1], v[i + 2]];
-        Some(Sums {
-            frames: u64::from_le_bytes(bytes[..8].try_into().unwrap()),
-            s1: (0..n).map(|i| tri(6 * i)).collect(),
-            s2: (0..n).map(|i| tri(6 * i + 3)).collect(),
-        })
-    }
-
-    /// Written to a temporary file and renamed, so an interrupted run keeps the last save.
-    fn write(&self, path: &Path) {
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        let tmp = path.with_extension("tmp");
-        let mut bytes = self.frames.to_le_bytes().to_vec();
-        for (a, b) in self.s1.iter().zip(&self.s2) {
-            for x in a.iter().chain(b) {
-                bytes.extend_from_slice(&x.to_le_bytes());
-            }
-        }
-        std::fs::File::create(&tmp)
-            .unwrap()
-            .write_all(&bytes)
-            .unwrap();
-        std::fs::rename(&tmp, path).unwrap();
-    }
-}
-
 /// The reference at `spp` frames: the cached sums, extended by the frames they lack
 /// (frame k has stream seed 1000 + k, so a longer reference contains a shorter one).
 fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference {
     let n = (SIZE * SIZE) as usize;
-    let mut sums = Sums::read(path, n).unwrap_or(Sums {
-        frames: 0,
-        s1: vec![[0.0; 3]; n],
-        s2: vec![[0.0; 3]; n],
-    });
+    let mut sums = Sums::read_or_empty(path, n);
     if sums.frames < spp {
         eprintln!(
             "rendering the reference: frames {} to {spp} (cached in {})",
@@ -146,11 +93,7 @@ fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference
     while sums.frames < spp {
         let f = pathtrace_frame(scene, base, 1000 + sums.frames);
         for (i, p) in f.iter().enumerate() {
-            for c in 0..3 {
-                let l = p[c] as f64;
-                sums.s1[i][c] += l;
-                sums.s2[i][c] += l * l;
-            }
+            sums.add(i, [p[0] as f64, p[1] as f64, p[2] as f64]);
         }
         sums.frames += 1;
         if sums.frames.is_multiple_of(512) || sums.frames == spp {
@@ -162,17 +105,7 @@ fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference
             );
         }
     }
-    // A longer cache than asked for is used whole: more frames only lower its noise.
-    let m = sums.frames as f64;
-    let mean: Vec<[f64; 3]> = sums.s1.iter().map(|s| s.map(|x| x / m)).collect();
-    let var_of_mean = (0..n)
-        .map(|i| [0, 1, 2].map(|c| (sums.s2[i][c] / m - mean[i][c].powi(2)).max(0.0) / (m - 1.0)))
-        .collect();
-    Reference {
-        frames: sums.frames,
-        mean,
-        var_of_mean,
-    }
+    sums.reference()
 }
 
 /// Pixels whose centre ray sees a light's surface directly.

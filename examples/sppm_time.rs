@@ -33,6 +33,11 @@
 //! reference)²) divided by the reference's mean, raw and with the reference's own
 //! noise (its variance of the mean) subtracted from the mean square.
 
+#[allow(dead_code)] // each example uses part of it
+#[path = "reference/mod.rs"]
+mod reference_sums;
+use reference_sums::{Reference, Sums};
+
 use photonscope::material::Rgb;
 use photonscope::method::{render_frame, render_sample};
 use photonscope::record::NoRecord;
@@ -41,7 +46,6 @@ use photonscope::render::{light_mask, Context, Scratch, LIGHT_MARGIN};
 use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
 use rayon::prelude::*;
 use serde_json::json;
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -62,51 +66,11 @@ fn cpu_seconds() -> f64 {
     (ticks(11) + ticks(12)) / 100.0
 }
 
-/// The reference: per pixel the mean over `frames` jittered path-traced samples and
-/// the variance of that mean.
-struct Reference {
-    frames: u64,
-    mean: Vec<[f64; 3]>,
-    var_of_mean: Vec<[f64; 3]>,
-}
-
-fn read_sums(path: &Path, n: usize) -> Option<(u64, Vec<f64>)> {
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .ok()?
-        .read_to_end(&mut bytes)
-        .ok()?;
-    if bytes.len() != 8 + n * 6 * 8 {
-        return None;
-    }
-    let frames = u64::from_le_bytes(bytes[..8].try_into().unwrap());
-    let v = bytes[8..]
-        .chunks_exact(8)
-        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
-        .collect();
-    Some((frames, v))
-}
-
-fn write_sums(path: &Path, frames: u64, v: &[f64]) {
-    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-    let tmp = path.with_extension("tmp");
-    let mut bytes = frames.to_le_bytes().to_vec();
-    for x in v {
-        bytes.extend_from_slice(&x.to_le_bytes());
-    }
-    std::fs::File::create(&tmp)
-        .unwrap()
-        .write_all(&bytes)
-        .unwrap();
-    std::fs::rename(&tmp, path).unwrap();
-}
-
 /// Samples k of the reference have stream (seed 1000, pixel, k): a longer reference
 /// holds a shorter one. Sums cached in `path`, extended 256 samples at a time.
 fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference {
     let (w, h) = (base.render.width, base.render.height);
-    let n = (w * h) as usize;
-    let (mut frames, mut v) = read_sums(path, n).unwrap_or((0, vec![0.0; n * 6]));
+    let mut sums = Sums::read_or_empty(path, (w * h) as usize);
     let mut s = base.clone();
     s.render.method = Method::Pathtrace;
     // More than one sample per pixel: render_sample jitters each over the pixel.
@@ -115,10 +79,10 @@ fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference
     let maps = photonscope::PhotonMaps::default();
     let ctx = Context::new(scene, &s, &maps);
     let t = Instant::now();
-    while frames < spp {
-        let batch = (spp - frames).min(256) as u32;
-        let first = frames as u32;
-        let sums: Vec<[f64; 6]> = (0..w * h)
+    while sums.frames < spp {
+        let batch = (spp - sums.frames).min(256) as u32;
+        let first = sums.frames as u32;
+        let batch_sums: Vec<[f64; 6]> = (0..w * h)
             .into_par_iter()
             .map_init(Scratch::default, |scratch, i| {
                 let mut a = [0.0f64; 6];
@@ -132,32 +96,20 @@ fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference
                 a
             })
             .collect();
-        for (i, a) in sums.iter().enumerate() {
-            for c in 0..6 {
-                v[6 * i + c] += a[c];
+        for (i, a) in batch_sums.iter().enumerate() {
+            for (c, x) in a.iter().enumerate() {
+                sums.v[6 * i + c] += x;
             }
         }
-        frames += batch as u64;
-        write_sums(path, frames, &v);
+        sums.frames += batch as u64;
+        sums.write(path);
         eprintln!(
-            "reference: {frames} of {spp} samples per pixel, {:.0} s",
+            "reference: {} of {spp} samples per pixel, {:.0} s",
+            sums.frames,
             t.elapsed().as_secs_f64()
         );
     }
-    let m = frames as f64;
-    let mean: Vec<[f64; 3]> = (0..n)
-        .map(|i| [0, 1, 2].map(|c| v[6 * i + c] / m))
-        .collect();
-    let var_of_mean = (0..n)
-        .map(|i| {
-            [0, 1, 2].map(|c| (v[6 * i + c + 3] / m - mean[i][c].powi(2)).max(0.0) / (m - 1.0))
-        })
-        .collect();
-    Reference {
-        frames,
-        mean,
-        var_of_mean,
-    }
+    sums.reference()
 }
 
 /// The errors of one image.

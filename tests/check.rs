@@ -10,7 +10,6 @@ use photonscope::check::{render_seed, CheckOptions, Reference};
 use photonscope::render::Frame;
 use photonscope::settings::{Estimator, Method};
 use photonscope::{Scene, Settings};
-use std::process::Command;
 
 /// seed.json at 64×48 with 100 000 photons and n = 100, the seed's method.
 fn seed_scene() -> (Scene, Settings) {
@@ -73,11 +72,11 @@ fn another_seed_and_another_thread_count_pass() {
     for c in rep.mean_ratio {
         assert!((c - 1.0).abs() < 0.02, "{:?}", rep.mean_ratio);
     }
-    // Three images: their own variance.
+    // Three images: their variance pooled with photonscope's.
     let imgs = (20..23).map(|k| render_seed(&scene, &s, k)).collect();
     let rep = check(&r, imgs);
     assert!(rep.pass, "{}", photonscope::check::report::to_text(&rep));
-    assert_eq!(rep.test.variance_from, "images");
+    assert_eq!(rep.test.variance_from, "pooled");
 }
 
 #[test]
@@ -297,10 +296,7 @@ fn eight_bit_images_are_compared_after_the_same_quantisation() {
 }
 
 fn bin(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_photonscope"))
-        .args(args)
-        .output()
-        .unwrap();
+    let o = crate::common::cli().args(args).output().unwrap();
     (
         o.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&o.stdout).to_string(),
@@ -451,17 +447,22 @@ fn map_scene() -> (Scene, Settings) {
     (scene, s)
 }
 
-/// photonscope's own global map at `seed` (with `scene`'s planted mistakes) as CSV, with
-/// or without the normal column.
-fn map_csv(scene: &Scene, s: &Settings, seed: u64, normals: bool) -> String {
+/// photonscope's maps of `scene` at `s` with seed `seed`, traced photons kept.
+fn maps_at(scene: &Scene, s: &Settings, seed: u64) -> photonscope::PhotonMaps {
     let mut st = s.clone();
     st.photons.seed = seed;
-    let maps = photonscope::build_maps(
+    photonscope::build_maps(
         scene,
         &st,
         photonscope::BuildOptions::DEBUG,
         &photonscope::Silent,
-    );
+    )
+}
+
+/// photonscope's own global map at `seed` (with `scene`'s planted mistakes) as CSV, with
+/// or without the normal column.
+fn map_csv(scene: &Scene, s: &Settings, seed: u64, normals: bool) -> String {
+    let maps = maps_at(scene, s, seed);
     let mut out = String::from(if normals {
         "x,y,z,r,g,b,wx,wy,wz,nx,ny,nz,depth\n"
     } else {
@@ -513,8 +514,16 @@ fn another_seeds_photon_map_passes_in_every_format() {
     let (code, out, err) = check_map(&csv, &["--json"]);
     assert_eq!(code, 0, "{out}{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["schema"], "photonscope-check-photons/1");
-    assert!(v["surfaces"].as_array().unwrap().len() >= 5, "{out}");
+    assert_eq!(v["schema"], "photonscope-check-photons/2");
+    assert_eq!(
+        v["maps"].as_array().unwrap().len(),
+        1,
+        "seed.json has no caustic map"
+    );
+    assert!(
+        v["maps"][0]["surfaces"].as_array().unwrap().len() >= 5,
+        "{out}"
+    );
     // JSON Lines.
     let jl = dir.join("map.jsonl");
     let lines: String = map_csv(&scene, &s, 7, false)
@@ -593,12 +602,75 @@ fn a_map_without_the_survival_division_fails_on_power_not_counts() {
         !fails.iter().any(|f| f.contains("photon count differs")),
         "{fails:?}"
     );
-    assert!(v["total"]["z"].as_f64().unwrap() < 0.0);
+    assert!(v["maps"][0]["total"]["z"].as_f64().unwrap() < 0.0);
     let d = v["diagnosis"].to_string();
     assert!(
         d.contains("not divided by their survival probability"),
         "{d}"
     );
+}
+
+/// Both maps of the caustic scene as CSV with the `map` column, at `seed`; the caustic
+/// photons' power times `caustic_scale`.
+fn both_maps_csv(scene: &Scene, s: &Settings, seed: u64, caustic_scale: f32) -> String {
+    let maps = maps_at(scene, s, seed);
+    let mut out = String::from("x,y,z,r,g,b,wx,wy,wz,map\n");
+    let v = |a: glam::Vec3| format!("{},{},{}", a.x, a.y, a.z);
+    for (name, stage, k) in [
+        ("global", &maps.global, 1.0),
+        ("caustic", &maps.caustic, caustic_scale),
+    ] {
+        for p in &stage.pass.photons {
+            let line = format!("{},{},{},{name}\n", v(p.p), v(p.power * k), v(p.wi));
+            out.push_str(&line);
+        }
+    }
+    out
+}
+
+/// The caustic map is compared too, on its own: another seed's maps pass, and caustic
+/// photons carrying half their power fail on the caustic map alone.
+#[test]
+fn the_caustic_map_is_compared_map_by_map() {
+    let dir = temp_dir("check-map-caustic");
+    let (scene, mut s) = shipped("caustic.json");
+    s.photons.global = 20_000;
+    s.photons.caustic = 20_000;
+    let flags = ["--photons", "20000", "--caustic-photons", "20000", "--json"];
+    let run = |csv: &std::path::Path| {
+        let path = repo().join("scenes/caustic.json");
+        let mut args = vec!["check", path.to_str().unwrap(), "-q", "--photon-map"];
+        args.push(csv.to_str().unwrap());
+        args.extend(flags);
+        bin(&args)
+    };
+    let csv = dir.join("both.csv");
+    std::fs::write(&csv, both_maps_csv(&scene, &s, 5, 1.0)).unwrap();
+    let (code, out, err) = run(&csv);
+    assert_eq!(code, 0, "{out}{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let maps = v["maps"].as_array().unwrap();
+    assert_eq!(maps.len(), 2, "{out}");
+    assert_eq!(maps[1]["map"], "caustic");
+    assert!(maps[1]["file_photons"].as_u64().unwrap() > 1000, "{out}");
+    std::fs::write(&csv, both_maps_csv(&scene, &s, 5, 0.5)).unwrap();
+    let (code, out, err) = run(&csv);
+    assert_eq!(code, 3, "{out}{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let fails: Vec<&str> = v["failures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    assert!(!fails.is_empty());
+    assert!(
+        fails.iter().all(|f| f.starts_with("caustic map: ")),
+        "{fails:?}"
+    );
+    let ratio = v["maps"][1]["total"]["theirs"].as_f64().unwrap()
+        / v["maps"][1]["total"]["ours"].as_f64().unwrap();
+    assert!((ratio - 0.5).abs() < 0.05, "caustic power ratio {ratio}");
 }
 
 #[test]

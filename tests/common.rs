@@ -21,6 +21,11 @@ pub fn seed_method(scene: &str, settings: &mut Settings) {
     }
 }
 
+/// The photonscope binary, ready for its arguments.
+pub fn cli() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_photonscope"))
+}
+
 /// The repository root.
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

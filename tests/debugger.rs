@@ -377,6 +377,69 @@ fn explain_counts_the_evictions_of_the_renderers_search() {
     assert!(checked >= 4, "{checked} gathers checked");
 }
 
+/// Under `--method seed-as-written` the sum is divided by 2π r²: explain's recorded
+/// estimate, its formula and its model's area show that division, and the estimate is
+/// the indirect light the render adds to the ambient term, pixel by pixel.
+#[test]
+fn seed_as_written_explains_the_area_it_divides_by() {
+    use photonscope::inspect::gather::Formula;
+    let (sc, mut settings) = shipped("seed.json");
+    small(&mut settings);
+    settings.photons.global = 4_000;
+    settings.render.method = Method::SeedAsWritten;
+    let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
+    let ctx = Context::new(&sc, &settings, &maps);
+    let frame = render_frame(&ctx, &Silent);
+    let mut checked = 0;
+    for (x, y) in (0..8).map(|k| (4 + 7 * k, 30 + 2 * k)) {
+        let e = explain_pixel(&ctx, x, y);
+        let gathers: Vec<_> = e.samples[0]
+            .iter()
+            .filter_map(|ev| match ev {
+                Event::Gather(g) => Some(g),
+                _ => None,
+            })
+            .collect();
+        let Some(g) = gathers.first().filter(|g| g.found > 0) else {
+            continue;
+        };
+        assert_eq!(gathers.len(), 1, "pixel {x},{y}: one global estimate");
+        assert_eq!(g.disc, 2.0, "pixel {x},{y}");
+        let Some((indirect, ambient)) = e.samples[0].iter().find_map(|ev| match ev {
+            Event::Diffuse {
+                indirect, ambient, ..
+            } => Some((*indirect, *ambient)),
+            _ => None,
+        }) else {
+            panic!("pixel {x},{y}: no diffuse sum");
+        };
+        assert_eq!(g.estimate, indirect, "pixel {x},{y}");
+        let rendered = frame.get(x, y);
+        for c in 0..3 {
+            let want = (rendered[c] - ambient[c]) as f64;
+            assert!(
+                (g.estimate[c] as f64 - want).abs() <= 1e-5 * want.abs().max(1e-6),
+                "pixel {x},{y}: gather {} vs rendered minus ambient {want}",
+                g.estimate[c]
+            );
+        }
+        // The formula divides the recorded sum by the area it shows: 2π r².
+        let f = Formula::of(g);
+        let area = 2.0 * std::f64::consts::PI * (g.r as f64).powi(2);
+        assert!(
+            (f.area.get() - area).abs() <= 1e-3 * area,
+            "{} vs {area}",
+            f.area
+        );
+        assert!(f.text.contains("2π r²"), "{}", f.text);
+        let s = g.sum.element_sum() as f64 / f.area.get();
+        let l = g.estimate.element_sum() as f64;
+        assert!((s - l).abs() <= 2e-3 * l, "sum / area {s} vs estimate {l}");
+        checked += 1;
+    }
+    assert!(checked >= 4, "{checked} pixels checked");
+}
+
 #[test]
 fn explain_indents_each_specular_branch_under_its_hit() {
     // At a glass sphere the eye path splits; each branch line sits two spaces inside

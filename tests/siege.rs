@@ -43,9 +43,7 @@ const WHITE_CLOSED: &str = r#"{
               "max_radius": 0.2, "caustic_max_radius": 0.1}
 }"#;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_photonscope"))
-}
+use crate::common::cli as bin;
 
 fn write_scene(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);

@@ -280,8 +280,16 @@ fn remarks(r: &Reference, images: usize) -> Vec<String> {
     let mut out = Vec::new();
     if images == 1 {
         out.push(format!(
-            "one image: its variance is taken from photonscope's {} seeds (the same estimator at the same settings has the same variance); give two or more images rendered with different seeds to measure theirs",
-            r.options.seeds
+            "one image: its variance is taken from photonscope's {} seeds (the same estimator at the same settings has the same variance); give {} or more images rendered with different seeds to measure theirs",
+            r.options.seeds,
+            welch::MIN_WELCH_IMAGES
+        ));
+    } else if images < welch::MIN_WELCH_IMAGES {
+        out.push(format!(
+            "{images} images: their variance is pooled with photonscope's {} seeds' (Welch's test with fewer than {} images rejects correct renderers too often); give {} or more to measure theirs alone",
+            r.options.seeds,
+            welch::MIN_WELCH_IMAGES,
+            welch::MIN_WELCH_IMAGES
         ));
     }
     if r.encoding == Encoding::Srgb8 {
@@ -352,10 +360,10 @@ fn analyse(r: &Reference, names: &[String], images: &[InputImage], flags: &str) 
             significance: opts.significance,
             tolerance: opts.tolerance,
             correction: "holm".to_string(),
-            variance_from: if images.len() >= 2 {
-                "images"
-            } else {
-                "photonscope"
+            variance_from: match images.len() {
+                n if n >= welch::MIN_WELCH_IMAGES => "images",
+                1 => "photonscope",
+                _ => "pooled",
             }
             .to_string(),
         },

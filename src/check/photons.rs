@@ -1,5 +1,6 @@
 //! `photonscope check --photon-map FILE`: another renderer's photon map against
-//! photonscope's for the same scene and photon count, surface by surface.
+//! photonscope's for the same scene and photon counts, map by map (global and caustic)
+//! and surface by surface.
 //!
 //! Each photon path is independent, so any total over the stored photons (the power on
 //! a surface, the count on it) is a sum of N independent per-path terms, and its
@@ -31,7 +32,7 @@ pub const MIN_CELL: u64 = 10;
 /// The photon-map report.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct PhotonReport {
-    /// Always "photonscope-check-photons/1".
+    /// Always "photonscope-check-photons/2".
     pub schema: String,
     /// The scene file.
     pub scene: String,
@@ -39,23 +40,35 @@ pub struct PhotonReport {
     pub file: String,
     /// Its format ("csv", "jsonl", "photons.json").
     pub format: String,
-    /// Photons emitted, photonscope's side (`--photons`).
-    pub emitted: u64,
     /// photonscope's seed.
     pub seed: u64,
-    /// Family-wise significance.
+    /// Family-wise significance (Holm's correction runs over the tests of every map).
     pub significance: f64,
     /// Whether no test failed.
     pub pass: bool,
-    /// The global map's comparison (the caustic map's when the file has only caustic
-    /// photons is not compared: see docs/check.md).
-    pub total: Quantity,
-    /// Per surface, most photons first.
-    pub surfaces: Vec<SurfacePhotons>,
-    /// The failed tests, one sentence each.
+    /// Each compared map: the global map, then the caustic map when either side has
+    /// caustic photons.
+    pub maps: Vec<MapComparison>,
+    /// The failed tests, one sentence each (a caustic map's begin "caustic map:").
     pub failures: Vec<String>,
     /// What the failures point to.
     pub diagnosis: Vec<String>,
+}
+
+/// One map's comparison: its total stored power and its surfaces.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct MapComparison {
+    /// `global` or `caustic`.
+    pub map: String,
+    /// Photons emitted for this map, photonscope's side (`--photons`,
+    /// `--caustic-photons`).
+    pub emitted: u64,
+    /// Photons the file holds for this map.
+    pub file_photons: u64,
+    /// The total stored power.
+    pub total: Quantity,
+    /// Per surface, most photons first.
+    pub surfaces: Vec<SurfacePhotons>,
 }
 
 /// One compared quantity: the other map's value, photonscope's, its noise and the test.
@@ -334,7 +347,70 @@ fn surface_results(
     (out, failures)
 }
 
-/// Compares the global map of `file` with photonscope's at `settings` (seed `seed`).
+/// One map's tallies before the correction: the total and each surface's row.
+struct MapRows {
+    kind: MapKind,
+    emitted: u64,
+    file_photons: u64,
+    total: Tally,
+    rows: Vec<Row>,
+}
+
+impl MapRows {
+    /// The raw p-values in a fixed order: the total power, then per surface its power,
+    /// count, density and directions.
+    fn raw(&self) -> Vec<f64> {
+        let mut raw = vec![self.total.quantity().2];
+        for r in &self.rows {
+            raw.extend([
+                r.power.quantity().2,
+                r.count.quantity().2,
+                r.density.2,
+                r.directions.2,
+            ]);
+        }
+        raw
+    }
+}
+
+/// The tallies of map `kind`: photonscope's photons of `stage` against the file's.
+fn map_rows(
+    scene: &Scene,
+    stage: &crate::photon::MapStage,
+    file: &PhotonFile,
+    kind: MapKind,
+) -> MapRows {
+    let emitted = stage.pass.emitted;
+    let ours: Tagged = stage
+        .pass
+        .photons
+        .iter()
+        .map(|p| (*p, surface_under(scene, p.p, p.wi).map(|u| u.0)))
+        .collect();
+    let theirs: Tagged = file
+        .photons
+        .iter()
+        .filter(|p| p.map == kind)
+        .map(|p| (p.photon, p.object))
+        .collect();
+    let total = tally(&ours, &theirs, emitted, None, |p| {
+        p.power.element_sum() as f64
+    });
+    let rows = objects_of(&ours, &theirs)
+        .into_iter()
+        .map(|o| row(scene, &ours, &theirs, emitted, o))
+        .collect();
+    MapRows {
+        kind,
+        emitted,
+        file_photons: theirs.len() as u64,
+        total,
+        rows,
+    }
+}
+
+/// Compares each map of `file` with photonscope's at `settings` (seed `seed`): the
+/// global map always, the caustic map when photonscope or the file has caustic photons.
 pub fn compare(
     scene: &Scene,
     settings: &Settings,
@@ -345,65 +421,60 @@ pub fn compare(
 ) -> PhotonReport {
     let mut s = settings.clone();
     s.photons.seed = seed;
+    // Both maps, with their traced photons (DEBUG builds the caustic map whatever the
+    // method reads).
     let maps = build_maps(scene, &s, BuildOptions::DEBUG, &crate::progress::Silent);
-    let emitted = maps.global.pass.emitted;
-    let ours: Tagged = maps
-        .global
-        .pass
-        .photons
-        .iter()
-        .map(|p| (*p, surface_under(scene, p.p, p.wi).map(|u| u.0)))
-        .collect();
-    let theirs: Tagged = file
-        .photons
-        .iter()
-        .filter(|p| p.map == MapKind::Global)
-        .map(|p| (p.photon, p.object))
-        .collect();
-    let total = tally(&ours, &theirs, emitted, None, |p| {
-        p.power.element_sum() as f64
-    });
-    let rows: Vec<Row> = objects_of(&ours, &theirs)
-        .into_iter()
-        .map(|o| row(scene, &ours, &theirs, emitted, o))
-        .collect();
-    // Raw p-values in a fixed order: the total power, then per surface its power,
-    // count, density and directions.
-    let mut raw = vec![total.quantity().2];
-    for r in &rows {
-        raw.extend([
-            r.power.quantity().2,
-            r.count.quantity().2,
-            r.density.2,
-            r.directions.2,
-        ]);
+    let mut compared = vec![map_rows(scene, &maps.global, file, MapKind::Global)];
+    let caustic = map_rows(scene, &maps.caustic, file, MapKind::Caustic);
+    if caustic.file_photons > 0 || !maps.caustic.pass.photons.is_empty() {
+        compared.push(caustic);
     }
+    let raw: Vec<f64> = compared.iter().flat_map(MapRows::raw).collect();
     let (rejected, adj) = holm(&raw, significance);
-    let mut failures = Vec::new();
-    let total_ratio = total.theirs / total.ours.max(1e-30);
-    if rejected[0] {
-        failures.push(format!(
-            "total stored power {} W against photonscope's {} W (z {:+.1}, ratio {})",
-            r6(total.theirs),
-            r6(total.ours),
-            total.quantity().1,
-            r6(total_ratio)
-        ));
+    let (mut failures, mut diagnosis, mut out) = (Vec::new(), Vec::new(), Vec::new());
+    let mut offset = 0;
+    for m in &compared {
+        let (rej, adj) = (&rejected[offset..], &adj[offset..]);
+        offset += 1 + 4 * m.rows.len();
+        let prefix = match m.kind {
+            MapKind::Global => String::new(),
+            MapKind::Caustic => "caustic map: ".to_string(),
+        };
+        let total = &m.total;
+        let total_ratio = total.theirs / total.ours.max(1e-30);
+        if rej[0] {
+            failures.push(format!(
+                "{prefix}total stored power {} W against photonscope's {} W (z {:+.1}, ratio {})",
+                r6(total.theirs),
+                r6(total.ours),
+                total.quantity().1,
+                r6(total_ratio)
+            ));
+        }
+        let (surfaces, more) = surface_results(scene, &m.rows, rej, adj);
+        failures.extend(more.into_iter().map(|f| format!("{prefix}{f}")));
+        diagnosis.extend(
+            diagnose(scene, &surfaces, rej, total_ratio)
+                .into_iter()
+                .map(|d| format!("{prefix}{d}")),
+        );
+        out.push(MapComparison {
+            map: m.kind.name().to_string(),
+            emitted: m.emitted,
+            file_photons: m.file_photons,
+            total: quantity(total, adj[0]),
+            surfaces,
+        });
     }
-    let (surfaces, more) = surface_results(scene, &rows, &rejected, &adj);
-    failures.extend(more);
-    let diagnosis = diagnose(scene, &surfaces, &rejected, total_ratio);
     PhotonReport {
-        schema: "photonscope-check-photons/1".into(),
+        schema: "photonscope-check-photons/2".into(),
         scene: scene.path.display().to_string(),
         file: file_name.to_string(),
         format: file.format.clone(),
-        emitted,
         seed,
         significance,
         pass: failures.is_empty(),
-        total: quantity(&total, adj[0]),
-        surfaces,
+        maps: out,
         failures,
         diagnosis,
     }
@@ -457,38 +528,40 @@ pub fn to_text(r: &PhotonReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "check the photon map {} ({}) against photonscope's global map of {} ({} photons emitted, seed {})",
-        r.file, r.format, r.scene, r.emitted, r.seed
+        "check the photon map {} ({}) against photonscope's maps of {} (seed {})",
+        r.file, r.format, r.scene, r.seed
     );
     let _ = writeln!(
         s,
-        "test: z-tests of power and counts against the per-path noise (the energy books' Russian-roulette noise), two-sample χ² of density and directions; significance {} after Holm's correction",
+        "test: z-tests of power and counts against the per-path noise (the energy books' Russian-roulette noise), two-sample χ² of density and directions; significance {} after Holm's correction over every map's tests",
         r.significance
     );
-    let t = &r.total;
-    let _ = writeln!(
-        s,
-        "total stored power: {} W, photonscope {} W ± {} (z {:+.2})",
-        t.theirs, t.ours, t.sigma, t.z
-    );
-    let _ = writeln!(
-        s,
-        "{:<22} {:>10} {:>10} {:>7} {:>8} {:>8} {:>7} {:>7}",
-        "surface", "power", "ours", "z", "count", "ours", "p dens", "p dir"
-    );
-    for x in &r.surfaces {
+    for m in &r.maps {
+        let t = &m.total;
         let _ = writeln!(
             s,
-            "{:<22} {:>10} {:>10} {:>+7.2} {:>8} {:>8} {:>7.3} {:>7.3}",
-            format!("{} ({})", x.name, x.material),
-            x.power.theirs,
-            x.power.ours,
-            x.power.z,
-            x.count.theirs,
-            x.count.ours,
-            x.density.p,
-            x.directions.p
+            "{} map ({} photons emitted; {} in the file): total stored power {} W, photonscope {} W ± {} (z {:+.2})",
+            m.map, m.emitted, m.file_photons, t.theirs, t.ours, t.sigma, t.z
         );
+        let _ = writeln!(
+            s,
+            "{:<22} {:>10} {:>10} {:>7} {:>8} {:>8} {:>7} {:>7}",
+            "surface", "power", "ours", "z", "count", "ours", "p dens", "p dir"
+        );
+        for x in &m.surfaces {
+            let _ = writeln!(
+                s,
+                "{:<22} {:>10} {:>10} {:>+7.2} {:>8} {:>8} {:>7.3} {:>7.3}",
+                format!("{} ({})", x.name, x.material),
+                x.power.theirs,
+                x.power.ours,
+                x.power.z,
+                x.count.theirs,
+                x.count.ours,
+                x.density.p,
+                x.directions.p
+            );
+        }
     }
     let _ = writeln!(
         s,

@@ -88,8 +88,8 @@ pub struct TestSettings {
     pub tolerance: f64,
     /// The multiple-test correction ("holm").
     pub correction: String,
-    /// Where the images' variance comes from: "images" (two or more) or "photonscope"
-    /// (one image: photonscope's seeds stand in for it).
+    /// Where the images' variance comes from: "images" (8 or more: Welch's test),
+    /// "pooled" (2 to 7, pooled with photonscope's) or "photonscope" (one image).
     pub variance_from: String,
 }
 

@@ -16,13 +16,17 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
     }
     let (scene, settings) = a.scene.load()?;
     let photons = read_photon_file(file, &scene)?;
-    if let Some((g, _)) = photons.emitted {
-        if g > 0 && g != settings.photons.global {
-            return Err(Error::input(format!(
-                "{}: the map was traced with {g} photons but photonscope would emit {}; pass --photons {g}",
-                file.display(),
-                settings.photons.global
-            )));
+    if let Some((g, c)) = photons.emitted {
+        for (kind, file_n, ours, flag) in [
+            ("global", g, settings.photons.global, "--photons"),
+            ("caustic", c, settings.photons.caustic, "--caustic-photons"),
+        ] {
+            if file_n > 0 && file_n != ours {
+                return Err(Error::input(format!(
+                    "{}: the {kind} map was traced with {file_n} photons but photonscope would emit {ours}; pass {flag} {file_n}",
+                    file.display()
+                )));
+            }
         }
     }
     let report = a.scene.with_threads(|| {

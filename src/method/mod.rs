@@ -243,6 +243,10 @@ pub fn render_frame_map<R: Recorder + Send, T: Send>(
     keep: impl Fn(R) -> T + Sync,
     progress: &dyn Progress,
 ) -> (Frame, Vec<T>) {
+    if info(ctx.settings.render.method).renders == Renders::PerRay {
+        // The frame's edge probes, traced once (each corner for its four pixels).
+        ctx.edges.get_or_init(|| render::edges::EdgeMap::of(ctx));
+    }
     let (frame, recs) = render::render_rows(ctx, make, keep, render_pixel, progress);
     match info(ctx.settings.render.method).renders {
         Renders::PerRay => (frame, recs),

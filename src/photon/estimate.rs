@@ -154,13 +154,15 @@ pub fn radiance_estimate<R: Recorder>(
     heap: &mut NearestHeap,
     rec: &mut R,
 ) -> Rgb {
-    gather(map, kind, x, n, params, false, heap, rec, |wi| {
+    gather(map, kind, x, n, params, false, 1.0, heap, rec, |wi| {
         material.brdf(wi, wo, n)
     })
 }
 
 /// [`radiance_estimate`] with the BRDF given per photon by `brdf(ω_i)` instead of the
-/// material's (the planted f_r = k_d (N·L) mistake of `--method seed-as-written`).
+/// material's (the planted f_r = k_d (N·L) mistake of `--method seed-as-written`), and
+/// the sum divided by `disc` π r² instead of π r² (`disc` = 2: the planted 2π r²). The
+/// recorded estimate carries `disc`, so explain shows the area really divided by.
 #[allow(clippy::too_many_arguments)]
 pub fn radiance_estimate_with<R: Recorder>(
     map: &PhotonMap,
@@ -168,11 +170,12 @@ pub fn radiance_estimate_with<R: Recorder>(
     x: Vec3,
     n: Vec3,
     params: &GatherParams,
+    disc: f32,
     heap: &mut NearestHeap,
     rec: &mut R,
     brdf: impl Fn(Vec3) -> Rgb,
 ) -> Rgb {
-    gather(map, kind, x, n, params, false, heap, rec, brdf)
+    gather(map, kind, x, n, params, false, disc, heap, rec, brdf)
 }
 
 /// Irradiance at `x` with unit normal `n`: the same estimate with f_r = 1 (used to
@@ -205,6 +208,7 @@ pub fn irradiance_estimate_excluding(
         n,
         params,
         exclude,
+        1.0,
         heap,
         &mut crate::record::NoRecord,
         |_| Rgb::ONE,
@@ -220,6 +224,7 @@ fn gather<R: Recorder>(
     n: Vec3,
     params: &GatherParams,
     exclude: bool,
+    disc: f32,
     heap: &mut NearestHeap,
     rec: &mut R,
     brdf: impl Fn(Vec3) -> Rgb,
@@ -247,7 +252,7 @@ fn gather<R: Recorder>(
     // A disc of radius 0 (n photons exactly at x, possible only for n = 1 at a photon's
     // own position) holds no area to divide by: the estimate is then 0, never infinite.
     let scale = if found.count > 0 && r2 > 0.0 {
-        factor / (PI * r2)
+        factor / (disc * PI * r2)
     } else {
         0.0
     };
@@ -300,6 +305,7 @@ fn gather<R: Recorder>(
             n_wanted: params.n,
             max_radius: params.max_radius,
             r,
+            disc,
             found: found.count,
             bound: found.bound,
             estimator_factor: params.estimator_factor(&found),

@@ -64,6 +64,8 @@ pub struct GatherRecord {
     pub max_radius: f32,
     /// Radius r of the gather disc.
     pub r: f32,
+    /// The sum is divided by `disc` π r²: 1, or 2 for the seed's planted 2π r².
+    pub disc: f32,
     /// Photons found.
     pub found: usize,
     /// The limit that ended the search.
@@ -87,7 +89,7 @@ pub struct GatherRecord {
     /// Admitted photons between r and the maximum radius (the search may never have
     /// held them: it skips cells beyond r).
     pub beyond_r: u32,
-    /// Σ f_r Φ_p w (before dividing by π r²).
+    /// Σ f_r Φ_p w (before dividing by `disc` π r²).
     pub sum: Rgb,
     /// The estimate.
     pub estimate: Rgb,

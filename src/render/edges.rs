@@ -13,6 +13,10 @@
 //! probes find edges, not shading detail: shadow boundaries and light seen in mirrors
 //! stay at one sample (shadow rays already average the penumbra).
 //!
+//! A frame's probes are traced once into an [`EdgeMap`] (each pixel corner once for the
+//! four pixels that share it): measured on the Cornell box at 512², five probes per
+//! pixel cost about as much as the sub-samples they called for.
+//!
 //! A sub-sample's final gathering reads the irradiance cache only (a lookup,
 //! [`Scratch::lookup_only`]): where no record is in reach it reads the global photon
 //! map directly (the estimate of `--final-gather 0`) instead of gathering, so the extra
@@ -47,13 +51,38 @@ fn same(a: &Probe, b: &Probe) -> bool {
     }
 }
 
+/// Whether pixels are supersampled at edges at all: jensen, with `edge_samples`
+/// above `spp`.
+fn enabled(ctx: &Context) -> bool {
+    let r = &ctx.settings.render;
+    r.method == Method::Jensen && r.edge_samples > r.spp
+}
+
+/// The number of distinct surfaces among one pixel's five probes (centre, then the
+/// four corners), when more than one.
+fn distinct(probes: [&Probe; 5]) -> Option<u32> {
+    let mut seen: [&Probe; 5] = [probes[0]; 5];
+    let mut count = 0;
+    for p in probes {
+        if !seen[..count].iter().any(|q| same(q, p)) {
+            seen[count] = p;
+            count += 1;
+        }
+    }
+    (count > 1).then_some(count as u32)
+}
+
 /// The number of distinct surfaces that pixel (`x`, `y`)'s five probes (centre and
 /// corners) meet, when the pixel is to be supersampled (more than one, jensen, and
-/// `edge_samples` above `spp`); `None` otherwise.
+/// `edge_samples` above `spp`); `None` otherwise. Reads the frame's [`EdgeMap`] when
+/// the render made one (the same probes, each corner traced once for the four pixels
+/// that share it), else traces the five probes.
 pub fn edge_surfaces(ctx: &Context, x: u32, y: u32) -> Option<u32> {
-    let r = &ctx.settings.render;
-    if r.method != Method::Jensen || r.edge_samples <= r.spp {
+    if !enabled(ctx) {
         return None;
+    }
+    if let Some(Some(map)) = ctx.edges.get() {
+        return map.surfaces(x, y);
     }
     let (fx, fy) = (x as f32, y as f32);
     let probes = [
@@ -63,13 +92,55 @@ pub fn edge_surfaces(ctx: &Context, x: u32, y: u32) -> Option<u32> {
         probe(ctx, fx, fy + 1.0),
         probe(ctx, fx + 1.0, fy + 1.0),
     ];
-    let mut distinct: Vec<&Probe> = Vec::with_capacity(5);
-    for p in &probes {
-        if !distinct.iter().any(|q| same(q, p)) {
-            distinct.push(p);
+    distinct([&probes[0], &probes[1], &probes[2], &probes[3], &probes[4]])
+}
+
+/// Every pixel's edge decision for a whole frame, from one probe per pixel centre and
+/// one per pixel corner: a corner is shared by four pixels, so a frame costs about two
+/// probe rays per pixel instead of five. The decisions are those of
+/// [`edge_surfaces`]'s own five probes, bit for bit (the corner at x + 1 of pixel x is
+/// the ray through `(x + 1) as f32`, the same float), so explain, which probes one
+/// pixel, agrees with the render.
+pub struct EdgeMap {
+    width: u32,
+    surfaces: Vec<Option<u32>>,
+}
+
+impl EdgeMap {
+    /// The map of `ctx`'s frame (`None` when the settings do not supersample edges).
+    pub fn of(ctx: &Context) -> Option<EdgeMap> {
+        use rayon::prelude::*;
+        if !enabled(ctx) {
+            return None;
         }
+        let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
+        let corners: Vec<Probe> = (0..(w + 1) * (h + 1))
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| probe(ctx, (i % (w + 1)) as f32, (i / (w + 1)) as f32))
+            .collect();
+        let surfaces = (0..w * h)
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                let (x, y) = (i % w, i / w);
+                let centre = probe(ctx, x as f32 + 0.5, y as f32 + 0.5);
+                let c = |dx: u32, dy: u32| &corners[((y + dy) * (w + 1) + x + dx) as usize];
+                distinct([&centre, c(0, 0), c(1, 0), c(0, 1), c(1, 1)])
+            })
+            .collect();
+        Some(EdgeMap { width: w, surfaces })
     }
-    (distinct.len() > 1).then_some(distinct.len() as u32)
+
+    /// Pixel (`x`, `y`)'s decision: its distinct surfaces when more than one.
+    pub fn surfaces(&self, x: u32, y: u32) -> Option<u32> {
+        self.surfaces[(y * self.width + x) as usize]
+    }
+
+    /// How many pixels are supersampled.
+    pub fn edge_pixels(&self) -> usize {
+        self.surfaces.iter().filter(|s| s.is_some()).count()
+    }
 }
 
 /// Where sub-sample `k` of `n` lies within its pixel, given the jitter (`u`, `v`) in
@@ -94,6 +165,30 @@ impl Scratch {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The frame's edge map, made from shared corner probes, decides every pixel as
+    /// the pixel's own five probes do (explain's), on a frame that is not square.
+    #[test]
+    fn the_frames_edge_map_is_each_pixels_own_probes() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.json");
+        let (scene, mut settings) = crate::scene::load_scene(&path).unwrap();
+        settings.render.width = 96;
+        settings.render.height = 72;
+        let maps = crate::photon::PhotonMaps::default();
+        let ctx = Context::without_cache(&scene, &settings, &maps);
+        let map = EdgeMap::of(&ctx).expect("jensen supersamples edges by default");
+        for y in 0..72 {
+            for x in 0..96 {
+                assert_eq!(
+                    map.surfaces(x, y),
+                    edge_surfaces(&ctx, x, y),
+                    "pixel {x},{y}"
+                );
+            }
+        }
+        let n = map.edge_pixels();
+        assert!(n > 96 && n < 96 * 72 / 4, "{n} edge pixels");
+    }
 
     #[test]
     fn strata_cover_the_pixel_once_each() {

@@ -194,18 +194,7 @@ fn shade_diffuse<R: Recorder>(
     let planted = ctx.scene.planted.effective(ctx.settings.render.method);
     let (direct, caustic, indirect, ambient) = match ctx.settings.render.method {
         Method::Seed | Method::SeedAsWritten => {
-            let indirect = estimate(
-                &maps.global.map,
-                MapKind::Global,
-                x,
-                n,
-                wo,
-                material,
-                &ctx.global,
-                planted,
-                scratch,
-                rec,
-            );
+            let indirect = global_estimate(ctx, x, n, wo, material, scratch, rec);
             let ambient = match material {
                 Material::Diffuse { ambient, .. } => *ambient,
                 _ => Rgb::ZERO,
@@ -247,33 +236,13 @@ fn shade_diffuse<R: Recorder>(
                     Some(e) => material.diffuse_albedo() * std::f32::consts::FRAC_1_PI * e,
                     // An edge pixel's sub-sample looks up, it does not gather
                     // (src/render/edges.rs): out of the cache's reach, the global map.
-                    None if scratch.lookup_only() && ctx.cache.is_some() => estimate(
-                        &maps.global.map,
-                        MapKind::Global,
-                        x,
-                        n,
-                        wo,
-                        material,
-                        &ctx.global,
-                        planted,
-                        scratch,
-                        rec,
-                    ),
+                    None if scratch.lookup_only() && ctx.cache.is_some() => {
+                        global_estimate(ctx, x, n, wo, material, scratch, rec)
+                    }
                     None => final_gather(ctx, x, nn, wo, material, s, scratch, rec),
                 }
             } else {
-                estimate(
-                    &maps.global.map,
-                    MapKind::Global,
-                    x,
-                    n,
-                    wo,
-                    material,
-                    &ctx.global,
-                    planted,
-                    scratch,
-                    rec,
-                )
+                global_estimate(ctx, x, n, wo, material, scratch, rec)
             };
             (direct, caustic, indirect, Rgb::ZERO)
         }
@@ -291,6 +260,36 @@ fn shade_diffuse<R: Recorder>(
     total
 }
 
+/// The global map's estimate at `x` with the context's gather settings and the
+/// scene's planted mistakes: the seed's whole estimate, jensen's indirect light without
+/// final gathering, and an edge sub-sample's out of the cache's reach.
+#[inline]
+fn global_estimate<R: Recorder>(
+    ctx: &Context,
+    x: Vec3,
+    n: Vec3,
+    wo: Vec3,
+    material: &Material,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    let planted = ctx.scene.planted.effective(ctx.settings.render.method);
+    let map = &ctx.maps.global.map;
+    estimate(
+        map,
+        MapKind::Global,
+        x,
+        n,
+        wo,
+        material,
+        &ctx.global,
+        planted,
+        scratch,
+        rec,
+    )
+}
+
+/// One photon-map estimate, with the planted mistakes of `planted` applied.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn estimate<R: Recorder>(
@@ -311,16 +310,26 @@ fn estimate<R: Recorder>(
     }
     if planted.two_pi_r2 || planted.kd_cos {
         // Planted mistakes (the seed's pseudo-code): f_r = k_d (N·L) per photon, and a
-        // division by 2π r², half the disc's area π r².
+        // division by 2π r², twice the disc's area π r².
         let kd = material.diffuse_albedo();
-        let l = radiance_estimate_with(map, kind, x, n, params, &mut scratch.heap, rec, |wi| {
-            if planted.kd_cos {
-                kd * wi.dot(n).max(0.0)
-            } else {
-                material.brdf(wi, wo, n)
-            }
-        });
-        return if planted.two_pi_r2 { l * 0.5 } else { l };
+        let disc = if planted.two_pi_r2 { 2.0 } else { 1.0 };
+        return radiance_estimate_with(
+            map,
+            kind,
+            x,
+            n,
+            params,
+            disc,
+            &mut scratch.heap,
+            rec,
+            |wi| {
+                if planted.kd_cos {
+                    kd * wi.dot(n).max(0.0)
+                } else {
+                    material.brdf(wi, wo, n)
+                }
+            },
+        );
     }
     radiance_estimate(
         map,

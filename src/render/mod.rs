@@ -46,6 +46,9 @@ pub struct Context<'a> {
     pub cache: Option<std::borrow::Cow<'a, IrradianceCache>>,
     /// Time spent placing the cache's records.
     pub cache_time: std::time::Duration,
+    /// The frame's edge decisions, made once by the frame render ([`edges::EdgeMap`]);
+    /// unset, each pixel probes for itself (explain of one pixel), with the same result.
+    pub edges: std::sync::OnceLock<Option<edges::EdgeMap>>,
 }
 
 impl<'a> Context<'a> {
@@ -83,6 +86,7 @@ impl<'a> Context<'a> {
             global: global_params(settings, use_photons),
             cache: cache.map(std::borrow::Cow::Borrowed),
             cache_time: std::time::Duration::ZERO,
+            edges: std::sync::OnceLock::new(),
         }
     }
 

@@ -50,11 +50,11 @@ pub struct UsedPhoton {
 }
 
 /// The estimate's formula (Jensen, equation 7.6): its symbols, every factor, and the
-/// result. The sum is divided by π r² and multiplied by (n−1)/n (the unbiased
-/// estimator) and by the filter's normalisation.
+/// result. The sum is divided by π r² (2π r² under the seed's planted mistake) and
+/// multiplied by (n−1)/n (the unbiased estimator) and by the filter's normalisation.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct Formula {
-    /// π r², the area the sum is divided by.
+    /// π r² (or 2π r²), the area the sum is divided by.
     pub area: Num,
     /// The formula with its numbers, in one line.
     pub text: String,
@@ -66,14 +66,20 @@ impl Formula {
     /// The formula of a recorded estimate, from its rounded numbers.
     pub fn of(g: &GatherRecord) -> Self {
         let (sum, estimate) = (c3(g.sum), c3(g.estimate));
-        let (r, area) = (Num::new(g.r), Num::new(PI * g.r * g.r));
+        let (r, area) = (Num::new(g.r), Num::new(g.disc * PI * g.r * g.r));
+        // The disc's area as the method wrote it: π r², or the seed's 2π r².
+        let pi = if g.disc == 1.0 {
+            "π".to_string()
+        } else {
+            format!("{}π", Num::new(g.disc))
+        };
         let (factor, norm) = (Num::new(g.estimator_factor), Num::new(g.filter_norm));
         let mut symbols = String::new();
         let mut values = String::new();
         let mut lines = vec![
             format!("n = {}, found {}", g.n_wanted, g.found),
             format!("Σ f_r·Φ_p·w = {}", t3(&sum)),
-            format!("π r² = π × {r}² = {area}"),
+            format!("{pi} r² = {pi} × {r}² = {area}"),
         ];
         if factor.get() != 1.0 {
             symbols.push_str(" × (n−1)/n");
@@ -85,10 +91,10 @@ impl Formula {
             values.push_str(&format!(" × {norm}"));
             lines.push(format!("× filter normalisation {norm}"));
         }
-        lines.push(format!("L = Σ f_r·Φ_p·w / (π r²){symbols} ="));
+        lines.push(format!("L = Σ f_r·Φ_p·w / ({pi} r²){symbols} ="));
         lines.push(format!("   {}", t3(&estimate)));
         let text = format!(
-            "L = Σ f_r·Φ_p·w / (π r²){symbols} = {} / (π × {r}²){values} = {} / {area}{values} = {}",
+            "L = Σ f_r·Φ_p·w / ({pi} r²){symbols} = {} / ({pi} × {r}²){values} = {} / {area}{values} = {}",
             t3(&sum),
             t3(&sum),
             t3(&estimate)
