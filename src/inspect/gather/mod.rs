@@ -68,10 +68,10 @@ impl Formula {
         let (sum, estimate) = (c3(g.sum), c3(g.estimate));
         let (r, area) = (Num::new(g.r), Num::new(g.disc * PI * g.r * g.r));
         // The disc's area as the method wrote it: π r², or the seed's 2π r².
-        let pi = if g.disc == 1.0 {
-            "π".to_string()
-        } else {
-            format!("{}π", Num::new(g.disc))
+        let pi = match g.disc {
+            1.0 => "π".to_string(),
+            d if d.fract() == 0.0 => format!("{}π", d as u32),
+            d => format!("{}π", Num::new(d)),
         };
         let (factor, norm) = (Num::new(g.estimator_factor), Num::new(g.filter_norm));
         let mut symbols = String::new();
