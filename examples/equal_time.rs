@@ -407,7 +407,7 @@ fn main() {
     }
     if let Some(i) = args.iter().position(|a| a == "--error-map") {
         let what = format!(
-            "photonscope's defaults, final gather {} rays, a = {}, {:.2} s",
+            "photonscope's defaults but one sample through each pixel centre (--edge-samples 0, as the reference), final gather {} rays, a = {}, {:.2} s",
             base.photons.final_gather, base.photons.cache.error, t_pm
         );
         write_error_map(

@@ -578,6 +578,16 @@ fn a_cube_direction_map_fails_on_density_and_directions() {
     assert!(out.contains("cube [-1,1]³"), "{out}");
 }
 
+/// The failed tests of a photon-map report, one sentence each.
+fn failures(v: &serde_json::Value) -> Vec<&str> {
+    v["failures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect()
+}
+
 #[test]
 fn a_map_without_the_survival_division_fails_on_power_not_counts() {
     let dir = temp_dir("check-map-rr");
@@ -588,12 +598,7 @@ fn a_map_without_the_survival_division_fails_on_power_not_counts() {
     let (code, out, err) = check_map(&csv, &["--json"]);
     assert_eq!(code, 3, "{out}{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let fails: Vec<&str> = v["failures"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| f.as_str().unwrap())
-        .collect();
+    let fails = failures(&v);
     assert!(
         fails.iter().any(|f| f.contains("stored power differs")),
         "{fails:?}"
@@ -657,12 +662,7 @@ fn the_caustic_map_is_compared_map_by_map() {
     let (code, out, err) = run(&csv);
     assert_eq!(code, 3, "{out}{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let fails: Vec<&str> = v["failures"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| f.as_str().unwrap())
-        .collect();
+    let fails = failures(&v);
     assert!(!fails.is_empty());
     assert!(
         fails.iter().all(|f| f.starts_with("caustic map: ")),

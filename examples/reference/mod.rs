@@ -56,9 +56,9 @@ impl Sums {
 
     /// Adds sample radiance `l` (R, G, B) to pixel `i`.
     pub fn add(&mut self, i: usize, l: [f64; 3]) {
-        for c in 0..3 {
-            self.v[6 * i + c] += l[c];
-            self.v[6 * i + c + 3] += l[c] * l[c];
+        for (c, x) in l.into_iter().enumerate() {
+            self.v[6 * i + c] += x;
+            self.v[6 * i + c + 3] += x * x;
         }
     }
 

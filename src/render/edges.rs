@@ -95,15 +95,20 @@ pub fn edge_surfaces(ctx: &Context, x: u32, y: u32) -> Option<u32> {
     distinct([&probes[0], &probes[1], &probes[2], &probes[3], &probes[4]])
 }
 
+/// Rows of pixels whose corner probes one task of [`EdgeMap::of`] traces together.
+const BAND: u32 = 16;
+
 /// Every pixel's edge decision for a whole frame, from one probe per pixel centre and
 /// one per pixel corner: a corner is shared by four pixels, so a frame costs about two
-/// probe rays per pixel instead of five. The decisions are those of
-/// [`edge_surfaces`]'s own five probes, bit for bit (the corner at x + 1 of pixel x is
-/// the ray through `(x + 1) as f32`, the same float), so explain, which probes one
-/// pixel, agrees with the render.
+/// probe rays per pixel instead of five (the corners along a band's lower edge are traced
+/// again by the next band: 1/16 more). The decisions are those of [`edge_surfaces`]'s
+/// own five probes, bit for bit (the corner at x + 1 of pixel x is the ray through
+/// `(x + 1) as f32`, the same float), so explain, which probes one pixel, agrees with
+/// the render. One byte per pixel is kept; a band's corners live only while it runs.
 pub struct EdgeMap {
     width: u32,
-    surfaces: Vec<Option<u32>>,
+    /// Distinct surfaces per pixel, 0 where the pixel is not supersampled.
+    surfaces: Vec<u8>,
 }
 
 impl EdgeMap {
@@ -114,32 +119,42 @@ impl EdgeMap {
             return None;
         }
         let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
-        let corners: Vec<Probe> = (0..(w + 1) * (h + 1))
+        let bands: Vec<Vec<u8>> = (0..h.div_ceil(BAND))
             .into_par_iter()
-            .with_min_len(256)
-            .map(|i| probe(ctx, (i % (w + 1)) as f32, (i / (w + 1)) as f32))
-            .collect();
-        let surfaces = (0..w * h)
-            .into_par_iter()
-            .with_min_len(256)
-            .map(|i| {
-                let (x, y) = (i % w, i / w);
-                let centre = probe(ctx, x as f32 + 0.5, y as f32 + 0.5);
-                let c = |dx: u32, dy: u32| &corners[((y + dy) * (w + 1) + x + dx) as usize];
-                distinct([&centre, c(0, 0), c(1, 0), c(0, 1), c(1, 1)])
+            .map(|band| {
+                let (y0, y1) = (band * BAND, ((band + 1) * BAND).min(h));
+                let corners: Vec<Probe> = (0..(y1 - y0 + 1) * (w + 1))
+                    .map(|i| probe(ctx, (i % (w + 1)) as f32, (y0 + i / (w + 1)) as f32))
+                    .collect();
+                let c = |x: u32, y: u32| &corners[((y - y0) * (w + 1) + x) as usize];
+                let mut out = Vec::with_capacity(((y1 - y0) * w) as usize);
+                for y in y0..y1 {
+                    for x in 0..w {
+                        let centre = probe(ctx, x as f32 + 0.5, y as f32 + 0.5);
+                        let probes = [&centre, c(x, y), c(x + 1, y), c(x, y + 1), c(x + 1, y + 1)];
+                        out.push(distinct(probes).map_or(0, |n| n as u8));
+                    }
+                }
+                out
             })
             .collect();
-        Some(EdgeMap { width: w, surfaces })
+        Some(EdgeMap {
+            width: w,
+            surfaces: bands.concat(),
+        })
     }
 
     /// Pixel (`x`, `y`)'s decision: its distinct surfaces when more than one.
     pub fn surfaces(&self, x: u32, y: u32) -> Option<u32> {
-        self.surfaces[(y * self.width + x) as usize]
+        match self.surfaces[(y * self.width + x) as usize] {
+            0 => None,
+            n => Some(n as u32),
+        }
     }
 
     /// How many pixels are supersampled.
     pub fn edge_pixels(&self) -> usize {
-        self.surfaces.iter().filter(|s| s.is_some()).count()
+        self.surfaces.iter().filter(|&&s| s > 0).count()
     }
 }
 
@@ -173,6 +188,7 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.json");
         let (scene, mut settings) = crate::scene::load_scene(&path).unwrap();
         settings.render.width = 96;
+        // 72 rows: four full bands and one of 8.
         settings.render.height = 72;
         let maps = crate::photon::PhotonMaps::default();
         let ctx = Context::without_cache(&scene, &settings, &maps);
