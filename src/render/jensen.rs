@@ -260,9 +260,7 @@ fn shade_diffuse<R: Recorder>(
     total
 }
 
-/// The global map's estimate at `x` with the context's gather settings and the
-/// scene's planted mistakes: the seed's whole estimate, jensen's indirect light without
-/// final gathering, and an edge sub-sample's out of the cache's reach.
+/// The global map's estimate at `x` with the context's settings and planted mistakes.
 #[inline]
 fn global_estimate<R: Recorder>(
     ctx: &Context,
