@@ -108,8 +108,84 @@ pub struct CacheWeight {
     pub error: f32,
     /// Weight w = 1/ε − 1/a.
     pub weight: f32,
-    /// The record's irradiance carried to the point by its gradients.
+    /// The record's irradiance carried to the point by its gradients:
+    /// `e + rotational + translational`.
     pub irradiance: Rgb,
+    /// The record's own irradiance E_i.
+    pub e: Rgb,
+    /// The rotational gradient's term (n_i × n) · ∇_r E_i.
+    pub rotational: Rgb,
+    /// The translational gradient's term (x − x_i) · ∇_t E_i.
+    pub translational: Rgb,
+}
+
+/// How one final-gather ray ended: every ray has exactly one outcome, so the counts of
+/// a gather add up to its rays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum GatherOutcome {
+    /// It ended on a diffuse surface and read the precomputed irradiance there.
+    Diffuse,
+    /// It ended on a diffuse surface too close to the gathering point's tangent plane,
+    /// and was taken one diffuse bounce further (Jensen's "more accurate computation"
+    /// for short rays).
+    Further,
+    /// It left the scene: it brings nothing back.
+    Escaped,
+    /// It hit a light's surface: it brings nothing back (the light seen from the point
+    /// is its shadow rays' part).
+    Light,
+    /// It ended on a rough glossy surface, whose radiance the global map estimates.
+    Glossy,
+    /// It ended on a diffuse surface with no precomputed irradiance within the maximum
+    /// radius: direct light only.
+    Unlit,
+    /// It was drawn about the shading normal but points below the geometric surface: not
+    /// traced, it brings nothing (it would leak).
+    Below,
+    /// Mirrors and glass ended it (absorbed, or the maximum depth reached).
+    Lost,
+}
+
+impl GatherOutcome {
+    /// Every outcome, in the order explain lists them.
+    pub const ALL: [GatherOutcome; 8] = [
+        GatherOutcome::Diffuse,
+        GatherOutcome::Further,
+        GatherOutcome::Escaped,
+        GatherOutcome::Light,
+        GatherOutcome::Glossy,
+        GatherOutcome::Unlit,
+        GatherOutcome::Below,
+        GatherOutcome::Lost,
+    ];
+
+    /// Its snake_case name (the JSON's).
+    pub fn name(self) -> &'static str {
+        match self {
+            GatherOutcome::Diffuse => "diffuse",
+            GatherOutcome::Further => "further",
+            GatherOutcome::Escaped => "escaped",
+            GatherOutcome::Light => "light",
+            GatherOutcome::Glossy => "glossy",
+            GatherOutcome::Unlit => "unlit",
+            GatherOutcome::Below => "below",
+            GatherOutcome::Lost => "lost",
+        }
+    }
+
+    /// What happened to a ray with this outcome, as a phrase after a count.
+    pub fn phrase(self) -> &'static str {
+        match self {
+            GatherOutcome::Diffuse => "ended on a diffuse surface and read its precomputed irradiance",
+            GatherOutcome::Further => "ended too close to this point's tangent plane and were taken one diffuse bounce further (up to three where the next ray was short again)",
+            GatherOutcome::Escaped => "escaped the scene (bring nothing)",
+            GatherOutcome::Light => "hit a light (bring nothing: the light seen from here is its shadow rays' part)",
+            GatherOutcome::Glossy => "ended on a rough glossy surface (the global map's estimate there)",
+            GatherOutcome::Unlit => "ended on a diffuse surface with no precomputed irradiance within the maximum radius (direct light only)",
+            GatherOutcome::Below => "pointed below the geometric surface and were not traced (bring nothing)",
+            GatherOutcome::Lost => "were ended by mirrors and glass (absorbed, or the maximum depth)",
+        }
+    }
 }
 
 /// Something the renderer or photon tracer did.
@@ -219,9 +295,8 @@ pub enum Event {
         end: Option<Vec3>,
         /// Heap index of the photon whose precomputed irradiance was used.
         photon: Option<u32>,
-        /// The ray ended too close to the gathering point's tangent plane, and was
-        /// taken one diffuse bounce further instead of reading the precomputed irradiance.
-        secondary: bool,
+        /// How the ray ended.
+        outcome: GatherOutcome,
         /// Radiance brought back.
         radiance: Rgb,
     },

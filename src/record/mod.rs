@@ -9,6 +9,8 @@ mod event;
 mod labels;
 mod recorder;
 
-pub use event::{CacheWeight, Decision, Event, GatherRecord, GatheredPhoton, SpecularKind};
+pub use event::{
+    CacheWeight, Decision, Event, GatherOutcome, GatherRecord, GatheredPhoton, SpecularKind,
+};
 pub use labels::{Bound, MapKind, PhotonFlags};
 pub use recorder::{EventLog, GatherCounts, NoRecord, Recorder};

@@ -9,7 +9,7 @@ use super::{direct_light, record_hit, Context, Scratch, ShadowRays};
 use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{GlossySample, Material, Rgb};
 use crate::photon::{radiance_estimate, radiance_estimate_with, MapKind, PhotonMap, Use};
-use crate::record::{Event, NoRecord, Recorder, SpecularKind};
+use crate::record::{Event, GatherOutcome, NoRecord, Recorder, SpecularKind};
 use crate::rng::Sampler;
 use crate::sampling::{cosine_hemisphere, Frame};
 use crate::settings::{Method, Planted};
@@ -377,11 +377,11 @@ pub(super) fn final_gather<R: Recorder>(
                 (dir, if smooth && !nn.above(dir) { 0.0 } else { 1.0 })
             }
         };
-        let (l, end, photon, secondary) = if w > 0.0 {
+        let (l, end, photon, outcome) = if w > 0.0 {
             let g = gather_ray(ctx, &Ray::new(origin, dir), Some(nn.ns), s, scratch);
-            (g.radiance, g.end, g.photon, g.secondary)
+            (g.radiance, g.end, g.photon, g.outcome)
         } else {
-            (Rgb::ZERO, None, None, false)
+            (Rgb::ZERO, None, None, GatherOutcome::Below)
         };
         let l = l * w;
         sum += l;
@@ -391,7 +391,7 @@ pub(super) fn final_gather<R: Recorder>(
                 dir,
                 end,
                 photon,
-                secondary,
+                outcome,
                 radiance: l,
             });
         }
@@ -416,9 +416,9 @@ pub struct GatherHit {
     pub photon: Option<u32>,
     /// Distance to the first surface the ray hit, whatever it is (infinite for a miss).
     pub first_t: f32,
-    /// The ray ended too close to the gathering point's tangent plane for the
-    /// precomputed irradiance: one more diffuse bounce was traced instead.
-    pub secondary: bool,
+    /// How it ended (too close to the gathering point's tangent plane for the
+    /// precomputed irradiance: one more diffuse bounce was traced instead).
+    pub outcome: GatherOutcome,
 }
 
 /// Follows a gather ray through mirrors and glass to a diffuse surface and returns the
@@ -485,7 +485,7 @@ fn gather_ray_levels(
         end: None,
         photon: None,
         first_t: f32::INFINITY,
-        secondary: false,
+        outcome: GatherOutcome::Escaped,
     };
     for bounce in 0..ctx.settings.render.max_depth {
         let Some(hit) = scene.geometry.intersect(&ray, f32::INFINITY) else {
@@ -524,19 +524,23 @@ fn gather_ray_levels(
                 match found {
                     Some((k, _)) if near_edge(k) => {
                         l += *albedo * secondary_bounce(ctx, hit.p, nn, levels - 1, s, scratch);
-                        out.secondary = true;
+                        out.outcome = GatherOutcome::Further;
                     }
                     Some((k, _)) => {
                         let e = ctx.maps.irradiance.value(k);
                         l += *albedo * std::f32::consts::FRAC_1_PI * e;
                         out.photon = Some(k);
+                        out.outcome = GatherOutcome::Diffuse;
                     }
-                    None => {}
+                    None => out.outcome = GatherOutcome::Unlit,
                 }
                 out.radiance = weight * l;
                 return out;
             }
-            Material::Emitter { .. } => return out,
+            Material::Emitter { .. } => {
+                out.outcome = GatherOutcome::Light;
+                return out;
+            }
             // A rough glossy surface has no precomputed irradiance (its radiance depends
             // on the direction): estimate it from the global map, BRDF per photon.
             Material::Glossy { .. } if material.stores_photons() => {
@@ -557,11 +561,13 @@ fn gather_ray_levels(
                 );
                 out.end = Some(hit.p);
                 out.radiance = weight * l;
+                out.outcome = GatherOutcome::Glossy;
                 return out;
             }
             _ => {
                 let front = hit.ng.dot(wo) > 0.0;
                 let Some(lobes) = material.specular(wo, nn, front) else {
+                    out.outcome = GatherOutcome::Lost;
                     return out;
                 };
                 let chosen = lobes.choose(s);
@@ -571,6 +577,7 @@ fn gather_ray_levels(
                     weight *= refracted_radiance_scale(material, lobes.exiting);
                 }
                 if weight.max_element() <= 0.0 {
+                    out.outcome = GatherOutcome::Lost;
                     return out;
                 }
                 let ng = nn.ng;
@@ -579,6 +586,8 @@ fn gather_ray_levels(
             }
         }
     }
+    // The maximum depth was reached in mirrors and glass.
+    out.outcome = GatherOutcome::Lost;
     out
 }
 

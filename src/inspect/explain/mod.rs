@@ -4,6 +4,7 @@
 //! renders that model: the text ([`text`]), the JSON (the model serialised), the page.
 
 pub mod model;
+mod outcomes;
 mod records;
 mod steps;
 pub mod text;
@@ -42,6 +43,12 @@ pub struct Explained {
     /// path (during the placement passes, before the eye pass), the events of making it
     /// again: its gather rays, then the record.
     pub records_made: Vec<Vec<Event>>,
+    /// For the record with the largest weight in each cache lookup of the kept samples
+    /// (made elsewhere), its index, the pixel (column, row) that found its point, and
+    /// the events of making it again.
+    pub records_used: Vec<(u32, [u32; 2], Vec<Event>)>,
+    /// The gather rays the settings ask for per record or per gather (`final_gather`).
+    pub rays_asked: u32,
     /// The cache's error bound a (0 without a cache).
     pub cache_error: f32,
     /// What the method adds to the story beyond the eye path (SPPM: the pixel over
@@ -76,14 +83,24 @@ pub fn explain_pixel_keeping(ctx: &Context, x: u32, y: u32, keep: Option<usize>)
     let radiance = story.radiance().unwrap_or(eye);
     let exposure = ctx.settings.render.exposure;
     let srgb8 = (radiance * exposure).to_array().map(linear_to_srgb8);
-    let pixel = y * ctx.settings.render.width + x;
+    let width = ctx.settings.render.width;
+    let pixel = y * width + x;
     let mut records_made = Vec::new();
+    let mut records_used = Vec::new();
     if let Some(cache) = &ctx.cache {
         for (i, r) in cache.records.iter().enumerate() {
             if r.pixel == pixel {
                 let mut log = EventLog::default();
                 replay_record(ctx, cache, i as u32, &mut log);
                 records_made.push(log.events);
+            }
+        }
+        for i in heaviest_records(samples.iter().flatten()) {
+            let r = &cache.records[i as usize];
+            if r.pixel != pixel {
+                let mut log = EventLog::default();
+                replay_record(ctx, cache, i, &mut log);
+                records_used.push((i, [r.pixel % width, r.pixel / width], log.events));
             }
         }
     }
@@ -96,9 +113,30 @@ pub fn explain_pixel_keeping(ctx: &Context, x: u32, y: u32, keep: Option<usize>)
         srgb8,
         exposure,
         records_made,
+        records_used,
+        rays_asked: ctx.settings.photons.final_gather,
         cache_error: ctx.cache.as_ref().map_or(0.0, |c| c.error),
         story,
     }
+}
+
+/// The record with the largest weight in each cache lookup among `events` (ties to the
+/// lower index), each once, in the order first met.
+fn heaviest_records<'a>(events: impl IntoIterator<Item = &'a Event>) -> Vec<u32> {
+    let mut out: Vec<u32> = Vec::new();
+    for e in events {
+        if let Event::CacheLookup { used, .. } = e {
+            let top = used
+                .iter()
+                .max_by(|a, b| a.weight.total_cmp(&b.weight).then(b.record.cmp(&a.record)));
+            if let Some(t) = top {
+                if !out.contains(&t.record) {
+                    out.push(t.record);
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Keeps each sample's events (or only those of sample `keep`) and every sample's
@@ -131,11 +169,23 @@ impl Recorder for SampleLog {
 /// The model of the explanation of `e`'s sample `sample`.
 pub fn answer(ctx: &Context, e: &Explained, sample: usize, names: &Names) -> ExplainAnswer {
     let events = e.samples.get(sample).map(Vec::as_slice).unwrap_or(&[]);
-    let steps = steps::steps(events, names);
+    let steps = steps::steps(events, names, e.cache_error);
+    let here = [e.x, e.y];
+    let made = records::Shown::MadeHere;
     let records = e
         .records_made
         .iter()
-        .filter_map(|evs| records::record_made(evs, e.cache_error))
+        .filter_map(|evs| records::record_made(evs, e.cache_error, here, e.rays_asked, made))
+        .collect();
+    // Only the records of the sample shown.
+    let shown = heaviest_records(events);
+    let used = e
+        .records_used
+        .iter()
+        .filter(|(i, _, _)| shown.contains(i))
+        .filter_map(|(_, px, evs)| {
+            records::record_made(evs, e.cache_error, *px, e.rays_asked, records::Shown::Used)
+        })
         .collect();
     let sppm = match &e.story {
         PixelStory::Sppm(steps) => Some(super::sppm::SppmPixelView::of(steps)),
@@ -154,6 +204,7 @@ pub fn answer(ctx: &Context, e: &Explained, sample: usize, names: &Names) -> Exp
         settings: settings_json(ctx.settings),
         events: steps,
         cache_records_made: records,
+        cache_records_used: used,
         sppm,
         summary: Vec::new(),
     };

@@ -47,7 +47,17 @@ pub struct RecordUse {
     pub weight: Num,
     /// Its share of the weights, in percent.
     pub share: Num,
-    /// Its irradiance carried to this point by its gradients.
+    /// The distance |x − x_i| from the record to this point.
+    pub distance: Num,
+    /// Its radius of validity a R_i (its reach on a flat surface).
+    pub radius_of_validity: Num,
+    /// Its own irradiance E_i.
+    pub record_irradiance: Num3,
+    /// The rotational gradient's term (n_i × n) · ∇_r E_i.
+    pub rotational: Num3,
+    /// The translational gradient's term (x − x_i) · ∇_t E_i.
+    pub translational: Num3,
+    /// Its irradiance carried to this point by its gradients: E_i + the two terms.
     pub irradiance: Num3,
     /// The record's line of text.
     pub text: String,
@@ -66,10 +76,40 @@ pub struct GatherRayView {
     pub end: Num3,
     /// The heap index of the photon whose precomputed irradiance it read (−1: none).
     pub photon_heap_index: i64,
-    /// Whether it was taken further than its first hit (too close to the tangent plane).
+    /// Whether it was taken further than its first hit (too close to the tangent plane):
+    /// `outcome` is `further`.
     pub secondary_bounce: bool,
+    /// How it ended: `diffuse`, `further`, `escaped`, `light`, `glossy`, `unlit`,
+    /// `below` or `lost` (docs/dumps.md).
+    pub outcome: String,
     /// The radiance it brings back.
     pub radiance: Num3,
+}
+
+/// The rays of one gather that ended one way.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct OutcomeCount {
+    /// How they ended (as a ray's `outcome`).
+    pub outcome: String,
+    /// How many rays.
+    pub rays: u32,
+    /// The sum Σ L of the radiance they bring back.
+    pub sum: Num3,
+    /// The count in words.
+    pub text: String,
+}
+
+/// One gather's rays by how they ended: the counts add up to the rays.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct GatherOutcomes {
+    /// Rays cast.
+    pub rays: u32,
+    /// Each outcome that some ray had, in a fixed order, with its count and its Σ L.
+    pub outcomes: Vec<OutcomeCount>,
+    /// Σ L over every ray.
+    pub sum: Num3,
+    /// The sentence that adds the counts up to the rays and gives Σ L.
+    pub text: String,
 }
 
 /// The data of one step of the eye path; `event` names its kind.
@@ -188,7 +228,9 @@ pub enum EventView {
         diffuse: u32,
         /// Rays taken further because they ended too close.
         secondary: u32,
-        /// ρ × the mean of the rays' radiance.
+        /// The rays by how they ended, and their sum Σ L.
+        outcomes: GatherOutcomes,
+        /// ρ × the mean of the rays' radiance, ρ Σ L / rays.
         radiance: Num3,
     },
     /// An irradiance-cache lookup.
@@ -261,6 +303,8 @@ pub struct Step {
 pub struct RecordMade {
     /// The record's index.
     pub record: u32,
+    /// The pixel (column, row) whose eye path found its point.
+    pub pixel: [u32; 2],
     /// The placement pass that made it.
     pub pass: u32,
     /// Where.
@@ -279,8 +323,10 @@ pub struct RecordMade {
     pub harmonic_distance: Option<Num>,
     /// R_i after the spacing limits.
     pub r: Num,
-    /// Its rays.
+    /// Its rays, in index order (round · MN + cell).
     pub rays: Vec<GatherRayView>,
+    /// Its rays by how they ended, and their sum Σ L.
+    pub outcomes: GatherOutcomes,
     /// Its sentences: the heading and the pilot, before the rays.
     pub text: Vec<String>,
     /// Its sentence after the rays: E, R_i and the reach.
@@ -315,6 +361,9 @@ pub struct ExplainAnswer {
     pub events: Vec<Step>,
     /// The cache records made at this pixel's diffuse points.
     pub cache_records_made: Vec<RecordMade>,
+    /// For each cache lookup of the sample, the record with the largest weight, made
+    /// again with its gather (unless it is one of `cache_records_made`).
+    pub cache_records_used: Vec<RecordMade>,
     /// SPPM: this pixel over the iterations (absent under other methods).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sppm: Option<SppmPixelView>,

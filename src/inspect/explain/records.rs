@@ -9,9 +9,25 @@ use crate::inspect::values::{c3, t3, v3, Num};
 use crate::record::Event;
 use crate::render::cache::{MAX_ROUNDS, PILOT, ROUND_TARGET};
 
+/// Why a record's gather is shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shown {
+    /// It was made at this pixel's diffuse point.
+    MadeHere,
+    /// It has the largest weight in one of this pixel's cache lookups.
+    Used,
+}
+
 /// The record whose making `events` recorded (its gather rays, then the record), with
-/// its sentences; `a` is the cache's error bound.
-pub fn record_made(events: &[Event], a: f32) -> Option<RecordMade> {
+/// its sentences; `a` is the cache's error bound, `pixel` the pixel whose eye path
+/// found its point, `rays_asked` the gather rays the settings ask for (`final_gather`).
+pub fn record_made(
+    events: &[Event],
+    a: f32,
+    pixel: [u32; 2],
+    rays_asked: u32,
+    shown: Shown,
+) -> Option<RecordMade> {
     let Some(Event::CacheRecordMade {
         record,
         pass,
@@ -27,18 +43,32 @@ pub fn record_made(events: &[Event], a: f32) -> Option<RecordMade> {
     else {
         return None;
     };
-    let rays: Vec<_> = events.iter().filter_map(gather_ray).collect();
-    let reached = rays.iter().filter(|r| r.reached_diffuse).count();
+    // The rounds of one cell are cast one after another, so the events come in the
+    // order 0, MN, 2MN, …, 1, MN + 1, …: listed by index instead.
+    let mut rays: Vec<_> = events.iter().filter_map(gather_ray).collect();
+    rays.sort_by_key(|r| r.index);
+    let outcomes = super::outcomes::outcomes(events);
+    let mn = strata.0 * strata.1;
     let (point, normal, e, ri) = (v3(*p), v3(*n), c3(*irradiance), Num::new(*r));
     let hd = harmonic_distance
         .is_finite()
         .then(|| Num::new(*harmonic_distance));
-    let text = vec![
-        format!(
+    let heading = match shown {
+        Shown::MadeHere => format!(
             "irradiance-cache record {record} was made at this pixel's diffuse point {} (normal {}) in placement pass {pass}:",
             t3(&point),
             t3(&normal)
         ),
+        Shown::Used => format!(
+            "irradiance-cache record {record}, the largest weight of the lookup above, was made at pixel ({}, {})'s diffuse point {} (normal {}) in placement pass {pass}; made again here:",
+            pixel[0],
+            pixel[1],
+            t3(&point),
+            t3(&normal)
+        ),
+    };
+    let mut text = vec![
+        heading,
         format!(
             "  a pilot of {} rays (which only decides, and is not part of E): one ray's radiance varies by {} of its mean, so the gather takes {rounds} round{} (the fewest for {} / √(rounds · {}) ≤ {:.0}%, at most {})",
             PILOT.rays(),
@@ -50,7 +80,7 @@ pub fn record_made(events: &[Event], a: f32) -> Option<RecordMade> {
             MAX_ROUNDS
         ),
         format!(
-            "  {} gather rays ({} θ rings × {} φ sectors, {} cosine-distributed ray{} per cell), {reached} reached a diffuse surface",
+            "  {} gather rays: {rays_asked} asked for (final_gather) give M = round(√({rays_asked}/π)) = {} θ rings × N = ⌊{rays_asked}/M⌋ = {} φ sectors = {mn} cells (M N ≤ {rays_asked}), {} cosine-distributed ray{} per cell",
             rays.len(),
             strata.0,
             strata.1,
@@ -58,6 +88,8 @@ pub fn record_made(events: &[Event], a: f32) -> Option<RecordMade> {
             if *rounds == 1 { "" } else { "s" }
         ),
     ];
+    text.extend(outcomes.outcomes.iter().map(|o| format!("    {}", o.text)));
+    text.push(format!("    {}", outcomes.text));
     let result = format!(
         "  irradiance E = (π / {}) Σ L = {}; harmonic mean distance {}; R_i = {ri} after the spacing limits, so the record reaches a R_i = {} on a flat surface (a = {})",
         rays.len(),
@@ -68,6 +100,7 @@ pub fn record_made(events: &[Event], a: f32) -> Option<RecordMade> {
     );
     Some(RecordMade {
         record: *record,
+        pixel,
         pass: *pass,
         point,
         normal,
@@ -78,6 +111,7 @@ pub fn record_made(events: &[Event], a: f32) -> Option<RecordMade> {
         harmonic_distance: hd,
         r: ri,
         rays,
+        outcomes,
         text,
         result,
     })

@@ -6,7 +6,7 @@ use crate::inspect::gather::GatherView;
 use crate::inspect::text::{count_of, plural, Names};
 use crate::inspect::values::{c3, t3, v3, Num};
 use crate::material::GlossySample;
-use crate::record::{CacheWeight, Event};
+use crate::record::{CacheWeight, Event, GatherOutcome};
 
 /// Spaces before the lines of an eye-path vertex at `depth` specular bounces: each
 /// specular branch indents its subtree, so the two branches of a glass surface line up.
@@ -39,7 +39,7 @@ pub(super) fn gather_ray(e: &Event) -> Option<GatherRayView> {
         dir,
         end,
         photon,
-        secondary,
+        outcome,
         radiance,
     } = e
     else {
@@ -51,23 +51,29 @@ pub(super) fn gather_ray(e: &Event) -> Option<GatherRayView> {
         reached_diffuse: end.is_some(),
         end: v3(end.unwrap_or_default()),
         photon_heap_index: photon.map_or(-1, |p| p as i64),
-        secondary_bounce: *secondary,
+        secondary_bounce: *outcome == GatherOutcome::Further,
+        outcome: outcome.name().to_string(),
         radiance: c3(*radiance),
     })
 }
 
-/// The steps of one sample's events.
-pub fn steps(events: &[Event], names: &Names) -> Vec<Step> {
+/// The steps of one sample's events; `a` is the irradiance cache's error bound (0
+/// without a cache).
+pub fn steps(events: &[Event], names: &Names, a: f32) -> Vec<Step> {
     // The depth of the last hit: the events of a diffuse hit follow it directly.
     let mut depth = 0u32;
     let mut out = Vec::with_capacity(events.len());
-    for ev in events {
+    for (i, ev) in events.iter().enumerate() {
         if let Event::Hit { depth: d, .. } = ev {
             depth = *d;
         }
-        if let Some(s) =
-            path_step(ev, depth, names).or_else(|| shading_step(ev, events, depth, names))
-        {
+        let at = Shading {
+            events,
+            before: &events[..i],
+            depth,
+            a,
+        };
+        if let Some(s) = path_step(ev, depth, names).or_else(|| shading_step(ev, &at, names)) {
             out.push(s);
         }
     }
@@ -209,9 +215,18 @@ fn path_step(ev: &Event, depth: u32, names: &Names) -> Option<Step> {
     })
 }
 
+/// Where a shading event stands: the sample's events, those before it, the depth of
+/// its hit and the cache's error bound.
+struct Shading<'a> {
+    events: &'a [Event],
+    before: &'a [Event],
+    depth: u32,
+    a: f32,
+}
+
 /// Shading a hit: shadow rays and direct light, the estimates, final gathering, the sum.
-fn shading_step(ev: &Event, events: &[Event], depth: u32, names: &Names) -> Option<Step> {
-    let pad = indent(depth);
+fn shading_step(ev: &Event, at: &Shading, names: &Names) -> Option<Step> {
+    let (events, pad) = (at.events, indent(at.depth));
     Some(match ev {
         Event::ShadowRay {
             light,
@@ -242,13 +257,23 @@ fn shading_step(ev: &Event, events: &[Event], depth: u32, names: &Names) -> Opti
         Event::FinalGatherRay { .. } => {
             step(EventView::FinalGatherRay(gather_ray(ev)?), pad, Vec::new())
         }
-        Event::FinalGather { rays, radiance } => final_gather_step(events, *rays, *radiance, pad),
+        Event::FinalGather { rays, radiance } => {
+            // Its rays are the final-gather rays recorded just before it.
+            let k = at
+                .before
+                .iter()
+                .rev()
+                .take_while(|e| matches!(e, Event::FinalGatherRay { .. }))
+                .count();
+            let own = &at.before[at.before.len() - k..];
+            final_gather_step(own, *rays, *radiance, pad)
+        }
         Event::CacheLookup {
             p,
             n,
             used,
             irradiance,
-        } => lookup_step(*p, *n, used, *irradiance, pad),
+        } => lookup_step(*p, *n, used, *irradiance, at.a, pad),
         Event::Diffuse {
             direct,
             caustic,
@@ -298,48 +323,40 @@ fn shading_step(ev: &Event, events: &[Event], depth: u32, names: &Names) -> Opti
     })
 }
 
-/// Final gathering at a diffuse point: its rays by outcome and the result.
+/// Final gathering at a diffuse point (made here, uncached): its rays by outcome, their
+/// sum and the result.
 fn final_gather_step(
-    events: &[Event],
+    rays_of: &[Event],
     rays: u32,
     radiance: crate::material::Rgb,
     pad: usize,
 ) -> Step {
-    let count = |f: &dyn Fn(&Event) -> bool| events.iter().filter(|x| f(x)).count() as u32;
-    let diffuse = count(&|x| {
-        matches!(
-            x,
-            Event::FinalGatherRay {
-                photon: Some(_),
-                ..
-            }
-        )
-    });
-    let secondary = count(&|x| {
-        matches!(
-            x,
-            Event::FinalGatherRay {
-                secondary: true,
-                ..
-            }
-        )
-    });
-    let l = c3(radiance);
-    let further = if secondary > 0 {
-        format!(", {secondary} ended too close to this point's tangent plane for it and were taken one diffuse bounce further (or up to three, where the next ray was short again)")
-    } else {
-        String::new()
+    let outcomes = super::outcomes::outcomes(rays_of);
+    let count = |o: GatherOutcome| {
+        outcomes
+            .outcomes
+            .iter()
+            .find(|c| c.outcome == o.name())
+            .map_or(0, |c| c.rays)
     };
-    let text = vec![format!(
-        "  final gathering: {}, {diffuse} ended on a diffuse surface with a precomputed irradiance{further}: ρ × mean = {}",
-        plural(rays, "ray"),
-        t3(&l)
+    let (diffuse, secondary) = (count(GatherOutcome::Diffuse), count(GatherOutcome::Further));
+    let l = c3(radiance);
+    let mut text = vec![format!(
+        "  final gathering here (no cache record): {}, cosine-distributed and stratified over the hemisphere:",
+        plural(rays, "ray")
     )];
+    text.extend(outcomes.outcomes.iter().map(|o| format!("    {}", o.text)));
+    text.push(format!("    {}", outcomes.text));
+    text.push(format!(
+        "    indirect = ρ Σ L / {rays} (f_r cos θ / pdf = ρ for cosine-distributed rays) = {}",
+        t3(&l)
+    ));
     step(
         EventView::FinalGather {
             rays,
             diffuse,
             secondary,
+            outcomes,
             radiance: l,
         },
         pad,
@@ -353,6 +370,7 @@ fn lookup_step(
     n: glam::Vec3,
     used: &[CacheWeight],
     irradiance: crate::material::Rgb,
+    a: f32,
     pad: usize,
 ) -> Step {
     let wsum: f32 = used.iter().map(|u| u.weight).sum();
@@ -363,11 +381,15 @@ fn lookup_step(
         .map(|u| {
             let (rp, r, e, w) = (v3(u.p), Num::new(u.r), Num::new(u.error), Num::new(u.weight));
             let share = Num::new(100.0 * u.weight / wsum);
-            let irr = c3(u.irradiance);
+            let (dist, reach) = (Num::new(p.distance(u.p)), Num::new(a * u.r));
+            let [ei, rot, trans, irr] = [u.e, u.rotational, u.translational, u.irradiance].map(c3);
             let text = format!(
-                "    record {} at {} (R_i {r}): ε = {e}, w = {w} ({share}% of the weight), E_i carried here by its gradients = {}",
+                "    record {} at {}: |x − x_i| = {dist} of its radius of validity a R_i = {reach} (R_i {r}); ε = {e}, w = {w} ({share}% of the weight); E_i {} + rotational (n_i × n)·∇_r {} + translational (x − x_i)·∇_t {} = {}",
                 u.record,
                 t3(&rp),
+                t3(&ei),
+                t3(&rot),
+                t3(&trans),
                 t3(&irr)
             );
             RecordUse {
@@ -377,6 +399,11 @@ fn lookup_step(
                 error: e,
                 weight: w,
                 share,
+                distance: dist,
+                radius_of_validity: reach,
+                record_irradiance: ei,
+                rotational: rot,
+                translational: trans,
                 irradiance: irr,
                 text,
             }
@@ -390,8 +417,9 @@ fn lookup_step(
         ]
     } else {
         vec![format!(
-            "  irradiance cache: {} this point (Ward's error ε < a); weights w = 1/ε − 1/a:",
-            count_of(records.len() as u64, "record reaches", "records reach")
+            "  irradiance cache: {} this point (Ward's error ε = |x − x_i| / R_i + √(1 − n · n_i) < a = {}); weights w = 1/ε − 1/a:",
+            count_of(records.len() as u64, "record reaches", "records reach"),
+            Num::new(a)
         )]
     };
     step(

@@ -1,6 +1,6 @@
 //! explain's text: the model's sentences in order, its tables cut to `rows` rows.
 
-use super::model::{EventView, ExplainAnswer};
+use super::model::{EventView, ExplainAnswer, RecordMade};
 use crate::inspect::text::Names;
 use crate::inspect::values::t3;
 use std::fmt::Write;
@@ -42,35 +42,9 @@ pub fn to_text(a: &ExplainAnswer, names: &Names, header: &str, rows: usize) -> S
             _ => {}
         }
     }
-    if !a.cache_records_made.is_empty() {
+    for r in a.cache_records_made.iter().chain(&a.cache_records_used) {
         let _ = writeln!(out);
-    }
-    for r in &a.cache_records_made {
-        for l in &r.text {
-            let _ = writeln!(out, "{l}");
-        }
-        for ray in r.rays.iter().take(rows) {
-            let end = if ray.reached_diffuse {
-                format!("ends at {}", t3(&ray.end))
-            } else {
-                "reaches no diffuse surface".to_string()
-            };
-            let _ = writeln!(
-                out,
-                "    ray {}: direction {}, {end}, brings back {}",
-                ray.index,
-                t3(&ray.direction),
-                t3(&ray.radiance)
-            );
-        }
-        if r.rays.len() > rows {
-            let _ = writeln!(
-                out,
-                "    … {} more rays (--rows N shows more)",
-                r.rays.len() - rows
-            );
-        }
-        let _ = writeln!(out, "{}", r.result);
+        record_text(&mut out, r, rows);
     }
     let _ = writeln!(out);
     for l in &a.summary {
@@ -80,4 +54,34 @@ pub fn to_text(a: &ExplainAnswer, names: &Names, header: &str, rows: usize) -> S
         out.push_str(&s.table(rows.max(64)));
     }
     out
+}
+
+/// A cache record's gather: its sentences, its rays (cut to `rows`) and its result.
+fn record_text(out: &mut String, r: &RecordMade, rows: usize) {
+    for l in &r.text {
+        let _ = writeln!(out, "{l}");
+    }
+    for ray in r.rays.iter().take(rows) {
+        let end = if ray.reached_diffuse {
+            format!(", ends at {}", t3(&ray.end))
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            out,
+            "    ray {}: direction {}, {}{end}, brings back {}",
+            ray.index,
+            t3(&ray.direction),
+            ray.outcome,
+            t3(&ray.radiance)
+        );
+    }
+    if r.rays.len() > rows {
+        let _ = writeln!(
+            out,
+            "    … {} more rays (--rows N shows more)",
+            r.rays.len() - rows
+        );
+    }
+    let _ = writeln!(out, "{}", r.result);
 }

@@ -97,10 +97,19 @@ impl CacheRecord {
     /// The record's irradiance carried to `x` with normal `n` by its gradients.
     #[inline]
     pub fn extrapolate(&self, x: Vec3, n: Vec3) -> Rgb {
+        let (rot, trans) = self.gradient_terms(x, n);
+        self.e + (rot + trans)
+    }
+
+    /// The two gradient terms at `x` with normal `n`: the rotational
+    /// (n_i × n) · ∇_r E_i and the translational (x − x_i) · ∇_t E_i, per channel.
+    #[inline]
+    pub fn gradient_terms(&self, x: Vec3, n: Vec3) -> (Rgb, Rgb) {
         let rot = self.n.cross(n);
         let d = x - self.p;
-        let g = |c: usize| rot.dot(self.grad_r[c]) + d.dot(self.grad_t[c]);
-        self.e + Rgb::new(g(0), g(1), g(2))
+        let r = |c: usize| rot.dot(self.grad_r[c]);
+        let t = |c: usize| d.dot(self.grad_t[c]);
+        (Rgb::new(r(0), r(1), r(2)), Rgb::new(t(0), t(1), t(2)))
     }
 }
 
@@ -174,7 +183,8 @@ impl IrradianceCache {
             // ε → 0 at the record itself; 1e-4 caps the weight without changing which
             // record dominates.
             let w = 1.0 / eps.max(1e-4) - 1.0 / a;
-            let e = r.extrapolate(x, n);
+            let (rot, trans) = r.gradient_terms(x, n);
+            let e = r.e + (rot + trans);
             sum += w * e;
             wsum += w;
             if R::ENABLED {
@@ -185,6 +195,9 @@ impl IrradianceCache {
                     error: eps,
                     weight: w,
                     irradiance: e,
+                    e: r.e,
+                    rotational: rot,
+                    translational: trans,
                 });
             }
         }

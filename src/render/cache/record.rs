@@ -100,7 +100,7 @@ pub fn make_record<R: Recorder>(
                 end: None,
                 photon: None,
                 first_t: f32::INFINITY,
-                secondary: false,
+                outcome: crate::record::GatherOutcome::Below,
             }
         } else {
             gather_ray(ctx, &Ray::new(origin, dir), Some(site.n), s, scratch)
@@ -130,7 +130,7 @@ pub fn make_record<R: Recorder>(
                 dir,
                 end: g.end,
                 photon: g.photon,
-                secondary: g.secondary,
+                outcome: g.outcome,
                 radiance: g.radiance,
             });
         }
