@@ -8,7 +8,8 @@ use crate::inspect::answers::{
 use crate::inspect::explain::text::to_text as explain_text;
 use crate::inspect::explain::{answer, explain_pixel_keeping};
 use crate::inspect::figure::write_files;
-use crate::inspect::gather_figure::gather_files;
+use crate::inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
+use crate::inspect::gather_figure::{gather_figures, gather_files, scene_name};
 use crate::inspect::query::figure::query_files;
 use crate::inspect::query::{to_text as query_text, SearchOrder};
 use crate::inspect::text::{plural, Names};
@@ -61,12 +62,12 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
         crate::interrupt::check()?;
         crate::inspect::answers::check_sample_of(&e, a.sample)?;
-        let files = match &a.out {
-            Some(_) => explain_files(&scene, &settings, &maps, &ctx, &e, a)?,
-            None => Vec::new(),
-        };
         let names = Names::for_run(&scene, &maps, &settings);
         let model = answer(&ctx, &e, a.sample as usize, &names);
+        let files = match &a.out {
+            Some(_) => explain_files(&scene, &settings, &maps, &ctx, &e, &model, a)?,
+            None => Vec::new(),
+        };
         // An explanation cut short by Ctrl-C is not printed as if it were complete.
         crate::interrupt::check()?;
         if a.json {
@@ -93,37 +94,41 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
     Ok(())
 }
 
-/// explain --out's pictures of the pixel's gathers. With final gathering the eye pass
-/// searches no map at a diffuse hit: the pictures then show the global map's estimate
-/// that final gathering replaces, computed by the same function with --final-gather 0.
+/// explain --out's pictures: the pixel's photon-map gathers, and final gathering's
+/// (one gather's rays and the cache lookup). With final gathering the eye pass searches
+/// no global map at a diffuse hit: where no map was searched, the gather pictures show
+/// the global map's estimate that final gathering replaces, computed by the same
+/// function with --final-gather 0.
 fn explain_files(
     scene: &Scene,
     settings: &Settings,
     maps: &PhotonMaps,
     ctx: &Context,
     e: &crate::inspect::explain::Explained,
+    model: &crate::inspect::explain::ExplainAnswer,
     a: &ExplainArgs,
 ) -> Result<Files> {
-    match gather_files(ctx, e, a.sample as usize) {
-        Ok(files) => Ok(files),
-        Err(err) if settings.photons.final_gather > 0 => {
-            let mut direct = settings.clone();
-            direct.photons.final_gather = 0;
-            let ctx = Context::new(scene, &direct, maps);
-            let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
-            let files = gather_files(&ctx, &e, a.sample as usize).map_err(|_| err)?;
-            if !a.scene.quiet {
-                eprintln!(
-                    "photonscope: note: pixel {},{} takes its indirect light from final gathering; \
-                     the gather pictures show the global map's estimate at its diffuse hits as \
-                     --final-gather 0 computes it",
-                    a.pixel.0, a.pixel.1
-                );
-            }
-            Ok(files)
+    let name = scene_name(ctx);
+    let sample = a.sample as usize;
+    let mut figures = gather_figures(ctx, e, sample, &name)?;
+    if figures.is_empty() && settings.photons.final_gather > 0 {
+        let mut direct = settings.clone();
+        direct.photons.final_gather = 0;
+        let ctx = Context::new(scene, &direct, maps);
+        let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(sample));
+        figures = gather_figures(&ctx, &e, sample, &name)?;
+        if !figures.is_empty() && !a.scene.quiet {
+            eprintln!(
+                "photonscope: note: pixel {},{} takes its indirect light from final gathering; \
+                 the gather pictures show the global map's estimate at its diffuse hits as \
+                 --final-gather 0 computes it (final-gather.png shows the gather itself)",
+                a.pixel.0, a.pixel.1
+            );
         }
-        Err(err) => Err(err),
     }
+    figures.extend(final_gather_figure(ctx, model, &name)?);
+    figures.extend(cache_lookup_figure(ctx, model, &name)?);
+    gather_files(ctx, e, sample, figures)
 }
 
 fn kind(m: MapArg) -> MapKind {

@@ -142,13 +142,13 @@ pub fn gather_figures(
 
 /// The gather pictures of an explained pixel and their manifest.json, as named files
 /// (manifest last): what `explain --out` writes.
-pub fn gather_files(ctx: &Context, e: &Explained, sample: usize) -> Result<Vec<(String, Vec<u8>)>> {
-    let scene_name = ctx
-        .scene
-        .path
-        .file_name()
-        .map_or_else(|| "scene".to_string(), |n| n.to_string_lossy().into_owned());
-    let figures = gather_figures(ctx, e, sample, &scene_name)?;
+/// `figures` are the pictures of the pixel (its gathers, and final gathering's).
+pub fn gather_files(
+    ctx: &Context,
+    e: &Explained,
+    sample: usize,
+    figures: Vec<Figure>,
+) -> Result<Vec<(String, Vec<u8>)>> {
     if figures.is_empty() {
         return Err(crate::Error::input(format!(
             "pixel {},{} reaches no diffuse surface that searched a photon map: there is no gather to draw",
@@ -168,6 +168,14 @@ pub fn gather_files(ctx: &Context, e: &Explained, sample: usize) -> Result<Vec<(
         ("settings", settings_json(ctx.settings)),
     ]);
     encode_set(&figures, about)
+}
+
+/// The scene file's name, for the subtitles.
+pub fn scene_name(ctx: &Context) -> String {
+    ctx.scene
+        .path
+        .file_name()
+        .map_or_else(|| "scene".to_string(), |n| n.to_string_lossy().into_owned())
 }
 
 /// The photons within SHOW·r of the point, classified.
@@ -210,7 +218,7 @@ fn neighbourhood(map: &PhotonMap, g: &GatherRecord, params: &GatherParams) -> Ve
 
 /// The tangent frame at the point: t follows the camera's right, b its up, so that the
 /// inset is turned like the crop.
-fn tangent_frame(n: Vec3, right: Vec3, up: Vec3) -> (Vec3, Vec3) {
+pub(super) fn tangent_frame(n: Vec3, right: Vec3, up: Vec3) -> (Vec3, Vec3) {
     let t = (right - n * n.dot(right))
         .try_normalize()
         .unwrap_or_else(|| n.any_orthonormal_vector());
@@ -223,16 +231,20 @@ fn tangent_frame(n: Vec3, right: Vec3, up: Vec3) -> (Vec3, Vec3) {
 
 /// The window of the render around the point, enlarged: (canvas, image x and y of its
 /// top-left corner, zoom factor).
-struct Crop {
-    canvas: Canvas,
-    x0: f32,
-    y0: f32,
-    zoom: f32,
+pub(super) struct Crop {
+    /// The enlarged pixels.
+    pub canvas: Canvas,
+    /// Image column of its left edge.
+    pub x0: f32,
+    /// Image row of its top edge.
+    pub y0: f32,
+    /// Canvas pixels per image pixel.
+    pub zoom: f32,
 }
 
 /// Renders the pixels around (`cx`, `cy`), `half` on each side, with the renderer's own
 /// `render_pixel`, and enlarges them to CROP pixels (nearest neighbour).
-fn crop(ctx: &Context, cx: i64, cy: i64, half: i64) -> Result<Crop> {
+pub(super) fn crop(ctx: &Context, cx: i64, cy: i64, half: i64) -> Result<Crop> {
     let r = &ctx.settings.render;
     let side = 2 * half;
     let zoom = (CROP as i64 / side).max(1);
@@ -273,7 +285,7 @@ fn crop(ctx: &Context, cx: i64, cy: i64, half: i64) -> Result<Crop> {
 }
 
 /// The disc's outline: `steps` points of the circle of radius `r` around `p` in the plane (t, b).
-fn disc(p: Vec3, t: Vec3, b: Vec3, r: f32, steps: usize) -> Vec<Vec3> {
+pub(super) fn disc(p: Vec3, t: Vec3, b: Vec3, r: f32, steps: usize) -> Vec<Vec3> {
     (0..steps)
         .map(|i| {
             let a = i as f32 / steps as f32 * 2.0 * PI;

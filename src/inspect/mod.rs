@@ -8,6 +8,7 @@ pub mod answers;
 pub mod dump;
 pub mod explain;
 pub mod figure;
+pub mod final_gather_figure;
 pub mod gather;
 pub mod gather_figure;
 pub mod json;

@@ -51,6 +51,7 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// A finished picture: its description and the framed canvas drawn from it.
+#[derive(Clone)]
 pub struct Figure {
     /// What the picture says about itself.
     pub description: FigureDescription,
