@@ -4,8 +4,11 @@
 use super::{Run, View};
 use crate::error::Result;
 use crate::inspect::figure::ticks::label;
-use crate::inspect::figure::{okabe_ito, Figure, FigureDescription, Mark};
+use crate::inspect::figure::{
+    ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, SCENE_UNIT, WHITE,
+};
 use crate::inspect::json::{num, obj, rgb, to_text, vec3};
+use crate::inspect::text::ordinal;
 use crate::render::IrradianceCache;
 use crate::sampling::Frame;
 use serde_json::Value;
@@ -65,44 +68,63 @@ pub fn json(run: &Run, cache: &IrradianceCache) -> String {
     ]))
 }
 
-/// cache.png: a dot per record over the dimmed render, and the circle of its radius of
-/// validity in its tangent plane, seen from the camera.
+/// Circles of validity drawn, at most: every k-th record's, so that the radii can be
+/// read (every circle of a few thousand records is a tangle).
+const CIRCLES: usize = 40;
+
+/// cache.png: a mark per record over the dimmed render, coloured by its radius of
+/// validity a R_i, and the circle of a R_i in its tangent plane, seen from the camera,
+/// for every k-th record (at most [`CIRCLES`]).
 pub fn figure(run: &Run, view: &View, cache: &IrradianceCache) -> Result<Figure> {
-    let dot = okabe_ito::YELLOW;
-    let ring = okabe_ito::SKY_BLUE;
+    let ring = WHITE;
     let mut c = view.canvas()?;
     let scale = view.scale() as f32;
     let (w, h) = (c.width() as i32, c.height() as i32);
+    let reach = |r: &crate::render::cache::CacheRecord| (cache.error * r.r) as f64;
+    let (lo, hi) = cache
+        .records
+        .iter()
+        .map(reach)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    let bar = ColourBar::new(
+        "radius of validity a R_i",
+        SCENE_UNIT,
+        Palette::Viridis,
+        lo.min(hi),
+        hi,
+    );
+    let every = cache.records.len().div_ceil(CIRCLES).max(1);
+    let drawn = cache.records.len().div_ceil(every);
     c.raster("cache records", (0, 0, w, h), |c| {
-        for r in &cache.records {
-            let frame = Frame::from_normal(r.n);
-            let reach = cache.error * r.r;
-            let pts: Vec<(f32, f32)> = (0..CIRCLE_POINTS)
-                .filter_map(|k| {
-                    let phi = k as f32 / CIRCLE_POINTS as f32 * std::f32::consts::TAU;
-                    let q = r.p + (frame.s * phi.cos() + frame.t * phi.sin()) * reach;
-                    view.project(q).map(|(x, y, _)| (x, y))
-                })
-                .collect();
-            if pts.len() == CIRCLE_POINTS {
-                c.polyline(&pts, true, (0.6 * scale).clamp(1.0, 2.0), ring);
-            }
-        }
         for r in &cache.records {
             if let Some((x, y, _)) = view.project(r.p) {
                 c.dot(
                     x as i32,
                     y as i32,
-                    (scale * 0.8).clamp(1.0, 3.0) as i32,
-                    dot,
+                    (scale * 1.2).clamp(2.0, 3.0) as i32,
+                    bar.colour(reach(r)),
                 );
+            }
+        }
+        for r in cache.records.iter().step_by(every) {
+            let frame = Frame::from_normal(r.n);
+            let a_r = reach(r) as f32;
+            let pts: Vec<(f32, f32)> = (0..CIRCLE_POINTS)
+                .filter_map(|k| {
+                    let phi = k as f32 / CIRCLE_POINTS as f32 * std::f32::consts::TAU;
+                    let q = r.p + (frame.s * phi.cos() + frame.t * phi.sin()) * a_r;
+                    view.project(q).map(|(x, y, _)| (x, y))
+                })
+                .collect();
+            if pts.len() == CIRCLE_POINTS {
+                c.polyline(&pts, true, (0.8 * scale).clamp(1.5, 2.5), ring);
             }
         }
     });
     let s = &run.settings.photons;
     let mean_rounds = cache.records.iter().map(|r| r.rounds as f64).sum::<f64>()
         / cache.records.len().max(1) as f64;
-    let d = FigureDescription::new(
+    let mut d = FigureDescription::new(
         "cache.png",
         "gather",
         format!(
@@ -119,8 +141,9 @@ pub fn figure(run: &Run, view: &View, cache: &IrradianceCache) -> Result<Figure>
             label(s.cache.max_spacing as f64)
         ),
     )
-    .entry("a record: a final gather made here", dot, Mark::Marker(crate::inspect::figure::MarkKind::Dot))
-    .entry("its radius of validity a R_i, in its tangent plane", ring, Mark::Line)
+    .entry("a record (a final gather made here), coloured by its a R_i", bar.colour(hi), Mark::Marker(MarkKind::Dot))
+    .entry(format!("a R_i in its tangent plane, of every {} record ({drawn} drawn)", ordinal(every as u64)), ring, Mark::Line)
     .note("R_i is the harmonic mean distance of the record's gather rays (limited by its gradient): records crowd where surfaces are close (corners, edges) and spread over open walls. Every pixel interpolates the records whose circles reach it.");
+    d.colour_bar = Some(bar);
     Figure::new(d, &c)
 }
