@@ -475,3 +475,77 @@ fn the_page_in_headless_chromium() {
     let shown = d.wait("the cone formula", "const f = document.getElementById('gather-formula-global'); return f && f.textContent.includes('filter') ? f.textContent : null");
     assert_eq!(shown.as_str().unwrap(), lines.join("\n"));
 }
+
+/// At the defaults (final gathering through the irradiance cache), a click on a floor
+/// pixel shows the gather of the lookup's heaviest record with its rays by outcome, the
+/// counts explain --json gives, and explain --out's final-gather.png and
+/// cache-lookup.png, drawn by the server.
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn final_gathering_shown_at_the_defaults() {
+    let size = ["--width", "128", "--height", "128"];
+    let mut args = vec!["scenes/cornell.json"];
+    args.extend(size);
+    let server = Server::start(&args);
+    server.wait_for_run(1);
+    let d = Driver::start();
+    d.call(
+        "POST",
+        "/url",
+        Some(json!({"url": format!("http://{}/", server.addr)})),
+    );
+    d.wait("the first run on the page", "return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').width === 128");
+    let rect = d.script("const r = document.getElementById('picture').getBoundingClientRect(); return [r.left, r.top, r.width / 128];");
+    let (left, top, zoom) = (
+        rect[0].as_f64().unwrap(),
+        rect[1].as_f64().unwrap(),
+        rect[2].as_f64().unwrap(),
+    );
+    d.click_at(
+        (left + 25.5 * zoom).floor() as i64,
+        (top + 117.5 * zoom).floor() as i64,
+    );
+    let _ = panel_radiance(&d, 1);
+    let mut explain = vec![
+        "explain",
+        "scenes/cornell.json",
+        "--pixel",
+        "25,117",
+        "--json",
+    ];
+    explain.extend(size);
+    let e: Value = serde_json::from_slice(&cli(&explain)).unwrap();
+    let records: Vec<&Value> = ["cache_records_used", "cache_records_made"]
+        .iter()
+        .flat_map(|k| e[*k].as_array().unwrap())
+        .collect();
+    let first = records
+        .first()
+        .expect("a cache record's gather at the pixel");
+    let counts: Vec<u64> = first["outcomes"]["outcomes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["rays"].as_u64().unwrap())
+        .collect();
+    // The counts add up to the rays, and the page shows explain's counts.
+    assert_eq!(
+        counts.iter().sum::<u64>(),
+        first["outcomes"]["rays"].as_u64().unwrap()
+    );
+    let shown = d.wait(
+        "the record's gather",
+        "const g = document.querySelector('.gather-outcomes'); return g ? g.dataset.counts : null",
+    );
+    let shown: Vec<u64> = serde_json::from_str(shown.as_str().unwrap()).unwrap();
+    assert_eq!(shown, counts);
+    let text = d.script("return document.querySelector('.gather-outcomes').textContent");
+    let sentence = first["outcomes"]["text"].as_str().unwrap();
+    assert!(text.as_str().unwrap().contains(sentence), "{text}");
+    for id in ["final-gather-img", "cache-lookup-img"] {
+        d.wait(
+            id,
+            &format!("const i = document.getElementById('{id}'); return i && i.complete && i.naturalWidth > 0"),
+        );
+    }
+}

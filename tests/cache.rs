@@ -192,7 +192,10 @@ fn short_gather_rays_are_taken_one_bounce_further() {
     let (x, n) = (Vec3::new(0.5, 546.0, 280.0), Vec3::X);
     let up = Vec3::new(0.2, 1.0, 0.0).normalize();
     let short = gather_ray(&ctx, &Ray::new(x, up), Some(n), &mut sampler, &mut scratch);
-    assert!(short.end.is_some() && short.secondary, "{short:?}");
+    assert!(
+        short.end.is_some() && short.outcome == photonscope::record::GatherOutcome::Further,
+        "{short:?}"
+    );
     let across = Vec3::new(1.0, -0.1, 0.0).normalize();
     let long = gather_ray(
         &ctx,
@@ -201,5 +204,8 @@ fn short_gather_rays_are_taken_one_bounce_further() {
         &mut sampler,
         &mut scratch,
     );
-    assert!(long.end.is_some() && !long.secondary, "{long:?}");
+    assert!(
+        long.end.is_some() && long.outcome == photonscope::record::GatherOutcome::Diffuse,
+        "{long:?}"
+    );
 }

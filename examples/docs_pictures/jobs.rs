@@ -380,7 +380,11 @@ pub const DEBUGGER_JOBS: &[Job] = &[
             "{dir}",
         ],
         before: &[],
-        copies: &[("gather-global.png", "figures/cornell-gather-global.png")],
+        copies: &[
+            ("gather-global.png", "figures/cornell-gather-global.png"),
+            ("final-gather.png", "figures/cornell-final-gather.png"),
+            ("cache-lookup.png", "figures/cornell-cache-lookup.png"),
+        ],
         slow: false,
     },
     Job {

@@ -487,3 +487,16 @@ pub fn cache_lookup_figure(
     ));
     Ok(Some(Figure::new(d, &c.canvas)?))
 }
+
+/// final-gather.png (or, with `lookup`, cache-lookup.png) of pixel `pixel`'s sample 0 as
+/// PNG bytes, or `None` when the pixel has no such picture: the page's view of them.
+pub fn figure_png(ctx: &Context, pixel: (u32, u32), lookup: bool) -> Result<Option<Vec<u8>>> {
+    let a = super::answers::explain_answer(ctx, pixel, 0)?;
+    let name = super::gather_figure::scene_name(ctx);
+    let figure = if lookup {
+        cache_lookup_figure(ctx, &a, &name)?
+    } else {
+        final_gather_figure(ctx, &a, &name)?
+    };
+    figure.map(|f| f.png()).transpose()
+}

@@ -86,6 +86,7 @@ pub fn router(session: Arc<Session>) -> Router {
         .route("/api/path.png", get(path_png))
         .route("/api/photon-at", get(photon_at))
         .route("/api/step.png", get(step_png))
+        .route("/api/final-gather.png", get(final_gather_png))
         .route("/api/render", post(rerender))
         .fallback(|| async {
             Refusal(
@@ -321,6 +322,41 @@ async fn step_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
         overlay::search_step(&f, map, xy, k, &plane, order)
     })
     .await??))
+}
+
+/// explain --out's final-gather.png (`which=gather`, the default) or cache-lookup.png
+/// (`which=lookup`) of pixel x,y.
+async fn final_gather_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
+    let f = finished(&s, &p)?;
+    let xy = pixel(&p)?;
+    let lookup = match p.get("which").map(String::as_str) {
+        None | Some("gather") => false,
+        Some("lookup") => true,
+        Some(w) => {
+            return Err(bad(format!(
+                "`which={w}`: the pictures are gather and lookup"
+            )))
+        }
+    };
+    let bytes = blocking(&s, move |_| {
+        crate::inspect::final_gather_figure::figure_png(&f.context(), xy, lookup)
+    })
+    .await??;
+    bytes.map(png).ok_or_else(|| {
+        Refusal(
+            StatusCode::NOT_FOUND,
+            format!(
+                "pixel {},{} has no {}",
+                xy.0,
+                xy.1,
+                if lookup {
+                    "cache lookup that used a record"
+                } else {
+                    "final gather"
+                }
+            ),
+        )
+    })
 }
 
 /// Starts a run with the settings panel's fields (a JSON object of strings), checked as

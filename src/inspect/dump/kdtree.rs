@@ -392,6 +392,8 @@ fn draw_tree(o: &mut Ortho, m: &MapStage, nodes: &[NodeInfo], lv: &Levels, highl
     }
     let (a, b) = o.axis_pair();
     let width = o.canvas.width() as i32;
+    // Label boxes placed so far: a label that would overlap one is left out.
+    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
     for n in nodes.iter().filter(|n| n.depth <= lv.labelled.min(lv.last)) {
         let p = m.map.get(n.index).position();
         let (x, y) = o.to(p);
@@ -403,25 +405,30 @@ fn draw_tree(o: &mut Ortho, m: &MapStage, nodes: &[NodeInfo], lv: &Levels, highl
         };
         o.canvas.mark(MarkKind::Dot, x, y, r + 1, WHITE);
         o.canvas.mark(MarkKind::Dot, x, y, r, depth_colour(n.depth));
-        // Split values on the top three levels, where the labels fit.
+        // Split values on the top three levels, where the labels fit; a plane that
+        // faces the view (split along the viewing axis) is not drawn, and its level
+        // is named in the figure's note instead of labelled here.
         let Some(ax) = n.axis.filter(|_| n.depth <= 2 && !small) else {
             continue;
         };
-        let parallel = ax as usize != a && ax as usize != b;
-        let text = format!(
-            "{} = {}{}",
-            AXIS_NAMES[ax as usize],
-            sig(n.split as f64),
-            if parallel { " (plane ∥ view)" } else { "" }
-        );
-        let tw = crate::inspect::figure::font::text_width(&text, 15.0) as i32;
-        let lx = if x + 10 + tw > width - 4 {
-            x - 10 - tw
-        } else {
-            x + 10
+        if ax as usize != a && ax as usize != b {
+            continue;
+        }
+        let text = format!("{} = {}", AXIS_NAMES[ax as usize], sig(n.split as f64));
+        let tw = crate::inspect::figure::font::text_width(&text, 15.0) as i32 + 8;
+        let ly = (y - 22).max(3);
+        let spots = [x + 10, x - 10 - tw];
+        let free = |lx: i32| {
+            lx >= 0
+                && lx + tw <= width - 4
+                && !placed.iter().any(|&(px, py, pw, ph)| {
+                    lx < px + pw && px < lx + tw && ly < py + ph && py < ly + 22
+                })
         };
-        o.canvas
-            .label(&text, lx, (y - 22).max(3), 1, depth_colour(n.depth));
+        if let Some(&lx) = spots.iter().find(|&&lx| free(lx)) {
+            placed.push((lx, ly, tw, 22));
+            o.canvas.label(&text, lx, ly, 1, depth_colour(n.depth));
+        }
     }
 }
 
@@ -470,7 +477,8 @@ pub fn kdtree_orthographic_figure(
         .entry("photon", NEUTRAL, Mark::Marker(MarkKind::Dot))
         .entry("node photon of levels 0–1 (its split value labelled)", WHITE, Mark::Marker(MarkKind::Dot))
         .note(format!(
-            "Planes along {along} are parallel to this view and not drawn; each node splits its cell at the median photon along the cell's longest axis (Jensen 2001, §6.3)."
+            "{} Each node splits its cell along the cell's longest axis at the photon that leaves its left subtree complete, as a left-balanced tree needs (Jensen 2001, §6.3): the median only where the cell holds 2^k − 1 photons.",
+            face_on_note(&nodes, levels.saturating_sub(1), 3 - a - b)
         ));
     d = outside_note(d, outside);
     Figure::new(d, &o.canvas)
@@ -558,13 +566,14 @@ pub fn kdtree_step_figures(run: &Run, opts: &DumpOptions, map: MapKind) -> Resul
             .entry("photon", NEUTRAL, Mark::Marker(MarkKind::Dot))
             .entry(
                 format!(
-                    "node photon, levels 0–{}: the median, on its plane",
+                    "node photon, levels 0–{}: its cell's split photon, on its plane",
                     l.min(3)
                 ),
                 WHITE,
                 Mark::Marker(MarkKind::Dot),
             )
-            .note(step_note(l, planes, along));
+            .note(step_note(l, planes, nodes.len()))
+            .note(face_on_note(&nodes, l, 3 - a - b));
         d = outside_note(d, outside);
         figs.push(Figure::new(d, &o.canvas)?);
     }
@@ -572,20 +581,43 @@ pub fn kdtree_step_figures(run: &Run, opts: &DumpOptions, map: MapKind) -> Resul
     Ok(figs)
 }
 
-fn step_note(l: u32, planes: usize, along: &str) -> String {
-    let mut s = if planes == 0 {
+fn step_note(l: u32, planes: usize, n: usize) -> String {
+    if planes == 0 {
         "The nodes of the last level have no children: they split nothing.".to_string()
     } else if l == 0 {
-        "The root's photon is the median of all photons along the box's longest axis; its plane splits the box in two cells.".to_string()
+        let left = crate::photon::left_subtree_size(n);
+        format!(
+            "The root's photon is not the median: in a left-balanced tree (every level full but the last, filled from the left) the left subtree of {n} photons holds {left}, so the root is the photon with {left} below it and {} above along the box's longest axis; its plane splits the box in two cells.",
+            n.saturating_sub(left + 1)
+        )
     } else {
         format!(
-            "Each of the {planes} cells made by the levels above is split at the median of its photons along the cell's longest axis."
+            "Each of the {planes} cells made by the levels above is split along its longest axis at the photon that leaves its left subtree complete (the median only where a cell holds 2^k − 1 photons)."
         )
-    };
-    s.push_str(&format!(
-        " Planes along {along} are parallel to this view and not drawn."
-    ));
-    s
+    }
+}
+
+/// Which of levels 0 ..= `last` have planes facing a view along axis `along` (splits
+/// along it), which the view cannot draw as lines.
+fn face_on_note(nodes: &[NodeInfo], last: u32, along: usize) -> String {
+    let per_level: Vec<String> = (0..=last)
+        .filter_map(|l| {
+            let k = nodes
+                .iter()
+                .filter(|n| n.depth == l && n.axis == Some(along as u8))
+                .count();
+            (k > 0).then(|| format!("{k} at level {l}"))
+        })
+        .collect();
+    let axis = AXIS_NAMES[along];
+    if per_level.is_empty() {
+        format!("No node of these levels splits along {axis}, the axis this view looks along: every plane is drawn.")
+    } else {
+        format!(
+            "Not drawn: the planes of the nodes that split along {axis}, which face this view ({}).",
+            per_level.join(", ")
+        )
+    }
 }
 
 fn contact_sheet(

@@ -3,7 +3,9 @@
 use super::{DumpOptions, MapChoice, Run, View};
 use crate::error::Result;
 use crate::geometry::Ray;
-use crate::inspect::figure::{okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind};
+use crate::inspect::figure::{
+    okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, WHITE,
+};
 use crate::inspect::json::{dvec3, obj, rgb, vec3, write_doc, Doc};
 use crate::photon::{MapKind, MapStage, TracedPhoton};
 use serde_json::Value;
@@ -149,7 +151,8 @@ const CLASSES: [Class; 4] = [
     },
     Class {
         label: "caustic map",
-        colour: okabe_ito::YELLOW,
+        // White, far from the indirect photons' orange (yellow was too near it).
+        colour: WHITE,
         kind: MarkKind::Cross,
         map: MapKind::Caustic,
         test: |_| true,
@@ -177,15 +180,19 @@ fn density_shading(c: &mut Canvas, classes: &[(&Class, Vec<(i32, i32)>)]) -> u32
     let max = (0..(w * h) as usize).map(total).max().unwrap_or(0);
     let span = (1.0 + max as f32).ln().max(1e-6);
     c.raster(
-        &format!("photon density: colour of the most frequent class, brightness log(count), at most {max}"),
+        &format!("photon density: colour of the rarest class present, brightness log(count), at most {max}"),
         (0, 0, w, h),
         |c| {
             for (i, n) in (0..(w * h) as usize).map(|i| (i, total(i))) {
                 if n == 0 {
                     continue;
                 }
-                // The class with most photons here (ties go to the later, rarer class).
-                let k = (0..classes.len()).max_by_key(|&k| (count[k][i], k)).unwrap_or(0);
+                // The rarest class with a photon here (fewest photons in the whole
+                // view), so that a minority class is not hidden under a common one.
+                let k = (0..classes.len())
+                    .filter(|&k| count[k][i] > 0)
+                    .min_by_key(|&k| (classes[k].1.len(), std::cmp::Reverse(k)))
+                    .unwrap_or(0);
                 // Brightness from 0.3 for one photon to 1 at the densest pixel, on a log
                 // scale, so that a focus a hundred times denser than its rim keeps its shape.
                 let b = 0.3 + 0.7 * (1.0 + n as f32).ln() / span;
@@ -256,7 +263,7 @@ pub fn photons_figure(run: &Run, view: &View, opts: &DumpOptions) -> Result<Figu
     if shown > MARK_LIMIT {
         let max = density_shading(&mut c, &classes);
         d = d.note(format!(
-            "{} photons are too many to mark one by one: each pixel takes the colour of the class with most photons within one pixel, brighter where more land (log scale, brightest: {max} photons in 3×3 pixels).",
+            "{} photons are too many to mark one by one: each pixel takes the colour of the rarest class with a photon within one pixel (so that minority classes stay visible), brighter where more land (log scale, brightest: {max} photons in 3×3 pixels).",
             thousands(shown as u64)
         ));
     } else {

@@ -83,9 +83,13 @@ impl State {
     }
 }
 
-/// The region the search can reach: the maximum radius around the point, with room.
+/// The region shown: the found radius r around the point, with room (a search that
+/// stopped at r far inside the maximum radius would otherwise be a dot under the
+/// cross); the maximum radius is drawn where it fits and named where it does not.
 fn region(q: &Query) -> Aabb {
-    let half = Vec3::splat(1.2 * q.max_radius.max(q.found.r2.sqrt()).max(1e-3));
+    let r = q.found.r2.sqrt();
+    let shown = if r > 0.0 { 1.6 * r } else { 1.2 * q.max_radius };
+    let half = Vec3::splat(shown.max(1e-3));
     Aabb {
         min: q.p - half,
         max: q.p + half,
@@ -149,6 +153,19 @@ fn draw(o: &mut Ortho, q: &Query, stage: &MapStage, nodes: &[NodeInfo], state: &
         Color::rgb(160, 160, 170),
     );
     circle(o, x, y, o.scale(state.r2.sqrt()), 2.0, WHITE);
+    let edge = (o.canvas.width().min(o.canvas.height()) as f32) / 2.0;
+    if o.scale(q.max_radius) > edge {
+        o.canvas.label(
+            &format!(
+                "maximum radius {} reaches beyond this view",
+                sig(q.max_radius as f64)
+            ),
+            6,
+            6,
+            1,
+            Color::rgb(200, 200, 210),
+        );
+    }
     o.canvas.mark(
         MarkKind::Cross,
         x.round() as i32,
@@ -258,7 +275,7 @@ fn overviews(
         d.axes = Some(o.axes());
         let c = q.counts();
         d = d.note(format!(
-            "Zoomed to the maximum radius around the query (the orange box in the inset). {} tested, {} held, {} evicted, {} pruned.",
+            "Zoomed to 1.6 times the found radius r around the query (the orange box in the inset; the grey circle is the maximum radius where it fits). {} tested, {} held, {} evicted, {} pruned.",
             plural(c.tested as u64, "photon"),
             c.inserted - c.evicted,
             c.evicted,

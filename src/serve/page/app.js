@@ -399,6 +399,25 @@ function eventCard(e) {
   }
 }
 
+// Final gathering: each cache record whose gather explain made again (the lookup's
+// heaviest, or one made at this pixel), its rays by outcome, and explain --out's two
+// pictures of it, drawn by the server.
+function finalGatherCards(e, x, y) {
+  const records = [...(e.cache_records_used || []), ...(e.cache_records_made || [])];
+  const cards = records.map((r) => card(`cache record ${r.record}'s gather`,
+    el("div", { class: "mono lines gather-outcomes", "data-rays": r.outcomes.rays, "data-counts": JSON.stringify(r.outcomes.outcomes.map((o) => o.rays)) },
+      [...r.text, r.result].map((l) => l.trim()).join("\n"))));
+  const looked = e.events.some((s) => s.event === "cache_lookup" && s.records.length > 0);
+  const gathered = records.length > 0 || e.events.some((s) => s.event === "final_gather");
+  const pic = (which, id, alt) => el("a", { href: `/api/final-gather.png?x=${x}&y=${y}&which=${which}&${runQuery()}`, target: "_blank", title: "open the picture at full size" },
+    el("img", { id, alt, style: "width: 100%", src: `/api/final-gather.png?x=${x}&y=${y}&which=${which}&${runQuery()}` }));
+  const pics = [];
+  if (gathered) pics.push(pic("gather", "final-gather-img", "one gather's rays by outcome"));
+  if (looked) pics.push(pic("lookup", "cache-lookup-img", "the cache records around the pixel"));
+  if (pics.length) cards.push(card("final gathering, drawn (explain --out)", ...pics));
+  return cards;
+}
+
 async function selectPixel(x, y) {
   state.pixel = [x, y];
   const r = runInfo();
@@ -411,6 +430,7 @@ async function selectPixel(x, y) {
       el("div", { class: "muted" }, `sRGB ${e.srgb8.join(", ")} at exposure ${fmt(e.exposure)}; ${e.samples} sample(s), showing sample ${e.sample}`),
       el("div", { class: "muted mono" }, `photonscope explain ${state.info.scene} --pixel ${x},${y} ${r.flags} --json`));
     const cards = e.events.map(eventCard).filter(Boolean);
+    cards.push(...finalGatherCards(e, x, y));
     if (e.sppm) cards.push(sppmCard(e.sppm));
     cards.push(card("the pixel", lines(e.summary)));
     $("explain-body").replaceChildren(...cards);
