@@ -359,8 +359,8 @@ pub fn cache_lookup_figure(
     };
     let extent = records
         .iter()
-        .flat_map(|u| ring(u))
-        .filter_map(|q| project(q))
+        .flat_map(ring)
+        .filter_map(project)
         .map(|(x, y)| (x - px).abs().max((y - py).abs()))
         .fold(8.0f32, f32::max);
     let half = ((extent * 1.15).ceil() as i64).clamp(8, 128);
@@ -400,7 +400,7 @@ pub fn cache_lookup_figure(
     }
     for (k, u) in records.iter().enumerate() {
         let colour = okabe_ito::YELLOW;
-        let outline: Vec<(f32, f32)> = ring(u).into_iter().filter_map(|q| to(q)).collect();
+        let outline: Vec<(f32, f32)> = ring(u).into_iter().filter_map(&to).collect();
         c.canvas.polyline(
             &outline,
             true,
@@ -433,6 +433,33 @@ pub fn cache_lookup_figure(
             okabe_ito::ORANGE,
         );
     }
+    let counts = (cache.records.len(), others, cache.error);
+    let d = lookup_describe(a, records, irradiance, counts, scene);
+    Ok(Some(Figure::new(d, &c.canvas)?))
+}
+
+/// final-gather.png (or, with `lookup`, cache-lookup.png) of pixel `pixel`'s sample 0 as
+/// PNG bytes, or `None` when the pixel has no such picture: the page's view of them.
+pub fn figure_png(ctx: &Context, pixel: (u32, u32), lookup: bool) -> Result<Option<Vec<u8>>> {
+    let a = super::answers::explain_answer(ctx, pixel, 0)?;
+    let name = super::gather_figure::scene_name(ctx);
+    let figure = if lookup {
+        cache_lookup_figure(ctx, &a, &name)?
+    } else {
+        final_gather_figure(ctx, &a, &name)?
+    };
+    figure.map(|f| f.png()).transpose()
+}
+
+/// cache-lookup.png's words: the legend, each record used with its numbers, and the
+/// interpolation; `counts` are the cache's records, those drawn nearby and its a.
+fn lookup_describe(
+    a: &ExplainAnswer,
+    records: &[RecordUse],
+    irradiance: &Num3,
+    (total, others, error): (usize, usize, f32),
+    scene: &str,
+) -> FigureDescription {
     let mut d = FigureDescription::new(
         "cache-lookup.png",
         "explain",
@@ -443,8 +470,8 @@ pub fn cache_lookup_figure(
         format!(
             "{scene} · {} used of {} records · a = {}",
             records.len(),
-            cache.records.len(),
-            crate::inspect::text::sig(cache.error as f64)
+            total,
+            crate::inspect::text::sig(error as f64)
         ),
     )
     .entry(
@@ -485,18 +512,5 @@ pub fn cache_lookup_figure(
         "Interpolated irradiance Σ w E / Σ w = ({}, {}, {}), with w = 1/ε − 1/a and ε = |x − x_i| / R_i + √(1 − n · n_i).",
         irradiance[0], irradiance[1], irradiance[2]
     ));
-    Ok(Some(Figure::new(d, &c.canvas)?))
-}
-
-/// final-gather.png (or, with `lookup`, cache-lookup.png) of pixel `pixel`'s sample 0 as
-/// PNG bytes, or `None` when the pixel has no such picture: the page's view of them.
-pub fn figure_png(ctx: &Context, pixel: (u32, u32), lookup: bool) -> Result<Option<Vec<u8>>> {
-    let a = super::answers::explain_answer(ctx, pixel, 0)?;
-    let name = super::gather_figure::scene_name(ctx);
-    let figure = if lookup {
-        cache_lookup_figure(ctx, &a, &name)?
-    } else {
-        final_gather_figure(ctx, &a, &name)?
-    };
-    figure.map(|f| f.png()).transpose()
+    d
 }

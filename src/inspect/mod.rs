@@ -15,6 +15,7 @@ pub mod json;
 pub mod pixel_gather;
 pub mod query;
 pub mod sppm;
+pub mod sppm_disc_figure;
 pub mod text;
 pub mod trace;
 pub mod values;

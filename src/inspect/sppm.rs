@@ -230,21 +230,9 @@ pub enum SnapshotMap {
     Flux,
 }
 
-/// A heatmap of one map of a snapshot, framed by the figure module: the image scaled
-/// up to about 512 pixels wide, title, subtitle with the key parameters, colour bar
-/// with unit (log when the values span more than two decades), and what grey means.
-pub fn heatmap(
-    s: &Snapshot,
-    width: u32,
-    height: u32,
-    map: SnapshotMap,
-    scene: &str,
-    settings: &Settings,
-) -> Result<Figure> {
-    let scale = (512 / width.max(1)).clamp(1, 16) as i32;
-    let mut c = Canvas::new(width * scale as u32, height * scale as u32, BLACK)
-        .ok_or_else(|| Error::input("the heatmap would be too large to draw"))?;
-    let vals: Vec<Option<f64>> = (0..s.radius.len())
+/// The values of one map of a snapshot, per pixel (`None`: no photon gathered yet).
+fn map_values(s: &Snapshot, map: SnapshotMap) -> Vec<Option<f64>> {
+    (0..s.radius.len())
         .map(|i| {
             let seen = s.n[i] > 0.0;
             let v = match map {
@@ -254,14 +242,39 @@ pub fn heatmap(
             };
             (seen && v.is_finite() && v > 0.0).then_some(v)
         })
-        .collect();
-    let hi = vals
-        .iter()
-        .flatten()
-        .copied()
-        .fold(f64::NEG_INFINITY, f64::max);
-    let lo = vals.iter().flatten().copied().fold(f64::INFINITY, f64::min);
-    let (lo, hi) = if hi.is_finite() { (lo, hi) } else { (0.0, 0.0) };
+        .collect()
+}
+
+/// The range of one map over all `snapshots`, so that the pictures of one dump share
+/// one colour scale and the shrinking of R can be seen side by side.
+pub fn shared_range(snapshots: &[Snapshot], map: SnapshotMap) -> (f64, f64) {
+    let vals = || snapshots.iter().flat_map(|s| map_values(s, map)).flatten();
+    let hi = vals().fold(f64::NEG_INFINITY, f64::max);
+    let lo = vals().fold(f64::INFINITY, f64::min);
+    if hi.is_finite() {
+        (lo, hi)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// A heatmap of one map of a snapshot, framed by the figure module: the image scaled
+/// up to about 512 pixels wide, title, subtitle with the key parameters, colour bar
+/// with unit (log when the values span more than two decades) over `range` (the dump's
+/// [`shared_range`], stated in the bar's label), and what grey means.
+pub fn heatmap(
+    s: &Snapshot,
+    (width, height): (u32, u32),
+    map: SnapshotMap,
+    range: (f64, f64),
+    scene: &str,
+    settings: &Settings,
+) -> Result<Figure> {
+    let scale = (512 / width.max(1)).clamp(1, 16) as i32;
+    let mut c = Canvas::new(width * scale as u32, height * scale as u32, BLACK)
+        .ok_or_else(|| Error::input("the heatmap would be too large to draw"))?;
+    let vals = map_values(s, map);
+    let (lo, hi) = range;
     let (stem, label, unit, title) = match map {
         SnapshotMap::Radius => (
             "radius",
@@ -282,7 +295,8 @@ pub fn heatmap(
             "SPPM accumulated flux τ of each pixel",
         ),
     };
-    let bar = ColourBar::new(label, unit, Palette::Viridis, lo, hi);
+    let label = format!("{label}, one scale for every iteration of this dump");
+    let bar = ColourBar::new(&label, unit, Palette::Viridis, lo, hi);
     let (w, hh) = (c.width() as i32, c.height() as i32);
     c.raster(&format!("{stem} per pixel"), (0, 0, w, hh), |c| {
         for (i, v) in vals.iter().enumerate() {
@@ -341,7 +355,11 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
     let mut d = FigureDescription::new(
         "convergence.png",
         "sppm",
-        "SPPM convergence: relative RMS error and change per iteration",
+        if run.stats.iter().any(|s| s.error.is_some()) {
+            "SPPM convergence: relative RMS error and change per iteration"
+        } else {
+            "SPPM convergence: change per iteration (no reference, so no error)"
+        },
         format!(
             "scene {scene} · {} photons per iteration · α = {:.3} · {} iterations",
             q.photons_per_iteration,
@@ -389,10 +407,18 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
         let slope = fitted_slope(pts).map_or("-".into(), |s| format!("{s:.2}").replace('-', "−"));
         d = d.entry(format!("{name} (fitted slope {slope})"), *col, Mark::Line);
     }
-    d = d
-        .entry("slope −1/3, the rate Hachisuka and Jensen give for α = 2/3", Color::rgb(200, 200, 200), Mark::Line)
-        .note("Left: against iterations. Right: against seconds of rendering. Both axes are logarithmic.")
-        .note("Error: RMS over pixels and channels of (image − reference) / RMS of the reference, lights masked (pixels that see a light, and 2 pixels around them). Change: the same between successive iterations, over every pixel.");
+    let has_error = series.iter().any(|s| s.1 == ERROR_COL);
+    if has_error {
+        d = d.entry("slope −1/3 through the error's first point: the rate Hachisuka and Jensen give for α = 2/3", Color::rgb(200, 200, 200), Mark::Line);
+    }
+    d = d.note(
+        "Left: against iterations. Right: against seconds of rendering. Both axes are logarithmic.",
+    );
+    d = if has_error {
+        d.note("Error: RMS over pixels and channels of (image − reference) / RMS of the reference, lights masked (pixels that see a light, and 2 pixels around them, are left out, so that a few edge pixels do not dominate). Change: the same between successive iterations, over every pixel.")
+    } else {
+        d.note("Change: RMS over pixels and channels of (image_i − image_(i−1)) / RMS of image_i. It is not the error, and its slope is not the −1/3 of the theory's error (which needs a reference: --reference FILE.pfm draws the error and that slope).")
+    };
     Figure::new(d, &c)
 }
 
@@ -500,9 +526,11 @@ fn draw_panel(c: &mut Canvas, p: &Panel, series: &[Series], last: f64) {
             .collect();
         c.polyline(&line, false, 2.0, *col);
     }
-    // The theory's slope −1/3 through the error curve's first point (or the change's).
+    // The theory's slope −1/3 through the error curve's first point, only against an
+    // error: beside the change it would read as SPPM converging faster than theory.
     if which == 0 {
-        if let Some(&(it, _, e)) = series.first().and_then(|s| s.0.first()) {
+        let error = series.iter().find(|s| s.1 == ERROR_COL);
+        if let Some(&(it, _, e)) = error.and_then(|s| s.0.first()) {
             let end = last.max(it * 2.0);
             let e_end = e * (end / it).powf(-1.0 / 3.0);
             c.polyline(
@@ -647,14 +675,16 @@ pub fn dump_files(
         run_json(&run, settings, reference.map(|r| r.0)).into_bytes(),
     )];
     let mut figures = vec![convergence_plot(&run, settings, &name)?];
+    let maps = [SnapshotMap::Radius, SnapshotMap::Count, SnapshotMap::Flux];
+    let ranges = maps.map(|m| shared_range(&run.snapshots, m));
     for s in &run.snapshots {
         let k = format!("{:04}", s.iteration);
         files.push((
             format!("sppm-iter-{k}.json"),
             snapshot_json(s, w, h).into_bytes(),
         ));
-        for m in [SnapshotMap::Radius, SnapshotMap::Count, SnapshotMap::Flux] {
-            figures.push(heatmap(s, w, h, m, &name, settings)?);
+        for (m, range) in maps.iter().zip(ranges) {
+            figures.push(heatmap(s, (w, h), *m, range, &name, settings)?);
         }
         files.push((format!("render-{k}.png"), png(&s.frame)?));
     }
