@@ -6,6 +6,7 @@ mod check;
 mod common;
 mod debugger;
 mod determinism;
+mod docs_numbers;
 mod docs_pictures;
 mod errors;
 mod export;
