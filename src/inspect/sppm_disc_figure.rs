@@ -29,7 +29,7 @@ pub fn sppm_disc_figure(s: &SppmPixelView, pixel: [u32; 2], scene: &str) -> Resu
     let scale = (mid - 30.0) / r_max as f32;
     let bar = ColourBar::new(
         "iteration i",
-        "",
+        &format!("1 … {}", last.iteration),
         Palette::Viridis,
         first.iteration as f64,
         last.iteration as f64,
