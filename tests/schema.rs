@@ -108,6 +108,20 @@ fn property_names(v: &Value, out: &mut BTreeSet<String>) {
     }
 }
 
+/// Every string an `enum` of a schema allows, at any depth: values a reader may meet.
+fn enum_values(v: &Value, out: &mut BTreeSet<String>) {
+    match v {
+        Value::Object(m) => {
+            if let Some(Value::Array(values)) = m.get("enum") {
+                out.extend(values.iter().filter_map(Value::as_str).map(str::to_string));
+            }
+            m.values().for_each(|x| enum_values(x, out));
+        }
+        Value::Array(a) => a.iter().for_each(|x| enum_values(x, out)),
+        _ => {}
+    }
+}
+
 /// Every key of a JSON value, at any depth.
 fn keys(v: &Value, out: &mut BTreeSet<String>) {
     match v {
@@ -393,9 +407,10 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
     .into_iter()
     .collect();
     for (files, from, to) in sections {
-        let mut props = BTreeSet::new();
+        let (mut props, mut allowed) = (BTreeSet::new(), BTreeSet::new());
         for file in files {
             property_names(&schema(file), &mut props);
+            enum_values(&schema(file), &mut allowed);
         }
         let file = files.join(" + ");
         let doc = documented(from, to);
@@ -406,7 +421,9 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
         );
         let unknown: Vec<_> = doc
             .iter()
-            .filter(|d| !props.contains(*d) && !values.contains(d.as_str()))
+            .filter(|d| {
+                !props.contains(*d) && !allowed.contains(*d) && !values.contains(d.as_str())
+            })
             .collect();
         assert!(
             unknown.is_empty(),

@@ -19,6 +19,7 @@ use super::figure::{
 use super::gather_figure::{crop, tangent_frame};
 use super::values::Num3;
 use crate::error::{Error, Result};
+use crate::record::GatherOutcome;
 use crate::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -208,7 +209,7 @@ pub fn final_gather_figure(
             .then(a.index.cmp(&b.index))
     });
     for ray in &order {
-        let (colour, _, _) = outcome_style(&ray.outcome);
+        let (colour, _, _) = outcome_style(ray.outcome.name());
         let end = if ray.reached_diffuse {
             v(&ray.end)
         } else {
@@ -271,9 +272,9 @@ fn dome_panel(g: &Shown, cam: &crate::camera::Camera, bar: &ColourBar) -> Result
     for ray in &g.rays {
         let d = v(&ray.direction);
         let (x, y) = (mid + d.dot(t) * rad, mid - d.dot(b) * rad);
-        let (_, kind, _) = outcome_style(&ray.outcome);
-        let colour = if ray.outcome == "escaped" || brightness(ray) <= 0.0 {
-            outcome_style(&ray.outcome).0
+        let (_, kind, _) = outcome_style(ray.outcome.name());
+        let colour = if ray.outcome == GatherOutcome::Escaped || brightness(ray) <= 0.0 {
+            outcome_style(ray.outcome.name()).0
         } else {
             bar.colour(brightness(ray))
         };
@@ -308,7 +309,7 @@ fn describe(a: &ExplainAnswer, g: &Shown, scene: &str, bar: ColourBar) -> Figure
     for name in [
         "diffuse", "further", "escaped", "light", "glossy", "unlit", "below", "lost",
     ] {
-        let n = g.rays.iter().filter(|r| r.outcome == name).count();
+        let n = g.rays.iter().filter(|r| r.outcome.name() == name).count();
         if n > 0 {
             let (colour, kind, label) = outcome_style(name);
             d = d.entry(format!("{label} ({n})"), colour, Mark::Marker(kind));

@@ -123,7 +123,10 @@ pub struct CacheWeight {
 
 /// How one final-gather ray ended: every ray has exactly one outcome, so the counts of
 /// a gather add up to its rays.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum GatherOutcome {
     /// It ended on a diffuse surface and read the precomputed irradiance there.
     Diffuse,

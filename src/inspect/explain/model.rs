@@ -79,9 +79,8 @@ pub struct GatherRayView {
     /// Whether it was taken further than its first hit (too close to the tangent plane):
     /// `outcome` is `further`.
     pub secondary_bounce: bool,
-    /// How it ended: `diffuse`, `further`, `escaped`, `light`, `glossy`, `unlit`,
-    /// `below` or `lost` (docs/dumps.md).
-    pub outcome: String,
+    /// How it ended (docs/dumps.md).
+    pub outcome: crate::record::GatherOutcome,
     /// The radiance it brings back.
     pub radiance: Num3,
 }
@@ -90,7 +89,7 @@ pub struct GatherRayView {
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct OutcomeCount {
     /// How they ended (as a ray's `outcome`).
-    pub outcome: String,
+    pub outcome: crate::record::GatherOutcome,
     /// How many rays.
     pub rays: u32,
     /// The sum Σ L of the radiance they bring back.

@@ -36,7 +36,7 @@ pub fn outcomes<'a>(events: impl IntoIterator<Item = &'a Event>) -> GatherOutcom
                 _ => format!("{n} {}: Σ L = {}", o.phrase(), t3(&s)),
             };
             OutcomeCount {
-                outcome: o.name().to_string(),
+                outcome: *o,
                 rays: n,
                 sum: s,
                 text,
@@ -88,7 +88,7 @@ mod tests {
         let names: Vec<_> = o
             .outcomes
             .iter()
-            .map(|c| (c.outcome.as_str(), c.rays))
+            .map(|c| (c.outcome.name(), c.rays))
             .collect();
         assert_eq!(names, [("diffuse", 2), ("further", 1), ("escaped", 1)]);
         assert_eq!(o.outcomes[0].sum[0].get(), 3.0);

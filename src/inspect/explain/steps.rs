@@ -52,7 +52,7 @@ pub(super) fn gather_ray(e: &Event) -> Option<GatherRayView> {
         end: v3(end.unwrap_or_default()),
         photon_heap_index: photon.map_or(-1, |p| p as i64),
         secondary_bounce: *outcome == GatherOutcome::Further,
-        outcome: outcome.name().to_string(),
+        outcome: *outcome,
         radiance: c3(*radiance),
     })
 }
@@ -336,7 +336,7 @@ fn final_gather_step(
         outcomes
             .outcomes
             .iter()
-            .find(|c| c.outcome == o.name())
+            .find(|c| c.outcome == o)
             .map_or(0, |c| c.rays)
     };
     let (diffuse, secondary) = (count(GatherOutcome::Diffuse), count(GatherOutcome::Further));

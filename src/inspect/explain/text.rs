@@ -72,7 +72,7 @@ fn record_text(out: &mut String, r: &RecordMade, rows: usize) {
             "    ray {}: direction {}, {}{end}, brings back {}",
             ray.index,
             t3(&ray.direction),
-            ray.outcome,
+            ray.outcome.name(),
             t3(&ray.radiance)
         );
     }
