@@ -686,6 +686,7 @@ fn encoding_error(path: &Path) -> EncodingError {
         keep_traced: true,
         all_maps: false,
         max_stored: None,
+        skip_irradiance: false,
     };
     let maps = build_maps(&scene, &settings, opts, &Silent);
     assert!(

@@ -1,9 +1,15 @@
 //! How live the browser debugger feels: `photonscope serve` on the Cornell box at its
-//! defaults, asked over HTTP for pixel explanations, overlays, search steps and a
-//! re-render at 256×256, next to the library's `render` pipeline at 256×256.
+//! defaults (final gathering through the irradiance cache), asked over HTTP for pixel
+//! explanations, search steps, photon traces, overlays and a re-render at 256×256,
+//! next to the library's `render` pipeline at 256×256.
 //!
-//! Targets (issue 9): a pixel explanation under 100 ms once the maps are built, an
-//! overlay under 200 ms, a re-render at 256×256 in about the time `render` takes.
+//! Targets (issues 9 and 19): after the first run, a pixel explanation, one search
+//! step and a photon's trace each under 100 ms median (the run's maps, precomputed
+//! irradiance and cache records are reused, nothing is placed again); an overlay
+//! under 200 ms; a re-render at 256×256 in about the time `render` takes. Each line
+//! gives the wall-clock median and maximum, and the process's CPU seconds over the
+//! requests (the server runs in this process), so a loaded machine can be told from
+//! a slow answer.
 //!
 //! ```text
 //! cargo run --release --example serve_latency
@@ -18,7 +24,7 @@ use std::time::{Duration, Instant};
 fn get(addr: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
     let mut s = TcpStream::connect(addr).expect("connect");
     let req = format!(
-        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nOrigin: http://{addr}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
         body.len()
     );
     s.write_all(req.as_bytes()).unwrap();
@@ -35,6 +41,29 @@ fn get(addr: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
+}
+
+/// This process's CPU seconds so far (user + system), from /proc (0 elsewhere).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // The fields after the command name's closing parenthesis; utime and stime are
+    // the 14th and 15th fields of the line, in clock ticks (100 a second on Linux).
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0.0))
+        .collect();
+    if f.len() < 13 {
+        return 0.0;
+    }
+    (f[11] + f[12]) / 100.0
+}
+
+/// Median and maximum of `n` timings of `f`, and the CPU milliseconds per call.
+fn timed_cpu(n: usize, f: impl FnMut(usize)) -> (f64, f64, f64) {
+    let c0 = cpu_seconds();
+    let (med, max) = timed(n, f);
+    (med, max, (cpu_seconds() - c0) * 1e3 / n as f64)
 }
 
 /// Median and maximum of `n` timings of `f`.
@@ -90,30 +119,56 @@ fn main() {
     );
 
     let pixels = [(100, 470), (256, 256), (30, 200), (400, 100), (480, 480)];
-    let (med, max) = timed(20, |i| {
+    let (med, max, cpu) = timed_cpu(20, |i| {
         let (x, y) = pixels[i % pixels.len()];
         let (s, _) = get(&addr, "GET", &format!("/api/explain?x={x}&y={y}"), "");
         assert_eq!(s, 200);
     });
     println!(
-        "pixel explanation (/api/explain): median {med:.1} ms, max {max:.1} ms (target < 100 ms)"
+        "pixel explanation (/api/explain): median {med:.1} ms, max {max:.1} ms, CPU {cpu:.1} ms a request (target < 100 ms)"
     );
-    let (med, max) = timed(10, |i| {
+    let (med, max, cpu) = timed_cpu(10, |i| {
         let (x, y) = pixels[i % pixels.len()];
         let (s, _) = get(&addr, "GET", &format!("/api/gather.png?x={x}&y={y}"), "");
         assert_eq!(s, 200);
     });
-    println!("gather marks (/api/gather.png): median {med:.1} ms, max {max:.1} ms");
-    let (med, max) = timed(10, |i| {
-        let (s, _) = get(
-            &addr,
-            "GET",
-            &format!("/api/step.png?x=100&y=470&step={}", 50 * i),
-            "",
-        );
+    println!(
+        "gather marks (/api/gather.png): median {med:.1} ms, max {max:.1} ms, CPU {cpu:.1} ms"
+    );
+    let (med, max, cpu) = timed_cpu(10, |i| {
+        let (x, y) = pixels[i % pixels.len()];
+        let (s, _) = get(&addr, "GET", &format!("/api/query?x={x}&y={y}"), "");
         assert_eq!(s, 200);
     });
-    println!("search step picture (/api/step.png): median {med:.1} ms, max {max:.1} ms");
+    println!("a pixel's search (/api/query, every step): median {med:.1} ms, max {max:.1} ms, CPU {cpu:.1} ms");
+    for order in ["renderer", "book"] {
+        let (med, max, cpu) = timed_cpu(10, |i| {
+            let (s, _) = get(
+                &addr,
+                "GET",
+                &format!("/api/step.png?x=100&y=470&order={order}&step={}", 50 * i),
+                "",
+            );
+            assert_eq!(s, 200);
+        });
+        println!(
+            "one search step, {order} order (/api/step.png): median {med:.1} ms, max {max:.1} ms, CPU {cpu:.1} ms (target < 100 ms)"
+        );
+    }
+    let (med, max, cpu) = timed_cpu(20, |i| {
+        let (s, _) = get(&addr, "GET", &format!("/api/trace?photon={}", 7 * i), "");
+        assert_eq!(s, 200);
+    });
+    println!(
+        "a photon's trace (/api/trace): median {med:.1} ms, max {max:.1} ms, CPU {cpu:.1} ms (target < 100 ms)"
+    );
+    let (med, max, cpu) = timed_cpu(10, |i| {
+        let (s, _) = get(&addr, "GET", &format!("/api/path.png?photon={}", 7 * i), "");
+        assert_eq!(s, 200);
+    });
+    println!(
+        "its path picture (/api/path.png): median {med:.1} ms, max {max:.1} ms, CPU {cpu:.1} ms"
+    );
 
     for name in [
         "photons.png",

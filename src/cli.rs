@@ -289,6 +289,10 @@ pub struct QueryArgs {
     /// With --out: also draw the search step by step (query-step-NN.png and a contact sheet).
     #[arg(long, requires = "out")]
     pub steps: bool,
+    /// With --steps: one picture per step instead of groups (searches of at most 150
+    /// steps: a small map, e.g. --photons 500 --gather 8).
+    #[arg(long, requires = "steps")]
+    pub per_step: bool,
     /// The order to walk the tree in: the renderer's search, or Jensen's as the book writes it.
     #[arg(long, value_enum, default_value = "renderer")]
     pub order: OrderArg,

@@ -9,7 +9,7 @@ use photonscope::inspect::answers::{search_in_order, QueryAt};
 use photonscope::inspect::explain::text::to_text as explain_text;
 use photonscope::inspect::explain::{answer, explain_pixel};
 use photonscope::inspect::gather_figure::gather_figures;
-use photonscope::inspect::query::figure::{frames, query_figures, MAX_FRAMES};
+use photonscope::inspect::query::figure::{frames, query_figures, StepPictures, MAX_FRAMES};
 use photonscope::inspect::query::{
     answer as query_answer, run_query, run_query_in_order, SearchOrder, Step,
 };
@@ -467,7 +467,7 @@ fn query_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> {
             SearchOrder::Renderer,
         )
         .unwrap();
-        query_figures(&q, &maps.global, "cornell.json", true).unwrap()
+        query_figures(&q, &maps.global, "cornell.json", StepPictures::Grouped).unwrap()
     })
 }
 

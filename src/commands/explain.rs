@@ -24,16 +24,19 @@ use glam::Vec3;
 /// Named files to write.
 type Files = Vec<(String, Vec<u8>)>;
 
-/// Both maps with their traced photons, within the memory budget.
+/// Both maps with their traced photons, within the memory budget; `base` says what
+/// else to build ([`BuildOptions::DEBUG`] for explain, [`BuildOptions::MAPS_ONLY`] for
+/// what reads only the maps).
 fn maps_for_debugging(
     scene: &Scene,
     settings: &Settings,
     budget: crate::budget::Budget,
+    base: BuildOptions,
 ) -> Result<PhotonMaps> {
     budget.check_run(scene, settings, crate::budget::Holds::Debug)?;
     let opts = BuildOptions {
         max_stored: Some(budget.photon_limit_kept(crate::budget::frame_bytes(settings))),
-        ..BuildOptions::DEBUG
+        ..base
     };
     let maps = build_maps(scene, settings, opts, &Silent);
     crate::interrupt::check()?;
@@ -54,7 +57,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             Some(f) => crate::check::photon_file::maps_from_file(
                 &crate::check::photon_file::read_photon_file(f, &scene)?,
             ),
-            None => maps_for_debugging(&scene, &settings, a.scene.budget())?,
+            None => maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::DEBUG)?,
         };
         let ctx = Context::new(&scene, &settings, &maps);
         crate::interrupt::check()?;
@@ -144,7 +147,8 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         _ => TraceWhat::Photon(a.photon.unwrap_or(0)),
     };
     let text = a.scene.with_threads(|| -> Result<String> {
-        let maps = maps_for_debugging(&scene, &settings, a.scene.budget())?;
+        // A photon's life reads the pass and the maps, no precomputed irradiance.
+        let maps = maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?;
         let reply = trace_answer(&scene, &settings, &maps, k, what)?;
         Ok(match reply {
             TraceReply::Range(r) if a.json => to_text(&r),
@@ -205,6 +209,16 @@ fn query_at(a: &QueryArgs) -> Result<QueryAt> {
     })
 }
 
+/// The step pictures `query --out` draws, from its flags.
+fn step_pictures(a: &QueryArgs) -> crate::inspect::query::figure::StepPictures {
+    use crate::inspect::query::figure::StepPictures;
+    match (a.steps, a.per_step) {
+        (false, _) => StepPictures::None,
+        (true, false) => StepPictures::Grouped,
+        (true, true) => StepPictures::PerStep,
+    }
+}
+
 /// Runs `photonscope query`.
 pub fn query(a: &QueryArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
@@ -221,12 +235,15 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         OrderArg::Book => SearchOrder::Book,
     };
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
-        let maps = maps_for_debugging(&scene, &settings, a.scene.budget())?;
-        // The search reads no irradiance cache: build none.
+        // The search reads neither the precomputed irradiance nor an irradiance cache:
+        // build neither. The pixel's diffuse point is found by its first sample's
+        // camera path, which reaches it before any final-gather ray is drawn, so the
+        // point is the one the full render searches at.
+        let maps = maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?;
         let ctx = Context::without_cache(&scene, &settings, &maps);
         let (model, q) = query_answer(&ctx, k, at, order)?;
         let files = match (&a.out, &q) {
-            (Some(_), Some(q)) => query_files(q, &model, stage(&maps, k), &scene.path, &settings, a.steps)?,
+            (Some(_), Some(q)) => query_files(q, &model, stage(&maps, k), &scene.path, &settings, step_pictures(a))?,
             (Some(_), None) => {
                 return Err(Error::input(
                     "query --out draws a kd-tree search; under --method sppm the search at a pixel is SPPM's grid search, which --json and the text show",

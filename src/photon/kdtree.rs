@@ -96,9 +96,9 @@ pub enum Consider {
 pub trait SearchRecorder {
     /// Whether anything is recorded.
     const ENABLED: bool = false;
-    /// Whether the search walks the book's order (Jensen's `locate_photons`: plane
-    /// distances, every node taken before its children, the last deferred child popped
-    /// first) instead of the renderer's nearest-first search. Both find the same photons.
+    /// Whether the search walks the book's order (Jensen's `locate_photons`: near
+    /// child, far child if its plane distance² is below d², then the node's own photon)
+    /// instead of the renderer's nearest-first search. Both find the same photons.
     const BOOK_ORDER: bool = false;
     /// An interior node was entered: its split, the query's signed distance to the
     /// plane, and whether the left child is searched first.
@@ -119,6 +119,10 @@ pub trait SearchRecorder {
     /// A subtree was skipped: its squared distance bound was not below the squared
     /// radius. In the renderer's order the parent's photon is skipped with it.
     fn prune(&mut self, _node: u32, _delta2: f32, _r2: f32) {}
+    /// The book's order only: back from the near child, the far child `node` is
+    /// searched after all, its plane distance² `delta2` being below the squared radius
+    /// `r2` as the near child's search left it.
+    fn resume(&mut self, _node: u32, _delta2: f32, _r2: f32) {}
     /// The renderer's order reads the subtree of `node` level by level (its last
     /// `SCAN_LEVELS` levels) instead of walking it; the photons follow as `consider`s.
     fn scan(&mut self, _node: u32) {}
@@ -602,8 +606,8 @@ impl PhotonMap {
     ///   walked.
     ///
     /// A recorder whose `BOOK_ORDER` is set (`photonscope query --order book`) gets the
-    /// plain search instead, Jensen's plane test and every node walked, taken before its
-    /// children, so that what it shows is the algorithm of the book step by step; any
+    /// book's recursion instead (near child, far child if δ² < d², the node's own photon
+    /// last), so that what it shows is the algorithm of the book step by step; any
     /// other recorder watches the renderer's own search.
     #[inline]
     pub fn locate<A, S>(
@@ -634,7 +638,7 @@ impl PhotonMap {
                 rec,
             };
             if S::BOOK_ORDER {
-                search.book_order(&mut stack);
+                search.book_order(0);
             } else {
                 search.nearest_first(&mut stack);
             }
@@ -795,52 +799,50 @@ where
         (near < len).then_some(near)
     }
 
-    /// Jensen's `locate_photons` as the book writes it, walked as a loop: at each node
-    /// the far child is deferred with its squared plane distance, the node's photon is
-    /// taken, and the search goes on to the near child; a popped child whose plane
-    /// distance is not below r² is pruned.
-    fn book_order(&mut self, stack: &mut Vec<Deferred>) {
+    /// Jensen's `locate_photons` as the book writes it (Jensen 2001, section 6.3), a
+    /// recursion over heap indices: at an interior node, δ is the query's signed
+    /// distance to the splitting plane; the near child (left when δ < 0) is searched
+    /// first, then the far child only if δ² < d², with d² as the near child's search
+    /// left it; the node's own photon is tested last. The book's indices start at 1
+    /// (children 2p, 2p + 1); the heap here starts at 0 (children 2i + 1, 2i + 2), so
+    /// an interior node is one with 2i + 1 < N, and a last interior node without a
+    /// right child has no far side when the query is left of its plane.
+    fn book_order(&mut self, i: usize) {
         let len = self.photons.len();
-        let mut i = 0usize;
-        'search: loop {
-            let child = 2 * i + 1;
-            if child < len {
-                let ph = &self.photons[i];
-                let a = (ph.axis() as usize).min(2);
-                let split = ph.pos[a];
-                let delta = self.q[a] - split;
-                let (near, far) = if delta > 0.0 {
-                    (child + 1, child)
-                } else {
-                    (child, child + 1)
-                };
-                self.rec
-                    .visit(i as u32, depth_of(i), ph.axis(), split, delta, delta <= 0.0);
-                if far < len {
-                    stack.push(Deferred {
-                        node: far as u32,
-                        d2: delta * delta,
-                        off: [0.0; 3],
-                    });
-                    self.rec.defer(far as u32, delta * delta);
-                }
-                self.consider(i);
-                if near < len {
-                    i = near;
-                    continue;
-                }
+        let child = 2 * i + 1;
+        if child < len {
+            let ph = &self.photons[i];
+            let a = (ph.axis() as usize).min(2);
+            let split = ph.pos[a];
+            let delta = self.q[a] - split;
+            let left_first = delta < 0.0;
+            let (near, far) = if left_first {
+                (child, child + 1)
             } else {
-                self.consider(i);
+                (child + 1, child)
+            };
+            self.rec
+                .visit(i as u32, depth_of(i), ph.axis(), split, delta, left_first);
+            let delta2 = delta * delta;
+            if far < len {
+                // Not a step of the book's: the far child waits on the recursion's
+                // stack while the near subtree is searched; recorded to show it.
+                self.rec.defer(far as u32, delta2);
             }
-            while let Some(d) = stack.pop() {
-                if d.d2 < self.r2 {
-                    i = d.node as usize;
-                    continue 'search;
+            if near < len {
+                self.book_order(near);
+            }
+            if far < len {
+                // d² as the near child's search left it.
+                if delta2 < self.r2 {
+                    self.rec.resume(far as u32, delta2, self.r2);
+                    self.book_order(far);
+                } else {
+                    self.rec.prune(far as u32, delta2, self.r2);
                 }
-                self.rec.prune(d.node, d.d2, self.r2);
             }
-            break;
         }
+        self.consider(i);
     }
 
     /// Tests the photon at heap index `i`: within r², admitted by the caller, into the

@@ -77,6 +77,9 @@ pub struct BuildOptions {
     /// Most photons both maps may store together (the memory budget's); a pass that
     /// would store more stops and reports [`PhotonPass::over_limit`]. `None`: no limit.
     pub max_stored: Option<u64>,
+    /// Leave out the precomputed irradiance that final gathering reads: for what reads
+    /// only the maps and their passes (`query`, `trace`).
+    pub skip_irradiance: bool,
 }
 
 impl BuildOptions {
@@ -85,6 +88,14 @@ impl BuildOptions {
         keep_traced: true,
         all_maps: true,
         max_stored: None,
+        skip_irradiance: false,
+    };
+
+    /// What `query` and `trace` build: the debugger's maps without the precomputed
+    /// irradiance, which neither reads.
+    pub const MAPS_ONLY: BuildOptions = BuildOptions {
+        skip_irradiance: true,
+        ..BuildOptions::DEBUG
     };
 }
 
@@ -238,6 +249,7 @@ pub fn build_maps(
     };
     if method == Method::Jensen
         && p.final_gather > 0
+        && !opts.skip_irradiance
         && !maps.global.map.is_empty()
         && !progress.cancelled()
     {

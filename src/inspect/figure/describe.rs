@@ -267,6 +267,9 @@ pub struct Axes {
     pub unit: String,
     /// Length of the scale bar in scene units.
     pub scale_bar: f64,
+    /// Plot pixels the horizontal axis spans from the left, when the plot holds more
+    /// than the view (a panel beside it); `None`: the whole width.
+    pub width_px: Option<u32>,
 }
 
 impl Axes {
@@ -279,7 +282,14 @@ impl Axes {
             vertical: v,
             unit: unit.to_string(),
             scale_bar,
+            width_px: None,
         }
+    }
+
+    /// These axes over the first `px` pixels of the plot's width only.
+    pub fn over_width(mut self, px: u32) -> Self {
+        self.width_px = Some(px);
+        self
     }
 
     fn to_json(&self) -> Value {

@@ -233,6 +233,8 @@ fn axes(c: &mut Canvas, l: &Layout, a: &Axes) {
     let st = l.style;
     let (px, py) = (l.plot.0 as f32, l.plot.1 as f32);
     let (pw, ph) = (l.plot_size.0 as f32, l.plot_size.1 as f32);
+    // The view may fill only the left part of the plot (a panel beside it).
+    let pw = a.width_px.map_or(pw, |w| (w as f32).min(pw));
     let h = &a.horizontal;
     let hx = |v: f64| px + ((v - h.min) / (h.max - h.min).max(1e-30)) as f32 * pw;
     for &t in &h.ticks {

@@ -7,12 +7,15 @@
 //! no search makes more than [`MAX_FRAMES`] pictures, and query-steps-sheet.png puts them
 //! side by side. Every picture is drawn from the recorded steps: nothing is searched again.
 
+use super::tree::{
+    draw_tree, TreeLayout, TREE_CURRENT, TREE_DEFERRED, TREE_LATER, TREE_PRUNED, TREE_VISITED,
+};
 use super::{Query, QueryAnswer, Step};
 use crate::error::Result;
 use crate::geometry::Aabb;
 use crate::inspect::dump::settings_json;
 use crate::inspect::figure::{
-    encode_set, okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho,
+    encode_set, okabe_ito, Axes, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho,
     AXIS_NAMES, GREY, WHITE,
 };
 use crate::inspect::json::{obj, vec3};
@@ -40,6 +43,8 @@ struct State {
     pruned: Vec<(u32, bool)>,
     /// Tested photons: node, outcome, whether in the newest steps.
     tested: Vec<(u32, Consider, bool)>,
+    /// Far children kept for later and not yet taken up or pruned.
+    deferred: Vec<u32>,
     r2: f32,
 }
 
@@ -51,17 +56,29 @@ impl State {
         };
         for (i, step) in q.steps[..to].iter().enumerate() {
             let new = i >= from;
-            match *step {
-                Step::Visit { node, .. } => s.visited.push((node, new)),
-                Step::Prune { node, .. } => s.pruned.push((node, new)),
+            let taken = match *step {
+                Step::Visit { node, .. } => {
+                    s.visited.push((node, new));
+                    node
+                }
+                Step::Prune { node, .. } => {
+                    s.pruned.push((node, new));
+                    node
+                }
                 Step::Consider {
                     node, outcome, r2, ..
                 } => {
                     s.tested.push((node, outcome, new));
                     s.r2 = r2;
+                    node
                 }
-                Step::Defer { .. } | Step::Scan { .. } => {}
-            }
+                Step::Defer { node, .. } => {
+                    s.deferred.push(node);
+                    continue;
+                }
+                Step::Scan { node } | Step::Resume { node, .. } => node,
+            };
+            s.deferred.retain(|&d| d != taken);
         }
         s
     }
@@ -329,29 +346,95 @@ fn frame_notes(q: &Query, stage: &MapStage, from: usize, to: usize) -> Vec<Strin
     lines
 }
 
+/// Gap between the spatial view and the tree view.
+const TREE_GAP: u32 = 8;
+
+/// The spatial view `o` with the tree view after steps `from..to` beside it, and the
+/// axes of the spatial view alone.
+fn with_tree(
+    o: &Ortho,
+    q: &Query,
+    layout: &TreeLayout,
+    from: usize,
+    to: usize,
+) -> Result<(Canvas, Axes)> {
+    let (w, h) = (o.canvas.width(), o.canvas.height());
+    let tree = draw_tree(q, layout, from, to, (w, h))
+        .ok_or_else(|| crate::Error::input("the tree view has no size"))?;
+    let mut c = Canvas::new(2 * w + TREE_GAP, h, Color::rgb(40, 40, 46))
+        .ok_or_else(|| crate::Error::input("the step picture has no size"))?;
+    c.blit(&o.canvas, 0, 0);
+    c.blit(&tree, (w + TREE_GAP) as i32, 0);
+    Ok((c, o.axes().over_width(w)))
+}
+
+/// The legend entries of the tree view.
+fn tree_legend(d: FigureDescription) -> FigureDescription {
+    d.entry(
+        "tree: node entered or its photon tested",
+        TREE_VISITED,
+        Mark::Marker(MarkKind::Dot),
+    )
+    .entry(
+        "tree: subtree pruned (its root)",
+        TREE_PRUNED,
+        Mark::Marker(MarkKind::Square),
+    )
+    .entry(
+        "tree: far child deferred, waiting",
+        TREE_DEFERRED,
+        Mark::Marker(MarkKind::Dot),
+    )
+    .entry(
+        "tree: reached in a later step",
+        TREE_LATER,
+        Mark::Marker(MarkKind::Dot),
+    )
+    .entry(
+        "tree: this picture's steps (current)",
+        TREE_CURRENT,
+        Mark::Marker(MarkKind::Ring),
+    )
+}
+
 /// query-step-NN.png and query-steps-sheet.png.
 fn step_figures(
     q: &Query,
     stage: &MapStage,
     nodes: &[NodeInfo],
     scene_name: &str,
+    per_step: bool,
 ) -> Result<Vec<Figure>> {
     let (a, b) = step_axes(q);
-    let groups = frames(&q.steps);
+    let groups = if per_step {
+        (0..q.steps.len()).map(|i| (i, i + 1)).collect()
+    } else {
+        frames(&q.steps)
+    };
+    let layout = TreeLayout::of(q);
     let mut figs = Vec::new();
     let mut tiles = Vec::new();
     for (k, &(from, to)) in groups.iter().enumerate() {
         let state = State::replay(q, from, to);
-        let file = format!("query-step-{:02}.png", k + 1);
+        let file = if groups.len() >= 100 {
+            format!("query-step-{:03}.png", k + 1)
+        } else {
+            format!("query-step-{:02}.png", k + 1)
+        };
         let mut o = Ortho::with_size(region(q), a, b, 512)?;
         draw(&mut o, q, stage, nodes, &state);
+        let (plot, axes) = with_tree(&o, q, &layout, from, to)?;
         let mut tile = Ortho::with_size(region(q), a, b, 200)?;
         draw(&mut tile, q, stage, nodes, &state);
         tiles.push(tile.canvas);
-        let mut d = describe(
-            q,
-            stage,
-            &file,
+        let title = if to == from + 1 {
+            format!(
+                "Search step {} of {}: r = {}",
+                to,
+                q.steps.len(),
+                sig(state.r2.sqrt() as f64)
+            )
+        } else {
             format!(
                 "Search step {}/{} (steps {}–{} of {}): r = {}",
                 k + 1,
@@ -360,15 +443,15 @@ fn step_figures(
                 to,
                 q.steps.len(),
                 sig(state.r2.sqrt() as f64)
-            ),
-            scene_name,
-        );
-        d.axes = Some(o.axes());
-        d = d.note("Thick outlines, large marks and dark blue cells: this picture's steps. Thin and small: the steps before.");
+            )
+        };
+        let mut d = tree_legend(describe(q, stage, &file, title, scene_name));
+        d.axes = Some(axes);
+        d = d.note("Left, the search in space; right, the same steps in the kd-tree. Thick outlines, large marks, dark blue cells and ringed tree nodes: this picture's steps. Thin and small: the steps before.");
         for line in frame_notes(q, stage, from, to) {
             d = d.note(line);
         }
-        figs.push(Figure::new(d, &o.canvas)?);
+        figs.push(Figure::new(d, &plot)?);
     }
     figs.push(sheet(q, stage, tiles, scene_name)?);
     Ok(figs)
@@ -390,6 +473,7 @@ pub fn step_figure(
     let file = format!("query-step-{k}.png");
     let mut o = Ortho::with_size(region(q), a, b, 512)?;
     draw(&mut o, q, stage, &nodes, &state);
+    let (plot, axes) = with_tree(&o, q, &TreeLayout::of(q), k.saturating_sub(1), k)?;
     let mut d = describe(
         q,
         stage,
@@ -401,16 +485,17 @@ pub fn step_figure(
         ),
         scene_name,
     );
-    d.axes = Some(o.axes());
+    d = tree_legend(d);
+    d.axes = Some(axes);
     d = d.note(
-        "Thick outline, large mark, dark blue cell: this step. Thin and small: the steps before.",
+        "Left, the search in space; right, the same steps in the kd-tree. Thick outline, large mark, dark blue cell, ringed tree node: this step. Thin and small: the steps before.",
     );
     if k > 0 {
         for line in frame_notes(q, stage, k - 1, k) {
             d = d.note(line);
         }
     }
-    Figure::new(d, &o.canvas)
+    Figure::new(d, &plot)
 }
 
 /// All step pictures in one grid.
@@ -445,25 +530,52 @@ fn sheet(q: &Query, stage: &MapStage, tiles: Vec<Canvas>, scene_name: &str) -> R
     Figure::new(d, &c)
 }
 
-/// The search's pictures: the three overviews, and with `steps` the step pictures and
+/// Which step pictures `query --out` draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepPictures {
+    /// None: the three overviews only.
+    None,
+    /// The steps in at most [`MAX_FRAMES`] groups (`--steps`).
+    Grouped,
+    /// One picture per step (`--steps --per-step`), for searches of at most
+    /// [`MAX_PER_STEP`] steps.
+    PerStep,
+}
+
+/// Most steps a search may have for `--per-step` to draw one picture each.
+pub const MAX_PER_STEP: usize = 150;
+
+/// The search's pictures: the three overviews, and the step pictures asked for with
 /// their contact sheet.
 pub fn query_figures(
     q: &Query,
     stage: &MapStage,
     scene_name: &str,
-    steps: bool,
+    steps: StepPictures,
 ) -> Result<Vec<Figure>> {
     let nodes = stage.map.nodes();
     let mut figs = overviews(q, stage, &nodes, scene_name)?;
-    if steps && !q.steps.is_empty() {
-        figs.extend(step_figures(q, stage, &nodes, scene_name)?);
+    if steps == StepPictures::PerStep && q.steps.len() > MAX_PER_STEP {
+        return Err(crate::Error::input(format!(
+            "--per-step draws one picture per step for searches of at most {MAX_PER_STEP} steps; this one has {}: search a smaller map (e.g. --photons 500 --gather 8) or leave out --per-step for grouped steps",
+            q.steps.len()
+        )));
+    }
+    if steps != StepPictures::None && !q.steps.is_empty() {
+        figs.extend(step_figures(
+            q,
+            stage,
+            &nodes,
+            scene_name,
+            steps == StepPictures::PerStep,
+        )?);
     }
     Ok(figs)
 }
 
 /// The three overview pictures as named PNG files (what the browser debugger shows).
 pub fn pictures(q: &Query, stage: &MapStage, scene_name: &str) -> Result<Vec<(String, Vec<u8>)>> {
-    query_figures(q, stage, scene_name, false)?
+    query_figures(q, stage, scene_name, StepPictures::None)?
         .iter()
         .map(|f| Ok((f.file().to_string(), f.png()?)))
         .collect()
@@ -477,7 +589,7 @@ pub fn query_files(
     stage: &MapStage,
     scene: &std::path::Path,
     settings: &Settings,
-    steps: bool,
+    steps: StepPictures,
 ) -> Result<Vec<(String, Vec<u8>)>> {
     let scene_name = scene
         .file_name()
@@ -496,7 +608,11 @@ pub fn query_files(
         ("steps", Value::from(model.steps.len())),
         (
             "step_pictures",
-            Value::from(if steps { frames(&q.steps).len() } else { 0 }),
+            Value::from(match steps {
+                StepPictures::None => 0,
+                StepPictures::Grouped => frames(&q.steps).len(),
+                StepPictures::PerStep => q.steps.len(),
+            }),
         ),
         ("settings", settings_json(settings)),
     ]);

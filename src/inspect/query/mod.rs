@@ -7,6 +7,7 @@ pub mod figure;
 pub mod model;
 pub mod search;
 mod sppm;
+pub mod tree;
 
 pub use model::{Counts, FoundPhoton, QueryAnswer, StepData, StepView};
 pub use search::{
@@ -104,6 +105,7 @@ pub(crate) fn counts(steps: &[StepView], len: usize) -> Counts {
             StepData::Visit { .. } => c.visits += 1,
             StepData::Prune { .. } => c.pruned += 1,
             StepData::Defer { .. } => c.deferred += 1,
+            StepData::Resume { .. } => c.resumed += 1,
             StepData::Scan { .. } => c.scanned += 1,
             StepData::Consider { outcome, .. } => {
                 c.tested += 1;
@@ -151,8 +153,12 @@ fn header(a: &QueryAnswer, len: usize, order: SearchOrder) -> Vec<String> {
             }
         ),
         format!(
-            "the search radius starts at the maximum: r² = {}",
-            Num::new(a.max_radius.get() * a.max_radius.get())
+            "the search radius starts at the maximum: r² = {}{}",
+            Num::new(a.max_radius.get() * a.max_radius.get()),
+            match order {
+                SearchOrder::Book => " (the book's d²)",
+                SearchOrder::Renderer => "",
+            }
         ),
     ]
 }
@@ -162,6 +168,11 @@ fn step_view(q: &Query, s: &Step, len: usize, held: &mut usize) -> StepView {
     let bound = match q.order {
         SearchOrder::Renderer => "cell distance²",
         SearchOrder::Book => "plane distance²",
+    };
+    // The book calls the squared search radius d².
+    let radius2 = match q.order {
+        SearchOrder::Renderer => "r²",
+        SearchOrder::Book => "d²",
     };
     let with_parent = |node: u32| match q.order {
         SearchOrder::Renderer if node > 0 => format!(" with node {}'s photon", (node - 1) / 2),
@@ -197,16 +208,32 @@ fn step_view(q: &Query, s: &Step, len: usize, held: &mut usize) -> StepView {
         }
         Step::Defer { node, d2 } => {
             let d2 = Num::new(d2);
-            let text = format!(
-                "keep node {node}{} for later: {bound} {d2}",
-                with_parent(node)
-            );
+            let text = match q.order {
+                SearchOrder::Book => format!(
+                    "node {node}, on the far side (plane distance² {d2}), waits until the near child's subtree is searched"
+                ),
+                _ => format!("keep node {node}{} for later: {bound} {d2}", with_parent(node)),
+            };
             (StepData::Defer { node, d2 }, node, text)
+        }
+        Step::Resume { node, delta2, r2 } => {
+            let (b, r2, photons) = (Num::new(delta2), Num::new(r2), subtree_size(node, len));
+            let text = format!(
+                "back to the far child, node {node} ({}): {bound} {b} < d² {r2}, so it is searched",
+                plural(photons as u64, "photon")
+            );
+            let data = StepData::Resume {
+                node,
+                photons,
+                bound_d2: b,
+                r2,
+            };
+            (data, node, text)
         }
         Step::Prune { node, delta2, r2 } => {
             let (b, r2, photons) = (Num::new(delta2), Num::new(r2), subtree_size(node, len));
             let text = format!(
-                "prune node {node} and its subtree of {}{}: {bound} {b} ≥ r² {r2}",
+                "prune node {node} and its subtree of {}{}: {bound} {b} ≥ {radius2} {r2}",
                 plural(photons as u64, "photon"),
                 with_parent(node)
             );
@@ -300,7 +327,7 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
     let mut out = vec![
         String::new(),
         format!(
-            "{} ({} farther than the radius at the time, {} refused), {} taken into the heap ({} pushed out later), {} pruned, {} deferred, {} of {} never looked at",
+            "{} ({} farther than the radius at the time, {} refused), {} taken into the heap ({} pushed out later), {} pruned, {} deferred{}, {} of {} never looked at",
             count_of(c.tested as u64, "photon tested", "photons tested"),
             c.outside,
             c.refused,
@@ -308,6 +335,11 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
             c.evicted,
             plural(c.pruned as u64, "subtree"),
             c.deferred,
+            if a.order == SearchOrder::Book.name() {
+                format!(" ({} searched after all)", c.resumed)
+            } else {
+                String::new()
+            },
             c.never_looked_at,
             len
         ),
@@ -350,7 +382,8 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
 }
 
 /// The search as text: the header, every step (a run of three or more consecutive
-/// tests farther than r folded into one counted line), the result.
+/// tests farther than r folded into one counted line, in the book's order only a run
+/// at one depth), the result.
 pub fn to_text(a: &QueryAnswer) -> String {
     let mut out = String::new();
     for l in &a.header {
@@ -360,7 +393,13 @@ pub fn to_text(a: &QueryAnswer) -> String {
     let mut i = 0;
     while i < a.steps.len() {
         let s = &a.steps[i];
-        let run = a.steps[i..].iter().take_while(|s| outside(s)).count();
+        // In the book's order the indentation is the recursion (a node's photon is
+        // tested after its children), so a folded run keeps to one depth there.
+        let any_depth = a.order != SearchOrder::Book.name();
+        let run = a.steps[i..]
+            .iter()
+            .take_while(|t| outside(t) && (any_depth || t.indent == s.indent))
+            .count();
         if run >= 3 {
             let nodes: Vec<String> = a.steps[i..i + run]
                 .iter()

@@ -33,6 +33,18 @@ pub enum StepData {
         /// distance in the renderer's).
         d2: Num,
     },
+    /// The book's order: back from the near child, the deferred far child is searched
+    /// after all, its plane distance² being below d² as the near child left it.
+    Resume {
+        /// The child.
+        node: u32,
+        /// Photons in its subtree.
+        photons: usize,
+        /// Its plane distance².
+        bound_d2: Num,
+        /// The squared radius it was compared with.
+        r2: Num,
+    },
     /// A subtree skipped.
     Prune {
         /// Root of the skipped subtree.
@@ -97,6 +109,8 @@ pub struct Counts {
     pub pruned: usize,
     /// Far children deferred.
     pub deferred: usize,
+    /// Deferred far children searched after all (the book's order).
+    pub resumed: usize,
     /// Subtrees read level by level.
     pub scanned: usize,
     /// Photons of the map never looked at.

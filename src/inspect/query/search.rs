@@ -13,8 +13,8 @@ pub enum SearchOrder {
     /// The renderer's own search: cell distances, nearest deferred cell first, the
     /// last levels read in runs (see `PhotonMap::locate`).
     Renderer,
-    /// Jensen's `locate_photons` as the book writes it: plane distances, every node
-    /// taken before its children, the last deferred child first.
+    /// Jensen's `locate_photons` as the book writes it: near child, then the far
+    /// child if its plane distance² is below d², then the node's own photon.
     Book,
 }
 
@@ -33,7 +33,9 @@ impl SearchOrder {
             SearchOrder::Renderer => {
                 "the renderer's search: nearest deferred cell first, last 4 levels read in runs"
             }
-            SearchOrder::Book => "Jensen's locate_photons: node before children, plane distances",
+            SearchOrder::Book => {
+                "Jensen's locate_photons: near child, far child if δ² < d², then the node's photon"
+            }
         }
     }
 }
@@ -63,6 +65,15 @@ pub enum Step {
         /// Lower bound of its squared distance (plane distance in the book's order,
         /// cell distance in the renderer's).
         d2: f32,
+    },
+    /// The book's order: a deferred far child searched after all (δ² < d²).
+    Resume {
+        /// The child.
+        node: u32,
+        /// Its plane distance².
+        delta2: f32,
+        /// The squared radius it was compared with.
+        r2: f32,
     },
     /// A subtree skipped.
     Prune {
@@ -116,6 +127,9 @@ impl<const BOOK: bool> SearchRecorder for SearchLog<BOOK> {
     }
     fn prune(&mut self, node: u32, delta2: f32, r2: f32) {
         self.steps.push(Step::Prune { node, delta2, r2 });
+    }
+    fn resume(&mut self, node: u32, delta2: f32, r2: f32) {
+        self.steps.push(Step::Resume { node, delta2, r2 });
     }
     fn scan(&mut self, node: u32) {
         self.steps.push(Step::Scan { node });
@@ -268,7 +282,7 @@ impl Query {
                         }
                     }
                 }
-                Step::Defer { .. } | Step::Scan { .. } => {}
+                Step::Defer { .. } | Step::Scan { .. } | Step::Resume { .. } => {}
             }
         }
         c
