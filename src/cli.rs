@@ -257,6 +257,11 @@ pub struct TraceArgs {
     /// Print JSON instead of text (schema in docs/dumps.md).
     #[arg(long)]
     pub json: bool,
+    /// Also draw the photon's path into DIR: over the render (trace-render.png, which
+    /// renders the scene first) and seen from above (trace-top.png), each bounce with
+    /// its Russian-roulette decision and power; written all at once or not at all.
+    #[arg(long, value_name = "DIR", conflicts_with = "range")]
+    pub out: Option<PathBuf>,
 }
 
 /// `photonscope query`.

@@ -39,7 +39,25 @@ pub fn snapshot_names() -> Vec<String> {
         v.push(format!("explain-text-{name}"));
         v.push(format!("query-text-{name}"));
     }
+    v.push("query-text-cornell-book".into());
     v
+}
+
+/// The number of steps a query's text lists: one a line, a folded line its count.
+fn steps_in_text(text: &str, q: &photonscope::inspect::query::QueryAnswer) -> usize {
+    let lines: Vec<&str> = text.lines().collect();
+    lines[q.header.len()..lines.len() - q.result.len()]
+        .iter()
+        .map(|l| {
+            match l
+                .trim()
+                .split_once(" photons tested not closer than r: nodes")
+            {
+                Some((n, _)) => n.parse::<usize>().unwrap(),
+                None => 1,
+            }
+        })
+        .sum()
 }
 
 /// The teaching product's text, snapshot-tested: one Cornell pixel at the defaults
@@ -82,7 +100,19 @@ fn explain_and_query_text_snapshots() {
             SearchOrder::Renderer,
         )
         .unwrap();
-        snap(&format!("query-text-{name}"), &query_text(&q));
+        let text = query_text(&q);
+        assert_eq!(steps_in_text(&text, &q), q.steps.len(), "{name}");
+        snap(&format!("query-text-{name}"), &text);
+        if name == "cornell-final-gather-0" {
+            // Jensen's order as the book writes it, every step listed.
+            let order = SearchOrder::Book;
+            let (q, _) =
+                query_answer(&ctx, MapKind::Global, QueryAt::Pixel(20, 40), order).unwrap();
+            let text = query_text(&q);
+            assert_eq!(steps_in_text(&text, &q), q.steps.len(), "book order");
+            assert!(q.counts.resumed > 0 && q.counts.pruned > 0);
+            snap("query-text-cornell-book", &text);
+        }
     }
 }
 
@@ -579,5 +609,118 @@ fn blocked_shadow_rays_name_their_blocker() {
     assert!(
         blocked > 0 && visible > 0,
         "{blocked} blocked, {visible} visible"
+    );
+}
+
+/// What the book's `locate_photons` does, written out here on its own from the
+/// pseudocode (Jensen 2001, section 6.3) over the map's nodes: the far-child tests with
+/// their δ² and d², and the photons tested, in order.
+#[derive(Debug, PartialEq)]
+enum BookEvent {
+    Visit(u32),
+    FarTest(u32, f32, f32, bool),
+    Photon(u32),
+}
+
+fn book_reference(
+    map: &photonscope::photon::PhotonMap,
+    i: u32,
+    q: Vec3,
+    n: usize,
+    d2: &mut f32,
+    heap: &mut Vec<f32>,
+    out: &mut Vec<BookEvent>,
+) {
+    let len = map.len() as u32;
+    if 2 * i + 1 < len {
+        let ph = map.get(i);
+        let a = ph.axis() as usize;
+        let delta = q[a] - ph.position()[a];
+        out.push(BookEvent::Visit(i));
+        let (near, far) = if delta < 0.0 {
+            (2 * i + 1, 2 * i + 2)
+        } else {
+            (2 * i + 2, 2 * i + 1)
+        };
+        if near < len {
+            book_reference(map, near, q, n, d2, heap, out);
+        }
+        if far < len {
+            let take = delta * delta < *d2;
+            out.push(BookEvent::FarTest(far, delta * delta, *d2, take));
+            if take {
+                book_reference(map, far, q, n, d2, heap, out);
+            }
+        }
+    }
+    out.push(BookEvent::Photon(i));
+    let dist2 = (map.get(i).position() - q).length_squared();
+    if dist2 < *d2 {
+        heap.push(dist2);
+        heap.sort_by(f32::total_cmp);
+        heap.truncate(n);
+        if heap.len() == n {
+            *d2 = heap[n - 1];
+        }
+    }
+}
+
+#[test]
+fn book_order_is_locate_photons_as_written() {
+    // Near child, far child only if δ² < d² with d² as the near child left it, the
+    // node's own photon last: the recorded steps against the pseudocode written out.
+    let (_, _, maps) = setup("cornell");
+    let map = &maps.global.map;
+    let mut resumed = 0;
+    for (k, q) in [
+        Vec3::new(278.0, 0.0, 280.0),
+        Vec3::new(100.0, 200.0, 5.0),
+        Vec3::new(500.0, 540.0, 300.0),
+        Vec3::new(0.0, 300.0, 500.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let n = [4, 8, 20, 50][k];
+        let max_r = [40.0, 80.0, 150.0, 1000.0][k];
+        let (mut d2, mut heap, mut want) = (max_r * max_r, Vec::new(), Vec::new());
+        book_reference(map, 0, q, n, &mut d2, &mut heap, &mut want);
+        let got_q = run_query_in_order(
+            &maps.global,
+            MapKind::Global,
+            q,
+            None,
+            n,
+            max_r,
+            Use::All,
+            SearchOrder::Book,
+        );
+        let got: Vec<BookEvent> = got_q
+            .steps
+            .iter()
+            .filter_map(|s| match *s {
+                Step::Visit { node, .. } => Some(BookEvent::Visit(node)),
+                Step::Resume { node, delta2, r2 } => {
+                    Some(BookEvent::FarTest(node, delta2, r2, true))
+                }
+                Step::Prune { node, delta2, r2 } => {
+                    Some(BookEvent::FarTest(node, delta2, r2, false))
+                }
+                Step::Consider { node, .. } => Some(BookEvent::Photon(node)),
+                Step::Defer { .. } | Step::Scan { .. } => None,
+            })
+            .collect();
+        assert_eq!(got, want, "query {k} at {q}");
+        resumed += want
+            .iter()
+            .filter(|e| matches!(e, BookEvent::FarTest(_, _, _, true)))
+            .count();
+        // And the same photons as the renderer's own search.
+        let renderer = run_query(&maps.global, MapKind::Global, q, None, n, max_r, Use::All);
+        assert_eq!(got_q.photons, renderer.photons, "query {k}");
+    }
+    assert!(
+        resumed > 0,
+        "no far child was searched after its near child"
     );
 }

@@ -139,6 +139,9 @@ fn kind(m: MapArg) -> MapKind {
 /// Runs `photonscope trace`.
 pub fn trace(a: &TraceArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
+    if let Some(dir) = &a.out {
+        crate::output::check_folder_target(dir)?;
+    }
     let k = kind(a.map.unwrap_or(MapArg::Global));
     let what = match (a.range, a.stored, a.node) {
         (Some((lo, hi)), _, _) => TraceWhat::Range(lo, hi),
@@ -146,27 +149,83 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         (None, None, Some(i)) => TraceWhat::Node(i),
         _ => TraceWhat::Photon(a.photon.unwrap_or(0)),
     };
-    let text = a.scene.with_threads(|| -> Result<String> {
+    let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
+        if a.out.is_some() {
+            // The pictures draw the path over the render: the whole run, as dump makes it.
+            let budget = a.scene.budget();
+            budget.check_run(&scene, &settings, crate::budget::Holds::Debug)?;
+            let limit = budget.photon_limit_kept(crate::budget::frame_bytes(&settings));
+            let run = crate::inspect::dump::Run::with_limit(&scene, &settings, limit, &Silent);
+            crate::interrupt::check()?;
+            budget.check_maps(&run.maps)?;
+            let reply = trace_answer(&scene, &settings, &run.maps, k, what)?;
+            let files = match &reply {
+                TraceReply::Life(l) => trace_files(l, &run)?,
+                TraceReply::Range(_) => Vec::new(),
+            };
+            return Ok((trace_text(a, reply, &run.maps, k), files));
+        }
         // A photon's life reads the pass and the maps, no precomputed irradiance.
-        let maps = maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?;
+        let maps =
+            maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?;
         let reply = trace_answer(&scene, &settings, &maps, k, what)?;
-        Ok(match reply {
-            TraceReply::Range(r) if a.json => to_text(&r),
-            TraceReply::Life(l) if a.json => to_text(&l),
-            TraceReply::Range(r) => range_text(&r, k),
-            TraceReply::Life(l) => {
-                let mut out = String::new();
-                if a.map.is_none() && !maps.caustic.map.is_empty() {
-                    out.push_str("(the global map's pass: --map caustic traces the caustic map's photon instead)\n");
-                }
-                out.push_str(&life_text(&l));
-                out
-            }
-        })
+        Ok((trace_text(a, reply, &maps, k), Vec::new()))
     })??;
     crate::interrupt::check()?;
+    if let Some(dir) = &a.out {
+        write_files(dir, &files)?;
+    }
     print!("{text}");
     Ok(())
+}
+
+/// `trace`'s answer as the command prints it.
+fn trace_text(a: &TraceArgs, reply: TraceReply, maps: &PhotonMaps, k: MapKind) -> String {
+    match reply {
+        TraceReply::Range(r) if a.json => to_text(&r),
+        TraceReply::Life(l) if a.json => to_text(&l),
+        TraceReply::Range(r) => range_text(&r, k),
+        TraceReply::Life(l) => {
+            let mut out = String::new();
+            if a.map.is_none() && !maps.caustic.map.is_empty() {
+                out.push_str("(the global map's pass: --map caustic traces the caustic map's photon instead)\n");
+            }
+            out.push_str(&life_text(&l));
+            out
+        }
+    }
+}
+
+/// trace-render.png, trace-top.png and their manifest.json.
+fn trace_files(
+    l: &crate::inspect::trace::TraceAnswer,
+    run: &crate::inspect::dump::Run,
+) -> Result<Files> {
+    let view = crate::inspect::dump::View::new(run);
+    let figs = crate::inspect::trace::figure::trace_figures(
+        l,
+        &view,
+        run.scene.bounds(),
+        &run.scene_name(),
+    )?;
+    let about = crate::inspect::json::obj([
+        (
+            "photonscope_version",
+            serde_json::Value::from(env!("CARGO_PKG_VERSION")),
+        ),
+        ("command", serde_json::Value::from("trace")),
+        (
+            "scene",
+            serde_json::Value::from(run.scene.path.display().to_string()),
+        ),
+        ("map", serde_json::Value::from(l.map.as_str())),
+        ("photon", serde_json::Value::from(l.emission)),
+        (
+            "settings",
+            crate::inspect::dump::settings_json(run.settings),
+        ),
+    ]);
+    crate::inspect::figure::encode_set(&figs, about)
 }
 
 /// `trace --range A..B` as text: the energy accounting of a run of photons.

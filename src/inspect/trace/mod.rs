@@ -1,6 +1,7 @@
 //! `trace`: the life of one photon, or a summary of many, from the tracer's own events,
 //! turned once into the [`TraceAnswer`] and [`RangeAnswer`] models that every view renders.
 
+pub mod figure;
 pub mod model;
 
 pub use model::{LifeEvent, LifeStep, RangeAnswer, TraceAnswer};
