@@ -1,9 +1,13 @@
 //! The page in a real browser: Debian's headless Chromium driven through chromedriver
 //! with the W3C WebDriver protocol (plain JSON over HTTP, spoken with the tests' own
-//! small client, so no WebDriver crate and its async stack is needed). It clicks pixel
-//! (100, 470) of the Cornell box and compares the panel's radiance with
-//! `explain --json`, toggles the kd-tree layer, steps the search, follows a photon,
-//! changes n and renders again, and saves screenshots into docs/ (web-*.png).
+//! small client, so no WebDriver crate and its async stack is needed). One test per
+//! interaction, each on its own server and browser (one at a time, see [`open`]): the
+//! first run on the page, a click on pixel (100, 470) of the Cornell box against
+//! `explain --json`, the wheel's zoom, the kd-tree layer, the search stepped in the
+//! renderer's and the book's order against `query --json`, a photon followed, a field
+//! refused, a re-render with another n and the difference view, a cone filter's
+//! formula, and an SPPM run's pixel history; each saves its screenshots into docs/
+//! (web-*.png).
 //!
 //! Ignored by `cargo test` (it needs the packages chromium and chromium-driver);
 //! `.ci/run` installs them and runs it.
@@ -223,12 +227,27 @@ fn panel_radiance(d: &Driver, run: u64) -> Vec<f64> {
     serde_json::from_str::<Vec<f64>>(text.as_str().unwrap()).unwrap()
 }
 
-#[test]
-#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
-fn the_page_in_headless_chromium() {
-    // Without final gathering (the shipped scenes' default) the eye pass searches the
-    // global map at pixel (100, 470), so the panel has a photon table and a gather disc.
-    let server = Server::start(&["scenes/cornell.json", "--final-gather", "0"]);
+/// One test's page at a time: each starts a server and a Chromium, and two at once on a
+/// small machine would time each other out.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// A server on the Cornell box with `flags` (besides the scene), its first run shown
+/// in a browser, and the lock that keeps the other tests waiting.
+struct Page {
+    d: Driver,
+    server: Server,
+    _turn: std::sync::MutexGuard<'static, ()>,
+}
+
+/// Without final gathering the eye pass searches the global map at pixel (100, 470),
+/// so the panel has a photon table and a gather disc.
+const FG0: [&str; 2] = ["--final-gather", "0"];
+
+fn open(flags: &[&str]) -> Page {
+    let turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let mut args = vec!["scenes/cornell.json"];
+    args.extend_from_slice(flags);
+    let server = Server::start(&args);
     server.wait_for_run(1);
     let d = Driver::start();
     d.call(
@@ -236,70 +255,149 @@ fn the_page_in_headless_chromium() {
         "/url",
         Some(json!({"url": format!("http://{}/", server.addr)})),
     );
-    d.wait("the first run on the page", "return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').width === 512");
-    d.screenshot("web-page.png");
+    d.wait("the first run on the page", "return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').naturalWidth > 0");
+    Page {
+        d,
+        server,
+        _turn: turn,
+    }
+}
 
-    // Click pixel (100, 470): the panel shows explain --json's radiance.
-    let rect = d.script("const r = document.getElementById('picture').getBoundingClientRect(); return [r.left, r.top, r.width / 512];");
+/// The viewport point at the centre of image pixel (x, y).
+fn point_of(d: &Driver, x: f64, y: f64) -> (i64, i64) {
+    let rect = d.script("const p = document.getElementById('picture'); const r = p.getBoundingClientRect(); return [r.left, r.top, r.width / p.naturalWidth];");
     let (left, top, zoom) = (
         rect[0].as_f64().unwrap(),
         rect[1].as_f64().unwrap(),
         rect[2].as_f64().unwrap(),
     );
-    let at = |x: f64, y: f64| {
-        (
-            (left + (x + 0.5) * zoom).floor() as i64,
-            (top + (y + 0.5) * zoom).floor() as i64,
-        )
-    };
-    let (cx, cy) = at(100.0, 470.0);
+    (
+        (left + (x + 0.5) * zoom).floor() as i64,
+        (top + (y + 0.5) * zoom).floor() as i64,
+    )
+}
+
+/// Clicks pixel (100, 470) and waits for run `run`'s panel; returns its radiance.
+fn click_pixel(d: &Driver, run: u64) -> Vec<f64> {
+    let (cx, cy) = point_of(d, 100.0, 470.0);
     d.click_at(cx, cy);
-    let shown = panel_radiance(&d, 1);
-    let cmd = cli(&[
-        "explain",
-        "scenes/cornell.json",
-        "--pixel",
-        "100,470",
-        "--final-gather",
-        "0",
-        "--json",
-    ]);
+    panel_radiance(d, run)
+}
+
+/// `photonscope ARGS… --json` on the Cornell box at pixel (100, 470), parsed.
+fn cli_json(command: &str, flags: &[&str]) -> Value {
+    let mut args = vec![command, "scenes/cornell.json", "--pixel", "100,470"];
+    args.extend_from_slice(flags);
+    args.push("--json");
+    serde_json::from_slice(&cli(&args)).unwrap()
+}
+
+fn global_gather(e: &Value) -> &Value {
+    e["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["event"] == "gather" && v["map"] == "global")
+        .expect("a global gather at the pixel")
+}
+
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn the_first_run_is_shown() {
+    let p = open(&FG0);
+    let w =
+        p.d.script("return document.getElementById('picture').naturalWidth");
+    assert_eq!(w, json!(512));
+    p.d.screenshot("web-page.png");
+}
+
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn a_click_shows_explains_numbers() {
+    let p = open(&FG0);
+    let shown = click_pixel(&p.d, 1);
+    let e = cli_json("explain", &FG0);
     assert_eq!(
         shown,
-        radiance_of(&cmd),
+        radiance_of(&serde_json::to_vec(&e).unwrap()),
         "the panel's radiance is not explain's"
     );
-    let header = d.script("return document.querySelector('#pixel-panel h2').textContent");
+    let header =
+        p.d.script("return document.querySelector('#pixel-panel h2').textContent");
     assert_eq!(header, json!("Pixel 100,470 · run 1"));
-    d.wait("the gather marks", "const g = document.getElementById('mark-gather-img'); return !g.hidden && g.complete && g.naturalWidth > 0");
-    d.screenshot("web-pixel.png");
+    // The gather card's eviction count is explain's.
+    let gather = global_gather(&e);
+    let refused =
+        p.d.script("return document.getElementById('gather-refused-global').textContent");
+    assert!(
+        refused
+            .as_str()
+            .unwrap()
+            .contains(&format!("{} pushed out", gather["evicted"])),
+        "{refused} vs evicted {}",
+        gather["evicted"]
+    );
+    // The table's last column is inside its card, not cut off.
+    let fits = p.d.script("const t = document.querySelector('#explain-panel table.data'); const c = t.closest('.card'); return t.scrollWidth <= c.scrollWidth && c.scrollWidth - c.clientWidth >= 0;");
+    assert_eq!(fits, json!(true));
+    p.d.wait("the gather marks", "const g = document.getElementById('mark-gather-img'); return !g.hidden && g.complete && g.naturalWidth > 0");
+    p.d.screenshot("web-pixel.png");
+}
 
-    // The wheel zooms in at the cursor, to single pixels: the readout names the pixel.
-    d.call("POST", "/actions", Some(json!({"actions": [{
-        "type": "wheel", "id": "wheel", "actions": [
-            {"type": "scroll", "x": cx, "y": cy, "deltaX": 0, "deltaY": -100, "duration": 0, "origin": "viewport"},
-            {"type": "pause", "duration": 100},
-            {"type": "scroll", "x": cx, "y": cy, "deltaX": 0, "deltaY": -100, "duration": 0, "origin": "viewport"},
-            {"type": "pause", "duration": 100},
-            {"type": "scroll", "x": cx, "y": cy, "deltaX": 0, "deltaY": -100, "duration": 0, "origin": "viewport"}
-        ]}]})));
-    d.call("POST", "/actions", Some(json!({"actions": [{
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn the_wheel_zooms_to_a_pixel() {
+    let p = open(&FG0);
+    let (cx, cy) = point_of(&p.d, 100.0, 470.0);
+    let scroll = json!({"type": "scroll", "x": cx, "y": cy, "deltaX": 0, "deltaY": -100, "duration": 0, "origin": "viewport"});
+    let pause = json!({"type": "pause", "duration": 100});
+    p.d.call(
+        "POST",
+        "/actions",
+        Some(json!({"actions": [{
+        "type": "wheel", "id": "wheel", "actions": [scroll, pause, scroll, pause, scroll]}]})),
+    );
+    p.d.call("POST", "/actions", Some(json!({"actions": [{
         "type": "pointer", "id": "mouse", "parameters": {"pointerType": "mouse"},
         "actions": [{"type": "pointerMove", "duration": 0, "origin": "viewport", "x": cx + 1, "y": cy + 1}]}]})));
-    let readout = d.wait("the cursor readout", "const t = document.getElementById('cursor').textContent; return t.startsWith('pixel') ? t : null");
+    let readout = p.d.wait("the cursor readout", "const t = document.getElementById('cursor').textContent; return t.startsWith('pixel') ? t : null");
     assert!(
         readout.as_str().unwrap().starts_with("pixel 100,470 "),
         "{readout}"
     );
-    d.screenshot("web-zoom.png");
-    d.click("#zoom-fit");
+    p.d.screenshot("web-zoom.png");
+}
 
-    // The kd-tree layer.
-    d.click("#layer-kdtree");
-    d.wait("the kd-tree overlay", "const o = document.getElementById('overlay'); return !o.hidden && o.src.includes('kdtree.png') && o.complete && o.naturalWidth > 0");
-    d.screenshot("web-kdtree.png");
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn the_kdtree_layer_is_drawn() {
+    let p = open(&FG0);
+    p.d.click("#layer-kdtree");
+    p.d.wait("the kd-tree overlay", "const o = document.getElementById('overlay'); return !o.hidden && o.src.includes('kdtree.png') && o.complete && o.naturalWidth > 0");
+    p.d.screenshot("web-kdtree.png");
+}
 
-    // Three steps of the search: the panel describes query's third step.
+/// The step text shown now.
+fn step_text(d: &Driver) -> String {
+    d.script("return document.getElementById('step-text').textContent")
+        .as_str()
+        .unwrap()
+        .to_string()
+}
+
+/// Moves the step slider to step `k`.
+fn go_to_step(d: &Driver, k: usize) {
+    d.script(&format!(
+        "const s = document.getElementById('step'); s.value = '{k}'; s.dispatchEvent(new Event('input'));"
+    ));
+}
+
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn stepping_the_search_shows_querys_sentences() {
+    let p = open(&FG0);
+    click_pixel(&p.d, 1);
+    let d = &p.d;
     d.wait(
         "the search",
         "return document.getElementById('step-out').textContent.startsWith('0 /')",
@@ -308,27 +406,11 @@ fn the_page_in_headless_chromium() {
         d.click("#step-next");
     }
     d.wait("step 3", "const i = document.getElementById('step-img'); return document.getElementById('step-out').textContent.startsWith('3 /') && i.complete && i.naturalWidth > 0 && i.src.includes('step=3')");
-    let q: Value = serde_json::from_slice(&cli(&[
-        "query",
-        "scenes/cornell.json",
-        "--pixel",
-        "100,470",
-        "--final-gather",
-        "0",
-        "--json",
-    ]))
-    .unwrap();
+    let q = cli_json("query", &FG0);
     // The panel's sentence of each step is the query model's, number for number.
-    let step_text = || {
-        d.script("return document.getElementById('step-text').textContent")
-            .as_str()
-            .unwrap()
-            .to_string()
-    };
-    let third = &q["steps"][2];
     assert_eq!(
-        step_text(),
-        third["text"].as_str().unwrap().trim(),
+        step_text(d),
+        q["steps"][2]["text"].as_str().unwrap().trim(),
         "step 3"
     );
     // A prune step shows the distance bound the search compared (the page once read
@@ -339,62 +421,117 @@ fn the_page_in_headless_chromium() {
         .iter()
         .position(|s| s["step"] == "prune")
         .expect("the search prunes a subtree");
-    d.script(&format!(
-        "const s = document.getElementById('step'); s.value = '{}'; s.dispatchEvent(new Event('input'));",
-        prune + 1
-    ));
-    let text = step_text();
+    go_to_step(d, prune + 1);
+    let text = step_text(d);
     assert_eq!(text, q["steps"][prune]["text"].as_str().unwrap().trim());
-    assert!(
-        !text.contains("undefined") && text.contains("distance²"),
-        "{text}"
-    );
     let bound = q["steps"][prune]["bound_d2"].as_f64().unwrap();
     assert!(
-        text.contains(&format!("{}", bound.round() as i64))
-            || text.contains(&format!("{bound:.1}"))
-            || text.contains(&format!("{bound:.3}")),
+        !text.contains("undefined")
+            && (text.contains(&format!("{}", bound.round() as i64))
+                || text.contains(&format!("{bound:.1}"))
+                || text.contains(&format!("{bound:.3}"))),
         "{text} does not show bound_d2 {bound}"
     );
-    // The gather card's eviction count is explain's.
-    let e: Value = serde_json::from_slice(&cli(&[
-        "explain",
-        "scenes/cornell.json",
-        "--pixel",
-        "100,470",
-        "--final-gather",
-        "0",
-        "--json",
-    ]))
-    .unwrap();
-    let gather = e["events"]
+    // The legend beside the step picture is the picture's own description: the same
+    // labels in the same colours (the page once called blue cells red).
+    let x = p.server.addr.clone();
+    let url = format!(
+        "/api/step.json?x=100&y=470&map=global&order=renderer&step={}",
+        prune + 1
+    );
+    let desc: Value =
+        serde_json::from_slice(&raw(&x, "GET", &url, Some(&x), &[], b"").body).unwrap();
+    d.wait(
+        "the step legend",
+        "return document.querySelectorAll('#step-legend .swatch').length > 0",
+    );
+    let shown = d.script("return [...document.querySelectorAll('#step-legend div')].map((e) => [e.textContent, getComputedStyle(e.querySelector('.swatch')).backgroundColor])");
+    let want: Vec<Value> = desc["legend"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|v| v["event"] == "gather" && v["map"] == "global")
-        .expect("a global gather at the pixel");
-    let refused = d.script("return document.getElementById('gather-refused-global').textContent");
-    assert!(
-        refused
-            .as_str()
-            .unwrap()
-            .contains(&format!("{} pushed out", gather["evicted"])),
-        "{refused} vs evicted {}",
-        gather["evicted"]
-    );
+        .map(|e| json!([e["label"], css_rgb(e["colour"].as_str().unwrap())]))
+        .collect();
+    assert_eq!(shown, Value::Array(want));
     d.script("document.getElementById('search-panel').scrollIntoView()");
     d.screenshot("web-search.png");
+}
 
-    // Follow the nearest gathered photon from the panel's table.
+/// `#rrggbb` or `#rrggbbaa` as the browser computes it: `rgb(r, g, b)` or `rgba(…)`.
+fn css_rgb(hex: &str) -> String {
+    let h = hex.trim_start_matches('#');
+    let c = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).unwrap();
+    if h.len() == 8 && c(6) != 255 {
+        let a = c(6) as f64 / 255.0;
+        format!(
+            "rgba({}, {}, {}, {})",
+            c(0),
+            c(2),
+            c(4),
+            (a * 1000.0).round() / 1000.0
+        )
+    } else {
+        format!("rgb({}, {}, {})", c(0), c(2), c(4))
+    }
+}
+
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn the_book_order_is_steppable() {
+    let p = open(&FG0);
+    let d = &p.d;
+    click_pixel(d, 1);
+    d.wait(
+        "the search",
+        "return document.getElementById('step-out').textContent.startsWith('0 /')",
+    );
+    d.script("const o = document.getElementById('search-order'); o.value = 'book'; o.dispatchEvent(new Event('change'));");
+    let q = cli_json("query", &[FG0[0], FG0[1], "--order", "book"]);
+    let n = q["steps"].as_array().unwrap().len();
+    d.wait(
+        "the book's search",
+        &format!("return document.getElementById('step-out').textContent === '0 / {n}'"),
+    );
+    // A far child searched after its near child: the book's own step, with its numbers.
+    let resume = q["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|s| s["step"] == "resume")
+        .expect("the book's search takes up a far child");
+    go_to_step(d, resume + 1);
+    let text = step_text(d);
+    assert_eq!(text, q["steps"][resume]["text"].as_str().unwrap().trim());
+    assert!(
+        text.contains("back to the far child") && text.contains("< d²"),
+        "{text}"
+    );
+    d.wait("the book's step picture", &format!("const i = document.getElementById('step-img'); return i.complete && i.naturalWidth > 0 && i.src.includes('order=book') && i.src.includes('step={}')", resume + 1));
+    d.script("document.getElementById('search-panel').scrollIntoView()");
+    d.screenshot("web-search-book.png");
+}
+
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn a_photon_is_followed_from_the_table() {
+    let p = open(&FG0);
+    let d = &p.d;
+    click_pixel(d, 1);
     d.click("#layer-photons");
     d.click("#explain-panel tr.click");
     d.wait("the photon panel", "return !document.getElementById('photon-panel').hidden && document.querySelector('#photon-body table')");
     d.wait("the path marks", "const p = document.getElementById('mark-path-img'); return !p.hidden && p.complete && p.naturalWidth > 0");
     d.script("document.getElementById('photon-panel').scrollIntoView()");
     d.screenshot("web-photon.png");
+}
 
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn a_rerender_is_refused_then_followed() {
+    let p = open(&FG0);
+    let d = &p.d;
+    click_pixel(d, 1);
     // An invalid n is refused with the command line's message next to its field.
-    d.click("#layer-render");
     d.type_into("#f-gather", "0");
     d.click("#render-button");
     let err = d.wait(
@@ -403,25 +540,14 @@ fn the_page_in_headless_chromium() {
     );
     assert!(err.as_str().unwrap().contains("--gather"), "{err}");
     d.screenshot("web-invalid.png");
-
     // Change n and render again: the panel follows, with explain's radiance at n = 30.
     d.type_into("#f-gather", "30");
     d.click("#render-button");
-    let shown = panel_radiance(&d, 2);
-    let cmd = cli(&[
-        "explain",
-        "scenes/cornell.json",
-        "--pixel",
-        "100,470",
-        "--gather",
-        "30",
-        "--final-gather",
-        "0",
-        "--json",
-    ]);
+    let shown = panel_radiance(d, 2);
+    let e = cli_json("explain", &["--gather", "30", FG0[0], FG0[1]]);
     assert_eq!(
         shown,
-        radiance_of(&cmd),
+        radiance_of(&serde_json::to_vec(&e).unwrap()),
         "after the re-render the panel's radiance is not explain's"
     );
     d.wait(
@@ -436,33 +562,17 @@ fn the_page_in_headless_chromium() {
         "return document.getElementById('legend').textContent.includes('run 1')",
     );
     d.screenshot("web-diff.png");
-    // With a cone filter the estimate is multiplied by the filter's normalisation: the
-    // card shows explain's formula, line for line.
-    d.click("#layer-render");
-    d.script("document.getElementById('f-filter').value = 'cone'");
-    d.click("#render-button");
-    let _ = panel_radiance(&d, 3);
-    let e: Value = serde_json::from_slice(&cli(&[
-        "explain",
-        "scenes/cornell.json",
-        "--pixel",
-        "100,470",
-        "--gather",
-        "30",
-        "--filter",
-        "cone",
-        "--final-gather",
-        "0",
-        "--json",
-    ]))
-    .unwrap();
-    let gather = e["events"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|v| v["event"] == "gather" && v["map"] == "global")
-        .expect("a global gather at the pixel");
-    let lines: Vec<&str> = gather["formula"]["lines"]
+}
+
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn a_cone_filters_formula_is_explains() {
+    // The estimate is multiplied by the filter's normalisation: the card shows
+    // explain's formula, line for line.
+    let p = open(&["--filter", "cone", FG0[0], FG0[1]]);
+    click_pixel(&p.d, 1);
+    let e = cli_json("explain", &["--filter", "cone", FG0[0], FG0[1]]);
+    let lines: Vec<&str> = global_gather(&e)["formula"]["lines"]
         .as_array()
         .unwrap()
         .iter()
@@ -472,6 +582,35 @@ fn the_page_in_headless_chromium() {
         lines.iter().any(|l| l.contains("filter normalisation")),
         "{lines:?}"
     );
-    let shown = d.wait("the cone formula", "const f = document.getElementById('gather-formula-global'); return f && f.textContent.includes('filter') ? f.textContent : null");
+    let shown = p.d.wait("the cone formula", "const f = document.getElementById('gather-formula-global'); return f && f.textContent.includes('filter') ? f.textContent : null");
     assert_eq!(shown.as_str().unwrap(), lines.join("\n"));
+}
+
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn an_sppm_run_shows_the_pixels_history() {
+    // SPPM at 8 iterations of 20,000 photons: the card lists each iteration's radius,
+    // photon count and N as explain --json gives them.
+    let flags = [
+        "--method",
+        "sppm",
+        "--iterations",
+        "8",
+        "--photons-per-iteration",
+        "20000",
+    ];
+    let p = open(&flags);
+    let shown = click_pixel(&p.d, 1);
+    let e = cli_json("explain", &flags);
+    assert_eq!(shown, radiance_of(&serde_json::to_vec(&e).unwrap()));
+    let rows = p.d.wait("the SPPM card", "const t = [...document.querySelectorAll('#explain-body .card')].find((c) => c.querySelector('h3').textContent.startsWith('SPPM')); return t ? [...t.querySelectorAll('tr')].slice(1).map((r) => r.firstChild.textContent) : null");
+    let its: Vec<Value> = e["sppm"]["iterations"]
+        .as_array()
+        .expect("explain's SPPM history")
+        .iter()
+        .map(|r| json!(r["iteration"].to_string()))
+        .collect();
+    assert_eq!(rows, Value::Array(its));
+    p.d.script("document.getElementById('explain-panel').scrollIntoView()");
+    p.d.screenshot("web-sppm.png");
 }

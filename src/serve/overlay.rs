@@ -295,8 +295,32 @@ pub fn search_step(
             )))
         }
     };
+    search_step_figure(f, map, (x, y), k, axes, order)?.png()
+}
+
+/// The description of that picture (title, legend with its colours, notes), as the
+/// manifests carry it: the page's legend of the step view is drawn from it.
+pub fn search_step_description(
+    f: &Finished,
+    map: MapKind,
+    xy: (u32, u32),
+    k: usize,
+    order: SearchOrder,
+) -> Result<String> {
+    let fig = search_step_figure(f, map, xy, k, (0, 2), order)?;
+    Ok(crate::inspect::json::to_text(&fig.description_json()))
+}
+
+fn search_step_figure(
+    f: &Finished,
+    map: MapKind,
+    (x, y): (u32, u32),
+    k: usize,
+    axes: (usize, usize),
+    order: SearchOrder,
+) -> Result<crate::inspect::figure::Figure> {
     let run = &f.run;
     let ctx = f.context();
     let q = search_in_order(&ctx, map, QueryAt::Pixel(x, y), order)?;
-    step_figure(&q, stage(&run.maps, map), &run.scene_name(), k, axes)?.png()
+    step_figure(&q, stage(&run.maps, map), &run.scene_name(), k, axes)
 }

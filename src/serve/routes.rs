@@ -86,6 +86,7 @@ pub fn router(session: Arc<Session>) -> Router {
         .route("/api/path.png", get(path_png))
         .route("/api/photon-at", get(photon_at))
         .route("/api/step.png", get(step_png))
+        .route("/api/step.json", get(step_json))
         .route("/api/render", post(rerender))
         .fallback(|| async {
             Refusal(
@@ -321,6 +322,21 @@ async fn step_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
         overlay::search_step(&f, map, xy, k, &plane, order)
     })
     .await??))
+}
+
+/// The step picture's description: its legend's colours are the picture's.
+async fn step_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
+    let f = finished(&s, &p)?;
+    let xy = pixel(&p)?;
+    let map = map_param(&p)?;
+    let order = order_param(&p)?;
+    let k: usize = param(&p, "step", Some(0))?;
+    Ok(json_text(
+        blocking(&s, move |_| {
+            overlay::search_step_description(&f, map, xy, k, order)
+        })
+        .await??,
+    ))
 }
 
 /// Starts a run with the settings panel's fields (a JSON object of strings), checked as

@@ -87,6 +87,7 @@ async function submitSettings(ev) {
   }
   try {
     showFieldErrors({});
+    $("form-error").textContent = "";
     await api("/api/render", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(fields) });
     poll();
   } catch (e) {
@@ -110,7 +111,10 @@ async function poll() {
         $("progress-text").textContent = `${j.stage} ${j.done}/${j.total} · ${fmt(j.seconds)} s`;
       } else {
         $("progress").hidden = true;
+        // The last job started is the one shown: a run replaced by a newer one is
+        // not reported, and a finished run clears the message of one before it.
         if (j && j.state === "stopped") $("form-error").textContent = j.error;
+        if (j && j.state === "done") $("form-error").textContent = "";
         if (s.current !== known) await refresh();
         if (!j || j.state !== "running") break;
       }
@@ -241,17 +245,21 @@ function layerFile() {
   return $("layer-map").value === "caustic" && perMap.includes(state.layer) ? `caustic-${state.layer}` : state.layer;
 }
 
+// A figure description's legend entries, each with the picture's own colour.
+function legendItems(d) {
+  return d.legend.map((e) => {
+    const sw = el("span", { class: "swatch" });
+    sw.style.background = e.colour;
+    return el("div", {}, sw, e.label);
+  });
+}
+
 // The figure's own description (title, legend, colour bar, notes), beside the picture.
 async function showLegend(query) {
   const box = $("legend");
   try {
     const d = await api(`/api/overlay.json?${query}`);
-    const items = [el("div", { class: "title" }, d.title), el("div", {}, d.subtitle)];
-    for (const e of d.legend) {
-      const sw = el("span", { class: "swatch" });
-      sw.style.background = e.colour;
-      items.push(el("div", {}, sw, e.label));
-    }
+    const items = [el("div", { class: "title" }, d.title), el("div", {}, d.subtitle), ...legendItems(d)];
     const b = d.colour_bar;
     if (b) items.push(colourBar(b.palette, b.min, b.max, b.ticks || [b.min, b.max], `${b.label} (${b.unit}${b.scale === "log" ? ", log scale" : ""})`));
     for (const n of d.notes) items.push(el("div", { class: "note" }, n));
@@ -459,6 +467,20 @@ function setStep(k) {
   const src = `/api/step.png?x=${x}&y=${y}&map=${q.map}&order=${$("search-order").value}&step=${state.step}&plane=${$("search-plane").value}&${runQuery()}`;
   $("step-img").src = src;
   $("step-link").href = src;
+  showStepLegend(src.replace("/api/step.png", "/api/step.json"));
+}
+
+// The step picture's legend, from its description (so its colours are the picture's);
+// fetched once per search, as the entries do not change from step to step.
+async function showStepLegend(url) {
+  const key = url.replace(/&step=\d+/, "");
+  if (state.stepLegend === key) return;
+  state.stepLegend = key;
+  try {
+    $("step-legend").replaceChildren(...legendItems(await api(url)));
+  } catch (err) {
+    $("step-legend").textContent = err.message;
+  }
 }
 
 // ---- following a photon ----------------------------------------------------------------
