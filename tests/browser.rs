@@ -255,7 +255,7 @@ fn open(flags: &[&str]) -> Page {
         "/url",
         Some(json!({"url": format!("http://{}/", server.addr)})),
     );
-    d.wait("the first run on the page", "return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').naturalWidth > 0");
+    d.wait("the first run on the page", "return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').width === 512");
     Page {
         d,
         server,
@@ -265,7 +265,7 @@ fn open(flags: &[&str]) -> Page {
 
 /// The viewport point at the centre of image pixel (x, y).
 fn point_of(d: &Driver, x: f64, y: f64) -> (i64, i64) {
-    let rect = d.script("const p = document.getElementById('picture'); const r = p.getBoundingClientRect(); return [r.left, r.top, r.width / p.naturalWidth];");
+    let rect = d.script("const p = document.getElementById('picture'); const r = p.getBoundingClientRect(); return [r.left, r.top, r.width / p.width];");
     let (left, top, zoom) = (
         rect[0].as_f64().unwrap(),
         rect[1].as_f64().unwrap(),
@@ -306,7 +306,7 @@ fn global_gather(e: &Value) -> &Value {
 fn the_first_run_is_shown() {
     let p = open(&FG0);
     let w =
-        p.d.script("return document.getElementById('picture').naturalWidth");
+        p.d.script("return document.getElementById('picture').width");
     assert_eq!(w, json!(512));
     p.d.screenshot("web-page.png");
 }

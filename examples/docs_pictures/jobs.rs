@@ -417,6 +417,51 @@ pub const DEBUGGER_JOBS: &[Job] = &[
         ],
         slow: false,
     },
+    Job {
+        // The book's order, one step a picture, on a map small enough to read.
+        args: &[
+            "query",
+            "scenes/cornell.json",
+            "--photons",
+            "300",
+            "--caustic-photons",
+            "100",
+            "--gather",
+            "4",
+            "--at",
+            "278,0,280",
+            "--normal",
+            "0,1,0",
+            "--order",
+            "book",
+            "--steps",
+            "--per-step",
+            "--out",
+            "{dir}",
+        ],
+        before: &[],
+        copies: &[(
+            "query-step-40.png",
+            "figures/cornell-query-book-step-40.png",
+        )],
+        slow: false,
+    },
+    Job {
+        args: &[
+            "trace",
+            "scenes/cornell.json",
+            "--photon",
+            "12",
+            "--out",
+            "{dir}",
+        ],
+        before: &[],
+        copies: &[
+            ("trace-render.png", "figures/cornell-trace-render.png"),
+            ("trace-top.png", "figures/cornell-trace-top.png"),
+        ],
+        slow: true,
+    },
 ];
 
 /// Every job: [`JOBS`] and [`DEBUGGER_JOBS`].
