@@ -462,13 +462,14 @@ fn css_rgb(hex: &str) -> String {
     let h = hex.trim_start_matches('#');
     let c = |i: usize| u8::from_str_radix(&h[i..i + 2], 16).unwrap();
     if h.len() == 8 && c(6) != 255 {
+        // The browser keeps two decimals of the alpha.
         let a = c(6) as f64 / 255.0;
         format!(
             "rgba({}, {}, {}, {})",
             c(0),
             c(2),
             c(4),
-            (a * 1000.0).round() / 1000.0
+            (a * 100.0).round() / 100.0
         )
     } else {
         format!("rgb({}, {}, {})", c(0), c(2), c(4))

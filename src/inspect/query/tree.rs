@@ -212,8 +212,9 @@ pub fn draw_tree(
                 r + 4,
                 TREE_CURRENT,
             );
-            // The current nodes are numbered even where the others cannot be.
-            if !labelled {
+            // The current node is numbered even where the others cannot be (not a
+            // group's many, whose numbers would fall on each other).
+            if !labelled && current.len() <= 2 {
                 let t = node.to_string();
                 let tw = crate::inspect::figure::font::text_width(&t, TEXT_PX);
                 let lx = (x + r as f32 + 6.0).min(w as f32 - tw - 2.0);

@@ -463,6 +463,12 @@ function setStep(k) {
   $("step").value = String(state.step);
   $("step-out").textContent = `${state.step} / ${q.steps.length}`;
   $("step-text").textContent = describeStep(q.steps[state.step - 1]);
+  // SPPM's own search at a pixel (its grid, the last iteration's photons) has its
+  // steps in the model but no kd-tree to draw: no step picture, no legend.
+  const pictured = q.order !== "sppm-grid";
+  $("step-img").hidden = !pictured;
+  $("step-legend").hidden = !pictured;
+  if (!pictured) return;
   const [x, y] = state.pixel;
   const src = `/api/step.png?x=${x}&y=${y}&map=${q.map}&order=${$("search-order").value}&step=${state.step}&plane=${$("search-plane").value}&${runQuery()}`;
   $("step-img").src = src;
