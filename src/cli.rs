@@ -257,6 +257,11 @@ pub struct TraceArgs {
     /// Print JSON instead of text (schema in docs/dumps.md).
     #[arg(long)]
     pub json: bool,
+    /// Also draw the photon's path into DIR: over the render (trace-render.png, which
+    /// renders the scene first) and seen from above (trace-top.png), each bounce with
+    /// its Russian-roulette decision and power; written all at once or not at all.
+    #[arg(long, value_name = "DIR", conflicts_with = "range")]
+    pub out: Option<PathBuf>,
 }
 
 /// `photonscope query`.
@@ -289,6 +294,10 @@ pub struct QueryArgs {
     /// With --out: also draw the search step by step (query-step-NN.png and a contact sheet).
     #[arg(long, requires = "out")]
     pub steps: bool,
+    /// With --steps: one picture per step instead of groups (searches of at most 150
+    /// steps: a small map, e.g. --photons 500 --gather 8).
+    #[arg(long, requires = "steps")]
+    pub per_step: bool,
     /// The order to walk the tree in: the renderer's search, or Jensen's as the book writes it.
     #[arg(long, value_enum, default_value = "renderer")]
     pub order: OrderArg,

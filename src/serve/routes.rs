@@ -87,6 +87,7 @@ pub fn router(session: Arc<Session>) -> Router {
         .route("/api/photon-at", get(photon_at))
         .route("/api/step.png", get(step_png))
         .route("/api/final-gather.png", get(final_gather_png))
+        .route("/api/step.json", get(step_json))
         .route("/api/render", post(rerender))
         .fallback(|| async {
             Refusal(
@@ -357,6 +358,21 @@ async fn final_gather_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
             ),
         )
     })
+}
+
+/// The step picture's description: its legend's colours are the picture's.
+async fn step_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
+    let f = finished(&s, &p)?;
+    let xy = pixel(&p)?;
+    let map = map_param(&p)?;
+    let order = order_param(&p)?;
+    let k: usize = param(&p, "step", Some(0))?;
+    Ok(json_text(
+        blocking(&s, move |_| {
+            overlay::search_step_description(&f, map, xy, k, order)
+        })
+        .await??,
+    ))
 }
 
 /// Starts a run with the settings panel's fields (a JSON object of strings), checked as
