@@ -255,7 +255,13 @@ fn open(flags: &[&str]) -> Page {
         "/url",
         Some(json!({"url": format!("http://{}/", server.addr)})),
     );
-    d.wait("the first run on the page", "return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').width === 512");
+    // The picture is as wide as the render: 512 unless the flags say otherwise.
+    let width = flags
+        .iter()
+        .position(|f| *f == "--width")
+        .and_then(|i| flags.get(i + 1))
+        .map_or("512", |w| w);
+    d.wait("the first run on the page", &format!("return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').width === {width}"));
     Page {
         d,
         server,
@@ -623,30 +629,12 @@ fn an_sppm_run_shows_the_pixels_history() {
 #[test]
 #[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
 fn final_gathering_shown_at_the_defaults() {
-    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let size = ["--width", "128", "--height", "128"];
-    let mut args = vec!["scenes/cornell.json"];
-    args.extend(size);
-    let server = Server::start(&args);
-    server.wait_for_run(1);
-    let d = Driver::start();
-    d.call(
-        "POST",
-        "/url",
-        Some(json!({"url": format!("http://{}/", server.addr)})),
-    );
-    d.wait("the first run on the page", "return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').width === 128");
-    let rect = d.script("const r = document.getElementById('picture').getBoundingClientRect(); return [r.left, r.top, r.width / 128];");
-    let (left, top, zoom) = (
-        rect[0].as_f64().unwrap(),
-        rect[1].as_f64().unwrap(),
-        rect[2].as_f64().unwrap(),
-    );
-    d.click_at(
-        (left + 25.5 * zoom).floor() as i64,
-        (top + 117.5 * zoom).floor() as i64,
-    );
-    let _ = panel_radiance(&d, 1);
+    let p = open(&size);
+    let d = &p.d;
+    let (cx, cy) = point_of(d, 25.0, 117.0);
+    d.click_at(cx, cy);
+    let _ = panel_radiance(d, 1);
     let mut explain = vec![
         "explain",
         "scenes/cornell.json",
