@@ -180,14 +180,14 @@ pub fn shared_range(snapshots: &[Snapshot], map: SnapshotMap) -> (f64, f64) {
 /// A heatmap of one map of a snapshot, framed by the figure module: the image scaled
 /// up to about 512 pixels wide, title, subtitle with the key parameters, colour bar
 /// with unit (log when the values span more than two decades) over `range` (the dump's
-/// [`shared_range`], stated in the bar's label), and what grey means.
+/// [`shared_range`], stated in the bar's label), and what grey means; the subtitle gives the run's R0, `initial_radius`.
 pub fn heatmap(
     s: &Snapshot,
     (width, height): (u32, u32),
     map: SnapshotMap,
     range: (f64, f64),
     scene: &str,
-    settings: &Settings,
+    (settings, initial_radius): (&Settings, f32),
 ) -> Result<Figure> {
     let scale = (512 / width.max(1)).clamp(1, 16) as i32;
     let mut c = Canvas::new(width * scale as u32, height * scale as u32, BLACK)
@@ -238,7 +238,7 @@ pub fn heatmap(
             "scene {scene} · {} photons per iteration · α = {:.3} · initial R = {}",
             q.photons_per_iteration,
             q.alpha,
-            sig(settings.photons.max_radius as f64)
+            sig(initial_radius as f64)
         ),
     )
     .entry(
@@ -603,7 +603,14 @@ pub fn dump_files(
             snapshot_json(s, w, h).into_bytes(),
         ));
         for (m, range) in maps.iter().zip(ranges) {
-            figures.push(heatmap(s, (w, h), *m, range, &name, settings)?);
+            figures.push(heatmap(
+                s,
+                (w, h),
+                *m,
+                range,
+                &name,
+                (settings, run.initial_radius),
+            )?);
         }
         files.push((format!("render-{k}.png"), png(&s.frame)?));
     }
