@@ -48,8 +48,19 @@ fn host_of(ip: IpAddr, port: u16) -> String {
 }
 
 /// The Host header values accepted whatever the connection: the address listened on,
-/// and the loopback names. The first is the one the URL is printed with.
+/// the loopback names and, when listening on every address (`0.0.0.0` or `::`), each
+/// of the machine's own addresses. The first is the one the URL is printed with.
 pub fn allowed_hosts(addr: SocketAddr) -> Vec<String> {
+    let own = if addr.ip().is_unspecified() {
+        machine_addresses()
+    } else {
+        Vec::new()
+    };
+    hosts_for(addr, &own)
+}
+
+/// [`allowed_hosts`] with the machine's addresses given.
+fn hosts_for(addr: SocketAddr, machine: &[IpAddr]) -> Vec<String> {
     let port = addr.port();
     let mut v = Vec::new();
     if addr.ip().is_unspecified() {
@@ -57,6 +68,12 @@ pub fn allowed_hosts(addr: SocketAddr) -> Vec<String> {
         v.push(format!("127.0.0.1:{port}"));
     }
     v.push(host_of(addr.ip(), port));
+    for ip in machine {
+        let h = host_of(*ip, port);
+        if !v.contains(&h) {
+            v.push(h);
+        }
+    }
     for h in [
         format!("127.0.0.1:{port}"),
         format!("localhost:{port}"),
@@ -67,6 +84,55 @@ pub fn allowed_hosts(addr: SocketAddr) -> Vec<String> {
         }
     }
     v
+}
+
+/// The machine's own addresses, read from the kernel's tables: the IPv4 addresses that
+/// /proc/net/fib_trie routes as `host LOCAL`, and the IPv6 ones of /proc/net/if_inet6.
+/// Empty where those files cannot be read; the address a connection reached is
+/// accepted anyway (see [`host_ok`]).
+fn machine_addresses() -> Vec<IpAddr> {
+    let v4 = std::fs::read_to_string("/proc/net/fib_trie").unwrap_or_default();
+    let v6 = std::fs::read_to_string("/proc/net/if_inet6").unwrap_or_default();
+    parse_machine_addresses(&v4, &v6)
+}
+
+/// The addresses in the text of /proc/net/fib_trie and /proc/net/if_inet6.
+fn parse_machine_addresses(fib_trie: &str, if_inet6: &str) -> Vec<IpAddr> {
+    let mut out: Vec<IpAddr> = Vec::new();
+    let mut last: Option<IpAddr> = None;
+    for line in fib_trie.lines() {
+        let t = line.trim();
+        if let Some(ip) = t.strip_prefix("|-- ") {
+            last = ip.trim().parse().ok();
+        } else if t.ends_with("host LOCAL") {
+            if let Some(ip) = last.take() {
+                if !out.contains(&ip) {
+                    out.push(ip);
+                }
+            }
+        }
+    }
+    for line in if_inet6.lines() {
+        let hex = line.split_whitespace().next().unwrap_or("");
+        if hex.len() != 32 {
+            continue;
+        }
+        let mut bytes = [0u8; 16];
+        let ok = (0..16).all(|i| match u8::from_str_radix(&hex[2 * i..2 * i + 2], 16) {
+            Ok(b) => {
+                bytes[i] = b;
+                true
+            }
+            Err(_) => false,
+        });
+        if ok {
+            let ip = IpAddr::V6(std::net::Ipv6Addr::from(bytes));
+            if !out.contains(&ip) {
+                out.push(ip);
+            }
+        }
+    }
+    out
 }
 
 /// Whether `host` names this server for a request whose connection reached `reached`.
@@ -304,5 +370,40 @@ mod tests {
         ] {
             assert!(!host_ok(&allowed, Some(reached), h), "{h}");
         }
+    }
+
+    #[test]
+    fn listening_everywhere_accepts_each_of_the_machines_addresses_over_any_connection() {
+        let fib = "Main:\n  +-- 0.0.0.0/0 3 0 5\n     |-- 0.0.0.0\n        /0 universe UNICAST\n\
+                   |-- 127.0.0.1\n              /32 host LOCAL\n\
+                   |-- 192.0.2.0\n              /24 link UNICAST\n\
+                   |-- 192.0.2.2\n              /32 host LOCAL\n\
+                   |-- 192.0.2.255\n           /32 link BROADCAST\n\
+                   Local:\n           |-- 192.0.2.2\n              /32 host LOCAL\n";
+        let v6 = "fd000000000000000000000000000002 04 40 00 82     eth0\n\
+                  00000000000000000000000000000001 01 80 10 80       lo\n";
+        let own = parse_machine_addresses(fib, v6);
+        let want: Vec<IpAddr> = ["127.0.0.1", "192.0.2.2", "fd00::2", "::1"]
+            .iter()
+            .map(|s| s.parse().unwrap())
+            .collect();
+        assert_eq!(own, want);
+        let allowed = hosts_for("0.0.0.0:8000".parse().unwrap(), &own);
+        // A request that reached the loopback address but names the machine's own
+        // address (a proxy, or curl with -H Host) is this server too.
+        let reached: SocketAddr = "127.0.0.1:8000".parse().unwrap();
+        for h in ["192.0.2.2:8000", "[fd00::2]:8000", "127.0.0.1:8000"] {
+            assert!(host_ok(&allowed, Some(reached), h), "{h}");
+        }
+        for h in ["192.0.2.255:8000", "192.0.2.0:8000", "evil.example:8000"] {
+            assert!(!host_ok(&allowed, Some(reached), h), "{h}");
+        }
+        // Listening on one address accepts only that one and the loopback names.
+        let one = hosts_for("192.0.2.2:8000".parse().unwrap(), &[]);
+        assert!(!host_ok(
+            &one,
+            Some("192.0.2.2:8000".parse().unwrap()),
+            "[fd00::2]:8000"
+        ));
     }
 }
