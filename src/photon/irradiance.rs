@@ -36,6 +36,7 @@
 
 use super::estimate::{irradiance_estimate_excluding, GatherParams, Use, NORMAL_COS_MIN};
 use super::kdtree::{NearestHeap, NoSearchRecord, PhotonMap, Reject};
+use super::point_grid::{GridPoint, PointGrid};
 use super::stored::Photon;
 use super::CHUNK;
 use crate::geometry::{Geometry, Ray};
@@ -49,6 +50,13 @@ use rayon::prelude::*;
 /// One irradiance value is precomputed for every this many global-map photons
 /// (Christensen's fraction, one in four).
 pub const IRRADIANCE_STRIDE: usize = 4;
+
+/// The edge of the lookup grid's cells, in units of [`IrradianceMap::first_radius`]
+/// (half the median estimate radius). Measured on the Cornell box's gather-ray ends
+/// (examples/irradiance_lookup.rs): 1× and below give cells of about 7 mm (the grid's
+/// cell limit) and 680 ns per lookup, 2× 310 ns, 3× 290 ns, against 990 ns through the
+/// kd-tree.
+pub const GRID_CELL: f32 = 3.0;
 
 /// Probes of [`disc_coverage`] per point.
 pub const COVERAGE_PROBES: u32 = 32;
@@ -115,6 +123,66 @@ fn probe(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> impl Fn(f32, f32) -> 
     }
 }
 
+/// The irradiance (divided by its disc's coverage) and the estimate radius at each
+/// global-map photon of `sources`, from the photons of `tree`.
+fn estimates_at(
+    global: &PhotonMap,
+    sources: &[u32],
+    tree: &PhotonMap,
+    geometry: Option<&Geometry>,
+    params: &GatherParams,
+    progress: &dyn Progress,
+) -> Vec<(Rgb, f32)> {
+    progress.begin("precomputing irradiance", sources.len() as u64);
+    let max_r2 = params.max_radius * params.max_radius;
+    let estimates: Vec<(Rgb, f32)> = sources
+        .par_chunks(CHUNK)
+        .map_init(NearestHeap::new, |heap, chunk| {
+            if progress.cancelled() {
+                // Thrown away by the caller; the lengths stay right.
+                return vec![(Rgb::ZERO, 0.0); chunk.len()];
+            }
+            let v: Vec<(Rgb, f32)> = chunk
+                .iter()
+                .map(|&i| {
+                    let ph = global.get(i);
+                    let e = irradiance_estimate_excluding(
+                        tree,
+                        ph.position(),
+                        ph.normal(),
+                        params,
+                        true,
+                        heap,
+                    );
+                    // The estimate's disc: the n-th nearest photon left in the heap,
+                    // or the maximum radius when fewer were found.
+                    let found = heap.as_slice();
+                    let r2 = if found.len() >= params.n {
+                        found.iter().map(|nb| nb.d2).fold(0.0, f32::max)
+                    } else {
+                        max_r2
+                    };
+                    let r = r2.sqrt();
+                    let f = match geometry {
+                        Some(g) if r > 0.0 => disc_coverage(g, ph.position(), ph.normal(), r),
+                        _ => 1.0,
+                    };
+                    // Non-finite values cannot arise (the estimate divides by a
+                    // positive area only), but a lookup must never return one.
+                    let e = e / f;
+                    let e = if e.is_finite() { e } else { Rgb::ZERO };
+                    (e, r)
+                })
+                .collect();
+            progress.advance(chunk.len() as u64);
+            v
+        })
+        .flatten()
+        .collect();
+    progress.end();
+    estimates
+}
+
 /// The points where irradiance was precomputed, balanced for nearest-point lookups.
 #[derive(Clone, Debug, Default)]
 pub struct IrradianceMap {
@@ -128,9 +196,10 @@ pub struct IrradianceMap {
     /// maximum radius where fewer were found. Final gathering uses it to tell when a
     /// ray ends too close to an edge for the estimate to be trusted (jensen.rs).
     pub radius: Vec<f32>,
-    /// The radius a lookup first searches within (see [`IrradianceMap::lookup`]): half
-    /// the median of `radius`.
+    /// Half the median of `radius`; the cells of `grid` are [`GRID_CELL`] times as large.
     pub first_radius: f32,
+    /// The same points in a uniform grid, for [`IrradianceMap::lookup`].
+    pub grid: PointGrid,
 }
 
 impl IrradianceMap {
@@ -181,53 +250,7 @@ impl IrradianceMap {
             use_photons: Use::All,
             ..*params
         };
-        progress.begin("precomputing irradiance", sources.len() as u64);
-        let max_r2 = params.max_radius * params.max_radius;
-        let estimates: Vec<(Rgb, f32)> = sources
-            .par_chunks(CHUNK)
-            .map_init(NearestHeap::new, |heap, chunk| {
-                if progress.cancelled() {
-                    // Thrown away by the caller; the lengths stay right.
-                    return vec![(Rgb::ZERO, 0.0); chunk.len()];
-                }
-                let v: Vec<(Rgb, f32)> = chunk
-                    .iter()
-                    .map(|&i| {
-                        let ph = global.get(i);
-                        let e = irradiance_estimate_excluding(
-                            &tree,
-                            ph.position(),
-                            ph.normal(),
-                            params,
-                            true,
-                            heap,
-                        );
-                        // The estimate's disc: the n-th nearest photon left in the heap,
-                        // or the maximum radius when fewer were found.
-                        let found = heap.as_slice();
-                        let r2 = if found.len() >= params.n {
-                            found.iter().map(|nb| nb.d2).fold(0.0, f32::max)
-                        } else {
-                            max_r2
-                        };
-                        let r = r2.sqrt();
-                        let f = match geometry {
-                            Some(g) if r > 0.0 => disc_coverage(g, ph.position(), ph.normal(), r),
-                            _ => 1.0,
-                        };
-                        // Non-finite values cannot arise (the estimate divides by a
-                        // positive area only), but a lookup must never return one.
-                        let e = e / f;
-                        let e = if e.is_finite() { e } else { Rgb::ZERO };
-                        (e, r)
-                    })
-                    .collect();
-                progress.advance(chunk.len() as u64);
-                v
-            })
-            .flatten()
-            .collect();
-        progress.end();
+        let estimates = estimates_at(global, &sources, &tree, geometry, params, progress);
         let (irradiance, radius): (Vec<Rgb>, Vec<f32>) = estimates.into_iter().unzip();
         let first_radius = {
             let mut r = radius.clone();
@@ -251,8 +274,19 @@ impl IrradianceMap {
                 .with_tag(k as u32)
             })
             .collect();
+        let map = PhotonMap::build(records);
+        let points: Vec<GridPoint> = map
+            .photons()
+            .iter()
+            .map(|ph| GridPoint {
+                position: ph.position(),
+                normal: ph.normal(),
+                tag: ph.tag(),
+            })
+            .collect();
         IrradianceMap {
-            map: PhotonMap::build(records),
+            grid: PointGrid::build(&points, GRID_CELL * first_radius),
+            map,
             irradiance,
             radius,
             first_radius,
@@ -262,14 +296,19 @@ impl IrradianceMap {
     /// The point nearest to `x` within `max_radius` whose normal agrees with unit
     /// normal `n`: its index in [`IrradianceMap::irradiance`] and its position.
     ///
-    /// The search first looks within [`IrradianceMap::first_radius`] (where a point
-    /// nearly always lies: there are about n / 4 points within a point's own estimate
-    /// radius), and within `max_radius` only if it finds none there. A point found
-    /// within the smaller radius is also the nearest within the larger, so the answer is
-    /// the same either way; the small first radius spares the search the far cells it
-    /// would otherwise defer on its way down (measured: the Cornell box's cache records
-    /// at 512 × 512 are made in 1.49 s instead of 1.70 s).
-    pub fn lookup(
+    /// Read from `grid` (src/photon/point_grid.rs), nearest cells first.
+    /// The answer is the kd-tree's (`map`), the nearest such point; the grid finds it in
+    /// less time (measured on the Cornell box at 512 × 512: the cache's records in
+    /// 1.23 CPU-s less than through the kd-tree; docs/performance.md).
+    #[inline]
+    pub fn lookup(&self, x: Vec3, n: Vec3, max_radius: f32) -> Option<(u32, Vec3)> {
+        self.grid
+            .nearest(x, n, max_radius * max_radius, NORMAL_COS_MIN)
+    }
+
+    /// [`IrradianceMap::lookup`] through the kd-tree `map` instead of the grid (the same
+    /// answer; kept to check the grid against).
+    pub fn lookup_in_tree(
         &self,
         x: Vec3,
         n: Vec3,
@@ -277,20 +316,14 @@ impl IrradianceMap {
         heap: &mut NearestHeap,
     ) -> Option<(u32, Vec3)> {
         let accept = |ph: &Photon| (ph.normal().dot(n) < NORMAL_COS_MIN).then_some(Reject::Normal);
-        let first = self.first_radius.min(max_radius);
-        let mut found = self
-            .map
-            .locate(x, 1, first * first, accept, heap, &mut NoSearchRecord);
-        if found.count == 0 && first < max_radius {
-            found = self.map.locate(
-                x,
-                1,
-                max_radius * max_radius,
-                accept,
-                heap,
-                &mut NoSearchRecord,
-            );
-        }
+        let found = self.map.locate(
+            x,
+            1,
+            max_radius * max_radius,
+            accept,
+            heap,
+            &mut NoSearchRecord,
+        );
         (found.count > 0).then(|| {
             let ph = self.map.get(heap.as_slice()[0].index);
             (ph.tag(), ph.position())
@@ -359,7 +392,8 @@ mod tests {
         let irr = IrradianceMap::precompute(&map, None, &params(4), &crate::progress::Silent);
         let mut heap = NearestHeap::new();
         let x = Vec3::new(4.2, 5.1, 0.0);
-        let (k, p) = irr.lookup(x, Vec3::Z, 3.0, &mut heap).unwrap();
+        let (k, p) = irr.lookup(x, Vec3::Z, 3.0).unwrap();
+        assert_eq!(irr.lookup_in_tree(x, Vec3::Z, 3.0, &mut heap), Some((k, p)));
         let best = irr
             .map
             .photons()
@@ -368,6 +402,7 @@ mod tests {
             .fold(f32::INFINITY, f32::min);
         assert!((p.distance(x) - best).abs() < 1e-6);
         assert!((k as usize) < irr.len());
-        assert!(irr.lookup(x, Vec3::X, 3.0, &mut heap).is_none());
+        assert!(irr.lookup(x, Vec3::X, 3.0).is_none());
+        assert!(irr.lookup_in_tree(x, Vec3::X, 3.0, &mut heap).is_none());
     }
 }

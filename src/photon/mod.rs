@@ -5,6 +5,7 @@ mod emitter;
 mod estimate;
 mod irradiance;
 mod kdtree;
+mod point_grid;
 mod stored;
 mod trace;
 
@@ -21,6 +22,7 @@ pub use kdtree::{
     depth_of, left_subtree_size, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo,
     PhotonMap, Reject, SearchRecorder,
 };
+pub use point_grid::{GridPoint, PointGrid};
 pub use stored::{decode_rgbe, encode_rgbe, Photon, LEAF};
 pub use trace::{
     trace_pass, trace_pass_in, trace_pass_limited, trace_photon, Emitters, LightLedger,

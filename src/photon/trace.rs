@@ -211,6 +211,9 @@ pub fn trace_pass_limited(
 /// they accrue, not only at the end of each chunk.
 const CHECK_EVERY: u64 = 256;
 
+/// What one chunk of a pass traced: its photons, its ledger per light, its anomalies.
+type ChunkResult = (Vec<TracedPhoton>, Vec<LightLedger>, PhotonAnomalies);
+
 /// [`trace_pass_limited`], reporting into `progress` and stopping (with nothing
 /// stored) as soon as `progress` says the run was cancelled or Ctrl-C was pressed
 /// ([`crate::progress::Progress::cancelled`]); the caller checks it before using the pass.
@@ -252,7 +255,7 @@ pub fn trace_pass_in(
     let emitted = if empty_reason.is_some() { 0 } else { emitted };
     let chunks = emitted.div_ceil(CHUNK as u64);
     let lights = scene.lights.len();
-    let results: Vec<(Vec<TracedPhoton>, Vec<LightLedger>, PhotonAnomalies)> = (0..chunks)
+    let results: Vec<ChunkResult> = (0..chunks)
         .into_par_iter()
         .map(|c| {
             let start = c * CHUNK as u64;
@@ -295,6 +298,18 @@ pub fn trace_pass_in(
     } else {
         results
     };
+    merge_chunks(kind, emitted, lights, results, empty_reason, over_limit)
+}
+
+/// The pass made of the chunks' photons, ledgers and anomalies, in chunk order.
+fn merge_chunks(
+    kind: MapKind,
+    emitted: u64,
+    lights: usize,
+    results: Vec<ChunkResult>,
+    empty_reason: Option<String>,
+    over_limit: Option<u64>,
+) -> PhotonPass {
     let mut pass = PhotonPass {
         kind,
         emitted,
@@ -382,8 +397,32 @@ pub fn trace_photon<R: Recorder>(
             }
             break;
         };
-        let bounce = path.bounce;
-        let wi = -path.ray.d;
+        if !path.interact(scene, &hit, &mut l, out, &mut s, rec) {
+            break;
+        }
+        path.bounce += 1;
+    }
+    if global {
+        let bal = l.emitted - l.absorbed_total() - l.escaped - l.truncated;
+        l.balance_sq = bal.element_sum().powi(2);
+        ledger[light].merge(&l);
+    }
+}
+
+impl PhotonPath {
+    /// What happens to the photon at `hit`: the ledger's absorbed power, storing,
+    /// Russian roulette and the next ray. Returns whether the path goes on.
+    fn interact<R: Recorder>(
+        &mut self,
+        scene: &Scene,
+        hit: &SurfaceHit,
+        l: &mut LightLedger,
+        out: &mut Vec<TracedPhoton>,
+        s: &mut Sampler,
+        rec: &mut R,
+    ) -> bool {
+        let bounce = self.bounce;
+        let wi = -self.ray.d;
         let material = scene.material(hit.tag);
         if R::ENABLED {
             let nn = hit.normals(wi);
@@ -398,39 +437,34 @@ pub fn trace_photon<R: Recorder>(
         }
         if let Material::Emitter { .. } = material {
             // A light's surface is black: it absorbs what reaches it.
-            add_at(&mut l.absorbed, bounce, path.power.as_dvec3());
+            add_at(&mut l.absorbed, bounce, self.power.as_dvec3());
             if R::ENABLED {
                 rec.record(Event::PhotonEnded {
                     bounce,
                     reason: "absorbed by a light's surface",
                 });
             }
-            break;
+            return false;
         }
-        if material.stores_photons() && path.store(&hit, out, rec) == Stored::PathEnds {
-            break;
+        if material.stores_photons() && self.store(hit, out, rec) == Stored::PathEnds {
+            return false;
         }
         let rho = material.diffuse_albedo() + material.specular_albedo();
         add_at(
             &mut l.absorbed,
             bounce,
-            (path.power * (Rgb::ONE - rho).max(Rgb::ZERO)).as_dvec3(),
+            (self.power * (Rgb::ONE - rho).max(Rgb::ZERO)).as_dvec3(),
         );
-        let (alive, lobe_loss) = path.roulette(&hit, material, &mut s, rec);
+        let (alive, lobe_loss) = self.roulette(hit, material, s, rec);
         // A glossy lobe reflects less than its albedo away from normal incidence; what
         // its sampled weight took away is absorbed too, so that the ledger balances in
         // expectation: Φ (1 − ρ) + Φ ρ (1 − E[weight]) = Φ (1 − directional albedo).
         add_at(&mut l.absorbed, bounce, lobe_loss.as_dvec3());
         if !alive {
             add_at_count(&mut l.roulette_deaths, bounce);
-            break;
+            return false;
         }
-        path.bounce += 1;
-    }
-    if global {
-        let bal = l.emitted - l.absorbed_total() - l.escaped - l.truncated;
-        l.balance_sq = bal.element_sum().powi(2);
-        ledger[light].merge(&l);
+        true
     }
 }
 

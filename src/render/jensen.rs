@@ -176,6 +176,9 @@ pub fn refracted_radiance_scale(material: &Material, exiting: bool) -> f32 {
     }
 }
 
+/// The radiance leaving diffuse point `x` towards `wo`: direct light, the caustic
+/// map's estimate and the indirect light (or, for the seed methods, the global
+/// estimate and the material's ambient term), recorded as one `Diffuse` event.
 #[allow(clippy::too_many_arguments)]
 fn shade_diffuse<R: Recorder>(
     ctx: &Context,
@@ -224,26 +227,7 @@ fn shade_diffuse<R: Recorder>(
                 scratch,
                 rec,
             );
-            let indirect = if ctx.settings.photons.final_gather > 0 && !maps.irradiance.is_empty() {
-                // Through the irradiance cache at a Lambertian surface when there is a
-                // cache; where no record is in reach (a point no placement pass saw) and
-                // at glossy surfaces, an uncached gather.
-                let cached = match (&ctx.cache, material) {
-                    (Some(c), Material::Diffuse { .. }) => c.interpolate(x, n, rec),
-                    _ => None,
-                };
-                match cached {
-                    Some(e) => material.diffuse_albedo() * std::f32::consts::FRAC_1_PI * e,
-                    // An edge pixel's sub-sample looks up, it does not gather
-                    // (src/render/edges.rs): out of the cache's reach, the global map.
-                    None if scratch.lookup_only() && ctx.cache.is_some() => {
-                        global_estimate(ctx, x, n, wo, material, scratch, rec)
-                    }
-                    None => final_gather(ctx, x, nn, wo, material, s, scratch, rec),
-                }
-            } else {
-                global_estimate(ctx, x, n, wo, material, scratch, rec)
-            };
+            let indirect = indirect_light(ctx, x, nn, wo, material, s, scratch, rec);
             (direct, caustic, indirect, Rgb::ZERO)
         }
     };
@@ -258,6 +242,43 @@ fn shade_diffuse<R: Recorder>(
         });
     }
     total
+}
+
+/// The indirect light at a diffuse point `x` (shading and geometric normals `nn`): final
+/// gathering through the irradiance cache (or uncached) when the settings ask for it,
+/// otherwise the global map's estimate.
+#[allow(clippy::too_many_arguments)]
+fn indirect_light<R: Recorder>(
+    ctx: &Context,
+    x: Vec3,
+    nn: Normals,
+    wo: Vec3,
+    material: &Material,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) -> Rgb {
+    let n = nn.ns;
+    if ctx.settings.photons.final_gather > 0 && !ctx.maps.irradiance.is_empty() {
+        // Through the irradiance cache at a Lambertian surface when there is a
+        // cache; where no record is in reach (a point no placement pass saw) and
+        // at glossy surfaces, an uncached gather.
+        let cached = match (&ctx.cache, material) {
+            (Some(c), Material::Diffuse { .. }) => c.interpolate(x, n, rec),
+            _ => None,
+        };
+        match cached {
+            Some(e) => material.diffuse_albedo() * std::f32::consts::FRAC_1_PI * e,
+            // An edge pixel's sub-sample looks up, it does not gather
+            // (src/render/edges.rs): out of the cache's reach, the global map.
+            None if scratch.lookup_only() && ctx.cache.is_some() => {
+                global_estimate(ctx, x, n, wo, material, scratch, rec)
+            }
+            None => final_gather(ctx, x, nn, wo, material, s, scratch, rec),
+        }
+    } else {
+        global_estimate(ctx, x, n, wo, material, scratch, rec)
+    }
 }
 
 /// The global map's estimate at `x` with the context's settings and planted mistakes.
@@ -469,6 +490,73 @@ pub fn gather_ray(
     gather_ray_levels(ctx, ray, from, SHORT_RAY_LEVELS, s, scratch)
 }
 
+/// A gather ray's end on a diffuse surface, for [`diffuse_end`].
+struct DiffuseEnd<'a> {
+    /// The hit.
+    hit: &'a SurfaceHit,
+    /// The ray that reached it.
+    ray: &'a Ray,
+    /// Its normals, facing the ray.
+    nn: Normals,
+    /// The surface's albedo ρ.
+    albedo: Rgb,
+    /// The normal of the point the gather started from (for the short-ray test).
+    from: Option<Vec3>,
+    /// Short-ray bounces left.
+    levels: u32,
+    /// Whether the ray reached it directly (no mirror or glass on the way).
+    first: bool,
+}
+
+/// The radiance a gather ray brings back from its end on a diffuse surface: one shadow
+/// ray per light for the direct light, and the precomputed irradiance at the nearest
+/// point (or, when the ray is short, one bounce further: see [`gather_ray`]); with the
+/// ray's outcome and the irradiance point used.
+fn diffuse_end(
+    ctx: &Context,
+    end: &DiffuseEnd,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+) -> (Rgb, GatherOutcome, Option<u32>) {
+    let (hit, ray, nn, levels) = (end.hit, end.ray, end.nn, end.levels);
+    let wo = -ray.d;
+    let found = ctx
+        .maps
+        .irradiance
+        .lookup(hit.p, nn.ns, ctx.global.max_radius);
+    // Direct light by one shadow ray per light (stratified over an area light's single
+    // cell); the precomputed irradiance holds the rest.
+    let material = ctx.scene.material(hit.tag);
+    let mut l = direct_light(
+        ctx.scene,
+        hit.p,
+        nn,
+        wo,
+        material,
+        ShadowRays::fixed(1),
+        s,
+        &mut NoRecord,
+    );
+    let near_edge = |k: u32| {
+        let height = end
+            .from
+            .map_or(f32::INFINITY, |nx| hit.t * ray.d.dot(nx).abs());
+        levels > 0 && end.first && height < ctx.maps.irradiance.radius(k)
+    };
+    match found {
+        Some((k, _)) if near_edge(k) => {
+            l += end.albedo * secondary_bounce(ctx, hit.p, nn, levels - 1, s, scratch);
+            (l, GatherOutcome::Further, None)
+        }
+        Some((k, _)) => {
+            let e = ctx.maps.irradiance.value(k);
+            l += end.albedo * std::f32::consts::FRAC_1_PI * e;
+            (l, GatherOutcome::Diffuse, Some(k))
+        }
+        None => (l, GatherOutcome::Unlit, None),
+    }
+}
+
 /// How many diffuse bounces a short gather ray may be taken further, one after another
 /// (see [`gather_ray`]). Measured at the foot of the short block's front face in the
 /// Cornell box, 40 000 gather rays against the path tracer: the gathered radiance was
@@ -508,39 +596,18 @@ fn gather_ray_levels(
         match material {
             Material::Diffuse { albedo, .. } => {
                 out.end = Some(hit.p);
-                let found =
-                    ctx.maps
-                        .irradiance
-                        .lookup(hit.p, n, ctx.global.max_radius, &mut scratch.heap);
-                // Direct light by one shadow ray per light (stratified over an area
-                // light's single cell); the precomputed irradiance holds the rest.
-                let mut l = direct_light(
-                    scene,
-                    hit.p,
+                let end = DiffuseEnd {
+                    hit: &hit,
+                    ray: &ray,
                     nn,
-                    wo,
-                    material,
-                    ShadowRays::fixed(1),
-                    s,
-                    &mut NoRecord,
-                );
-                let near_edge = |k: u32| {
-                    let height = from.map_or(f32::INFINITY, |nx| hit.t * ray.d.dot(nx).abs());
-                    levels > 0 && bounce == 0 && height < ctx.maps.irradiance.radius(k)
+                    albedo: *albedo,
+                    from,
+                    levels,
+                    first: bounce == 0,
                 };
-                match found {
-                    Some((k, _)) if near_edge(k) => {
-                        l += *albedo * secondary_bounce(ctx, hit.p, nn, levels - 1, s, scratch);
-                        out.outcome = GatherOutcome::Further;
-                    }
-                    Some((k, _)) => {
-                        let e = ctx.maps.irradiance.value(k);
-                        l += *albedo * std::f32::consts::FRAC_1_PI * e;
-                        out.photon = Some(k);
-                        out.outcome = GatherOutcome::Diffuse;
-                    }
-                    None => out.outcome = GatherOutcome::Unlit,
-                }
+                let (l, outcome, photon) = diffuse_end(ctx, &end, s, scratch);
+                out.outcome = outcome;
+                out.photon = photon;
                 out.radiance = weight * l;
                 return out;
             }

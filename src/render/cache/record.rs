@@ -6,13 +6,14 @@
 //! so that records where one ray's radiance varies most (a point that sees the Cornell
 //! box's open front) are not left noisier than the rest.
 
-use super::hemisphere::{estimate, gather_cells, Strata};
+use super::hemisphere::{estimate, gather_cells, HemisphereEstimate, Strata};
 use super::{CacheRecord, IrradianceCache};
 use crate::geometry::{offset_origin, Ray};
 use crate::record::{Event, Recorder};
-use crate::render::{gather_ray, Context, Scratch};
+use crate::render::{gather_ray, Context, GatherHit, Scratch};
 use crate::rng::{Sampler, Stream};
 use crate::sampling::Frame;
+use crate::settings::CacheSettings;
 use glam::Vec3;
 
 /// The pilot gather that decides a record's rounds: 4 rings × 16 sectors.
@@ -92,19 +93,7 @@ pub fn make_record<R: Recorder>(
     let origin = offset_origin(site.p, site.ng);
     let smooth = site.n != site.ng;
     let ray = |dir: Vec3, s: &mut Sampler, scratch: &mut Scratch| {
-        if smooth && dir.dot(site.ng) <= 0.0 {
-            // Drawn about the shading normal but below the geometric surface: a leak,
-            // so it brings nothing (and, seeing no surface, counts as far away).
-            crate::render::GatherHit {
-                radiance: crate::material::Rgb::ZERO,
-                end: None,
-                photon: None,
-                first_t: f32::INFINITY,
-                outcome: crate::record::GatherOutcome::Below,
-            }
-        } else {
-            gather_ray(ctx, &Ray::new(origin, dir), Some(site.n), s, scratch)
-        }
+        site_ray(ctx, &site, origin, smooth, dir, s, scratch)
     };
     // The pilot: a small gather of its own stream, which only decides the rounds.
     let mut pilot_s = Sampler::new(
@@ -137,32 +126,7 @@ pub fn make_record<R: Recorder>(
         (g.radiance, g.first_t)
     });
     let est = estimate(&frame, strata, &cells);
-    let c = &ctx.settings.photons.cache;
-    // The gradient limit (Křivánek et al., "Practical Global Illumination with
-    // Irradiance Caching", 2009): R_i ≤ E_i / |∇_t E_i|, here for E summed over the
-    // channels, so that a record does not reach where its gradient would carry its value
-    // far from itself. The harmonic mean alone misses a change that comes from far-off
-    // light: rays that leave the scene count as infinitely far.
-    let e_sum = est.e.element_sum();
-    let g_sum = (est.grad_t[0] + est.grad_t[1] + est.grad_t[2]).length();
-    let limit = if g_sum > 0.0 {
-        e_sum / g_sum
-    } else {
-        f32::INFINITY
-    };
-    let r0 = est.harmonic_distance.min(limit);
-    // The radius of validity a R_i is kept within the spacing limits.
-    let r = (c.error * r0).clamp(c.min_spacing, c.max_spacing) / c.error;
-    // A record whose R_i was raised to the smallest spacing reaches farther than its
-    // gradient is good for: scale the translational gradient by R_i (before) / R_i
-    // (after), so that |∇_t E_i| R_i ≤ E_i still holds (Křivánek et al. 2009 pair the
-    // clamp with this scaling). In a corner, where R_i is a fraction of a unit, the
-    // unscaled gradient carried a record's value to four times itself within its reach.
-    let grad_t = if r > r0 {
-        est.grad_t.map(|g| g * (r0 / r))
-    } else {
-        est.grad_t
-    };
+    let (r, grad_t) = validity_radius(&est, &ctx.settings.photons.cache);
     if R::ENABLED {
         rec.record(Event::CacheRecordMade {
             record: index,
@@ -191,6 +155,64 @@ pub fn make_record<R: Recorder>(
         pass: site.pass,
         rounds,
     }
+}
+
+/// The gather ray of the record at `site` along `dir`, from `origin` (the site lifted
+/// off its geometric surface); `smooth` when the shading normal differs from the
+/// geometric one.
+fn site_ray(
+    ctx: &Context,
+    site: &Site,
+    origin: Vec3,
+    smooth: bool,
+    dir: Vec3,
+    s: &mut Sampler,
+    scratch: &mut Scratch,
+) -> GatherHit {
+    if smooth && dir.dot(site.ng) <= 0.0 {
+        // Drawn about the shading normal but below the geometric surface: a leak,
+        // so it brings nothing (and, seeing no surface, counts as far away).
+        GatherHit {
+            radiance: crate::material::Rgb::ZERO,
+            end: None,
+            photon: None,
+            first_t: f32::INFINITY,
+            outcome: crate::record::GatherOutcome::Below,
+        }
+    } else {
+        gather_ray(ctx, &Ray::new(origin, dir), Some(site.n), s, scratch)
+    }
+}
+
+/// A record's radius of validity R_i from its hemisphere estimate, and its translational
+/// gradient scaled to match when R_i was raised to the smallest spacing.
+fn validity_radius(est: &HemisphereEstimate, c: &CacheSettings) -> (f32, [Vec3; 3]) {
+    // The gradient limit (Křivánek et al., "Practical Global Illumination with
+    // Irradiance Caching", 2009): R_i ≤ E_i / |∇_t E_i|, here for E summed over the
+    // channels, so that a record does not reach where its gradient would carry its value
+    // far from itself. The harmonic mean alone misses a change that comes from far-off
+    // light: rays that leave the scene count as infinitely far.
+    let e_sum = est.e.element_sum();
+    let g_sum = (est.grad_t[0] + est.grad_t[1] + est.grad_t[2]).length();
+    let limit = if g_sum > 0.0 {
+        e_sum / g_sum
+    } else {
+        f32::INFINITY
+    };
+    let r0 = est.harmonic_distance.min(limit);
+    // The radius of validity a R_i is kept within the spacing limits.
+    let r = (c.error * r0).clamp(c.min_spacing, c.max_spacing) / c.error;
+    // A record whose R_i was raised to the smallest spacing reaches farther than its
+    // gradient is good for: scale the translational gradient by R_i (before) / R_i
+    // (after), so that |∇_t E_i| R_i ≤ E_i still holds (Křivánek et al. 2009 pair the
+    // clamp with this scaling). In a corner, where R_i is a fraction of a unit, the
+    // unscaled gradient carried a record's value to four times itself within its reach.
+    let grad_t = if r > r0 {
+        est.grad_t.map(|g| g * (r0 / r))
+    } else {
+        est.grad_t
+    };
+    (r, grad_t)
 }
 
 /// Makes record `index` of `cache` again with a recorder attached (explain's view of a

@@ -4,7 +4,7 @@
 //! surface that holds photons, where it leaves a *visible point* (Hachisuka and
 //! Jensen 2009, section 3: "ray tracing pass").
 
-use crate::geometry::{offset_origin, Ray};
+use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{Material, Rgb};
 use crate::record::{Event, Recorder};
 use crate::render::{direct_light, record_hit, ShadowRays};
@@ -74,7 +74,6 @@ pub fn trace_visible<R: Recorder>(
         };
         let wo = -ray.d;
         let nn = hit.normals(wo);
-        let n = nn.ng;
         record_hit(rec, depth, &hit, nn);
         let material = scene.material(hit.tag);
         if let Material::Emitter { .. } = material {
@@ -114,24 +113,10 @@ pub fn trace_visible<R: Recorder>(
             return (l, Some(vp));
         }
         // Mirror, glass or a sharp glossy lobe: continue along one chosen lobe.
-        let front = hit.ng.dot(wo) > 0.0;
-        let Some(lobes) = material.specular(wo, nn, front) else {
+        let Some((next, weight)) = specular_step(&hit, nn, wo, material, depth, &mut s, rec) else {
             return (l, None);
         };
-        let chosen = lobes.choose(&mut s);
-        let weight = material.specular_albedo() * chosen.weight;
-        let side = if chosen.dir.dot(n) > 0.0 { n } else { -n };
-        ray = Ray::new(offset_origin(hit.p, side), chosen.dir);
-        if R::ENABLED {
-            rec.record(Event::Specular {
-                depth,
-                kind: chosen.kind,
-                fresnel: lobes.fresnel,
-                weight,
-                ray,
-                glossy: chosen.glossy,
-            });
-        }
+        ray = next;
         beta *= weight;
         if beta.max_element() <= 0.0 {
             return (l, None);
@@ -141,4 +126,36 @@ pub fn trace_visible<R: Recorder>(
         rec.record(Event::DepthLimit { depth: r.max_depth });
     }
     (l, None)
+}
+
+/// The eye path's continuation at a mirror, glass or sharp glossy surface: one lobe
+/// chosen, the ray along it (off the side it leaves by) and its weight; `None` when
+/// the material offers no lobe.
+fn specular_step<R: Recorder>(
+    hit: &SurfaceHit,
+    nn: Normals,
+    wo: Vec3,
+    material: &Material,
+    depth: u32,
+    s: &mut Sampler,
+    rec: &mut R,
+) -> Option<(Ray, Rgb)> {
+    let n = nn.ng;
+    let front = hit.ng.dot(wo) > 0.0;
+    let lobes = material.specular(wo, nn, front)?;
+    let chosen = lobes.choose(s);
+    let weight = material.specular_albedo() * chosen.weight;
+    let side = if chosen.dir.dot(n) > 0.0 { n } else { -n };
+    let ray = Ray::new(offset_origin(hit.p, side), chosen.dir);
+    if R::ENABLED {
+        rec.record(Event::Specular {
+            depth,
+            kind: chosen.kind,
+            fresnel: lobes.fresnel,
+            weight,
+            ray,
+            glossy: chosen.glossy,
+        });
+    }
+    Some((ray, weight))
 }
