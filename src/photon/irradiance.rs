@@ -12,11 +12,13 @@
 //! their irradiance in [`IrradianceMap::irradiance`] (kept in full `f32` precision).
 //!
 //! The lookup: the nearest point within the global map's maximum radius whose normal
-//! agrees with the query normal (cosine at least [`NORMAL_COS_MIN`]).
+//! agrees with the query normal (cosine at least [`NORMAL_COS_MIN`]), read from a
+//! uniform grid of the same points ([`PointGrid`], src/photon/point_grid.rs), which
+//! finds the kd-tree's answer in less time.
 //!
 //! Departure from Christensen: the irradiance leaves out the direct photons (their
 //! first hit), and a gather ray adds the direct light at its end with a shadow ray per
-//! light (src/render/jensen.rs, `gather_ray`). A gather ray that ends close by (a
+//! light (src/render/gather.rs, `gather_ray`). A gather ray that ends close by (a
 //! corner, the floor beside a block) otherwise reads the direct light blurred over the
 //! estimate's disc, which spills light into shadows: measured on the Cornell box, the
 //! front of the short block came out 2.4 times too bright near the floor.
@@ -53,9 +55,8 @@ pub const IRRADIANCE_STRIDE: usize = 4;
 
 /// The edge of the lookup grid's cells, in units of [`IrradianceMap::first_radius`]
 /// (half the median estimate radius). Measured on the Cornell box's gather-ray ends
-/// (examples/irradiance_lookup.rs): 1× and below give cells of about 7 mm (the grid's
-/// cell limit) and 680 ns per lookup, 2× 310 ns, 3× 290 ns, against 990 ns through the
-/// kd-tree.
+/// (examples/irradiance_lookup.rs, ns per lookup): 1× (cells of about 7 mm, the grid's
+/// cell limit) 328, 2× 289, 3× 298, 4× 316, 6× 391, against 598 through the kd-tree.
 pub const GRID_CELL: f32 = 3.0;
 
 /// Probes of [`disc_coverage`] per point.
@@ -194,7 +195,7 @@ pub struct IrradianceMap {
     pub irradiance: Vec<Rgb>,
     /// Radius r of each point's estimate: the distance to its n-th photon, or the
     /// maximum radius where fewer were found. Final gathering uses it to tell when a
-    /// ray ends too close to an edge for the estimate to be trusted (jensen.rs).
+    /// ray ends too close to an edge for the estimate to be trusted (src/render/gather.rs).
     pub radius: Vec<f32>,
     /// Half the median of `radius`; the cells of `grid` are [`GRID_CELL`] times as large.
     pub first_radius: f32,
@@ -297,9 +298,10 @@ impl IrradianceMap {
     /// normal `n`: its index in [`IrradianceMap::irradiance`] and its position.
     ///
     /// Read from `grid` (src/photon/point_grid.rs), nearest cells first.
-    /// The answer is the kd-tree's (`map`), the nearest such point; the grid finds it in
-    /// less time (measured on the Cornell box at 512 × 512: the cache's records in
-    /// 1.23 CPU-s less than through the kd-tree; docs/performance.md).
+    /// The answer is the kd-tree's ([`IrradianceMap::lookup_in_tree`]), the nearest such
+    /// point; the grid finds it in half the time (measured on the Cornell box: 298 ns
+    /// against 598 ns per lookup, and the README's 512 × 512 render in 4.8–5.1 CPU-s
+    /// instead of 6.1–6.9; docs/performance.md).
     #[inline]
     pub fn lookup(&self, x: Vec3, n: Vec3, max_radius: f32) -> Option<(u32, Vec3)> {
         self.grid
@@ -307,7 +309,15 @@ impl IrradianceMap {
     }
 
     /// [`IrradianceMap::lookup`] through the kd-tree `map` instead of the grid (the same
-    /// answer; kept to check the grid against).
+    /// answer; kept to check the grid against, and the lookup the renderer made before
+    /// the grid).
+    ///
+    /// The search first looks within [`IrradianceMap::first_radius`] (where a point
+    /// nearly always lies: there are about n / 4 points within a point's own estimate
+    /// radius), and within `max_radius` only if it finds none there. A point found
+    /// within the smaller radius is also the nearest within the larger, so the answer is
+    /// the same either way; the small first radius spares the search the far cells it
+    /// would otherwise defer on its way down.
     pub fn lookup_in_tree(
         &self,
         x: Vec3,
@@ -316,14 +326,20 @@ impl IrradianceMap {
         heap: &mut NearestHeap,
     ) -> Option<(u32, Vec3)> {
         let accept = |ph: &Photon| (ph.normal().dot(n) < NORMAL_COS_MIN).then_some(Reject::Normal);
-        let found = self.map.locate(
-            x,
-            1,
-            max_radius * max_radius,
-            accept,
-            heap,
-            &mut NoSearchRecord,
-        );
+        let first = self.first_radius.min(max_radius);
+        let mut found = self
+            .map
+            .locate(x, 1, first * first, accept, heap, &mut NoSearchRecord);
+        if found.count == 0 && first < max_radius {
+            found = self.map.locate(
+                x,
+                1,
+                max_radius * max_radius,
+                accept,
+                heap,
+                &mut NoSearchRecord,
+            );
+        }
         (found.count > 0).then(|| {
             let ph = self.map.get(heap.as_slice()[0].index);
             (ph.tag(), ph.position())

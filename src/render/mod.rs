@@ -10,6 +10,7 @@ mod direct;
 pub mod edges;
 mod error;
 mod film;
+mod gather;
 pub(crate) mod jensen;
 pub(crate) mod pathtrace;
 pub mod sppm;
@@ -18,7 +19,7 @@ pub use cache::IrradianceCache;
 pub use direct::{direct_light, strata, ShadowRays, PILOT_SHADOW_RAYS};
 pub use error::{light_mask, masked_relative_rms, LIGHT_MARGIN};
 pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
-pub use jensen::{gather_ray, GatherHit};
+pub use gather::{gather_ray, GatherHit};
 
 use crate::geometry::{Normals, SurfaceHit};
 use crate::material::Rgb;
