@@ -18,15 +18,7 @@ pub fn render_sppm(
     progress: &dyn Progress,
 ) -> Result<SppmRun> {
     let (w, h) = (settings.render.width, settings.render.height);
-    let held = crate::budget::sppm_bytes(settings, opts.snapshot_every);
-    if let Some(b) = opts.budget {
-        b.check(
-            &format!("sppm over {w}x{h} pixels"),
-            held,
-            "lower --width and --height",
-        )?;
-    }
-    let budget = opts.budget.map(|b| (b, b.photon_limit_traced(held)));
+    let budget = check_budget(settings, opts)?;
     let sp = &settings.sppm;
     let alpha = sp.alpha as f64;
     let r0 = initial_radius(scene, settings);
@@ -74,13 +66,7 @@ pub fn render_sppm(
             .filter(|&(x, y)| x < w && y < h)
             .map(|(x, y)| (y * w + x) as usize);
         let r_before = watched.map(|k| pixels[k].r);
-        pixels
-            .par_iter_mut()
-            .zip(eye.par_iter().zip(gathers.par_iter()))
-            .for_each(|(px, ((l, _), g))| {
-                px.direct += l.as_dvec3();
-                px.update(g, alpha);
-            });
+        update_pixels(&mut pixels, &eye, &gathers, alpha);
         run.times[2] += t.elapsed();
         let k = i + 1;
         let frame = image(&pixels, k, w, h);
@@ -117,6 +103,41 @@ pub fn render_sppm(
     progress.end();
     run.frame = prev;
     Ok(run)
+}
+
+/// Checks that the pixels' state fits in the caller's memory budget; the budget and the
+/// number of photons an iteration may store within it.
+fn check_budget(
+    settings: &Settings,
+    opts: &SppmOptions,
+) -> Result<Option<(crate::budget::Budget, u64)>> {
+    let (w, h) = (settings.render.width, settings.render.height);
+    let held = crate::budget::sppm_bytes(settings, opts.snapshot_every);
+    if let Some(b) = opts.budget {
+        b.check(
+            &format!("sppm over {w}x{h} pixels"),
+            held,
+            "lower --width and --height",
+        )?;
+    }
+    Ok(opts.budget.map(|b| (b, b.photon_limit_traced(held))))
+}
+
+/// The end of an iteration at every pixel: its direct light added, R, N and τ updated
+/// from its gather (α the fraction of new photons kept).
+fn update_pixels(
+    pixels: &mut [SppmPixel],
+    eye: &[(Rgb, Option<VisiblePoint>)],
+    gathers: &[IterationGather],
+    alpha: f64,
+) {
+    pixels
+        .par_iter_mut()
+        .zip(eye.par_iter().zip(gathers.par_iter()))
+        .for_each(|(px, ((l, _), g))| {
+            px.direct += l.as_dvec3();
+            px.update(g, alpha);
+        });
 }
 
 /// Step 1 of SPPM iteration `i`: every pixel's direct light and visible point.
