@@ -23,6 +23,7 @@ pub mod cli;
 pub mod commands;
 pub mod error;
 pub mod export;
+pub mod figure;
 pub mod geometry;
 pub mod inspect;
 pub mod interrupt;

@@ -539,7 +539,7 @@ fn setup_dense() -> (Scene, Settings, PhotonMaps) {
 }
 
 /// The gather pictures of one explained pixel (cornell 32,40: one diffuse hit).
-fn gather_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> {
+fn gather_pictures(threads: usize) -> Vec<photonscope::figure::Figure> {
     let (sc, settings, maps) = setup_dense();
     crate::common::with_threads(threads, || {
         let ctx = Context::new(&sc, &settings, &maps);
@@ -549,7 +549,7 @@ fn gather_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> 
 }
 
 /// The search pictures, step by step, of the query at cornell's pixel 32,40.
-fn query_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> {
+fn query_pictures(threads: usize) -> Vec<photonscope::figure::Figure> {
     let (sc, settings, maps) = setup_dense();
     crate::common::with_threads(threads, || {
         let ctx = Context::new(&sc, &settings, &maps);
@@ -564,7 +564,7 @@ fn query_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> {
     })
 }
 
-fn figure_snapshot(figs: &[photonscope::inspect::figure::Figure]) -> String {
+fn figure_snapshot(figs: &[photonscope::figure::Figure]) -> String {
     let mut s = String::new();
     for f in figs {
         s.push_str(&serde_json::to_string_pretty(&f.description_json()).unwrap());
@@ -606,7 +606,7 @@ fn gather_and_query_pictures_describe_themselves() {
 
 #[test]
 fn gather_and_query_pictures_are_the_same_on_any_thread_count() {
-    let png = |figs: Vec<photonscope::inspect::figure::Figure>| -> Vec<Vec<u8>> {
+    let png = |figs: Vec<photonscope::figure::Figure>| -> Vec<Vec<u8>> {
         figs.iter().map(|f| f.png().unwrap()).collect()
     };
     assert_eq!(png(gather_pictures(1)), png(gather_pictures(2)));

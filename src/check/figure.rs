@@ -4,7 +4,7 @@
 use super::report::CheckReport;
 use super::Reference;
 use crate::error::Result;
-use crate::inspect::figure::{
+use crate::figure::{
     okabe_ito, Canvas, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK,
 };
 use crate::render::Frame;
@@ -33,13 +33,7 @@ fn subtitle(r: &CheckReport) -> String {
 }
 
 /// Outlines the block at (x, y) of size w × h pixels, on a plot `s` times larger.
-fn outline(
-    c: &mut Canvas,
-    [x, y, w, h]: [u32; 4],
-    s: u32,
-    width: f32,
-    col: crate::inspect::figure::Color,
-) {
+fn outline(c: &mut Canvas, [x, y, w, h]: [u32; 4], s: u32, width: f32, col: crate::figure::Color) {
     let (x0, y0) = ((x * s) as f32 + 1.0, (y * s) as f32 + 1.0);
     let (x1, y1) = (((x + w) * s) as f32 - 1.0, ((y + h) * s) as f32 - 1.0);
     c.polyline(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1)], true, width, col);

@@ -151,13 +151,13 @@ pub fn radius_warnings(
                 "warning: {share:.0}% of the {} map's {all} gathers found fewer than n = {n} photons: the map holds fewer than {n} admissible photons there ({} stored in all, and a gather admits only those arriving on its side of a surface facing its way), so the maximum radius {} did not stop them; emit more photons ({photons_flag}) or lower n ({n_flag}){caustic_note}",
                 map.name(),
                 stage.stored,
-                crate::inspect::figure::ticks::label(r as f64),
+                crate::figure::ticks::label(r as f64),
             ));
         } else {
             out.push(format!(
                 "warning: {share:.0}% of the {} map's {all} gathers stopped at the maximum radius {} before finding n = {n} photons; raise {radius_flag} or {photons_flag}{caustic_note}",
                 map.name(),
-                crate::inspect::figure::ticks::label(r as f64),
+                crate::figure::ticks::label(r as f64),
             ));
         }
     }

@@ -11,14 +11,14 @@
 //! gathered or weighed again here.
 
 use super::explain::model::{EventView, ExplainAnswer, GatherRayView, RecordUse};
-use super::figure::disc_outline;
-use super::figure::{
-    okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, BLACK,
-    NEUTRAL, WHITE,
-};
 use super::gather_figure::{crop, tangent_frame};
 use super::values::Num3;
 use crate::error::{Error, Result};
+use crate::figure::disc_outline;
+use crate::figure::{
+    okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, BLACK,
+    NEUTRAL, WHITE,
+};
 use crate::record::GatherOutcome;
 use crate::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
 use glam::Vec3;

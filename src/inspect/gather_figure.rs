@@ -12,12 +12,12 @@
 
 use super::dump::settings_json;
 use super::explain::Explained;
-use super::figure::{
-    encode_set, okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, WHITE,
-};
 use super::json::{obj, rgb};
 use super::text::{ordinal, plural, sig};
 use crate::error::Result;
+use crate::figure::{
+    encode_set, okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, WHITE,
+};
 use crate::inspect::gather::Formula;
 use crate::method::render_pixel;
 use crate::photon::{admit, GatherParams, MapKind, NearestHeap, NoSearchRecord, PhotonMap, Reject};
@@ -299,7 +299,7 @@ fn render_panel(
     // The crop is centred on the point's projection (on the pixel itself when the point
     // is behind the eye), large enough for the disc.
     let (px, py) = project(g.p).unwrap_or((e.x as f32 + 0.5, e.y as f32 + 0.5));
-    let ring = super::figure::disc_outline(g.p, (t, b), g.r, 72);
+    let ring = crate::figure::disc_outline(g.p, (t, b), g.r, 72);
     let disc_px = ring
         .iter()
         .filter_map(|&q| project(q))

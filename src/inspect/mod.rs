@@ -7,7 +7,6 @@
 pub mod answers;
 pub mod dump;
 pub mod explain;
-pub mod figure;
 pub mod final_gather_figure;
 pub mod gather;
 pub mod gather_figure;
@@ -19,8 +18,6 @@ pub mod sppm_disc_figure;
 pub mod text;
 pub mod trace;
 pub mod values;
-
-pub use figure::canvas;
 
 /// The version of every JSON the debugger writes (dumps, explain, trace, query, the
 /// server's API). It goes up with every incompatible change; docs/schema/ holds the

@@ -6,16 +6,16 @@
 //! re-implements a step of the method.
 
 use super::dump::model::{SppmFile, SppmSettings, SppmSnapshotFile};
-use super::figure::manifest_entry;
-use super::figure::ticks::label as tick_label;
-use super::figure::{
-    Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, GREY, SCENE_UNIT,
-    WHITE,
-};
 use super::json::{obj, to_text, write_model};
 use super::text::sig;
 use super::values::{c3, d3, sum3, t3, Num, Num3};
 use crate::error::{Error, Result};
+use crate::figure::manifest_entry;
+use crate::figure::ticks::label as tick_label;
+use crate::figure::{
+    Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, GREY, SCENE_UNIT,
+    WHITE,
+};
 use crate::render::sppm::{IterationStats, PixelStep, Snapshot, SppmRun};
 use crate::render::Frame;
 use crate::settings::Settings;

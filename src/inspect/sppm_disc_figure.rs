@@ -3,10 +3,10 @@
 //! it), centred alike and coloured by iteration, so that the shrinking of R reads at a
 //! glance. The numbers are the explain model's SPPM view.
 
-use super::figure::{Canvas, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, WHITE};
 use super::sppm::SppmPixelView;
 use super::text::sig;
 use crate::error::{Error, Result};
+use crate::figure::{Canvas, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, WHITE};
 use std::f32::consts::PI;
 
 /// Side of the plot, in pixels.
@@ -62,7 +62,7 @@ pub fn sppm_disc_figure(s: &SppmPixelView, pixel: [u32; 2], scene: &str) -> Resu
         0.0,
     );
     c.mark(
-        super::figure::MarkKind::Cross,
+        crate::figure::MarkKind::Cross,
         mid as i32,
         mid as i32,
         5,
@@ -81,7 +81,7 @@ pub fn sppm_disc_figure(s: &SppmPixelView, pixel: [u32; 2], scene: &str) -> Resu
         ),
     )
     .entry("the disc R_i of iteration i, coloured by i (thin: no visible point that iteration)", bar.colour(last.iteration as f64), Mark::Line)
-    .entry("the pixel's visible point", WHITE, Mark::Marker(super::figure::MarkKind::Cross));
+    .entry("the pixel's visible point", WHITE, Mark::Marker(crate::figure::MarkKind::Cross));
     d.colour_bar = Some(bar);
     d = d.note(s.formula.clone()).note(format!(
         "Plot side {} scene units: every disc drawn at the same scale, centred on the visible point (which may move between iterations with the pixel's jitter).",

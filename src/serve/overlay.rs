@@ -5,8 +5,8 @@
 
 use super::session::Finished;
 use crate::error::{Error, Result};
+use crate::figure::canvas::{Canvas, Color, WHITE};
 use crate::inspect::answers::{search_in_order, QueryAt};
-use crate::inspect::canvas::{Canvas, Color, WHITE};
 use crate::inspect::dump::{view_figure, DumpOptions, Stages};
 use crate::inspect::explain::explain_pixel_keeping;
 use crate::inspect::query::figure::step_figure;
@@ -318,7 +318,7 @@ fn search_step_figure(
     k: usize,
     axes: (usize, usize),
     order: SearchOrder,
-) -> Result<crate::inspect::figure::Figure> {
+) -> Result<crate::figure::Figure> {
     let run = &f.run;
     let ctx = f.context();
     let q = search_in_order(&ctx, map, QueryAt::Pixel(x, y), order)?;

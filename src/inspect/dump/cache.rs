@@ -4,8 +4,8 @@
 use super::model::CacheFile;
 use super::{Run, View};
 use crate::error::Result;
-use crate::inspect::figure::ticks::label;
-use crate::inspect::figure::{
+use crate::figure::ticks::label;
+use crate::figure::{
     ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, SCENE_UNIT, WHITE,
 };
 use crate::inspect::text::ordinal;

@@ -6,8 +6,8 @@ use super::model::{gathers_of, GatherFile};
 use super::photons::thousands;
 use super::{Run, View};
 use crate::error::Result;
-use crate::inspect::figure::ticks::label;
-use crate::inspect::figure::{
+use crate::figure::ticks::label;
+use crate::figure::{
     okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, GREY, SCENE_UNIT,
 };
 use crate::inspect::json::write_model;

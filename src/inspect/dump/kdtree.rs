@@ -5,11 +5,11 @@ use super::model::{Axis, KdtreeFile, TreeDump};
 use super::photons::thousands;
 use super::{DumpOptions, Run, View};
 use crate::error::Result;
-use crate::geometry::Aabb;
-use crate::inspect::figure::{
+use crate::figure::{
     depth_colour, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho, AXIS_NAMES,
     BLACK, NEUTRAL, WHITE,
 };
+use crate::geometry::Aabb;
 use crate::inspect::json::write_model;
 use crate::inspect::text::sig;
 use crate::photon::{MapKind, MapStage, NodeInfo};
@@ -264,7 +264,7 @@ fn draw_tree(o: &mut Ortho, m: &MapStage, nodes: &[NodeInfo], lv: &Levels, highl
             continue;
         }
         let text = format!("{} = {}", AXIS_NAMES[ax as usize], sig(n.split as f64));
-        let tw = crate::inspect::figure::font::text_width(&text, 15.0) as i32 + 8;
+        let tw = crate::figure::font::text_width(&text, 15.0) as i32 + 8;
         let ly = (y - 22).max(3);
         let spots = [x + 10, x - 10 - tw];
         let free = |lx: i32| {

@@ -13,7 +13,7 @@ pub mod model;
 mod photons;
 mod view;
 
-pub use crate::inspect::figure::Ortho;
+pub use crate::figure::Ortho;
 pub use gather::{bound_figure, heatmap_figure, Quantity};
 pub use kdtree::{
     axis_name, kdtree_orthographic_figure, kdtree_perspective_figure, kdtree_step_figures,
@@ -25,7 +25,7 @@ pub use view::View;
 
 use super::pixel_gather::{PixelGather, PixelGatherRecorder};
 use crate::error::Result;
-use crate::inspect::figure::Figure;
+use crate::figure::Figure;
 use crate::method::render_frame_map;
 use crate::output::OutputDir;
 use crate::photon::{build_maps, BuildOptions, MapKind, MapStage, PhotonMaps};

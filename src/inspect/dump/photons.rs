@@ -3,10 +3,8 @@
 use super::model::{MapPhotons, PhotonsFile};
 use super::{DumpOptions, MapChoice, Run, View};
 use crate::error::Result;
+use crate::figure::{okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, WHITE};
 use crate::geometry::Ray;
-use crate::inspect::figure::{
-    okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, WHITE,
-};
 use crate::inspect::json::write_model;
 use crate::photon::{MapKind, TracedPhoton};
 

@@ -3,7 +3,7 @@
 
 use super::Run;
 use crate::error::{Error, Result};
-use crate::inspect::figure::{Canvas, BLACK};
+use crate::figure::{Canvas, BLACK};
 use glam::Vec3;
 
 /// Overlays are at least this many pixels on their longer side.

@@ -12,12 +12,12 @@ use super::tree::{
 };
 use super::{Query, QueryAnswer, Step};
 use crate::error::Result;
-use crate::geometry::Aabb;
-use crate::inspect::dump::settings_json;
-use crate::inspect::figure::{
+use crate::figure::{
     encode_set, okabe_ito, Axes, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho,
     AXIS_NAMES, GREY, WHITE,
 };
+use crate::geometry::Aabb;
+use crate::inspect::dump::settings_json;
 use crate::inspect::json::{obj, vec3};
 use crate::inspect::text::{plural, sig, v3};
 use crate::photon::{Consider, MapStage, NodeInfo};

@@ -6,7 +6,7 @@
 //! stays put from one step picture to the next.
 
 use super::{Query, Step};
-use crate::inspect::figure::{okabe_ito, Canvas, Color, MarkKind, BLACK, WHITE};
+use crate::figure::{okabe_ito, Canvas, Color, MarkKind, BLACK, WHITE};
 use crate::photon::depth_of;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -176,7 +176,7 @@ pub fn draw_tree(
     let r = (spacing / 2.0).clamp(1.0, 5.0).round() as i32;
     // Node numbers only where the widest fits between neighbours.
     let widest = layout.place.keys().last().map_or(0.0, |n| {
-        crate::inspect::figure::font::text_width(&n.to_string(), TEXT_PX)
+        crate::figure::font::text_width(&n.to_string(), TEXT_PX)
     });
     let labelled = 2.0 * spacing >= widest + 4.0;
     for (&node, &(rank, depth)) in &layout.place {
@@ -216,7 +216,7 @@ pub fn draw_tree(
             // group's many, whose numbers would fall on each other).
             if !labelled && current.len() <= 2 {
                 let t = node.to_string();
-                let tw = crate::inspect::figure::font::text_width(&t, TEXT_PX);
+                let tw = crate::figure::font::text_width(&t, TEXT_PX);
                 let lx = (x + r as f32 + 6.0).min(w as f32 - tw - 2.0);
                 c.text(&t, lx, y - TEXT_PX - 6.0, TEXT_PX, WHITE);
             }

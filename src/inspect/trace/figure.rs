@@ -6,10 +6,10 @@
 
 use super::model::{LifeEvent, TraceAnswer};
 use crate::error::Result;
-use crate::inspect::dump::View;
-use crate::inspect::figure::{
+use crate::figure::{
     okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho, AXIS_NAMES, WHITE,
 };
+use crate::inspect::dump::View;
 use crate::inspect::values::Num3;
 use glam::Vec3;
 
@@ -110,7 +110,7 @@ fn draw_path(c: &mut Canvas, vs: &[Vertex], pts: &[Option<(f32, f32)>]) {
         }
         c.mark(MarkKind::Dot, xi, yi, 5, colour(v));
         let label = &v.label;
-        let tw = crate::inspect::figure::font::text_width(label, LABEL_PX);
+        let tw = crate::figure::font::text_width(label, LABEL_PX);
         let lx = (x + 9.0).min(cw - tw - 2.0).max(2.0);
         let ly = (y - LABEL_PX - 6.0).clamp(2.0, ch - LABEL_PX - 2.0);
         c.rect(

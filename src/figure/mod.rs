@@ -10,7 +10,7 @@
 //! How to make a figure:
 //!
 //! ```no_run
-//! use photonscope::inspect::figure::{okabe_ito, Canvas, Figure, FigureDescription, Mark, MarkKind, BLACK};
+//! use photonscope::figure::{okabe_ito, Canvas, Figure, FigureDescription, Mark, MarkKind, BLACK};
 //! # fn f() -> photonscope::Result<()> {
 //! // 1. Draw the data on a plot canvas (dark background; Okabe–Ito colours for
 //! //    categories, a ColourBar's colour() for quantities).
@@ -22,7 +22,7 @@
 //!     .entry("direct photon", okabe_ito::ORANGE, Mark::Marker(MarkKind::Dot));
 //! // 3. Frame it, then write it (with the others of its set) and its manifest.
 //! let fig = Figure::new(d, &plot)?;
-//! photonscope::inspect::figure::write_set(std::path::Path::new("out"), &[fig], serde_json::json!({}))?;
+//! photonscope::figure::write_set(std::path::Path::new("out"), &[fig], serde_json::json!({}))?;
 //! # Ok(()) }
 //! ```
 //!
