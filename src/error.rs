@@ -57,6 +57,13 @@ impl Error {
     }
 }
 
+impl From<crate::figure::FigureError> for Error {
+    /// A figure that cannot be made is reported as bad input (exit code 2).
+    fn from(e: crate::figure::FigureError) -> Self {
+        Error::Input(e.0)
+    }
+}
+
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

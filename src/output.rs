@@ -112,12 +112,7 @@ pub fn encode_image(frame: &Frame, format: ImageFormat, exposure: f32) -> Result
 
 /// PNG bytes of 8-bit RGB pixels.
 pub fn encode_png_rgb8(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
-    use image::ImageEncoder;
-    let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
-        .map_err(|e| Error::input(format!("cannot encode PNG: {e}")))?;
-    Ok(out)
+    Ok(crate::figure::canvas::encode_png_rgb8(rgb, w, h)?)
 }
 
 /// Writes `frame` to `path`, atomically, in the format its extension names.

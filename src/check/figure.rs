@@ -106,7 +106,7 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
                 .unwrap_or("no classic mistake matches")
         ));
     }
-    Figure::new(d, &plot)
+    Ok(Figure::new(d, &plot)?)
 }
 
 /// zscore.png: each block coloured by its z-score, (image − photonscope) / standard
@@ -160,5 +160,5 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
         "|z| beyond {zmax} is drawn at the ends of the bar."
     ));
     d.colour_bar = Some(bar);
-    Figure::new(d, &plot)
+    Ok(Figure::new(d, &plot)?)
 }

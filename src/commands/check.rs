@@ -82,7 +82,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
             "images": report.images,
             "pass": report.pass,
         });
-        crate::figure::write_set(dir, &files, about)?;
+        crate::inspect::figures::write_set(dir, &files, about)?;
     }
     if a.json {
         println!(

@@ -2,12 +2,12 @@
 
 use crate::cli::{ExplainArgs, MapArg, OrderArg, QueryArgs, TraceArgs};
 use crate::error::{Error, Result};
-use crate::figure::write_files;
 use crate::inspect::answers::{
     check_explain, query_answer, trace_answer, QueryAt, TraceReply, TraceWhat,
 };
 use crate::inspect::explain::text::to_text as explain_text;
 use crate::inspect::explain::{answer, explain_pixel_keeping};
+use crate::inspect::figures::write_files;
 use crate::inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
 use crate::inspect::gather_figure::{gather_figures, gather_files, scene_name};
 use crate::inspect::query::figure::query_files;
@@ -237,7 +237,7 @@ fn trace_files(
             crate::inspect::dump::settings_json(run.settings),
         ),
     ]);
-    crate::figure::encode_set(&figs, about)
+    crate::inspect::figures::encode_set(&figs, about)
 }
 
 /// `trace --range A..B` as text: the energy accounting of a run of photons.

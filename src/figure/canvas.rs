@@ -4,7 +4,7 @@
 
 use super::display::{DisplayList, MarkKind, Prim};
 use super::font;
-use crate::error::Result;
+use super::{FigureError, Result};
 use tiny_skia::{Paint, PathBuilder, Pixmap, PremultipliedColorU8, Stroke, Transform};
 
 /// An opaque RGB image being drawn on, with the record of what was drawn.
@@ -307,7 +307,7 @@ impl Canvas {
 
     /// PNG bytes (8-bit RGB; the canvas is opaque).
     pub fn to_png(&self) -> Result<Vec<u8>> {
-        crate::output::encode_png_rgb8(&self.rgb8(), self.width(), self.height())
+        encode_png_rgb8(&self.rgb8(), self.width(), self.height())
     }
 
     /// The pixels as 8-bit RGB, row-major.
@@ -318,4 +318,14 @@ impl Canvas {
             .flat_map(|p| [p.red(), p.green(), p.blue()])
             .collect()
     }
+}
+
+/// PNG bytes of an 8-bit RGB image of `w` by `h` pixels, row-major.
+pub fn encode_png_rgb8(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
+    use image::ImageEncoder;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
+        .map_err(|e| FigureError(format!("cannot encode PNG: {e}")))?;
+    Ok(out)
 }

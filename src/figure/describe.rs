@@ -4,9 +4,9 @@
 
 use super::canvas::Color;
 use super::display::MarkKind;
+use super::number::{num, obj};
 use super::palette::Palette;
 use super::ticks::{ticks, Scale};
-use crate::inspect::json::{num, obj};
 use serde_json::Value;
 
 /// Everything a figure says about itself.

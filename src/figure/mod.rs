@@ -22,33 +22,48 @@
 //!     .entry("direct photon", okabe_ito::ORANGE, Mark::Marker(MarkKind::Dot));
 //! // 3. Frame it, then write it (with the others of its set) and its manifest.
 //! let fig = Figure::new(d, &plot)?;
-//! photonscope::figure::write_set(std::path::Path::new("out"), &[fig], serde_json::json!({}))?;
+//! photonscope::inspect::figures::write_set(std::path::Path::new("out"), &[fig], serde_json::json!({}))?;
 //! # Ok(()) }
 //! ```
 //!
-//! Orthographic views use [`Ortho`], whose [`Ortho::axes`] goes into the description and
-//! gives the frame its ticks in scene units and its scale bar.
+//! The kit is a layer of its own: it depends on tiny-skia, the font and the PNG encoder,
+//! on nothing else of photonscope. Scene views built on it (the orthographic kd-tree
+//! view, a set of figures written with its manifest) live in the debugger's `inspect` module.
 
 pub mod canvas;
 pub mod describe;
 pub mod display;
 pub mod font;
 pub mod frame;
-pub mod ortho;
+pub mod number;
 pub mod palette;
 pub mod ticks;
 
 pub use canvas::{Canvas, Color, BLACK, GREY, WHITE};
 pub use describe::{Axes, Axis, ColourBar, FigureDescription, LegendEntry, Mark};
 pub use display::{DisplayList, MarkKind, Prim};
-pub use ortho::{Ortho, AXIS_NAMES, SCENE_UNIT};
 pub use palette::{cividis, coolwarm, depth_colour, okabe_ito, viridis, Palette, NEUTRAL};
 pub use ticks::Scale;
 
-use crate::error::{Error, Result};
-use crate::inspect::json::{obj, to_text};
+use number::obj;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::fmt;
+
+/// A figure that cannot be made or encoded; the message says which and why. The rest
+/// of photonscope reports it as an input error.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FigureError(pub String);
+
+impl fmt::Display for FigureError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for FigureError {}
+
+/// The figure kit's result.
+pub type Result<T> = std::result::Result<T, FigureError>;
 
 /// A finished picture: its description and the framed canvas drawn from it.
 #[derive(Clone)]
@@ -68,7 +83,7 @@ impl Figure {
     /// Frames `plot` with the title, axes, colour bar and legend of `description`.
     pub fn new(description: FigureDescription, plot: &Canvas) -> Result<Figure> {
         let (canvas, plot_rect) = frame::frame(&description, plot).ok_or_else(|| {
-            Error::input(format!(
+            FigureError(format!(
                 "the figure {} of {}x{} pixels cannot be made",
                 description.file,
                 plot.width(),
@@ -129,61 +144,4 @@ pub fn disc_outline(
             p + (t * a.cos() + b * a.sin()) * r
         })
         .collect()
-}
-
-/// A manifest entry for a file of `bytes` bytes named `name`, with its figure's description.
-pub fn manifest_entry(name: &str, bytes: usize, figure: Option<Value>) -> Value {
-    let mut o = obj([("name", Value::from(name)), ("bytes", Value::from(bytes))]);
-    if let Some(f) = figure {
-        o["figure"] = f;
-    }
-    o
-}
-
-/// Encodes `figures` and a manifest.json describing them: `about` (an object of what
-/// the set shows: scene, pixel, map, settings) with a `files` list appended. The files
-/// are returned in memory, manifest last, for the caller to write.
-pub fn encode_set(figures: &[Figure], about: Value) -> Result<Vec<(String, Vec<u8>)>> {
-    let mut files = Vec::with_capacity(figures.len() + 1);
-    let mut entries = Vec::with_capacity(figures.len());
-    for f in figures {
-        let png = f.png()?;
-        entries.push(manifest_entry(
-            f.file(),
-            png.len(),
-            Some(f.description_json()),
-        ));
-        files.push((f.file().to_string(), png));
-    }
-    let mut manifest = obj([(
-        "schema_version",
-        Value::from(crate::inspect::dump::SCHEMA_VERSION),
-    )]);
-    if let Value::Object(m) = about {
-        for (k, v) in m {
-            manifest[k.as_str()] = v;
-        }
-    }
-    manifest["files"] = Value::Array(entries);
-    files.push(("manifest.json".to_string(), to_text(&manifest).into_bytes()));
-    Ok(files)
-}
-
-/// Writes `figures` and their manifest.json into `dir` (created if needed): every file
-/// under a temporary name first, renamed only when all are written, so a failure leaves
-/// no half-written file. Returns the paths written, manifest last.
-pub fn write_set(dir: &Path, figures: &[Figure], about: Value) -> Result<Vec<PathBuf>> {
-    let files = encode_set(figures, about)?;
-    write_files(dir, &files)
-}
-
-/// Writes named files into `dir` as [`write_set`] does: through an
-/// [`crate::output::OutputDir`], so the folder appears complete or not at all.
-pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>> {
-    let mut out = crate::output::OutputDir::create(dir)?;
-    for (name, bytes) in files {
-        out.write(name, bytes)?;
-    }
-    out.commit()?;
-    Ok(files.iter().map(|(n, _)| dir.join(n)).collect())
 }

@@ -16,8 +16,9 @@ use super::json::{obj, rgb};
 use super::text::{ordinal, plural, sig};
 use crate::error::Result;
 use crate::figure::{
-    encode_set, okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, WHITE,
+    okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, WHITE,
 };
+use crate::inspect::figures::encode_set;
 use crate::inspect::gather::Formula;
 use crate::method::render_pixel;
 use crate::photon::{admit, GatherParams, MapKind, NearestHeap, NoSearchRecord, PhotonMap, Reject};
@@ -438,7 +439,10 @@ fn gather_figure(
             WHITE,
         );
     }
-    Figure::new(describe(e, g, depth, file, scene_name, &near), &plot)
+    Ok(Figure::new(
+        describe(e, g, depth, file, scene_name, &near),
+        &plot,
+    )?)
 }
 
 /// The figure's words: title, subtitle, legend with counts, the formula with its numbers.

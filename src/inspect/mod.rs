@@ -7,10 +7,12 @@
 pub mod answers;
 pub mod dump;
 pub mod explain;
+pub mod figures;
 pub mod final_gather_figure;
 pub mod gather;
 pub mod gather_figure;
 pub mod json;
+pub mod ortho;
 pub mod pixel_gather;
 pub mod query;
 pub mod sppm;

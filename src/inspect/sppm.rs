@@ -10,12 +10,12 @@ use super::json::{obj, to_text, write_model};
 use super::text::sig;
 use super::values::{c3, d3, sum3, t3, Num, Num3};
 use crate::error::{Error, Result};
-use crate::figure::manifest_entry;
 use crate::figure::ticks::label as tick_label;
 use crate::figure::{
-    Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, GREY, SCENE_UNIT,
-    WHITE,
+    Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, GREY, WHITE,
 };
+use crate::inspect::figures::manifest_entry;
+use crate::inspect::ortho::SCENE_UNIT;
 use crate::render::sppm::{IterationStats, PixelStep, Snapshot, SppmRun};
 use crate::render::Frame;
 use crate::settings::Settings;
@@ -252,7 +252,7 @@ pub fn heatmap(
         SnapshotMap::Count => "N grows by α M per iteration: the photons kept, at the density of all photons found.",
         SnapshotMap::Flux => "τ is rescaled by R²_new/R²_old each update; the radiance is τ / (π R² · iterations).",
     });
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// One curve of the convergence plot: (iteration, seconds, value) points, colour, name.
@@ -298,7 +298,7 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
         });
     if !ylo.is_finite() {
         c.label("NO ITERATION TO PLOT", 20, 200, 2, WHITE);
-        return Figure::new(d, &c);
+        return Ok(Figure::new(d, &c)?);
     }
     let (ylo, yhi) = (
         10f64.powf(ylo.log10().floor()),
@@ -338,7 +338,7 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
     } else {
         d.note("Change: RMS over pixels and channels of (image_i − image_(i−1)) / RMS of image_i. It is not the error, and its slope is not the −1/3 of the theory's error (which needs a reference: --reference FILE.pfm draws the error and that slope).")
     };
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// One log–log panel of the convergence plot.

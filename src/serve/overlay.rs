@@ -143,7 +143,7 @@ pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Vec<u8
     let (px, py) = ((x as f32 + 0.5) * s, (y as f32 + 0.5) * s);
     c.cross(px as i32, py as i32, (2.0 * s).max(5.0) as i32, WHITE);
     if !legend {
-        return c.to_png();
+        return Ok(c.to_png()?);
     }
     // The legend sits at the bottom, clear of the stage pictures' own at the top.
     let h = c.height() as i32;
@@ -168,7 +168,7 @@ pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Vec<u8
         1,
         CAUSTIC_MARK,
     );
-    c.to_png()
+    Ok(c.to_png()?)
 }
 
 /// Colour of a bounce by what Russian roulette decided there.
@@ -226,7 +226,7 @@ pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<
         }
     }
     if !legend {
-        return c.to_png();
+        return Ok(c.to_png()?);
     }
     // Above the gather marks' legend, clear of the stage pictures' at the top.
     let h = c.height() as i32;
@@ -252,7 +252,7 @@ pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<
         c.label(name, lx, h - 76, 1, col);
         lx += 8 * name.len() as i32 + 14;
     }
-    c.to_png()
+    Ok(c.to_png()?)
 }
 
 /// The stored photon of map `map` drawn nearest to overlay pixel (`px`, `py`), within
@@ -295,7 +295,7 @@ pub fn search_step(
             )))
         }
     };
-    search_step_figure(f, map, (x, y), k, axes, order)?.png()
+    Ok(search_step_figure(f, map, (x, y), k, axes, order)?.png()?)
 }
 
 /// The description of that picture (title, legend with its colours, notes), as the

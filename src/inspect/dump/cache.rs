@@ -5,9 +5,8 @@ use super::model::CacheFile;
 use super::{Run, View};
 use crate::error::Result;
 use crate::figure::ticks::label;
-use crate::figure::{
-    ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, SCENE_UNIT, WHITE,
-};
+use crate::figure::{ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, WHITE};
+use crate::inspect::ortho::SCENE_UNIT;
 use crate::inspect::text::ordinal;
 use crate::render::IrradianceCache;
 use crate::sampling::Frame;
@@ -97,5 +96,5 @@ pub fn figure(run: &Run, view: &View, cache: &IrradianceCache) -> Result<Figure>
     .entry(format!("a R_i in its tangent plane, of every {} record ({drawn} drawn)", ordinal(every as u64)), ring, Mark::Line)
     .note("R_i is the harmonic mean distance of the record's gather rays (limited by its gradient): records crowd where surfaces are close (corners, edges) and spread over open walls. Every pixel interpolates the records whose circles reach it.");
     d.colour_bar = Some(bar);
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }

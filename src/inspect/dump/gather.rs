@@ -8,9 +8,10 @@ use super::{Run, View};
 use crate::error::Result;
 use crate::figure::ticks::label;
 use crate::figure::{
-    okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, GREY, SCENE_UNIT,
+    okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, Palette, GREY,
 };
 use crate::inspect::json::write_model;
+use crate::inspect::ortho::SCENE_UNIT;
 use crate::inspect::pixel_gather::GatherSummary;
 use crate::photon::{Bound, MapKind};
 
@@ -163,7 +164,7 @@ pub fn heatmap_figure(run: &Run, view: &View, map: MapKind, q: Quantity) -> Resu
     if q == Quantity::Estimate {
         d = d.note("The estimate Σ f_r Φ / (π r²) at the eye ray's main diffuse hit, before direct light and other terms.");
     }
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// bound.png (caustic-bound.png): which limit stopped each pixel's search of the map.
@@ -220,5 +221,5 @@ pub fn bound_figure(run: &Run, view: &View, map: MapKind) -> Result<Figure> {
     )
     .entry(format!("no {}-map gather", map.name()), GREY, Mark::Area)
     .note("Where the maximum radius stops the search, fewer than n photons were found: the estimate is noisier there.");
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }

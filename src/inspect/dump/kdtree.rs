@@ -6,11 +6,11 @@ use super::photons::thousands;
 use super::{DumpOptions, Run, View};
 use crate::error::Result;
 use crate::figure::{
-    depth_colour, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho, AXIS_NAMES,
-    BLACK, NEUTRAL, WHITE,
+    depth_colour, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, NEUTRAL, WHITE,
 };
 use crate::geometry::Aabb;
 use crate::inspect::json::write_model;
+use crate::inspect::ortho::{Ortho, AXIS_NAMES};
 use crate::inspect::text::sig;
 use crate::photon::{MapKind, MapStage, NodeInfo};
 use glam::Vec3;
@@ -165,7 +165,7 @@ pub fn kdtree_perspective_figure(
             "The tree has {depth} levels; the orthographic views and --steps show more of them."
         ));
     }
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// The box an orthographic kd-tree view shows, and how many photons lie outside it: the
@@ -330,7 +330,7 @@ pub fn kdtree_orthographic_figure(
             face_on_note(&nodes, levels.saturating_sub(1), 3 - a - b)
         ));
     d = outside_note(d, outside);
-    Figure::new(d, &o.canvas)
+    Ok(Figure::new(d, &o.canvas)?)
 }
 
 /// The two axes of the view that shows most of the top levels' planes: the one axis
@@ -510,7 +510,7 @@ fn contact_sheet(
         .note("Read left to right, top to bottom: each tile adds one level's planes (drawn thickest) to those above it.");
     d = outside_note(d, outside);
     let _ = BLACK;
-    Figure::new(d, &sheet)
+    Ok(Figure::new(d, &sheet)?)
 }
 
 /// `s` with a capital first letter.

@@ -1,7 +1,7 @@
 //! manifest.json: what was dumped, from what, with which settings.
 
 use super::{DumpOptions, Run};
-use crate::figure::manifest_entry;
+use crate::inspect::figures::manifest_entry;
 use crate::inspect::json::{num, obj, to_text};
 use crate::settings::Settings;
 use serde_json::Value;

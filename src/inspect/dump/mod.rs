@@ -13,7 +13,7 @@ pub mod model;
 mod photons;
 mod view;
 
-pub use crate::figure::Ortho;
+pub use crate::inspect::ortho::Ortho;
 pub use gather::{bound_figure, heatmap_figure, Quantity};
 pub use kdtree::{
     axis_name, kdtree_orthographic_figure, kdtree_perspective_figure, kdtree_step_figures,
@@ -503,7 +503,7 @@ pub fn view_picture(
     name: &str,
 ) -> Option<Result<Vec<u8>>> {
     // The plot without its frame, so that it lines up with the render under it.
-    Some(view_figure(run, view, opts, name)?.and_then(|f| f.plot.to_png()))
+    Some(view_figure(run, view, opts, name)?.and_then(|f| Ok(f.plot.to_png()?)))
 }
 
 /// The figure named `name` among those drawn over the camera view (photons.png,

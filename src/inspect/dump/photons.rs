@@ -205,7 +205,7 @@ pub fn photons_figure(run: &Run, view: &View, opts: &DumpOptions) -> Result<Figu
             thousands(hidden)
         ));
     }
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// "global map: 9,812 stored of 10,000 emitted · caustic map: …" for the maps shown.

@@ -13,12 +13,13 @@ use super::tree::{
 use super::{Query, QueryAnswer, Step};
 use crate::error::Result;
 use crate::figure::{
-    encode_set, okabe_ito, Axes, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho,
-    AXIS_NAMES, GREY, WHITE,
+    okabe_ito, Axes, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, GREY, WHITE,
 };
 use crate::geometry::Aabb;
 use crate::inspect::dump::settings_json;
+use crate::inspect::figures::encode_set;
 use crate::inspect::json::{obj, vec3};
+use crate::inspect::ortho::{Ortho, AXIS_NAMES};
 use crate::inspect::text::{plural, sig, v3};
 use crate::photon::{Consider, MapStage, NodeInfo};
 use crate::settings::Settings;
@@ -512,7 +513,7 @@ pub fn step_figure(
             d = d.note(line);
         }
     }
-    Figure::new(d, &plot)
+    Ok(Figure::new(d, &plot)?)
 }
 
 /// All step pictures in one grid.
@@ -544,7 +545,7 @@ fn sheet(q: &Query, stage: &MapStage, tiles: Vec<Canvas>, scene_name: &str) -> R
         scene_name,
     )
     .note("Each tile is one query-step-NN.png: the search after that picture's steps, its own steps drawn thick.");
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// Which step pictures `query --out` draws.

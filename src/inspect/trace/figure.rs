@@ -6,10 +6,9 @@
 
 use super::model::{LifeEvent, TraceAnswer};
 use crate::error::Result;
-use crate::figure::{
-    okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho, AXIS_NAMES, WHITE,
-};
+use crate::figure::{okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, WHITE};
 use crate::inspect::dump::View;
+use crate::inspect::ortho::{Ortho, AXIS_NAMES};
 use crate::inspect::values::Num3;
 use glam::Vec3;
 
@@ -204,7 +203,7 @@ fn over_render(a: &TraceAnswer, vs: &[Vertex], view: &View, scene: &str) -> Resu
         scene,
     )
     .note("Vertices outside the camera's view are left out; the top view shows them all.");
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// trace-top.png: the path seen from above (looking down y), over the scene's bounds.
@@ -235,7 +234,7 @@ fn top_view(
     )
     .note("The grey outline is the scene's bounding box.");
     d.axes = Some(o.axes());
-    Figure::new(d, &o.canvas)
+    Ok(Figure::new(d, &o.canvas)?)
 }
 
 /// The two pictures of photon `a`'s life.

@@ -2,10 +2,8 @@
 //! classic kd-tree picture. It maps scene coordinates to plot pixels and says, as
 //! [`Axes`], which coordinates the plot's edges stand for.
 
-use super::canvas::{Canvas, Color, BLACK};
-use super::describe::{Axes, Axis};
-use super::display::MarkKind;
 use crate::error::{Error, Result};
+use crate::figure::{Axes, Axis, Canvas, Color, MarkKind, BLACK};
 use crate::geometry::Aabb;
 use crate::photon::NodeInfo;
 use glam::Vec3;
@@ -18,7 +16,7 @@ pub const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
 
 /// An orthographic plot of a box, looking along the axis other than `a` and `b`.
 pub struct Ortho {
-    /// The plot's canvas (framed later by [`super::Figure::new`]).
+    /// The plot's canvas (framed later by [`crate::figure::Figure::new`]).
     pub canvas: Canvas,
     /// The box shown, with a small margin around the box asked for.
     bounds: Aabb,
