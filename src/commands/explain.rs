@@ -132,7 +132,7 @@ fn explain_files(
     figures.extend(final_gather_figure(ctx, model, &name)?);
     figures.extend(cache_lookup_figure(ctx, model, &name)?);
     if let Some(s) = &model.sppm {
-        figures.extend(crate::inspect::sppm_disc_figure::sppm_disc_figure(
+        figures.extend(crate::inspect::sppm::disc_figure::sppm_disc_figure(
             s,
             model.pixel,
             &name,

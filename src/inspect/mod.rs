@@ -16,7 +16,6 @@ pub mod ortho;
 pub mod pixel_gather;
 pub mod query;
 pub mod sppm;
-pub mod sppm_disc_figure;
 pub mod text;
 pub mod trace;
 pub mod values;

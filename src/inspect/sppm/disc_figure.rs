@@ -3,10 +3,10 @@
 //! it), centred alike and coloured by iteration, so that the shrinking of R reads at a
 //! glance. The numbers are the explain model's SPPM view.
 
-use super::sppm::SppmPixelView;
-use super::text::sig;
+use super::SppmPixelView;
 use crate::error::{Error, Result};
 use crate::figure::{Canvas, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK, WHITE};
+use crate::inspect::text::sig;
 use std::f32::consts::PI;
 
 /// Side of the plot, in pixels.
