@@ -622,6 +622,30 @@ fn an_sppm_run_shows_the_pixels_history() {
     p.d.screenshot("web-sppm.png");
 }
 
+/// Under SPPM the page offers the R, N and τ layers of the run's last iteration: each
+/// is the server's picture, with its own colour bar in the legend.
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn the_sppm_layers_are_drawn() {
+    let p = open(&[
+        "--method",
+        "sppm",
+        "--iterations",
+        "8",
+        "--photons-per-iteration",
+        "20000",
+    ]);
+    for (id, file) in [
+        ("radius", "sppm-radius.png"),
+        ("n", "sppm-n.png"),
+        ("tau", "sppm-tau.png"),
+    ] {
+        p.d.click(&format!("#layer-sppm-{id}"));
+        p.d.wait(file, &format!("const o = document.getElementById('overlay'); const l = document.getElementById('legend'); return !o.hidden && o.src.includes('{file}') && o.complete && o.naturalWidth === 512 && l.textContent.includes('after iteration 8') && l.querySelector('canvas.bar') !== null"));
+        p.d.screenshot(&format!("web-sppm-{id}.png"));
+    }
+}
+
 /// At the defaults (final gathering through the irradiance cache), a click on a floor
 /// pixel shows the gather of the lookup's heaviest record with its rays by outcome, the
 /// counts explain --json gives, and explain --out's final-gather.png and

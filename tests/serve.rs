@@ -525,3 +525,82 @@ fn sppm_serves_the_render_and_the_commands_answers() {
     assert!(api.body == cmd, "query differs: {}", api.text());
     crate::schema::assert_valid_text("query.schema.json", &api.text());
 }
+
+/// The settings the SPPM flags give.
+fn sppm_settings() -> (photonscope::Scene, photonscope::Settings) {
+    let (scene, mut s) = crate::common::shipped("cornell.json");
+    s.render.width = 48;
+    s.render.height = 48;
+    s.render.method = photonscope::Method::Sppm;
+    s.sppm.iterations = 4;
+    s.sppm.photons_per_iteration = 3000;
+    (scene, s)
+}
+
+/// The page's SPPM layers draw the run's own R, N and τ (issue 19 part 3): the run keeps
+/// each pixel's state after the last iteration bit for bit as explain's history ends,
+/// the served layer is the library's heatmap of it, and a pixel's colour is the colour
+/// bar's colour of its value.
+#[test]
+fn sppm_layers_draw_the_runs_own_r_n_and_tau() {
+    use photonscope::inspect::dump::{Run, View};
+    use photonscope::inspect::sppm::{layer_figure, map_values, SnapshotMap};
+    use photonscope::method::{pixel_story, PixelStory};
+    let s = Server::start(&SPPM);
+    s.wait_for_run(1);
+    let (scene, settings) = sppm_settings();
+    let run = Run::new(&scene, &settings, &photonscope::Silent);
+    let kept = run
+        .sppm
+        .as_ref()
+        .expect("an SPPM run keeps its last iteration");
+    let ctx = photonscope::Context::new(&scene, &settings, &run.maps);
+    let pixels = [(24u32, 40u32), (10, 10), (30, 20)];
+    for (x, y) in pixels {
+        let PixelStory::Sppm(steps) = pixel_story(&ctx, x, y) else {
+            panic!("SPPM tells a pixel's story over its iterations")
+        };
+        let last = steps.last().expect("4 iterations").after;
+        let i = (y * 48 + x) as usize;
+        assert_eq!(kept.radius[i].to_bits(), last.r.to_bits(), "R at {x},{y}");
+        assert_eq!(
+            kept.n[i].to_bits(),
+            (last.n as f32).to_bits(),
+            "N at {x},{y}"
+        );
+        assert_eq!(kept.tau[i], last.tau.as_vec3(), "τ at {x},{y}");
+    }
+    let view = View::new(&run);
+    let k = view.scale();
+    for map in SnapshotMap::ALL {
+        let fig = layer_figure(&run, k, map).unwrap();
+        let served = get(&s.addr, &format!("/api/overlay.png?name={}", map.layer()));
+        assert!(served.body == fig.plot.to_png().unwrap(), "{}", map.layer());
+        let png = image::load_from_memory(&served.body).unwrap().to_rgb8();
+        assert_eq!((png.width(), png.height()), (48 * k, 48 * k));
+        let bar = fig.description.colour_bar.as_ref().unwrap();
+        let values = map_values(kept, map);
+        for (x, y) in pixels {
+            let c =
+                values[(y * 48 + x) as usize].map_or(photonscope::figure::GREY, |v| bar.colour(v));
+            let p = png.get_pixel(x * k + k / 2, y * k + k / 2);
+            assert_eq!(
+                [p[0], p[1], p[2]],
+                [c.0, c.1, c.2],
+                "{} at {x},{y}",
+                map.layer()
+            );
+        }
+        let about = get(&s.addr, &format!("/api/overlay.json?name={}", map.layer())).text();
+        assert!(about.contains("after iteration 4"), "{about}");
+    }
+    // Under another method there is no SPPM state to draw.
+    let other = Server::start(&SMALL);
+    other.wait_for_run(1);
+    let r = get(&other.addr, "/api/overlay.png?name=sppm-radius.png");
+    assert!(
+        r.status >= 400 && r.text().contains("--method sppm"),
+        "{}",
+        r.text()
+    );
+}

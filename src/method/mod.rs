@@ -233,15 +233,38 @@ pub fn render_pixel<R: Recorder>(
 
 /// Renders the whole frame as the method does (for SPPM: all its iterations).
 pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
+    render_frame_keeping(ctx, progress).0
+}
+
+/// What [`render_frame_keeping`] asks SPPM to keep: only the last iteration's maps
+/// (`k % u32::MAX` is never 0 for the iterations a run can have), so that
+/// [`crate::budget::sppm_bytes`] with it counts one snapshot.
+pub const SPPM_KEEP_LAST: u32 = u32::MAX;
+
+/// [`render_frame`], keeping for SPPM the per-pixel state after the last iteration
+/// (radius R, photon count N, flux τ and the image), exactly as the render left it.
+/// `None` for a method that has no per-pixel state, and for a cancelled SPPM run.
+pub fn render_frame_keeping(
+    ctx: &Context,
+    progress: &dyn Progress,
+) -> (Frame, Option<sppm::Snapshot>) {
     match info(ctx.settings.render.method).renders {
         Renders::PerFrame => {
-            let opts = sppm::SppmOptions::default();
+            let opts = sppm::SppmOptions {
+                snapshot_every: Some(SPPM_KEEP_LAST),
+                ..sppm::SppmOptions::default()
+            };
             // A cancelled run's frame is thrown away by the caller.
             let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
-            sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress)
-                .map_or_else(|_| Frame::new(w, h), |r| r.frame)
+            match sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress) {
+                Ok(mut r) => {
+                    let last = r.snapshots.pop();
+                    (r.frame, last)
+                }
+                Err(_) => (Frame::new(w, h), None),
+            }
         }
-        Renders::PerRay => render_frame_with(ctx, || NoRecord, progress).0,
+        Renders::PerRay => (render_frame_with(ctx, || NoRecord, progress).0, None),
     }
 }
 
@@ -268,14 +291,29 @@ pub fn render_frame_map<R: Recorder + Send, T: Send>(
     keep: impl Fn(R) -> T + Sync,
     progress: &dyn Progress,
 ) -> (Frame, Vec<T>) {
+    let (frame, recs, _) = render_frame_map_keeping(ctx, make, keep, progress);
+    (frame, recs)
+}
+
+/// [`render_frame_map`], keeping SPPM's per-pixel state after the last iteration as
+/// [`render_frame_keeping`] does.
+pub fn render_frame_map_keeping<R: Recorder + Send, T: Send>(
+    ctx: &Context,
+    make: impl Fn() -> R + Sync,
+    keep: impl Fn(R) -> T + Sync,
+    progress: &dyn Progress,
+) -> (Frame, Vec<T>, Option<sppm::Snapshot>) {
     if info(ctx.settings.render.method).renders == Renders::PerRay {
         // The frame's edge probes, traced once (each corner for its four pixels).
         ctx.edges.get_or_init(|| render::edges::EdgeMap::of(ctx));
     }
     let (frame, recs) = render::render_rows(ctx, make, keep, render_pixel, progress);
     match info(ctx.settings.render.method).renders {
-        Renders::PerRay => (frame, recs),
-        Renders::PerFrame => (render_frame(ctx, progress), recs),
+        Renders::PerRay => (frame, recs, None),
+        Renders::PerFrame => {
+            let (frame, kept) = render_frame_keeping(ctx, progress);
+            (frame, recs, kept)
+        }
     }
 }
 

@@ -4,19 +4,26 @@
 //! limits). A run the estimate lets through still stops at the budget's photon limit
 //! as its photons accrue (`Session`'s run checks [`Budget::check_maps`]).
 
-use crate::budget::{dump_bytes, Budget, Holds};
+use crate::budget::{dump_bytes, sppm_bytes, Budget, Holds};
 use crate::error::Result;
 use crate::scene::Scene;
-use crate::settings::Settings;
+use crate::settings::{Method, Settings};
 
 /// Bytes a run of the browser debugger holds besides its photons: what `dump` holds per
-/// pixel, and the 8-bit view behind the overlays (at least 384 pixels on its longer
-/// side).
+/// pixel, the 8-bit view behind the overlays (at least 384 pixels on its longer side)
+/// and, under SPPM, what its render holds with the last iteration's R, N and τ kept
+/// for the SPPM layers ([`crate::method::render_frame_keeping`]).
 pub fn reserved(settings: &Settings) -> u64 {
     let r = &settings.render;
     let pixels = r.width as u64 * r.height as u64;
     let scale = 384u64.div_ceil(r.width.max(r.height) as u64).max(1);
-    dump_bytes(settings).saturating_add(pixels.saturating_mul(3 * scale * scale))
+    let sppm = match settings.render.method {
+        Method::Sppm => sppm_bytes(settings, Some(crate::method::SPPM_KEEP_LAST)),
+        _ => 0,
+    };
+    dump_bytes(settings)
+        .saturating_add(pixels.saturating_mul(3 * scale * scale))
+        .saturating_add(sppm)
 }
 
 /// Estimated bytes held by a run with `settings` before its photons (see [`reserved`]).
@@ -54,6 +61,19 @@ mod tests {
     fn estimate_grows_with_pixels() {
         let small = estimate(&settings(1000, 64).1);
         assert!(estimate(&settings(1000, 128).1) > small);
+    }
+
+    #[test]
+    fn an_sppm_run_counts_its_kept_state() {
+        let (_, mut s) = settings(1000, 64);
+        let others = estimate(&s);
+        s.render.method = Method::Sppm;
+        // The render's per-pixel state and one snapshot: R, N, τ and the image.
+        assert_eq!(
+            estimate(&s) - others,
+            sppm_bytes(&s, Some(crate::method::SPPM_KEEP_LAST))
+        );
+        assert!(sppm_bytes(&s, Some(crate::method::SPPM_KEEP_LAST)) > sppm_bytes(&s, None));
     }
 
     #[test]

@@ -18,7 +18,7 @@ use glam::Vec3;
 use std::sync::Arc;
 
 /// The overlays a page may ask for, by the name of their dump file.
-pub const VIEW_PICTURES: [&str; 11] = [
+pub const VIEW_PICTURES: [&str; 14] = [
     "photons.png",
     "kdtree.png",
     "radius.png",
@@ -30,6 +30,9 @@ pub const VIEW_PICTURES: [&str; 11] = [
     "caustic-count.png",
     "caustic-estimate.png",
     "caustic-bound.png",
+    "sppm-radius.png",
+    "sppm-n.png",
+    "sppm-tau.png",
 ];
 
 /// Deepest kd-tree level the slider offers, as `dump --depth` allows.

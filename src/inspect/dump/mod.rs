@@ -26,7 +26,7 @@ pub use view::View;
 use super::pixel_gather::{PixelGather, PixelGatherRecorder};
 use crate::error::Result;
 use crate::figure::Figure;
-use crate::method::render_frame_map;
+use crate::method::{render_frame_map, render_frame_map_keeping};
 use crate::output::OutputDir;
 use crate::photon::{build_maps, BuildOptions, MapKind, MapStage, PhotonMaps};
 use crate::progress::Progress;
@@ -153,6 +153,9 @@ pub struct Run<'a> {
     /// the eye pass searches no global map at the eye hits, and a dump that teaches the
     /// gather shows the estimate final gathering replaces.
     pub global_read_directly: bool,
+    /// Under SPPM, every pixel's R, N and τ after the last iteration, as the render left
+    /// them (the server's SPPM layers draw them); `None` for the other methods.
+    pub sppm: Option<crate::render::sppm::Snapshot>,
 }
 
 impl<'a> Run<'a> {
@@ -197,12 +200,13 @@ impl<'a> Run<'a> {
                 pixels: Vec::new(),
                 cache: None,
                 global_read_directly: false,
+                sppm: None,
             };
         }
         let mut ctx = Context::with_progress(scene, settings, &maps, progress);
         // Only each pixel's best gather is kept, as soon as the pixel is done.
-        let (frame, mut pixels) =
-            render_frame_map(&ctx, PixelGatherRecorder::default, |r| r.best, progress);
+        let (frame, mut pixels, sppm) =
+            render_frame_map_keeping(&ctx, PixelGatherRecorder::default, |r| r.best, progress);
         let cache = ctx.cache.take().map(std::borrow::Cow::into_owned);
         drop(ctx);
         let final_gathers = crate::method::info(settings.render.method).final_gathers
@@ -240,6 +244,7 @@ impl<'a> Run<'a> {
             pixels,
             cache,
             global_read_directly: final_gathers,
+            sppm,
         }
     }
 }
@@ -516,6 +521,9 @@ pub fn view_figure(
 ) -> Option<Result<Figure>> {
     if name == "photons.png" {
         return Some(photons_figure(run, view, opts));
+    }
+    if let Some(map) = crate::inspect::sppm::SnapshotMap::of_layer(name) {
+        return Some(crate::inspect::sppm::layer_figure(run, view.scale(), map));
     }
     for map in [MapKind::Global, MapKind::Caustic] {
         let Some(rest) = name.strip_prefix(kdtree::prefix(map)) else {

@@ -19,8 +19,28 @@ pub enum SnapshotMap {
     Flux,
 }
 
-/// The values of one map of a snapshot, per pixel (`None`: no photon gathered yet).
-fn map_values(s: &Snapshot, map: SnapshotMap) -> Vec<Option<f64>> {
+impl SnapshotMap {
+    /// The three maps, in the order the page lists them.
+    pub const ALL: [SnapshotMap; 3] = [SnapshotMap::Radius, SnapshotMap::Count, SnapshotMap::Flux];
+
+    /// The name of the server's layer of this map (`sppm-radius.png`, …).
+    pub fn layer(self) -> &'static str {
+        match self {
+            SnapshotMap::Radius => "sppm-radius.png",
+            SnapshotMap::Count => "sppm-n.png",
+            SnapshotMap::Flux => "sppm-tau.png",
+        }
+    }
+
+    /// The map whose layer is named `name`.
+    pub fn of_layer(name: &str) -> Option<SnapshotMap> {
+        Self::ALL.into_iter().find(|m| m.layer() == name)
+    }
+}
+
+/// The values of one map of a snapshot, per pixel (`None`: no photon gathered yet):
+/// the numbers a heatmap's colours stand for.
+pub fn map_values(s: &Snapshot, map: SnapshotMap) -> Vec<Option<f64>> {
     (0..s.radius.len())
         .map(|i| {
             let seen = s.n[i] > 0.0;
@@ -57,9 +77,24 @@ pub fn heatmap(
     map: SnapshotMap,
     range: (f64, f64),
     scene: &str,
-    (settings, initial_radius): (&Settings, f32),
+    params: (&Settings, f32),
 ) -> Result<Figure> {
-    let scale = (512 / width.max(1)).clamp(1, 16) as i32;
+    let scale = (512 / width.max(1)).clamp(1, 16);
+    heatmap_scaled(s, (width, height), map, range, scene, params, scale)
+}
+
+/// [`heatmap`] with each render pixel drawn as `scale` × `scale` picture pixels (the
+/// server's layers use its camera view's scale, so that they lie over the render).
+pub fn heatmap_scaled(
+    s: &Snapshot,
+    (width, height): (u32, u32),
+    map: SnapshotMap,
+    range: (f64, f64),
+    scene: &str,
+    (settings, initial_radius): (&Settings, f32),
+    scale: u32,
+) -> Result<Figure> {
+    let scale = scale.max(1) as i32;
     let mut c = Canvas::new(width * scale as u32, height * scale as u32, BLACK)
         .ok_or_else(|| Error::input("the heatmap would be too large to draw"))?;
     let vals = map_values(s, map);

@@ -9,9 +9,11 @@ use crate::error::{Error, Result};
 pub mod convergence;
 pub mod disc_figure;
 pub mod heatmap;
+pub mod layer;
 
 pub use convergence::convergence_plot;
-pub use heatmap::{heatmap, shared_range, SnapshotMap};
+pub use heatmap::{heatmap, map_values, shared_range, SnapshotMap};
+pub use layer::layer_figure;
 
 use crate::inspect::dump::model::{SppmFile, SppmSettings, SppmSnapshotFile};
 use crate::inspect::figures::manifest_entry;

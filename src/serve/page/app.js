@@ -152,6 +152,10 @@ async function refresh() {
   $("scene").textContent = state.info.scene;
   $("run-previous").disabled = !state.info.previous;
   $("layer-diff").disabled = !state.info.previous;
+  // R, N and τ after the last iteration exist for an SPPM run only.
+  const sppm = cur.settings.method === "sppm";
+  for (const i of document.querySelectorAll(".sppm-layer")) i.disabled = !sppm;
+  if (!sppm && state.layer.startsWith("sppm-")) { state.layer = "render"; $("layer-render").checked = true; }
   if (!state.info.previous && state.run === "previous") setRun("current");
   await Promise.all([loadRadiance("current"), state.info.previous ? loadRadiance("previous") : null]);
   await drawBase();
