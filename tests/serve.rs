@@ -604,3 +604,58 @@ fn sppm_layers_draw_the_runs_own_r_n_and_tau() {
         r.text()
     );
 }
+
+/// Every colour a marks legend names is a colour its picture draws (issue 19 part 8):
+/// the page's legend of the gather and path marks is the server's, not the page's own.
+fn legend_colours_are_drawn(addr: &str, json: &str, png: &str) -> usize {
+    let d: serde_json::Value = serde_json::from_str(&get(addr, json).text()).unwrap();
+    let img = image::load_from_memory(&get(addr, png).body)
+        .unwrap()
+        .to_rgb8();
+    let entries = d["legend"].as_array().expect("a legend");
+    for e in entries {
+        let hex = e["colour"].as_str().unwrap().trim_start_matches('#');
+        let c = |i: usize| u8::from_str_radix(&hex[i..i + 2], 16).unwrap();
+        let drawn = img.pixels().any(|p| p.0 == [c(0), c(2), c(4)]);
+        let label = e["label"].as_str().unwrap();
+        // A kind of mark the picture has none of (no caustic photon found) draws nothing.
+        assert!(
+            drawn || label.starts_with("0 "),
+            "{json}: {label} is not drawn"
+        );
+    }
+    entries.len()
+}
+
+#[test]
+fn the_marks_legends_are_the_pictures_and_a_step_comes_without_its_legend() {
+    let s = Server::start(&with(&SMALL, &["--final-gather", "0"]));
+    s.wait_for_run(1);
+    let n = legend_colours_are_drawn(
+        &s.addr,
+        "/api/gather.json?x=20&y=70",
+        "/api/gather.png?x=20&y=70&legend=0",
+    );
+    assert_eq!(n, 2);
+    let p = get(&s.addr, "/api/photon-at?x=48&y=40&map=global");
+    let id = serde_json::from_str::<serde_json::Value>(&p.text())
+        .map(|v| v["photon"].as_u64().unwrap_or(0))
+        .unwrap_or(0);
+    let n = legend_colours_are_drawn(
+        &s.addr,
+        &format!("/api/path.json?photon={id}&map=global"),
+        &format!("/api/path.png?photon={id}&map=global&legend=0"),
+    );
+    assert!(n >= 2, "the light and at least one bounce");
+    let step = "/api/step.png?x=20&y=70&map=global&step=3";
+    let with_legend = get(&s.addr, step).body;
+    let without = get(&s.addr, &format!("{step}&legend=0")).body;
+    assert!(with_legend != without, "legend=0 leaves the legend out");
+    let about: serde_json::Value =
+        serde_json::from_str(&get(&s.addr, "/api/step.json?x=20&y=70&map=global&step=3").text())
+            .unwrap();
+    assert!(
+        !about["legend"].as_array().unwrap().is_empty(),
+        "step.json keeps the legend"
+    );
+}

@@ -111,10 +111,60 @@ fn circle(f: &Finished, p: Vec3, n: Vec3, r: f32) -> Option<Vec<(f32, f32)>> {
         .collect()
 }
 
+/// A marks picture and its legend: the legend is drawn on the standalone picture and
+/// served as JSON for the page's legend beside it (`/api/gather.json`,
+/// `/api/path.json`), so its words and colours are the picture's.
+pub struct Marks {
+    /// The picture.
+    pub png: Vec<u8>,
+    /// What its colours mean.
+    pub legend: MarksLegend,
+}
+
+/// The title and the colour of each kind of mark in a marks picture.
+pub struct MarksLegend {
+    /// What the picture shows.
+    pub title: String,
+    /// Each kind of mark: its words and its colour.
+    pub entries: Vec<(String, Color)>,
+}
+
+impl MarksLegend {
+    /// As the page reads it: `{title, legend: [{label, colour}]}`, the entries in the
+    /// form of a figure description's legend.
+    pub fn to_json(&self) -> String {
+        let entries = self
+            .entries
+            .iter()
+            .map(|(label, c)| {
+                crate::inspect::json::obj([
+                    ("label", label.as_str().into()),
+                    ("colour", c.hex().into()),
+                ])
+            })
+            .collect();
+        crate::inspect::json::to_text(&crate::inspect::json::obj([
+            ("title", self.title.as_str().into()),
+            ("legend", serde_json::Value::Array(entries)),
+        ]))
+    }
+
+    /// Draws the legend at the bottom of `c`, its last line `above` pixels above the
+    /// bottom edge: the title, then one entry a line.
+    fn draw(&self, c: &mut Canvas, above: i32) {
+        let bottom = c.height() as i32 - above;
+        let lines = self.entries.len() as i32;
+        c.label(&self.title, 6, bottom - 12 * lines, 1, WHITE);
+        for (k, (label, col)) in self.entries.iter().enumerate() {
+            c.label(label, 6, bottom - 12 * (lines - 1 - k as i32), 1, *col);
+        }
+    }
+}
+
 /// The gathers of pixel (`x`, `y`)'s first sample: each gather disc of radius r in its
 /// surface's plane, and the photons it used; over the dimmed render with its legend, or
 /// on black for the page, which shows the legend beside the picture.
-pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Vec<u8>> {
+pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Marks> {
     let run = &f.run;
     let ctx = f.context();
     let e = explain_pixel_keeping(&ctx, x, y, Some(0));
@@ -145,34 +195,34 @@ pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Vec<u8
     }
     let (px, py) = ((x as f32 + 0.5) * s, (y as f32 + 0.5) * s);
     c.cross(px as i32, py as i32, (2.0 * s).max(5.0) as i32, WHITE);
-    if !legend {
-        return Ok(c.to_png()?);
+    let about = MarksLegend {
+        title: format!("pixel {x},{y}: the gathers of sample 0 (cross: the pixel)"),
+        entries: vec![
+            (
+                format!(
+                    "{} global photons used, and the gather disc of radius r",
+                    counts[0]
+                ),
+                GLOBAL_MARK,
+            ),
+            (
+                format!("{} caustic photons used, and their disc", counts[1]),
+                CAUSTIC_MARK,
+            ),
+        ],
+    };
+    if legend {
+        // At the bottom, clear of the stage pictures' own legend at the top.
+        about.draw(&mut c, 28);
     }
-    // The legend sits at the bottom, clear of the stage pictures' own at the top.
-    let h = c.height() as i32;
-    c.label(
-        &format!("PIXEL {x},{y}: GATHERS OF SAMPLE 0"),
-        6,
-        h - 52,
-        1,
-        WHITE,
-    );
-    c.label(
-        &format!("YELLOW: {} GLOBAL PHOTONS AND DISC OF RADIUS R", counts[0]),
-        6,
-        h - 40,
-        1,
-        GLOBAL_MARK,
-    );
-    c.label(
-        &format!("BLUE: {} CAUSTIC PHOTONS AND DISC", counts[1]),
-        6,
-        h - 28,
-        1,
-        CAUSTIC_MARK,
-    );
-    Ok(c.to_png()?)
+    Ok(Marks {
+        png: c.to_png()?,
+        legend: about,
+    })
 }
+
+/// Colour of a photon's emission point.
+const LIGHT_MARK: Color = Color::rgb(255, 255, 140);
 
 /// Colour of a bounce by what Russian roulette decided there.
 fn decision_colour(d: Option<Decision>) -> Color {
@@ -186,7 +236,7 @@ fn decision_colour(d: Option<Decision>) -> Color {
 
 /// Photon `id`'s path from its light, each bounce coloured by Russian roulette's
 /// decision there; over the dimmed render with its legend, or on black for the page.
-pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<Vec<u8>> {
+pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<Marks> {
     let run = &f.run;
     let life = trace_one(
         run.scene,
@@ -221,41 +271,42 @@ pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<
     for (k, (q, (_, d))) in proj.iter().zip(&points).enumerate() {
         if let Some((x, y)) = q {
             let col = if k == 0 {
-                Color::rgb(255, 255, 140)
+                LIGHT_MARK
             } else {
                 decision_colour(*d)
             };
             c.dot(*x as i32, *y as i32, 3, col);
         }
     }
-    if !legend {
-        return Ok(c.to_png()?);
-    }
-    // Above the gather marks' legend, clear of the stage pictures' at the top.
-    let h = c.height() as i32;
-    c.label(
-        &format!(
-            "PHOTON {id} OF THE {} PASS: {} BOUNCES",
-            map.name().to_uppercase(),
+    let about = MarksLegend {
+        title: format!(
+            "photon {id} of the {} pass: {} bounces",
+            map.name(),
             points.len().saturating_sub(1)
         ),
-        6,
-        h - 88,
-        1,
-        WHITE,
-    );
-    let legend = [
-        ("LIGHT", Color::rgb(255, 255, 140)),
-        ("DIFFUSE", decision_colour(Some(Decision::Diffuse))),
-        ("SPECULAR", decision_colour(Some(Decision::Specular))),
-        ("ABSORBED", decision_colour(Some(Decision::Absorb))),
-    ];
-    let mut lx = 6;
-    for (name, col) in legend {
-        c.label(name, lx, h - 76, 1, col);
-        lx += 8 * name.len() as i32 + 14;
+        // The kinds of vertex this path has, each once, in the order of a life.
+        entries: std::iter::once(("emitted at the light", LIGHT_MARK))
+            .chain(
+                [
+                    ("diffuse bounce", Decision::Diffuse),
+                    ("specular bounce", Decision::Specular),
+                    ("absorbed", Decision::Absorb),
+                ]
+                .into_iter()
+                .filter(|(_, d)| points.iter().skip(1).any(|(_, e)| *e == Some(*d)))
+                .map(|(name, d)| (name, decision_colour(Some(d)))),
+            )
+            .map(|(name, c)| (name.to_string(), c))
+            .collect(),
+    };
+    if legend {
+        // Above the gather marks' legend, clear of the stage pictures' at the top.
+        about.draw(&mut c, 76);
     }
-    Ok(c.to_png()?)
+    Ok(Marks {
+        png: c.to_png()?,
+        legend: about,
+    })
 }
 
 /// The stored photon of map `map` drawn nearest to overlay pixel (`px`, `py`), within
@@ -287,6 +338,7 @@ pub fn search_step(
     k: usize,
     plane: &str,
     order: SearchOrder,
+    legend: bool,
 ) -> Result<Vec<u8>> {
     let axes = match plane {
         "xy" => (0, 1),
@@ -298,7 +350,15 @@ pub fn search_step(
             )))
         }
     };
-    Ok(search_step_figure(f, map, (x, y), k, axes, order)?.png()?)
+    let fig = search_step_figure(f, map, (x, y), k, axes, order)?;
+    if legend {
+        return Ok(fig.png()?);
+    }
+    // For the page, which shows the legend beside the picture from step.json: the
+    // same picture framed without its legend entries.
+    let mut d = fig.description.clone();
+    d.legend.clear();
+    Ok(crate::figure::Figure::new(d, &fig.plot)?.png()?)
 }
 
 /// The description of that picture (title, legend with its colours, notes), as the

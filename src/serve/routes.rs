@@ -84,6 +84,8 @@ pub fn router(session: Arc<Session>) -> Router {
         .route("/api/query", get(query))
         .route("/api/gather.png", get(gather_png))
         .route("/api/path.png", get(path_png))
+        .route("/api/gather.json", get(gather_json))
+        .route("/api/path.json", get(path_json))
         .route("/api/photon-at", get(photon_at))
         .route("/api/step.png", get(step_png))
         .route("/api/final-gather.png", get(final_gather_png))
@@ -257,27 +259,40 @@ fn check_pixel(f: &Finished, xy: (u32, u32)) -> Result<(), Refusal> {
     Ok(crate::inspect::answers::check_pixel(f.run.settings, xy)?)
 }
 
-async fn gather_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
-    let f = finished(&s, &p)?;
-    let (x, y) = pixel(&p)?;
+async fn gather_marks(s: &Arc<Session>, p: &Params) -> Result<overlay::Marks, Refusal> {
+    let f = finished(s, p)?;
+    let (x, y) = pixel(p)?;
     check_pixel(&f, (x, y))?;
-    let legend = param(&p, "legend", Some(1u8))? != 0;
-    Ok(png(blocking(&s, move |_| {
-        overlay::gather_marks(&f, x, y, legend)
-    })
-    .await??))
+    let legend = param(p, "legend", Some(1u8))? != 0;
+    Ok(blocking(s, move |_| overlay::gather_marks(&f, x, y, legend)).await??)
+}
+
+async fn gather_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
+    Ok(png(gather_marks(&s, &p).await?.png))
+}
+
+/// The gather marks' legend (`{title, legend: [{label, colour}]}`): the words and
+/// colours gather.png draws.
+async fn gather_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
+    Ok(json_text(gather_marks(&s, &p).await?.legend.to_json()))
+}
+
+async fn path_marks(s: &Arc<Session>, p: &Params) -> Result<overlay::Marks, Refusal> {
+    let f = finished(s, p)?;
+    let id: u32 = param(p, "photon", None)?;
+    let map = map_param(p)?;
+    crate::inspect::answers::check_trace(&f.run.maps, map, TraceWhat::Photon(id))?;
+    let legend = param(p, "legend", Some(1u8))? != 0;
+    Ok(blocking(s, move |_| overlay::photon_path(&f, map, id, legend)).await??)
 }
 
 async fn path_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
-    let f = finished(&s, &p)?;
-    let id: u32 = param(&p, "photon", None)?;
-    let map = map_param(&p)?;
-    crate::inspect::answers::check_trace(&f.run.maps, map, TraceWhat::Photon(id))?;
-    let legend = param(&p, "legend", Some(1u8))? != 0;
-    Ok(png(blocking(&s, move |_| {
-        overlay::photon_path(&f, map, id, legend)
-    })
-    .await??))
+    Ok(png(path_marks(&s, &p).await?.png))
+}
+
+/// The photon path's legend, as [`gather_json`] gives the gather's.
+async fn path_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
+    Ok(json_text(path_marks(&s, &p).await?.legend.to_json()))
 }
 
 /// The photon drawn nearest to image point (x, y) (fractional pixels of the render).
@@ -319,8 +334,9 @@ async fn step_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
             "`plane={plane}`: the planes are xy, xz and yz"
         )));
     }
+    let legend = param(&p, "legend", Some(1u8))? != 0;
     Ok(png(blocking(&s, move |_| {
-        overlay::search_step(&f, map, xy, k, &plane, order)
+        overlay::search_step(&f, map, xy, k, &plane, order, legend)
     })
     .await??))
 }

@@ -249,6 +249,22 @@ function layerFile() {
   return $("layer-map").value === "caustic" && perMap.includes(state.layer) ? `caustic-${state.layer}` : state.layer;
 }
 
+// The marks' legends, from the server's description of each marks picture (its words and
+// colours are the ones gather.png and path.png draw).
+async function showMarksLegend(urls) {
+  const box = $("marks-legend");
+  const key = urls.join(" ");
+  if (state.marksLegend === key) return;
+  state.marksLegend = key;
+  try {
+    const ds = await Promise.all(urls.map((u) => api(u)));
+    if (state.marksLegend !== key) return;
+    box.replaceChildren(...ds.flatMap((d) => [el("div", { class: "title" }, d.title), ...legendItems(d)]));
+  } catch (err) {
+    box.textContent = err.message;
+  }
+}
+
 // A figure description's legend entries, each with the picture's own colour.
 function legendItems(d) {
   return d.legend.map((e) => {
@@ -295,9 +311,13 @@ function drawMarks() {
   if (state.pixel && $("mark-gather").checked) {
     g.src = `/api/gather.png?x=${state.pixel[0]}&y=${state.pixel[1]}&legend=0&${runQuery()}&id=${id}`; g.hidden = false;
   } else g.hidden = true;
+  const legends = [];
+  if (state.pixel && $("mark-gather").checked) legends.push(`/api/gather.json?x=${state.pixel[0]}&y=${state.pixel[1]}&${runQuery()}&id=${id}`);
   if (state.photon && $("mark-path").checked) {
     p.src = `/api/path.png?photon=${state.photon.id}&map=${state.photon.map}&legend=0&${runQuery()}&id=${id}`; p.hidden = false;
+    legends.push(`/api/path.json?photon=${state.photon.id}&map=${state.photon.map}&${runQuery()}&id=${id}`);
   } else p.hidden = true;
+  showMarksLegend(legends);
 }
 
 function setZoom(z) {
@@ -495,7 +515,9 @@ function setStep(k) {
   if (!pictured) return;
   const [x, y] = state.pixel;
   const src = `/api/step.png?x=${x}&y=${y}&map=${q.map}&order=${$("search-order").value}&step=${state.step}&plane=${$("search-plane").value}&${runQuery()}`;
-  $("step-img").src = src;
+  // The page shows the legend beside the picture (from step.json), so the picture
+  // comes without it; the link opens the picture as query --steps draws it, legend and all.
+  $("step-img").src = `${src}&legend=0`;
   $("step-link").href = src;
   showStepLegend(src.replace("/api/step.png", "/api/step.json"));
 }
