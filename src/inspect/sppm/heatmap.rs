@@ -80,16 +80,26 @@ pub fn heatmap(
     params: (&Settings, f32),
 ) -> Result<Figure> {
     let scale = (512 / width.max(1)).clamp(1, 16);
-    heatmap_scaled(s, (width, height), map, range, scene, params, scale)
+    let spans = "one scale for every iteration of this dump";
+    heatmap_scaled(
+        s,
+        (width, height),
+        map,
+        (range, spans),
+        scene,
+        params,
+        scale,
+    )
 }
 
 /// [`heatmap`] with each render pixel drawn as `scale` × `scale` picture pixels (the
-/// server's layers use its camera view's scale, so that they lie over the render).
+/// server's layers use its camera view's scale, so that they lie over the render), and
+/// the colour bar's label saying what `range` spans.
 pub fn heatmap_scaled(
     s: &Snapshot,
     (width, height): (u32, u32),
     map: SnapshotMap,
-    range: (f64, f64),
+    (range, spans): ((f64, f64), &str),
     scene: &str,
     (settings, initial_radius): (&Settings, f32),
     scale: u32,
@@ -119,7 +129,7 @@ pub fn heatmap_scaled(
             "SPPM accumulated flux τ of each pixel",
         ),
     };
-    let label = format!("{label}, one scale for every iteration of this dump");
+    let label = format!("{label}, {spans}");
     let bar = ColourBar::new(&label, unit, Palette::Viridis, lo, hi);
     let (w, hh) = (c.width() as i32, c.height() as i32);
     c.raster(&format!("{stem} per pixel"), (0, 0, w, hh), |c| {

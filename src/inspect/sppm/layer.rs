@@ -24,7 +24,7 @@ pub fn layer_figure(run: &Run, scale: u32, map: SnapshotMap) -> Result<Figure> {
         s,
         (r.width, r.height),
         map,
-        range,
+        (range, "the range of the last iteration"),
         &run.scene_name(),
         (run.settings, r0),
         scale,
