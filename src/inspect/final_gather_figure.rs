@@ -375,30 +375,7 @@ pub fn cache_lookup_figure(
     let to = |q: Vec3| project(q).map(|(x, y)| ((x - x0) * z, (y - y0) * z));
     let (cw, ch) = (c.canvas.width() as f32, c.canvas.height() as f32);
     let inside = |(x, y): (f32, f32)| x >= 0.0 && y >= 0.0 && x < cw && y < ch;
-    // The other records in view, near enough to matter: small grey marks.
-    let near = 2.0
-        * records
-            .iter()
-            .map(|u| u.radius_of_validity.get() as f32)
-            .fold(0.0, f32::max);
-    let mut others = 0;
-    for (i, rec) in cache.records.iter().enumerate() {
-        if records.iter().any(|u| u.record as usize == i) {
-            continue;
-        }
-        if let Some(q) = to(rec.p).filter(|q| inside(*q)) {
-            if (rec.p - x).length() < near {
-                c.canvas.mark(
-                    MarkKind::Dot,
-                    q.0.round() as i32,
-                    q.1.round() as i32,
-                    2,
-                    NEUTRAL,
-                );
-                others += 1;
-            }
-        }
-    }
+    let others = mark_others(&mut c.canvas, cache, records, x, &to, &inside);
     for (k, u) in records.iter().enumerate() {
         let colour = okabe_ito::YELLOW;
         let outline: Vec<(f32, f32)> = ring(u).into_iter().filter_map(&to).collect();
@@ -437,6 +414,42 @@ pub fn cache_lookup_figure(
     let counts = (cache.records.len(), others, cache.error);
     let d = lookup_describe(a, records, irradiance, counts, scene);
     Ok(Some(Figure::new(d, &c.canvas)?))
+}
+
+/// The other records in view, near enough to matter (within twice the largest radius
+/// of validity of the records used): small grey marks. Returns how many were drawn.
+fn mark_others(
+    canvas: &mut Canvas,
+    cache: &crate::render::IrradianceCache,
+    records: &[RecordUse],
+    x: Vec3,
+    to: &dyn Fn(Vec3) -> Option<(f32, f32)>,
+    inside: &dyn Fn((f32, f32)) -> bool,
+) -> usize {
+    let near = 2.0
+        * records
+            .iter()
+            .map(|u| u.radius_of_validity.get() as f32)
+            .fold(0.0, f32::max);
+    let mut others = 0;
+    for (i, rec) in cache.records.iter().enumerate() {
+        if records.iter().any(|u| u.record as usize == i) {
+            continue;
+        }
+        if let Some(q) = to(rec.p).filter(|q| inside(*q)) {
+            if (rec.p - x).length() < near {
+                canvas.mark(
+                    MarkKind::Dot,
+                    q.0.round() as i32,
+                    q.1.round() as i32,
+                    2,
+                    NEUTRAL,
+                );
+                others += 1;
+            }
+        }
+    }
+    others
 }
 
 /// final-gather.png (or, with `lookup`, cache-lookup.png) of pixel `pixel`'s sample 0 as

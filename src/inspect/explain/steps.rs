@@ -105,39 +105,7 @@ fn path_step(ev: &Event, depth: u32, names: &Names) -> Option<Step> {
                 text,
             )
         }
-        Event::Hit {
-            depth: d,
-            object,
-            material,
-            p,
-            n,
-            ns,
-            t,
-        } => {
-            let (point, normal, sn) = (v3(*p), v3(*n), ns.map(v3));
-            let name = names.object(*object);
-            let distance = Num::new(*t);
-            let shading = sn.map_or(String::new(), |s| format!(", shading normal {}", t3(&s)));
-            let text = vec![format!(
-                "hit {d}: {name} at {}, normal {}{shading}, distance {distance}",
-                t3(&point),
-                t3(&normal)
-            )];
-            step(
-                EventView::Hit {
-                    depth: *d,
-                    object: *object,
-                    object_name: name,
-                    material: names.material(*material),
-                    point,
-                    normal,
-                    shading_normal: sn,
-                    distance,
-                },
-                indent(*d),
-                text,
-            )
-        }
+        Event::Hit { .. } => return hit_step(ev, names),
         Event::Miss { depth: d } => step(
             EventView::Miss { depth: *d },
             indent(*d),
@@ -158,39 +126,7 @@ fn path_step(ev: &Event, depth: u32, names: &Names) -> Option<Step> {
                 text,
             )
         }
-        Event::Specular {
-            depth: d,
-            kind,
-            fresnel,
-            weight,
-            ray,
-            glossy: g,
-        } => {
-            let (f, w, o, dir) = (Num::new(*fresnel), c3(*weight), v3(ray.o), v3(ray.d));
-            let mut text = vec![format!(
-                "  {} branch of hit {d}: Fresnel F = {f}, weight {}, new direction {}",
-                kind.name(),
-                t3(&w),
-                t3(&dir)
-            )];
-            let gv = g.as_ref().map(glossy);
-            if let Some(g) = &gv {
-                text.push(format!("    {}", glossy_text(g)));
-            }
-            step(
-                EventView::Specular {
-                    depth: *d,
-                    kind: kind.name().to_string(),
-                    fresnel: f,
-                    weight: w,
-                    origin: o,
-                    direction: dir,
-                    glossy: gv,
-                },
-                indent(*d),
-                text,
-            )
-        }
+        Event::Specular { .. } => return specular_step(ev),
         Event::EdgeSample {
             sample,
             samples,
@@ -213,6 +149,86 @@ fn path_step(ev: &Event, depth: u32, names: &Names) -> Option<Step> {
         ),
         _ => return None,
     })
+}
+
+/// A hit's step: where, on what, with which normals.
+fn hit_step(ev: &Event, names: &Names) -> Option<Step> {
+    let Event::Hit {
+        depth: d,
+        object,
+        material,
+        p,
+        n,
+        ns,
+        t,
+    } = ev
+    else {
+        return None;
+    };
+    let (point, normal, sn) = (v3(*p), v3(*n), ns.map(v3));
+    let name = names.object(*object);
+    let distance = Num::new(*t);
+    let shading = sn.map_or(String::new(), |s| format!(", shading normal {}", t3(&s)));
+    let text = vec![format!(
+        "hit {d}: {name} at {}, normal {}{shading}, distance {distance}",
+        t3(&point),
+        t3(&normal)
+    )];
+    step(
+        EventView::Hit {
+            depth: *d,
+            object: *object,
+            object_name: name,
+            material: names.material(*material),
+            point,
+            normal,
+            shading_normal: sn,
+            distance,
+        },
+        indent(*d),
+        text,
+    )
+    .into()
+}
+
+/// A specular (or glossy) branch's step: Fresnel, weight and the new direction.
+fn specular_step(ev: &Event) -> Option<Step> {
+    let Event::Specular {
+        depth: d,
+        kind,
+        fresnel,
+        weight,
+        ray,
+        glossy: g,
+    } = ev
+    else {
+        return None;
+    };
+    let (f, w, o, dir) = (Num::new(*fresnel), c3(*weight), v3(ray.o), v3(ray.d));
+    let mut text = vec![format!(
+        "  {} branch of hit {d}: Fresnel F = {f}, weight {}, new direction {}",
+        kind.name(),
+        t3(&w),
+        t3(&dir)
+    )];
+    let gv = g.as_ref().map(glossy);
+    if let Some(g) = &gv {
+        text.push(format!("    {}", glossy_text(g)));
+    }
+    step(
+        EventView::Specular {
+            depth: *d,
+            kind: kind.name().to_string(),
+            fresnel: f,
+            weight: w,
+            origin: o,
+            direction: dir,
+            glossy: gv,
+        },
+        indent(*d),
+        text,
+    )
+    .into()
 }
 
 /// Where a shading event stands: the sample's events, those before it, the depth of
