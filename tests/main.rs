@@ -17,6 +17,7 @@ mod fuzz;
 mod glass;
 mod http;
 mod kdtree;
+mod legibility;
 mod methods;
 mod physics;
 mod schema;

@@ -99,7 +99,7 @@ fn layout(d: &FigureDescription, pw: u32, ph: u32) -> Layout {
                 .iter()
                 .map(|&t| text_width(&label(t), st.small))
                 .fold(0.0, f32::max);
-            pad + text_width(&a.vertical.name, st.text) + 8.0 + tick_w + 8.0
+            pad + text_width(&vertical_name(&a.vertical), st.text) + 8.0 + tick_w + 8.0
         }
         None => pad,
     };
@@ -229,6 +229,11 @@ pub fn frame(d: &FigureDescription, plot: &Canvas) -> Option<(Canvas, [u32; 4])>
     Some((c, [px as u32, py as u32, pw as u32, ph as u32]))
 }
 
+/// The vertical axis's name as drawn, with its arrow (the layout leaves room for it).
+fn vertical_name(v: &super::describe::Axis) -> String {
+    format!("{} ↑", v.name)
+}
+
 fn axes(c: &mut Canvas, l: &Layout, a: &Axes) {
     let st = l.style;
     let (px, py) = (l.plot.0 as f32, l.plot.1 as f32);
@@ -272,7 +277,7 @@ fn axes(c: &mut Canvas, l: &Layout, a: &Axes) {
             INK,
         );
     }
-    let vname = format!("{} ↑", v.name);
+    let vname = vertical_name(v);
     c.text(
         &vname,
         st.pad,

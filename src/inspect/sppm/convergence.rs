@@ -188,7 +188,8 @@ fn draw_panel(c: &mut Canvas, p: &Panel, series: &[Series], last: f64) {
         WHITE,
     );
     if which == 0 {
-        c.label("RELATIVE RMS (LOG SCALE)", x0 - 52, y0 - 14, 1, WHITE);
+        // Above the top decade's tick label, which sits at y0.
+        c.label("RELATIVE RMS (LOG SCALE)", x0 - 52, y0 - 22, 1, WHITE);
     }
     for (pts, col, _) in series {
         let line: Vec<(f32, f32)> = pts

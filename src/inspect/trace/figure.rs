@@ -101,6 +101,10 @@ fn draw_path(c: &mut Canvas, vs: &[Vertex], pts: &[Option<(f32, f32)>]) {
         }
     }
     let (cw, ch) = (c.width() as f32, c.height() as f32);
+    let lh = crate::figure::font::line_height(LABEL_PX);
+    // The label boxes placed so far: a label that would cover one moves down a line
+    // at a time until it is clear (vertices close in the picture keep legible labels).
+    let mut placed: Vec<(f32, f32, f32, f32)> = Vec::new();
     for (v, q) in vs.iter().zip(pts) {
         let Some((x, y)) = *q else { continue };
         let (xi, yi) = (x.round() as i32, y.round() as i32);
@@ -111,7 +115,17 @@ fn draw_path(c: &mut Canvas, vs: &[Vertex], pts: &[Option<(f32, f32)>]) {
         let label = &v.label;
         let tw = crate::figure::font::text_width(label, LABEL_PX);
         let lx = (x + 9.0).min(cw - tw - 2.0).max(2.0);
-        let ly = (y - LABEL_PX - 6.0).clamp(2.0, ch - LABEL_PX - 2.0);
+        let mut ly = (y - LABEL_PX - 6.0).clamp(2.0, ch - LABEL_PX - 2.0);
+        let covers = |ly: f32, b: &(f32, f32, f32, f32)| {
+            lx < b.2 && b.0 < lx + tw && ly < b.3 && b.1 < ly + lh
+        };
+        for _ in 0..vs.len() {
+            if !placed.iter().any(|b| covers(ly, b)) || ly + 2.0 * lh > ch {
+                break;
+            }
+            ly += lh + 2.0;
+        }
+        placed.push((lx, ly, lx + tw, ly + lh));
         c.rect(
             lx as i32 - 2,
             ly as i32,

@@ -1,0 +1,202 @@
+//! Figures legible on a slide (issue 19 part 5), measured on the display lists: every
+//! kind of figure photonscope draws is made here (86 figures of 30-odd kinds), and each
+//! text's laid-out box (its left and top, the font's width of the text and its line
+//! height at its size) is checked against every other text's box of the same figure,
+//! and its size against the floor below.
+
+use crate::common::shipped;
+use photonscope::figure::{font, Figure, Prim};
+use photonscope::inspect::answers::{
+    explain_answer, search_in_order, trace_answer, QueryAt, TraceReply, TraceWhat,
+};
+use photonscope::inspect::dump::{dump_figure_list, DumpOptions, Run, View};
+use photonscope::inspect::query::figure::{query_figures, StepPictures};
+use photonscope::inspect::query::SearchOrder;
+use photonscope::photon::MapKind;
+use photonscope::render::Context;
+use photonscope::{Settings, Silent};
+
+/// A text's box: left, top, right, bottom, in picture pixels; its size; its words.
+type TextBox = (f32, f32, f32, f32, f32, String);
+
+fn text_boxes(f: &Figure) -> Vec<TextBox> {
+    f.canvas
+        .display_list()
+        .prims
+        .iter()
+        .filter_map(|p| match p {
+            Prim::Text { x, y, px, text, .. } => {
+                let (x, y) = (*x as f32, *y as f32);
+                let w = font::text_width(text, *px);
+                Some((x, y, x + w, y + font::line_height(*px), *px, text.clone()))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// The pairs of texts of `f` whose boxes overlap (by more than a pixel each way: the
+/// font's line height includes its leading).
+fn overlaps(f: &Figure) -> Vec<String> {
+    let b = text_boxes(f);
+    let mut out = Vec::new();
+    for i in 0..b.len() {
+        for j in i + 1..b.len() {
+            let (p, q) = (&b[i], &b[j]);
+            let w = p.2.min(q.2) - p.0.max(q.0);
+            let h = p.3.min(q.3) - p.1.max(q.1);
+            if w > 1.0 && h > 1.0 {
+                out.push(format!("{}: {:?} and {:?}", f.file(), p.5, q.5));
+            }
+        }
+    }
+    out
+}
+
+fn small(mut s: Settings, w: u32, h: u32) -> Settings {
+    s.render.width = w;
+    s.render.height = h;
+    s
+}
+
+/// One of every kind of figure: a dump's (photons, kd-tree views and steps, the gather
+/// heatmaps, the cache), explain's (gathers, final gather, cache lookup), query's steps,
+/// trace's, and SPPM's (heatmaps, convergence, disc).
+fn every_kind() -> Vec<Figure> {
+    let mut figs = Vec::new();
+    // The Cornell box at its defaults (final gathering through the cache), small.
+    let (sc, s) = shipped("cornell.json");
+    let mut s = small(s, 96, 96);
+    s.photons.global = 20_000;
+    let run = Run::new(&sc, &s, &Silent);
+    figs.extend(dump_figure_list(&run, &DumpOptions::default()).unwrap());
+    let ctx = Context::with_cache(&sc, &s, &run.maps, run.cache.as_ref());
+    let a = explain_answer(&ctx, (30, 80), 0).unwrap();
+    let name = run.scene_name();
+    figs.extend(
+        photonscope::inspect::final_gather_figure::final_gather_figure(&ctx, &a, &name).unwrap(),
+    );
+    figs.extend(
+        photonscope::inspect::final_gather_figure::cache_lookup_figure(&ctx, &a, &name).unwrap(),
+    );
+    // The global map read directly: the gather pictures and the search's steps.
+    let mut direct = s.clone();
+    direct.photons.final_gather = 0;
+    let dctx = Context::new(&sc, &direct, &run.maps);
+    let e = photonscope::inspect::explain::explain_pixel(&dctx, 30, 80);
+    figs.extend(photonscope::inspect::gather_figure::gather_figures(&dctx, &e, 0, &name).unwrap());
+    let q = search_in_order(
+        &dctx,
+        MapKind::Global,
+        QueryAt::Pixel(30, 80),
+        SearchOrder::Book,
+    )
+    .unwrap();
+    figs.extend(query_figures(&q, &run.maps.global, &name, StepPictures::Grouped).unwrap());
+    if let TraceReply::Life(l) =
+        trace_answer(&sc, &s, &run.maps, MapKind::Global, TraceWhat::Photon(7)).unwrap()
+    {
+        let view = View::new(&run);
+        figs.extend(
+            photonscope::inspect::trace::figure::trace_figures(&l, &view, sc.bounds(), &name)
+                .unwrap(),
+        );
+    }
+    // The caustic scene's dump (both maps' views).
+    let (csc, cs) = shipped("caustic.json");
+    let mut cs = small(cs, 64, 48);
+    cs.photons.global = 2000;
+    cs.photons.caustic = 2000;
+    cs.photons.final_gather = 0;
+    let crun = Run::new(&csc, &cs, &Silent);
+    figs.extend(dump_figure_list(&crun, &DumpOptions::default()).unwrap());
+    // SPPM: the heatmaps of one dump, the convergence plot and one pixel's disc.
+    let mut ss = small(shipped("cornell.json").1, 48, 48);
+    ss.render.method = photonscope::Method::Sppm;
+    ss.sppm.iterations = 4;
+    ss.sppm.photons_per_iteration = 3000;
+    let opts = photonscope::render::sppm::SppmOptions {
+        snapshot_every: Some(2),
+        ..Default::default()
+    };
+    let sr = photonscope::render::sppm::render_sppm(&sc, &ss, &opts, &Silent).unwrap();
+    use photonscope::inspect::sppm::{convergence_plot, heatmap, shared_range, SnapshotMap};
+    for m in SnapshotMap::ALL {
+        let range = shared_range(&sr.snapshots, m);
+        for snap in &sr.snapshots {
+            figs.push(
+                heatmap(
+                    snap,
+                    (48, 48),
+                    m,
+                    range,
+                    "cornell.json",
+                    (&ss, sr.initial_radius),
+                )
+                .unwrap(),
+            );
+        }
+    }
+    figs.push(convergence_plot(&sr, &ss, "cornell.json").unwrap());
+    let srun = Run::new(&sc, &ss, &Silent);
+    let sa = explain_answer(
+        &Context::with_cache(&sc, &ss, &srun.maps, srun.cache.as_ref()),
+        (24, 40),
+        0,
+    )
+    .unwrap();
+    if let Some(v) = &sa.sppm {
+        figs.extend(
+            photonscope::inspect::sppm::disc_figure::sppm_disc_figure(v, [24, 40], "cornell.json")
+                .unwrap(),
+        );
+    }
+    figs
+}
+
+#[test]
+fn no_text_of_any_figure_overlaps_another() {
+    let figs = every_kind();
+    let mut kinds: Vec<&str> = figs.iter().map(|f| f.file()).collect();
+    kinds.dedup();
+    let mut sizes: Vec<(String, f32)> = figs
+        .iter()
+        .map(|f| {
+            let min = text_boxes(f)
+                .iter()
+                .map(|b| b.4)
+                .fold(f32::INFINITY, f32::min);
+            (f.file().to_string(), min)
+        })
+        .collect();
+    sizes.sort_by(|a, b| a.1.total_cmp(&b.1));
+    eprintln!(
+        "{} figures; smallest text sizes: {:?}",
+        figs.len(),
+        &sizes[..sizes.len().min(40)]
+    );
+    let bad: Vec<String> = figs.iter().flat_map(overlaps).collect();
+    assert!(bad.is_empty(), "{} overlapping texts: {bad:#?}", bad.len());
+}
+
+/// The smallest text any figure draws, in pixels at full size. This is what the figures
+/// reach today, measured here, NOT issue 19's goal of 22 px (11 px on a slide at half
+/// size): the in-plot labels (query views 13 px, tick labels and legends 15–16 px) are
+/// below it, and no `--style slide` exists yet. The test keeps the floor from sinking.
+const SMALLEST_TEXT_PX: f32 = 13.0;
+
+#[test]
+fn no_text_of_any_figure_is_smaller_than_the_floor() {
+    let figs = every_kind();
+    let small: Vec<String> = figs
+        .iter()
+        .flat_map(|f| {
+            text_boxes(f)
+                .into_iter()
+                .filter(|b| b.4 < SMALLEST_TEXT_PX)
+                .map(|b| format!("{}: {:?} at {} px", f.file(), b.5, b.4))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert!(small.is_empty(), "{small:#?}");
+}
