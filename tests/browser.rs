@@ -635,13 +635,15 @@ fn the_sppm_layers_are_drawn() {
         "--photons-per-iteration",
         "20000",
     ]);
-    for (id, file) in [
-        ("radius", "sppm-radius.png"),
-        ("n", "sppm-n.png"),
-        ("tau", "sppm-tau.png"),
+    for (id, title) in [
+        ("radius", "gather radius R"),
+        ("n", "photon count N"),
+        ("tau", "flux τ"),
     ] {
+        let file = format!("sppm-{id}.png");
         p.d.click(&format!("#layer-sppm-{id}"));
-        p.d.wait(file, &format!("const o = document.getElementById('overlay'); const l = document.getElementById('legend'); return !o.hidden && o.src.includes('{file}') && o.complete && o.naturalWidth === 512 && l.textContent.includes('after iteration 8') && l.querySelector('canvas.bar') !== null"));
+        // The legend is this layer's (its title and the range its colour bar spans).
+        p.d.wait(&file, &format!("const o = document.getElementById('overlay'); const l = document.getElementById('legend'); return !o.hidden && o.src.includes('{file}') && o.complete && o.naturalWidth === 512 && l.textContent.includes('{title} of each pixel, after iteration 8') && l.textContent.includes('the range of the last iteration') && l.querySelector('canvas.bar') !== null"));
         p.d.screenshot(&format!("web-sppm-{id}.png"));
     }
 }

@@ -277,8 +277,11 @@ function legendItems(d) {
 // The figure's own description (title, legend, colour bar, notes), beside the picture.
 async function showLegend(query) {
   const box = $("legend");
+  // Only the latest layer's legend is shown, whichever answer comes back first.
+  const token = (state.legendToken = (state.legendToken || 0) + 1);
   try {
     const d = await api(`/api/overlay.json?${query}`);
+    if (token !== state.legendToken) return;
     const items = [el("div", { class: "title" }, d.title), el("div", {}, d.subtitle), ...legendItems(d)];
     const b = d.colour_bar;
     if (b) items.push(colourBar(b.palette, b.min, b.max, b.ticks || [b.min, b.max], `${b.label} (${b.unit}${b.scale === "log" ? ", log scale" : ""})`));
