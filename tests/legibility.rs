@@ -1,5 +1,6 @@
 //! Figures legible on a slide (issue 19 part 5), measured on the display lists: every
-//! kind of figure photonscope draws is made here (86 figures of 30-odd kinds), and each
+//! kind of figure photonscope draws but check's is made here (a dump's with --steps,
+//! explain's, query's, trace's and SPPM's: over 90 figures), and each
 //! text's laid-out box (its left and top, the font's width of the text and its line
 //! height at its size) is checked against every other text's box of the same figure,
 //! and its size against the floor below.
@@ -69,7 +70,11 @@ fn every_kind() -> Vec<Figure> {
     let mut s = small(s, 96, 96);
     s.photons.global = 20_000;
     let run = Run::new(&sc, &s, &Silent);
-    figs.extend(dump_figure_list(&run, &DumpOptions::default()).unwrap());
+    let with_steps = DumpOptions {
+        steps: true,
+        ..DumpOptions::default()
+    };
+    figs.extend(dump_figure_list(&run, &with_steps).unwrap());
     let ctx = Context::with_cache(&sc, &s, &run.maps, run.cache.as_ref());
     let a = explain_answer(&ctx, (30, 80), 0).unwrap();
     let name = run.scene_name();
@@ -158,6 +163,7 @@ fn every_kind() -> Vec<Figure> {
 fn no_text_of_any_figure_overlaps_another() {
     let figs = every_kind();
     let mut kinds: Vec<&str> = figs.iter().map(|f| f.file()).collect();
+    kinds.sort();
     kinds.dedup();
     let mut sizes: Vec<(String, f32)> = figs
         .iter()
@@ -175,6 +181,7 @@ fn no_text_of_any_figure_overlaps_another() {
         figs.len(),
         &sizes[..sizes.len().min(40)]
     );
+    eprintln!("{} kinds: {kinds:?}", kinds.len());
     let bad: Vec<String> = figs.iter().flat_map(overlaps).collect();
     assert!(bad.is_empty(), "{} overlapping texts: {bad:#?}", bad.len());
 }
