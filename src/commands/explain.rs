@@ -7,7 +7,7 @@ use crate::inspect::answers::{
 };
 use crate::inspect::explain::text::to_text as explain_text;
 use crate::inspect::explain::{answer, explain_pixel_keeping};
-use crate::inspect::figure::write_files;
+use crate::inspect::figures::write_files;
 use crate::inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
 use crate::inspect::gather_figure::{gather_figures, gather_files, scene_name};
 use crate::inspect::query::figure::query_files;
@@ -132,7 +132,7 @@ fn explain_files(
     figures.extend(final_gather_figure(ctx, model, &name)?);
     figures.extend(cache_lookup_figure(ctx, model, &name)?);
     if let Some(s) = &model.sppm {
-        figures.extend(crate::inspect::sppm_disc_figure::sppm_disc_figure(
+        figures.extend(crate::inspect::sppm::disc_figure::sppm_disc_figure(
             s,
             model.pixel,
             &name,
@@ -237,7 +237,7 @@ fn trace_files(
             crate::inspect::dump::settings_json(run.settings),
         ),
     ]);
-    crate::inspect::figure::encode_set(&figs, about)
+    crate::inspect::figures::encode_set(&figs, about)
 }
 
 /// `trace --range A..B` as text: the energy accounting of a run of photons.

@@ -11,14 +11,14 @@
 //! gathered or weighed again here.
 
 use super::explain::model::{EventView, ExplainAnswer, GatherRayView, RecordUse};
-use super::figure::disc_outline;
-use super::figure::{
-    okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, BLACK,
-    NEUTRAL, WHITE,
-};
 use super::gather_figure::{crop, tangent_frame};
 use super::values::Num3;
 use crate::error::{Error, Result};
+use crate::figure::disc_outline;
+use crate::figure::{
+    okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, BLACK,
+    NEUTRAL, WHITE,
+};
 use crate::record::GatherOutcome;
 use crate::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
 use glam::Vec3;
@@ -375,30 +375,7 @@ pub fn cache_lookup_figure(
     let to = |q: Vec3| project(q).map(|(x, y)| ((x - x0) * z, (y - y0) * z));
     let (cw, ch) = (c.canvas.width() as f32, c.canvas.height() as f32);
     let inside = |(x, y): (f32, f32)| x >= 0.0 && y >= 0.0 && x < cw && y < ch;
-    // The other records in view, near enough to matter: small grey marks.
-    let near = 2.0
-        * records
-            .iter()
-            .map(|u| u.radius_of_validity.get() as f32)
-            .fold(0.0, f32::max);
-    let mut others = 0;
-    for (i, rec) in cache.records.iter().enumerate() {
-        if records.iter().any(|u| u.record as usize == i) {
-            continue;
-        }
-        if let Some(q) = to(rec.p).filter(|q| inside(*q)) {
-            if (rec.p - x).length() < near {
-                c.canvas.mark(
-                    MarkKind::Dot,
-                    q.0.round() as i32,
-                    q.1.round() as i32,
-                    2,
-                    NEUTRAL,
-                );
-                others += 1;
-            }
-        }
-    }
+    let others = mark_others(&mut c.canvas, cache, records, x, &to, &inside);
     for (k, u) in records.iter().enumerate() {
         let colour = okabe_ito::YELLOW;
         let outline: Vec<(f32, f32)> = ring(u).into_iter().filter_map(&to).collect();
@@ -439,6 +416,42 @@ pub fn cache_lookup_figure(
     Ok(Some(Figure::new(d, &c.canvas)?))
 }
 
+/// The other records in view, near enough to matter (within twice the largest radius
+/// of validity of the records used): small grey marks. Returns how many were drawn.
+fn mark_others(
+    canvas: &mut Canvas,
+    cache: &crate::render::IrradianceCache,
+    records: &[RecordUse],
+    x: Vec3,
+    to: &dyn Fn(Vec3) -> Option<(f32, f32)>,
+    inside: &dyn Fn((f32, f32)) -> bool,
+) -> usize {
+    let near = 2.0
+        * records
+            .iter()
+            .map(|u| u.radius_of_validity.get() as f32)
+            .fold(0.0, f32::max);
+    let mut others = 0;
+    for (i, rec) in cache.records.iter().enumerate() {
+        if records.iter().any(|u| u.record as usize == i) {
+            continue;
+        }
+        if let Some(q) = to(rec.p).filter(|q| inside(*q)) {
+            if (rec.p - x).length() < near {
+                canvas.mark(
+                    MarkKind::Dot,
+                    q.0.round() as i32,
+                    q.1.round() as i32,
+                    2,
+                    NEUTRAL,
+                );
+                others += 1;
+            }
+        }
+    }
+    others
+}
+
 /// final-gather.png (or, with `lookup`, cache-lookup.png) of pixel `pixel`'s sample 0 as
 /// PNG bytes, or `None` when the pixel has no such picture: the page's view of them.
 pub fn figure_png(ctx: &Context, pixel: (u32, u32), lookup: bool) -> Result<Option<Vec<u8>>> {
@@ -449,7 +462,7 @@ pub fn figure_png(ctx: &Context, pixel: (u32, u32), lookup: bool) -> Result<Opti
     } else {
         final_gather_figure(ctx, &a, &name)?
     };
-    figure.map(|f| f.png()).transpose()
+    Ok(figure.map(|f| f.png()).transpose()?)
 }
 
 /// cache-lookup.png's words: the legend, each record used with its numbers, and the

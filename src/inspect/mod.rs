@@ -7,20 +7,18 @@
 pub mod answers;
 pub mod dump;
 pub mod explain;
-pub mod figure;
+pub mod figures;
 pub mod final_gather_figure;
 pub mod gather;
 pub mod gather_figure;
 pub mod json;
+pub mod ortho;
 pub mod pixel_gather;
 pub mod query;
 pub mod sppm;
-pub mod sppm_disc_figure;
 pub mod text;
 pub mod trace;
 pub mod values;
-
-pub use figure::canvas;
 
 /// The version of every JSON the debugger writes (dumps, explain, trace, query, the
 /// server's API). It goes up with every incompatible change; docs/schema/ holds the

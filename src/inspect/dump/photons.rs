@@ -3,10 +3,8 @@
 use super::model::{MapPhotons, PhotonsFile};
 use super::{DumpOptions, MapChoice, Run, View};
 use crate::error::Result;
+use crate::figure::{okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, WHITE};
 use crate::geometry::Ray;
-use crate::inspect::figure::{
-    okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, WHITE,
-};
 use crate::inspect::json::write_model;
 use crate::photon::{MapKind, TracedPhoton};
 
@@ -207,7 +205,7 @@ pub fn photons_figure(run: &Run, view: &View, opts: &DumpOptions) -> Result<Figu
             thousands(hidden)
         ));
     }
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// "global map: 9,812 stored of 10,000 emitted · caustic map: …" for the maps shown.

@@ -6,10 +6,9 @@
 
 use super::model::{LifeEvent, TraceAnswer};
 use crate::error::Result;
+use crate::figure::{okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, WHITE};
 use crate::inspect::dump::View;
-use crate::inspect::figure::{
-    okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, Ortho, AXIS_NAMES, WHITE,
-};
+use crate::inspect::ortho::{Ortho, AXIS_NAMES};
 use crate::inspect::values::Num3;
 use glam::Vec3;
 
@@ -102,6 +101,10 @@ fn draw_path(c: &mut Canvas, vs: &[Vertex], pts: &[Option<(f32, f32)>]) {
         }
     }
     let (cw, ch) = (c.width() as f32, c.height() as f32);
+    let lh = crate::figure::font::line_height(LABEL_PX);
+    // The label boxes placed so far: a label that would cover one moves down a line
+    // at a time until it is clear (vertices close in the picture keep legible labels).
+    let mut placed: Vec<(f32, f32, f32, f32)> = Vec::new();
     for (v, q) in vs.iter().zip(pts) {
         let Some((x, y)) = *q else { continue };
         let (xi, yi) = (x.round() as i32, y.round() as i32);
@@ -110,9 +113,19 @@ fn draw_path(c: &mut Canvas, vs: &[Vertex], pts: &[Option<(f32, f32)>]) {
         }
         c.mark(MarkKind::Dot, xi, yi, 5, colour(v));
         let label = &v.label;
-        let tw = crate::inspect::figure::font::text_width(label, LABEL_PX);
+        let tw = crate::figure::font::text_width(label, LABEL_PX);
         let lx = (x + 9.0).min(cw - tw - 2.0).max(2.0);
-        let ly = (y - LABEL_PX - 6.0).clamp(2.0, ch - LABEL_PX - 2.0);
+        let mut ly = (y - LABEL_PX - 6.0).clamp(2.0, ch - LABEL_PX - 2.0);
+        let covers = |ly: f32, b: &(f32, f32, f32, f32)| {
+            lx < b.2 && b.0 < lx + tw && ly < b.3 && b.1 < ly + lh
+        };
+        for _ in 0..vs.len() {
+            if !placed.iter().any(|b| covers(ly, b)) || ly + 2.0 * lh > ch {
+                break;
+            }
+            ly += lh + 2.0;
+        }
+        placed.push((lx, ly, lx + tw, ly + lh));
         c.rect(
             lx as i32 - 2,
             ly as i32,
@@ -204,7 +217,7 @@ fn over_render(a: &TraceAnswer, vs: &[Vertex], view: &View, scene: &str) -> Resu
         scene,
     )
     .note("Vertices outside the camera's view are left out; the top view shows them all.");
-    Figure::new(d, &c)
+    Ok(Figure::new(d, &c)?)
 }
 
 /// trace-top.png: the path seen from above (looking down y), over the scene's bounds.
@@ -235,7 +248,7 @@ fn top_view(
     )
     .note("The grey outline is the scene's bounding box.");
     d.axes = Some(o.axes());
-    Figure::new(d, &o.canvas)
+    Ok(Figure::new(d, &o.canvas)?)
 }
 
 /// The two pictures of photon `a`'s life.
