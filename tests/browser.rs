@@ -262,6 +262,15 @@ fn open(flags: &[&str]) -> Page {
         .and_then(|i| flags.get(i + 1))
         .map_or("512", |w| w);
     d.wait("the first run on the page", &format!("return document.getElementById('runinfo').textContent.includes('run 1') && document.getElementById('picture').width === {width}"));
+    // The page fits its zoom to the window after the first run is in, and its legends
+    // arrive after that: wait until the picture's place and size have settled (two reads
+    // 150 ms apart agree), or a click computed from one layout lands in another.
+    d.wait(
+        "the picture's layout to settle",
+        "const r = document.getElementById('picture').getBoundingClientRect(); \
+         const k = [r.left, r.top, r.width, r.height].join(); \
+         const same = window.__settled === k; window.__settled = k; return same;",
+    );
     Page {
         d,
         server,
@@ -277,9 +286,12 @@ fn point_of(d: &Driver, x: f64, y: f64) -> (i64, i64) {
         rect[1].as_f64().unwrap(),
         rect[2].as_f64().unwrap(),
     );
+    // The nearest whole viewport point to the pixel's centre: within half a point of it,
+    // so inside the pixel at any zoom of 1 or more (flooring could leave a pixel shown
+    // 1.44 points wide: 280 + 100.5 × 1.4414 = 424.86 → 424, left of its 424.14).
     (
-        (left + (x + 0.5) * zoom).floor() as i64,
-        (top + (y + 0.5) * zoom).floor() as i64,
+        (left + (x + 0.5) * zoom).round() as i64,
+        (top + (y + 0.5) * zoom).round() as i64,
     )
 }
 
