@@ -55,6 +55,49 @@ fn the_page_and_its_files_are_served() {
 }
 
 #[test]
+fn the_form_offers_every_method_and_both_search_orders() {
+    let s = Server::start(&SMALL);
+    let info = get(&s.addr, "/api/info").json();
+    let names = |k: &str| -> Vec<String> {
+        info["choices"][k]
+            .as_array()
+            .unwrap_or_else(|| panic!("no choices for {k}: {info}"))
+            .iter()
+            .map(|v| v.as_str().unwrap().to_string())
+            .collect()
+    };
+    let methods: Vec<String> = photonscope::Method::ALL
+        .iter()
+        .map(|m| m.name().to_string())
+        .collect();
+    assert_eq!(methods.len(), 5);
+    assert_eq!(names("method"), methods);
+    assert_eq!(names("order"), ["renderer", "book"]);
+    assert_eq!(names("estimator"), ["jensen", "unbiased"]);
+    assert_eq!(names("filter"), ["none", "cone", "gaussian"]);
+    let fields: Vec<&str> = info["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    for f in ["method", "estimator", "filter", "gather", "radius", "width"] {
+        assert!(fields.contains(&f), "the form lacks {f}: {fields:?}");
+    }
+    for f in &fields {
+        assert!(info["labels"][f].is_string(), "{f} has no label");
+    }
+    // The page builds its selects from these choices (the method field and the search
+    // order), not from lists of its own.
+    let js = get(&s.addr, "/app.js").text();
+    assert!(js.contains("CHOICES[name]") && js.contains("CHOICES.order"));
+    let html = get(&s.addr, "/").text();
+    assert!(
+        html.contains(r#"<select id="search-order""#) && !html.contains(r#"<option value="book">"#)
+    );
+}
+
+#[test]
 fn api_answers_are_the_commands_own_bytes() {
     let s = Server::start(&SMALL);
     s.wait_for_run(1);
@@ -294,6 +337,7 @@ fn rerender_validates_like_the_cli_and_keeps_the_previous_run() {
     assert_eq!(info["current"]["id"], 2);
     assert_eq!(info["previous"]["id"], 1);
     assert_eq!(info["current"]["settings"]["gather"], 30);
+    assert_eq!(info["current"]["settings"]["filter"], "cone");
     assert_eq!(info["current"]["settings"]["width"], 96);
     assert_eq!(info["previous"]["settings"]["gather"], 50);
     let stages: Vec<&str> = info["current"]["timings"]

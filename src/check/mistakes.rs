@@ -1,6 +1,6 @@
 //! The classic mistakes of a photon mapper, and the diagnosis that names one.
 //!
-//! photonscope can make each mistake itself (src/settings.rs, [`Planted`]): to say which
+//! photonscope can make each mistake itself (src/settings/mod.rs, [`Planted`]): to say which
 //! one an image shows, check renders photonscope's estimator with each applicable
 //! mistake planted, and compares the ratio each predicts in every block with the ratio
 //! the image shows. The mistake whose pattern fits best, and clearly better than no

@@ -1,6 +1,6 @@
 //! `photonscope explain`, `trace` and `query`: the step-by-step debugger.
 
-use crate::cli::{ExplainArgs, MapArg, OrderArg, QueryArgs, TraceArgs};
+use crate::cli::{ExplainArgs, MapArg, QueryArgs, TraceArgs};
 use crate::error::{Error, Result};
 use crate::inspect::answers::{
     check_explain, query_answer, trace_answer, QueryAt, TraceReply, TraceWhat,
@@ -11,7 +11,7 @@ use crate::inspect::figure::write_files;
 use crate::inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
 use crate::inspect::gather_figure::{gather_figures, gather_files, scene_name};
 use crate::inspect::query::figure::query_files;
-use crate::inspect::query::{to_text as query_text, SearchOrder};
+use crate::inspect::query::to_text as query_text;
 use crate::inspect::text::{plural, Names};
 use crate::inspect::trace::life_text;
 use crate::inspect::values::to_text;
@@ -301,10 +301,7 @@ pub fn query(a: &QueryArgs) -> Result<()> {
     }
     let k = kind(a.map);
     let at = query_at(a)?;
-    let order = match a.order {
-        OrderArg::Renderer => SearchOrder::Renderer,
-        OrderArg::Book => SearchOrder::Book,
-    };
+    let order = a.order;
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
         // The search reads neither the precomputed irradiance nor an irradiance cache:
         // build neither. The pixel's diffuse point is found by its first sample's

@@ -12,10 +12,6 @@ pub use load::{
     load_scene, load_scene_with, parse_scene, parse_scene_with, read_limited, shown_path, MAX_IOR,
     MAX_SCENE_BYTES,
 };
-pub use load::{
-    DEFAULT_CAUSTIC_PHOTONS, DEFAULT_CAUSTIC_RADIUS_FRACTION, DEFAULT_GLOBAL_PHOTONS,
-    DEFAULT_RADIUS_FRACTION,
-};
 pub use locate::{line_col, locate, parse_path, Segment};
 pub use obj::{load_obj_limited, ObjMesh, MAX_OBJ_BYTES};
 

@@ -2,37 +2,14 @@
 //! reads about the runs. Serialised as they are; their schemas are in docs/schema/.
 
 use super::session::{Finished, Session};
+use crate::inspect::query::SearchOrder;
 use crate::inspect::values::Num;
-use crate::settings::{Estimator, Filter, Method};
 use schemars::JsonSchema;
 use serde::Serialize;
 
-/// The settings a run was made with, as the page's form shows them.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
-pub struct RunSettings {
-    /// Global photons.
-    pub photons: u64,
-    /// Caustic photons.
-    pub caustic_photons: u64,
-    /// n of the global estimate.
-    pub gather: usize,
-    /// The maximum radius, as written.
-    pub radius: String,
-    /// The render method.
-    pub method: String,
-    /// Final-gather rays (0: the global map read directly).
-    pub final_gather: u32,
-    /// The estimator.
-    pub estimator: String,
-    /// The filter.
-    pub filter: String,
-    /// Image width.
-    pub width: u32,
-    /// Image height.
-    pub height: u32,
-    /// Samples per pixel.
-    pub spp: u32,
-}
+/// The settings a run was made with, as the page's form shows them: each field of the
+/// form (a row of the one table of settings) with its value.
+pub type RunSettings = serde_json::Map<String, serde_json::Value>;
 
 /// One stage's time.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
@@ -72,7 +49,7 @@ impl RunView {
     /// The view of a finished run.
     pub(crate) fn of(f: &Finished) -> Self {
         let st = f.run.settings;
-        let (p, r) = (&st.photons, &st.render);
+        let r = &st.render;
         RunView {
             id: f.id,
             width: f.run.frame.width,
@@ -80,19 +57,9 @@ impl RunView {
             overlay_scale: f.view.scale(),
             exposure: Num::new(r.exposure),
             flags: f.flags.to_flags(),
-            settings: RunSettings {
-                photons: p.global,
-                caustic_photons: p.caustic,
-                gather: p.gather,
-                radius: p.max_radius.to_string(),
-                method: r.method.name().to_string(),
-                final_gather: p.final_gather,
-                estimator: p.estimator.name().to_string(),
-                filter: p.filter.name().to_string(),
-                width: r.width,
-                height: r.height,
-                spp: r.spp,
-            },
+            settings: super::form::fields()
+                .map(|spec| (spec.id(), super::form::field_value(spec, st)))
+                .collect(),
             timings: f
                 .timings
                 .rows
@@ -117,10 +84,12 @@ pub struct InfoAnswer {
     pub current: Option<RunView>,
     /// The one before it (the A/B comparison).
     pub previous: Option<RunView>,
-    /// The settings the form may change.
+    /// The settings the form may change, in its order.
     pub fields: Vec<String>,
+    /// Each field's label.
+    pub labels: std::collections::BTreeMap<String, String>,
     /// The choices of the fields that take one of a few names (method, estimator,
-    /// filter), from their enums.
+    /// filter), from their enums, and of the search's `order`.
     pub choices: std::collections::BTreeMap<String, Vec<String>>,
     /// The overlays, by dump file name.
     pub overlays: Vec<String>,
@@ -135,18 +104,23 @@ impl InfoAnswer {
             scene: s.base.scene.display().to_string(),
             current: s.current().as_deref().map(RunView::of),
             previous: s.previous().as_deref().map(RunView::of),
-            fields: super::form::FIELDS
-                .iter()
-                .map(|(n, _)| n.to_string())
+            fields: super::form::fields().map(|spec| spec.id()).collect(),
+            labels: super::form::fields()
+                .map(|spec| (spec.id(), spec.form_label.unwrap_or(spec.flag).to_string()))
                 .collect(),
-            choices: [
-                ("method", Method::ALL.map(|m| m.name()).to_vec()),
-                ("estimator", Estimator::ALL.map(|e| e.name()).to_vec()),
-                ("filter", Filter::ALL.map(|f| f.name()).to_vec()),
-            ]
-            .into_iter()
-            .map(|(k, v)| (k.to_string(), v.into_iter().map(String::from).collect()))
-            .collect(),
+            choices: super::form::fields()
+                .filter_map(|spec| {
+                    let names = spec.choices()?;
+                    Some((
+                        spec.id(),
+                        names.into_iter().map(|(n, _)| n.to_string()).collect(),
+                    ))
+                })
+                .chain(std::iter::once((
+                    "order".to_string(),
+                    SearchOrder::ALL.map(|o| o.name().to_string()).to_vec(),
+                )))
+                .collect(),
             overlays: super::overlay::VIEW_PICTURES
                 .iter()
                 .map(|n| n.to_string())

@@ -1,25 +1,29 @@
-//! The settings panel's values, validated exactly as the command line validates them:
+//! The settings panel's fields, the rows of the one table of settings that have a form
+//! label, and their values, validated exactly as the command line validates them:
 //! each field becomes the flag it stands for, and the flags go through photonscope's
 //! own clap parser. A field the parser refuses gets the parser's message, so the page
 //! shows what `photonscope render` would print.
 
 use crate::cli::{Cli, Command, SceneArgs};
+use crate::settings::{SettingSpec, SettingValue, Settings, SETTINGS};
 use clap::Parser;
 
-/// The panel's fields and the flags they stand for, in the panel's order.
-pub const FIELDS: [(&str, &str); 11] = [
-    ("photons", "--photons"),
-    ("caustic_photons", "--caustic-photons"),
-    ("gather", "--gather"),
-    ("radius", "--radius"),
-    ("method", "--method"),
-    ("final_gather", "--final-gather"),
-    ("estimator", "--estimator"),
-    ("filter", "--filter"),
-    ("width", "--width"),
-    ("height", "--height"),
-    ("spp", "--spp"),
-];
+/// The panel's fields: the settings of the one table that have a form label, in the
+/// table's order, each named by its flag with `_` for `-`.
+pub fn fields() -> impl Iterator<Item = &'static SettingSpec> {
+    SETTINGS.iter().filter(|s| s.form_label.is_some())
+}
+
+/// A run's value of the panel's field `spec`, as the form shows it: counts as numbers,
+/// reals as they are typed after the flag, names as strings.
+pub fn field_value(spec: &SettingSpec, s: &Settings) -> serde_json::Value {
+    match (spec.get)(s) {
+        Some(SettingValue::Count(n)) => n.into(),
+        Some(SettingValue::Flag(b)) => b.into(),
+        Some(v) => v.to_string().into(),
+        None => serde_json::Value::Null,
+    }
+}
 
 /// Parses `photonscope render SCENE --out x.png FLAGS…` with clap and returns its
 /// scene flags, or clap's message (without the `error: ` prefix).
@@ -62,7 +66,7 @@ pub fn apply(
     let mut errors = Vec::new();
     for (name, value) in fields {
         let value = value.trim();
-        let Some((_, flag)) = FIELDS.iter().find(|(n, _)| n == name) else {
+        let Some(spec) = self::fields().find(|s| s.id() == *name) else {
             errors.push((
                 name.clone(),
                 format!("`{name}` is not a setting of the panel"),
@@ -73,38 +77,21 @@ pub fn apply(
             continue;
         }
         // Each field alone, so that every wrong field gets its own message.
-        match parse(&scene, &[(flag, value)]) {
-            Ok(_) => given.push((*flag, value)),
+        let flag = format!("--{}", spec.flag);
+        match parse(&scene, &[(&flag, value)]) {
+            Ok(_) => given.push((flag, value)),
             Err(m) => errors.push((name.clone(), m)),
         }
     }
     if !errors.is_empty() {
         return Err(errors);
     }
+    let given: Vec<(&str, &str)> = given.iter().map(|(f, v)| (f.as_str(), *v)).collect();
     let parsed = parse(&scene, &given).map_err(|m| vec![("form".to_string(), m)])?;
-    Ok(merge(base, &parsed))
-}
-
-/// `over`'s panel flags where given, `base`'s everywhere else.
-fn merge(base: &SceneArgs, over: &SceneArgs) -> SceneArgs {
-    let mut out = base.clone();
-    macro_rules! take {
-        ($($f:ident),*) => { $( if over.$f.is_some() { out.$f = over.$f; } )* };
-    }
-    take!(
-        photons,
-        caustic_photons,
-        gather,
-        radius,
-        method,
-        final_gather,
-        estimator,
-        filter,
-        width,
-        height,
-        spp
-    );
-    out
+    Ok(SceneArgs {
+        overrides: base.overrides.merged(&parsed.overrides),
+        ..base.clone()
+    })
 }
 
 #[cfg(test)]
@@ -112,12 +99,13 @@ mod tests {
     use super::*;
 
     fn base() -> SceneArgs {
-        SceneArgs {
+        let mut a = SceneArgs {
             scene: "scenes/cornell.json".into(),
-            seed: Some(7),
-            gather: Some(50),
             ..SceneArgs::default()
-        }
+        };
+        a.overrides.set("seed", SettingValue::Count(7));
+        a.overrides.set("gather", SettingValue::Count(50));
+        a
     }
 
     fn f(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
@@ -134,10 +122,11 @@ mod tests {
             &f(&[("gather", "80"), ("width", ""), ("method", "seed")]),
         )
         .unwrap();
-        assert_eq!(a.gather, Some(80));
-        assert_eq!(a.width, None);
-        assert_eq!(a.seed, Some(7));
-        assert_eq!(a.method, Some(crate::cli::MethodArg::Seed));
+        let o = &a.overrides;
+        assert_eq!(o.get("gather"), Some(SettingValue::Count(80)));
+        assert_eq!(o.get("width"), None);
+        assert_eq!(o.get("seed"), Some(SettingValue::Count(7)));
+        assert_eq!(o.get("method"), Some(SettingValue::Name("seed")));
     }
 
     #[test]

@@ -245,11 +245,14 @@ async fn query(State(s): State<Arc<Session>>, p: Params) -> Answer {
 /// `order=renderer|book` (default: the renderer's).
 fn order_param(p: &Params) -> Result<SearchOrder, Refusal> {
     match p.get("order").map(String::as_str) {
-        None | Some("renderer") => Ok(SearchOrder::Renderer),
-        Some("book") => Ok(SearchOrder::Book),
-        Some(o) => Err(bad(format!(
-            "`order={o}`: the orders are renderer and book"
-        ))),
+        None => Ok(SearchOrder::Renderer),
+        Some(o) => SearchOrder::parse(o).ok_or_else(|| {
+            let names = SearchOrder::ALL.map(SearchOrder::name);
+            bad(format!(
+                "`order={o}`: the orders are {}",
+                names.join(" and ")
+            ))
+        }),
     }
 }
 

@@ -2,54 +2,14 @@
 
 use super::{DumpOptions, Run};
 use crate::inspect::figure::manifest_entry;
-use crate::inspect::json::{num, obj, to_text};
+use crate::inspect::json::{obj, to_text};
 use crate::settings::Settings;
 use serde_json::Value;
 
-/// All settings after overrides, as JSON (the scene file's field names).
+/// All settings after overrides, as JSON (the scene file's sections and keys): the
+/// one table's echo ([`crate::settings::echo`]).
 pub fn settings_json(s: &Settings) -> Value {
-    let p = &s.photons;
-    let r = &s.render;
-    obj([
-        (
-            "camera",
-            obj([
-                ("width", Value::from(r.width)),
-                ("height", Value::from(r.height)),
-                ("spp", Value::from(r.spp)),
-            ]),
-        ),
-        (
-            "photons",
-            obj([
-                ("global", Value::from(p.global)),
-                ("caustic", Value::from(p.caustic)),
-                ("gather", Value::from(p.gather)),
-                ("caustic_gather", Value::from(p.caustic_gather)),
-                ("max_radius", num(p.max_radius as f64)),
-                ("caustic_max_radius", num(p.caustic_max_radius as f64)),
-                ("final_gather", Value::from(p.final_gather)),
-                ("irradiance_cache", Value::from(p.cache.enabled)),
-                ("cache_error", num(p.cache.error as f64)),
-                ("cache_min_spacing", num(p.cache.min_spacing as f64)),
-                ("cache_max_spacing", num(p.cache.max_spacing as f64)),
-                ("seed", Value::from(p.seed)),
-                ("estimator", Value::from(p.estimator.name())),
-                ("filter", Value::from(p.filter.name())),
-            ]),
-        ),
-        (
-            "render",
-            obj([
-                ("method", Value::from(r.method.name())),
-                ("exposure", num(r.exposure as f64)),
-                ("max_depth", Value::from(r.max_depth)),
-                ("shadow_rays", Value::from(r.shadow_rays)),
-                ("penumbra_rays", Value::from(r.penumbra_rays)),
-                ("edge_samples", Value::from(r.edge_samples)),
-            ]),
-        ),
-    ])
+    crate::settings::echo(s)
 }
 
 /// manifest.json, listing `files` (every other file of the dump).

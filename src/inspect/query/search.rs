@@ -19,6 +19,14 @@ pub enum SearchOrder {
 }
 
 impl SearchOrder {
+    /// Both orders, in the order `--help` and the page list them.
+    pub const ALL: [SearchOrder; 2] = [SearchOrder::Renderer, SearchOrder::Book];
+
+    /// The order named `s` (`renderer`, `book`).
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|o| o.name() == s)
+    }
+
     /// Short name (`renderer`, `book`).
     pub fn name(self) -> &'static str {
         match self {

@@ -9,28 +9,11 @@ use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Geometry, Plane, Shape, Sphere, Tag, Triangle};
 use crate::light::Light;
 use crate::material::{Material, Rgb};
-use crate::settings::{
-    CacheSettings, Estimator, Filter, Method, PhotonSettings, RenderSettings, Settings,
-};
+use crate::settings::{CacheSettings, Settings};
 use glam::Vec3;
 use serde_json::{Map, Value};
 use std::fmt::Display;
 use std::path::Path;
-
-/// Default global photons emitted.
-pub const DEFAULT_GLOBAL_PHOTONS: u64 = 200_000;
-/// Default caustic photons emitted.
-pub const DEFAULT_CAUSTIC_PHOTONS: u64 = 100_000;
-/// Default maximum global gather radius, as a fraction of the scene's bounding-box diagonal.
-pub const DEFAULT_RADIUS_FRACTION: f32 = 0.05;
-/// Default maximum caustic gather radius, as a fraction of the scene's diagonal.
-pub const DEFAULT_CAUSTIC_RADIUS_FRACTION: f32 = 0.01;
-/// Default error bound a of the irradiance cache (Ward et al. 1988 suggest 0.1 to 0.3).
-pub const DEFAULT_CACHE_ERROR: f32 = 0.2;
-/// Default smallest radius of validity of a cache record, as a fraction of the diagonal.
-pub const DEFAULT_CACHE_MIN_SPACING_FRACTION: f32 = 0.005;
-/// Default largest radius of validity of a cache record, as a fraction of the diagonal.
-pub const DEFAULT_CACHE_MAX_SPACING_FRACTION: f32 = 0.1;
 
 /// Largest scene file read, in bytes. Scene files describe objects and settings; the
 /// geometry of big meshes lives in OBJ files, which have their own limit.
@@ -127,6 +110,7 @@ pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Sc
             "objects",
             "photons",
             "render",
+            "sppm",
         ],
     )?;
     let cam = cx.object(
@@ -135,7 +119,8 @@ pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Sc
         "the camera",
         CAMERA_KEYS,
     )?;
-    let (camera, width, height, spp) = cx.camera(cam)?;
+    let camera = cx.camera(cam)?;
+    let mut read = cx.settings_in(cam, "camera")?;
     let (mut materials, mut material_names) = cx.materials(top)?;
     let lights = cx.lights(top)?;
     let mut parts = cx.objects(top, &materials, &material_names)?;
@@ -155,16 +140,15 @@ pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Sc
         planted: Default::default(),
     };
     let diag = cx.scene_size(&scene, top)?;
-    let photons = cx.photons(top.get("photons"), diag)?;
-    let render = cx.render(top.get("render"), width, height, spp)?;
-    Ok((
-        scene,
-        Settings {
-            photons,
-            render,
-            sppm: Default::default(),
-        },
-    ))
+    read.extend(cx.settings_section(top.get("photons"), "photons", "the photon settings")?);
+    read.extend(cx.settings_section(top.get("render"), "render", "the render settings")?);
+    read.extend(cx.settings_section(top.get("sppm"), "sppm", "the sppm settings")?);
+    let mut settings = crate::settings::defaults(diag);
+    for (spec, v) in read {
+        (spec.set)(&mut settings, v);
+    }
+    cx.check_spacings(top.get("photons"), &settings.photons.cache)?;
+    Ok((scene, settings))
 }
 
 /// The surfaces and targets that the scene file's "objects" became.

@@ -3,7 +3,9 @@
 use super::*;
 
 impl Ctx<'_> {
-    pub(super) fn camera(&self, m: &Map<String, Value>) -> Result<(Camera, u32, u32, u32)> {
+    /// The camera; its image size and samples per pixel are settings, read with the
+    /// others (src/scene/load/settings.rs).
+    pub(super) fn camera(&self, m: &Map<String, Value>) -> Result<Camera> {
         let p = "camera";
         let eye = self.vec3(self.get(m, p, "eye")?, "camera.eye")?;
         let look_at = self.vec3(self.get(m, p, "look_at")?, "camera.look_at")?;
@@ -18,9 +20,6 @@ impl Ctx<'_> {
                 ),
             ));
         }
-        let width = self.opt(m, p, "width", 512, |v, p| self.uint(v, p, 1, 16384))? as u32;
-        let height = self.opt(m, p, "height", 512, |v, p| self.uint(v, p, 1, 16384))? as u32;
-        let spp = self.opt(m, p, "spp", 1, |v, p| self.uint(v, p, 1, 65536))? as u32;
         if look_at == eye {
             return Err(self.err("camera.look_at", "must differ from camera.eye"));
         }
@@ -36,7 +35,7 @@ impl Ctx<'_> {
                 "must be non-zero and not parallel to the view direction",
             )
         })?;
-        Ok((camera, width, height, spp))
+        Ok(camera)
     }
 
     pub(super) fn material(&self, v: &Value, path: &str) -> Result<Material> {
@@ -310,7 +309,13 @@ impl Ctx<'_> {
                 .and_then(|p| p.as_object())
                 .is_some_and(|p| p.contains_key(k))
         };
-        let tiny = !(diag * DEFAULT_CAUSTIC_RADIUS_FRACTION).is_normal();
+        let tiny = ["radius", "caustic-radius"].into_iter().any(|flag| {
+            crate::settings::setting(flag)
+                .and_then(|s| s.default_value(diag))
+                .is_some_and(
+                    |v| !matches!(v, crate::settings::SettingValue::Real(r) if r.is_normal()),
+                )
+        });
         for key in ["max_radius", "caustic_max_radius"] {
             if tiny && !given(key) {
                 let at = if top.contains_key("photons") {

@@ -37,15 +37,16 @@ const runInfo = () => state.info && state.info[state.run];
 const runQuery = () => `run=${state.run}`;
 
 // ---- the settings panel -------------------------------------------------------------
-const LABELS = {
-  photons: "photons", caustic_photons: "caustic photons", gather: "n (gather)", radius: "max radius",
-  method: "method", final_gather: "final gather", estimator: "estimator", filter: "filter",
-  width: "width", height: "height", spp: "spp",
-};
-
-// The choices come from /api/info, which takes them from photonscope's own enums.
+// The fields, their labels and the choices come from /api/info, which takes them from
+// photonscope's one table of settings and its enums.
 function buildForm(fields) {
   const CHOICES = state.info.choices;
+  const LABELS = state.info.labels;
+  // The search's orders, from the same enum as `query --order`.
+  const order = $("search-order");
+  if (!order.children.length) {
+    for (const o of CHOICES.order) order.append(el("option", { value: o }, `${o} order`));
+  }
   const box = $("fields");
   box.replaceChildren();
   for (const name of fields) {

@@ -1,5 +1,13 @@
 //! Validated render settings: what the scene file's "camera" image size, "photons" and
-//! "render" sections say, after the command line has overridden them.
+//! "render" sections say, after the command line has overridden them. Each setting's
+//! flag, scene key, type, range, default and help are in the one table, [`SETTINGS`].
+
+mod rows;
+mod table;
+pub use table::{
+    defaults, echo, names_list, section, setting, Kind, SettingSpec, SettingValue, SECTIONS,
+    SETTINGS,
+};
 
 /// Which algorithm computes the radiance of an eye ray.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -38,6 +46,25 @@ impl Method {
             Method::SeedAsWritten => "seed-as-written",
             Method::Pathtrace => "pathtrace",
             Method::Sppm => "sppm",
+        }
+    }
+
+    /// What the method is, in one line (`--help` and the page).
+    pub fn help(self) -> &'static str {
+        match self {
+            Method::Jensen => {
+                "Jensen's two-pass method: shadow rays, caustic map, global map or final gathering"
+            }
+            Method::Seed => {
+                "The seed's method: the global map read at the first diffuse hit, plus ambient"
+            }
+            Method::SeedAsWritten => {
+                "The seed's pseudo-code exactly as written: cube directions, k_d (N·L), 2π r²"
+            }
+            Method::Pathtrace => "Unbiased path tracing with next-event estimation (the reference)",
+            Method::Sppm => {
+                "Stochastic progressive photon mapping: iterations of eye paths and photons"
+            }
         }
     }
 
@@ -82,6 +109,14 @@ impl Estimator {
         }
     }
 
+    /// What the estimator is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            Estimator::Jensen => "Σ f_r Φ / (π r²)",
+            Estimator::Unbiased => "The same times (n − 1)/n when n photons were found",
+        }
+    }
+
     /// Parses a scene-file or command-line name.
     pub fn parse(s: &str) -> Option<Self> {
         match s {
@@ -113,6 +148,15 @@ impl Filter {
             Filter::Box => "none",
             Filter::Cone => "cone",
             Filter::Gaussian => "gaussian",
+        }
+    }
+
+    /// What the filter is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            Filter::Box => "No filter",
+            Filter::Cone => "Jensen's cone filter (k = 1.1)",
+            Filter::Gaussian => "Jensen's Gaussian filter",
         }
     }
 
@@ -205,7 +249,35 @@ pub enum SppmDirect {
     Photons,
 }
 
-/// Stochastic progressive photon mapping's settings (command line only).
+impl SppmDirect {
+    /// Every source of direct light.
+    pub const ALL: [SppmDirect; 2] = [SppmDirect::ShadowRays, SppmDirect::Photons];
+
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SppmDirect::ShadowRays => "shadow",
+            SppmDirect::Photons => "photons",
+        }
+    }
+
+    /// What it is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            SppmDirect::ShadowRays => {
+                "Shadow rays at each visible point; photons carry indirect light only"
+            }
+            SppmDirect::Photons => "The photons, first hits included",
+        }
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|d| d.name() == s)
+    }
+}
+
+/// Stochastic progressive photon mapping's settings (the scene's "sppm" section).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SppmSettings {
     /// Iterations: each traces one eye path per pixel and then a photon pass.
@@ -222,14 +294,9 @@ pub struct SppmSettings {
 }
 
 impl Default for SppmSettings {
+    /// The table's defaults.
     fn default() -> Self {
-        SppmSettings {
-            iterations: 64,
-            photons_per_iteration: 100_000,
-            alpha: 2.0 / 3.0,
-            direct: SppmDirect::ShadowRays,
-            initial_radius: None,
-        }
+        defaults(1.0).sppm
     }
 }
 
