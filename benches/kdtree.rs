@@ -9,7 +9,7 @@
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use glam::Vec3;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
-use photonscope::photon::{compact, trace_pass, NearestHeap, NoSearchRecord, Photon};
+use photonscope::{compact, trace_pass, NearestHeap, NoSearchRecord, Photon};
 use photonscope::{load_scene, MapKind, PhotonMap, Scene};
 use std::hint::black_box;
 use std::num::NonZero;

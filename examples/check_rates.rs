@@ -11,10 +11,10 @@
 //! 100 000 photons and n = 100 (the seed method), and the Cornell box at 48×48 (jensen,
 //! no final gathering) for direct light counted twice.
 
-use photonscope::check::image::{Encoding, InputImage};
-use photonscope::check::welch::t_upper_tail;
-use photonscope::check::{render_seed, CheckOptions, Reference, FIRST_SEED};
-use photonscope::settings::{Estimator, Method};
+use photonscope::{Encoding, InputImage};
+use photonscope::t_upper_tail;
+use photonscope::{render_seed, CheckOptions, Reference, FIRST_SEED};
+use photonscope::{Estimator, Method};
 use photonscope::{load_scene, Scene, Settings, Silent};
 use std::path::Path;
 
@@ -153,7 +153,7 @@ fn main() {
     small_n_wrong.photons.estimator = Estimator::Jensen;
     let mut as_written = s.clone();
     as_written.render.method = Method::SeedAsWritten;
-    let plant = |sc: &Scene, f: fn(&mut photonscope::settings::Planted)| {
+    let plant = |sc: &Scene, f: fn(&mut photonscope::Planted)| {
         let mut x = sc.clone();
         f(&mut x.planted);
         x

@@ -37,9 +37,9 @@
 mod reference_sums;
 use reference_sums::{Reference, Sums};
 
-use photonscope::material::{Material, Rgb};
-use photonscope::method::render_frame;
-use photonscope::render::Context;
+use photonscope::{Material, Rgb};
+use photonscope::render_frame;
+use photonscope::Context;
 use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -253,12 +253,12 @@ fn write_error_map(
     what: &str,
     path: &Path,
 ) {
-    use photonscope::inspect::figure::{okabe_ito, Canvas, Figure, FigureDescription, Mark};
-    use photonscope::render::linear_to_srgb8;
+    use photonscope::{okabe_ito, Canvas, Figure, FigureDescription, Mark};
+    use photonscope::linear_to_srgb8;
     // Two plot pixels per image pixel, so that a block is 8 × 8 on the page.
     let zoom = 2;
     let side = SIZE * zoom;
-    let mut plot = Canvas::new(side, side, photonscope::inspect::figure::BLACK).unwrap();
+    let mut plot = Canvas::new(side, side, photonscope::BLACK).unwrap();
     let rgb: Vec<u8> = (0..side * side)
         .flat_map(|k| {
             let i = ((k / side / zoom) * SIZE + (k % side) / zoom) as usize;

@@ -26,16 +26,16 @@
 
 use glam::Vec3;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
-use photonscope::geometry::Ray;
-use photonscope::material::{Material, Rgb};
-use photonscope::method::render_frame;
-use photonscope::output::{encode_image, ImageFormat};
-use photonscope::photon::{
+use photonscope::Ray;
+use photonscope::{Material, Rgb};
+use photonscope::render_frame;
+use photonscope::{encode_image, ImageFormat};
+use photonscope::{
     compact, radiance_estimate, trace_pass, Bound, Found, GatherParams, NearestHeap,
     NoSearchRecord, Photon, TracedPhoton, Use, NORMAL_COS_MIN,
 };
-use photonscope::render::{direct_light, Context};
-use photonscope::rng::{Sampler, Stream};
+use photonscope::{direct_light, Context};
+use photonscope::{Sampler, Stream};
 use photonscope::{
     build_maps, load_scene, BuildOptions, MapKind, NoRecord, PhotonMap, Scene, Silent,
 };
@@ -415,7 +415,7 @@ fn fmt(v: f64) -> String {
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
-    photonscope::pool::pool(Some(threads as u32)).expect("thread pool")
+    photonscope::pool(Some(threads as u32)).expect("thread pool")
 }
 
 /// The fastest of `reps` runs of `PhotonMap::build` on a pool of `threads`, in
@@ -638,11 +638,9 @@ fn peak_rss_of_command(command: &[&str]) -> Option<f64> {
 /// The child: runs one photonscope command line (the same code as the binary) and prints
 /// the process's peak resident memory (VmHWM).
 fn peak_rss_command_child(command: &[String]) {
-    use clap::Parser;
-    let cli = photonscope::cli::Cli::parse_from(
+    if let Err(e) = photonscope::run_cli(
         std::iter::once("photonscope".to_string()).chain(command.iter().cloned()),
-    );
-    if let Err(e) = photonscope::commands::run(cli) {
+    ) {
         eprintln!("{e}");
         std::process::exit(2);
     }
@@ -716,7 +714,7 @@ fn encoding_error(path: &Path) -> EncodingError {
         })
         .collect();
     let (mut se, mut se8, mut max_abs) = (0.0f64, 0.0f64, 0.0f64);
-    let to8 = photonscope::render::linear_to_srgb8;
+    let to8 = photonscope::linear_to_srgb8;
     let e = settings.render.exposure;
     for (a, b) in frame.pixels.iter().zip(&full) {
         for c in 0..3 {
@@ -758,7 +756,7 @@ fn recompute_pixel(ctx: &Context, x: u32, y: u32, heap: &mut NearestHeap) -> Opt
         n,
         wo,
         material,
-        photonscope::render::ShadowRays::of(&s.render),
+        photonscope::ShadowRays::of(&s.render),
         &mut sampler,
         &mut NoRecord,
     );

@@ -4,12 +4,12 @@
 //!
 //! Run with `cargo run --release --example recording_cost`.
 
-use photonscope::inspect::dump::{dump_files, DumpOptions, Run};
-use photonscope::inspect::pixel_gather::PixelGatherRecorder;
-use photonscope::method::{render_frame, render_frame_with};
-use photonscope::output::{encode_image, ImageFormat};
-use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::Context;
+use photonscope::{dump_files, DumpOptions, Run};
+use photonscope::PixelGatherRecorder;
+use photonscope::{render_frame, render_frame_with};
+use photonscope::{encode_image, ImageFormat};
+use photonscope::{build_maps, BuildOptions};
+use photonscope::Context;
 use photonscope::{load_scene, Silent};
 use std::path::Path;
 use std::time::Instant;

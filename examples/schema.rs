@@ -10,7 +10,7 @@ fn main() -> std::process::ExitCode {
         eprintln!("schema: cannot create {dir}: {e}");
         return std::process::ExitCode::from(1);
     }
-    for s in photonscope::schema::schemas() {
+    for s in photonscope::schemas() {
         let path = std::path::Path::new(&dir).join(s.file);
         if let Err(e) = std::fs::write(&path, &s.text) {
             eprintln!("schema: cannot write {}: {e}", path.display());

@@ -15,7 +15,6 @@
 //! cargo run --release --example serve_latency
 //! ```
 
-use photonscope::cli::{SceneArgs, ServeArgs};
 use photonscope::{build_maps, load_scene, render_frame, BuildOptions, Context, Silent};
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -97,17 +96,15 @@ fn main() {
         .local_addr()
         .unwrap()
         .port();
-    let args = ServeArgs {
-        scene: SceneArgs {
-            scene: scene.clone(),
-            ..SceneArgs::default()
-        },
-        port,
-        host: None,
-        open: false,
-    };
+    let args = [
+        "photonscope".to_string(),
+        "serve".to_string(),
+        scene.to_string_lossy().to_string(),
+        "--port".to_string(),
+        port.to_string(),
+    ];
     let t0 = Instant::now();
-    std::thread::spawn(move || photonscope::serve::serve(&args).expect("serve"));
+    std::thread::spawn(move || photonscope::run_cli(args).expect("serve"));
     let addr = format!("127.0.0.1:{port}");
     while TcpStream::connect(&addr).is_err() {
         std::thread::sleep(Duration::from_millis(10));

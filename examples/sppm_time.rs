@@ -38,11 +38,11 @@
 mod reference_sums;
 use reference_sums::{Reference, Sums};
 
-use photonscope::material::Rgb;
-use photonscope::method::{render_frame, render_sample};
-use photonscope::record::NoRecord;
-use photonscope::render::sppm::{render_sppm, SppmOptions};
-use photonscope::render::{light_mask, Context, Scratch, LIGHT_MARGIN};
+use photonscope::Rgb;
+use photonscope::{render_frame, render_sample};
+use photonscope::NoRecord;
+use photonscope::{render_sppm, SppmOptions};
+use photonscope::{light_mask, Context, Scratch, LIGHT_MARGIN};
 use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
 use rayon::prelude::*;
 use serde_json::json;

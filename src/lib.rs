@@ -16,39 +16,106 @@
 // `!(x > 0.0)` is how this code says "not positive, or NaN"; the lint would hide the NaN case.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod budget;
-pub mod camera;
-pub mod check;
-pub mod cli;
-pub mod commands;
-pub mod error;
-pub mod export;
-pub mod geometry;
-pub mod inspect;
-pub mod interrupt;
-pub mod light;
-pub mod material;
-pub mod method;
-pub mod output;
-pub mod photon;
-pub mod pool;
-pub mod progress;
-pub mod record;
-pub mod render;
-pub mod rng;
-pub mod sampling;
-pub mod scene;
-pub mod schema;
-pub mod serve;
-pub mod settings;
-pub mod timings;
+mod budget;
+mod camera;
+mod check;
+mod cli;
+mod commands;
+mod error;
+mod export;
+mod geometry;
+mod inspect;
+mod interrupt;
+mod light;
+mod material;
+mod method;
+mod output;
+mod photon;
+mod pool;
+mod progress;
+mod record;
+mod render;
+mod rng;
+mod sampling;
+mod scene;
+mod schema;
+mod serve;
+mod settings;
+mod timings;
 
+// The command line.
+pub use cli_entry::{main, run_cli};
+
+// Errors.
 pub use error::{Error, Result};
-pub use method::{render_frame, render_pixel};
-pub use output::write_image;
-pub use photon::{build_maps, BuildOptions, MapKind, PhotonMap, PhotonMaps};
-pub use progress::{Progress, Silent};
-pub use record::{EventLog, NoRecord, Recorder};
-pub use render::{Context, Frame};
+
+// The scene and its settings.
+pub use geometry::Ray;
+pub use light::Light;
+pub use material::{Material, Rgb};
 pub use scene::{load_scene, parse_scene, Scene};
-pub use settings::{Estimator, Filter, Method, Settings};
+pub use settings::{
+    Estimator, Filter, Kind, Method, Planted, SettingSpec, SettingValue, Settings, SppmDirect,
+    SETTINGS,
+};
+
+// Random numbers.
+pub use rng::{Sampler, Stream};
+
+// Photon maps: tracing, the kd-tree and its searches, the density estimate.
+pub use photon::{
+    admit, build_maps, compact, radiance_estimate, trace_pass, Bound, BuildOptions, Consider,
+    Found, GatherParams, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap,
+    PhotonMaps, SearchRecorder, TracedPhoton, Use, NORMAL_COS_MIN,
+};
+
+// Rendering: the methods, the eye pass's parts, SPPM, images.
+pub use method::{render_frame, render_frame_with, render_pixel, render_sample};
+pub use output::{encode_image, write_image, ImageFormat};
+pub use render::edges::edge_surfaces;
+pub use render::sppm::{render_sppm, watch_pixel, IterationStats, SppmOptions, SppmRun};
+pub use render::{
+    direct_light, gather_ray, light_mask, linear_to_srgb8, Context, Frame, Scratch, ShadowRays,
+    LIGHT_MARGIN, PILOT_SHADOW_RAYS,
+};
+
+// Running: memory, threads, progress and the recorder the debugger attaches.
+pub use budget::Budget;
+pub use pool::pool;
+pub use progress::{Progress, Silent};
+pub use record::{Event, EventLog, GatherOutcome, NoRecord, Recorder};
+
+// The debugger's answers and their view models.
+pub use inspect::answers::{explain_answer, query_answer, search_in_order, QueryAt};
+pub use inspect::explain::text::to_text as explain_text;
+pub use inspect::explain::{answer as explain_model, explain_pixel};
+pub use inspect::gather::Formula;
+pub use inspect::pixel_gather::PixelGatherRecorder;
+pub use inspect::query::{
+    answer as query_model, run_query, run_query_in_order, to_text as query_text, QueryAnswer,
+    SearchOrder, Step,
+};
+pub use inspect::text::Names;
+pub use inspect::trace::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
+pub use inspect::values::to_text as model_text;
+
+// Figures: the plotting kit and the debugger's pictures.
+pub use inspect::figure::{okabe_ito, Canvas, Figure, FigureDescription, Mark, BLACK};
+pub use inspect::gather_figure::gather_figures;
+pub use inspect::query::figure::{frames, query_figures, StepPictures, MAX_FRAMES};
+
+// Dumps.
+pub use inspect::dump::{dump_figure_list, dump_files, DumpOptions, MapChoice, Run};
+pub use inspect::sppm::dump_files as sppm_dump_files;
+
+// Checking another renderer, and exporting for one.
+pub use check::image::{quantised, read_image, Encoding, InputImage};
+pub use check::photons::schema_json as photon_check_schema_json;
+pub use check::report::{schema_json as check_schema_json, to_text as check_text, CheckReport};
+pub use check::welch::t_upper_tail;
+pub use check::{render_seed, CheckOptions, Reference, FIRST_SEED};
+
+// The published JSON Schemas.
+pub use schema::{schemas, SchemaFile};
+
+mod cli_entry;

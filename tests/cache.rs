@@ -6,10 +6,10 @@
 //! with each pixel's variance measured from them. Pixels that see the light are masked.
 
 use crate::common::{shipped, with_threads};
-use photonscope::material::{Material, Rgb};
-use photonscope::method::render_frame;
-use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::Context;
+use photonscope::{Material, Rgb};
+use photonscope::render_frame;
+use photonscope::{build_maps, BuildOptions};
+use photonscope::Context;
 use photonscope::{Method, Scene, Settings, Silent};
 
 const W: u32 = 32;
@@ -179,9 +179,9 @@ fn the_cache_does_not_depend_on_threads() {
 #[test]
 fn short_gather_rays_are_taken_one_bounce_further() {
     use glam::Vec3;
-    use photonscope::geometry::Ray;
-    use photonscope::render::{gather_ray, Scratch};
-    use photonscope::rng::{Sampler, Stream};
+    use photonscope::Ray;
+    use photonscope::{gather_ray, Scratch};
+    use photonscope::{Sampler, Stream};
     let (scene, mut s) = small(Method::Jensen);
     s.photons.global = 50_000;
     let maps = build_maps(&scene, &s, BuildOptions::default(), &Silent);
@@ -193,7 +193,7 @@ fn short_gather_rays_are_taken_one_bounce_further() {
     let up = Vec3::new(0.2, 1.0, 0.0).normalize();
     let short = gather_ray(&ctx, &Ray::new(x, up), Some(n), &mut sampler, &mut scratch);
     assert!(
-        short.end.is_some() && short.outcome == photonscope::record::GatherOutcome::Further,
+        short.end.is_some() && short.outcome == photonscope::GatherOutcome::Further,
         "{short:?}"
     );
     let across = Vec3::new(1.0, -0.1, 0.0).normalize();
@@ -205,7 +205,7 @@ fn short_gather_rays_are_taken_one_bounce_further() {
         &mut scratch,
     );
     assert!(
-        long.end.is_some() && long.outcome == photonscope::record::GatherOutcome::Diffuse,
+        long.end.is_some() && long.outcome == photonscope::GatherOutcome::Diffuse,
         "{long:?}"
     );
 }

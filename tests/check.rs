@@ -4,11 +4,11 @@
 //! with the mistake planted); small scenes keep each check to a few seconds.
 
 use crate::common::{repo, shipped, temp_dir, with_threads};
-use photonscope::check::image::{quantised, Encoding, InputImage};
-use photonscope::check::report::CheckReport;
-use photonscope::check::{render_seed, CheckOptions, Reference};
-use photonscope::render::Frame;
-use photonscope::settings::{Estimator, Method};
+use photonscope::{quantised, Encoding, InputImage};
+use photonscope::CheckReport;
+use photonscope::{render_seed, CheckOptions, Reference};
+use photonscope::Frame;
+use photonscope::{Estimator, Method};
 use photonscope::{Scene, Settings};
 
 /// seed.json at 64×48 with 100 000 photons and n = 100, the seed's method.
@@ -67,7 +67,7 @@ fn another_seed_and_another_thread_count_pass() {
     let two = with_threads(2, || render_seed(&scene, &s, 7));
     assert_eq!(one.pixels, two.pixels, "the thread count changed the frame");
     let rep = check(&r, vec![one]);
-    assert!(rep.pass, "{}", photonscope::check::report::to_text(&rep));
+    assert!(rep.pass, "{}", photonscope::check_text(&rep));
     assert_eq!(rep.test.variance_from, "photonscope");
     for c in rep.mean_ratio {
         assert!((c - 1.0).abs() < 0.02, "{:?}", rep.mean_ratio);
@@ -75,7 +75,7 @@ fn another_seed_and_another_thread_count_pass() {
     // Three images: their variance pooled with photonscope's.
     let imgs = (20..23).map(|k| render_seed(&scene, &s, k)).collect();
     let rep = check(&r, imgs);
-    assert!(rep.pass, "{}", photonscope::check::report::to_text(&rep));
+    assert!(rep.pass, "{}", photonscope::check_text(&rep));
     assert_eq!(rep.test.variance_from, "pooled");
 }
 
@@ -85,7 +85,7 @@ fn the_unbiased_estimator_passes_against_its_own_settings() {
     s.photons.estimator = Estimator::Unbiased;
     let r = reference(&scene, &s);
     let rep = check(&r, vec![render_seed(&scene, &s, 3)]);
-    assert!(rep.pass, "{}", photonscope::check::report::to_text(&rep));
+    assert!(rep.pass, "{}", photonscope::check_text(&rep));
 }
 
 /// A converged path-traced image (256 samples per pixel) against photonscope's path
@@ -110,7 +110,7 @@ fn a_converged_path_traced_cornell_box_passes_against_pathtrace() {
         &photonscope::Silent,
     );
     let rep = check(&r, vec![converged]);
-    assert!(rep.pass, "{}", photonscope::check::report::to_text(&rep));
+    assert!(rep.pass, "{}", photonscope::check_text(&rep));
 }
 
 /// Plants `plant` into photonscope's own render (seed 11) and checks it against the
@@ -126,7 +126,7 @@ fn caught(
     let r = reference(scene, s);
     let img = render_seed(&planted.0, &planted.1, 11);
     let rep = check(&r, vec![img]);
-    let text = photonscope::check::report::to_text(&rep);
+    let text = photonscope::check_text(&rep);
     assert!(!rep.pass, "{key}: passed\n{text}");
     let d = rep.diagnosis.as_ref().expect("a diagnosis");
     assert_eq!(d.key.as_deref(), Some(key), "{text}");
@@ -155,7 +155,7 @@ fn caught(
 fn planted(
     scene: &Scene,
     s: &Settings,
-    f: impl Fn(&mut photonscope::settings::Planted),
+    f: impl Fn(&mut photonscope::Planted),
 ) -> (Scene, Settings) {
     let mut sc = scene.clone();
     f(&mut sc.planted);
@@ -280,7 +280,7 @@ fn eight_bit_images_are_compared_after_the_same_quantisation() {
         encoding: Encoding::Srgb8,
     };
     let rep = r.check(&["ok.png".into()], &[ok], "");
-    assert!(rep.pass, "{}", photonscope::check::report::to_text(&rep));
+    assert!(rep.pass, "{}", photonscope::check_text(&rep));
     assert!(
         rep.remarks.iter().any(|m| m.contains("8-bit")),
         "{:?}",
@@ -345,7 +345,7 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
     assert_eq!(code, 0, "{out}{err}");
     assert!(out.contains("PASS"), "{out}");
     // A half-bright image: exit 3, with the JSON report and the figures.
-    let f = photonscope::check::image::read_image(&good, 1.0)
+    let f = photonscope::read_image(&good, 1.0)
         .unwrap()
         .frame;
     let mut half = f.clone();
@@ -411,7 +411,7 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
 #[test]
 fn the_committed_schema_is_the_generated_one() {
     let path = repo().join("docs/schema/check.schema.json");
-    let generated = photonscope::check::report::schema_json();
+    let generated = photonscope::check_schema_json();
     if std::env::var_os("PHOTONSCOPE_WRITE_SCHEMA").is_some() {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(&path, &generated).unwrap();

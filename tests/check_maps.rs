@@ -332,7 +332,7 @@ fn explain_reads_a_photon_file_with_photonscopes_kd_tree() {
 #[test]
 fn the_committed_photon_schema_is_the_generated_one() {
     let path = repo().join("docs/schema/check-photons.schema.json");
-    let generated = photonscope::check::photons::schema_json();
+    let generated = photonscope::photon_check_schema_json();
     if std::env::var_os("PHOTONSCOPE_WRITE_SCHEMA").is_some() {
         std::fs::write(&path, &generated).unwrap();
     }

@@ -5,21 +5,19 @@
 use crate::common::{seed_method, shipped};
 use crate::snapshots::snap;
 use glam::Vec3;
-use photonscope::inspect::answers::{search_in_order, QueryAt};
-use photonscope::inspect::explain::text::to_text as explain_text;
-use photonscope::inspect::explain::{answer, explain_pixel};
-use photonscope::inspect::gather_figure::gather_figures;
-use photonscope::inspect::query::figure::{frames, query_figures, StepPictures, MAX_FRAMES};
-use photonscope::inspect::query::{
-    answer as query_answer, run_query, run_query_in_order, SearchOrder, Step,
-};
-use photonscope::inspect::text::Names;
-use photonscope::inspect::trace::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
-use photonscope::inspect::values::to_text;
-use photonscope::method::render_frame;
-use photonscope::photon::{build_maps, BuildOptions, MapKind, NearestHeap, NoSearchRecord, Use};
-use photonscope::record::Event;
-use photonscope::render::Context;
+use photonscope::{search_in_order, QueryAt};
+use photonscope::explain_text;
+use photonscope::{explain_model as answer, explain_pixel};
+use photonscope::gather_figures;
+use photonscope::{frames, query_figures, StepPictures, MAX_FRAMES};
+use photonscope::{query_model as query_answer, run_query, run_query_in_order, SearchOrder, Step};
+use photonscope::Names;
+use photonscope::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
+use photonscope::model_text as to_text;
+use photonscope::render_frame;
+use photonscope::{build_maps, BuildOptions, MapKind, NearestHeap, NoSearchRecord, Use};
+use photonscope::Event;
+use photonscope::Context;
 use photonscope::{Method, PhotonMaps, Scene, Settings, Silent};
 
 /// Snapshot names used by this module.
@@ -44,7 +42,7 @@ pub fn snapshot_names() -> Vec<String> {
 }
 
 /// The number of steps a query's text lists: one a line, a folded line its count.
-fn steps_in_text(text: &str, q: &photonscope::inspect::query::QueryAnswer) -> usize {
+fn steps_in_text(text: &str, q: &photonscope::QueryAnswer) -> usize {
     let lines: Vec<&str> = text.lines().collect();
     lines[q.header.len()..lines.len() - q.result.len()]
         .iter()
@@ -77,8 +75,8 @@ const TEXT_CASES: [Case; 3] = [
 
 #[test]
 fn explain_and_query_text_snapshots() {
-    use photonscope::inspect::answers::{explain_answer, query_answer};
-    use photonscope::inspect::query::to_text as query_text;
+    use photonscope::{explain_answer, query_answer};
+    use photonscope::query_text as query_text;
     for (name, set) in TEXT_CASES {
         let (sc, mut settings) = shipped("cornell.json");
         small(&mut settings);
@@ -118,7 +116,7 @@ fn explain_and_query_text_snapshots() {
 
 #[test]
 fn sppm_explain_is_the_render_and_its_query_is_the_last_gather() {
-    use photonscope::inspect::answers::{explain_answer, query_answer};
+    use photonscope::{explain_answer, query_answer};
     let (sc, mut settings) = shipped("cornell.json");
     small(&mut settings);
     settings.render.width = 24;
@@ -223,7 +221,7 @@ fn explain_radiance_equals_rendered_pixel_for_every_method() {
                         "{scene} {method:?} pixel {x},{y}"
                     );
                     // An edge pixel of jensen takes its 16 sub-samples instead.
-                    let edge = photonscope::render::edges::edge_surfaces(&ctx, x, y);
+                    let edge = photonscope::edge_surfaces(&ctx, x, y);
                     let want = edge.map_or(2, |_| settings.render.edge_samples as usize);
                     assert_eq!(e.samples.len(), want, "{scene} {method:?} pixel {x},{y}");
                 }
@@ -267,7 +265,7 @@ fn query_equals_the_plain_search() {
                 x,
                 n,
                 1600.0,
-                |ph| photonscope::photon::admit(ph, p.n, Use::IndirectOnly),
+                |ph| photonscope::admit(ph, p.n, Use::IndirectOnly),
                 &mut heap,
                 &mut NoSearchRecord,
             );
@@ -412,7 +410,7 @@ fn explain_counts_the_evictions_of_the_renderers_search() {
 /// the indirect light the render adds to the ambient term, pixel by pixel.
 #[test]
 fn seed_as_written_explains_the_area_it_divides_by() {
-    use photonscope::inspect::gather::Formula;
+    use photonscope::Formula;
     let (sc, mut settings) = shipped("seed.json");
     small(&mut settings);
     settings.photons.global = 4_000;
@@ -539,7 +537,7 @@ fn setup_dense() -> (Scene, Settings, PhotonMaps) {
 }
 
 /// The gather pictures of one explained pixel (cornell 32,40: one diffuse hit).
-fn gather_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> {
+fn gather_pictures(threads: usize) -> Vec<photonscope::Figure> {
     let (sc, settings, maps) = setup_dense();
     crate::common::with_threads(threads, || {
         let ctx = Context::new(&sc, &settings, &maps);
@@ -549,7 +547,7 @@ fn gather_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> 
 }
 
 /// The search pictures, step by step, of the query at cornell's pixel 32,40.
-fn query_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> {
+fn query_pictures(threads: usize) -> Vec<photonscope::Figure> {
     let (sc, settings, maps) = setup_dense();
     crate::common::with_threads(threads, || {
         let ctx = Context::new(&sc, &settings, &maps);
@@ -564,7 +562,7 @@ fn query_pictures(threads: usize) -> Vec<photonscope::inspect::figure::Figure> {
     })
 }
 
-fn figure_snapshot(figs: &[photonscope::inspect::figure::Figure]) -> String {
+fn figure_snapshot(figs: &[photonscope::Figure]) -> String {
     let mut s = String::new();
     for f in figs {
         s.push_str(&serde_json::to_string_pretty(&f.description_json()).unwrap());
@@ -606,7 +604,7 @@ fn gather_and_query_pictures_describe_themselves() {
 
 #[test]
 fn gather_and_query_pictures_are_the_same_on_any_thread_count() {
-    let png = |figs: Vec<photonscope::inspect::figure::Figure>| -> Vec<Vec<u8>> {
+    let png = |figs: Vec<photonscope::Figure>| -> Vec<Vec<u8>> {
         figs.iter().map(|f| f.png().unwrap()).collect()
     };
     assert_eq!(png(gather_pictures(1)), png(gather_pictures(2)));
@@ -686,7 +684,7 @@ enum BookEvent {
 }
 
 fn book_reference(
-    map: &photonscope::photon::PhotonMap,
+    map: &photonscope::PhotonMap,
     i: u32,
     q: Vec3,
     n: usize,

@@ -1,10 +1,10 @@
 //! Byte-identical results with any number of threads (issue 2, part 11d).
 
 use crate::common::{shipped, with_threads};
-use photonscope::method::render_frame;
-use photonscope::output::{encode_image, ImageFormat};
-use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::Context;
+use photonscope::render_frame;
+use photonscope::{encode_image, ImageFormat};
+use photonscope::{build_maps, BuildOptions};
+use photonscope::Context;
 use photonscope::{Method, Silent};
 
 fn render_bytes(method: Method, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {
@@ -44,7 +44,7 @@ fn one_and_two_threads_give_identical_images_and_photons() {
 
 #[test]
 fn dumps_are_identical_with_one_and_two_threads() {
-    use photonscope::inspect::dump::{dump_files, DumpOptions, Run};
+    use photonscope::{dump_files, DumpOptions, Run};
     let (scene, mut settings) = shipped("caustic.json");
     settings.render.width = 40;
     settings.render.height = 30;

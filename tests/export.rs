@@ -96,13 +96,13 @@ fn pbrt_v4_cornell_box_field_by_field() {
     );
     assert_eq!(spp, Some(64));
     // One area light with the scene's radiance.
-    let photonscope::light::Light::Area { radiance, .. } = scene.lights[0] else {
+    let photonscope::Light::Area { radiance, .. } = scene.lights[0] else {
         panic!()
     };
     assert_eq!(area, vec![radiance.to_array()]);
     // Every material, with its albedo.
     for (name, m) in scene.material_names.iter().zip(&scene.materials) {
-        if let photonscope::material::Material::Diffuse { albedo, .. } = m {
+        if let photonscope::Material::Diffuse { albedo, .. } = m {
             let n = named
                 .iter()
                 .find(|n| &n.0 == name)
@@ -225,7 +225,7 @@ fn mitsuba3_field_by_field() {
     );
     // Materials by id, diffuse ones two-sided with their albedo.
     for (name, m) in scene.material_names.iter().zip(&scene.materials) {
-        if let photonscope::material::Material::Diffuse { albedo, .. } = m {
+        if let photonscope::Material::Diffuse { albedo, .. } = m {
             let b = root
                 .children()
                 .find(|n| n.attribute("id") == Some(name.as_str()))
@@ -236,7 +236,7 @@ fn mitsuba3_field_by_field() {
         }
     }
     // The area light: a rectangle whose transform's third column is the light's normal.
-    let photonscope::light::Light::Area { radiance, .. } = scene.lights[0] else {
+    let photonscope::Light::Area { radiance, .. } = scene.lights[0] else {
         panic!()
     };
     let rect = root

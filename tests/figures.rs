@@ -6,8 +6,8 @@
 
 use crate::common::shipped;
 use crate::snapshots::snap;
-use photonscope::inspect::dump::{dump_figure_list, DumpOptions, MapChoice, Run};
-use photonscope::inspect::figure::Figure;
+use photonscope::{dump_figure_list, DumpOptions, MapChoice, Run};
+use photonscope::Figure;
 use photonscope::Silent;
 
 /// The figures of a small dump of caustic.json (both maps), in manifest order.

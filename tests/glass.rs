@@ -3,9 +3,9 @@
 //! caustic under a small area light.
 
 use crate::common::scene_from;
-use photonscope::method::render_frame;
-use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::render::Context;
+use photonscope::render_frame;
+use photonscope::{build_maps, BuildOptions};
+use photonscope::Context;
 use photonscope::{Method, Silent};
 
 /// A camera at the centre of a glass sphere (ior 1.5) looking at an area light of
@@ -124,7 +124,7 @@ fn a_glass_sphere_caustic_agrees_with_the_path_tracer() {
         .map(|(i, _)| i)
         .collect();
     assert!(region.len() >= 20, "{} pixels", region.len());
-    let sum = |pixels: &[photonscope::material::Rgb]| {
+    let sum = |pixels: &[photonscope::Rgb]| {
         region
             .iter()
             .map(|&i| pixels[i].element_sum() as f64 / 3.0)

@@ -1,10 +1,10 @@
 //! The kd-tree's n-nearest search against brute force (issue 2, part 11c).
 
 use glam::Vec3;
-use photonscope::photon::{
+use photonscope::{
     Consider, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap, SearchRecorder,
 };
-use photonscope::rng::{Sampler, Stream};
+use photonscope::{Sampler, Stream};
 
 fn photon(p: Vec3) -> Photon {
     Photon::new(p, Vec3::ONE, Vec3::Y, Vec3::Y, PhotonFlags::default())

@@ -8,11 +8,11 @@
 //! exceed the reference's own noise by at most a bias budget of 10% of the mean.
 
 use crate::common::shipped;
-use photonscope::material::Rgb;
-use photonscope::method::{render_frame, render_sample};
-use photonscope::photon::{build_maps, BuildOptions};
-use photonscope::record::NoRecord;
-use photonscope::render::{Context, Scratch};
+use photonscope::Rgb;
+use photonscope::{render_frame, render_sample};
+use photonscope::{build_maps, BuildOptions};
+use photonscope::NoRecord;
+use photonscope::{Context, Scratch};
 use photonscope::{Method, Silent};
 use rayon::prelude::*;
 

@@ -6,13 +6,13 @@
 
 use crate::common::scene_from;
 use glam::Vec3;
-use photonscope::material::Material;
-use photonscope::photon::{
+use photonscope::Material;
+use photonscope::{
     build_maps, radiance_estimate, BuildOptions, GatherParams, MapKind, NearestHeap, Use,
 };
-use photonscope::record::{Event, EventLog, NoRecord};
-use photonscope::render::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
-use photonscope::rng::{Sampler, Stream};
+use photonscope::{Event, EventLog, NoRecord};
+use photonscope::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
+use photonscope::{Sampler, Stream};
 use photonscope::{Estimator, Filter, Method, Silent};
 use std::f32::consts::PI;
 
@@ -304,7 +304,7 @@ const HALF_HIDDEN: &str = r#"{
 
 /// The rays the light got at `x`, and what the pilot saw: (rays, pilot).
 fn shadow_rays_at(
-    scene: &photonscope::scene::Scene,
+    scene: &photonscope::Scene,
     rays: ShadowRays,
     x: Vec3,
 ) -> (u32, Option<(u32, u32)>) {

@@ -33,7 +33,7 @@ pub fn assert_valid_text(file: &str, text: &str) {
 
 #[test]
 fn committed_schemas_are_what_the_types_generate() {
-    let schemas = photonscope::schema::schemas();
+    let schemas = photonscope::schemas();
     for s in &schemas {
         let path = repo().join("docs/schema").join(s.file);
         let committed = std::fs::read_to_string(&path).unwrap_or_default();
@@ -228,7 +228,7 @@ const SCRIPT_OWN: &[&str] = &[
 fn every_field_the_page_reads_exists_in_a_schema() {
     let script = std::fs::read_to_string(repo().join("src/serve/page/app.js")).unwrap();
     let mut known = BTreeSet::new();
-    for s in photonscope::schema::schemas() {
+    for s in photonscope::schemas() {
         property_names(&serde_json::from_str(&s.text).unwrap(), &mut known);
     }
     // The overlays' descriptions (/api/overlay.json) are the figures' own data.
@@ -238,9 +238,9 @@ fn every_field_the_page_reads_exists_in_a_schema() {
     settings.photons.global = 300;
     settings.photons.caustic = 300;
     settings.photons.final_gather = 0;
-    let run = photonscope::inspect::dump::Run::new(&scene, &settings, &photonscope::Silent);
-    let opts = photonscope::inspect::dump::DumpOptions::default();
-    for f in photonscope::inspect::dump::dump_figure_list(&run, &opts).unwrap() {
+    let run = photonscope::Run::new(&scene, &settings, &photonscope::Silent);
+    let opts = photonscope::DumpOptions::default();
+    for f in photonscope::dump_figure_list(&run, &opts).unwrap() {
         keys(&f.description_json(), &mut known);
     }
     let mut unknown = BTreeSet::new();
@@ -275,7 +275,7 @@ fn every_field_the_page_reads_exists_in_a_schema() {
 fn the_old_page_bugs_would_fail_this_test() {
     // `plane_distance2` and `outside_r` were read by the page and exist in no answer.
     let mut known = BTreeSet::new();
-    for s in photonscope::schema::schemas() {
+    for s in photonscope::schemas() {
         property_names(&serde_json::from_str(&s.text).unwrap(), &mut known);
     }
     assert!(!known.contains("plane_distance2"));
@@ -448,7 +448,7 @@ fn dump_schema(name: &str) -> Option<&'static str> {
 
 #[test]
 fn every_json_file_dump_writes_validates_against_its_schema() {
-    use photonscope::inspect::dump::{dump_files, DumpOptions, Run};
+    use photonscope::{dump_files, DumpOptions, Run};
     let mut checked = BTreeSet::new();
     // The Cornell box at its defaults (final gathering: cache.json too), and the caustic
     // scene (a caustic map).
@@ -475,12 +475,12 @@ fn every_json_file_dump_writes_validates_against_its_schema() {
     settings.render.method = photonscope::Method::Sppm;
     settings.sppm.iterations = 3;
     settings.sppm.photons_per_iteration = 1000;
-    let files = photonscope::inspect::sppm::dump_files(
+    let files = photonscope::sppm_dump_files(
         &sc,
         &settings,
         1,
         None,
-        photonscope::budget::Budget::new(None),
+        photonscope::Budget::new(None),
         &photonscope::Silent,
     )
     .unwrap();

@@ -6,7 +6,7 @@
 //! `INSTA_UPDATE=always cargo test --release`), then commit the .snap files.
 
 use crate::common::{repo, seed_method, shipped};
-use photonscope::inspect::dump::{dump_files, DumpOptions, Run};
+use photonscope::{dump_files, DumpOptions, Run};
 use photonscope::Silent;
 use serde_json::Value;
 

@@ -11,11 +11,11 @@
 
 use crate::common::{scene_from, shipped};
 use glam::Vec3;
-use photonscope::method::render_sample;
-use photonscope::record::NoRecord;
-use photonscope::render::sppm::{render_sppm, IterationStats, SppmOptions, SppmRun};
-use photonscope::render::{Context, Scratch};
-use photonscope::settings::SppmDirect;
+use photonscope::render_sample;
+use photonscope::NoRecord;
+use photonscope::{render_sppm, IterationStats, SppmOptions, SppmRun};
+use photonscope::{Context, Scratch};
+use photonscope::SppmDirect;
 use photonscope::{Frame, Scene, Settings, Silent};
 use rayon::prelude::*;
 use std::f32::consts::PI;
@@ -285,7 +285,7 @@ fn sppm_is_identical_with_any_thread_count_and_explain_agrees() {
     assert_eq!(bits(&a), bits(&b));
     // explain's pixel, computed alone, is the render's pixel to the bit.
     for (x, y) in [(12, 12), (3, 20), (20, 2)] {
-        let steps = photonscope::render::sppm::watch_pixel(&scene, &settings, x, y, None).unwrap();
+        let steps = photonscope::watch_pixel(&scene, &settings, x, y, None).unwrap();
         let last = steps.last().unwrap().radiance;
         assert_eq!(
             last.to_array().map(f32::to_bits),

@@ -476,7 +476,6 @@ pub fn all() -> impl Iterator<Item = &'static Job> {
 /// Runs `job` from the repository root `repo` with its scratch files in `scratch`, and
 /// copies what docs/ keeps to `docs` (created as needed).
 pub fn run(job: &Job, repo: &Path, scratch: &Path, docs: &Path) -> Result<(), String> {
-    use clap::Parser;
     let _ = std::fs::remove_dir_all(scratch);
     std::fs::create_dir_all(scratch).map_err(|e| e.to_string())?;
     let dir = scratch.to_string_lossy().to_string();
@@ -492,11 +491,9 @@ pub fn run(job: &Job, repo: &Path, scratch: &Path, docs: &Path) -> Result<(), St
                 a
             });
         }
-        let cli =
-            photonscope::cli::Cli::try_parse_from(&args).map_err(|e| format!("{args:?}: {e}"))?;
         // Query prints its explanation; the pictures are what matters here. A failed
         // check (docs/check.md's worked example) still writes its figures.
-        match photonscope::commands::run(cli) {
+        match photonscope::run_cli(&args) {
             Ok(()) | Err(photonscope::Error::CheckFailed(_)) => {}
             Err(e) => return Err(format!("{args:?}: {e}")),
         }
