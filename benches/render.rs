@@ -6,10 +6,10 @@
 //! - the eye pass: scenes/cornell.json at 64 × 64 pixels from prebuilt maps.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use photonscope::Ray;
 use photonscope::render_frame;
 use photonscope::trace_pass;
 use photonscope::Context;
+use photonscope::Ray;
 use photonscope::{build_maps, load_scene, BuildOptions, MapKind, Scene, Settings, Silent};
 use std::hint::black_box;
 use std::path::Path;

@@ -11,11 +11,11 @@
 //! 100 000 photons and n = 100 (the seed method), and the Cornell box at 48×48 (jensen,
 //! no final gathering) for direct light counted twice.
 
-use photonscope::{Encoding, InputImage};
 use photonscope::t_upper_tail;
-use photonscope::{render_seed, CheckOptions, Reference, FIRST_SEED};
-use photonscope::{Estimator, Method};
 use photonscope::{load_scene, Scene, Settings, Silent};
+use photonscope::{render_seed, CheckOptions, Reference, FIRST_SEED};
+use photonscope::{Encoding, InputImage};
+use photonscope::{Estimator, Method};
 use std::path::Path;
 
 fn scene(name: &str) -> (Scene, Settings) {

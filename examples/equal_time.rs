@@ -37,10 +37,10 @@
 mod reference_sums;
 use reference_sums::{Reference, Sums};
 
-use photonscope::{Material, Rgb};
 use photonscope::render_frame;
 use photonscope::Context;
 use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
+use photonscope::{Material, Rgb};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -253,8 +253,8 @@ fn write_error_map(
     what: &str,
     path: &Path,
 ) {
-    use photonscope::{okabe_ito, Canvas, Figure, FigureDescription, Mark};
     use photonscope::linear_to_srgb8;
+    use photonscope::{okabe_ito, Canvas, Figure, FigureDescription, Mark};
     // Two plot pixels per image pixel, so that a block is 8 × 8 on the page.
     let zoom = 2;
     let side = SIZE * zoom;

@@ -26,19 +26,19 @@
 
 use glam::Vec3;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
-use photonscope::Ray;
-use photonscope::{Material, Rgb};
 use photonscope::render_frame;
-use photonscope::{encode_image, ImageFormat};
+use photonscope::Ray;
+use photonscope::{
+    build_maps, load_scene, BuildOptions, MapKind, NoRecord, PhotonMap, Scene, Silent,
+};
 use photonscope::{
     compact, radiance_estimate, trace_pass, Bound, Found, GatherParams, NearestHeap,
     NoSearchRecord, Photon, TracedPhoton, Use, NORMAL_COS_MIN,
 };
 use photonscope::{direct_light, Context};
+use photonscope::{encode_image, ImageFormat};
+use photonscope::{Material, Rgb};
 use photonscope::{Sampler, Stream};
-use photonscope::{
-    build_maps, load_scene, BuildOptions, MapKind, NoRecord, PhotonMap, Scene, Silent,
-};
 use serde_json::{json, Map, Value};
 use std::hint::black_box;
 use std::num::NonZero;

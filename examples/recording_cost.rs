@@ -4,13 +4,13 @@
 //!
 //! Run with `cargo run --release --example recording_cost`.
 
-use photonscope::{dump_files, DumpOptions, Run};
-use photonscope::PixelGatherRecorder;
-use photonscope::{render_frame, render_frame_with};
-use photonscope::{encode_image, ImageFormat};
-use photonscope::{build_maps, BuildOptions};
 use photonscope::Context;
+use photonscope::PixelGatherRecorder;
+use photonscope::{build_maps, BuildOptions};
+use photonscope::{dump_files, DumpOptions, Run};
+use photonscope::{encode_image, ImageFormat};
 use photonscope::{load_scene, Silent};
+use photonscope::{render_frame, render_frame_with};
 use std::path::Path;
 use std::time::Instant;
 

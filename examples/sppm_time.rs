@@ -38,12 +38,12 @@
 mod reference_sums;
 use reference_sums::{Reference, Sums};
 
-use photonscope::Rgb;
-use photonscope::{render_frame, render_sample};
 use photonscope::NoRecord;
-use photonscope::{render_sppm, SppmOptions};
-use photonscope::{light_mask, Context, Scratch, LIGHT_MARGIN};
+use photonscope::Rgb;
 use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
+use photonscope::{light_mask, Context, Scratch, LIGHT_MARGIN};
+use photonscope::{render_frame, render_sample};
+use photonscope::{render_sppm, SppmOptions};
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::{Path, PathBuf};

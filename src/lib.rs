@@ -10,6 +10,13 @@
 //! kd-trees, [`render_frame`] runs the eye pass (as the method's registry entry says), and [`write_image`] writes the result.
 //! The debugger commands read the same values and call the same functions with a
 //! [`Recorder`] attached.
+//!
+//! The modules are private; what a program may use is the list of re-exports below,
+//! grouped by what it is for (the scene and its settings, photon maps, rendering, the
+//! debugger's answers and figures, dumps, checking, schemas). The command line's
+//! plumbing (clap's types, the commands, the server's glue and signal handling) is the
+//! crate's own; [`main`] is the `photonscope` binary, and [`run_cli`] runs a command
+//! line in-process.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -20,6 +27,7 @@ mod budget;
 mod camera;
 mod check;
 mod cli;
+mod cli_entry;
 mod commands;
 mod error;
 mod export;
@@ -71,7 +79,7 @@ pub use photon::{
 
 // Rendering: the methods, the eye pass's parts, SPPM, images.
 pub use method::{render_frame, render_frame_with, render_pixel, render_sample};
-pub use output::{encode_image, write_image, ImageFormat};
+pub use output::{encode_image, write_image, ImageFormat, OutputDir};
 pub use render::edges::edge_surfaces;
 pub use render::sppm::{render_sppm, watch_pixel, IterationStats, SppmOptions, SppmRun};
 pub use render::{
@@ -100,7 +108,9 @@ pub use inspect::trace::{life_answer, resolve_photon, trace_one, trace_range, Ph
 pub use inspect::values::to_text as model_text;
 
 // Figures: the plotting kit and the debugger's pictures.
-pub use inspect::figure::{okabe_ito, Canvas, Figure, FigureDescription, Mark, BLACK};
+pub use inspect::figure::{
+    okabe_ito, write_set, Canvas, Figure, FigureDescription, Mark, MarkKind, Ortho, BLACK,
+};
 pub use inspect::gather_figure::gather_figures;
 pub use inspect::query::figure::{frames, query_figures, StepPictures, MAX_FRAMES};
 
@@ -117,5 +127,3 @@ pub use check::{render_seed, CheckOptions, Reference, FIRST_SEED};
 
 // The published JSON Schemas.
 pub use schema::{schemas, SchemaFile};
-
-mod cli_entry;

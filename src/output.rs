@@ -253,7 +253,7 @@ pub fn check_folder_target(path: &Path) -> Result<()> {
 ///
 /// ```no_run
 /// # fn main() -> photonscope::Result<()> {
-/// let mut out = photonscope::output::OutputDir::create("figures".as_ref())?;
+/// let mut out = photonscope::OutputDir::create("figures".as_ref())?;
 /// out.write("a.png", b"...")?;
 /// out.commit()?;
 /// # Ok(()) }
@@ -288,11 +288,6 @@ impl OutputDir {
         })
     }
 
-    /// The folder the output will appear at.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// Adds the file `name` with content `bytes`.
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
         let mut f = self.file(name)?;
@@ -321,11 +316,6 @@ impl OutputDir {
             path: final_path,
             since_check: 0,
         })
-    }
-
-    /// Names of the files added so far, in order.
-    pub fn names(&self) -> &[String] {
-        &self.names
     }
 
     /// Moves the complete folder into place, replacing an existing output folder.

@@ -60,7 +60,7 @@ impl Frame {
 
     /// A local direction (z along the normal) expressed in world space.
     #[inline]
-    pub fn to_world(&self, v: Vec3) -> Vec3 {
+    pub fn to_world(self, v: Vec3) -> Vec3 {
         self.s * v.x + self.t * v.y + self.n * v.z
     }
 }

@@ -6,10 +6,10 @@
 //! with each pixel's variance measured from them. Pixels that see the light are masked.
 
 use crate::common::{shipped, with_threads};
-use photonscope::{Material, Rgb};
 use photonscope::render_frame;
-use photonscope::{build_maps, BuildOptions};
 use photonscope::Context;
+use photonscope::{build_maps, BuildOptions};
+use photonscope::{Material, Rgb};
 use photonscope::{Method, Scene, Settings, Silent};
 
 const W: u32 = 32;

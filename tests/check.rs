@@ -4,10 +4,10 @@
 //! with the mistake planted); small scenes keep each check to a few seconds.
 
 use crate::common::{repo, shipped, temp_dir, with_threads};
-use photonscope::{quantised, Encoding, InputImage};
 use photonscope::CheckReport;
-use photonscope::{render_seed, CheckOptions, Reference};
 use photonscope::Frame;
+use photonscope::{quantised, Encoding, InputImage};
+use photonscope::{render_seed, CheckOptions, Reference};
 use photonscope::{Estimator, Method};
 use photonscope::{Scene, Settings};
 
@@ -345,9 +345,7 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
     assert_eq!(code, 0, "{out}{err}");
     assert!(out.contains("PASS"), "{out}");
     // A half-bright image: exit 3, with the JSON report and the figures.
-    let f = photonscope::read_image(&good, 1.0)
-        .unwrap()
-        .frame;
+    let f = photonscope::read_image(&good, 1.0).unwrap().frame;
     let mut half = f.clone();
     for p in &mut half.pixels {
         *p *= 0.5;

@@ -5,19 +5,19 @@
 use crate::common::{seed_method, shipped};
 use crate::snapshots::snap;
 use glam::Vec3;
-use photonscope::{search_in_order, QueryAt};
 use photonscope::explain_text;
-use photonscope::{explain_model as answer, explain_pixel};
 use photonscope::gather_figures;
-use photonscope::{frames, query_figures, StepPictures, MAX_FRAMES};
-use photonscope::{query_model as query_answer, run_query, run_query_in_order, SearchOrder, Step};
-use photonscope::Names;
-use photonscope::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
 use photonscope::model_text as to_text;
 use photonscope::render_frame;
-use photonscope::{build_maps, BuildOptions, MapKind, NearestHeap, NoSearchRecord, Use};
-use photonscope::Event;
 use photonscope::Context;
+use photonscope::Event;
+use photonscope::Names;
+use photonscope::{build_maps, BuildOptions, MapKind, NearestHeap, NoSearchRecord, Use};
+use photonscope::{explain_model as answer, explain_pixel};
+use photonscope::{frames, query_figures, StepPictures, MAX_FRAMES};
+use photonscope::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
+use photonscope::{query_model as query_answer, run_query, run_query_in_order, SearchOrder, Step};
+use photonscope::{search_in_order, QueryAt};
 use photonscope::{Method, PhotonMaps, Scene, Settings, Silent};
 
 /// Snapshot names used by this module.
@@ -75,8 +75,8 @@ const TEXT_CASES: [Case; 3] = [
 
 #[test]
 fn explain_and_query_text_snapshots() {
+    use photonscope::query_text;
     use photonscope::{explain_answer, query_answer};
-    use photonscope::query_text as query_text;
     for (name, set) in TEXT_CASES {
         let (sc, mut settings) = shipped("cornell.json");
         small(&mut settings);

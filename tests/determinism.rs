@@ -2,9 +2,9 @@
 
 use crate::common::{shipped, with_threads};
 use photonscope::render_frame;
-use photonscope::{encode_image, ImageFormat};
-use photonscope::{build_maps, BuildOptions};
 use photonscope::Context;
+use photonscope::{build_maps, BuildOptions};
+use photonscope::{encode_image, ImageFormat};
 use photonscope::{Method, Silent};
 
 fn render_bytes(method: Method, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {

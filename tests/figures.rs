@@ -6,9 +6,9 @@
 
 use crate::common::shipped;
 use crate::snapshots::snap;
-use photonscope::{dump_figure_list, DumpOptions, MapChoice, Run};
 use photonscope::Figure;
 use photonscope::Silent;
+use photonscope::{dump_figure_list, DumpOptions, MapChoice, Run};
 
 /// The figures of a small dump of caustic.json (both maps), in manifest order.
 pub const CAUSTIC: [&str; 17] = [

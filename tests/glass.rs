@@ -4,8 +4,8 @@
 
 use crate::common::scene_from;
 use photonscope::render_frame;
-use photonscope::{build_maps, BuildOptions};
 use photonscope::Context;
+use photonscope::{build_maps, BuildOptions};
 use photonscope::{Method, Silent};
 
 /// A camera at the centre of a glass sphere (ior 1.5) looking at an area light of

@@ -8,10 +8,10 @@
 //! exceed the reference's own noise by at most a bias budget of 10% of the mean.
 
 use crate::common::shipped;
-use photonscope::Rgb;
-use photonscope::{render_frame, render_sample};
-use photonscope::{build_maps, BuildOptions};
 use photonscope::NoRecord;
+use photonscope::Rgb;
+use photonscope::{build_maps, BuildOptions};
+use photonscope::{render_frame, render_sample};
 use photonscope::{Context, Scratch};
 use photonscope::{Method, Silent};
 use rayon::prelude::*;

@@ -10,10 +10,10 @@ use photonscope::Material;
 use photonscope::{
     build_maps, radiance_estimate, BuildOptions, GatherParams, MapKind, NearestHeap, Use,
 };
-use photonscope::{Event, EventLog, NoRecord};
 use photonscope::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
-use photonscope::{Sampler, Stream};
 use photonscope::{Estimator, Filter, Method, Silent};
+use photonscope::{Event, EventLog, NoRecord};
+use photonscope::{Sampler, Stream};
 use std::f32::consts::PI;
 
 const PLANE: &str = r#"{

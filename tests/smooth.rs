@@ -3,10 +3,10 @@
 //! a tilted shading normal lets no light through the geometric surface.
 
 use crate::common::{scene_from, temp_dir};
-use photonscope::Rgb;
 use photonscope::render_frame;
-use photonscope::{build_maps, BuildOptions};
 use photonscope::Context;
+use photonscope::Rgb;
+use photonscope::{build_maps, BuildOptions};
 use photonscope::{Method, Silent};
 use std::f32::consts::PI;
 use std::fmt::Write;

@@ -6,8 +6,8 @@
 //! `INSTA_UPDATE=always cargo test --release`), then commit the .snap files.
 
 use crate::common::{repo, seed_method, shipped};
-use photonscope::{dump_files, DumpOptions, Run};
 use photonscope::Silent;
+use photonscope::{dump_files, DumpOptions, Run};
 use serde_json::Value;
 
 const SCENES: [&str; 5] = ["cornell", "cornell-point", "caustic", "seed", "mesh"];

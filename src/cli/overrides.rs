@@ -23,10 +23,12 @@ impl Overrides {
         self.values.get(&i).copied()
     }
 
-    /// Gives the setting whose flag is `flag` the value `v`.
+    /// Gives the setting whose flag is `flag` the value `v` (the tests' way to write
+    /// flags without parsing them).
     ///
     /// # Panics
     /// When no setting has that flag (a mistake in the caller's code).
+    #[cfg(test)]
     pub fn set(&mut self, flag: &str, v: SettingValue) {
         let i = SETTINGS
             .iter()

@@ -1,7 +1,6 @@
 //! Number and vector formatting shared by the debugger's text output, and the names
 //! of scene objects and photons as the debugger prints them.
 
-use crate::material::Rgb;
 use crate::photon::{MapKind, PhotonMaps};
 use crate::scene::Scene;
 use crate::settings::Settings;
@@ -27,11 +26,6 @@ pub fn sig(x: f64) -> String {
     }
 }
 
-/// ", shading normal (x, y, z)" for a hit with a shading normal of its own, else nothing.
-pub fn shading_normal_text(ns: Option<Vec3>) -> String {
-    ns.map_or(String::new(), |ns| format!(", shading normal {}", v3(ns)))
-}
-
 /// A vector as `(x, y, z)` with 4 significant digits each.
 pub fn v3(v: Vec3) -> String {
     format!(
@@ -40,11 +34,6 @@ pub fn v3(v: Vec3) -> String {
         sig(v.y as f64),
         sig(v.z as f64)
     )
-}
-
-/// A colour as `(r, g, b)`.
-pub fn c3(c: Rgb) -> String {
-    v3(c)
 }
 
 /// Names of things in a scene and its photon maps.

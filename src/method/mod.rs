@@ -7,7 +7,7 @@
 //! `render::sppm`); this module says which of it a method runs.
 
 use crate::material::Rgb;
-use crate::photon::{MapKind, Use};
+use crate::photon::Use;
 use crate::progress::Progress;
 use crate::record::{Event, NoRecord, Recorder};
 use crate::render::sppm::{self, watch_pixel, PixelStep, VisiblePoint};
@@ -44,10 +44,6 @@ pub struct MethodInfo {
     pub global_photons: Use,
     /// Per ray or per frame.
     pub renders: Renders,
-    /// What `explain` shows beyond the eye path of one sample.
-    pub explains: &'static str,
-    /// What `query --pixel` searches.
-    pub queries: &'static str,
 }
 
 /// Every method, in the order `--help` and the page list them.
@@ -60,8 +56,6 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: true,
         global_photons: Use::IndirectOnly,
         renders: Renders::PerRay,
-        explains: "the eye path of one sample: its hits, shadow rays, estimates, final gathering and cache lookups",
-        queries: "the global or caustic map's n-nearest search at the pixel's diffuse hit, as the estimate makes it",
     },
     MethodInfo {
         method: Method::Seed,
@@ -71,8 +65,6 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
-        explains: "the eye path of one sample and the global map's estimate at its diffuse hit",
-        queries: "the global map's n-nearest search at the pixel's diffuse hit",
     },
     MethodInfo {
         method: Method::SeedAsWritten,
@@ -82,8 +74,6 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
-        explains: "the eye path of one sample and the global map's estimate at its diffuse hit, with the seed's own formula",
-        queries: "the global map's n-nearest search at the pixel's diffuse hit",
     },
     MethodInfo {
         method: Method::Pathtrace,
@@ -93,8 +83,6 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
-        explains: "the path of one sample: its hits, shadow rays and throughput per bounce",
-        queries: "nothing of its own (it reads no photon map): the photon maps' search at the pixel's diffuse hit, for comparison",
     },
     MethodInfo {
         method: Method::Sppm,
@@ -104,8 +92,6 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerFrame,
-        explains: "one iteration's eye path (--sample picks it) and the pixel's R, N and τ over every iteration; the radiance is the last iteration's",
-        queries: "the photons within the pixel's radius around its last iteration's visible point, among that iteration's photons, through the grid SPPM uses",
     },
 ];
 
@@ -337,14 +323,6 @@ pub fn frame_search(ctx: &Context, x: u32, y: u32) -> Option<FrameSearch> {
         r: last.r_gather,
         iteration,
     })
-}
-
-/// The maps a method's `query --pixel` may search.
-pub fn searchable_maps(m: Method) -> &'static [MapKind] {
-    match info(m).renders {
-        Renders::PerRay => &[MapKind::Global, MapKind::Caustic],
-        Renders::PerFrame => &[MapKind::Global],
-    }
 }
 
 #[cfg(test)]

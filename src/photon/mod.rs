@@ -11,20 +11,18 @@ mod trace;
 pub use crate::record::{Bound, MapKind, PhotonFlags};
 pub use emitter::{CausticEmitter, GlobalEmitter};
 pub use estimate::{
-    admit, irradiance_estimate, irradiance_estimate_excluding, radiance_estimate,
-    radiance_estimate_with, GatherParams, Use, NORMAL_COS_MIN,
+    admit, irradiance_estimate, radiance_estimate, radiance_estimate_with, GatherParams, Use,
+    NORMAL_COS_MIN,
 };
-pub use irradiance::{
-    disc_coverage, disc_is_whole, IrradianceMap, COVERAGE_MIN, IRRADIANCE_STRIDE,
-};
+pub use irradiance::{disc_coverage, disc_is_whole, IrradianceMap};
 pub use kdtree::{
     depth_of, left_subtree_size, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo,
     PhotonMap, Reject, SearchRecorder,
 };
-pub use stored::{decode_rgbe, encode_rgbe, Photon, LEAF};
+pub use stored::Photon;
 pub use trace::{
-    trace_pass, trace_pass_in, trace_pass_limited, trace_photon, Emitters, LightLedger,
-    PhotonAnomalies, PhotonPass, TracedPhoton, CHUNK, MAX_BOUNCES,
+    trace_pass, trace_pass_in, trace_photon, Emitters, LightLedger, PhotonAnomalies, PhotonPass,
+    TracedPhoton, CHUNK,
 };
 
 use crate::progress::Progress;

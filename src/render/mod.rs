@@ -15,7 +15,7 @@ pub(crate) mod pathtrace;
 pub mod sppm;
 
 pub use cache::IrradianceCache;
-pub use direct::{direct_light, strata, ShadowRays, PILOT_SHADOW_RAYS};
+pub use direct::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
 pub use error::{light_mask, masked_relative_rms, LIGHT_MARGIN};
 pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
 pub use jensen::{gather_ray, GatherHit};

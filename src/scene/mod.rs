@@ -8,12 +8,8 @@ mod load;
 mod locate;
 mod obj;
 
-pub use load::{
-    load_scene, load_scene_with, parse_scene, parse_scene_with, read_limited, shown_path, MAX_IOR,
-    MAX_SCENE_BYTES,
-};
-pub use locate::{line_col, locate, parse_path, Segment};
-pub use obj::{load_obj_limited, ObjMesh, MAX_OBJ_BYTES};
+pub use load::{load_scene, load_scene_with, parse_scene, shown_path};
+pub use obj::{load_obj_limited, MAX_OBJ_BYTES};
 
 use crate::camera::Camera;
 use crate::geometry::{Aabb, Geometry, Tag};

@@ -19,11 +19,6 @@ pub fn reserved(settings: &Settings) -> u64 {
     dump_bytes(settings).saturating_add(pixels.saturating_mul(3 * scale * scale))
 }
 
-/// Estimated bytes held by a run with `settings` before its photons (see [`reserved`]).
-pub fn estimate(settings: &Settings) -> u64 {
-    reserved(settings)
-}
-
 /// Refuses `settings` when its run would not fit in `budget`: the pixels and the view,
 /// then the photons the maps would store, estimated as `dump` estimates them.
 pub fn check(scene: &Scene, settings: &Settings, budget: Budget) -> Result<()> {
@@ -52,8 +47,8 @@ mod tests {
 
     #[test]
     fn estimate_grows_with_pixels() {
-        let small = estimate(&settings(1000, 64).1);
-        assert!(estimate(&settings(1000, 128).1) > small);
+        let small = reserved(&settings(1000, 64).1);
+        assert!(reserved(&settings(1000, 128).1) > small);
     }
 
     #[test]

@@ -23,7 +23,6 @@ mod routes;
 mod session;
 mod worker;
 
-pub use memory::estimate as memory_estimate;
 pub use session::Session;
 
 use crate::cli::ServeArgs;

@@ -413,11 +413,9 @@ async fn rerender(State(s): State<Arc<Session>>, body: Bytes) -> Answer {
     Ok((StatusCode::ACCEPTED, json_text(to_text(&v))).into_response())
 }
 
-/// An embedded file of the page.
+/// An embedded file of the page: its content type and bytes.
 pub struct Embedded {
-    /// Its content type.
     pub mime: &'static str,
-    /// Its bytes.
     pub bytes: &'static [u8],
 }
 

@@ -5,8 +5,7 @@
 mod rows;
 mod table;
 pub use table::{
-    defaults, echo, names_list, section, setting, Kind, SettingSpec, SettingValue, SECTIONS,
-    SETTINGS,
+    defaults, echo, names_list, section, setting, Kind, SettingSpec, SettingValue, SETTINGS,
 };
 
 /// Which algorithm computes the radiance of an eye ray.
@@ -49,23 +48,10 @@ impl Method {
         }
     }
 
-    /// What the method is, in one line (`--help` and the page).
+    /// What the method is, in one line (`--help` and the page): its registry entry's
+    /// summary.
     pub fn help(self) -> &'static str {
-        match self {
-            Method::Jensen => {
-                "Jensen's two-pass method: shadow rays, caustic map, global map or final gathering"
-            }
-            Method::Seed => {
-                "The seed's method: the global map read at the first diffuse hit, plus ambient"
-            }
-            Method::SeedAsWritten => {
-                "The seed's pseudo-code exactly as written: cube directions, k_d (N·L), 2π r²"
-            }
-            Method::Pathtrace => "Unbiased path tracing with next-event estimation (the reference)",
-            Method::Sppm => {
-                "Stochastic progressive photon mapping: iterations of eye paths and photons"
-            }
-        }
+        crate::method::info(self).summary
     }
 
     /// Whether this is one of the seed's methods (the global map read at the first

@@ -13,13 +13,12 @@ pub mod model;
 mod photons;
 mod view;
 
-pub use crate::inspect::figure::Ortho;
 pub use gather::{bound_figure, heatmap_figure, Quantity};
 pub use kdtree::{
     axis_name, kdtree_orthographic_figure, kdtree_perspective_figure, kdtree_step_figures,
 };
 pub use manifest::settings_json;
-pub use model::{PhotonFlag, PhotonRecord};
+pub use model::PhotonRecord;
 pub use photons::{photons_figure, visible};
 pub use view::View;
 
@@ -490,20 +489,6 @@ impl<W: std::io::Write> std::io::Write for Counted<'_, W> {
     fn flush(&mut self) -> std::io::Result<()> {
         self.0.flush()
     }
-}
-
-/// The pictures of the dump that draw over the camera view, by file name, for the
-/// browser debugger's overlays: the same functions as [`dump_files`], so the browser
-/// and the PNG files show the same thing (the plot alone, at the view's size; the
-/// description is in [`view_figure`]). `None` for a name that is not one of them.
-pub fn view_picture(
-    run: &Run,
-    view: &View,
-    opts: &DumpOptions,
-    name: &str,
-) -> Option<Result<Vec<u8>>> {
-    // The plot without its frame, so that it lines up with the render under it.
-    Some(view_figure(run, view, opts, name)?.and_then(|f| f.plot.to_png()))
 }
 
 /// The figure named `name` among those drawn over the camera view (photons.png,

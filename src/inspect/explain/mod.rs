@@ -9,7 +9,7 @@ mod records;
 mod steps;
 pub mod text;
 
-pub use model::{EventView, ExplainAnswer, RecordMade, Step};
+pub use model::{EventView, ExplainAnswer};
 pub(crate) use steps::{glossy as glossy_view, glossy_text as glossy_sentence};
 
 use super::dump::settings_json;

@@ -10,7 +10,7 @@
 //! How to make a figure:
 //!
 //! ```no_run
-//! use photonscope::inspect::figure::{okabe_ito, Canvas, Figure, FigureDescription, Mark, MarkKind, BLACK};
+//! use photonscope::{okabe_ito, Canvas, Figure, FigureDescription, Mark, MarkKind, BLACK};
 //! # fn f() -> photonscope::Result<()> {
 //! // 1. Draw the data on a plot canvas (dark background; Okabe–Ito colours for
 //! //    categories, a ColourBar's colour() for quantities).
@@ -22,7 +22,7 @@
 //!     .entry("direct photon", okabe_ito::ORANGE, Mark::Marker(MarkKind::Dot));
 //! // 3. Frame it, then write it (with the others of its set) and its manifest.
 //! let fig = Figure::new(d, &plot)?;
-//! photonscope::inspect::figure::write_set(std::path::Path::new("out"), &[fig], serde_json::json!({}))?;
+//! photonscope::write_set(std::path::Path::new("out"), &[fig], serde_json::json!({}))?;
 //! # Ok(()) }
 //! ```
 //!
@@ -39,11 +39,10 @@ pub mod palette;
 pub mod ticks;
 
 pub use canvas::{Canvas, Color, BLACK, GREY, WHITE};
-pub use describe::{Axes, Axis, ColourBar, FigureDescription, LegendEntry, Mark};
-pub use display::{DisplayList, MarkKind, Prim};
+pub use describe::{Axes, ColourBar, FigureDescription, Mark};
+pub use display::MarkKind;
 pub use ortho::{Ortho, AXIS_NAMES, SCENE_UNIT};
-pub use palette::{cividis, coolwarm, depth_colour, okabe_ito, viridis, Palette, NEUTRAL};
-pub use ticks::Scale;
+pub use palette::{depth_colour, okabe_ito, Palette, NEUTRAL};
 
 use crate::error::{Error, Result};
 use crate::inspect::json::{obj, to_text};

@@ -4,7 +4,7 @@
 mod layout;
 mod listing;
 
-pub use layout::{write_model, LONG_RECORD};
+pub use layout::write_model;
 pub use listing::Listing;
 
 use crate::material::Rgb;
@@ -77,11 +77,6 @@ pub fn rgb(c: Rgb) -> Value {
     vec3(c)
 }
 
-/// A double-precision vector as a list of three rounded numbers.
-pub fn dvec3(v: glam::DVec3) -> Value {
-    Value::Array(v.to_array().iter().map(|&c| num(c)).collect())
-}
-
 /// An object from (key, value) pairs, in order.
 pub fn obj<const N: usize>(pairs: [(&str, Value); N]) -> Value {
     let mut m = Map::new();
@@ -89,32 +84,6 @@ pub fn obj<const N: usize>(pairs: [(&str, Value); N]) -> Value {
         m.insert(k.to_string(), v);
     }
     Value::Object(m)
-}
-
-/// Adds `"glossy": {exponent, cos_alpha, pdf, weight}` to event object `v` when the
-/// lobe was glossy (events of the delta lobes keep their layout).
-pub fn with_glossy(mut v: Value, g: Option<crate::material::GlossySample>) -> Value {
-    if let (Some(g), Value::Object(m)) = (g, &mut v) {
-        m.insert(
-            "glossy".to_string(),
-            obj([
-                ("exponent", num(g.exponent as f64)),
-                ("cos_alpha", num(g.cos_alpha as f64)),
-                ("pdf", num(g.pdf as f64)),
-                ("weight", num(g.weight as f64)),
-            ]),
-        );
-    }
-    v
-}
-
-/// `v` with a `"shading_normal"` after its `"normal"` when a hit has one of its own (a
-/// smooth mesh triangle); flat surfaces show only `"normal"`, the geometric one.
-pub fn with_shading_normal(mut v: Value, ns: Option<glam::Vec3>) -> Value {
-    if let (Some(ns), Value::Object(m)) = (ns, &mut v) {
-        m.insert("shading_normal".to_string(), vec3(ns));
-    }
-    v
 }
 
 fn is_scalar(v: &Value) -> bool {

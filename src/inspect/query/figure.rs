@@ -590,14 +590,6 @@ pub fn query_figures(
     Ok(figs)
 }
 
-/// The three overview pictures as named PNG files (what the browser debugger shows).
-pub fn pictures(q: &Query, stage: &MapStage, scene_name: &str) -> Result<Vec<(String, Vec<u8>)>> {
-    query_figures(q, stage, scene_name, StepPictures::None)?
-        .iter()
-        .map(|f| Ok((f.file().to_string(), f.png()?)))
-        .collect()
-}
-
 /// The pictures and their manifest.json, as named files (manifest last): what
 /// `query --out` writes.
 pub fn query_files(

@@ -10,9 +10,7 @@ mod sppm;
 pub mod tree;
 
 pub use model::{Counts, FoundPhoton, QueryAnswer, StepData, StepView};
-pub use search::{
-    run_query, run_query_in_order, subtree_size, Query, SearchLog, SearchOrder, Step,
-};
+pub use search::{run_query, run_query_in_order, subtree_size, Query, SearchOrder, Step};
 pub use sppm::sppm_answer;
 
 use crate::inspect::dump::axis_name;

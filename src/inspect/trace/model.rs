@@ -123,17 +123,6 @@ pub struct TraceAnswer {
     pub stored: Vec<crate::inspect::dump::PhotonRecord>,
 }
 
-/// One bounce of a light's energy accounting.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
-pub struct BounceLedger {
-    /// The bounce.
-    pub bounce: usize,
-    /// Power absorbed there.
-    pub absorbed: Num3,
-    /// Photons ended there by Russian roulette.
-    pub roulette_deaths: u64,
-}
-
 /// One light's energy accounting over a range of photons.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct LightAccount {

@@ -44,8 +44,6 @@ pub struct Cell {
     pub sin_theta: f32,
     /// φ of the ray's direction, in the record's tangent frame.
     pub phi: f32,
-    /// World direction.
-    pub dir: Vec3,
     /// Radiance brought back.
     pub l: Rgb,
     /// Distance to the first surface hit (infinite for a miss).
@@ -100,7 +98,6 @@ pub fn gather_cells(
                 first.get_or_insert(Cell {
                     sin_theta,
                     phi,
-                    dir,
                     l,
                     dist,
                 });
@@ -303,7 +300,10 @@ mod tests {
             },
         );
         assert_eq!(seen.len(), 4 * strata.rays() as usize);
-        assert_eq!(one[0].dir, four[0].dir);
+        assert_eq!(
+            (one[0].sin_theta, one[0].phi),
+            (four[0].sin_theta, four[0].phi)
+        );
         let cell0: Vec<f32> = seen.iter().take(4).map(|s| s.1).collect();
         assert_eq!(
             seen.iter().take(4).map(|s| s.0).collect::<Vec<_>>(),

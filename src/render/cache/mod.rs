@@ -32,8 +32,8 @@ mod hemisphere;
 mod record;
 
 pub use build::build_cache;
-pub use hemisphere::{estimate, gather_cells, Cell, HemisphereEstimate, Strata};
-pub use record::{make_record, replay_record, rounds_for, MAX_ROUNDS, PILOT, ROUND_TARGET};
+pub use hemisphere::Strata;
+pub use record::{replay_record, MAX_ROUNDS, PILOT, ROUND_TARGET};
 
 use crate::material::Rgb;
 use crate::record::{CacheWeight, Event, Recorder};

@@ -8,12 +8,9 @@ mod kdtree;
 mod photons;
 mod sppm;
 
-pub use gather::{gathers_of, BoundName, GatherFile, GatherStats, MapGathers, PixelCounts, Stats};
-pub use kdtree::{
-    subtree_sizes, top_levels, Axis, AxisCounts, Cell, KdtreeFile, NodeRecord, TopNode, TreeDump,
-    TreeSummary, DETAILED_LEVELS,
-};
+pub use gather::{gathers_of, GatherFile};
+pub use kdtree::{Axis, KdtreeFile, TreeDump};
 
-pub use cache::{CacheFile, PlacementPass, RecordDump};
-pub use photons::{stride, MapPhotons, PhotonFlag, PhotonRecord, PhotonsFile};
-pub use sppm::{IterationRecord, SppmFile, SppmSettings, SppmSnapshotFile, ERROR_DEFINITION};
+pub use cache::CacheFile;
+pub use photons::{stride, MapPhotons, PhotonRecord, PhotonsFile};
+pub use sppm::{SppmFile, SppmSettings, SppmSnapshotFile};
