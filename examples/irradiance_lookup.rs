@@ -12,11 +12,9 @@
 //! stops otherwise); the figures are the fastest of five passes, on one thread.
 
 use glam::Vec3;
-use photonscope::geometry::Ray;
-use photonscope::photon::{GridPoint, NearestHeap, PointGrid, NORMAL_COS_MIN};
-use photonscope::rng::{Sampler, Stream};
-use photonscope::sampling::{cosine_hemisphere, Frame};
 use photonscope::{build_maps, load_scene, BuildOptions, Silent};
+use photonscope::{cosine_hemisphere, Basis, Ray, Sampler, Stream};
+use photonscope::{GridPoint, NearestHeap, PointGrid, NORMAL_COS_MIN};
 use std::time::Instant;
 
 fn main() {
@@ -34,7 +32,7 @@ fn main() {
         .step_by(16)
         .filter_map(|ph| {
             let n = ph.normal();
-            let d = Frame::from_normal(n).to_world(cosine_hemisphere(s.next_f32(), s.next_f32()));
+            let d = Basis::from_normal(n).to_world(cosine_hemisphere(s.next_f32(), s.next_f32()));
             let ray = Ray::new(ph.position() + n * 1e-3, d);
             let hit = scene.geometry.intersect(&ray, f32::INFINITY)?;
             Some((hit.p, hit.normals(-d).ns))

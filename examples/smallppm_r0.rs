@@ -21,9 +21,7 @@
 //! and channels divided by the reference's mean, the mean of each channel against the
 //! reference's, and the worst of the 16 blocks of a 4 × 4 grid (R + G + B).
 
-use photonscope::material::Rgb;
-use photonscope::render::sppm::{initial_radius, render_sppm, SppmOptions};
-use photonscope::render::Frame;
+use photonscope::{initial_radius, render_sppm, Frame, Rgb, SppmOptions};
 use photonscope::{load_scene, Method, Scene, Settings, Silent};
 use std::path::PathBuf;
 use std::sync::Mutex;

@@ -38,12 +38,12 @@
 mod reference_sums;
 use reference_sums::{Reference, Sums};
 
-use photonscope::material::Rgb;
-use photonscope::method::{render_frame, render_sample};
-use photonscope::record::NoRecord;
-use photonscope::render::sppm::{render_sppm, SppmOptions};
-use photonscope::render::{light_mask, Context, Scratch, LIGHT_MARGIN};
+use photonscope::NoRecord;
+use photonscope::Rgb;
 use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
+use photonscope::{light_mask, Context, Scratch, LIGHT_MARGIN};
+use photonscope::{render_frame, render_sample};
+use photonscope::{render_sppm, SppmOptions};
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::{Path, PathBuf};

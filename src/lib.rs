@@ -10,46 +10,138 @@
 //! kd-trees, [`render_frame`] runs the eye pass (as the method's registry entry says), and [`write_image`] writes the result.
 //! The debugger commands read the same values and call the same functions with a
 //! [`Recorder`] attached.
+//!
+//! The modules are private; what a program may use is the list of re-exports below,
+//! grouped by what it is for (the scene and its settings, photon maps, rendering, the
+//! debugger's answers and figures, dumps, checking, schemas). The command line's
+//! plumbing (clap's types, the commands, the server's glue and signal handling) is the
+//! crate's own; [`main`] is the `photonscope` binary, and [`run_cli`] runs a command
+//! line in-process.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // `!(x > 0.0)` is how this code says "not positive, or NaN"; the lint would hide the NaN case.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod budget;
-pub mod camera;
-pub mod check;
-pub mod cli;
-pub mod commands;
-pub mod error;
-pub mod export;
-pub mod figure;
-pub mod geometry;
-pub mod inspect;
-pub mod interrupt;
-pub mod light;
-pub mod material;
-pub mod method;
-pub mod output;
-pub mod photon;
-pub mod pool;
-pub mod progress;
-pub mod record;
-pub mod render;
-pub mod rng;
-pub mod sampling;
-pub mod scene;
-pub mod schema;
-pub mod serve;
-pub mod settings;
-pub mod timings;
+mod budget;
+mod camera;
+mod check;
+mod cli;
+mod cli_entry;
+mod commands;
+mod error;
+mod export;
+mod figure;
+mod geometry;
+mod inspect;
+mod interrupt;
+mod light;
+mod material;
+mod method;
+mod output;
+mod photon;
+mod pool;
+mod progress;
+mod record;
+mod render;
+mod rng;
+mod sampling;
+mod scene;
+mod schema;
+mod serve;
+mod settings;
+mod timings;
 
+// The command line.
+pub use cli_entry::{main, run_cli};
+
+// Errors.
 pub use error::{Error, Result};
-pub use method::{render_frame, render_pixel};
-pub use output::write_image;
-pub use photon::{build_maps, BuildOptions, MapKind, PhotonMap, PhotonMaps};
-pub use progress::{Progress, Silent};
-pub use record::{EventLog, NoRecord, Recorder};
-pub use render::{Context, Frame};
+
+// The scene and its settings.
+pub use geometry::Ray;
+pub use light::Light;
+pub use material::{Material, Rgb};
 pub use scene::{load_scene, parse_scene, Scene};
-pub use settings::{Estimator, Filter, Method, Settings};
+pub use settings::{
+    Estimator, Filter, Kind, Method, Planted, SettingSpec, SettingValue, Settings, SppmDirect,
+    SETTINGS,
+};
+
+// Random numbers and the directions drawn with them.
+pub use rng::{Sampler, Stream};
+pub use sampling::{cosine_hemisphere, Frame as Basis};
+
+// Photon maps: tracing, the kd-tree and its searches, the density estimate.
+pub use photon::{
+    admit, build_maps, compact, radiance_estimate, trace_pass, Bound, BuildOptions, Consider,
+    Found, GatherParams, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap,
+    PhotonMaps, SearchRecorder, TracedPhoton, Use, NORMAL_COS_MIN,
+};
+pub use photon::{GridPoint, PointGrid};
+
+// Rendering: the methods, the eye pass's parts, SPPM, images.
+pub use method::{
+    pixel_story, render_frame, render_frame_with, render_pixel, render_sample, PixelStory,
+};
+pub use output::{encode_image, write_image, ImageFormat, OutputDir};
+pub use render::edges::edge_surfaces;
+pub use render::sppm::{
+    initial_radius, render_sppm, watch_pixel, IterationStats, SppmOptions, SppmRun,
+};
+pub use render::{
+    direct_light, gather_ray, light_mask, linear_to_srgb8, Context, Frame, Scratch, ShadowRays,
+    LIGHT_MARGIN, PILOT_SHADOW_RAYS,
+};
+
+// Running: memory, threads, progress and the recorder the debugger attaches.
+pub use budget::Budget;
+pub use pool::pool;
+pub use progress::{Progress, Silent};
+pub use record::{Event, EventLog, GatherOutcome, NoRecord, Recorder};
+
+// The debugger's answers and their view models.
+pub use inspect::answers::{
+    explain_answer, query_answer, search_in_order, trace_answer, QueryAt, TraceReply, TraceWhat,
+};
+pub use inspect::explain::text::to_text as explain_text;
+pub use inspect::explain::{answer as explain_model, explain_pixel};
+pub use inspect::gather::Formula;
+pub use inspect::pixel_gather::PixelGatherRecorder;
+pub use inspect::query::{
+    answer as query_model, run_query, run_query_in_order, to_text as query_text, QueryAnswer,
+    SearchOrder, Step,
+};
+pub use inspect::text::Names;
+pub use inspect::trace::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
+pub use inspect::values::to_text as model_text;
+
+// Figures: the plotting kit and the debugger's pictures.
+pub use figure::{
+    font, okabe_ito, Canvas, DisplayList, Figure, FigureDescription, Mark, MarkKind, Prim, BLACK,
+    GREY,
+};
+pub use inspect::figures::write_set;
+pub use inspect::gather_figure::gather_figures;
+pub use inspect::ortho::Ortho;
+pub use inspect::query::figure::{frames, query_figures, StepPictures, MAX_FRAMES};
+
+// Dumps.
+pub use inspect::dump::{dump_figure_list, dump_files, DumpOptions, MapChoice, Run, View};
+pub use inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
+pub use inspect::sppm::disc_figure::sppm_disc_figure;
+pub use inspect::sppm::dump_files as sppm_dump_files;
+pub use inspect::sppm::{
+    convergence_plot, heatmap, layer_figure, map_values, shared_range, SnapshotMap,
+};
+pub use inspect::trace::figure::trace_figures;
+
+// Checking another renderer, and exporting for one.
+pub use check::image::{quantised, read_image, Encoding, InputImage};
+pub use check::photons::schema_json as photon_check_schema_json;
+pub use check::report::{schema_json as check_schema_json, to_text as check_text, CheckReport};
+pub use check::welch::t_upper_tail;
+pub use check::{render_seed, CheckOptions, Reference, FIRST_SEED};
+
+// The published JSON Schemas.
+pub use schema::{schemas, SchemaFile};

@@ -6,16 +6,11 @@
 //! and its size against the floor below.
 
 use crate::common::shipped;
-use photonscope::figure::{font, Figure, Prim};
-use photonscope::inspect::answers::{
-    explain_answer, search_in_order, trace_answer, QueryAt, TraceReply, TraceWhat,
-};
-use photonscope::inspect::dump::{dump_figure_list, DumpOptions, Run, View};
-use photonscope::inspect::query::figure::{query_figures, StepPictures};
-use photonscope::inspect::query::SearchOrder;
-use photonscope::photon::MapKind;
-use photonscope::render::Context;
-use photonscope::{Settings, Silent};
+use photonscope::{dump_figure_list, DumpOptions, Run, View};
+use photonscope::{explain_answer, search_in_order, trace_answer, QueryAt, TraceReply, TraceWhat};
+use photonscope::{font, Figure, Prim};
+use photonscope::{query_figures, SearchOrder, StepPictures};
+use photonscope::{Context, MapKind, Settings, Silent};
 
 /// A text's box: left, top, right, bottom, in picture pixels; its size; its words.
 type TextBox = (f32, f32, f32, f32, f32, String);
@@ -78,18 +73,14 @@ fn every_kind() -> Vec<Figure> {
     let ctx = Context::with_cache(&sc, &s, &run.maps, run.cache.as_ref());
     let a = explain_answer(&ctx, (30, 80), 0).unwrap();
     let name = run.scene_name();
-    figs.extend(
-        photonscope::inspect::final_gather_figure::final_gather_figure(&ctx, &a, &name).unwrap(),
-    );
-    figs.extend(
-        photonscope::inspect::final_gather_figure::cache_lookup_figure(&ctx, &a, &name).unwrap(),
-    );
+    figs.extend(photonscope::final_gather_figure(&ctx, &a, &name).unwrap());
+    figs.extend(photonscope::cache_lookup_figure(&ctx, &a, &name).unwrap());
     // The global map read directly: the gather pictures and the search's steps.
     let mut direct = s.clone();
     direct.photons.final_gather = 0;
     let dctx = Context::new(&sc, &direct, &run.maps);
-    let e = photonscope::inspect::explain::explain_pixel(&dctx, 30, 80);
-    figs.extend(photonscope::inspect::gather_figure::gather_figures(&dctx, &e, 0, &name).unwrap());
+    let e = photonscope::explain_pixel(&dctx, 30, 80);
+    figs.extend(photonscope::gather_figures(&dctx, &e, 0, &name).unwrap());
     let q = search_in_order(
         &dctx,
         MapKind::Global,
@@ -102,10 +93,7 @@ fn every_kind() -> Vec<Figure> {
         trace_answer(&sc, &s, &run.maps, MapKind::Global, TraceWhat::Photon(7)).unwrap()
     {
         let view = View::new(&run);
-        figs.extend(
-            photonscope::inspect::trace::figure::trace_figures(&l, &view, sc.bounds(), &name)
-                .unwrap(),
-        );
+        figs.extend(photonscope::trace_figures(&l, &view, sc.bounds(), &name).unwrap());
     }
     // The caustic scene's dump (both maps' views).
     let (csc, cs) = shipped("caustic.json");
@@ -120,12 +108,12 @@ fn every_kind() -> Vec<Figure> {
     ss.render.method = photonscope::Method::Sppm;
     ss.sppm.iterations = 4;
     ss.sppm.photons_per_iteration = 3000;
-    let opts = photonscope::render::sppm::SppmOptions {
+    let opts = photonscope::SppmOptions {
         snapshot_every: Some(2),
         ..Default::default()
     };
-    let sr = photonscope::render::sppm::render_sppm(&sc, &ss, &opts, &Silent).unwrap();
-    use photonscope::inspect::sppm::{convergence_plot, heatmap, shared_range, SnapshotMap};
+    let sr = photonscope::render_sppm(&sc, &ss, &opts, &Silent).unwrap();
+    use photonscope::{convergence_plot, heatmap, shared_range, SnapshotMap};
     for m in SnapshotMap::ALL {
         let range = shared_range(&sr.snapshots, m);
         for snap in &sr.snapshots {
@@ -151,10 +139,7 @@ fn every_kind() -> Vec<Figure> {
     )
     .unwrap();
     if let Some(v) = &sa.sppm {
-        figs.extend(
-            photonscope::inspect::sppm::disc_figure::sppm_disc_figure(v, [24, 40], "cornell.json")
-                .unwrap(),
-        );
+        figs.extend(photonscope::sppm_disc_figure(v, [24, 40], "cornell.json").unwrap());
     }
     figs
 }

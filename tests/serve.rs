@@ -55,6 +55,49 @@ fn the_page_and_its_files_are_served() {
 }
 
 #[test]
+fn the_form_offers_every_method_and_both_search_orders() {
+    let s = Server::start(&SMALL);
+    let info = get(&s.addr, "/api/info").json();
+    let names = |k: &str| -> Vec<String> {
+        info["choices"][k]
+            .as_array()
+            .unwrap_or_else(|| panic!("no choices for {k}: {info}"))
+            .iter()
+            .map(|v| v.as_str().unwrap().to_string())
+            .collect()
+    };
+    let methods: Vec<String> = photonscope::Method::ALL
+        .iter()
+        .map(|m| m.name().to_string())
+        .collect();
+    assert_eq!(methods.len(), 5);
+    assert_eq!(names("method"), methods);
+    assert_eq!(names("order"), ["renderer", "book"]);
+    assert_eq!(names("estimator"), ["jensen", "unbiased"]);
+    assert_eq!(names("filter"), ["none", "cone", "gaussian"]);
+    let fields: Vec<&str> = info["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    for f in ["method", "estimator", "filter", "gather", "radius", "width"] {
+        assert!(fields.contains(&f), "the form lacks {f}: {fields:?}");
+    }
+    for f in &fields {
+        assert!(info["labels"][f].is_string(), "{f} has no label");
+    }
+    // The page builds its selects from these choices (the method field and the search
+    // order), not from lists of its own.
+    let js = get(&s.addr, "/app.js").text();
+    assert!(js.contains("CHOICES[name]") && js.contains("CHOICES.order"));
+    let html = get(&s.addr, "/").text();
+    assert!(
+        html.contains(r#"<select id="search-order""#) && !html.contains(r#"<option value="book">"#)
+    );
+}
+
+#[test]
 fn api_answers_are_the_commands_own_bytes() {
     let s = Server::start(&SMALL);
     s.wait_for_run(1);
@@ -294,6 +337,7 @@ fn rerender_validates_like_the_cli_and_keeps_the_previous_run() {
     assert_eq!(info["current"]["id"], 2);
     assert_eq!(info["previous"]["id"], 1);
     assert_eq!(info["current"]["settings"]["gather"], 30);
+    assert_eq!(info["current"]["settings"]["filter"], "cone");
     assert_eq!(info["current"]["settings"]["width"], 96);
     assert_eq!(info["previous"]["settings"]["gather"], 50);
     let stages: Vec<&str> = info["current"]["timings"]
@@ -543,9 +587,8 @@ fn sppm_settings() -> (photonscope::Scene, photonscope::Settings) {
 /// bar's colour of its value.
 #[test]
 fn sppm_layers_draw_the_runs_own_r_n_and_tau() {
-    use photonscope::inspect::dump::{Run, View};
-    use photonscope::inspect::sppm::{layer_figure, map_values, SnapshotMap};
-    use photonscope::method::{pixel_story, PixelStory};
+    use photonscope::{layer_figure, map_values, SnapshotMap};
+    use photonscope::{pixel_story, PixelStory, Run, View};
     let s = Server::start(&SPPM);
     s.wait_for_run(1);
     let (scene, settings) = sppm_settings();
@@ -581,8 +624,7 @@ fn sppm_layers_draw_the_runs_own_r_n_and_tau() {
         let bar = fig.description.colour_bar.as_ref().unwrap();
         let values = map_values(kept, map);
         for (x, y) in pixels {
-            let c =
-                values[(y * 48 + x) as usize].map_or(photonscope::figure::GREY, |v| bar.colour(v));
+            let c = values[(y * 48 + x) as usize].map_or(photonscope::GREY, |v| bar.colour(v));
             let p = png.get_pixel(x * k + k / 2, y * k + k / 2);
             assert_eq!(
                 [p[0], p[1], p[2]],

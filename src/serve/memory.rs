@@ -26,11 +26,6 @@ pub fn reserved(settings: &Settings) -> u64 {
         .saturating_add(sppm)
 }
 
-/// Estimated bytes held by a run with `settings` before its photons (see [`reserved`]).
-pub fn estimate(settings: &Settings) -> u64 {
-    reserved(settings)
-}
-
 /// Refuses `settings` when its run would not fit in `budget`: the pixels and the view,
 /// then the photons the maps would store, estimated as `dump` estimates them.
 pub fn check(scene: &Scene, settings: &Settings, budget: Budget) -> Result<()> {
@@ -59,18 +54,18 @@ mod tests {
 
     #[test]
     fn estimate_grows_with_pixels() {
-        let small = estimate(&settings(1000, 64).1);
-        assert!(estimate(&settings(1000, 128).1) > small);
+        let small = reserved(&settings(1000, 64).1);
+        assert!(reserved(&settings(1000, 128).1) > small);
     }
 
     #[test]
     fn an_sppm_run_counts_its_kept_state() {
         let (_, mut s) = settings(1000, 64);
-        let others = estimate(&s);
+        let others = reserved(&s);
         s.render.method = Method::Sppm;
         // The render's per-pixel state and one snapshot: R, N, τ and the image.
         assert_eq!(
-            estimate(&s) - others,
+            reserved(&s) - others,
             sppm_bytes(&s, Some(crate::method::SPPM_KEEP_LAST))
         );
         assert!(sppm_bytes(&s, Some(crate::method::SPPM_KEEP_LAST)) > sppm_bytes(&s, None));

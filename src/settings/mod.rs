@@ -1,5 +1,12 @@
 //! Validated render settings: what the scene file's "camera" image size, "photons" and
-//! "render" sections say, after the command line has overridden them.
+//! "render" sections say, after the command line has overridden them. Each setting's
+//! flag, scene key, type, range, default and help are in the one table, [`SETTINGS`].
+
+mod rows;
+mod table;
+pub use table::{
+    defaults, echo, names_list, section, setting, Kind, SettingSpec, SettingValue, SETTINGS,
+};
 
 /// Which algorithm computes the radiance of an eye ray.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -39,6 +46,12 @@ impl Method {
             Method::Pathtrace => "pathtrace",
             Method::Sppm => "sppm",
         }
+    }
+
+    /// What the method is, in one line (`--help` and the page): its registry entry's
+    /// summary.
+    pub fn help(self) -> &'static str {
+        crate::method::info(self).summary
     }
 
     /// Whether this is one of the seed's methods (the global map read at the first
@@ -82,6 +95,14 @@ impl Estimator {
         }
     }
 
+    /// What the estimator is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            Estimator::Jensen => "Σ f_r Φ / (π r²)",
+            Estimator::Unbiased => "The same times (n − 1)/n when n photons were found",
+        }
+    }
+
     /// Parses a scene-file or command-line name.
     pub fn parse(s: &str) -> Option<Self> {
         match s {
@@ -113,6 +134,15 @@ impl Filter {
             Filter::Box => "none",
             Filter::Cone => "cone",
             Filter::Gaussian => "gaussian",
+        }
+    }
+
+    /// What the filter is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            Filter::Box => "No filter",
+            Filter::Cone => "Jensen's cone filter (k = 1.1)",
+            Filter::Gaussian => "Jensen's Gaussian filter",
         }
     }
 
@@ -205,7 +235,35 @@ pub enum SppmDirect {
     Photons,
 }
 
-/// Stochastic progressive photon mapping's settings (command line only).
+impl SppmDirect {
+    /// Every source of direct light.
+    pub const ALL: [SppmDirect; 2] = [SppmDirect::ShadowRays, SppmDirect::Photons];
+
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SppmDirect::ShadowRays => "shadow",
+            SppmDirect::Photons => "photons",
+        }
+    }
+
+    /// What it is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            SppmDirect::ShadowRays => {
+                "Shadow rays at each visible point; photons carry indirect light only"
+            }
+            SppmDirect::Photons => "The photons, first hits included",
+        }
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|d| d.name() == s)
+    }
+}
+
+/// Stochastic progressive photon mapping's settings (the scene's "sppm" section).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SppmSettings {
     /// Iterations: each traces one eye path per pixel and then a photon pass.
@@ -222,14 +280,9 @@ pub struct SppmSettings {
 }
 
 impl Default for SppmSettings {
+    /// The table's defaults.
     fn default() -> Self {
-        SppmSettings {
-            iterations: 64,
-            photons_per_iteration: 100_000,
-            alpha: 2.0 / 3.0,
-            direct: SppmDirect::ShadowRays,
-            initial_radius: None,
-        }
+        defaults(1.0).sppm
     }
 }
 
