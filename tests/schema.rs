@@ -193,6 +193,7 @@ const SCRIPT_OWN: &[&str] = &[
     "shift",
     "slice",
     "some",
+    "sort",
     "split",
     "src",
     "starts",
@@ -222,6 +223,7 @@ const SCRIPT_OWN: &[&str] = &[
     // CSS: `.field` is a class selector, `style.background` a style property.
     "field",
     "background",
+    "transform",
 ];
 
 #[test]

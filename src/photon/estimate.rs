@@ -280,47 +280,85 @@ fn gather<R: Recorder>(
     }
     let estimate = sum * scale;
     if R::ENABLED {
-        let count = |w: Reject| {
-            rejected
-                .iter()
-                .filter(|(d2, why)| *why == w && *d2 < r2)
-                .count() as u32
-        };
-        let beyond_r = if R::DETAIL {
-            count_beyond_r(map, x, params, n, found.count)
-        } else {
-            0
-        };
-        photons.sort_by(|a, b| {
-            b.contribution
-                .element_sum()
-                .total_cmp(&a.contribution.element_sum())
-                .then(a.index.cmp(&b.index))
-        });
-        rec.record(Event::Gather(Box::new(GatherRecord {
-            map: kind,
-            p: x,
+        let at = GatherSite {
+            map,
+            kind,
+            x,
             n,
-            map_photons: map.len(),
-            n_wanted: params.n,
-            max_radius: params.max_radius,
-            r,
+            params,
             disc,
-            found: found.count,
-            bound: found.bound,
-            estimator_factor: params.estimator_factor(&found),
-            filter_norm: params.filter_norm(),
-            rejected_behind: count(Reject::Behind),
-            rejected_normal: count(Reject::Normal),
-            rejected_excluded: count(Reject::Excluded),
-            evicted: evictions.0,
-            beyond_r,
-            sum,
-            estimate,
-            photons,
-        })));
+        };
+        let record =
+            gather_record::<R>(&at, &found, sum, estimate, photons, &rejected, evictions.0);
+        rec.record(Event::Gather(Box::new(record)));
     }
     estimate
+}
+
+/// Where one estimate was made: the map, the point and its normal, the parameters and
+/// the part of the disc on the surface.
+struct GatherSite<'a> {
+    map: &'a PhotonMap,
+    kind: MapKind,
+    x: Vec3,
+    n: Vec3,
+    params: &'a GatherParams,
+    disc: f32,
+}
+
+/// The recorded story of one estimate: its counts (refused photons inside r by reason,
+/// admissible photons beyond r when the recorder asks for detail), its photons by
+/// contribution, largest first, and the result.
+fn gather_record<R: Recorder>(
+    at: &GatherSite,
+    found: &Found,
+    sum: Rgb,
+    estimate: Rgb,
+    mut photons: Vec<GatheredPhoton>,
+    rejected: &[(f32, Reject)],
+    evicted: u32,
+) -> GatherRecord {
+    let (map, params) = (at.map, at.params);
+    let r2 = found.r2;
+    let count = |w: Reject| {
+        rejected
+            .iter()
+            .filter(|(d2, why)| *why == w && *d2 < r2)
+            .count() as u32
+    };
+    let beyond_r = if R::DETAIL {
+        count_beyond_r(map, at.x, params, at.n, found.count)
+    } else {
+        0
+    };
+    photons.sort_by(|a, b| {
+        b.contribution
+            .element_sum()
+            .total_cmp(&a.contribution.element_sum())
+            .then(a.index.cmp(&b.index))
+    });
+    GatherRecord {
+        map: at.kind,
+        p: at.x,
+        n: at.n,
+        map_photons: map.len(),
+        n_wanted: params.n,
+        max_radius: params.max_radius,
+        r: r2.sqrt(),
+        disc: at.disc,
+        found: found.count,
+        bound: found.bound,
+        estimator_factor: params.estimator_factor(found),
+        filter_norm: params.filter_norm(),
+        rejected_behind: count(Reject::Behind),
+        rejected_normal: count(Reject::Normal),
+        rejected_excluded: count(Reject::Excluded),
+        evicted,
+        beyond_r,
+        sum,
+        estimate,
+        photons,
+    }
 }
 
 /// The n-nearest search of one estimate. When the recorder asks for detail it also

@@ -185,23 +185,7 @@ fn step_view(q: &Query, s: &Step, len: usize, held: &mut usize) -> StepView {
             delta,
             left_first,
         } => {
-            let first = if left_first {
-                2 * node + 1
-            } else {
-                2 * node + 2
-            };
-            let (axis, split, delta) = (axis_name(Some(axis)), Num::new(split), Num::new(delta));
-            let text = format!(
-                "node {node} (depth {depth}): splits {axis} at {split}; query {axis} − split = {delta} → node {first} first"
-            );
-            let data = StepData::Visit {
-                node,
-                depth,
-                axis: axis.to_string(),
-                split,
-                delta,
-                first,
-            };
+            let (data, text) = visit_view(node, depth, axis, split, delta, left_first);
             (data, node, text)
         }
         Step::Defer { node, d2 } => {
@@ -266,6 +250,36 @@ fn step_view(q: &Query, s: &Step, len: usize, held: &mut usize) -> StepView {
         indent: depth_of(node as usize).min(30),
         text,
     }
+}
+
+/// A node visit's data and sentence: its splitting plane, the query's side of it and
+/// the child searched first.
+fn visit_view(
+    node: u32,
+    depth: u32,
+    axis: u8,
+    split: f32,
+    delta: f32,
+    left_first: bool,
+) -> (StepData, String) {
+    let first = if left_first {
+        2 * node + 1
+    } else {
+        2 * node + 2
+    };
+    let (axis, split, delta) = (axis_name(Some(axis)), Num::new(split), Num::new(delta));
+    let text = format!(
+        "node {node} (depth {depth}): splits {axis} at {split}; query {axis} − split = {delta} → node {first} first"
+    );
+    let data = StepData::Visit {
+        node,
+        depth,
+        axis: axis.to_string(),
+        split,
+        delta,
+        first,
+    };
+    (data, text)
 }
 
 /// A photon test's data and sentence.

@@ -213,9 +213,20 @@ function colourBar(palette, lo, hi, ticks, caption) {
     g.fillRect(x, 0, 1, 12);
   }
   const marks = el("div", { class: "ticks" });
+  // Each tick at its place along the bar; the ends' labels stay inside the bar, and a
+  // tick within 15% of the bar of one already labelled (an end first) is left out, so
+  // that no two labels overlap.
+  const at = (t) => (hi > lo ? (100 * (t - lo)) / (hi - lo) : 0);
+  const ends = ticks.filter((t) => t === lo || t === hi);
+  const kept = [...ends];
   for (const t of ticks) {
+    if (!kept.includes(t) && kept.every((k) => Math.abs(at(k) - at(t)) >= 15)) kept.push(t);
+  }
+  for (const t of kept.sort((a, b) => a - b)) {
     const span = el("span", {}, short(t));
-    span.style.left = `${hi > lo ? (100 * (t - lo)) / (hi - lo) : 0}%`;
+    span.style.left = `${at(t)}%`;
+    if (at(t) <= 0) span.style.transform = "none";
+    else if (at(t) >= 100) span.style.transform = "translateX(-100%)";
     marks.append(span);
   }
   return el("div", { class: "colourbar" }, el("div", {}, caption), c, marks);
