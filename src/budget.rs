@@ -220,11 +220,11 @@ impl Budget {
         holds: Holds,
     ) -> Result<()> {
         use crate::photon::MapKind;
-        use crate::settings::Method;
         let (w, h) = (settings.render.width, settings.render.height);
         let method = settings.render.method;
         let p = &settings.photons;
-        if method == Method::Sppm && holds != Holds::Debug {
+        let per_frame = crate::method::info(method).renders == crate::method::Renders::PerFrame;
+        if per_frame && holds != Holds::Debug {
             let every = (holds != Holds::Render).then_some((settings.sppm.iterations / 4).max(1));
             let pixels = sppm_bytes(settings, every);
             self.check(

@@ -9,10 +9,13 @@
 //! ```text
 //! PHOTONSCOPE_FUZZ_CASES=20000 cargo test --release fuzz -- --nocapture
 //! ```
+//!
+//! Every run tries the same cases (a fixed seed), so that a failure is reproducible and
+//! CI does not fail at random; `PHOTONSCOPE_FUZZ_SEED=N` (any integer) explores others.
 
 use photonscope::{build_maps, parse_scene, render_frame, BuildOptions, Context, Silent};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::cell::Cell;
 use std::path::Path;
 
@@ -24,14 +27,26 @@ fn cases(default: u32) -> u32 {
         .unwrap_or(default)
 }
 
+/// The cases' random numbers: from PHOTONSCOPE_FUZZ_SEED, or a fixed seed.
+fn rng() -> TestRng {
+    let seed: u64 = std::env::var("PHOTONSCOPE_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0x7068_6f74_6f6e);
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    TestRng::from_seed(RngAlgorithm::ChaCha, &bytes)
+}
+
 fn runner(cases: u32) -> TestRunner {
-    TestRunner::new(Config {
+    let config = Config {
         cases,
         failure_persistence: None,
         // Shrinking re-runs cases; keep it short so a failure is still reported quickly.
         max_shrink_iters: 200,
         ..Config::default()
-    })
+    };
+    TestRunner::new_with_rng(config, rng())
 }
 
 /// Parses `text` as the scene file `path`; when valid, renders it tiny. Returns

@@ -7,7 +7,7 @@ use crate::inspect::dump::{write_dump, DumpOptions, MapChoice, Run, Stages};
 use crate::inspect::sppm::{self, read_reference};
 use crate::output::OutputDir;
 use crate::scene::Scene;
-use crate::settings::{Method, Settings};
+use crate::settings::Settings;
 
 /// Runs `photonscope dump`.
 pub fn dump(a: &DumpArgs) -> Result<()> {
@@ -38,7 +38,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
     crate::output::check_folder_target(&a.out)?;
     let budget = a.scene.budget();
     let bars = Bars::new(a.scene.quiet);
-    if settings.render.method == Method::Sppm {
+    if crate::method::info(settings.render.method).renders == crate::method::Renders::PerFrame {
         return dump_sppm(a, &scene, &settings, budget, &bars);
     }
     let (files, caustic_note, caustic_stored) = a.scene.with_threads(|| -> Result<_> {

@@ -12,7 +12,7 @@ use crate::record::GatherCounts;
 use crate::render::sppm::{render_sppm, SppmOptions, SppmRun};
 use crate::render::{Context, Frame};
 use crate::scene::Scene;
-use crate::settings::{Method, Settings};
+use crate::settings::Settings;
 use crate::timings::Timings;
 use std::time::{Duration, Instant};
 
@@ -93,7 +93,9 @@ fn pipeline(
     let ctx = Context::with_progress(scene, settings, &maps, bars);
     crate::interrupt::check()?;
     let t = Instant::now();
-    let (frame, sppm, counts) = if settings.render.method == Method::Sppm {
+    let per_frame =
+        crate::method::info(settings.render.method).renders == crate::method::Renders::PerFrame;
+    let (frame, sppm, counts) = if per_frame {
         let opts = SppmOptions {
             budget: Some(budget),
             ..SppmOptions::default()

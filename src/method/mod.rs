@@ -26,6 +26,19 @@ pub enum Renders {
     PerFrame,
 }
 
+/// What a method computes where an eye path first meets a diffuse surface.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DiffuseHit {
+    /// Jensen's split: direct light by shadow rays, the caustic map, and the indirect
+    /// light from the global map (read directly or through final gathering).
+    Split,
+    /// The seed's: the global map read straight at the hit (all photons, direct ones
+    /// included), plus the material's ambient term.
+    GlobalMapAndAmbient,
+    /// Not a photon-map shading: the method's own eye pass (path tracing, SPPM).
+    Own,
+}
+
 /// What one method is and needs.
 #[derive(Clone, Copy, Debug)]
 pub struct MethodInfo {
@@ -44,6 +57,11 @@ pub struct MethodInfo {
     pub global_photons: Use,
     /// Per ray or per frame.
     pub renders: Renders,
+    /// What it computes at an eye path's first diffuse hit.
+    pub diffuse_hit: DiffuseHit,
+    /// Whether its eye pass supersamples the pixels where geometric edges cross
+    /// (`--edge-samples`): the methods whose sub-samples cost a cache lookup, not a gather.
+    pub edge_supersamples: bool,
 }
 
 /// Every method, in the order `--help` and the page list them.
@@ -56,6 +74,8 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: true,
         global_photons: Use::IndirectOnly,
         renders: Renders::PerRay,
+        diffuse_hit: DiffuseHit::Split,
+        edge_supersamples: true,
     },
     MethodInfo {
         method: Method::Seed,
@@ -65,6 +85,8 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
+        diffuse_hit: DiffuseHit::GlobalMapAndAmbient,
+        edge_supersamples: false,
     },
     MethodInfo {
         method: Method::SeedAsWritten,
@@ -74,6 +96,8 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
+        diffuse_hit: DiffuseHit::GlobalMapAndAmbient,
+        edge_supersamples: false,
     },
     MethodInfo {
         method: Method::Pathtrace,
@@ -83,6 +107,8 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerRay,
+        diffuse_hit: DiffuseHit::Own,
+        edge_supersamples: false,
     },
     MethodInfo {
         method: Method::Sppm,
@@ -92,6 +118,8 @@ pub const METHODS: [MethodInfo; 5] = [
         final_gathers: false,
         global_photons: Use::All,
         renders: Renders::PerFrame,
+        diffuse_hit: DiffuseHit::Own,
+        edge_supersamples: false,
     },
 ];
 

@@ -74,21 +74,25 @@ impl PointGrid {
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(lo, hi), p| (lo.min(p.position), hi.max(p.position)),
         );
-        let extent = (hi - lo).max(Vec3::splat(f32::MIN_POSITIVE));
-        let limit = CELLS_PER_POINT_MAX * points.len() as u64 + CELLS_MIN;
+        // In f64: a scene's extent can overflow f32 (points near ±3.4e38), and the cell
+        // count of a tiny cell overflows any integer.
+        let extent = (hi.as_dvec3() - lo.as_dvec3()).max(glam::DVec3::splat(1e-30));
+        let limit = (CELLS_PER_POINT_MAX * points.len() as u64 + CELLS_MIN) as f64;
         let mut cell = if cell.is_finite() && cell > 0.0 {
-            cell
+            cell as f64
         } else {
             extent.max_element()
         };
         let dims = loop {
-            let d = (extent / cell).floor() + Vec3::ONE;
-            let total = d.x as u64 * d.y as u64 * d.z as u64;
-            if d.is_finite() && total <= limit {
+            let d = (extent / cell).floor() + glam::DVec3::ONE;
+            if d.is_finite() && d.x * d.y * d.z <= limit {
                 break [d.x as i32, d.y as i32, d.z as i32];
             }
             cell *= 1.25;
         };
+        // At most f32::MAX, so that the search's cell boxes stay finite (a grid of a few
+        // cells then spans the scene).
+        let cell = cell.min(f32::MAX as f64) as f32;
         let mut grid = PointGrid {
             origin: lo,
             cell,
@@ -279,6 +283,36 @@ struct Best {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn extreme_extents_and_cells_build_a_bounded_grid_that_still_finds_the_nearest() {
+        let pts = |ps: &[[f32; 3]]| -> Vec<GridPoint> {
+            ps.iter()
+                .enumerate()
+                .map(|(i, p)| GridPoint {
+                    position: Vec3::from_array(*p),
+                    normal: Vec3::Y,
+                    tag: i as u32,
+                })
+                .collect()
+        };
+        // Points 6e38 apart (their extent overflows f32), a cell of 1e-30, and a NaN cell.
+        let far = pts(&[[-3e38, 0.0, 0.0], [3e38, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+        for cell in [1e-30, 1.0, f32::NAN, f32::INFINITY] {
+            let g = PointGrid::build(&far, cell);
+            assert!(g.starts.len() as u64 <= CELLS_PER_POINT_MAX * 3 + CELLS_MIN + 1);
+            let found = g.nearest(Vec3::new(0.0, 0.9, 0.0), Vec3::Y, 1.0, 0.5);
+            assert_eq!(found.map(|f| f.0), Some(2), "cell {cell}");
+        }
+        // A tiny cell over an ordinary extent: the cell grows until the grid is bounded.
+        let near = pts(&[[0.0; 3], [1.0, 1.0, 1.0]]);
+        let g = PointGrid::build(&near, 1e-30);
+        assert!(g.starts.len() as u64 <= CELLS_PER_POINT_MAX * 2 + CELLS_MIN + 1);
+        assert_eq!(
+            g.nearest(Vec3::splat(0.9), Vec3::Y, 1.0, 0.5).map(|f| f.0),
+            Some(1)
+        );
+    }
     use crate::rng::{Sampler, Stream};
 
     #[test]

@@ -24,7 +24,6 @@
 
 use super::{Context, Scratch};
 use crate::geometry::Ray;
-use crate::settings::Method;
 use glam::Vec3;
 
 /// Cosine below which two probes' normals count as different surfaces (26°): the
@@ -51,11 +50,11 @@ fn same(a: &Probe, b: &Probe) -> bool {
     }
 }
 
-/// Whether pixels are supersampled at edges at all: jensen, with `edge_samples`
-/// above `spp`.
+/// Whether pixels are supersampled at edges at all: a method whose registry entry says
+/// so (jensen), with `edge_samples` above `spp`.
 fn enabled(ctx: &Context) -> bool {
     let r = &ctx.settings.render;
-    r.method == Method::Jensen && r.edge_samples > r.spp
+    crate::method::info(r.method).edge_supersamples && r.edge_samples > r.spp
 }
 
 /// The number of distinct surfaces among one pixel's five probes (centre, then the

@@ -12,7 +12,7 @@ use crate::material::{GlossySample, Material, Rgb};
 use crate::photon::{radiance_estimate, radiance_estimate_with, MapKind, PhotonMap};
 use crate::record::{Event, Recorder, SpecularKind};
 use crate::rng::Sampler;
-use crate::settings::{Method, Planted};
+use crate::settings::Planted;
 use glam::Vec3;
 
 /// Glass interfaces at which both the reflected and the refracted ray are followed;
@@ -195,42 +195,43 @@ fn shade_diffuse<R: Recorder>(
     // normal (src/photon/estimate.rs), as do the cache's weights.
     let n = nn.ns;
     let planted = ctx.scene.planted.effective(ctx.settings.render.method);
-    let (direct, caustic, indirect, ambient) = match ctx.settings.render.method {
-        Method::Seed | Method::SeedAsWritten => {
-            let indirect = global_estimate(ctx, x, n, wo, material, scratch, rec);
-            let ambient = match material {
-                Material::Diffuse { ambient, .. } => *ambient,
-                _ => Rgb::ZERO,
-            };
-            (Rgb::ZERO, Rgb::ZERO, indirect, ambient)
-        }
-        _ => {
-            let direct = direct_light(
-                ctx.scene,
-                x,
-                nn,
-                wo,
-                material,
-                ShadowRays::of(&ctx.settings.render),
-                s,
-                rec,
-            );
-            let caustic = estimate(
-                &maps.caustic.map,
-                MapKind::Caustic,
-                x,
-                n,
-                wo,
-                material,
-                &ctx.caustic,
-                planted,
-                scratch,
-                rec,
-            );
-            let indirect = indirect_light(ctx, x, nn, wo, material, s, scratch, rec);
-            (direct, caustic, indirect, Rgb::ZERO)
-        }
-    };
+    let (direct, caustic, indirect, ambient) =
+        match crate::method::info(ctx.settings.render.method).diffuse_hit {
+            crate::method::DiffuseHit::GlobalMapAndAmbient => {
+                let indirect = global_estimate(ctx, x, n, wo, material, scratch, rec);
+                let ambient = match material {
+                    Material::Diffuse { ambient, .. } => *ambient,
+                    _ => Rgb::ZERO,
+                };
+                (Rgb::ZERO, Rgb::ZERO, indirect, ambient)
+            }
+            _ => {
+                let direct = direct_light(
+                    ctx.scene,
+                    x,
+                    nn,
+                    wo,
+                    material,
+                    ShadowRays::of(&ctx.settings.render),
+                    s,
+                    rec,
+                );
+                let caustic = estimate(
+                    &maps.caustic.map,
+                    MapKind::Caustic,
+                    x,
+                    n,
+                    wo,
+                    material,
+                    &ctx.caustic,
+                    planted,
+                    scratch,
+                    rec,
+                );
+                let indirect = indirect_light(ctx, x, nn, wo, material, s, scratch, rec);
+                (direct, caustic, indirect, Rgb::ZERO)
+            }
+        };
     let total = direct + caustic + indirect + ambient;
     if R::ENABLED {
         rec.record(Event::Diffuse {

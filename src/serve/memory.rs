@@ -6,8 +6,9 @@
 
 use crate::budget::{dump_bytes, sppm_bytes, Budget, Holds};
 use crate::error::Result;
+use crate::method::Renders;
 use crate::scene::Scene;
-use crate::settings::{Method, Settings};
+use crate::settings::Settings;
 
 /// Bytes a run of the browser debugger holds besides its photons: what `dump` holds per
 /// pixel, the 8-bit view behind the overlays (at least 384 pixels on its longer side)
@@ -17,9 +18,10 @@ pub fn reserved(settings: &Settings) -> u64 {
     let r = &settings.render;
     let pixels = r.width as u64 * r.height as u64;
     let scale = 384u64.div_ceil(r.width.max(r.height) as u64).max(1);
-    let sppm = match settings.render.method {
-        Method::Sppm => sppm_bytes(settings, Some(crate::method::SPPM_KEEP_LAST)),
-        _ => 0,
+    // A per-frame method (SPPM) keeps its per-pixel state, and the last iteration's.
+    let sppm = match crate::method::info(settings.render.method).renders {
+        Renders::PerFrame => sppm_bytes(settings, Some(crate::method::SPPM_KEEP_LAST)),
+        Renders::PerRay => 0,
     };
     dump_bytes(settings)
         .saturating_add(pixels.saturating_mul(3 * scale * scale))
@@ -41,6 +43,7 @@ pub fn check(scene: &Scene, settings: &Settings, budget: Budget) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::settings::Method;
 
     fn settings(global: u64, w: u32) -> (Scene, Settings) {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.json");
