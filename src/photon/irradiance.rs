@@ -53,6 +53,13 @@ use rayon::prelude::*;
 /// (Christensen's fraction, one in four).
 pub const IRRADIANCE_STRIDE: usize = 4;
 
+/// The most points a lookup grid may hold in a point's own cell, on average
+/// ([`PointGrid::crowding`]), for [`IrradianceMap::lookup`] to read it rather than the
+/// kd-tree. The Cornell box's grid holds a few points per cell; a scene whose photons
+/// spread far over an unbounded plane (scenes/seed.json, mesh.json) crowds thousands
+/// into the cells where the camera looks, and each grid lookup then reads them all.
+pub const MAX_GRID_CROWDING: f64 = 64.0;
+
 /// The edge of the lookup grid's cells, in units of [`IrradianceMap::first_radius`]
 /// (half the median estimate radius). Measured on the Cornell box's gather-ray ends
 /// (examples/irradiance_lookup.rs, ns per lookup): 1× (cells of about 7 mm, the grid's
@@ -201,6 +208,10 @@ pub struct IrradianceMap {
     pub first_radius: f32,
     /// The same points in a uniform grid, for [`IrradianceMap::lookup`].
     pub grid: PointGrid,
+    /// Whether [`IrradianceMap::lookup`] reads `grid` (its cells hold few points each)
+    /// or the kd-tree (the points crowd a few cells: a scene whose photons spread far,
+    /// as over an unbounded plane).
+    pub grid_lookup: bool,
 }
 
 impl IrradianceMap {
@@ -285,8 +296,10 @@ impl IrradianceMap {
                 tag: ph.tag(),
             })
             .collect();
+        let grid = PointGrid::build(&points, GRID_CELL * first_radius);
         IrradianceMap {
-            grid: PointGrid::build(&points, GRID_CELL * first_radius),
+            grid_lookup: grid.crowding() <= MAX_GRID_CROWDING,
+            grid,
             map,
             irradiance,
             radius,
@@ -302,10 +315,23 @@ impl IrradianceMap {
     /// point; the grid finds it in half the time (measured on the Cornell box: 298 ns
     /// against 598 ns per lookup, and the README's 512 × 512 render in 4.8–5.1 CPU-s
     /// instead of 6.1–6.9; docs/performance.md).
+    ///
+    /// Where the grid's cells are crowded (more than [`MAX_GRID_CROWDING`] points in a
+    /// point's cell on average) the kd-tree answers instead, with `heap`: the same point.
     #[inline]
-    pub fn lookup(&self, x: Vec3, n: Vec3, max_radius: f32) -> Option<(u32, Vec3)> {
-        self.grid
-            .nearest(x, n, max_radius * max_radius, NORMAL_COS_MIN)
+    pub fn lookup(
+        &self,
+        x: Vec3,
+        n: Vec3,
+        max_radius: f32,
+        heap: &mut NearestHeap,
+    ) -> Option<(u32, Vec3)> {
+        if self.grid_lookup {
+            self.grid
+                .nearest(x, n, max_radius * max_radius, NORMAL_COS_MIN)
+        } else {
+            self.lookup_in_tree(x, n, max_radius, heap)
+        }
     }
 
     /// [`IrradianceMap::lookup`] through the kd-tree `map` instead of the grid (the same
@@ -408,7 +434,7 @@ mod tests {
         let irr = IrradianceMap::precompute(&map, None, &params(4), &crate::progress::Silent);
         let mut heap = NearestHeap::new();
         let x = Vec3::new(4.2, 5.1, 0.0);
-        let (k, p) = irr.lookup(x, Vec3::Z, 3.0).unwrap();
+        let (k, p) = irr.lookup(x, Vec3::Z, 3.0, &mut heap).unwrap();
         assert_eq!(irr.lookup_in_tree(x, Vec3::Z, 3.0, &mut heap), Some((k, p)));
         let best = irr
             .map
@@ -418,7 +444,7 @@ mod tests {
             .fold(f32::INFINITY, f32::min);
         assert!((p.distance(x) - best).abs() < 1e-6);
         assert!((k as usize) < irr.len());
-        assert!(irr.lookup(x, Vec3::X, 3.0).is_none());
+        assert!(irr.lookup(x, Vec3::X, 3.0, &mut heap).is_none());
         assert!(irr.lookup_in_tree(x, Vec3::X, 3.0, &mut heap).is_none());
     }
 }

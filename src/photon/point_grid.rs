@@ -128,6 +128,25 @@ impl PointGrid {
         grid
     }
 
+    /// The mean number of points in a point's own cell (Σ over cells of count² / N): about
+    /// what one lookup reads. Small when the points spread evenly over the grid's box;
+    /// large when a few far points stretch the box and the capped cell count leaves the
+    /// rest crowded into a few cells.
+    pub fn crowding(&self) -> f64 {
+        if self.entries.is_empty() {
+            return 0.0;
+        }
+        let sq: f64 = self
+            .starts
+            .windows(2)
+            .map(|w| {
+                let c = (w[1] - w[0]) as f64;
+                c * c
+            })
+            .sum();
+        sq / self.entries.len() as f64
+    }
+
     /// Number of points.
     pub fn len(&self) -> usize {
         self.entries.len()
@@ -283,6 +302,27 @@ struct Best {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn far_outliers_crowd_the_grid_and_crowding_says_so() {
+        let point = |p: Vec3, i: usize| GridPoint {
+            position: p,
+            normal: Vec3::Y,
+            tag: i as u32,
+        };
+        // 4,096 points evenly over a unit square: a few per cell.
+        let even: Vec<GridPoint> = (0..4096)
+            .map(|i| point(Vec3::new((i % 64) as f32 / 64.0, 0.0, (i / 64) as f32 / 64.0), i))
+            .collect();
+        assert!(PointGrid::build(&even, 1.0 / 32.0).crowding() <= 8.0);
+        // The same points and two more a million units away (photons that travelled far
+        // over an unbounded plane): the capped grid puts the square into one cell.
+        let mut far = even.clone();
+        far.push(point(Vec3::new(1e6, 0.0, 1e6), 4096));
+        far.push(point(Vec3::new(-1e6, 0.0, -1e6), 4097));
+        let g = PointGrid::build(&far, 1.0 / 32.0);
+        assert!(g.crowding() > 1000.0, "{}", g.crowding());
+    }
 
     #[test]
     fn extreme_extents_and_cells_build_a_bounded_grid_that_still_finds_the_nearest() {

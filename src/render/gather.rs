@@ -173,7 +173,7 @@ fn diffuse_end(
     let found = ctx
         .maps
         .irradiance
-        .lookup(hit.p, nn.ns, ctx.global.max_radius);
+        .lookup(hit.p, nn.ns, ctx.global.max_radius, &mut scratch.heap);
     // Direct light by one shadow ray per light (stratified over an area light's single
     // cell); the precomputed irradiance holds the rest.
     let material = ctx.scene.material(hit.tag);
