@@ -312,7 +312,12 @@ mod tests {
         };
         // 4,096 points evenly over a unit square: a few per cell.
         let even: Vec<GridPoint> = (0..4096)
-            .map(|i| point(Vec3::new((i % 64) as f32 / 64.0, 0.0, (i / 64) as f32 / 64.0), i))
+            .map(|i| {
+                point(
+                    Vec3::new((i % 64) as f32 / 64.0, 0.0, (i / 64) as f32 / 64.0),
+                    i,
+                )
+            })
             .collect();
         assert!(PointGrid::build(&even, 1.0 / 32.0).crowding() <= 8.0);
         // The same points and two more a million units away (photons that travelled far
