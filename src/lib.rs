@@ -118,8 +118,8 @@ pub use inspect::values::to_text as model_text;
 
 // Figures: the plotting kit and the debugger's pictures.
 pub use figure::{
-    font, okabe_ito, Canvas, DisplayList, Figure, FigureDescription, Mark, MarkKind, Prim, BLACK,
-    GREY,
+    font, okabe_ito, with_style, Canvas, DisplayList, Figure, FigureDescription, FigureStyle, Mark,
+    MarkKind, Prim, BLACK, GREY,
 };
 pub use inspect::figures::write_set;
 pub use inspect::gather_figure::gather_figures;

@@ -3,12 +3,13 @@
 //! explain's, query's, trace's and SPPM's: over 90 figures), and each
 //! text's laid-out box (its left and top, the font's width of the text and its line
 //! height at its size) is checked against every other text's box of the same figure,
-//! and its size against the floor below.
+//! and its size against the floor below, in both figure styles (`screen`, the default,
+//! and `slide`).
 
 use crate::common::shipped;
 use photonscope::{dump_figure_list, DumpOptions, Run, View};
 use photonscope::{explain_answer, search_in_order, trace_answer, QueryAt, TraceReply, TraceWhat};
-use photonscope::{font, Figure, Prim};
+use photonscope::{font, with_style, Figure, FigureStyle, Prim};
 use photonscope::{query_figures, SearchOrder, StepPictures};
 use photonscope::{Context, MapKind, Settings, Silent};
 
@@ -16,8 +17,12 @@ use photonscope::{Context, MapKind, Settings, Silent};
 type TextBox = (f32, f32, f32, f32, f32, String);
 
 fn text_boxes(f: &Figure) -> Vec<TextBox> {
-    f.canvas
-        .display_list()
+    boxes(&f.canvas)
+}
+
+/// The text boxes of what was drawn on `c`.
+fn boxes(c: &photonscope::Canvas) -> Vec<TextBox> {
+    c.display_list()
         .prims
         .iter()
         .filter_map(|p| match p {
@@ -144,6 +149,65 @@ fn every_kind() -> Vec<Figure> {
     figs
 }
 
+/// Every text box of `figs` that overlaps another of its figure.
+fn all_overlaps(figs: &[Figure]) -> Vec<String> {
+    figs.iter().flat_map(overlaps).collect()
+}
+
+/// Every text of `figs` set below `floor` pixels.
+fn smaller_than(figs: &[Figure], floor: f32) -> Vec<String> {
+    figs.iter()
+        .flat_map(|f| {
+            text_boxes(f)
+                .into_iter()
+                .filter(|b| b.4 < floor)
+                .map(|b| format!("{}: {:?} at {} px", f.file(), b.5, b.4))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Every text of `figs` whose box runs out of its picture, or out of the plot when it
+/// was drawn on the plot (by more than a pixel).
+fn cut_off(figs: &[Figure]) -> Vec<String> {
+    figs.iter()
+        .flat_map(|f| {
+            let (w, h) = (f.canvas.width() as f32, f.canvas.height() as f32);
+            let (pw, ph) = (f.plot.width() as f32, f.plot.height() as f32);
+            let in_plot = boxes(&f.plot)
+                .into_iter()
+                .filter(move |b| b.0 < -1.0 || b.1 < -1.0 || b.2 > pw + 1.0 || b.3 > ph + 1.0)
+                .map(move |b| {
+                    format!(
+                        "{}: {:?} at ({}, {})..({}, {}) out of the {pw}x{ph} plot",
+                        f.file(),
+                        b.5,
+                        b.0,
+                        b.1,
+                        b.2,
+                        b.3
+                    )
+                });
+            text_boxes(f)
+                .into_iter()
+                .filter(|b| b.0 < -1.0 || b.1 < -1.0 || b.2 > w + 1.0 || b.3 > h + 1.0)
+                .map(|b| {
+                    format!(
+                        "{}: {:?} at ({}, {})..({}, {}) in {w}x{h}",
+                        f.file(),
+                        b.5,
+                        b.0,
+                        b.1,
+                        b.2,
+                        b.3
+                    )
+                })
+                .chain(in_plot)
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
 #[test]
 fn no_text_of_any_figure_overlaps_another() {
     let figs = every_kind();
@@ -167,28 +231,38 @@ fn no_text_of_any_figure_overlaps_another() {
         &sizes[..sizes.len().min(40)]
     );
     eprintln!("{} kinds: {kinds:?}", kinds.len());
-    let bad: Vec<String> = figs.iter().flat_map(overlaps).collect();
+    let bad = all_overlaps(&figs);
     assert!(bad.is_empty(), "{} overlapping texts: {bad:#?}", bad.len());
+    let cut = cut_off(&figs);
+    assert!(cut.is_empty(), "{} texts cut off: {cut:#?}", cut.len());
 }
 
-/// The smallest text any figure draws, in pixels at full size. This is what the figures
-/// reach today, measured here, NOT issue 19's goal of 22 px (11 px on a slide at half
-/// size): the in-plot labels (query views 13 px, tick labels and legends 15–16 px) are
-/// below it, and no `--style slide` exists yet. The test keeps the floor from sinking.
-const SMALLEST_TEXT_PX: f32 = 13.0;
+/// The smallest text of the default (`screen`) style, in pixels at full size: sized for
+/// reading the picture at full size (in-plot labels of the query views 13 px, ticks and
+/// notes 16 px). Shown at half size, use `--style slide` (below).
+const SMALLEST_SCREEN_PX: f32 = 13.0;
 
 #[test]
-fn no_text_of_any_figure_is_smaller_than_the_floor() {
-    let figs = every_kind();
-    let small: Vec<String> = figs
-        .iter()
-        .flat_map(|f| {
-            text_boxes(f)
-                .into_iter()
-                .filter(|b| b.4 < SMALLEST_TEXT_PX)
-                .map(|b| format!("{}: {:?} at {} px", f.file(), b.5, b.4))
-                .collect::<Vec<_>>()
-        })
-        .collect();
+fn no_text_of_any_screen_figure_is_smaller_than_its_floor() {
+    let small = smaller_than(&every_kind(), SMALLEST_SCREEN_PX);
     assert!(small.is_empty(), "{small:#?}");
+}
+
+/// Issue 19 part 5 under `--style slide`: every text of every kind of figure at least
+/// 22 px (11 px when the picture is shown at half its size), none overlapping another,
+/// none cut off by the picture's edge.
+#[test]
+fn every_slide_figure_sets_every_text_at_11_px_at_half_size_and_none_overlaps() {
+    let figs = with_style(FigureStyle::Slide, every_kind);
+    assert!(figs.len() > 90, "{} figures", figs.len());
+    let small = smaller_than(&figs, 2.0 * 11.0);
+    assert!(
+        small.is_empty(),
+        "{} texts below 22 px: {small:#?}",
+        small.len()
+    );
+    let bad = all_overlaps(&figs);
+    assert!(bad.is_empty(), "{} overlapping texts: {bad:#?}", bad.len());
+    let cut = cut_off(&figs);
+    assert!(cut.is_empty(), "{} texts cut off: {cut:#?}", cut.len());
 }

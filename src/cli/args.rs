@@ -1,6 +1,7 @@
 //! The subcommands' own flags (the settings they share are in [`super::SceneArgs`]).
 
 use super::SceneArgs;
+use crate::figure::FigureStyle;
 use crate::inspect::query::SearchOrder;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -62,6 +63,10 @@ pub struct CheckArgs {
     /// Also write check.png, zscore.png and manifest.json into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// The figures' type: `slide` sets every text at least 22 px, so that it is still
+    /// 11 px when a picture is shown at half its size.
+    #[arg(long, value_name = "STYLE", default_value = "screen", value_parser = style())]
+    pub style: FigureStyle,
 }
 
 /// A renderer `photonscope export` writes for.
@@ -186,6 +191,10 @@ pub struct ExplainArgs {
     /// Also draw each gather (gather-MAP.png per map and diffuse hit) and manifest.json into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// The figures' type: `slide` sets every text at least 22 px, so that it is still
+    /// 11 px when a picture is shown at half its size.
+    #[arg(long, value_name = "STYLE", default_value = "screen", value_parser = style())]
+    pub style: FigureStyle,
     /// Print JSON instead of text (schema in docs/dumps.md).
     #[arg(long)]
     pub json: bool,
@@ -225,6 +234,10 @@ pub struct TraceArgs {
     /// its Russian-roulette decision and power; written all at once or not at all.
     #[arg(long, value_name = "DIR", conflicts_with = "range")]
     pub out: Option<PathBuf>,
+    /// The figures' type: `slide` sets every text at least 22 px, so that it is still
+    /// 11 px when a picture is shown at half its size.
+    #[arg(long, value_name = "STYLE", default_value = "screen", value_parser = style())]
+    pub style: FigureStyle,
 }
 
 /// `photonscope query`.
@@ -254,6 +267,10 @@ pub struct QueryArgs {
     /// and manifest.json).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// The figures' type: `slide` sets every text at least 22 px, so that it is still
+    /// 11 px when a picture is shown at half its size.
+    #[arg(long, value_name = "STYLE", default_value = "screen", value_parser = style())]
+    pub style: FigureStyle,
     /// With --out: also draw the search step by step (query-step-NN.png and a contact sheet).
     #[arg(long, requires = "out")]
     pub steps: bool,
@@ -288,6 +305,10 @@ pub struct DumpArgs {
     /// Folder to write into (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// The figures' type: `slide` sets every text at least 22 px, so that it is still
+    /// 11 px when a picture is shown at half its size.
+    #[arg(long, value_name = "STYLE", default_value = "screen", value_parser = style())]
+    pub style: FigureStyle,
     /// Stages to dump; repeat the flag for several [default: all].
     #[arg(long, value_enum)]
     pub stage: Vec<StageArg>,
@@ -351,4 +372,11 @@ fn order() -> impl clap::builder::TypedValueParser<Value = SearchOrder> {
         SearchOrder::ALL.map(|o| PossibleValue::new(o.name()).help(o.describe())),
     )
     .map(|s| SearchOrder::parse(&s).expect("a name of SearchOrder::ALL"))
+}
+
+/// `--style`: a name of [`FigureStyle`], its choices and their help from the enum.
+fn style() -> impl clap::builder::TypedValueParser<Value = FigureStyle> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(FigureStyle::ALL.map(|s| PossibleValue::new(s.name()).help(s.help())))
+        .map(|s| FigureStyle::parse(&s).expect("a name of FigureStyle::ALL"))
 }

@@ -20,16 +20,18 @@ pub use summary::{energy_report, maps_report, radius_warnings};
 use crate::cli::{Cli, Command};
 use crate::error::Result;
 
-/// Runs the parsed command line.
+/// Runs the parsed command line. A command that draws figures draws them in its
+/// `--style` (the figure kit's ambient style, set for the whole command).
 pub fn run(cli: Cli) -> Result<()> {
+    use crate::figure::with_style;
     match cli.command {
         Command::Render(a) => render(&a),
-        Command::Dump(a) => dump(&a),
-        Command::Explain(a) => explain(&a),
-        Command::Trace(a) => trace(&a),
-        Command::Query(a) => query(&a),
+        Command::Dump(a) => with_style(a.style, || dump(&a)),
+        Command::Explain(a) => with_style(a.style, || explain(&a)),
+        Command::Trace(a) => with_style(a.style, || trace(&a)),
+        Command::Query(a) => with_style(a.style, || query(&a)),
         Command::Serve(a) => crate::serve::serve(&a),
-        Command::Check(a) => check(&a),
+        Command::Check(a) => with_style(a.style, || check(&a)),
         Command::Export(a) => export(&a),
     }
 }

@@ -4,6 +4,7 @@
 
 use super::display::{DisplayList, MarkKind, Prim};
 use super::font;
+use super::style::{self, FigureStyle};
 use super::{FigureError, Result};
 use tiny_skia::{Paint, PathBuilder, Pixmap, PremultipliedColorU8, Stroke, Transform};
 
@@ -14,6 +15,8 @@ pub struct Canvas {
     list: DisplayList,
     /// Nesting depth of [`Canvas::raster`]: while above 0, primitives are not recorded.
     quiet: u32,
+    /// The type style its text is set in: the thread's style when it was made.
+    style: FigureStyle,
 }
 
 /// An 8-bit colour with alpha.
@@ -49,7 +52,8 @@ pub const BLACK: Color = Color::rgb(12, 12, 16);
 pub const GREY: Color = Color::rgb(70, 70, 76);
 
 impl Canvas {
-    /// A `w` × `h` canvas filled with `bg`; `None` for a zero or huge size.
+    /// A `w` × `h` canvas filled with `bg`, in the thread's current type style
+    /// ([`style::current`]); `None` for a zero or huge size.
     pub fn new(w: u32, h: u32, bg: Color) -> Option<Self> {
         let mut pixmap = Pixmap::new(w, h)?;
         pixmap.fill(tiny_skia::Color::from_rgba8(bg.0, bg.1, bg.2, 255));
@@ -65,7 +69,19 @@ impl Canvas {
             pixmap,
             list,
             quiet: 0,
+            style: style::current(),
         })
+    }
+
+    /// The type style its text is set in.
+    pub fn style(&self) -> FigureStyle {
+        self.style
+    }
+
+    /// The size text asked for at `px` pixels is set at on this canvas (see
+    /// [`FigureStyle::type_px`]); a builder measuring its labels measures at this size.
+    pub fn type_px(&self, px: f32) -> f32 {
+        self.style.type_px(px)
     }
 
     /// Width.
@@ -281,8 +297,10 @@ impl Canvas {
         });
     }
 
-    /// Text set at `px` pixels with its line's top-left corner at (`x`, `y`).
+    /// Text asked for at `px` pixels (set at [`Canvas::type_px`] of it) with its line's
+    /// top-left corner at (`x`, `y`).
     pub fn text(&mut self, text: &str, x: f32, y: f32, px: f32, c: Color) {
+        let px = self.type_px(px);
         font::draw_text(text, x, y, px, |gx, gy, cov| {
             self.blend(gx, gy, c.alpha((c.3 as f32 * cov).round() as u8));
         });
@@ -295,10 +313,11 @@ impl Canvas {
         });
     }
 
-    /// Text in the figure font, `15 × scale` pixels high, with its top-left corner at
-    /// (`x`, `y`), on a dark box so that it stays legible over any picture.
+    /// Text in the figure font, `15 × scale` pixels high (or the style's size of it),
+    /// with its top-left corner at (`x`, `y`), on a dark box so that it stays legible
+    /// over any picture.
     pub fn label(&mut self, text: &str, x: i32, y: i32, scale: u32, c: Color) {
-        let px = 15.0 * scale.max(1) as f32;
+        let px = self.type_px(15.0 * scale.max(1) as f32);
         let w = font::text_width(text, px).ceil() as i32;
         let h = font::line_height(px).ceil() as i32;
         self.rect(x - 3, y - 1, w + 6, h + 2, Color(0, 0, 0, 170));

@@ -1,11 +1,12 @@
 //! The frame around a plot, drawn from its [`FigureDescription`]: the title band, the
 //! axes' ticks and the scale bar, the colour bar, the legend and the notes. Text sits on
-//! a light margin, never over the data, in sizes that stay readable at half size.
+//! a light margin, never over the data, in the sizes of the figure's [`FigureStyle`].
 
 use super::canvas::{Canvas, Color, WHITE};
 use super::describe::{Axes, ColourBar, FigureDescription, Mark};
 use super::display::MarkKind;
 use super::font::{line_height, text_width};
+use super::style::{FigureStyle, SLIDE_MIN_PX};
 use super::ticks::label;
 
 /// The margin's background.
@@ -32,14 +33,19 @@ pub struct Style {
 
 impl Style {
     /// The style for a plot of `w` × `h` pixels: sizes for a 512-pixel plot, scaled up for
-    /// larger ones. At half size on a slide the smallest text is still 8 pixels high.
-    pub fn for_plot(w: u32, h: u32) -> Style {
+    /// larger ones. On screen ticks and notes are 16 pixels; on a slide
+    /// ([`FigureStyle::Slide`]) they are 22, so 11 at half size.
+    pub fn for_plot(w: u32, h: u32, style: FigureStyle) -> Style {
         let s = (w.max(h) as f32 / 512.0).clamp(1.0, 2.0);
+        let (title, text, small, pad) = match style {
+            FigureStyle::Screen => (24.0, 18.0, 16.0, 10.0),
+            FigureStyle::Slide => (30.0, 24.0, SLIDE_MIN_PX, 12.0),
+        };
         Style {
-            title: 24.0 * s,
-            text: 18.0 * s,
-            small: 16.0 * s,
-            pad: 10.0 * s,
+            title: title * s,
+            text: text * s,
+            small: small * s,
+            pad: pad * s,
         }
     }
 }
@@ -88,8 +94,8 @@ struct Layout {
     axes_bottom: f32,
 }
 
-fn layout(d: &FigureDescription, pw: u32, ph: u32) -> Layout {
-    let st = Style::for_plot(pw, ph);
+fn layout(d: &FigureDescription, pw: u32, ph: u32, style: FigureStyle) -> Layout {
+    let st = Style::for_plot(pw, ph, style);
     let pad = st.pad;
     let left = match &d.axes {
         Some(a) => {
@@ -192,7 +198,7 @@ fn layout(d: &FigureDescription, pw: u32, ph: u32) -> Layout {
 /// The figure: `plot` framed by everything `d` says, and where the plot sits in it
 /// (left, top, width, height).
 pub fn frame(d: &FigureDescription, plot: &Canvas) -> Option<(Canvas, [u32; 4])> {
-    let l = layout(d, plot.width(), plot.height());
+    let l = layout(d, plot.width(), plot.height(), plot.style());
     let mut c = Canvas::new(l.width, l.height, PAPER)?;
     let st = l.style;
     let lh = |px: f32| line_height(px).ceil();

@@ -37,12 +37,14 @@ pub mod font;
 pub mod frame;
 pub mod number;
 pub mod palette;
+pub mod style;
 pub mod ticks;
 
 pub use canvas::{Canvas, Color, BLACK, GREY, WHITE};
 pub use describe::{Axes, Axis, ColourBar, FigureDescription, Mark};
 pub use display::{DisplayList, MarkKind, Prim};
 pub use palette::{depth_colour, okabe_ito, Palette, NEUTRAL};
+pub use style::{with_style, FigureStyle};
 
 use number::obj;
 use serde_json::Value;

@@ -392,10 +392,11 @@ fn tangent_panel(g: &GatherRecord, near: &[Near], t: Vec3, b: Vec3) -> Result<Ca
         );
     }
     c.text("tangent plane, seen from above", 8.0, 6.0, 15.0, WHITE);
+    let lh = crate::figure::font::line_height(c.type_px(15.0));
     c.text(
         &format!("disc r = {}", sig(g.r as f64)),
         8.0,
-        INSET as f32 - 24.0,
+        INSET as f32 - lh.max(18.0) - 6.0,
         15.0,
         WHITE,
     );
@@ -421,20 +422,26 @@ fn gather_figure(
     let left = render_panel(ctx, e, (g, depth), &near, t, b)?;
     let inset = tangent_panel(g, &near, t, b)?;
     let gap = 16;
+    // The arithmetic under the inset: lines 22 px apart for 16-px text, further apart
+    // as the style enlarges it; the plot is as high as the lines need.
+    let lines = arithmetic(g);
+    let style = crate::figure::style::current();
+    let step = style.space(22.0, 16.0);
+    let below = (12.0 + step * lines.len() as f32).ceil() as u32;
     let mut plot = Canvas::new(
         left.width() + gap + inset.width(),
-        left.height().max(inset.height()),
+        left.height().max(inset.height() + below),
         BLACK,
     )
     .ok_or_else(|| crate::Error::input("the gather picture has no size"))?;
     plot.blit(&left, 0, 0);
     let x = (left.width() + gap) as f32;
     plot.blit(&inset, x as i32, 0);
-    for (i, line) in arithmetic(g).iter().enumerate() {
+    for (i, line) in lines.iter().enumerate() {
         plot.text(
             line,
             x + 8.0,
-            inset.height() as f32 + 12.0 + 22.0 * i as f32,
+            inset.height() as f32 + 12.0 + step * i as f32,
             16.0,
             WHITE,
         );

@@ -264,18 +264,21 @@ fn draw_tree(o: &mut Ortho, m: &MapStage, nodes: &[NodeInfo], lv: &Levels, highl
             continue;
         }
         let text = format!("{} = {}", AXIS_NAMES[ax as usize], sig(n.split as f64));
-        let tw = crate::figure::font::text_width(&text, 15.0) as i32 + 8;
-        let ly = (y - 22).max(3);
+        let px = o.canvas.type_px(15.0);
+        let tw = crate::figure::font::text_width(&text, px) as i32 + 8;
+        // The label's box: 22 px high for 15-px text, higher as the style enlarges it.
+        let th = o.canvas.style().space(22.0, 15.0).round() as i32;
+        let ly = (y - th).max(3);
         let spots = [x + 10, x - 10 - tw];
         let free = |lx: i32| {
             lx >= 0
                 && lx + tw <= width - 4
                 && !placed.iter().any(|&(px, py, pw, ph)| {
-                    lx < px + pw && px < lx + tw && ly < py + ph && py < ly + 22
+                    lx < px + pw && px < lx + tw && ly < py + ph && py < ly + th
                 })
         };
         if let Some(&lx) = spots.iter().find(|&&lx| free(lx)) {
-            placed.push((lx, ly, tw, 22));
+            placed.push((lx, ly, tw, th));
             o.canvas.label(&text, lx, ly, 1, depth_colour(n.depth));
         }
     }

@@ -24,7 +24,7 @@ pub use view::View;
 
 use super::pixel_gather::{PixelGather, PixelGatherRecorder};
 use crate::error::Result;
-use crate::figure::Figure;
+use crate::figure::{with_style, Figure};
 use crate::method::{render_frame_map, render_frame_map_keeping};
 use crate::output::OutputDir;
 use crate::photon::{build_maps, BuildOptions, MapKind, MapStage, PhotonMaps};
@@ -306,10 +306,12 @@ fn figures<'j>(make: impl Fn() -> Result<Vec<Figure>> + Send + Sync + 'j) -> Job
 pub fn dump_figure_list(run: &Run, opts: &DumpOptions) -> Result<Vec<Figure>> {
     use rayon::prelude::*;
     let view = View::new(run);
+    // The pool's threads draw in this thread's figure style.
+    let style = crate::figure::style::current();
     let made: Vec<Result<Vec<Figure>>> = jobs(run, opts, &view)
         .par_iter()
         .filter_map(|job| match job {
-            Job::Figures(make) => Some(make()),
+            Job::Figures(make) => Some(with_style(style, make)),
             _ => None,
         })
         .collect();
@@ -396,16 +398,19 @@ fn jobs<'j>(run: &'j Run, opts: &'j DumpOptions, view: &'j View) -> Vec<Job<'j>>
 pub fn dump_figures(run: &Run, opts: &DumpOptions) -> Result<Vec<DumpFile>> {
     use rayon::prelude::*;
     let view = View::new(run);
+    let style = crate::figure::style::current();
     let made: Vec<Result<Vec<DumpFile>>> = jobs(run, opts, &view)
         .par_iter()
-        .map(|job| match job {
-            Job::Json(name, write) => {
-                let mut b = Vec::new();
-                write(&mut b)
-                    .map_err(|e| crate::Error::io(std::path::Path::new(name), "make", e))?;
-                Ok(vec![(name.to_string(), b, None)])
-            }
-            made => made.files().unwrap_or_else(|| Ok(Vec::new())),
+        .map(|job| {
+            with_style(style, || match job {
+                Job::Json(name, write) => {
+                    let mut b = Vec::new();
+                    write(&mut b)
+                        .map_err(|e| crate::Error::io(std::path::Path::new(name), "make", e))?;
+                    Ok(vec![(name.to_string(), b, None)])
+                }
+                made => made.files().unwrap_or_else(|| Ok(Vec::new())),
+            })
         })
         .collect();
     let mut files: Vec<DumpFile> = Vec::new();
@@ -433,6 +438,7 @@ pub fn write_dump(
     use rayon::prelude::*;
     let view = View::new(run);
     let jobs = jobs(run, opts, &view);
+    let style = crate::figure::style::current();
     let mut entries: Vec<Vec<ManifestEntry>> = vec![Vec::new(); jobs.len()];
     let (streamed, made) = rayon::join(
         || -> Result<Vec<(usize, ManifestEntry)>> {
@@ -458,7 +464,7 @@ pub fn write_dump(
                     Job::Json(..) => None,
                     made => match crate::interrupt::check() {
                         Err(e) => Some(Err(e)),
-                        Ok(()) => made.files().map(|f| f.map(|f| (i, f))),
+                        Ok(()) => with_style(style, || made.files()).map(|f| f.map(|f| (i, f))),
                     },
                 })
                 .collect()

@@ -134,17 +134,19 @@ pub fn draw_tree(
     (w, h): (u32, u32),
 ) -> Option<Canvas> {
     let mut c = Canvas::new(w, h, BLACK)?;
+    // The text's size in the figure's style: the layout below is measured at it.
+    let text_px = c.type_px(TEXT_PX);
     c.text(
         "the kd-tree as the search walks it (depth ↓)",
         8.0,
         4.0,
-        TEXT_PX,
+        text_px,
         WHITE,
     );
     if layout.is_empty() {
         return Some(c);
     }
-    let top = 2.0 * TEXT_PX + 12.0;
+    let top = 2.0 * text_px + 12.0;
     let (mx, my) = (12.0, 14.0);
     let cols = layout.len().max(2) as f32 - 1.0;
     let rows = layout.deepest.max(1) as f32;
@@ -176,7 +178,7 @@ pub fn draw_tree(
     let r = (spacing / 2.0).clamp(1.0, 5.0).round() as i32;
     // Node numbers only where the widest fits between neighbours.
     let widest = layout.place.keys().last().map_or(0.0, |n| {
-        crate::figure::font::text_width(&n.to_string(), TEXT_PX)
+        crate::figure::font::text_width(&n.to_string(), text_px)
     });
     let labelled = 2.0 * spacing >= widest + 4.0;
     for (&node, &(rank, depth)) in &layout.place {
@@ -192,12 +194,12 @@ pub fn draw_tree(
         // Every other in-order rank is a row apart from its neighbours, so numbers
         // alternate above and below the node.
         if labelled {
-            let dy = if rank % 2 == 0 { -TEXT_PX - 4.0 } else { 4.0 };
+            let dy = if rank % 2 == 0 { -text_px - 4.0 } else { 4.0 };
             c.text(
                 &node.to_string(),
                 x + r as f32 + 2.0,
                 y + dy,
-                TEXT_PX,
+                text_px,
                 WHITE,
             );
         }
@@ -216,9 +218,9 @@ pub fn draw_tree(
             // group's many, whose numbers would fall on each other).
             if !labelled && current.len() <= 2 {
                 let t = node.to_string();
-                let tw = crate::figure::font::text_width(&t, TEXT_PX);
+                let tw = crate::figure::font::text_width(&t, text_px);
                 let lx = (x + r as f32 + 6.0).min(w as f32 - tw - 2.0);
-                c.text(&t, lx, y - TEXT_PX - 6.0, TEXT_PX, WHITE);
+                c.text(&t, lx, y - text_px - 6.0, text_px, WHITE);
             }
         }
     }

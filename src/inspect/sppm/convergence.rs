@@ -19,8 +19,8 @@ const CHANGE_COL: Color = Color::rgb(86, 180, 233);
 /// change between iterations, against iteration (left) and seconds (right), both on
 /// log–log axes, with the −1/3 slope the theory predicts drawn for comparison.
 pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Result<Figure> {
-    let (w, h) = (1000i32, 420i32);
-    let mut c = Canvas::new(w as u32, h as u32, BLACK)
+    let geo = Geometry::new();
+    let mut c = Canvas::new(1000, geo.height as u32, BLACK)
         .ok_or_else(|| Error::input("cannot draw the convergence plot"))?;
     let q = &settings.sppm;
     let mut d = FigureDescription::new(
@@ -49,7 +49,7 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
             (a.min(y), b.max(y))
         });
     if !ylo.is_finite() {
-        c.label("NO ITERATION TO PLOT", 20, 200, 2, WHITE);
+        c.label("NO ITERATION TO PLOT", 20, geo.height / 2 - 20, 2, WHITE);
         return Ok(Figure::new(d, &c)?);
     }
     let (ylo, yhi) = (
@@ -60,8 +60,14 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
     let t_last = run.stats.last().map_or(1.0, |s| s.seconds.max(1e-3));
     let t_first = run.stats.first().map_or(1e-3, |s| s.seconds.max(1e-6));
     let panels = [
-        (60, "ITERATION", 1.0f64, last.max(2.0), 0usize),
-        (560, "SECONDS", t_first, t_last.max(t_first * 2.0), 1usize),
+        (geo.left, "ITERATION", 1.0f64, last.max(2.0), 0usize),
+        (
+            geo.left + 500,
+            "SECONDS",
+            t_first,
+            t_last.max(t_first * 2.0),
+            1usize,
+        ),
     ];
     for (x0, xname, xlo, xhi, which) in panels {
         let p = Panel {
@@ -71,7 +77,7 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
             y: (ylo, yhi),
             by_time: which == 1,
         };
-        draw_panel(&mut c, &p, &series, last);
+        draw_panel(&mut c, &geo, &p, &series, last);
     }
     // Legend with the fitted slopes, in the figure's frame.
     for (pts, col, name) in &series {
@@ -91,6 +97,45 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
         d.note("Change: RMS over pixels and channels of (image_i − image_(i−1)) / RMS of image_i. It is not the error, and its slope is not the −1/3 of the theory's error (which needs a reference: --reference FILE.pfm draws the error and that slope).")
     };
     Ok(Figure::new(d, &c)?)
+}
+
+/// Where the panels' axes and labels go: measured from the labels' type size in the
+/// thread's figure style, so that a slide's larger labels keep clear of each other.
+struct Geometry {
+    /// Left edge of the first panel's axes.
+    left: i32,
+    /// Top of the axes.
+    y0: i32,
+    /// Height of the axes.
+    ph: i32,
+    /// How much the style enlarges the labels' type (1 on screen).
+    k: f32,
+    /// Below the axes: the tick labels' top, and the axis name's.
+    tick_dy: f32,
+    name_dy: f32,
+    /// The canvas's height.
+    height: i32,
+}
+
+impl Geometry {
+    fn new() -> Geometry {
+        let style = crate::figure::style::current();
+        let k = style.space(1.0, 15.0);
+        let lh = crate::figure::font::line_height(style.type_px(15.0));
+        let (tick_dy, ph) = (9.0 * k, 340);
+        let name_dy = tick_dy + lh + 2.0;
+        let y0 = (24.0 * k).round() as i32;
+        let height = (y0 + ph + (name_dy + lh + 6.0).ceil() as i32).max(420);
+        Geometry {
+            left: (60.0 * k).round() as i32,
+            y0,
+            ph,
+            k,
+            tick_dy,
+            name_dy,
+            height,
+        }
+    }
 }
 
 /// One log–log panel of the convergence plot.
@@ -140,8 +185,10 @@ fn series_of(run: &SppmRun) -> Vec<Series<'static>> {
 
 /// Draws one panel: axes, decade grid, ticks, the curves and, against iterations,
 /// the −1/3 slope through the first point.
-fn draw_panel(c: &mut Canvas, p: &Panel, series: &[Series], last: f64) {
-    let (pw, ph, y0) = (400i32, 340i32, 24i32);
+fn draw_panel(c: &mut Canvas, g: &Geometry, p: &Panel, series: &[Series], last: f64) {
+    let (pw, ph, y0) = (400i32, g.ph, g.y0);
+    let label_px = c.type_px(15.0);
+    let width = |t: &str| crate::figure::font::text_width(t, label_px).ceil() as i32;
     let (x0, xname, which) = (p.x0, p.xname, if p.by_time { 1 } else { 0 });
     let (lx0, lx1) = (p.x.0.log10(), p.x.1.log10());
     let (xlo, xhi) = p.x;
@@ -163,7 +210,9 @@ fn draw_panel(c: &mut Canvas, p: &Panel, series: &[Series], last: f64) {
     while d as f64 <= ly1 + 1e-9 {
         let y = py(10f64.powi(d));
         c.polyline(&[(x0 as f32, y), ((x0 + pw) as f32, y)], false, 1.0, GREY);
-        c.label(&tick_label(10f64.powi(d)), x0 - 40, y as i32 - 3, 1, WHITE);
+        let t = tick_label(10f64.powi(d));
+        let lx = x0 - 8 - width(&t);
+        c.label(&t, lx, (y - 3.0 * g.k).round() as i32, 1, WHITE);
         d += 1;
     }
     let ticks: Vec<f64> = (-4..7)
@@ -178,18 +227,22 @@ fn draw_panel(c: &mut Canvas, p: &Panel, series: &[Series], last: f64) {
             1.0,
             WHITE,
         );
-        c.label(&tick_label(t), x as i32 - 8, y0 + ph + 9, 1, WHITE);
+        let t = tick_label(t);
+        let lx = x as i32 - width(&t) / 2;
+        c.label(&t, lx, y0 + ph + g.tick_dy.round() as i32, 1, WHITE);
     }
+    let name = format!("{xname} (LOG SCALE)");
     c.label(
-        &format!("{xname} (LOG SCALE)"),
-        x0 + pw / 2 - 50,
-        y0 + ph + 24,
+        &name,
+        x0 + pw / 2 - width(&name) / 2,
+        y0 + ph + g.name_dy.round() as i32,
         1,
         WHITE,
     );
     if which == 0 {
         // Above the top decade's tick label, which sits at y0.
-        c.label("RELATIVE RMS (LOG SCALE)", x0 - 52, y0 - 22, 1, WHITE);
+        let top = (y0 as f32 - 22.0 * g.k).round() as i32;
+        c.label("RELATIVE RMS (LOG SCALE)", x0 - 52, top, 1, WHITE);
     }
     for (pts, col, _) in series {
         let line: Vec<(f32, f32)> = pts

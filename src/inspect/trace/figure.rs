@@ -101,7 +101,8 @@ fn draw_path(c: &mut Canvas, vs: &[Vertex], pts: &[Option<(f32, f32)>]) {
         }
     }
     let (cw, ch) = (c.width() as f32, c.height() as f32);
-    let lh = crate::figure::font::line_height(LABEL_PX);
+    let px = c.type_px(LABEL_PX);
+    let lh = crate::figure::font::line_height(px);
     // The label boxes placed so far: a label that would cover one moves down a line
     // at a time until it is clear (vertices close in the picture keep legible labels).
     let mut placed: Vec<(f32, f32, f32, f32)> = Vec::new();
@@ -113,9 +114,9 @@ fn draw_path(c: &mut Canvas, vs: &[Vertex], pts: &[Option<(f32, f32)>]) {
         }
         c.mark(MarkKind::Dot, xi, yi, 5, colour(v));
         let label = &v.label;
-        let tw = crate::figure::font::text_width(label, LABEL_PX);
+        let tw = crate::figure::font::text_width(label, px);
         let lx = (x + 9.0).min(cw - tw - 2.0).max(2.0);
-        let mut ly = (y - LABEL_PX - 6.0).clamp(2.0, ch - LABEL_PX - 2.0);
+        let mut ly = (y - px - 6.0).clamp(2.0, ch - px - 2.0);
         let covers = |ly: f32, b: &(f32, f32, f32, f32)| {
             lx < b.2 && b.0 < lx + tw && ly < b.3 && b.1 < ly + lh
         };
@@ -130,10 +131,10 @@ fn draw_path(c: &mut Canvas, vs: &[Vertex], pts: &[Option<(f32, f32)>]) {
             lx as i32 - 2,
             ly as i32,
             tw.ceil() as i32 + 4,
-            LABEL_PX as i32 + 4,
+            px as i32 + 4,
             Color(0, 0, 0, 170),
         );
-        c.text(label, lx, ly, LABEL_PX, WHITE);
+        c.text(label, lx, ly, px, WHITE);
     }
 }
 
