@@ -451,6 +451,25 @@ pub const DEBUGGER_JOBS: &[Job] = &[
         slow: false,
     },
     Job {
+        // The same gather with `--style slide`: every text at least 22 px.
+        args: &[
+            "explain",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--style",
+            "slide",
+            "--out",
+            "{dir}",
+        ],
+        before: &[],
+        copies: &[(
+            "gather-global.png",
+            "figures/slide-cornell-gather-global.png",
+        )],
+        slow: false,
+    },
+    Job {
         args: &[
             "trace",
             "scenes/cornell.json",
