@@ -1,151 +1,117 @@
-//! Numbers the docs state, re-measured: each check runs the command the docs name and
-//! fails when a number in the prose is not what the command gives today, so a change of
-//! defaults or of the renderer cannot leave a stale number behind. (Timings are not
-//! checked here: they come from the benchmark examples and name their machine.)
+//! Numbers the docs state, re-measured (issue 19 part 7). A measured number in README.md,
+//! docs/stages.md, docs/figures.md, docs/tutorial.md or docs/web.md carries a marker
+//! right after it, `16.12 mm<!--= cornell global.summary.r.mean -->`: SOURCE names one
+//! of the commands in [`SOURCES`], KEY a path into the JSON that command gives. The test
+//! runs each source once and fails when a marked number is not what its command gives
+//! today, at the digits the doc shows, so a change of defaults or of the renderer cannot
+//! leave a stale number behind. Whole command outputs are checked line by line by
+//! `docs_transcripts`.
+//!
+//! What is not measured by a command, and so carries no marker:
+//! - timings and speed-ups: they come from the benchmark examples under examples/ and
+//!   say which machine they were measured on;
+//! - inputs: a scene file's values (the light's radiance, a sphere's centre, n = 50) and
+//!   the flags' defaults, which the scene files and `src/settings/` state;
+//! - arithmetic the prose does on measured numbers (π r², a ratio, 2π(1 − cos θ));
+//! - history, hardware and citations (Jensen's book and its sections, the seed's
+//!   pseudo-code, papers' years, the 20-byte photon record, the 2-core machine).
 
 use crate::common::{repo, temp_dir};
 use serde_json::Value;
-use std::process::Command;
-
-/// `x` as the docs write it: four significant digits, no trailing zeros after a
-/// whole number (40, not 40.00).
-fn sig4(x: f64) -> String {
-    if x == x.round() && x.abs() < 1e4 {
-        return format!("{}", x as i64);
-    }
-    let digits = 4 - 1 - x.abs().log10().floor() as i32;
-    format!("{:.*}", digits.max(0) as usize, x)
-}
-
-/// A whole number with thousands separators, as the docs write counts.
-fn thousands(n: u64) -> String {
-    let s = n.to_string();
-    let mut out = String::new();
-    for (i, c) in s.chars().enumerate() {
-        if i > 0 && (s.len() - i).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(c);
-    }
-    out
-}
-
-/// docs/stages.md's table of the Cornell box's gather (stage 3) against
-/// `photonscope dump scenes/cornell.json --final-gather 0 --stage gather`.
-#[test]
-fn stages_md_gather_table_is_what_the_dump_measures() {
-    let dir = temp_dir("docs-numbers");
-    let o = Command::new(env!("CARGO_BIN_EXE_photonscope"))
-        .current_dir(repo())
-        .args([
-            "dump",
-            "scenes/cornell.json",
-            "--final-gather",
-            "0",
-            "--stage",
-            "gather",
-            "--quiet",
-            "--out",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let g: Value =
-        serde_json::from_slice(&std::fs::read(dir.join("gather.json")).unwrap()).unwrap();
-    let s = &g["global"]["summary"];
-    let f = |v: &Value| v.as_f64().unwrap();
-    let u = |v: &Value| v.as_u64().unwrap();
-    let (hits, pixels) = (u(&g["summary"]["diffuse_hits"]), u(&g["summary"]["pixels"]));
-    let pct = |n: u64| format!("{:.1} %", 100.0 * n as f64 / hits as f64);
-    let rows = [
-        format!(
-            "| `summary.diffuse_hits` | {} of {} pixels.",
-            thousands(hits),
-            thousands(pixels)
-        ),
-        format!(
-            "| `r` | from {} to {} mm, mean {} mm |",
-            sig4(f(&s["r"]["min"])),
-            sig4(f(&s["r"]["max"])),
-            sig4(f(&s["r"]["mean"]))
-        ),
-        format!(
-            "| `found` | from {} to {}, mean {} |",
-            u(&s["found"]["min"]),
-            u(&s["found"]["max"]),
-            sig4(f(&s["found"]["mean"]))
-        ),
-        format!(
-            "| `bound_n` | {} pixels ({}):",
-            thousands(u(&s["bound_n"])),
-            pct(u(&s["bound_n"]))
-        ),
-        format!(
-            "| `bound_radius` | {} pixels ({}):",
-            thousands(u(&s["bound_radius"])),
-            pct(u(&s["bound_radius"]))
-        ),
-    ];
-    let doc = std::fs::read_to_string(repo().join("docs/stages.md")).unwrap();
-    let stale: Vec<&String> = rows.iter().filter(|r| !doc.contains(r.as_str())).collect();
-    assert!(
-        stale.is_empty(),
-        "docs/stages.md lacks what the dump measures now: {stale:#?}"
-    );
-    let _ = std::fs::remove_dir_all(&dir);
-}
+use std::collections::HashMap;
 
 /// The marker after a measured number in the docs: `40<!--= cornell global.summary.r.max -->`.
 const MARKER: &str = "<!--=";
 
-/// The docs whose marked numbers are re-measured.
-const MARKED_DOCS: [&str; 5] = [
-    "README.md",
-    "docs/stages.md",
-    "docs/figures.md",
-    "docs/tutorial.md",
-    "docs/web.md",
-];
+/// Where a source's JSON comes from.
+#[derive(Clone, Copy)]
+enum Json {
+    /// The command's standard output (`explain --json`, `query --json`, ...).
+    Stdout,
+    /// A file the command writes into its `--out` folder (`dump`'s gather.json, ...).
+    File(&'static str),
+}
 
-/// The command behind each source name a marker may give, run once: each writes a
-/// gather.json whose numbers the markers name.
-fn source_args(source: &str) -> Option<&'static [&'static str]> {
-    Some(match source {
-        "cornell" => &["scenes/cornell.json", "--final-gather", "0"],
-        "cornell-seed" => &[
+/// The named sources a marker may give: name, photonscope's arguments (run from the
+/// repository root; a [`Json::File`] source gets `--out DIR` added) and its JSON.
+const SOURCES: &[(&str, &[&str], Json)] = &[
+    (
+        "cornell",
+        &["dump", "scenes/cornell.json", "--final-gather", "0", "--stage", "gather"],
+        Json::File("gather.json"),
+    ),
+    (
+        "cornell-seed",
+        &[
+            "dump",
             "scenes/cornell.json",
             "--final-gather",
             "0",
             "--method",
             "seed",
+            "--stage",
+            "gather",
         ],
-        "caustic" => &["scenes/caustic.json"],
-        _ => return None,
-    })
-}
+        Json::File("gather.json"),
+    ),
+    (
+        "caustic",
+        &["dump", "scenes/caustic.json", "--stage", "gather"],
+        Json::File("gather.json"),
+    ),
+];
 
-/// `photonscope dump ARGS --stage gather`'s gather.json.
-fn gather_json(args: &[&str]) -> Value {
-    let dir = temp_dir("docs-marked");
-    let o = Command::new(env!("CARGO_BIN_EXE_photonscope"))
+/// The floor of marked numbers per doc: removing markers from a doc fails the test.
+const FLOORS: [(&str, usize); 5] = [
+    ("README.md", 0),
+    ("docs/stages.md", 24),
+    ("docs/figures.md", 0),
+    ("docs/tutorial.md", 0),
+    ("docs/web.md", 0),
+];
+
+/// Runs photonscope with `args` from the repository root and returns its standard
+/// output, failing the test when the command fails.
+pub fn photonscope_stdout(args: &[&str]) -> String {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_photonscope"))
         .current_dir(repo())
-        .arg("dump")
         .args(args)
-        .args(["--stage", "gather", "--quiet", "--out"])
-        .arg(&dir)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let g = serde_json::from_slice(&std::fs::read(dir.join("gather.json")).unwrap()).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    g
+    assert!(
+        o.status.success(),
+        "photonscope {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
 }
 
-/// The value a marker's key names in gather.json `g`: a path of fields
-/// (`global.summary.r.mean`), a per-pixel array at a pixel (`global.r@256,200`), or
-/// either with `%` after it: its share of the pixels with a diffuse hit, in per cent.
-fn measured(g: &Value, key: &str) -> Option<f64> {
+/// The JSON of the source `name`, run now.
+fn source_json(name: &str) -> Option<Value> {
+    let &(_, args, json) = SOURCES.iter().find(|s| s.0 == name)?;
+    let text = match json {
+        Json::Stdout => photonscope_stdout(args),
+        Json::File(file) => {
+            let dir = temp_dir(&format!("docs-numbers-{name}"));
+            let mut a = args.to_vec();
+            let out = dir.to_str().unwrap().to_string();
+            a.extend(["--quiet", "--out", &out]);
+            photonscope_stdout(&a);
+            let text = std::fs::read_to_string(dir.join(file)).unwrap();
+            let _ = std::fs::remove_dir_all(&dir);
+            text
+        }
+    };
+    Some(serde_json::from_str(&text).unwrap_or_else(|e| panic!("source {name}: {e}")))
+}
+
+/// The value a marker's key names in `g`: a path of fields and array indices
+/// (`global.summary.r.mean`, `samples.0.hits.0.distance`); a per-pixel array of
+/// gather.json at a pixel (`global.r@256,200`); either with `%` after it: its share of
+/// gather.json's pixels with a diffuse hit, in per cent. An array of numbers is returned
+/// whole, for a tuple written in the doc.
+fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
     let (key, percent) = match key.strip_suffix('%') {
         Some(k) => (k, true),
         None => (key, false),
@@ -160,69 +126,128 @@ fn measured(g: &Value, key: &str) -> Option<f64> {
     };
     let mut v = g;
     for field in path.split('.') {
-        v = v.get(field)?;
+        v = match field.parse::<usize>() {
+            Ok(i) if v.is_array() => v.get(i)?,
+            _ => v.get(field)?,
+        };
     }
     if let Some(i) = at {
         v = v.get(i as usize)?;
     }
-    let x = v.as_f64()?;
-    Some(if percent {
-        100.0 * x / g["summary"]["diffuse_hits"].as_f64()?
-    } else {
-        x
-    })
+    let xs = match v {
+        Value::Array(a) => a.iter().map(Value::as_f64).collect::<Option<Vec<_>>>()?,
+        _ => vec![v.as_f64()?],
+    };
+    if percent {
+        let hits = g["summary"]["diffuse_hits"].as_f64()?;
+        return Some(xs.iter().map(|x| 100.0 * x / hits).collect());
+    }
+    Some(xs)
 }
 
-/// The number written just before a marker (after stripping a unit): its value and the
-/// decimals it shows. `6,096` is 6096 with 0 decimals, `16.12 mm` 16.12 with 2.
-fn written_before(text: &str) -> Option<(f64, usize)> {
-    let t = text.trim_end();
-    let t = t
-        .strip_suffix("mm")
-        .or_else(|| t.strip_suffix('%'))
-        .unwrap_or(t)
-        .trim_end();
+/// Units a marked number may carry between it and its marker.
+const UNITS: [&str; 7] = ["mm²", "mm", "%", "W", "sr", "°", "pixels"];
+
+/// One number as the docs write it: `6,096`, `−0.2807`, `8.540e-4`; its value and the
+/// decimals it shows (`16.12` shows 2; `8.540e-4` shows 7).
+fn parse_number(s: &str) -> Option<(f64, i32)> {
+    let s = s.trim().replace(',', "").replace('−', "-");
+    let (mantissa, exp) = match s.split_once('e') {
+        Some((m, e)) => (m.to_string(), e.parse::<i32>().ok()?),
+        None => (s.clone(), 0),
+    };
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len() as i32);
+    Some((s.parse().ok()?, decimals - exp))
+}
+
+/// The number, or the parenthesised tuple `(0.1184, 0.08186, 0.02613)`, written just
+/// before a marker (after stripping a unit): each value with the decimals it shows.
+fn written_before(text: &str) -> Option<Vec<(f64, i32)>> {
+    let mut t = text.trim_end();
+    for unit in UNITS {
+        if let Some(rest) = t.strip_suffix(unit) {
+            t = rest.trim_end();
+            break;
+        }
+    }
+    if let Some(inner) = t.strip_suffix(')') {
+        let open = inner.rfind('(')?;
+        return inner[open + 1..].split(", ").map(parse_number).collect();
+    }
     let start = t
-        .rfind(|c: char| !(c.is_ascii_digit() || c == ',' || c == '.'))
-        .map_or(0, |i| i + t[i..].chars().next().map_or(1, char::len_utf8));
-    let s = t[start..].trim_end_matches('.').replace(',', "");
-    let decimals = s.split_once('.').map_or(0, |(_, d)| d.len());
-    Some((s.parse().ok()?, decimals))
+        .char_indices()
+        .rev()
+        .find(|&(_, c)| !(c.is_ascii_digit() || ",.−-e".contains(c)))
+        .map_or(0, |(i, c)| i + c.len_utf8());
+    let s = t[start..].trim_start_matches(',').trim_end_matches(['.', ',']);
+    Some(vec![parse_number(s)?])
+}
+
+/// Whether `measured` rounds to `shown` at the decimals the doc shows.
+fn agrees(measured: f64, (shown, decimals): (f64, i32)) -> bool {
+    let p = 10f64.powi(decimals);
+    (measured * p).round() == (shown * p).round()
 }
 
 /// Every number the five docs mark is what its command measures today, rounded to the
-/// digits the doc shows (issue 19 part 7). Returns how many were checked per doc.
+/// digits the doc shows; each doc keeps at least its floor of marked numbers.
 #[test]
 fn marked_numbers_in_the_docs_are_what_the_commands_measure() {
-    let mut cache: std::collections::HashMap<String, Value> = Default::default();
+    let mut cache: HashMap<String, Value> = HashMap::new();
     let mut wrong = Vec::new();
     let mut counts = Vec::new();
-    for doc in MARKED_DOCS {
+    for (doc, floor) in FLOORS {
         let text = std::fs::read_to_string(repo().join(doc)).unwrap();
         let mut n = 0;
         for (at, _) in text.match_indices(MARKER) {
             let end = text[at..].find("-->").expect("a closed marker") + at;
             let spec = text[at + MARKER.len()..end].trim();
             let (source, key) = spec.split_once(' ').expect("`SOURCE KEY`");
-            let args = source_args(source).unwrap_or_else(|| panic!("{doc}: no source `{source}`"));
-            let g = cache
-                .entry(source.to_string())
-                .or_insert_with(|| gather_json(args));
-            let m = measured(g, key).unwrap_or_else(|| panic!("{doc}: `{spec}` names no number"));
-            let (shown, decimals) = written_before(&text[..at])
+            if !cache.contains_key(source) {
+                let g = source_json(source)
+                    .unwrap_or_else(|| panic!("{doc}: no source `{source}` in SOURCES"));
+                cache.insert(source.to_string(), g);
+            }
+            let m = measured(&cache[source], key)
+                .unwrap_or_else(|| panic!("{doc}: `{spec}` names no number"));
+            let shown = written_before(&text[..at])
                 .unwrap_or_else(|| panic!("{doc}: no number before `{spec}`"));
-            let p = 10f64.powi(decimals as i32);
-            if ((m * p).round() - (shown * p).round()).abs() > 0.0 {
-                wrong.push(format!(
-                    "{doc}: `{spec}` says {shown}, the command gives {m}"
-                ));
+            let same = m.len() == shown.len() && m.iter().zip(&shown).all(|(&m, &s)| agrees(m, s));
+            if !same {
+                let shown: Vec<f64> = shown.iter().map(|s| s.0).collect();
+                wrong.push(format!("{doc}: `{spec}` says {shown:?}, the command gives {m:?}"));
             }
             n += 1;
         }
-        counts.push((doc, n));
+        counts.push((doc, n, floor));
     }
+    eprintln!("marked numbers checked per doc: {counts:?}");
     assert!(wrong.is_empty(), "stale numbers: {wrong:#?}");
-    let total: usize = counts.iter().map(|c| c.1).sum();
-    assert!(total >= 20, "the docs mark {total} numbers: {counts:?}");
-    eprintln!("marked numbers checked: {counts:?}");
+    let thin: Vec<_> = counts.iter().filter(|c| c.1 < c.2).collect();
+    assert!(thin.is_empty(), "docs below their floor of marked numbers (doc, marked, floor): {thin:?}");
+}
+
+/// The number parser reads the forms the docs write.
+#[test]
+fn marked_numbers_are_read_as_the_docs_write_them() {
+    assert_eq!(written_before("had 6,096 "), Some(vec![(6096.0, 0)]));
+    assert_eq!(written_before("r = 16.12 mm"), Some(vec![(16.12, 2)]));
+    assert_eq!(written_before("(1.7 %"), Some(vec![(1.7, 1)]));
+    assert_eq!(
+        written_before("direct (0.1184, −0.08186, 8.540e-4)"),
+        Some(vec![(0.1184, 4), (-0.08186, 5), (8.540e-4, 7)])
+    );
+    assert_eq!(
+        written_before("Φ = (729,006, 514,593, 171,531) W"),
+        Some(vec![(729006.0, 0), (514593.0, 0), (171531.0, 0)])
+    );
+    assert!(agrees(16.1249, (16.12, 2)) && !agrees(16.126, (16.12, 2)));
+    assert!(agrees(0.00085404, (8.540e-4, 7)) && !agrees(0.0008544, (8.540e-4, 7)));
+    let g: Value = serde_json::json!({"width": 2, "a": [{"b": [1.5, 2.5]}], "r": [0, 1, 2, 3],
+        "summary": {"diffuse_hits": 4}});
+    assert_eq!(measured(&g, "a.0.b"), Some(vec![1.5, 2.5]));
+    assert_eq!(measured(&g, "a.0.b.1"), Some(vec![2.5]));
+    assert_eq!(measured(&g, "r@1,1"), Some(vec![3.0]));
+    assert_eq!(measured(&g, "r@1,1%"), Some(vec![75.0]));
+    assert_eq!(measured(&g, "a.1"), None);
 }

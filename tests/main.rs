@@ -9,6 +9,7 @@ mod debugger;
 mod determinism;
 mod docs_numbers;
 mod docs_pictures;
+mod docs_transcripts;
 mod errors;
 mod export;
 mod faults;
