@@ -35,10 +35,22 @@ enum Json {
 /// The named sources a marker may give: name, photonscope's arguments (run from the
 /// repository root; a [`Json::File`] source gets `--out DIR` added) and its JSON.
 const SOURCES: &[(&str, &[&str], Json)] = &[
+    // The dumps, every stage: the Cornell box and the caustic scene with the global map
+    // read directly (the dump's gather stage reads it so at the defaults too).
     (
         "cornell",
-        &["dump", "scenes/cornell.json", "--final-gather", "0", "--stage", "gather"],
+        &["dump", "scenes/cornell.json", "--final-gather", "0"],
         Json::File("gather.json"),
+    ),
+    (
+        "cornell-kdtree",
+        &["dump", "scenes/cornell.json", "--final-gather", "0"],
+        Json::File("kdtree.json"),
+    ),
+    (
+        "cornell-photons",
+        &["dump", "scenes/cornell.json", "--final-gather", "0"],
+        Json::File("photons.json"),
     ),
     (
         "cornell-seed",
@@ -56,8 +68,126 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
     ),
     (
         "caustic",
-        &["dump", "scenes/caustic.json", "--stage", "gather"],
+        &["dump", "scenes/caustic.json", "--final-gather", "0"],
         Json::File("gather.json"),
+    ),
+    (
+        "caustic-kdtree",
+        &["dump", "scenes/caustic.json", "--final-gather", "0"],
+        Json::File("kdtree.json"),
+    ),
+    (
+        "caustic-photons",
+        &["dump", "scenes/caustic.json", "--final-gather", "0"],
+        Json::File("photons.json"),
+    ),
+    // The tutorial's pixel, photons and searches.
+    (
+        "pixel",
+        &[
+            "explain",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--final-gather",
+            "0",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "pixel-fg",
+        &["explain", "scenes/cornell.json", "--pixel", "100,470", "--json"],
+        Json::Stdout,
+    ),
+    (
+        "photon-119603",
+        &["trace", "scenes/cornell.json", "--photon", "119603", "--json"],
+        Json::Stdout,
+    ),
+    (
+        "range",
+        &["trace", "scenes/cornell.json", "--range", "0..20000", "--json"],
+        Json::Stdout,
+    ),
+    (
+        "query-book",
+        &[
+            "query",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--gather",
+            "10",
+            "--order",
+            "book",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "query",
+        &["query", "scenes/cornell.json", "--pixel", "100,470", "--json"],
+        Json::Stdout,
+    ),
+    (
+        "query-small",
+        &[
+            "query",
+            "scenes/cornell.json",
+            "--photons",
+            "300",
+            "--caustic-photons",
+            "100",
+            "--gather",
+            "4",
+            "--at",
+            "278,0,280",
+            "--normal",
+            "0,1,0",
+            "--order",
+            "book",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-photon-0",
+        &[
+            "trace",
+            "scenes/caustic.json",
+            "--map",
+            "caustic",
+            "--photon",
+            "0",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-query",
+        &[
+            "query",
+            "scenes/caustic.json",
+            "--map",
+            "caustic",
+            "--at",
+            "408.269,0,223.675",
+            "--normal",
+            "0,1,0",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-pixel",
+        &["explain", "scenes/caustic.json", "--pixel", "165,406", "--json"],
+        Json::Stdout,
+    ),
+    (
+        "caustic-glass-pixel",
+        &["explain", "scenes/caustic.json", "--pixel", "190,260", "--json"],
+        Json::Stdout,
     ),
 ];
 
@@ -87,28 +217,33 @@ pub fn photonscope_stdout(args: &[&str]) -> String {
     String::from_utf8(o.stdout).unwrap()
 }
 
-/// The JSON of the source `name`, run now.
-fn source_json(name: &str) -> Option<Value> {
+/// The JSON of the source `name`. Each command runs once: `runs` keeps its standard
+/// output, or for a [`Json::File`] source the folder it wrote, which the sources with the
+/// same arguments share.
+fn source_json(name: &str, runs: &mut HashMap<String, String>) -> Option<Value> {
     let &(_, args, json) = SOURCES.iter().find(|s| s.0 == name)?;
-    let text = match json {
+    let run = runs.entry(args.join(" ")).or_insert_with(|| match json {
         Json::Stdout => photonscope_stdout(args),
-        Json::File(file) => {
+        Json::File(_) => {
             let dir = temp_dir(&format!("docs-numbers-{name}"));
-            let mut a = args.to_vec();
             let out = dir.to_str().unwrap().to_string();
+            let mut a = args.to_vec();
             a.extend(["--quiet", "--out", &out]);
             photonscope_stdout(&a);
-            let text = std::fs::read_to_string(dir.join(file)).unwrap();
-            let _ = std::fs::remove_dir_all(&dir);
-            text
+            out
         }
+    });
+    let text = match json {
+        Json::Stdout => run.clone(),
+        Json::File(file) => std::fs::read_to_string(std::path::Path::new(run).join(file)).unwrap(),
     };
     Some(serde_json::from_str(&text).unwrap_or_else(|e| panic!("source {name}: {e}")))
 }
 
 /// The value a marker's key names in `g`: a path of fields and array indices
 /// (`global.summary.r.mean`, `samples.0.hits.0.distance`); a per-pixel array of
-/// gather.json at a pixel (`global.r@256,200`); either with `%` after it: its share of
+/// gather.json at a pixel (`global.r@256,200`, `caustic.estimate@158,402.0` for a channel); the length of an array, `#` after its
+/// path (`events.20.records#`); any of these with `%` after it: its share of
 /// gather.json's pixels with a diffuse hit, in per cent. An array of numbers is returned
 /// whole, for a tuple written in the doc.
 fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
@@ -116,13 +251,22 @@ fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
         Some(k) => (k, true),
         None => (key, false),
     };
-    let (path, at) = match key.split_once('@') {
+    let (path, at, channel) = match key.split_once('@') {
         Some((p, xy)) => {
+            let (xy, channel) = match xy.split_once('.') {
+                Some((xy, c)) => (xy, Some(c.parse::<usize>().ok()?)),
+                None => (xy, None),
+            };
             let (x, y) = xy.split_once(',')?;
             let w = g["width"].as_u64()?;
-            (p, Some(y.parse::<u64>().ok()? * w + x.parse::<u64>().ok()?))
+            let i = y.parse::<u64>().ok()? * w + x.parse::<u64>().ok()?;
+            (p, Some(i), channel)
         }
-        None => (key, None),
+        None => (key, None, None),
+    };
+    let (path, count) = match path.strip_suffix('#') {
+        Some(p) => (p, true),
+        None => (path, false),
     };
     let mut v = g;
     for field in path.split('.') {
@@ -133,6 +277,12 @@ fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
     }
     if let Some(i) = at {
         v = v.get(i as usize)?;
+    }
+    if let Some(c) = channel {
+        v = v.get(c)?;
+    }
+    if count {
+        return Some(vec![v.as_array()?.len() as f64]);
     }
     let xs = match v {
         Value::Array(a) => a.iter().map(Value::as_f64).collect::<Option<Vec<_>>>()?,
@@ -194,6 +344,7 @@ fn agrees(measured: f64, (shown, decimals): (f64, i32)) -> bool {
 #[test]
 fn marked_numbers_in_the_docs_are_what_the_commands_measure() {
     let mut cache: HashMap<String, Value> = HashMap::new();
+    let mut runs: HashMap<String, String> = HashMap::new();
     let mut wrong = Vec::new();
     let mut counts = Vec::new();
     for (doc, floor) in FLOORS {
@@ -204,14 +355,18 @@ fn marked_numbers_in_the_docs_are_what_the_commands_measure() {
             let spec = text[at + MARKER.len()..end].trim();
             let (source, key) = spec.split_once(' ').expect("`SOURCE KEY`");
             if !cache.contains_key(source) {
-                let g = source_json(source)
+                let g = source_json(source, &mut runs)
                     .unwrap_or_else(|| panic!("{doc}: no source `{source}` in SOURCES"));
                 cache.insert(source.to_string(), g);
             }
-            let m = measured(&cache[source], key)
-                .unwrap_or_else(|| panic!("{doc}: `{spec}` names no number"));
-            let shown = written_before(&text[..at])
-                .unwrap_or_else(|| panic!("{doc}: no number before `{spec}`"));
+            let Some(m) = measured(&cache[source], key) else {
+                wrong.push(format!("{doc}: `{spec}` names no number"));
+                continue;
+            };
+            let Some(shown) = written_before(&text[..at]) else {
+                wrong.push(format!("{doc}: no number before `{spec}`"));
+                continue;
+            };
             let same = m.len() == shown.len() && m.iter().zip(&shown).all(|(&m, &s)| agrees(m, s));
             if !same {
                 let shown: Vec<f64> = shown.iter().map(|s| s.0).collect();
@@ -221,7 +376,12 @@ fn marked_numbers_in_the_docs_are_what_the_commands_measure() {
         }
         counts.push((doc, n, floor));
     }
-    eprintln!("marked numbers checked per doc: {counts:?}");
+    for (args, dir) in &runs {
+        if args.starts_with("dump") {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
+    eprintln!("marked numbers checked per doc (doc, marked, floor): {counts:?}");
     assert!(wrong.is_empty(), "stale numbers: {wrong:#?}");
     let thin: Vec<_> = counts.iter().filter(|c| c.1 < c.2).collect();
     assert!(thin.is_empty(), "docs below their floor of marked numbers (doc, marked, floor): {thin:?}");
@@ -250,4 +410,7 @@ fn marked_numbers_are_read_as_the_docs_write_them() {
     assert_eq!(measured(&g, "r@1,1"), Some(vec![3.0]));
     assert_eq!(measured(&g, "r@1,1%"), Some(vec![75.0]));
     assert_eq!(measured(&g, "a.1"), None);
+    assert_eq!(measured(&g, "r#"), Some(vec![4.0]));
+    let h: Value = serde_json::json!({"width": 1, "e": [[1, 2], [3, 4]]});
+    assert_eq!(measured(&h, "e@0,1.1"), Some(vec![4.0]));
 }
