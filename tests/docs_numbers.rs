@@ -8,11 +8,19 @@
 //! `docs_transcripts`.
 //!
 //! What is not measured by a command, and so carries no marker:
-//! - timings and speed-ups: they come from the benchmark examples under examples/ and
-//!   say which machine they were measured on;
-//! - inputs: a scene file's values (the light's radiance, a sphere's centre, n = 50) and
-//!   the flags' defaults, which the scene files and `src/settings/` state;
-//! - arithmetic the prose does on measured numbers (π r², a ratio, 2π(1 − cos θ));
+//! - timings, speed-ups and the workloads of the timing tables: they come from the
+//!   benchmark examples under examples/ (perf, serve_latency, recording_cost) and say
+//!   which machine they were measured on;
+//! - the results of the accuracy examples (equal_time, sppm_time), which take minutes
+//!   and name the example that prints them;
+//! - inputs: a scene file's values (the light's radiance, a sphere's centre, n = 50,
+//!   the mesh's triangle count) and the flags' and the server's defaults and limits,
+//!   which the scene files, `src/settings/` and the code state;
+//! - arithmetic the prose does on measured numbers (π r², a ratio, a mean cosine,
+//!   2π(1 − cos θ)) and counts over a JSON list (the thin cells per depth, photons per
+//!   class), which the prose derives from the marked numbers;
+//! - counts read off a picture (a legend's count), which the docs_pictures check
+//!   compares byte for byte;
 //! - history, hardware and citations (Jensen's book and its sections, the seed's
 //!   pseudo-code, papers' years, the 20-byte photon record, the 2-core machine).
 
@@ -53,6 +61,11 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
         Json::File("photons.json"),
     ),
     (
+        "cornell-manifest",
+        &["dump", "scenes/cornell.json", "--final-gather", "0"],
+        Json::File("manifest.json"),
+    ),
+    (
         "cornell-seed",
         &[
             "dump",
@@ -77,6 +90,11 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
         Json::File("kdtree.json"),
     ),
     (
+        "caustic-manifest",
+        &["dump", "scenes/caustic.json", "--final-gather", "0"],
+        Json::File("manifest.json"),
+    ),
+    (
         "caustic-photons",
         &["dump", "scenes/caustic.json", "--final-gather", "0"],
         Json::File("photons.json"),
@@ -97,17 +115,35 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
     ),
     (
         "pixel-fg",
-        &["explain", "scenes/cornell.json", "--pixel", "100,470", "--json"],
+        &[
+            "explain",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--json",
+        ],
         Json::Stdout,
     ),
     (
         "photon-119603",
-        &["trace", "scenes/cornell.json", "--photon", "119603", "--json"],
+        &[
+            "trace",
+            "scenes/cornell.json",
+            "--photon",
+            "119603",
+            "--json",
+        ],
         Json::Stdout,
     ),
     (
         "range",
-        &["trace", "scenes/cornell.json", "--range", "0..20000", "--json"],
+        &[
+            "trace",
+            "scenes/cornell.json",
+            "--range",
+            "0..20000",
+            "--json",
+        ],
         Json::Stdout,
     ),
     (
@@ -127,7 +163,13 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
     ),
     (
         "query",
-        &["query", "scenes/cornell.json", "--pixel", "100,470", "--json"],
+        &[
+            "query",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--json",
+        ],
         Json::Stdout,
     ),
     (
@@ -165,6 +207,19 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
         Json::Stdout,
     ),
     (
+        "caustic-photon-27",
+        &[
+            "trace",
+            "scenes/caustic.json",
+            "--map",
+            "caustic",
+            "--photon",
+            "27",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
         "caustic-query",
         &[
             "query",
@@ -181,23 +236,35 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
     ),
     (
         "caustic-pixel",
-        &["explain", "scenes/caustic.json", "--pixel", "165,406", "--json"],
+        &[
+            "explain",
+            "scenes/caustic.json",
+            "--pixel",
+            "165,406",
+            "--json",
+        ],
         Json::Stdout,
     ),
     (
         "caustic-glass-pixel",
-        &["explain", "scenes/caustic.json", "--pixel", "190,260", "--json"],
+        &[
+            "explain",
+            "scenes/caustic.json",
+            "--pixel",
+            "190,260",
+            "--json",
+        ],
         Json::Stdout,
     ),
 ];
 
 /// The floor of marked numbers per doc: removing markers from a doc fails the test.
 const FLOORS: [(&str, usize); 5] = [
-    ("README.md", 0),
-    ("docs/stages.md", 24),
-    ("docs/figures.md", 0),
-    ("docs/tutorial.md", 0),
-    ("docs/web.md", 0),
+    ("README.md", 3),
+    ("docs/stages.md", 120),
+    ("docs/figures.md", 10),
+    ("docs/tutorial.md", 87),
+    ("docs/web.md", 1),
 ];
 
 /// Runs photonscope with `args` from the repository root and returns its standard
@@ -243,7 +310,8 @@ fn source_json(name: &str, runs: &mut HashMap<String, String>) -> Option<Value> 
 /// The value a marker's key names in `g`: a path of fields and array indices
 /// (`global.summary.r.mean`, `samples.0.hits.0.distance`); a per-pixel array of
 /// gather.json at a pixel (`global.r@256,200`, `caustic.estimate@158,402.0` for a channel); the length of an array, `#` after its
-/// path (`events.20.records#`); any of these with `%` after it: its share of
+/// path (`events.20.records#`); a text gives the first number written in it (a
+/// figure's note in manifest.json); any of these with `%` after it: its share of
 /// gather.json's pixels with a diffuse hit, in per cent. An array of numbers is returned
 /// whole, for a tuple written in the doc.
 fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
@@ -286,6 +354,7 @@ fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
     }
     let xs = match v {
         Value::Array(a) => a.iter().map(Value::as_f64).collect::<Option<Vec<_>>>()?,
+        Value::String(s) => vec![first_number(s)?],
         _ => vec![v.as_f64()?],
     };
     if percent {
@@ -293,6 +362,17 @@ fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
         return Some(xs.iter().map(|x| 100.0 * x / hits).collect());
     }
     Some(xs)
+}
+
+/// The first number written in a text (a figure's note: `255,213 photons are ...`).
+fn first_number(s: &str) -> Option<f64> {
+    let start = s.find(|c: char| c.is_ascii_digit())?;
+    let digits: String = s[start..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == ',' || *c == '.')
+        .filter(|c| *c != ',')
+        .collect();
+    digits.trim_end_matches('.').parse().ok()
 }
 
 /// Units a marked number may carry between it and its marker.
@@ -329,7 +409,9 @@ fn written_before(text: &str) -> Option<Vec<(f64, i32)>> {
         .rev()
         .find(|&(_, c)| !(c.is_ascii_digit() || ",.−-e".contains(c)))
         .map_or(0, |(i, c)| i + c.len_utf8());
-    let s = t[start..].trim_start_matches(',').trim_end_matches(['.', ',']);
+    let s = t[start..]
+        .trim_start_matches(',')
+        .trim_end_matches(['.', ',']);
     Some(vec![parse_number(s)?])
 }
 
@@ -370,7 +452,9 @@ fn marked_numbers_in_the_docs_are_what_the_commands_measure() {
             let same = m.len() == shown.len() && m.iter().zip(&shown).all(|(&m, &s)| agrees(m, s));
             if !same {
                 let shown: Vec<f64> = shown.iter().map(|s| s.0).collect();
-                wrong.push(format!("{doc}: `{spec}` says {shown:?}, the command gives {m:?}"));
+                wrong.push(format!(
+                    "{doc}: `{spec}` says {shown:?}, the command gives {m:?}"
+                ));
             }
             n += 1;
         }
@@ -384,7 +468,10 @@ fn marked_numbers_in_the_docs_are_what_the_commands_measure() {
     eprintln!("marked numbers checked per doc (doc, marked, floor): {counts:?}");
     assert!(wrong.is_empty(), "stale numbers: {wrong:#?}");
     let thin: Vec<_> = counts.iter().filter(|c| c.1 < c.2).collect();
-    assert!(thin.is_empty(), "docs below their floor of marked numbers (doc, marked, floor): {thin:?}");
+    assert!(
+        thin.is_empty(),
+        "docs below their floor of marked numbers (doc, marked, floor): {thin:?}"
+    );
 }
 
 /// The number parser reads the forms the docs write.
@@ -413,4 +500,6 @@ fn marked_numbers_are_read_as_the_docs_write_them() {
     assert_eq!(measured(&g, "r#"), Some(vec![4.0]));
     let h: Value = serde_json::json!({"width": 1, "e": [[1, 2], [3, 4]]});
     assert_eq!(measured(&h, "e@0,1.1"), Some(vec![4.0]));
+    let n: Value = serde_json::json!({"notes": ["255,213 photons are too many. 3 more"]});
+    assert_eq!(measured(&n, "notes.0"), Some(vec![255213.0]));
 }

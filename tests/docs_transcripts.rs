@@ -18,10 +18,10 @@ const ELISION: &str = "…";
 
 /// The docs whose transcripts are checked, with the fewest each must keep.
 const FLOORS: [(&str, usize); 5] = [
-    ("README.md", 0),
+    ("README.md", 1),
     ("docs/stages.md", 0),
     ("docs/figures.md", 0),
-    ("docs/tutorial.md", 0),
+    ("docs/tutorial.md", 8),
     ("docs/web.md", 0),
 ];
 
@@ -129,9 +129,9 @@ fn transcripts_in_the_docs_are_what_the_commands_print() {
         let text = std::fs::read_to_string(repo().join(doc)).unwrap();
         let found = transcripts(doc, &text);
         for t in &found {
-            let out = cache
-                .entry(t.args.clone())
-                .or_insert_with(|| photonscope_stdout(&t.args.split_whitespace().collect::<Vec<_>>()));
+            let out = cache.entry(t.args.clone()).or_insert_with(|| {
+                photonscope_stdout(&t.args.split_whitespace().collect::<Vec<_>>())
+            });
             let output: Vec<&str> = out.lines().collect();
             if let Err((k, got)) = matches(&t.lines, &output) {
                 let want = t.lines.get(k).map_or("(end of block)", |s| s.as_str());
@@ -147,7 +147,10 @@ fn transcripts_in_the_docs_are_what_the_commands_print() {
     eprintln!("transcripts checked per doc (doc, blocks, floor): {counts:?}");
     assert!(wrong.is_empty(), "stale transcripts:\n{}", wrong.join("\n"));
     let thin: Vec<_> = counts.iter().filter(|c| c.1 < c.2).collect();
-    assert!(thin.is_empty(), "docs below their floor of transcripts: {thin:?}");
+    assert!(
+        thin.is_empty(),
+        "docs below their floor of transcripts: {thin:?}"
+    );
 }
 
 /// The matcher: exact lines, elisions that stand for any run of lines, and nothing else.
