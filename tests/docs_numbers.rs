@@ -261,7 +261,7 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
 /// The floor of marked numbers per doc: removing markers from a doc fails the test.
 const FLOORS: [(&str, usize); 5] = [
     ("README.md", 3),
-    ("docs/stages.md", 120),
+    ("docs/stages.md", 139),
     ("docs/figures.md", 10),
     ("docs/tutorial.md", 87),
     ("docs/web.md", 1),
@@ -310,7 +310,8 @@ fn source_json(name: &str, runs: &mut HashMap<String, String>) -> Option<Value> 
 /// The value a marker's key names in `g`: a path of fields and array indices
 /// (`global.summary.r.mean`, `samples.0.hits.0.distance`); a per-pixel array of
 /// gather.json at a pixel (`global.r@256,200`, `caustic.estimate@158,402.0` for a channel); the length of an array, `#` after its
-/// path (`events.20.records#`); a text gives the first number written in it (a
+/// path (`events.20.records#`), or of its elements whose field (a path with `/`) has a
+/// value (`global.photons[position/1=0]#`); a text gives the first number written in it (a
 /// figure's note in manifest.json); any of these with `%` after it: its share of
 /// gather.json's pixels with a diffuse hit, in per cent. An array of numbers is returned
 /// whole, for a tuple written in the doc.
@@ -336,12 +337,13 @@ fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
         Some(p) => (p, true),
         None => (path, false),
     };
+    let (path, filter) = match path.strip_suffix(']').and_then(|p| p.rsplit_once('[')) {
+        Some((p, f)) if count => (p, Some(f.split_once('=')?)),
+        _ => (path, None),
+    };
     let mut v = g;
     for field in path.split('.') {
-        v = match field.parse::<usize>() {
-            Ok(i) if v.is_array() => v.get(i)?,
-            _ => v.get(field)?,
-        };
+        v = child(v, field)?;
     }
     if let Some(i) = at {
         v = v.get(i as usize)?;
@@ -350,7 +352,16 @@ fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
         v = v.get(c)?;
     }
     if count {
-        return Some(vec![v.as_array()?.len() as f64]);
+        let list = v.as_array()?;
+        let n = match filter {
+            None => list.len(),
+            Some((field, want)) => {
+                let want: f64 = want.parse().ok()?;
+                let at = |x: &Value| field.split('/').try_fold(x, |x, f| child(x, f))?.as_f64();
+                list.iter().filter(|x| at(x) == Some(want)).count()
+            }
+        };
+        return Some(vec![n as f64]);
     }
     let xs = match v {
         Value::Array(a) => a.iter().map(Value::as_f64).collect::<Option<Vec<_>>>()?,
@@ -362,6 +373,14 @@ fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
         return Some(xs.iter().map(|x| 100.0 * x / hits).collect());
     }
     Some(xs)
+}
+
+/// The field `name` of an object, or the element `name` (a number) of an array.
+fn child<'a>(v: &'a Value, name: &str) -> Option<&'a Value> {
+    match name.parse::<usize>() {
+        Ok(i) if v.is_array() => v.get(i),
+        _ => v.get(name),
+    }
 }
 
 /// The first number written in a text (a figure's note: `255,213 photons are ...`).
@@ -498,6 +517,10 @@ fn marked_numbers_are_read_as_the_docs_write_them() {
     assert_eq!(measured(&g, "r@1,1%"), Some(vec![75.0]));
     assert_eq!(measured(&g, "a.1"), None);
     assert_eq!(measured(&g, "r#"), Some(vec![4.0]));
+    let l: Value = serde_json::json!({"l": [{"d": 1, "p": [0, 0]}, {"d": 2, "p": [1, 0]}, {"d": 1, "p": [0, 1]}]});
+    assert_eq!(measured(&l, "l[d=1]#"), Some(vec![2.0]));
+    assert_eq!(measured(&l, "l[p/1=0]#"), Some(vec![2.0]));
+    assert_eq!(measured(&l, "l[d=3]#"), Some(vec![0.0]));
     let h: Value = serde_json::json!({"width": 1, "e": [[1, 2], [3, 4]]});
     assert_eq!(measured(&h, "e@0,1.1"), Some(vec![4.0]));
     let n: Value = serde_json::json!({"notes": ["255,213 photons are too many. 3 more"]});
