@@ -4,7 +4,8 @@
 //! of the commands in [`SOURCES`], KEY a path into the JSON that command gives. The test
 //! runs each source once and fails when a marked number is not what its command gives
 //! today, at the digits the doc shows, so a change of defaults or of the renderer cannot
-//! leave a stale number behind. Whole command outputs are checked line by line by
+//! leave a stale number behind. A marker alone on the line before a ```json block says
+//! that the block is the JSON value at KEY, whole. Whole command outputs are checked line by line by
 //! `docs_transcripts`.
 //!
 //! What is not measured by a command, and so carries no marker:
@@ -263,7 +264,7 @@ const FLOORS: [(&str, usize); 5] = [
     ("README.md", 3),
     ("docs/stages.md", 139),
     ("docs/figures.md", 10),
-    ("docs/tutorial.md", 87),
+    ("docs/tutorial.md", 88),
     ("docs/web.md", 1),
 ];
 
@@ -440,6 +441,34 @@ fn agrees(measured: f64, (shown, decimals): (f64, i32)) -> bool {
     (measured * p).round() == (shown * p).round()
 }
 
+/// The text of the ```json block that a marker standing alone on its line (from `at` to
+/// `end`, its closing `-->`) introduces: the doc shows that JSON value whole.
+fn json_block_after(text: &str, at: usize, end: usize) -> Option<&str> {
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[end..].find('\n')? + end;
+    if !text[line_start..at].trim().is_empty() || text[end + 3..line_end].trim() != "" {
+        return None;
+    }
+    let rest = text[line_end + 1..].strip_prefix("```json\n")?;
+    Some(&rest[..rest.find("```")?])
+}
+
+/// Whether the JSON `block` (one value, perhaps with the comma that followed it in its
+/// file) is the value at the path `key` of `g`.
+fn json_block_agrees(g: &Value, key: &str, block: &str) -> Result<(), String> {
+    let shown: Value = serde_json::from_str(block.trim().trim_end_matches(','))
+        .map_err(|e| format!("not JSON: {e}"))?;
+    let v = key
+        .split('.')
+        .try_fold(g, child)
+        .ok_or_else(|| format!("`{key}` names nothing"))?;
+    if &shown == v {
+        Ok(())
+    } else {
+        Err(format!("the doc shows {shown}, the command gives {v}"))
+    }
+}
+
 /// Every number the five docs mark is what its command measures today, rounded to the
 /// digits the doc shows; each doc keeps at least its floor of marked numbers.
 #[test]
@@ -459,6 +488,13 @@ fn marked_numbers_in_the_docs_are_what_the_commands_measure() {
                 let g = source_json(source, &mut runs)
                     .unwrap_or_else(|| panic!("{doc}: no source `{source}` in SOURCES"));
                 cache.insert(source.to_string(), g);
+            }
+            if let Some(block) = json_block_after(&text, at, end) {
+                if let Err(e) = json_block_agrees(&cache[source], key, block) {
+                    wrong.push(format!("{doc}: the JSON block after `{spec}`: {e}"));
+                }
+                n += 1;
+                continue;
             }
             let Some(m) = measured(&cache[source], key) else {
                 wrong.push(format!("{doc}: `{spec}` names no number"));
@@ -508,6 +544,15 @@ fn marked_numbers_are_read_as_the_docs_write_them() {
         Some(vec![(729006.0, 0), (514593.0, 0), (171531.0, 0)])
     );
     assert!(agrees(16.1249, (16.12, 2)) && !agrees(16.126, (16.12, 2)));
+    let doc = "x\n<!--= s a.0 -->\n```json\n  {\"b\": [1.5, 2]},\n```\n";
+    let at = doc.find(MARKER).unwrap();
+    let block = json_block_after(doc, at, doc.find("-->").unwrap()).unwrap();
+    let g: Value = serde_json::json!({"a": [{"b": [1.5, 2]}]});
+    assert!(json_block_agrees(&g, "a.0", block).is_ok());
+    assert!(json_block_agrees(&g, "a.1", block).is_err());
+    let h: Value = serde_json::json!({"a": [{"b": [1.5, 3]}]});
+    assert!(json_block_agrees(&h, "a.0", block).is_err());
+    assert!(json_block_after("r = 4<!--= s k -->\n```json\n1\n```\n", 5, 15).is_none());
     assert!(agrees(0.00085404, (8.540e-4, 7)) && !agrees(0.0008544, (8.540e-4, 7)));
     let g: Value = serde_json::json!({"width": 2, "a": [{"b": [1.5, 2.5]}], "r": [0, 1, 2, 3],
         "summary": {"diffuse_hits": 4}});
