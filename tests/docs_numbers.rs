@@ -262,7 +262,7 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
 /// The floor of marked numbers per doc: removing markers from a doc fails the test.
 const FLOORS: [(&str, usize); 5] = [
     ("README.md", 3),
-    ("docs/stages.md", 139),
+    ("docs/stages.md", 140),
     ("docs/figures.md", 10),
     ("docs/tutorial.md", 88),
     ("docs/web.md", 1),
