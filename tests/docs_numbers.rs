@@ -247,6 +247,17 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
         Json::Stdout,
     ),
     (
+        "caustic-focus-pixel",
+        &[
+            "explain",
+            "scenes/caustic.json",
+            "--pixel",
+            "158,402",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
         "caustic-glass-pixel",
         &[
             "explain",
@@ -262,7 +273,7 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
 /// The floor of marked numbers per doc: removing markers from a doc fails the test.
 const FLOORS: [(&str, usize); 5] = [
     ("README.md", 3),
-    ("docs/stages.md", 140),
+    ("docs/stages.md", 141),
     ("docs/figures.md", 10),
     ("docs/tutorial.md", 88),
     ("docs/web.md", 1),
