@@ -1,228 +1,584 @@
-//! Numbers the docs state, re-measured: each check runs the command the docs name and
-//! fails when a number in the prose is not what the command gives today, so a change of
-//! defaults or of the renderer cannot leave a stale number behind. (Timings are not
-//! checked here: they come from the benchmark examples and name their machine.)
+//! Numbers the docs state, re-measured (issue 19 part 7). A measured number in README.md,
+//! docs/stages.md, docs/figures.md, docs/tutorial.md or docs/web.md carries a marker
+//! right after it, `16.12 mm<!--= cornell global.summary.r.mean -->`: SOURCE names one
+//! of the commands in [`SOURCES`], KEY a path into the JSON that command gives. The test
+//! runs each source once and fails when a marked number is not what its command gives
+//! today, at the digits the doc shows, so a change of defaults or of the renderer cannot
+//! leave a stale number behind. A marker alone on the line before a ```json block says
+//! that the block is the JSON value at KEY, whole. Whole command outputs are checked line by line by
+//! `docs_transcripts`.
+//!
+//! What is not measured by a command, and so carries no marker:
+//! - timings, speed-ups and the workloads of the timing tables: they come from the
+//!   benchmark examples under examples/ (perf, serve_latency, recording_cost) and say
+//!   which machine they were measured on;
+//! - the results of the accuracy examples (equal_time, sppm_time), which take minutes
+//!   and name the example that prints them;
+//! - inputs: a scene file's values (the light's radiance, a sphere's centre, n = 50,
+//!   the mesh's triangle count) and the flags' and the server's defaults and limits,
+//!   which the scene files, `src/settings/` and the code state;
+//! - arithmetic the prose does on measured numbers (π r², a ratio, a mean cosine,
+//!   2π(1 − cos θ)) and counts over a JSON list (the thin cells per depth, photons per
+//!   class), which the prose derives from the marked numbers;
+//! - counts read off a picture (a legend's count), which the docs_pictures check
+//!   compares byte for byte;
+//! - history, hardware and citations (Jensen's book and its sections, the seed's
+//!   pseudo-code, papers' years, the 20-byte photon record, the 2-core machine).
 
 use crate::common::{repo, temp_dir};
 use serde_json::Value;
-use std::process::Command;
-
-/// `x` as the docs write it: four significant digits, no trailing zeros after a
-/// whole number (40, not 40.00).
-fn sig4(x: f64) -> String {
-    if x == x.round() && x.abs() < 1e4 {
-        return format!("{}", x as i64);
-    }
-    let digits = 4 - 1 - x.abs().log10().floor() as i32;
-    format!("{:.*}", digits.max(0) as usize, x)
-}
-
-/// A whole number with thousands separators, as the docs write counts.
-fn thousands(n: u64) -> String {
-    let s = n.to_string();
-    let mut out = String::new();
-    for (i, c) in s.chars().enumerate() {
-        if i > 0 && (s.len() - i).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(c);
-    }
-    out
-}
-
-/// docs/stages.md's table of the Cornell box's gather (stage 3) against
-/// `photonscope dump scenes/cornell.json --final-gather 0 --stage gather`.
-#[test]
-fn stages_md_gather_table_is_what_the_dump_measures() {
-    let dir = temp_dir("docs-numbers");
-    let o = Command::new(env!("CARGO_BIN_EXE_photonscope"))
-        .current_dir(repo())
-        .args([
-            "dump",
-            "scenes/cornell.json",
-            "--final-gather",
-            "0",
-            "--stage",
-            "gather",
-            "--quiet",
-            "--out",
-        ])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let g: Value =
-        serde_json::from_slice(&std::fs::read(dir.join("gather.json")).unwrap()).unwrap();
-    let s = &g["global"]["summary"];
-    let f = |v: &Value| v.as_f64().unwrap();
-    let u = |v: &Value| v.as_u64().unwrap();
-    let (hits, pixels) = (u(&g["summary"]["diffuse_hits"]), u(&g["summary"]["pixels"]));
-    let pct = |n: u64| format!("{:.1} %", 100.0 * n as f64 / hits as f64);
-    let rows = [
-        format!(
-            "| `summary.diffuse_hits` | {} of {} pixels.",
-            thousands(hits),
-            thousands(pixels)
-        ),
-        format!(
-            "| `r` | from {} to {} mm, mean {} mm |",
-            sig4(f(&s["r"]["min"])),
-            sig4(f(&s["r"]["max"])),
-            sig4(f(&s["r"]["mean"]))
-        ),
-        format!(
-            "| `found` | from {} to {}, mean {} |",
-            u(&s["found"]["min"]),
-            u(&s["found"]["max"]),
-            sig4(f(&s["found"]["mean"]))
-        ),
-        format!(
-            "| `bound_n` | {} pixels ({}):",
-            thousands(u(&s["bound_n"])),
-            pct(u(&s["bound_n"]))
-        ),
-        format!(
-            "| `bound_radius` | {} pixels ({}):",
-            thousands(u(&s["bound_radius"])),
-            pct(u(&s["bound_radius"]))
-        ),
-    ];
-    let doc = std::fs::read_to_string(repo().join("docs/stages.md")).unwrap();
-    let stale: Vec<&String> = rows.iter().filter(|r| !doc.contains(r.as_str())).collect();
-    assert!(
-        stale.is_empty(),
-        "docs/stages.md lacks what the dump measures now: {stale:#?}"
-    );
-    let _ = std::fs::remove_dir_all(&dir);
-}
+use std::collections::HashMap;
 
 /// The marker after a measured number in the docs: `40<!--= cornell global.summary.r.max -->`.
 const MARKER: &str = "<!--=";
 
-/// The docs whose marked numbers are re-measured.
-const MARKED_DOCS: [&str; 5] = [
-    "README.md",
-    "docs/stages.md",
-    "docs/figures.md",
-    "docs/tutorial.md",
-    "docs/web.md",
-];
+/// Where a source's JSON comes from.
+#[derive(Clone, Copy)]
+enum Json {
+    /// The command's standard output (`explain --json`, `query --json`, ...).
+    Stdout,
+    /// A file the command writes into its `--out` folder (`dump`'s gather.json, ...).
+    File(&'static str),
+}
 
-/// The command behind each source name a marker may give, run once: each writes a
-/// gather.json whose numbers the markers name.
-fn source_args(source: &str) -> Option<&'static [&'static str]> {
-    Some(match source {
-        "cornell" => &["scenes/cornell.json", "--final-gather", "0"],
-        "cornell-seed" => &[
+/// The named sources a marker may give: name, photonscope's arguments (run from the
+/// repository root; a [`Json::File`] source gets `--out DIR` added) and its JSON.
+const SOURCES: &[(&str, &[&str], Json)] = &[
+    // The dumps, every stage: the Cornell box and the caustic scene with the global map
+    // read directly (the dump's gather stage reads it so at the defaults too).
+    (
+        "cornell",
+        &["dump", "scenes/cornell.json", "--final-gather", "0"],
+        Json::File("gather.json"),
+    ),
+    (
+        "cornell-kdtree",
+        &["dump", "scenes/cornell.json", "--final-gather", "0"],
+        Json::File("kdtree.json"),
+    ),
+    (
+        "cornell-photons",
+        &["dump", "scenes/cornell.json", "--final-gather", "0"],
+        Json::File("photons.json"),
+    ),
+    (
+        "cornell-manifest",
+        &["dump", "scenes/cornell.json", "--final-gather", "0"],
+        Json::File("manifest.json"),
+    ),
+    (
+        "cornell-seed",
+        &[
+            "dump",
             "scenes/cornell.json",
             "--final-gather",
             "0",
             "--method",
             "seed",
+            "--stage",
+            "gather",
         ],
-        "caustic" => &["scenes/caustic.json"],
-        _ => return None,
-    })
-}
+        Json::File("gather.json"),
+    ),
+    (
+        "caustic",
+        &["dump", "scenes/caustic.json", "--final-gather", "0"],
+        Json::File("gather.json"),
+    ),
+    (
+        "caustic-kdtree",
+        &["dump", "scenes/caustic.json", "--final-gather", "0"],
+        Json::File("kdtree.json"),
+    ),
+    (
+        "caustic-manifest",
+        &["dump", "scenes/caustic.json", "--final-gather", "0"],
+        Json::File("manifest.json"),
+    ),
+    (
+        "caustic-photons",
+        &["dump", "scenes/caustic.json", "--final-gather", "0"],
+        Json::File("photons.json"),
+    ),
+    // The tutorial's pixel, photons and searches.
+    (
+        "pixel",
+        &[
+            "explain",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--final-gather",
+            "0",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "pixel-fg",
+        &[
+            "explain",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "photon-119603",
+        &[
+            "trace",
+            "scenes/cornell.json",
+            "--photon",
+            "119603",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "range",
+        &[
+            "trace",
+            "scenes/cornell.json",
+            "--range",
+            "0..20000",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "query-book",
+        &[
+            "query",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--gather",
+            "10",
+            "--order",
+            "book",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "query",
+        &[
+            "query",
+            "scenes/cornell.json",
+            "--pixel",
+            "100,470",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "query-small",
+        &[
+            "query",
+            "scenes/cornell.json",
+            "--photons",
+            "300",
+            "--caustic-photons",
+            "100",
+            "--gather",
+            "4",
+            "--at",
+            "278,0,280",
+            "--normal",
+            "0,1,0",
+            "--order",
+            "book",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-photon-0",
+        &[
+            "trace",
+            "scenes/caustic.json",
+            "--map",
+            "caustic",
+            "--photon",
+            "0",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-photon-27",
+        &[
+            "trace",
+            "scenes/caustic.json",
+            "--map",
+            "caustic",
+            "--photon",
+            "27",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-query",
+        &[
+            "query",
+            "scenes/caustic.json",
+            "--map",
+            "caustic",
+            "--at",
+            "408.269,0,223.675",
+            "--normal",
+            "0,1,0",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-pixel",
+        &[
+            "explain",
+            "scenes/caustic.json",
+            "--pixel",
+            "165,406",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-focus-pixel",
+        &[
+            "explain",
+            "scenes/caustic.json",
+            "--pixel",
+            "158,402",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "caustic-glass-pixel",
+        &[
+            "explain",
+            "scenes/caustic.json",
+            "--pixel",
+            "190,260",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+];
 
-/// `photonscope dump ARGS --stage gather`'s gather.json.
-fn gather_json(args: &[&str]) -> Value {
-    let dir = temp_dir("docs-marked");
-    let o = Command::new(env!("CARGO_BIN_EXE_photonscope"))
+/// The floor of marked numbers per doc: removing markers from a doc fails the test.
+const FLOORS: [(&str, usize); 5] = [
+    ("README.md", 3),
+    ("docs/stages.md", 141),
+    ("docs/figures.md", 10),
+    ("docs/tutorial.md", 88),
+    ("docs/web.md", 1),
+];
+
+/// Runs photonscope with `args` from the repository root and returns its standard
+/// output, failing the test when the command fails.
+pub fn photonscope_stdout(args: &[&str]) -> String {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_photonscope"))
         .current_dir(repo())
-        .arg("dump")
         .args(args)
-        .args(["--stage", "gather", "--quiet", "--out"])
-        .arg(&dir)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let g = serde_json::from_slice(&std::fs::read(dir.join("gather.json")).unwrap()).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    g
+    assert!(
+        o.status.success(),
+        "photonscope {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8(o.stdout).unwrap()
 }
 
-/// The value a marker's key names in gather.json `g`: a path of fields
-/// (`global.summary.r.mean`), a per-pixel array at a pixel (`global.r@256,200`), or
-/// either with `%` after it: its share of the pixels with a diffuse hit, in per cent.
-fn measured(g: &Value, key: &str) -> Option<f64> {
+/// The JSON of the source `name`. Each command runs once: `runs` keeps its standard
+/// output, or for a [`Json::File`] source the folder it wrote, which the sources with the
+/// same arguments share.
+fn source_json(name: &str, runs: &mut HashMap<String, String>) -> Option<Value> {
+    let &(_, args, json) = SOURCES.iter().find(|s| s.0 == name)?;
+    let run = runs.entry(args.join(" ")).or_insert_with(|| match json {
+        Json::Stdout => photonscope_stdout(args),
+        Json::File(_) => {
+            let dir = temp_dir(&format!("docs-numbers-{name}"));
+            let out = dir.to_str().unwrap().to_string();
+            let mut a = args.to_vec();
+            a.extend(["--quiet", "--out", &out]);
+            photonscope_stdout(&a);
+            out
+        }
+    });
+    let text = match json {
+        Json::Stdout => run.clone(),
+        Json::File(file) => std::fs::read_to_string(std::path::Path::new(run).join(file)).unwrap(),
+    };
+    Some(serde_json::from_str(&text).unwrap_or_else(|e| panic!("source {name}: {e}")))
+}
+
+/// The value a marker's key names in `g`: a path of fields and array indices
+/// (`global.summary.r.mean`, `samples.0.hits.0.distance`); a per-pixel array of
+/// gather.json at a pixel (`global.r@256,200`, `caustic.estimate@158,402.0` for a channel); the length of an array, `#` after its
+/// path (`events.20.records#`), or of its elements whose field (a path with `/`) has a
+/// value (`global.photons[position/1=0]#`); a text gives the first number written in it (a
+/// figure's note in manifest.json); any of these with `%` after it: its share of
+/// gather.json's pixels with a diffuse hit, in per cent. An array of numbers is returned
+/// whole, for a tuple written in the doc.
+fn measured(g: &Value, key: &str) -> Option<Vec<f64>> {
     let (key, percent) = match key.strip_suffix('%') {
         Some(k) => (k, true),
         None => (key, false),
     };
-    let (path, at) = match key.split_once('@') {
+    let (path, at, channel) = match key.split_once('@') {
         Some((p, xy)) => {
+            let (xy, channel) = match xy.split_once('.') {
+                Some((xy, c)) => (xy, Some(c.parse::<usize>().ok()?)),
+                None => (xy, None),
+            };
             let (x, y) = xy.split_once(',')?;
             let w = g["width"].as_u64()?;
-            (p, Some(y.parse::<u64>().ok()? * w + x.parse::<u64>().ok()?))
+            let i = y.parse::<u64>().ok()? * w + x.parse::<u64>().ok()?;
+            (p, Some(i), channel)
         }
-        None => (key, None),
+        None => (key, None, None),
+    };
+    let (path, count) = match path.strip_suffix('#') {
+        Some(p) => (p, true),
+        None => (path, false),
+    };
+    let (path, filter) = match path.strip_suffix(']').and_then(|p| p.rsplit_once('[')) {
+        Some((p, f)) if count => (p, Some(f.split_once('=')?)),
+        _ => (path, None),
     };
     let mut v = g;
     for field in path.split('.') {
-        v = v.get(field)?;
+        v = child(v, field)?;
     }
     if let Some(i) = at {
         v = v.get(i as usize)?;
     }
-    let x = v.as_f64()?;
-    Some(if percent {
-        100.0 * x / g["summary"]["diffuse_hits"].as_f64()?
-    } else {
-        x
-    })
+    if let Some(c) = channel {
+        v = v.get(c)?;
+    }
+    if count {
+        let list = v.as_array()?;
+        let n = match filter {
+            None => list.len(),
+            Some((field, want)) => {
+                let want: f64 = want.parse().ok()?;
+                let at = |x: &Value| field.split('/').try_fold(x, |x, f| child(x, f))?.as_f64();
+                list.iter().filter(|x| at(x) == Some(want)).count()
+            }
+        };
+        return Some(vec![n as f64]);
+    }
+    let xs = match v {
+        Value::Array(a) => a.iter().map(Value::as_f64).collect::<Option<Vec<_>>>()?,
+        Value::String(s) => vec![first_number(s)?],
+        _ => vec![v.as_f64()?],
+    };
+    if percent {
+        let hits = g["summary"]["diffuse_hits"].as_f64()?;
+        return Some(xs.iter().map(|x| 100.0 * x / hits).collect());
+    }
+    Some(xs)
 }
 
-/// The number written just before a marker (after stripping a unit): its value and the
-/// decimals it shows. `6,096` is 6096 with 0 decimals, `16.12 mm` 16.12 with 2.
-fn written_before(text: &str) -> Option<(f64, usize)> {
-    let t = text.trim_end();
-    let t = t
-        .strip_suffix("mm")
-        .or_else(|| t.strip_suffix('%'))
-        .unwrap_or(t)
-        .trim_end();
+/// The field `name` of an object, or the element `name` (a number) of an array.
+fn child<'a>(v: &'a Value, name: &str) -> Option<&'a Value> {
+    match name.parse::<usize>() {
+        Ok(i) if v.is_array() => v.get(i),
+        _ => v.get(name),
+    }
+}
+
+/// The first number written in a text (a figure's note: `255,213 photons are ...`).
+fn first_number(s: &str) -> Option<f64> {
+    let start = s.find(|c: char| c.is_ascii_digit())?;
+    let digits: String = s[start..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == ',' || *c == '.')
+        .filter(|c| *c != ',')
+        .collect();
+    digits.trim_end_matches('.').parse().ok()
+}
+
+/// Units a marked number may carry between it and its marker.
+const UNITS: [&str; 7] = ["mm²", "mm", "%", "W", "sr", "°", "pixels"];
+
+/// One number as the docs write it: `6,096`, `−0.2807`, `8.540e-4`; its value and the
+/// decimals it shows (`16.12` shows 2; `8.540e-4` shows 7).
+fn parse_number(s: &str) -> Option<(f64, i32)> {
+    let s = s.trim().replace(',', "").replace('−', "-");
+    let (mantissa, exp) = match s.split_once('e') {
+        Some((m, e)) => (m.to_string(), e.parse::<i32>().ok()?),
+        None => (s.clone(), 0),
+    };
+    let decimals = mantissa.split_once('.').map_or(0, |(_, d)| d.len() as i32);
+    Some((s.parse().ok()?, decimals - exp))
+}
+
+/// The number, or the parenthesised tuple `(0.1184, 0.08186, 0.02613)`, written just
+/// before a marker (after stripping a unit): each value with the decimals it shows.
+fn written_before(text: &str) -> Option<Vec<(f64, i32)>> {
+    let mut t = text.trim_end();
+    for unit in UNITS {
+        if let Some(rest) = t.strip_suffix(unit) {
+            t = rest.trim_end();
+            break;
+        }
+    }
+    if let Some(inner) = t.strip_suffix(')') {
+        let open = inner.rfind('(')?;
+        return inner[open + 1..].split(", ").map(parse_number).collect();
+    }
     let start = t
-        .rfind(|c: char| !(c.is_ascii_digit() || c == ',' || c == '.'))
-        .map_or(0, |i| i + t[i..].chars().next().map_or(1, char::len_utf8));
-    let s = t[start..].trim_end_matches('.').replace(',', "");
-    let decimals = s.split_once('.').map_or(0, |(_, d)| d.len());
-    Some((s.parse().ok()?, decimals))
+        .char_indices()
+        .rev()
+        .find(|&(_, c)| !(c.is_ascii_digit() || ",.−-e".contains(c)))
+        .map_or(0, |(i, c)| i + c.len_utf8());
+    let s = t[start..]
+        .trim_start_matches(',')
+        .trim_end_matches(['.', ',']);
+    Some(vec![parse_number(s)?])
+}
+
+/// Whether `measured` rounds to `shown` at the decimals the doc shows.
+fn agrees(measured: f64, (shown, decimals): (f64, i32)) -> bool {
+    let p = 10f64.powi(decimals);
+    (measured * p).round() == (shown * p).round()
+}
+
+/// The text of the ```json block that a marker standing alone on its line (from `at` to
+/// `end`, its closing `-->`) introduces: the doc shows that JSON value whole.
+fn json_block_after(text: &str, at: usize, end: usize) -> Option<&str> {
+    let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[end..].find('\n')? + end;
+    if !text[line_start..at].trim().is_empty() || text[end + 3..line_end].trim() != "" {
+        return None;
+    }
+    let rest = text[line_end + 1..].strip_prefix("```json\n")?;
+    Some(&rest[..rest.find("```")?])
+}
+
+/// Whether the JSON `block` (one value, perhaps with the comma that followed it in its
+/// file) is the value at the path `key` of `g`.
+fn json_block_agrees(g: &Value, key: &str, block: &str) -> Result<(), String> {
+    let shown: Value = serde_json::from_str(block.trim().trim_end_matches(','))
+        .map_err(|e| format!("not JSON: {e}"))?;
+    let v = key
+        .split('.')
+        .try_fold(g, child)
+        .ok_or_else(|| format!("`{key}` names nothing"))?;
+    if &shown == v {
+        Ok(())
+    } else {
+        Err(format!("the doc shows {shown}, the command gives {v}"))
+    }
 }
 
 /// Every number the five docs mark is what its command measures today, rounded to the
-/// digits the doc shows (issue 19 part 7). Returns how many were checked per doc.
+/// digits the doc shows; each doc keeps at least its floor of marked numbers.
 #[test]
 fn marked_numbers_in_the_docs_are_what_the_commands_measure() {
-    let mut cache: std::collections::HashMap<String, Value> = Default::default();
+    let mut cache: HashMap<String, Value> = HashMap::new();
+    let mut runs: HashMap<String, String> = HashMap::new();
     let mut wrong = Vec::new();
     let mut counts = Vec::new();
-    for doc in MARKED_DOCS {
+    for (doc, floor) in FLOORS {
         let text = std::fs::read_to_string(repo().join(doc)).unwrap();
         let mut n = 0;
         for (at, _) in text.match_indices(MARKER) {
             let end = text[at..].find("-->").expect("a closed marker") + at;
             let spec = text[at + MARKER.len()..end].trim();
             let (source, key) = spec.split_once(' ').expect("`SOURCE KEY`");
-            let args = source_args(source).unwrap_or_else(|| panic!("{doc}: no source `{source}`"));
-            let g = cache
-                .entry(source.to_string())
-                .or_insert_with(|| gather_json(args));
-            let m = measured(g, key).unwrap_or_else(|| panic!("{doc}: `{spec}` names no number"));
-            let (shown, decimals) = written_before(&text[..at])
-                .unwrap_or_else(|| panic!("{doc}: no number before `{spec}`"));
-            let p = 10f64.powi(decimals as i32);
-            if ((m * p).round() - (shown * p).round()).abs() > 0.0 {
+            if !cache.contains_key(source) {
+                let g = source_json(source, &mut runs)
+                    .unwrap_or_else(|| panic!("{doc}: no source `{source}` in SOURCES"));
+                cache.insert(source.to_string(), g);
+            }
+            if let Some(block) = json_block_after(&text, at, end) {
+                if let Err(e) = json_block_agrees(&cache[source], key, block) {
+                    wrong.push(format!("{doc}: the JSON block after `{spec}`: {e}"));
+                }
+                n += 1;
+                continue;
+            }
+            let Some(m) = measured(&cache[source], key) else {
+                wrong.push(format!("{doc}: `{spec}` names no number"));
+                continue;
+            };
+            let Some(shown) = written_before(&text[..at]) else {
+                wrong.push(format!("{doc}: no number before `{spec}`"));
+                continue;
+            };
+            let same = m.len() == shown.len() && m.iter().zip(&shown).all(|(&m, &s)| agrees(m, s));
+            if !same {
+                let shown: Vec<f64> = shown.iter().map(|s| s.0).collect();
                 wrong.push(format!(
-                    "{doc}: `{spec}` says {shown}, the command gives {m}"
+                    "{doc}: `{spec}` says {shown:?}, the command gives {m:?}"
                 ));
             }
             n += 1;
         }
-        counts.push((doc, n));
+        counts.push((doc, n, floor));
     }
+    for (args, dir) in &runs {
+        if args.starts_with("dump") {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
+    eprintln!("marked numbers checked per doc (doc, marked, floor): {counts:?}");
     assert!(wrong.is_empty(), "stale numbers: {wrong:#?}");
-    let total: usize = counts.iter().map(|c| c.1).sum();
-    assert!(total >= 20, "the docs mark {total} numbers: {counts:?}");
-    eprintln!("marked numbers checked: {counts:?}");
+    let thin: Vec<_> = counts.iter().filter(|c| c.1 < c.2).collect();
+    assert!(
+        thin.is_empty(),
+        "docs below their floor of marked numbers (doc, marked, floor): {thin:?}"
+    );
+}
+
+/// The number parser reads the forms the docs write.
+#[test]
+fn marked_numbers_are_read_as_the_docs_write_them() {
+    assert_eq!(written_before("had 6,096 "), Some(vec![(6096.0, 0)]));
+    assert_eq!(written_before("r = 16.12 mm"), Some(vec![(16.12, 2)]));
+    assert_eq!(written_before("(1.7 %"), Some(vec![(1.7, 1)]));
+    assert_eq!(
+        written_before("direct (0.1184, −0.08186, 8.540e-4)"),
+        Some(vec![(0.1184, 4), (-0.08186, 5), (8.540e-4, 7)])
+    );
+    assert_eq!(
+        written_before("Φ = (729,006, 514,593, 171,531) W"),
+        Some(vec![(729006.0, 0), (514593.0, 0), (171531.0, 0)])
+    );
+    assert!(agrees(16.1249, (16.12, 2)) && !agrees(16.126, (16.12, 2)));
+    let doc = "x\n<!--= s a.0 -->\n```json\n  {\"b\": [1.5, 2]},\n```\n";
+    let at = doc.find(MARKER).unwrap();
+    let block = json_block_after(doc, at, doc.find("-->").unwrap()).unwrap();
+    let g: Value = serde_json::json!({"a": [{"b": [1.5, 2]}]});
+    assert!(json_block_agrees(&g, "a.0", block).is_ok());
+    assert!(json_block_agrees(&g, "a.1", block).is_err());
+    let h: Value = serde_json::json!({"a": [{"b": [1.5, 3]}]});
+    assert!(json_block_agrees(&h, "a.0", block).is_err());
+    assert!(json_block_after("r = 4<!--= s k -->\n```json\n1\n```\n", 5, 15).is_none());
+    assert!(agrees(0.00085404, (8.540e-4, 7)) && !agrees(0.0008544, (8.540e-4, 7)));
+    let g: Value = serde_json::json!({"width": 2, "a": [{"b": [1.5, 2.5]}], "r": [0, 1, 2, 3],
+        "summary": {"diffuse_hits": 4}});
+    assert_eq!(measured(&g, "a.0.b"), Some(vec![1.5, 2.5]));
+    assert_eq!(measured(&g, "a.0.b.1"), Some(vec![2.5]));
+    assert_eq!(measured(&g, "r@1,1"), Some(vec![3.0]));
+    assert_eq!(measured(&g, "r@1,1%"), Some(vec![75.0]));
+    assert_eq!(measured(&g, "a.1"), None);
+    assert_eq!(measured(&g, "r#"), Some(vec![4.0]));
+    let l: Value = serde_json::json!({"l": [{"d": 1, "p": [0, 0]}, {"d": 2, "p": [1, 0]}, {"d": 1, "p": [0, 1]}]});
+    assert_eq!(measured(&l, "l[d=1]#"), Some(vec![2.0]));
+    assert_eq!(measured(&l, "l[p/1=0]#"), Some(vec![2.0]));
+    assert_eq!(measured(&l, "l[d=3]#"), Some(vec![0.0]));
+    let h: Value = serde_json::json!({"width": 1, "e": [[1, 2], [3, 4]]});
+    assert_eq!(measured(&h, "e@0,1.1"), Some(vec![4.0]));
+    let n: Value = serde_json::json!({"notes": ["255,213 photons are too many. 3 more"]});
+    assert_eq!(measured(&n, "notes.0"), Some(vec![255213.0]));
 }
