@@ -573,6 +573,26 @@ fn a_rerender_is_refused_then_followed() {
         "the timings",
         "return document.getElementById('timings').textContent.includes('run 2')",
     );
+    // The step picture shown is the new run's, not the browser's cached picture of the
+    // run before: its pixels are those of a fresh fetch of run 2's step picture.
+    d.wait(
+        "the step picture of run 2",
+        "const i = document.getElementById('step-img'); return i.complete && i.naturalWidth > 0 && i.src.includes('id=2')",
+    );
+    d.script(
+        "window.stepCompare = null;
+         const pixels = (img) => { const c = document.createElement('canvas');
+           c.width = img.naturalWidth; c.height = img.naturalHeight;
+           const g = c.getContext('2d'); g.drawImage(img, 0, 0);
+           return Array.from(g.getImageData(0, 0, c.width, c.height).data).join(','); };
+         const shown = document.getElementById('step-img');
+         const fresh = new Image();
+         fresh.onload = () => { window.stepCompare = pixels(shown) === pixels(fresh) ? 'same' : 'different'; };
+         fresh.onerror = () => { window.stepCompare = 'failed'; };
+         fresh.src = shown.src + '&fresh=' + Date.now();",
+    );
+    let same = d.wait("the comparison", "return window.stepCompare");
+    assert_eq!(same, "same", "the step picture shown is not run 2's");
     d.script("document.getElementById('timings').scrollIntoView(); document.getElementById('pixel-panel').scrollIntoView()");
     d.screenshot("web-rerender.png");
     d.click("#layer-diff");

@@ -283,11 +283,12 @@ impl GatherView {
                 i + 1,
                 p.photon,
                 p.emission,
-                p.distance,
+                // Rounded numbers print their digits whole: pad the text.
+                p.distance.to_string(),
                 t3(&p.wi),
                 t3(&p.power),
                 t3(&p.brdf),
-                p.weight,
+                p.weight.to_string(),
                 t3(&p.contribution),
                 p.share.get(),
                 names.trace_flags(map, p.emission)

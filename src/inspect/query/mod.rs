@@ -377,7 +377,7 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
             p.node,
             p.photon,
             p.emission,
-            p.distance,
+            p.distance.to_string(),
             t3(&p.position),
             p.trace
                 .strip_prefix(names.trace.as_str())

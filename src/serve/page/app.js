@@ -456,8 +456,10 @@ function finalGatherCards(e, x, y) {
       [...r.text, r.result].map((l) => l.trim()).join("\n"))));
   const looked = e.events.some((s) => s.event === "cache_lookup" && s.records.length > 0);
   const gathered = records.length > 0 || e.events.some((s) => s.event === "final_gather");
-  const pic = (which, id, alt) => el("a", { href: `/api/final-gather.png?x=${x}&y=${y}&which=${which}&${runQuery()}`, target: "_blank", title: "open the picture at full size" },
-    el("img", { id, alt, style: "width: 100%", src: `/api/final-gather.png?x=${x}&y=${y}&which=${which}&${runQuery()}` }));
+  const run = runInfo() ? runInfo().id : 0;
+  const url = (which) => `/api/final-gather.png?x=${x}&y=${y}&which=${which}&${runQuery()}&id=${run}`;
+  const pic = (which, id, alt) => el("a", { href: url(which), target: "_blank", title: "open the picture at full size" },
+    el("img", { id, alt, style: "width: 100%", src: url(which) }));
   const pics = [];
   if (gathered) pics.push(pic("gather", "final-gather-img", "one gather's rays by outcome"));
   if (looked) pics.push(pic("lookup", "cache-lookup-img", "the cache records around the pixel"));
@@ -529,7 +531,10 @@ function setStep(k) {
   $("step-legend").hidden = !pictured;
   if (!pictured) return;
   const [x, y] = state.pixel;
-  const src = `/api/step.png?x=${x}&y=${y}&map=${q.map}&order=${$("search-order").value}&step=${state.step}&plane=${$("search-plane").value}&${runQuery()}`;
+  // The run's id makes each run's pictures their own URLs: a new run's step 0 is not
+  // the browser's cached step 0 of the run before.
+  const id = runInfo() ? runInfo().id : 0;
+  const src = `/api/step.png?x=${x}&y=${y}&map=${q.map}&order=${$("search-order").value}&step=${state.step}&plane=${$("search-plane").value}&${runQuery()}&id=${id}`;
   // The page shows the legend beside the picture (from step.json), so the picture
   // comes without it; the link opens the picture as query --steps draws it, legend and all.
   $("step-img").src = `${src}&legend=0`;
