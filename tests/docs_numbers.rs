@@ -100,6 +100,12 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
         &["dump", "scenes/caustic.json", "--final-gather", "0"],
         Json::File("photons.json"),
     ),
+    // The irradiance cache at the defaults (README's count of its records).
+    (
+        "cornell-cache",
+        &["dump", "scenes/cornell.json", "--stage", "gather"],
+        Json::File("cache.json"),
+    ),
     // The tutorial's pixel, photons and searches.
     (
         "pixel",
@@ -272,7 +278,7 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
 
 /// The floor of marked numbers per doc: removing markers from a doc fails the test.
 const FLOORS: [(&str, usize); 5] = [
-    ("README.md", 3),
+    ("README.md", 4),
     ("docs/stages.md", 141),
     ("docs/figures.md", 10),
     ("docs/tutorial.md", 88),
