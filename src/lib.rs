@@ -64,8 +64,8 @@ pub use light::Light;
 pub use material::{Material, Rgb};
 pub use scene::{load_scene, parse_scene, Scene};
 pub use settings::{
-    Estimator, Filter, Kind, Method, Planted, SettingSpec, SettingValue, Settings, SppmDirect,
-    SETTINGS,
+    Estimator, Filter, Kind, Method, Planted, SettingSpec, SettingValue, Settings, SettingsEcho,
+    SppmDirect, SETTINGS,
 };
 
 // Random numbers and the directions drawn with them.

@@ -3,13 +3,18 @@
 //! docs/schema/ holds them, written by `photonscope schema --out docs/schema`; a test
 //! fails when the committed files and the types differ.
 
+use crate::figure::FigureJson;
 use crate::inspect::dump::model::{
-    CacheFile, GatherFile, KdtreeFile, PhotonsFile, SppmFile, SppmSnapshotFile,
+    CacheFile, DumpManifest, GatherFile, KdtreeFile, PhotonsFile, SppmFile, SppmManifest,
+    SppmSnapshotFile,
 };
 use crate::inspect::explain::ExplainAnswer;
 use crate::inspect::query::QueryAnswer;
+use crate::inspect::set_manifest::{CheckManifest, ExplainManifest, QueryManifest, TraceManifest};
 use crate::inspect::trace::{RangeAnswer, TraceAnswer};
-use crate::serve::api::{InfoAnswer, RefusedFields, Started, StatusAnswer};
+use crate::serve::api::{
+    ErrorAnswer, InfoAnswer, LegendAnswer, PhotonAt, RefusedFields, Started, StatusAnswer,
+};
 use schemars::generate::SchemaSettings;
 use schemars::JsonSchema;
 
@@ -96,6 +101,41 @@ pub fn schemas() -> Vec<SchemaFile> {
             text: schema_of::<SppmSnapshotFile>(),
         },
         SchemaFile {
+            file: "dump-manifest.schema.json",
+            describes: "dump's manifest.json",
+            text: schema_of::<DumpManifest>(),
+        },
+        SchemaFile {
+            file: "dump-sppm-manifest.schema.json",
+            describes: "dump --method sppm's manifest.json",
+            text: schema_of::<SppmManifest>(),
+        },
+        SchemaFile {
+            file: "figure.schema.json",
+            describes: "a figure's description: manifest.json's files[].figure, /api/overlay.json and /api/step.json",
+            text: schema_of::<FigureJson>(),
+        },
+        SchemaFile {
+            file: "explain-manifest.schema.json",
+            describes: "explain --out's manifest.json",
+            text: schema_of::<ExplainManifest>(),
+        },
+        SchemaFile {
+            file: "trace-manifest.schema.json",
+            describes: "trace --out's manifest.json",
+            text: schema_of::<TraceManifest>(),
+        },
+        SchemaFile {
+            file: "query-manifest.schema.json",
+            describes: "query --out's manifest.json",
+            text: schema_of::<QueryManifest>(),
+        },
+        SchemaFile {
+            file: "check-manifest.schema.json",
+            describes: "check --out's manifest.json",
+            text: schema_of::<CheckManifest>(),
+        },
+        SchemaFile {
             file: "api-info.schema.json",
             describes: "/api/info",
             text: schema_of::<InfoAnswer>(),
@@ -114,6 +154,21 @@ pub fn schemas() -> Vec<SchemaFile> {
             file: "api-render-refused.schema.json",
             describes: "POST /api/render, refused fields (422)",
             text: schema_of::<RefusedFields>(),
+        },
+        SchemaFile {
+            file: "api-legend.schema.json",
+            describes: "/api/gather.json and /api/path.json",
+            text: schema_of::<LegendAnswer>(),
+        },
+        SchemaFile {
+            file: "api-photon-at.schema.json",
+            describes: "/api/photon-at",
+            text: schema_of::<PhotonAt>(),
+        },
+        SchemaFile {
+            file: "api-error.schema.json",
+            describes: "every refused /api request (4xx, 5xx)",
+            text: schema_of::<ErrorAnswer>(),
         },
     ]
 }

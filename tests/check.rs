@@ -376,6 +376,8 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
     for f in ["check.png", "zscore.png", "manifest.json"] {
         assert!(figs.join(f).is_file(), "{f}");
     }
+    let manifest = std::fs::read_to_string(figs.join("manifest.json")).unwrap();
+    crate::schema::assert_valid_text("check-manifest.schema.json", &manifest);
     // Bad input: a wrong size, a file that is not an image.
     let mut args = vec![
         "check",

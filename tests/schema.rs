@@ -70,25 +70,146 @@ fn snapshot_json(path: &std::path::Path) -> Value {
     serde_json::from_str(body).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// The figure descriptions of a figure snapshot: each pretty-printed JSON object from a
+/// line `{` to a line `}` (a display list may follow each).
+fn snapshot_figures(path: &std::path::Path) -> Vec<Value> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let body = text.splitn(3, "---\n").nth(2).unwrap_or("");
+    let mut out = Vec::new();
+    let mut open: Option<String> = None;
+    for line in body.lines() {
+        if line == "{" {
+            open = Some(String::new());
+        }
+        if let Some(o) = &mut open {
+            o.push_str(line);
+            o.push('\n');
+        }
+        if line == "}" {
+            let o = open.take().unwrap_or_default();
+            out.push(
+                serde_json::from_str(&o).unwrap_or_else(|e| panic!("{}: {e}", path.display())),
+            );
+        }
+    }
+    out
+}
+
 #[test]
 fn every_answer_snapshot_validates_against_its_schema() {
-    let mut checked = 0;
+    let (mut checked, mut manifests, mut figures) = (0, 0, 0);
     for e in std::fs::read_dir(repo().join("snapshots")).unwrap() {
         let path = e.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if name.starts_with("figure-") {
+            for f in snapshot_figures(&path) {
+                assert_valid("figure.schema.json", &f);
+                figures += 1;
+            }
+            continue;
+        }
         let file = if name.starts_with("explain-") && !name.contains("-text") {
             "explain.schema.json"
         } else if name.starts_with("query-") && !name.contains("-text") {
             "query.schema.json"
         } else if name.starts_with("trace-") {
             "trace.schema.json"
+        } else if name.starts_with("dump-") && name.ends_with("-manifest.snap") {
+            manifests += 1;
+            "dump-manifest.schema.json"
         } else {
             continue;
         };
         assert_valid(file, &snapshot_json(&path));
         checked += 1;
     }
-    assert!(checked >= 9, "{checked} snapshots checked");
+    assert!(checked >= 9 + 5, "{checked} snapshots checked");
+    assert!(manifests >= 5, "{manifests} dump manifests checked");
+    assert!(figures >= 29, "{figures} figure descriptions checked");
+}
+
+/// Runs the binary with `args`, asserting that it succeeds.
+fn run_ok(args: &[&str]) {
+    let out = crate::common::cli().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn every_figure_set_manifest_validates_against_its_schema() {
+    // explain --out, query --out and trace --out of a small Cornell box, as a user runs them.
+    let dir = crate::common::temp_dir("schema-sets");
+    let scene = repo().join("scenes/cornell.json");
+    let scene = scene.to_str().unwrap();
+    let small = [
+        "-q",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--photons",
+        "2000",
+        "--caustic-photons",
+        "2000",
+        "--final-gather",
+        "0",
+    ];
+    let sets: [(&str, &[&str], &str); 3] = [
+        (
+            "explain",
+            &["--pixel", "16,12"],
+            "explain-manifest.schema.json",
+        ),
+        ("query", &["--pixel", "16,12"], "query-manifest.schema.json"),
+        ("trace", &["--photon", "3"], "trace-manifest.schema.json"),
+    ];
+    for (command, what, file) in sets {
+        let out = dir.join(command);
+        let mut args = vec![command, scene, "--out", out.to_str().unwrap()];
+        args.extend(what);
+        args.extend(small);
+        run_ok(&args);
+        let text = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+        assert_valid_text(file, &text);
+        let v: Value = serde_json::from_str(&text).unwrap();
+        let files = v["files"].as_array().unwrap();
+        assert!(
+            !files.is_empty() && files.iter().all(|f| f["figure"].is_object()),
+            "{command}: {text}"
+        );
+    }
+    // The other commands' manifests are not valid under one command's schema.
+    let query = std::fs::read_to_string(dir.join("query/manifest.json")).unwrap();
+    let v: Value = serde_json::from_str(&query).unwrap();
+    let s = schema("explain-manifest.schema.json");
+    assert!(!jsonschema::validator_for(&s).unwrap().is_valid(&v));
+}
+
+#[test]
+fn a_settings_echo_with_a_wrong_key_or_type_fails_validation() {
+    let (_, settings) = crate::common::shipped("cornell.json");
+    let echo = serde_json::to_value(photonscope::SettingsEcho::of(&settings)).unwrap();
+    let s = schema("explain.schema.json");
+    let settings_schema = s["$defs"]["SettingsEcho"].clone();
+    let mut root = settings_schema.clone();
+    root["$defs"] = s["$defs"].clone();
+    let v = jsonschema::validator_for(&root).unwrap();
+    assert!(v.is_valid(&echo), "the echo of the shipped settings");
+    let mut bad = echo.clone();
+    bad["photons"]["gathre"] = Value::from(50);
+    assert!(!v.is_valid(&bad), "a misspelt key");
+    let mut bad = echo.clone();
+    bad["photons"]["gather"] = Value::from("fifty");
+    assert!(!v.is_valid(&bad), "a string for a count");
+    let mut bad = echo.clone();
+    bad["render"]["method"] = Value::from("raytrace");
+    assert!(!v.is_valid(&bad), "a method the table lacks");
+    let mut bad = echo;
+    bad["camera"]["width"] = Value::from(0);
+    assert!(!v.is_valid(&bad), "a width out of its range");
 }
 
 /// Every property name of a schema, at any depth.
@@ -123,6 +244,7 @@ fn enum_values(v: &Value, out: &mut BTreeSet<String>) {
 }
 
 /// Every key of a JSON value, at any depth.
+#[allow(dead_code)]
 fn keys(v: &Value, out: &mut BTreeSet<String>) {
     match v {
         Value::Object(m) => {
@@ -233,18 +355,8 @@ fn every_field_the_page_reads_exists_in_a_schema() {
     for s in photonscope::schemas() {
         property_names(&serde_json::from_str(&s.text).unwrap(), &mut known);
     }
-    // The overlays' descriptions (/api/overlay.json) are the figures' own data.
-    let (scene, mut settings) = crate::common::shipped("cornell.json");
-    settings.render.width = 32;
-    settings.render.height = 24;
-    settings.photons.global = 300;
-    settings.photons.caustic = 300;
-    settings.photons.final_gather = 0;
-    let run = photonscope::Run::new(&scene, &settings, &photonscope::Silent);
-    let opts = photonscope::DumpOptions::default();
-    for f in photonscope::dump_figure_list(&run, &opts).unwrap() {
-        keys(&f.description_json(), &mut known);
-    }
+    // The overlays' and steps' descriptions (/api/overlay.json, /api/step.json) are in
+    // figure.schema.json, listed with the others.
     let mut unknown = BTreeSet::new();
     let bytes = script.as_bytes();
     for (i, _) in script.match_indices('.') {
@@ -307,11 +419,42 @@ fn documented(from: &str, to: &str) -> BTreeSet<String> {
     out
 }
 
+/// The definitions several schemas share that docs/dumps.md documents once, in its
+/// manifest.json section: the settings echo and a picture's description.
+const SHARED_DEFS: &[&str] = &[
+    "SettingsEcho",
+    "FigureJson",
+    "LegendJson",
+    "ColourBarJson",
+    "AxesJson",
+    "AxisJson",
+    "PlotRect",
+    "Mark",
+    "Scale",
+    "Palette",
+    "Rounded",
+];
+
+/// `schema` without the definitions named `defs`.
+fn without_defs(mut schema: Value, defs: &[&str]) -> Value {
+    if let Some(Value::Object(d)) = schema.get_mut("$defs") {
+        for name in defs {
+            d.remove(*name);
+        }
+    }
+    schema
+}
+
 #[test]
 fn dumps_md_documents_every_schema_key_and_no_other() {
     // Each answer's section of docs/dumps.md against its schema: every property is
     // named there, and every key-like name there is a property or a value of one.
-    let sections: [(&[&str], &str, &str); 9] = [
+    let sections: [(&[&str], &str, &str); 12] = [
+        (
+            &["dump-manifest.schema.json", "figure.schema.json"],
+            "## manifest.json",
+            "## photons.json",
+        ),
         (
             &["dump-photons.schema.json"],
             "## photons.json",
@@ -333,7 +476,11 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
             "## render.png",
         ),
         (
-            &["dump-sppm.schema.json", "dump-sppm-iter.schema.json"],
+            &[
+                "dump-sppm.schema.json",
+                "dump-sppm-iter.schema.json",
+                "dump-sppm-manifest.schema.json",
+            ],
             "## `dump --method sppm`",
             "## The debugger's answers",
         ),
@@ -355,7 +502,30 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
         (
             &["query.schema.json"],
             "## `query --json`",
+            "## The pictures' manifest.json",
+        ),
+        (
+            &[
+                "explain-manifest.schema.json",
+                "trace-manifest.schema.json",
+                "query-manifest.schema.json",
+                "check-manifest.schema.json",
+            ],
+            "## The pictures' manifest.json",
             "## The server's own answers",
+        ),
+        (
+            &[
+                "api-info.schema.json",
+                "api-status.schema.json",
+                "api-render-started.schema.json",
+                "api-render-refused.schema.json",
+                "api-legend.schema.json",
+                "api-photon-at.schema.json",
+                "api-error.schema.json",
+            ],
+            "## The server's own answers",
+            "## Snapshot tests",
         ),
     ];
     // Values and words the sections name in backticks that are not keys.
@@ -411,8 +581,16 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
     for (files, from, to) in sections {
         let (mut props, mut allowed) = (BTreeSet::new(), BTreeSet::new());
         for file in files {
-            property_names(&schema(file), &mut props);
-            enum_values(&schema(file), &mut allowed);
+            // The settings echo and the figure description are documented once, in
+            // the manifest.json section; elsewhere a section names the key only.
+            let own = files.contains(&"dump-manifest.schema.json");
+            let s = if own {
+                schema(file)
+            } else {
+                without_defs(schema(file), SHARED_DEFS)
+            };
+            property_names(&s, &mut props);
+            enum_values(&s, &mut allowed);
         }
         let file = files.join(" + ");
         let doc = documented(from, to);
@@ -434,10 +612,12 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
     }
 }
 
-/// The schema of a file `dump` writes, by its name; `None` for pictures and for
-/// manifest.json.
-fn dump_schema(name: &str) -> Option<&'static str> {
+/// The schema of a file `dump` writes, by its name (`sppm`: of `dump --method sppm`);
+/// `None` for pictures.
+fn dump_schema(name: &str, sppm: bool) -> Option<&'static str> {
     Some(match name {
+        "manifest.json" if sppm => "dump-sppm-manifest.schema.json",
+        "manifest.json" => "dump-manifest.schema.json",
         "photons.json" => "dump-photons.schema.json",
         "kdtree.json" => "dump-kdtree.schema.json",
         "gather.json" => "dump-gather.schema.json",
@@ -465,7 +645,7 @@ fn every_json_file_dump_writes_validates_against_its_schema() {
         }
         let run = Run::new(&sc, &settings, &photonscope::Silent);
         for (name, bytes) in dump_files(&run, &DumpOptions::default()).unwrap() {
-            if let Some(file) = dump_schema(&name) {
+            if let Some(file) = dump_schema(&name, false) {
                 assert_valid_text(file, std::str::from_utf8(&bytes).unwrap());
                 checked.insert(name);
             }
@@ -487,9 +667,9 @@ fn every_json_file_dump_writes_validates_against_its_schema() {
     )
     .unwrap();
     for (name, bytes) in files {
-        if let Some(file) = dump_schema(&name) {
+        if let Some(file) = dump_schema(&name, true) {
             assert_valid_text(file, std::str::from_utf8(&bytes).unwrap());
-            checked.insert(name);
+            checked.insert(format!("sppm {name}"));
         }
     }
     for name in [
@@ -497,14 +677,16 @@ fn every_json_file_dump_writes_validates_against_its_schema() {
         "kdtree.json",
         "gather.json",
         "cache.json",
-        "sppm.json",
+        "manifest.json",
+        "sppm sppm.json",
+        "sppm manifest.json",
     ] {
         assert!(
             checked.contains(name),
             "{name} was not written: {checked:?}"
         );
     }
-    assert!(checked.iter().any(|n| n.starts_with("sppm-iter-")));
+    assert!(checked.iter().any(|n| n.starts_with("sppm sppm-iter-")));
 }
 
 #[test]

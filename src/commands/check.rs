@@ -76,12 +76,12 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         Ok((report, files))
     })??;
     if let Some(dir) = &a.out {
-        let about = serde_json::json!({
-            "command": "check",
-            "scene": report.scene,
-            "images": report.images,
-            "pass": report.pass,
-        });
+        let about = crate::inspect::set_manifest::CheckSet {
+            command: crate::inspect::set_manifest::CheckCommand::Check,
+            scene: report.scene.clone(),
+            images: report.images.clone(),
+            pass: report.pass,
+        };
         crate::inspect::figures::write_set(dir, &files, about)?;
     }
     if a.json {

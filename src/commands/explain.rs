@@ -172,7 +172,7 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
             budget.check_maps(&run.maps)?;
             let reply = trace_answer(&scene, &settings, &run.maps, k, what)?;
             let files = match &reply {
-                TraceReply::Life(l) => trace_files(l, &run)?,
+                TraceReply::Life(l) => trace_files(l, &run, k)?,
                 TraceReply::Range(_) => Vec::new(),
             };
             return Ok((trace_text(a, reply, &run.maps, k), files));
@@ -212,6 +212,7 @@ fn trace_text(a: &TraceArgs, reply: TraceReply, maps: &PhotonMaps, k: MapKind) -
 fn trace_files(
     l: &crate::inspect::trace::TraceAnswer,
     run: &crate::inspect::dump::Run,
+    map: MapKind,
 ) -> Result<Files> {
     let view = crate::inspect::dump::View::new(run);
     let figs = crate::inspect::trace::figure::trace_figures(
@@ -220,23 +221,15 @@ fn trace_files(
         run.scene.bounds(),
         &run.scene_name(),
     )?;
-    let about = crate::inspect::json::obj([
-        (
-            "photonscope_version",
-            serde_json::Value::from(env!("CARGO_PKG_VERSION")),
-        ),
-        ("command", serde_json::Value::from("trace")),
-        (
-            "scene",
-            serde_json::Value::from(run.scene.path.display().to_string()),
-        ),
-        ("map", serde_json::Value::from(l.map.as_str())),
-        ("photon", serde_json::Value::from(l.emission)),
-        (
-            "settings",
-            crate::inspect::dump::settings_json(run.settings),
-        ),
-    ]);
+    use crate::inspect::set_manifest::{version, TraceCommand, TraceSet};
+    let about = TraceSet {
+        photonscope_version: version(),
+        command: TraceCommand::Trace,
+        scene: run.scene.path.display().to_string(),
+        map: map.into(),
+        photon: l.emission,
+        settings: crate::inspect::dump::settings_json(run.settings),
+    };
     crate::inspect::figures::encode_set(&figs, about)
 }
 

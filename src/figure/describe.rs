@@ -4,10 +4,8 @@
 
 use super::canvas::Color;
 use super::display::MarkKind;
-use super::number::{num, obj};
 use super::palette::Palette;
 use super::ticks::{ticks, Scale};
-use serde_json::Value;
 
 /// Everything a figure says about itself.
 #[derive(Clone, Debug, PartialEq)]
@@ -74,39 +72,6 @@ impl FigureDescription {
         self.notes.push(note.into());
         self
     }
-
-    /// As JSON (the manifest's `figure` object); floats rounded like every dump's. A
-    /// part the figure does not have (map, colour bar, axes) is left out, never null.
-    pub fn to_json(&self, width: u32, height: u32) -> Value {
-        let mut v = obj([
-            ("file", Value::from(self.file.as_str())),
-            ("width", Value::from(width)),
-            ("height", Value::from(height)),
-            ("title", Value::from(self.title.as_str())),
-            ("subtitle", Value::from(self.subtitle.as_str())),
-            ("stage", Value::from(self.stage.as_str())),
-            ("map", self.map.as_deref().map_or(Value::Null, Value::from)),
-            (
-                "legend",
-                Value::Array(self.legend.iter().map(LegendEntry::to_json).collect()),
-            ),
-            (
-                "colour_bar",
-                self.colour_bar
-                    .as_ref()
-                    .map_or(Value::Null, ColourBar::to_json),
-            ),
-            (
-                "axes",
-                self.axes.as_ref().map_or(Value::Null, Axes::to_json),
-            ),
-            ("notes", Value::from(self.notes.clone())),
-        ]);
-        if let Value::Object(m) = &mut v {
-            m.retain(|_, x| !x.is_null());
-        }
-        v
-    }
 }
 
 /// How a legend entry's swatch is drawn.
@@ -140,16 +105,6 @@ pub struct LegendEntry {
     pub colour: Color,
     /// Its shape.
     pub mark: Mark,
-}
-
-impl LegendEntry {
-    fn to_json(&self) -> Value {
-        obj([
-            ("label", Value::from(self.label.as_str())),
-            ("colour", Value::from(self.colour.hex())),
-            ("mark", Value::from(self.mark.name())),
-        ])
-    }
 }
 
 /// A colour bar: which quantity the colours stand for, in which unit, over which range.
@@ -195,21 +150,6 @@ impl ColourBar {
     pub fn colour(&self, v: f64) -> Color {
         self.palette.at(self.scale.t(v, self.min, self.max))
     }
-
-    fn to_json(&self) -> Value {
-        obj([
-            ("label", Value::from(self.label.as_str())),
-            ("unit", Value::from(self.unit.as_str())),
-            ("scale", Value::from(self.scale.name())),
-            ("palette", Value::from(self.palette.name())),
-            ("min", num(self.min)),
-            ("max", num(self.max)),
-            (
-                "ticks",
-                Value::Array(self.ticks.iter().map(|&t| num(t)).collect()),
-            ),
-        ])
-    }
 }
 
 /// One axis of an orthographic view: the scene coordinate along it at the plot's edges.
@@ -241,18 +181,6 @@ impl Axis {
             max: hi,
             ticks: inner,
         }
-    }
-
-    fn to_json(&self) -> Value {
-        obj([
-            ("name", Value::from(self.name.as_str())),
-            ("min", num(self.min)),
-            ("max", num(self.max)),
-            (
-                "ticks",
-                Value::Array(self.ticks.iter().map(|&t| num(t)).collect()),
-            ),
-        ])
     }
 }
 
@@ -291,15 +219,6 @@ impl Axes {
         self.width_px = Some(px);
         self
     }
-
-    fn to_json(&self) -> Value {
-        obj([
-            ("horizontal", self.horizontal.to_json()),
-            ("vertical", self.vertical.to_json()),
-            ("unit", Value::from(self.unit.as_str())),
-            ("scale_bar", num(self.scale_bar)),
-        ])
-    }
 }
 
 /// The largest of 1, 2, 5 × 10^k not above `x` (x itself when not positive).
@@ -333,7 +252,7 @@ mod tests {
             Color::rgb(1, 2, 3),
             Mark::Marker(MarkKind::Dot),
         );
-        let j = d.to_json(10, 20);
+        let j = serde_json::to_value(d.to_model(10, 20, [0, 0, 10, 20])).unwrap();
         assert_eq!(j["file"], "a.png");
         assert_eq!(j["legend"][0]["colour"], "#010203");
         assert_eq!(j["legend"][0]["mark"], "dot");

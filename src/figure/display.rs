@@ -22,6 +22,15 @@ pub enum MarkKind {
 }
 
 impl MarkKind {
+    /// Every kind.
+    pub const ALL: [MarkKind; 5] = [
+        MarkKind::Pixel,
+        MarkKind::Dot,
+        MarkKind::Cross,
+        MarkKind::Square,
+        MarkKind::Ring,
+    ];
+
     /// Its name in the display list and in the figure descriptions.
     pub fn name(self) -> &'static str {
         match self {

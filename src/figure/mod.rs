@@ -35,6 +35,7 @@ pub mod describe;
 pub mod display;
 pub mod font;
 pub mod frame;
+pub mod model;
 pub mod number;
 pub mod palette;
 pub mod ticks;
@@ -42,10 +43,9 @@ pub mod ticks;
 pub use canvas::{Canvas, Color, BLACK, GREY, WHITE};
 pub use describe::{Axes, Axis, ColourBar, FigureDescription, Mark};
 pub use display::{DisplayList, MarkKind, Prim};
+pub use model::FigureJson;
 pub use palette::{depth_colour, okabe_ito, Palette, NEUTRAL};
 
-use number::obj;
-use serde_json::Value;
 use std::fmt;
 
 /// A figure that cannot be made or encoded; the message says which and why. The rest
@@ -107,19 +107,16 @@ impl Figure {
         self.canvas.to_png()
     }
 
-    /// The description as the manifest carries it (with the picture's size).
-    pub fn description_json(&self) -> Value {
-        let mut v = self
-            .description
-            .to_json(self.canvas.width(), self.canvas.height());
-        let [x, y, w, h] = self.plot_rect;
-        v["plot"] = obj([
-            ("left", Value::from(x)),
-            ("top", Value::from(y)),
-            ("width", Value::from(w)),
-            ("height", Value::from(h)),
-        ]);
-        v
+    /// The description as the manifest carries it (with the picture's size and
+    /// where the plot sits in it).
+    pub fn described(&self) -> FigureJson {
+        self.description
+            .to_model(self.canvas.width(), self.canvas.height(), self.plot_rect)
+    }
+
+    /// [`Figure::described`] as a JSON value.
+    pub fn description_json(&self) -> serde_json::Value {
+        serde_json::to_value(self.described()).unwrap_or_default()
     }
 
     /// What was drawn, one primitive a line (for snapshot tests).

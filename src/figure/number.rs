@@ -2,7 +2,7 @@
 //! digits, never NaN or infinity. Figures' descriptions and every dump use them, so a
 //! number on a picture's manifest and in a dump are spelled alike.
 
-use serde_json::{Map, Value};
+use serde_json::Value;
 
 /// Significant digits kept for every float in a dump.
 pub const SIGNIFICANT_DIGITS: usize = 6;
@@ -59,9 +59,10 @@ fn round_sig(x: f64) -> f64 {
     x
 }
 
-/// An object from (key, value) pairs, in order.
+/// An object from (key, value) pairs, in order (for tests of the JSON layout).
+#[cfg(test)]
 pub fn obj<const N: usize>(pairs: [(&str, Value); N]) -> Value {
-    let mut m = Map::new();
+    let mut m = serde_json::Map::new();
     for (k, v) in pairs {
         m.insert(k.to_string(), v);
     }

@@ -12,8 +12,9 @@
 
 use super::dump::settings_json;
 use super::explain::Explained;
-use super::json::{obj, rgb};
+use super::set_manifest::{version, ExplainCommand, ExplainSet};
 use super::text::{ordinal, plural, sig};
+use super::values::c3;
 use crate::error::Result;
 use crate::figure::{
     okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, WHITE,
@@ -26,7 +27,6 @@ use crate::record::{Bound, Event, GatherRecord};
 use crate::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
 use glam::Vec3;
 use rayon::prelude::*;
-use serde_json::Value;
 use std::f32::consts::PI;
 
 /// Side of the enlarged crop of the render, in pixels.
@@ -156,18 +156,15 @@ pub fn gather_files(
             e.x, e.y
         )));
     }
-    let about = obj([
-        (
-            "photonscope_version",
-            Value::from(env!("CARGO_PKG_VERSION")),
-        ),
-        ("command", Value::from("explain")),
-        ("scene", Value::from(ctx.scene.path.display().to_string())),
-        ("pixel", Value::from(vec![e.x, e.y])),
-        ("sample", Value::from(sample)),
-        ("radiance", rgb(e.radiance)),
-        ("settings", settings_json(ctx.settings)),
-    ]);
+    let about = ExplainSet {
+        photonscope_version: version(),
+        command: ExplainCommand::Explain,
+        scene: ctx.scene.path.display().to_string(),
+        pixel: [e.x, e.y],
+        sample,
+        radiance: c3(e.radiance),
+        settings: settings_json(ctx.settings),
+    };
     encode_set(&figures, about)
 }
 

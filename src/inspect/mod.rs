@@ -15,6 +15,7 @@ pub mod json;
 pub mod ortho;
 pub mod pixel_gather;
 pub mod query;
+pub mod set_manifest;
 pub mod sppm;
 pub mod text;
 pub mod trace;

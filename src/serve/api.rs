@@ -201,3 +201,42 @@ pub struct Started {
     /// The job's id, as `/api/status` reports it.
     pub job: u64,
 }
+
+/// `/api/gather.json` and `/api/path.json`: a marks picture's title and what each of
+/// its colours means, the entries in the form of a figure description's legend.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LegendAnswer {
+    /// What the picture shows.
+    pub title: String,
+    /// Each kind of mark.
+    pub legend: Vec<LegendLine>,
+}
+
+/// One kind of mark of a marks picture.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LegendLine {
+    /// What the marks are.
+    pub label: String,
+    /// Their colour, `#rrggbb`.
+    pub colour: String,
+}
+
+/// `/api/photon-at`: the photon drawn nearest to the point asked about.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PhotonAt {
+    /// The map it is stored in.
+    pub map: crate::inspect::set_manifest::MapName,
+    /// Its emission index (`/api/trace?photon=`).
+    pub photon: u32,
+}
+
+/// Every refused request's body (status 4xx or 5xx): what was wrong, in one line.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ErrorAnswer {
+    /// The message.
+    pub error: String,
+}

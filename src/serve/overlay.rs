@@ -69,7 +69,7 @@ pub fn view_overlay(f: &Finished, name: &str, depth: u32) -> Result<Arc<Overlay>
         .ok_or_else(|| Error::input(format!("there is no overlay `{name}`")))??;
     let o = Arc::new(Overlay {
         png: fig.plot.to_png()?,
-        description: crate::inspect::json::to_text(&fig.description_json()),
+        description: crate::inspect::values::to_text(&fig.described()),
     });
     f.overlays.lock().unwrap().insert(key, o.clone());
     Ok(o)
@@ -132,21 +132,18 @@ pub struct MarksLegend {
 impl MarksLegend {
     /// As the page reads it: `{title, legend: [{label, colour}]}`, the entries in the
     /// form of a figure description's legend.
-    pub fn to_json(&self) -> String {
-        let entries = self
-            .entries
-            .iter()
-            .map(|(label, c)| {
-                crate::inspect::json::obj([
-                    ("label", label.as_str().into()),
-                    ("colour", c.hex().into()),
-                ])
-            })
-            .collect();
-        crate::inspect::json::to_text(&crate::inspect::json::obj([
-            ("title", self.title.as_str().into()),
-            ("legend", serde_json::Value::Array(entries)),
-        ]))
+    pub fn to_model(&self) -> super::api::LegendAnswer {
+        super::api::LegendAnswer {
+            title: self.title.clone(),
+            legend: self
+                .entries
+                .iter()
+                .map(|(label, c)| super::api::LegendLine {
+                    label: label.clone(),
+                    colour: c.hex(),
+                })
+                .collect(),
+        }
     }
 
     /// Draws the legend at the bottom of `c`, its last line `above` pixels above the
@@ -371,7 +368,7 @@ pub fn search_step_description(
     order: SearchOrder,
 ) -> Result<String> {
     let fig = search_step_figure(f, map, xy, k, (0, 2), order)?;
-    Ok(crate::inspect::json::to_text(&fig.description_json()))
+    Ok(crate::inspect::values::to_text(&fig.described()))
 }
 
 fn search_step_figure(

@@ -4,14 +4,13 @@
 //! second implementation of any stage. No route reads a file: the page is compiled in
 //! and the scene is the one given on the command line.
 
-use super::api::{InfoAnswer, RefusedFields, Started, StatusAnswer};
+use super::api::{ErrorAnswer, InfoAnswer, PhotonAt, RefusedFields, Started, StatusAnswer};
 use super::form;
 use super::overlay::{self, MAX_DEPTH, VIEW_PICTURES};
 use super::page;
 use super::session::{Finished, Session};
 use crate::error::Error;
 use crate::inspect::answers::{explain_json, query_json, trace_json, QueryAt, TraceWhat};
-use crate::inspect::json::obj;
 use crate::inspect::query::SearchOrder;
 use crate::inspect::values::to_text;
 use crate::photon::MapKind;
@@ -33,7 +32,7 @@ pub struct Refusal(pub StatusCode, pub String);
 
 impl IntoResponse for Refusal {
     fn into_response(self) -> Response {
-        let body = crate::inspect::json::to_text(&obj([("error", Value::from(self.1))]));
+        let body = to_text(&ErrorAnswer { error: self.1 });
         (
             self.0,
             [(header::CONTENT_TYPE, "application/json; charset=utf-8")],
@@ -277,7 +276,9 @@ async fn gather_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
 /// The gather marks' legend (`{title, legend: [{label, colour}]}`): the words and
 /// colours gather.png draws.
 async fn gather_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
-    Ok(json_text(gather_marks(&s, &p).await?.legend.to_json()))
+    Ok(json_text(to_text(
+        &gather_marks(&s, &p).await?.legend.to_model(),
+    )))
 }
 
 async fn path_marks(s: &Arc<Session>, p: &Params) -> Result<overlay::Marks, Refusal> {
@@ -295,7 +296,9 @@ async fn path_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
 
 /// The photon path's legend, as [`gather_json`] gives the gather's.
 async fn path_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
-    Ok(json_text(path_marks(&s, &p).await?.legend.to_json()))
+    Ok(json_text(to_text(
+        &path_marks(&s, &p).await?.legend.to_model(),
+    )))
 }
 
 /// The photon drawn nearest to image point (x, y) (fractional pixels of the render).
@@ -314,10 +317,10 @@ async fn photon_at(State(s): State<Arc<Session>>, p: Params) -> Answer {
     })
     .await?;
     match found {
-        Some(id) => Ok(json_text(crate::inspect::json::to_text(&obj([
-            ("map", Value::from(map.name())),
-            ("photon", Value::from(id)),
-        ])))),
+        Some(photon) => Ok(json_text(to_text(&PhotonAt {
+            map: map.into(),
+            photon,
+        }))),
         None => Err(Refusal(
             StatusCode::NOT_FOUND,
             format!("no visible {} photon is drawn near {x},{y}", map.name()),

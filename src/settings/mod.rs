@@ -2,8 +2,10 @@
 //! "render" sections say, after the command line has overridden them. Each setting's
 //! flag, scene key, type, range, default and help are in the one table, [`SETTINGS`].
 
+mod echo;
 mod rows;
 mod table;
+pub use echo::SettingsEcho;
 pub use table::{
     defaults, echo, names_list, section, setting, Kind, SettingSpec, SettingValue, SETTINGS,
 };

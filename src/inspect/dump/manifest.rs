@@ -1,63 +1,62 @@
 //! manifest.json: what was dumped, from what, with which settings.
 
-use super::{DumpOptions, Run};
-use crate::inspect::figures::manifest_entry;
-use crate::inspect::json::{obj, to_text};
-use crate::settings::Settings;
-use serde_json::Value;
+use super::model::{DrawnMaps, DumpManifest, DumpManifestOptions, DumpStage, MapBooks, MapsBooks};
+use super::{DumpOptions, MapChoice, Run};
+use crate::inspect::figures::ManifestFile;
+use crate::inspect::values::to_text;
+use crate::settings::{Settings, SettingsEcho};
 
-/// All settings after overrides, as JSON (the scene file's sections and keys): the
-/// one table's echo ([`crate::settings::echo`]).
-pub fn settings_json(s: &Settings) -> Value {
-    crate::settings::echo(s)
+/// All settings after overrides, by the scene file's sections and keys: the one
+/// table's echo ([`crate::settings::echo`]).
+pub fn settings_json(s: &Settings) -> SettingsEcho {
+    SettingsEcho::of(s)
+}
+
+/// The model of manifest.json, listing `files` (every other file of the dump).
+pub fn model(run: &Run, opts: &DumpOptions, files: &[ManifestFile]) -> DumpManifest {
+    let s = &opts.stages;
+    let stages = [
+        (s.photons, DumpStage::Photons),
+        (s.kdtree, DumpStage::Kdtree),
+        (s.gather, DumpStage::Gather),
+    ];
+    DumpManifest {
+        schema_version: super::SCHEMA_VERSION,
+        photonscope_version: env!("CARGO_PKG_VERSION").to_string(),
+        scene: run.scene.path.display().to_string(),
+        seed: run.settings.photons.seed,
+        stages: stages
+            .iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, s)| *s)
+            .collect(),
+        options: DumpManifestOptions {
+            dump_limit: opts.dump_limit,
+            depth: opts.depth,
+            show_hidden: opts.show_hidden,
+            maps: match opts.maps {
+                MapChoice::Global => DrawnMaps::Global,
+                MapChoice::Caustic => DrawnMaps::Caustic,
+                MapChoice::Both => DrawnMaps::Both,
+            },
+            steps: opts.steps,
+        },
+        settings: settings_json(run.settings),
+        maps: MapsBooks {
+            global: MapBooks {
+                emitted: run.maps.global.pass.emitted,
+                stored: run.maps.global.stored,
+            },
+            caustic: MapBooks {
+                emitted: run.maps.caustic.pass.emitted,
+                stored: run.maps.caustic.stored,
+            },
+        },
+        files: files.to_vec(),
+    }
 }
 
 /// manifest.json, listing `files` (every other file of the dump).
-pub fn json(run: &Run, opts: &DumpOptions, files: &[super::ManifestEntry]) -> String {
-    let list: Vec<Value> = files
-        .iter()
-        .map(|(n, b, f)| manifest_entry(n, *b as usize, f.clone()))
-        .collect();
-    let v = obj([
-        ("schema_version", Value::from(super::SCHEMA_VERSION)),
-        (
-            "photonscope_version",
-            Value::from(env!("CARGO_PKG_VERSION")),
-        ),
-        ("scene", Value::from(run.scene.path.display().to_string())),
-        ("seed", Value::from(run.settings.photons.seed)),
-        ("stages", Value::from(opts.stages.names())),
-        (
-            "options",
-            obj([
-                ("dump_limit", Value::from(opts.dump_limit)),
-                ("depth", Value::from(opts.depth)),
-                ("show_hidden", Value::from(opts.show_hidden)),
-                ("maps", Value::from(opts.maps.name())),
-                ("steps", Value::from(opts.steps)),
-            ]),
-        ),
-        ("settings", settings_json(run.settings)),
-        (
-            "maps",
-            obj([
-                (
-                    "global",
-                    obj([
-                        ("emitted", Value::from(run.maps.global.pass.emitted)),
-                        ("stored", Value::from(run.maps.global.stored)),
-                    ]),
-                ),
-                (
-                    "caustic",
-                    obj([
-                        ("emitted", Value::from(run.maps.caustic.pass.emitted)),
-                        ("stored", Value::from(run.maps.caustic.stored)),
-                    ]),
-                ),
-            ]),
-        ),
-        ("files", Value::Array(list)),
-    ]);
-    to_text(&v)
+pub fn json(run: &Run, opts: &DumpOptions, files: &[ManifestFile]) -> String {
+    to_text(&model(run, opts, files))
 }

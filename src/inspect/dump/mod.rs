@@ -24,7 +24,8 @@ pub use view::View;
 
 use super::pixel_gather::{PixelGather, PixelGatherRecorder};
 use crate::error::Result;
-use crate::figure::Figure;
+use crate::figure::{Figure, FigureJson};
+use crate::inspect::figures::ManifestFile;
 use crate::method::{render_frame_map, render_frame_map_keeping};
 use crate::output::OutputDir;
 use crate::photon::{build_maps, BuildOptions, MapKind, MapStage, PhotonMaps};
@@ -249,10 +250,7 @@ impl<'a> Run<'a> {
 }
 
 /// A file of the dump: its bytes and, for a picture, its description for the manifest.
-pub type DumpFile = (String, Vec<u8>, Option<serde_json::Value>);
-
-/// One file of the manifest: name, size in bytes, and a picture's description.
-pub type ManifestEntry = (String, u64, Option<serde_json::Value>);
+pub type DumpFile = (String, Vec<u8>, Option<FigureJson>);
 
 /// Writes one JSON file of the dump into the writer it is given.
 type JsonWriter<'j> =
@@ -274,7 +272,7 @@ impl Job<'_> {
             Job::Files(make) => Some(make()),
             Job::Figures(make) => Some(make().and_then(|figs| {
                 figs.into_iter()
-                    .map(|f| Ok((f.file().to_string(), f.png()?, Some(f.description_json()))))
+                    .map(|f| Ok((f.file().to_string(), f.png()?, Some(f.described()))))
                     .collect()
             })),
         }
@@ -412,9 +410,9 @@ pub fn dump_figures(run: &Run, opts: &DumpOptions) -> Result<Vec<DumpFile>> {
     for m in made {
         files.extend(m?);
     }
-    let entries: Vec<ManifestEntry> = files
+    let entries: Vec<ManifestFile> = files
         .iter()
-        .map(|(n, b, d)| (n.clone(), b.len() as u64, d.clone()))
+        .map(|(n, b, d)| ManifestFile::new(n, b.len(), d.clone()))
         .collect();
     let manifest = manifest::json(run, opts, &entries);
     files.push(("manifest.json".into(), manifest.into_bytes(), None));
@@ -433,9 +431,9 @@ pub fn write_dump(
     use rayon::prelude::*;
     let view = View::new(run);
     let jobs = jobs(run, opts, &view);
-    let mut entries: Vec<Vec<ManifestEntry>> = vec![Vec::new(); jobs.len()];
+    let mut entries: Vec<Vec<ManifestFile>> = vec![Vec::new(); jobs.len()];
     let (streamed, made) = rayon::join(
-        || -> Result<Vec<(usize, ManifestEntry)>> {
+        || -> Result<Vec<(usize, ManifestFile)>> {
             let mut done = Vec::new();
             for (i, job) in jobs.iter().enumerate() {
                 if let Job::Json(name, write) = job {
@@ -446,7 +444,14 @@ pub fn write_dump(
                     };
                     let n = written.map_err(|e| file.error(e))?;
                     file.finish()?;
-                    done.push((i, (name.to_string(), n, None)));
+                    done.push((
+                        i,
+                        ManifestFile {
+                            name: name.to_string(),
+                            bytes: n,
+                            figure: None,
+                        },
+                    ));
                 }
             }
             Ok(done)
@@ -470,13 +475,13 @@ pub fn write_dump(
     for (i, files) in made? {
         for (name, bytes, desc) in files {
             out.write(&name, &bytes)?;
-            entries[i].push((name, bytes.len() as u64, desc));
+            entries[i].push(ManifestFile::new(&name, bytes.len(), desc));
         }
     }
-    let entries: Vec<ManifestEntry> = entries.into_iter().flatten().collect();
+    let entries: Vec<ManifestFile> = entries.into_iter().flatten().collect();
     let manifest = manifest::json(run, opts, &entries);
     out.write("manifest.json", manifest.as_bytes())?;
-    let mut list: Vec<(String, u64)> = entries.into_iter().map(|(n, b, _)| (n, b)).collect();
+    let mut list: Vec<(String, u64)> = entries.into_iter().map(|e| (e.name, e.bytes)).collect();
     list.push(("manifest.json".into(), manifest.len() as u64));
     Ok(list)
 }

@@ -8,22 +8,12 @@ pub use layout::write_model;
 pub use listing::Listing;
 // The rounding of every number the debugger writes lives with the figure kit, whose
 // descriptions print numbers the same way.
-pub use crate::figure::number::{num, obj, SIGNIFICANT_DIGITS};
+#[cfg(test)]
+pub use crate::figure::number::obj;
+pub use crate::figure::number::{num, SIGNIFICANT_DIGITS};
 
-use crate::material::Rgb;
-use glam::Vec3;
 use serde_json::Value;
 use std::fmt::Write;
-
-/// A vector as a list of three rounded numbers.
-pub fn vec3(v: Vec3) -> Value {
-    Value::Array(v.to_array().iter().map(|&c| num(c as f64)).collect())
-}
-
-/// A colour as a list of three rounded numbers.
-pub fn rgb(c: Rgb) -> Value {
-    vec3(c)
-}
 
 fn is_scalar(v: &Value) -> bool {
     !matches!(v, Value::Array(_) | Value::Object(_))

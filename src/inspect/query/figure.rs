@@ -18,13 +18,13 @@ use crate::figure::{
 use crate::geometry::Aabb;
 use crate::inspect::dump::settings_json;
 use crate::inspect::figures::encode_set;
-use crate::inspect::json::{obj, vec3};
 use crate::inspect::ortho::{Ortho, AXIS_NAMES};
+use crate::inspect::set_manifest::{version, QueryCommand, QuerySet};
 use crate::inspect::text::{plural, sig, v3};
+use crate::inspect::values::v3 as num3;
 use crate::photon::{Consider, MapStage, NodeInfo};
 use crate::settings::Settings;
 use glam::Vec3;
-use serde_json::Value;
 
 /// Most step pictures one search makes.
 pub const MAX_FRAMES: usize = 48;
@@ -605,26 +605,20 @@ pub fn query_files(
         .file_name()
         .map_or_else(|| "scene".to_string(), |n| n.to_string_lossy().into_owned());
     let figs = query_figures(q, stage, &scene_name, steps)?;
-    let about = obj([
-        (
-            "photonscope_version",
-            Value::from(env!("CARGO_PKG_VERSION")),
-        ),
-        ("command", Value::from("query")),
-        ("scene", Value::from(scene.display().to_string())),
-        ("map", Value::from(q.map.name())),
-        ("order", Value::from(q.order.name())),
-        ("point", vec3(q.p)),
-        ("steps", Value::from(model.steps.len())),
-        (
-            "step_pictures",
-            Value::from(match steps {
-                StepPictures::None => 0,
-                StepPictures::Grouped => frames(&q.steps).len(),
-                StepPictures::PerStep => q.steps.len(),
-            }),
-        ),
-        ("settings", settings_json(settings)),
-    ]);
+    let about = QuerySet {
+        photonscope_version: version(),
+        command: QueryCommand::Query,
+        scene: scene.display().to_string(),
+        map: q.map.into(),
+        order: q.order.name().to_string(),
+        point: num3(q.p),
+        steps: model.steps.len(),
+        step_pictures: match steps {
+            StepPictures::None => 0,
+            StepPictures::Grouped => frames(&q.steps).len(),
+            StepPictures::PerStep => q.steps.len(),
+        },
+        settings: settings_json(settings),
+    };
     encode_set(&figs, about)
 }

@@ -15,15 +15,14 @@ pub use convergence::convergence_plot;
 pub use heatmap::{heatmap, map_values, shared_range, SnapshotMap};
 pub use layer::layer_figure;
 
-use crate::inspect::dump::model::{SppmFile, SppmSettings, SppmSnapshotFile};
-use crate::inspect::figures::manifest_entry;
-use crate::inspect::json::{obj, to_text, write_model};
+use crate::inspect::dump::model::{SppmFile, SppmManifest, SppmSettings, SppmSnapshotFile};
+use crate::inspect::figures::ManifestFile;
+use crate::inspect::json::write_model;
 use crate::inspect::text::sig;
 use crate::inspect::values::{c3, d3, sum3, t3, Num, Num3};
 use crate::render::sppm::{PixelStep, Snapshot, SppmRun};
 use crate::render::Frame;
 use crate::settings::Settings;
-use serde_json::Value;
 use std::path::Path;
 
 /// Reads a reference image written by `photonscope render -o FILE.pfm` (linear float
@@ -282,34 +281,26 @@ pub fn dump_files(
         files.push((format!("render-{k}.png"), png(&s.frame)?));
     }
     files.push(("render.png".to_string(), png(&run.frame)?));
-    let mut list: Vec<Value> = files
+    let mut list: Vec<ManifestFile> = files
         .iter()
-        .map(|(n, b)| manifest_entry(n, b.len(), None))
+        .map(|(n, b)| ManifestFile::new(n, b.len(), None))
         .collect();
     for f in &figures {
         let png = f.png()?;
-        list.push(manifest_entry(
-            f.file(),
-            png.len(),
-            Some(f.description_json()),
-        ));
+        list.push(ManifestFile::new(f.file(), png.len(), Some(f.described())));
         files.push((f.file().to_string(), png));
     }
-    let manifest = obj([
-        (
-            "schema_version",
-            Value::from(crate::inspect::SCHEMA_VERSION),
-        ),
-        ("scene", Value::from(scene.path.display().to_string())),
-        ("settings", crate::inspect::dump::settings_json(settings)),
-        (
-            "sppm",
-            serde_json::to_value(SppmSettings::of(settings, run.initial_radius))
-                .unwrap_or_default(),
-        ),
-        ("dump_every", Value::from(every.max(1))),
-        ("files", Value::Array(list)),
-    ]);
-    files.push(("manifest.json".to_string(), to_text(&manifest).into_bytes()));
+    let manifest = SppmManifest {
+        schema_version: crate::inspect::SCHEMA_VERSION,
+        scene: scene.path.display().to_string(),
+        settings: crate::inspect::dump::settings_json(settings),
+        sppm: SppmSettings::of(settings, run.initial_radius),
+        dump_every: every.max(1),
+        files: list,
+    };
+    files.push((
+        "manifest.json".to_string(),
+        crate::inspect::values::to_text(&manifest).into_bytes(),
+    ));
     Ok(files)
 }

@@ -5,6 +5,7 @@
 mod cache;
 mod gather;
 mod kdtree;
+mod manifest;
 mod photons;
 mod sppm;
 
@@ -12,5 +13,8 @@ pub use gather::{gathers_of, GatherFile};
 pub use kdtree::{Axis, KdtreeFile, TreeDump};
 
 pub use cache::CacheFile;
+pub use manifest::{
+    DrawnMaps, DumpManifest, DumpManifestOptions, DumpStage, MapBooks, MapsBooks, SppmManifest,
+};
 pub use photons::{stride, MapPhotons, PhotonRecord, PhotonsFile};
 pub use sppm::{SppmFile, SppmSettings, SppmSnapshotFile};
