@@ -8,7 +8,7 @@ use serde_json::Value;
 use std::collections::BTreeSet;
 
 /// The schema of `file` (under docs/schema/), parsed.
-fn schema(file: &str) -> Value {
+pub fn schema(file: &str) -> Value {
     let path = repo().join("docs/schema").join(file);
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap()
@@ -213,7 +213,7 @@ fn a_settings_echo_with_a_wrong_key_or_type_fails_validation() {
 }
 
 /// Every property name of a schema, at any depth.
-fn property_names(v: &Value, out: &mut BTreeSet<String>) {
+pub fn property_names(v: &Value, out: &mut BTreeSet<String>) {
     match v {
         Value::Object(m) => {
             if let Some(Value::Object(p)) = m.get("properties") {
@@ -230,7 +230,7 @@ fn property_names(v: &Value, out: &mut BTreeSet<String>) {
 }
 
 /// Every string an `enum` of a schema allows, at any depth: values a reader may meet.
-fn enum_values(v: &Value, out: &mut BTreeSet<String>) {
+pub fn enum_values(v: &Value, out: &mut BTreeSet<String>) {
     match v {
         Value::Object(m) => {
             if let Some(Value::Array(values)) = m.get("enum") {
@@ -239,19 +239,6 @@ fn enum_values(v: &Value, out: &mut BTreeSet<String>) {
             m.values().for_each(|x| enum_values(x, out));
         }
         Value::Array(a) => a.iter().for_each(|x| enum_values(x, out)),
-        _ => {}
-    }
-}
-
-/// Every key of a JSON value, at any depth.
-#[allow(dead_code)]
-fn keys(v: &Value, out: &mut BTreeSet<String>) {
-    match v {
-        Value::Object(m) => {
-            out.extend(m.keys().cloned());
-            m.values().for_each(|x| keys(x, out));
-        }
-        Value::Array(a) => a.iter().for_each(|x| keys(x, out)),
         _ => {}
     }
 }
@@ -395,221 +382,6 @@ fn the_old_page_bugs_would_fail_this_test() {
     assert!(!known.contains("plane_distance2"));
     assert!(!known.contains("outside_r"));
     assert!(known.contains("bound_d2") && known.contains("evicted"));
-}
-
-/// The backticked snake-case names of docs/dumps.md between `from` and `to` headings.
-fn documented(from: &str, to: &str) -> BTreeSet<String> {
-    let doc = std::fs::read_to_string(repo().join("docs/dumps.md")).unwrap();
-    let a = doc
-        .find(from)
-        .unwrap_or_else(|| panic!("docs/dumps.md has no {from}"));
-    let b = doc[a..].find(to).map_or(doc.len(), |k| a + k);
-    let mut out = BTreeSet::new();
-    for part in doc[a..b].split('`').skip(1).step_by(2) {
-        // A quoted value (`"leaf"`) names the value.
-        let part = part.trim_matches('"');
-        if !part.is_empty()
-            && part
-                .chars()
-                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-        {
-            out.insert(part.to_string());
-        }
-    }
-    out
-}
-
-/// The definitions several schemas share that docs/dumps.md documents once, in its
-/// manifest.json section: the settings echo and a picture's description.
-const SHARED_DEFS: &[&str] = &[
-    "SettingsEcho",
-    "FigureJson",
-    "LegendJson",
-    "ColourBarJson",
-    "AxesJson",
-    "AxisJson",
-    "PlotRect",
-    "Mark",
-    "Scale",
-    "Palette",
-    "Rounded",
-];
-
-/// `schema` without the definitions named `defs`.
-fn without_defs(mut schema: Value, defs: &[&str]) -> Value {
-    if let Some(Value::Object(d)) = schema.get_mut("$defs") {
-        for name in defs {
-            d.remove(*name);
-        }
-    }
-    schema
-}
-
-#[test]
-fn dumps_md_documents_every_schema_key_and_no_other() {
-    // Each answer's section of docs/dumps.md against its schema: every property is
-    // named there, and every key-like name there is a property or a value of one.
-    let sections: [(&[&str], &str, &str); 12] = [
-        (
-            &["dump-manifest.schema.json", "figure.schema.json"],
-            "## manifest.json",
-            "## photons.json",
-        ),
-        (
-            &["dump-photons.schema.json"],
-            "## photons.json",
-            "## photons.png",
-        ),
-        (
-            &["dump-kdtree.schema.json"],
-            "## kdtree.json",
-            "## kdtree.png",
-        ),
-        (
-            &["dump-gather.schema.json"],
-            "## gather.json",
-            "## radius.png",
-        ),
-        (
-            &["dump-cache.schema.json"],
-            "## cache.json, cache.png",
-            "## render.png",
-        ),
-        (
-            &[
-                "dump-sppm.schema.json",
-                "dump-sppm-iter.schema.json",
-                "dump-sppm-manifest.schema.json",
-            ],
-            "## `dump --method sppm`",
-            "## The debugger's answers",
-        ),
-        (
-            &["explain.schema.json"],
-            "## `explain --json`",
-            "## `trace --photon",
-        ),
-        (
-            &["trace.schema.json"],
-            "## `trace --photon",
-            "## `trace --range",
-        ),
-        (
-            &["trace-range.schema.json"],
-            "## `trace --range",
-            "## `query --json`",
-        ),
-        (
-            &["query.schema.json"],
-            "## `query --json`",
-            "## The pictures' manifest.json",
-        ),
-        (
-            &[
-                "explain-manifest.schema.json",
-                "trace-manifest.schema.json",
-                "query-manifest.schema.json",
-                "check-manifest.schema.json",
-            ],
-            "## The pictures' manifest.json",
-            "## The server's own answers",
-        ),
-        (
-            &[
-                "api-info.schema.json",
-                "api-status.schema.json",
-                "api-render-started.schema.json",
-                "api-render-refused.schema.json",
-                "api-legend.schema.json",
-                "api-photon-at.schema.json",
-                "api-error.schema.json",
-            ],
-            "## The server's own answers",
-            "## Snapshot tests",
-        ),
-    ];
-    // Values and words the sections name in backticks that are not keys.
-    let values: BTreeSet<&str> = [
-        "global",
-        "caustic",
-        "n",
-        "radius",
-        "reflect",
-        "refract",
-        "glossy",
-        "none",
-        "diffuse",
-        "specular",
-        "absorb",
-        "outside",
-        "rejected_behind",
-        "rejected_normal",
-        "rejected_excluded",
-        "inserted",
-        "inserted_evicting",
-        "renderer",
-        "book",
-        "jensen",
-        "sppm",
-        "pathtrace",
-        "seed",
-        "event",
-        "step",
-        "indent",
-        "text",
-        "penumbra_rays",
-        "spp",
-        "max_depth",
-        "render_pixel",
-        // Other files' and commands' names: photons.json's `id`, the scene's `objects`.
-        "id",
-        "objects",
-        "edge_samples",
-        "render",
-        "lights",
-        "photon",
-        "stored_index",
-        "dump",
-        "dump_limit",
-        "x",
-        "y",
-        "z",
-        "leaf",
-    ]
-    .into_iter()
-    .collect();
-    for (files, from, to) in sections {
-        let (mut props, mut allowed) = (BTreeSet::new(), BTreeSet::new());
-        for file in files {
-            // The settings echo and the figure description are documented once, in
-            // the manifest.json section; elsewhere a section names the key only.
-            let own = files.contains(&"dump-manifest.schema.json");
-            let s = if own {
-                schema(file)
-            } else {
-                without_defs(schema(file), SHARED_DEFS)
-            };
-            property_names(&s, &mut props);
-            enum_values(&s, &mut allowed);
-        }
-        let file = files.join(" + ");
-        let doc = documented(from, to);
-        let missing: Vec<_> = props.iter().filter(|p| !doc.contains(*p)).collect();
-        assert!(
-            missing.is_empty(),
-            "{file}: keys docs/dumps.md does not document: {missing:?}"
-        );
-        let unknown: Vec<_> = doc
-            .iter()
-            .filter(|d| {
-                !props.contains(*d) && !allowed.contains(*d) && !values.contains(d.as_str())
-            })
-            .collect();
-        assert!(
-            unknown.is_empty(),
-            "{file}: docs/dumps.md documents keys the schema lacks: {unknown:?}"
-        );
-    }
 }
 
 /// The schema of a file `dump` writes, by its name (`sppm`: of `dump --method sppm`);

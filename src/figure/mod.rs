@@ -26,8 +26,9 @@
 //! # Ok(()) }
 //! ```
 //!
-//! The kit is a layer of its own: it depends on tiny-skia, the font and the PNG encoder,
-//! on nothing else of photonscope. Scene views built on it (the orthographic kd-tree
+//! The kit is a layer of its own: it depends on tiny-skia, the font, the PNG encoder and
+//! serde (its descriptions' JSON, [`FigureJson`], with its schema), on nothing else of
+//! photonscope. Scene views built on it (the orthographic kd-tree
 //! view, a set of figures written with its manifest) live in the debugger's `inspect` module.
 
 pub mod canvas;
