@@ -61,6 +61,21 @@ fn a_schema_rejects_what_its_type_cannot_make() {
     let v = jsonschema::validator_for(&s).unwrap();
     assert!(!v.is_valid(&serde_json::json!({"schema_version": "two"})));
     assert!(!v.is_valid(&serde_json::json!({})));
+    // A figure's description: a part it lacks is left out, never null; a colour is hex.
+    let s = schema("figure.schema.json");
+    let v = jsonschema::validator_for(&s).unwrap();
+    let path = repo().join("snapshots/figure-caustic-bound.snap");
+    let good = snapshot_figures(&path).remove(0);
+    assert!(v.is_valid(&good));
+    let mut bad = good.clone();
+    bad["axes"] = Value::Null;
+    assert!(!v.is_valid(&bad), "a null part");
+    let mut bad = good.clone();
+    bad["legend"][0]["colour"] = Value::from("orange");
+    assert!(!v.is_valid(&bad), "a colour by name");
+    let mut bad = good;
+    bad["legend"][0]["mark"] = Value::from("star");
+    assert!(!v.is_valid(&bad), "a mark no figure draws");
 }
 
 /// The JSON of an insta snapshot file (after its header).

@@ -22,7 +22,7 @@ pub enum MarkKind {
 }
 
 impl MarkKind {
-    /// Every kind.
+    /// Every kind (a new kind must be added here and to [`MarkKind::name`]'s match).
     pub const ALL: [MarkKind; 5] = [
         MarkKind::Pixel,
         MarkKind::Dot,

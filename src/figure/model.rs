@@ -53,15 +53,18 @@ pub struct FigureJson {
     /// The pipeline stage shown.
     pub stage: String,
     /// The photon map shown ("global", "caustic", "both"), if one.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "String")]
     pub map: Option<String>,
     /// One entry per colour or mark in the plot.
     pub legend: Vec<LegendJson>,
     /// The colour bar, for a picture whose colours stand for a quantity.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "ColourBarJson")]
     pub colour_bar: Option<ColourBarJson>,
     /// The axes, for an orthographic view.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "AxesJson")]
     pub axes: Option<AxesJson>,
     /// How to read the picture.
     pub notes: Vec<String>,
@@ -76,6 +79,7 @@ pub struct LegendJson {
     /// What the colour or mark means.
     pub label: String,
     /// Its colour, `#rrggbb` (or `#rrggbbaa` when not opaque).
+    #[schemars(pattern(r"^#[0-9a-f]{6}([0-9a-f]{2})?$"))]
     pub colour: String,
     /// Its shape.
     pub mark: Mark,
@@ -237,6 +241,10 @@ impl JsonSchema for Mark {
     }
 
     fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        // A new kind of swatch must be listed here: this match stops compiling without it.
+        match Mark::Line {
+            Mark::Marker(_) | Mark::Line | Mark::Area => {}
+        }
         let mut names: Vec<&str> = MarkKind::ALL.iter().map(|k| k.name()).collect();
         names.extend([Mark::Line.name(), Mark::Area.name()]);
         names_schema("How a legend entry's swatch is drawn", &names)
@@ -255,6 +263,10 @@ impl JsonSchema for Scale {
     }
 
     fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        // A new scale must be listed here: this match stops compiling without it.
+        match Scale::Linear {
+            Scale::Linear | Scale::Log => {}
+        }
         let names = [Scale::Linear, Scale::Log].map(Scale::name);
         names_schema("How values map to positions along the bar", &names)
     }
@@ -272,6 +284,10 @@ impl JsonSchema for Palette {
     }
 
     fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        // A new palette must be listed here: this match stops compiling without it.
+        match Palette::Viridis {
+            Palette::Viridis | Palette::Cividis | Palette::Coolwarm => {}
+        }
         let names = [Palette::Viridis, Palette::Cividis, Palette::Coolwarm].map(Palette::name);
         names_schema("The colour map", &names)
     }

@@ -17,7 +17,8 @@ pub struct ManifestFile {
     /// Its size in bytes.
     pub bytes: u64,
     /// The picture's description (title, legend, colour bar, axes); absent for data.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "FigureJson")]
     pub figure: Option<FigureJson>,
 }
 

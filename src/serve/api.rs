@@ -220,6 +220,7 @@ pub struct LegendLine {
     /// What the marks are.
     pub label: String,
     /// Their colour, `#rrggbb`.
+    #[schemars(pattern(r"^#[0-9a-f]{6}([0-9a-f]{2})?$"))]
     pub colour: String,
 }
 
