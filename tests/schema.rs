@@ -8,7 +8,7 @@ use serde_json::Value;
 use std::collections::BTreeSet;
 
 /// The schema of `file` (under docs/schema/), parsed.
-fn schema(file: &str) -> Value {
+pub fn schema(file: &str) -> Value {
     let path = repo().join("docs/schema").join(file);
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap()
@@ -61,6 +61,21 @@ fn a_schema_rejects_what_its_type_cannot_make() {
     let v = jsonschema::validator_for(&s).unwrap();
     assert!(!v.is_valid(&serde_json::json!({"schema_version": "two"})));
     assert!(!v.is_valid(&serde_json::json!({})));
+    // A figure's description: a part it lacks is left out, never null; a colour is hex.
+    let s = schema("figure.schema.json");
+    let v = jsonschema::validator_for(&s).unwrap();
+    let path = repo().join("snapshots/figure-caustic-bound.snap");
+    let good = snapshot_figures(&path).remove(0);
+    assert!(v.is_valid(&good));
+    let mut bad = good.clone();
+    bad["axes"] = Value::Null;
+    assert!(!v.is_valid(&bad), "a null part");
+    let mut bad = good.clone();
+    bad["legend"][0]["colour"] = Value::from("orange");
+    assert!(!v.is_valid(&bad), "a colour by name");
+    let mut bad = good;
+    bad["legend"][0]["mark"] = Value::from("star");
+    assert!(!v.is_valid(&bad), "a mark no figure draws");
 }
 
 /// The JSON of an insta snapshot file (after its header).
@@ -70,29 +85,150 @@ fn snapshot_json(path: &std::path::Path) -> Value {
     serde_json::from_str(body).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// The figure descriptions of a figure snapshot: each pretty-printed JSON object from a
+/// line `{` to a line `}` (a display list may follow each).
+fn snapshot_figures(path: &std::path::Path) -> Vec<Value> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let body = text.splitn(3, "---\n").nth(2).unwrap_or("");
+    let mut out = Vec::new();
+    let mut open: Option<String> = None;
+    for line in body.lines() {
+        if line == "{" {
+            open = Some(String::new());
+        }
+        if let Some(o) = &mut open {
+            o.push_str(line);
+            o.push('\n');
+        }
+        if line == "}" {
+            let o = open.take().unwrap_or_default();
+            out.push(
+                serde_json::from_str(&o).unwrap_or_else(|e| panic!("{}: {e}", path.display())),
+            );
+        }
+    }
+    out
+}
+
 #[test]
 fn every_answer_snapshot_validates_against_its_schema() {
-    let mut checked = 0;
+    let (mut checked, mut manifests, mut figures) = (0, 0, 0);
     for e in std::fs::read_dir(repo().join("snapshots")).unwrap() {
         let path = e.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if name.starts_with("figure-") {
+            for f in snapshot_figures(&path) {
+                assert_valid("figure.schema.json", &f);
+                figures += 1;
+            }
+            continue;
+        }
         let file = if name.starts_with("explain-") && !name.contains("-text") {
             "explain.schema.json"
         } else if name.starts_with("query-") && !name.contains("-text") {
             "query.schema.json"
         } else if name.starts_with("trace-") {
             "trace.schema.json"
+        } else if name.starts_with("dump-") && name.ends_with("-manifest.snap") {
+            manifests += 1;
+            "dump-manifest.schema.json"
         } else {
             continue;
         };
         assert_valid(file, &snapshot_json(&path));
         checked += 1;
     }
-    assert!(checked >= 9, "{checked} snapshots checked");
+    assert!(checked >= 9 + 5, "{checked} snapshots checked");
+    assert!(manifests >= 5, "{manifests} dump manifests checked");
+    assert!(figures >= 29, "{figures} figure descriptions checked");
+}
+
+/// Runs the binary with `args`, asserting that it succeeds.
+fn run_ok(args: &[&str]) {
+    let out = crate::common::cli().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn every_figure_set_manifest_validates_against_its_schema() {
+    // explain --out, query --out and trace --out of a small Cornell box, as a user runs them.
+    let dir = crate::common::temp_dir("schema-sets");
+    let scene = repo().join("scenes/cornell.json");
+    let scene = scene.to_str().unwrap();
+    let small = [
+        "-q",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--photons",
+        "2000",
+        "--caustic-photons",
+        "2000",
+        "--final-gather",
+        "0",
+    ];
+    let sets: [(&str, &[&str], &str); 3] = [
+        (
+            "explain",
+            &["--pixel", "16,12"],
+            "explain-manifest.schema.json",
+        ),
+        ("query", &["--pixel", "16,12"], "query-manifest.schema.json"),
+        ("trace", &["--photon", "3"], "trace-manifest.schema.json"),
+    ];
+    for (command, what, file) in sets {
+        let out = dir.join(command);
+        let mut args = vec![command, scene, "--out", out.to_str().unwrap()];
+        args.extend(what);
+        args.extend(small);
+        run_ok(&args);
+        let text = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+        assert_valid_text(file, &text);
+        let v: Value = serde_json::from_str(&text).unwrap();
+        let files = v["files"].as_array().unwrap();
+        assert!(
+            !files.is_empty() && files.iter().all(|f| f["figure"].is_object()),
+            "{command}: {text}"
+        );
+    }
+    // The other commands' manifests are not valid under one command's schema.
+    let query = std::fs::read_to_string(dir.join("query/manifest.json")).unwrap();
+    let v: Value = serde_json::from_str(&query).unwrap();
+    let s = schema("explain-manifest.schema.json");
+    assert!(!jsonschema::validator_for(&s).unwrap().is_valid(&v));
+}
+
+#[test]
+fn a_settings_echo_with_a_wrong_key_or_type_fails_validation() {
+    let (_, settings) = crate::common::shipped("cornell.json");
+    let echo = serde_json::to_value(photonscope::SettingsEcho::of(&settings)).unwrap();
+    let s = schema("explain.schema.json");
+    let settings_schema = s["$defs"]["SettingsEcho"].clone();
+    let mut root = settings_schema.clone();
+    root["$defs"] = s["$defs"].clone();
+    let v = jsonschema::validator_for(&root).unwrap();
+    assert!(v.is_valid(&echo), "the echo of the shipped settings");
+    let mut bad = echo.clone();
+    bad["photons"]["gathre"] = Value::from(50);
+    assert!(!v.is_valid(&bad), "a misspelt key");
+    let mut bad = echo.clone();
+    bad["photons"]["gather"] = Value::from("fifty");
+    assert!(!v.is_valid(&bad), "a string for a count");
+    let mut bad = echo.clone();
+    bad["render"]["method"] = Value::from("raytrace");
+    assert!(!v.is_valid(&bad), "a method the table lacks");
+    let mut bad = echo;
+    bad["camera"]["width"] = Value::from(0);
+    assert!(!v.is_valid(&bad), "a width out of its range");
 }
 
 /// Every property name of a schema, at any depth.
-fn property_names(v: &Value, out: &mut BTreeSet<String>) {
+pub fn property_names(v: &Value, out: &mut BTreeSet<String>) {
     match v {
         Value::Object(m) => {
             if let Some(Value::Object(p)) = m.get("properties") {
@@ -109,7 +245,7 @@ fn property_names(v: &Value, out: &mut BTreeSet<String>) {
 }
 
 /// Every string an `enum` of a schema allows, at any depth: values a reader may meet.
-fn enum_values(v: &Value, out: &mut BTreeSet<String>) {
+pub fn enum_values(v: &Value, out: &mut BTreeSet<String>) {
     match v {
         Value::Object(m) => {
             if let Some(Value::Array(values)) = m.get("enum") {
@@ -118,18 +254,6 @@ fn enum_values(v: &Value, out: &mut BTreeSet<String>) {
             m.values().for_each(|x| enum_values(x, out));
         }
         Value::Array(a) => a.iter().for_each(|x| enum_values(x, out)),
-        _ => {}
-    }
-}
-
-/// Every key of a JSON value, at any depth.
-fn keys(v: &Value, out: &mut BTreeSet<String>) {
-    match v {
-        Value::Object(m) => {
-            out.extend(m.keys().cloned());
-            m.values().for_each(|x| keys(x, out));
-        }
-        Value::Array(a) => a.iter().for_each(|x| keys(x, out)),
         _ => {}
     }
 }
@@ -233,18 +357,8 @@ fn every_field_the_page_reads_exists_in_a_schema() {
     for s in photonscope::schemas() {
         property_names(&serde_json::from_str(&s.text).unwrap(), &mut known);
     }
-    // The overlays' descriptions (/api/overlay.json) are the figures' own data.
-    let (scene, mut settings) = crate::common::shipped("cornell.json");
-    settings.render.width = 32;
-    settings.render.height = 24;
-    settings.photons.global = 300;
-    settings.photons.caustic = 300;
-    settings.photons.final_gather = 0;
-    let run = photonscope::Run::new(&scene, &settings, &photonscope::Silent);
-    let opts = photonscope::DumpOptions::default();
-    for f in photonscope::dump_figure_list(&run, &opts).unwrap() {
-        keys(&f.description_json(), &mut known);
-    }
+    // The overlays' and steps' descriptions (/api/overlay.json, /api/step.json) are in
+    // figure.schema.json, listed with the others.
     let mut unknown = BTreeSet::new();
     let bytes = script.as_bytes();
     for (i, _) in script.match_indices('.') {
@@ -285,159 +399,12 @@ fn the_old_page_bugs_would_fail_this_test() {
     assert!(known.contains("bound_d2") && known.contains("evicted"));
 }
 
-/// The backticked snake-case names of docs/dumps.md between `from` and `to` headings.
-fn documented(from: &str, to: &str) -> BTreeSet<String> {
-    let doc = std::fs::read_to_string(repo().join("docs/dumps.md")).unwrap();
-    let a = doc
-        .find(from)
-        .unwrap_or_else(|| panic!("docs/dumps.md has no {from}"));
-    let b = doc[a..].find(to).map_or(doc.len(), |k| a + k);
-    let mut out = BTreeSet::new();
-    for part in doc[a..b].split('`').skip(1).step_by(2) {
-        // A quoted value (`"leaf"`) names the value.
-        let part = part.trim_matches('"');
-        if !part.is_empty()
-            && part
-                .chars()
-                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-        {
-            out.insert(part.to_string());
-        }
-    }
-    out
-}
-
-#[test]
-fn dumps_md_documents_every_schema_key_and_no_other() {
-    // Each answer's section of docs/dumps.md against its schema: every property is
-    // named there, and every key-like name there is a property or a value of one.
-    let sections: [(&[&str], &str, &str); 9] = [
-        (
-            &["dump-photons.schema.json"],
-            "## photons.json",
-            "## photons.png",
-        ),
-        (
-            &["dump-kdtree.schema.json"],
-            "## kdtree.json",
-            "## kdtree.png",
-        ),
-        (
-            &["dump-gather.schema.json"],
-            "## gather.json",
-            "## radius.png",
-        ),
-        (
-            &["dump-cache.schema.json"],
-            "## cache.json, cache.png",
-            "## render.png",
-        ),
-        (
-            &["dump-sppm.schema.json", "dump-sppm-iter.schema.json"],
-            "## `dump --method sppm`",
-            "## The debugger's answers",
-        ),
-        (
-            &["explain.schema.json"],
-            "## `explain --json`",
-            "## `trace --photon",
-        ),
-        (
-            &["trace.schema.json"],
-            "## `trace --photon",
-            "## `trace --range",
-        ),
-        (
-            &["trace-range.schema.json"],
-            "## `trace --range",
-            "## `query --json`",
-        ),
-        (
-            &["query.schema.json"],
-            "## `query --json`",
-            "## The server's own answers",
-        ),
-    ];
-    // Values and words the sections name in backticks that are not keys.
-    let values: BTreeSet<&str> = [
-        "global",
-        "caustic",
-        "n",
-        "radius",
-        "reflect",
-        "refract",
-        "glossy",
-        "none",
-        "diffuse",
-        "specular",
-        "absorb",
-        "outside",
-        "rejected_behind",
-        "rejected_normal",
-        "rejected_excluded",
-        "inserted",
-        "inserted_evicting",
-        "renderer",
-        "book",
-        "jensen",
-        "sppm",
-        "pathtrace",
-        "seed",
-        "event",
-        "step",
-        "indent",
-        "text",
-        "penumbra_rays",
-        "spp",
-        "max_depth",
-        "render_pixel",
-        // Other files' and commands' names: photons.json's `id`, the scene's `objects`.
-        "id",
-        "objects",
-        "edge_samples",
-        "render",
-        "lights",
-        "photon",
-        "stored_index",
-        "dump",
-        "dump_limit",
-        "x",
-        "y",
-        "z",
-        "leaf",
-    ]
-    .into_iter()
-    .collect();
-    for (files, from, to) in sections {
-        let (mut props, mut allowed) = (BTreeSet::new(), BTreeSet::new());
-        for file in files {
-            property_names(&schema(file), &mut props);
-            enum_values(&schema(file), &mut allowed);
-        }
-        let file = files.join(" + ");
-        let doc = documented(from, to);
-        let missing: Vec<_> = props.iter().filter(|p| !doc.contains(*p)).collect();
-        assert!(
-            missing.is_empty(),
-            "{file}: keys docs/dumps.md does not document: {missing:?}"
-        );
-        let unknown: Vec<_> = doc
-            .iter()
-            .filter(|d| {
-                !props.contains(*d) && !allowed.contains(*d) && !values.contains(d.as_str())
-            })
-            .collect();
-        assert!(
-            unknown.is_empty(),
-            "{file}: docs/dumps.md documents keys the schema lacks: {unknown:?}"
-        );
-    }
-}
-
-/// The schema of a file `dump` writes, by its name; `None` for pictures and for
-/// manifest.json.
-fn dump_schema(name: &str) -> Option<&'static str> {
+/// The schema of a file `dump` writes, by its name (`sppm`: of `dump --method sppm`);
+/// `None` for pictures.
+fn dump_schema(name: &str, sppm: bool) -> Option<&'static str> {
     Some(match name {
+        "manifest.json" if sppm => "dump-sppm-manifest.schema.json",
+        "manifest.json" => "dump-manifest.schema.json",
         "photons.json" => "dump-photons.schema.json",
         "kdtree.json" => "dump-kdtree.schema.json",
         "gather.json" => "dump-gather.schema.json",
@@ -465,7 +432,7 @@ fn every_json_file_dump_writes_validates_against_its_schema() {
         }
         let run = Run::new(&sc, &settings, &photonscope::Silent);
         for (name, bytes) in dump_files(&run, &DumpOptions::default()).unwrap() {
-            if let Some(file) = dump_schema(&name) {
+            if let Some(file) = dump_schema(&name, false) {
                 assert_valid_text(file, std::str::from_utf8(&bytes).unwrap());
                 checked.insert(name);
             }
@@ -487,9 +454,9 @@ fn every_json_file_dump_writes_validates_against_its_schema() {
     )
     .unwrap();
     for (name, bytes) in files {
-        if let Some(file) = dump_schema(&name) {
+        if let Some(file) = dump_schema(&name, true) {
             assert_valid_text(file, std::str::from_utf8(&bytes).unwrap());
-            checked.insert(name);
+            checked.insert(format!("sppm {name}"));
         }
     }
     for name in [
@@ -497,14 +464,16 @@ fn every_json_file_dump_writes_validates_against_its_schema() {
         "kdtree.json",
         "gather.json",
         "cache.json",
-        "sppm.json",
+        "manifest.json",
+        "sppm sppm.json",
+        "sppm manifest.json",
     ] {
         assert!(
             checked.contains(name),
             "{name} was not written: {checked:?}"
         );
     }
-    assert!(checked.iter().any(|n| n.starts_with("sppm-iter-")));
+    assert!(checked.iter().any(|n| n.starts_with("sppm sppm-iter-")));
 }
 
 #[test]

@@ -4,7 +4,8 @@
 //! does, and hostile requests must get a 4xx without hurting the server.
 
 use crate::common::temp_dir;
-use crate::http::{cli, cli_error, get, post_json, raw, Server};
+use crate::http::{cli, cli_error, Server};
+use crate::serve_schema::{get, post_json, raw};
 use serde_json::json;
 
 /// A small Cornell box: quick to build, big enough for every picture.

@@ -26,8 +26,9 @@
 //! # Ok(()) }
 //! ```
 //!
-//! The kit is a layer of its own: it depends on tiny-skia, the font and the PNG encoder,
-//! on nothing else of photonscope. Scene views built on it (the orthographic kd-tree
+//! The kit is a layer of its own: it depends on tiny-skia, the font, the PNG encoder and
+//! serde (its descriptions' JSON, [`FigureJson`], with its schema), on nothing else of
+//! photonscope. Scene views built on it (the orthographic kd-tree
 //! view, a set of figures written with its manifest) live in the debugger's `inspect` module.
 
 pub mod canvas;
@@ -35,6 +36,7 @@ pub mod describe;
 pub mod display;
 pub mod font;
 pub mod frame;
+pub mod model;
 pub mod number;
 pub mod palette;
 pub mod style;
@@ -43,11 +45,10 @@ pub mod ticks;
 pub use canvas::{Canvas, Color, BLACK, GREY, WHITE};
 pub use describe::{Axes, Axis, ColourBar, FigureDescription, Mark};
 pub use display::{DisplayList, MarkKind, Prim};
+pub use model::FigureJson;
 pub use palette::{depth_colour, okabe_ito, Palette, NEUTRAL};
 pub use style::{with_style, FigureStyle};
 
-use number::obj;
-use serde_json::Value;
 use std::fmt;
 
 /// A figure that cannot be made or encoded; the message says which and why. The rest
@@ -109,19 +110,16 @@ impl Figure {
         self.canvas.to_png()
     }
 
-    /// The description as the manifest carries it (with the picture's size).
-    pub fn description_json(&self) -> Value {
-        let mut v = self
-            .description
-            .to_json(self.canvas.width(), self.canvas.height());
-        let [x, y, w, h] = self.plot_rect;
-        v["plot"] = obj([
-            ("left", Value::from(x)),
-            ("top", Value::from(y)),
-            ("width", Value::from(w)),
-            ("height", Value::from(h)),
-        ]);
-        v
+    /// The description as the manifest carries it (with the picture's size and
+    /// where the plot sits in it).
+    pub fn described(&self) -> FigureJson {
+        self.description
+            .to_model(self.canvas.width(), self.canvas.height(), self.plot_rect)
+    }
+
+    /// [`Figure::described`] as a JSON value.
+    pub fn description_json(&self) -> serde_json::Value {
+        serde_json::to_value(self.described()).unwrap_or_default()
     }
 
     /// What was drawn, one primitive a line (for snapshot tests).
