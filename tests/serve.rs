@@ -531,27 +531,7 @@ const SPPM: [&str; 11] = [
 fn sppm_serves_the_render_and_the_commands_answers() {
     let s = Server::start(&SPPM);
     s.wait_for_run(1);
-    let dir = temp_dir("serve-sppm");
-    let pfm = dir.join("sppm.pfm");
-    let p = pfm.to_string_lossy().to_string();
-    cli(&with(&["render"], &with(&SPPM, &["-o", &p, "--quiet"])));
-    let bytes = std::fs::read(&pfm).unwrap();
-    // The PFM's pixels, bottom row first, after its three header lines.
-    let mut nl = 0;
-    let start = bytes.iter().position(|&b| {
-        nl += (b == b'\n') as u32;
-        nl == 3
-    });
-    let data = &bytes[start.unwrap() + 1..];
-    let rad = get(&s.addr, "/api/radiance").body;
-    assert_eq!(rad.len(), 48 * 48 * 12);
-    for y in 0..48 {
-        for x in 0..48 {
-            let a = (y * 48 + x) * 12;
-            let b = ((47 - y) * 48 + x) * 12;
-            assert!(rad[a..a + 12] == data[b..b + 12], "pixel {x},{y}");
-        }
-    }
+    assert_serves_the_render(&s, &SPPM, 48, "sppm");
     for (x, y) in [(24, 40), (10, 10)] {
         let pixel = format!("{x},{y}");
         let api = get(&s.addr, &format!("/api/explain?x={x}&y={y}"));
@@ -569,6 +549,72 @@ fn sppm_serves_the_render_and_the_commands_answers() {
     ));
     assert!(api.body == cmd, "query differs: {}", api.text());
     crate::schema::assert_valid_text("query.schema.json", &api.text());
+}
+
+/// Checks that the server's `/api/radiance` is `render`'s .pfm with the same flags, bit
+/// for bit, on a `w` × `w` image.
+fn assert_serves_the_render(s: &Server, args: &[&str], w: usize, tag: &str) {
+    let dir = temp_dir(&format!("serve-render-{tag}"));
+    let pfm = dir.join("render.pfm");
+    let p = pfm.to_string_lossy().to_string();
+    cli(&with(&["render"], &with(args, &["-o", &p, "--quiet"])));
+    let bytes = std::fs::read(&pfm).unwrap();
+    // The PFM's pixels, bottom row first, after its three header lines.
+    let mut nl = 0;
+    let start = bytes.iter().position(|&b| {
+        nl += (b == b'\n') as u32;
+        nl == 3
+    });
+    let data = &bytes[start.unwrap() + 1..];
+    let rad = get(&s.addr, "/api/radiance").body;
+    assert_eq!(rad.len(), w * w * 12, "{tag}");
+    for y in 0..w {
+        for x in 0..w {
+            let a = (y * w + x) * 12;
+            let b = ((w - 1 - y) * w + x) * 12;
+            assert!(rad[a..a + 12] == data[b..b + 12], "{tag}: pixel {x},{y}");
+        }
+    }
+}
+
+/// Under every method of the registry, the page's render is `render`'s and
+/// `/api/explain` is `explain --json`'s bytes (issue 18 part 3).
+#[test]
+fn every_method_serves_its_render_and_explains_as_the_command_does() {
+    for method in photonscope::Method::ALL {
+        let name = method.name();
+        let args = [
+            "scenes/cornell.json",
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--photons",
+            "4000",
+            "--method",
+            name,
+            "--iterations",
+            "2",
+            "--photons-per-iteration",
+            "2000",
+            "--spp",
+            "4",
+        ];
+        let s = Server::start(&args);
+        s.wait_for_run(1);
+        assert_serves_the_render(&s, &args, 32, name);
+        for (x, y) in [(16, 28), (5, 12)] {
+            let pixel = format!("{x},{y}");
+            let api = get(&s.addr, &format!("/api/explain?x={x}&y={y}"));
+            assert_eq!(api.status, 200, "{name}: {}", api.text());
+            let cmd = cli(&with(
+                &["explain"],
+                &with(&args, &["--pixel", &pixel, "--json"]),
+            ));
+            assert!(api.body == cmd, "{name}: explain {pixel} differs");
+            crate::schema::assert_valid_text("explain.schema.json", &api.text());
+        }
+    }
 }
 
 /// The settings the SPPM flags give.
