@@ -785,3 +785,37 @@ fn book_order_is_locate_photons_as_written() {
         "no far child was searched after its near child"
     );
 }
+
+/// A pixel's query under a method that reads no photon map (or not the map asked for)
+/// is refused with the method and the map named, not "reaches no diffuse surface";
+/// the same point searched with `--at` is answered.
+#[test]
+fn query_at_a_pixel_names_the_method_that_reads_no_map() {
+    let base = [
+        "query",
+        "scenes/cornell.json",
+        "--width",
+        "32",
+        "--height",
+        "32",
+    ];
+    let base = [&base[..], &["--photons", "2000"]].concat();
+    for (more, method, map) in [
+        (&["--method", "pathtrace"][..], "pathtrace", "global"),
+        (
+            &["--method", "seed", "--map", "caustic"][..],
+            "seed",
+            "caustic",
+        ),
+    ] {
+        let args = [&base[..], more, &["--pixel", "16,28"]].concat();
+        let e = crate::http::cli_error(&args);
+        assert!(
+            e.contains(&format!("--method {method} reads no {map} photon map")),
+            "{e}"
+        );
+        let at = [&base[..], more, &["--at", "300,0,250", "--json"]].concat();
+        let out = crate::http::cli(&at);
+        assert!(!out.is_empty());
+    }
+}

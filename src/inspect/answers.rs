@@ -195,6 +195,19 @@ pub fn search_in_order(
     let (p, normal, uses) = match at {
         QueryAt::Pixel(x, y) => {
             check_pixel(ctx.settings, (x, y))?;
+            let method = ctx.settings.render.method;
+            let info = method::info(method);
+            let reads = match k {
+                MapKind::Global => info.global_map,
+                MapKind::Caustic => info.caustic_map,
+            };
+            if !reads {
+                return Err(Error::input(format!(
+                    "pixel {x},{y}: --method {} reads no {} photon map, so it makes no search at its pixels; search the map at a point with --at X,Y,Z, or query a method that reads it",
+                    method.name(),
+                    k.name()
+                )));
+            }
             let mut rec = PixelGatherRecorder::default();
             crate::method::render_pixel(
                 ctx,
