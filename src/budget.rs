@@ -105,12 +105,12 @@ impl Budget {
     }
 
     /// The most photons a debugging run's maps may store (their traced photons kept,
-    /// [`BYTES_PER_KEPT_PHOTON`] each) once `reserved` bytes are set aside.
+    /// `BYTES_PER_KEPT_PHOTON` each) once `reserved` bytes are set aside.
     pub fn photon_limit_kept(&self, reserved: u64) -> u64 {
         self.bytes.saturating_sub(reserved) / BYTES_PER_KEPT_PHOTON
     }
 
-    /// The most photons one SPPM iteration may store ([`BYTES_PER_SPPM_PHOTON`] each)
+    /// The most photons one SPPM iteration may store (`BYTES_PER_SPPM_PHOTON` each)
     /// once `reserved` bytes are set aside.
     pub fn photon_limit_traced(&self, reserved: u64) -> u64 {
         self.bytes.saturating_sub(reserved) / BYTES_PER_SPPM_PHOTON
@@ -208,7 +208,7 @@ pub fn stores_per_photon(
 impl Budget {
     /// Refuses (exit code 2), before anything large is allocated, a run whose estimate
     /// exceeds the budget: the pixels' share for what `holds` keeps, and the photons the
-    /// maps (or one SPPM iteration) would store, from [`stores_per_photon`]. render,
+    /// maps (or one SPPM iteration) would store, from `stores_per_photon`. render,
     /// dump, explain, trace, query and the browser debugger all check here, with the
     /// same estimate; the photon passes then stop at the budget's photon limit as the
     /// photons accrue (the estimate can be off where a probe of a thousand photons

@@ -53,12 +53,12 @@ pub enum Material {
     },
     /// A glossy reflector: the modified Phong lobe of Lafortune and Willems (1994),
     /// f_r = ρ (e + 2)/(2π) cos^e α, where α is the angle between ω_i and the mirror
-    /// direction of ω_o and e = [`phong_exponent`]`(roughness)`. Its directional albedo
+    /// direction of ω_o and e = `phong_exponent(roughness)`. Its directional albedo
     /// is ρ at normal incidence and less elsewhere, so it never creates energy.
     Glossy {
         /// Albedo ρ per channel, in [0, 1]: the reflectance at normal incidence.
         albedo: Rgb,
-        /// Roughness r in (0, 1]; small is sharp. See [`GLOSSY_STORE_MIN_ROUGHNESS`].
+        /// Roughness r in (0, 1]; small is sharp. See `GLOSSY_STORE_MIN_ROUGHNESS`.
         roughness: f32,
     },
     /// The surface of an area light: emits on its front side, absorbs everything.
@@ -263,7 +263,7 @@ pub fn glossy_pdf(e: f32, cos_alpha: f32) -> f32 {
 
 impl Material {
     /// Whether the material scatters only into discrete directions, or into a glossy
-    /// lobe too sharp to store photons on ([`GLOSSY_STORE_MIN_ROUGHNESS`]): the
+    /// lobe too sharp to store photons on (`GLOSSY_STORE_MIN_ROUGHNESS`): the
     /// surfaces every method follows by sampling a lobe, and caustic photons aim at.
     pub fn is_specular(&self) -> bool {
         match self {
@@ -279,7 +279,7 @@ impl Material {
     }
 
     /// Whether photons are stored here and radiance is estimated from them: diffuse
-    /// surfaces and glossy ones at least [`GLOSSY_STORE_MIN_ROUGHNESS`] rough.
+    /// surfaces and glossy ones at least `GLOSSY_STORE_MIN_ROUGHNESS` rough.
     pub fn stores_photons(&self) -> bool {
         match self {
             Material::Diffuse { .. } => true,
@@ -343,7 +343,7 @@ impl Material {
 
     /// The sampled lobes (mirror, glass, glossy) for an arrival from `wo` (pointing away
     /// from the surface) at a point with normals `normals` turned to `wo`'s side
-    /// ([`crate::geometry::SurfaceHit::normals`]; a plain unit normal is a flat surface).
+    /// (`crate::geometry::SurfaceHit::normals`; a plain unit normal is a flat surface).
     /// The lobes are built about the shading normal. `front` says whether `wo` lies on
     /// the side the primitive's geometric normal points to (outside, for a closed glass
     /// object with outward normals): it decides entering or leaving glass.

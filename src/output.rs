@@ -291,7 +291,7 @@ impl OutputDir {
     }
 
     /// Adds the file `name` and returns a buffered writer for its content, so large
-    /// files are streamed instead of held in memory. Call [`OutputFile::finish`].
+    /// files are streamed instead of held in memory. Call `OutputFile::finish`.
     pub fn file(&mut self, name: &str) -> Result<OutputFile> {
         let final_path = self.path.join(name);
         if name.contains(['/', '\\']) || name.starts_with('.') || name.is_empty() {

@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 
 /// A pool of `threads` workers (one per core when `None`). Its workers draw figures in
-/// the figure style of the thread that made the pool ([`crate::figure::style`]), so a
+/// the figure style of the thread that made the pool (`crate::figure::style`), so a
 /// command's `--style` holds for whatever its pool draws.
 pub fn pool(threads: Option<u32>) -> Result<rayon::ThreadPool> {
     let style = crate::figure::style::current();

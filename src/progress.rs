@@ -13,7 +13,7 @@ pub trait Progress: Sync {
     /// stages and between rows of the eye pass, and skips the rest of the work: what it
     /// returns then is incomplete and must be thrown away (the browser debugger cancels
     /// a run this way when a new one is asked for). By default: whether Ctrl-C or
-    /// SIGTERM asked the process to stop ([`crate::interrupt::requested`]), so that every
+    /// SIGTERM asked the process to stop (`crate::interrupt::requested`), so that every
     /// stage that looks at its progress also stops at a signal.
     fn cancelled(&self) -> bool {
         crate::interrupt::requested()

@@ -37,138 +37,69 @@ pub fn schema_of<T: JsonSchema>() -> String {
     text
 }
 
+/// Every schema, in a fixed order: its file name under docs/schema/, what it
+/// describes and the function that makes its text.
+const SCHEMAS: [(&str, &str, fn() -> String); 26] = [
+    ("explain.schema.json", "explain --json and /api/explain", schema_of::<ExplainAnswer>),
+    ("query.schema.json", "query --json and /api/query", schema_of::<QueryAnswer>),
+    ("trace.schema.json", "trace --json and /api/trace", schema_of::<TraceAnswer>),
+    ("trace-range.schema.json", "trace --range A..B --json", schema_of::<RangeAnswer>),
+    ("check.schema.json", "check --json", crate::check::report::schema_json),
+    (
+        "check-photons.schema.json",
+        "check --photon-map FILE --json",
+        crate::check::photons::schema_json,
+    ),
+    ("dump-photons.schema.json", "dump's photons.json", schema_of::<PhotonsFile<'static>>),
+    ("dump-kdtree.schema.json", "dump's kdtree.json", schema_of::<KdtreeFile<'static>>),
+    ("dump-gather.schema.json", "dump's gather.json", schema_of::<GatherFile<'static>>),
+    (
+        "dump-cache.schema.json",
+        "dump's cache.json (with final gathering through the irradiance cache)",
+        schema_of::<CacheFile>,
+    ),
+    ("dump-sppm.schema.json", "dump --method sppm's sppm.json", schema_of::<SppmFile>),
+    (
+        "dump-sppm-iter.schema.json",
+        "dump --method sppm's sppm-iter-K.json",
+        schema_of::<SppmSnapshotFile>,
+    ),
+    ("dump-manifest.schema.json", "dump's manifest.json", schema_of::<DumpManifest>),
+    (
+        "dump-sppm-manifest.schema.json",
+        "dump --method sppm's manifest.json",
+        schema_of::<SppmManifest>,
+    ),
+    (
+        "figure.schema.json",
+        "a figure's description: manifest.json's files[].figure, /api/overlay.json and /api/step.json",
+        schema_of::<FigureJson>,
+    ),
+    ("explain-manifest.schema.json", "explain --out's manifest.json", schema_of::<ExplainManifest>),
+    ("trace-manifest.schema.json", "trace --out's manifest.json", schema_of::<TraceManifest>),
+    ("query-manifest.schema.json", "query --out's manifest.json", schema_of::<QueryManifest>),
+    ("check-manifest.schema.json", "check --out's manifest.json", schema_of::<CheckManifest>),
+    ("api-info.schema.json", "/api/info", schema_of::<InfoAnswer>),
+    ("api-status.schema.json", "/api/status", schema_of::<StatusAnswer>),
+    ("api-render-started.schema.json", "POST /api/render, accepted (202)", schema_of::<Started>),
+    (
+        "api-render-refused.schema.json",
+        "POST /api/render, refused fields (422)",
+        schema_of::<RefusedFields>,
+    ),
+    ("api-legend.schema.json", "/api/gather.json and /api/path.json", schema_of::<LegendAnswer>),
+    ("api-photon-at.schema.json", "/api/photon-at", schema_of::<PhotonAt>),
+    ("api-error.schema.json", "every refused /api request (4xx, 5xx)", schema_of::<ErrorAnswer>),
+];
+
 /// Every schema, in a fixed order.
 pub fn schemas() -> Vec<SchemaFile> {
-    vec![
-        SchemaFile {
-            file: "explain.schema.json",
-            describes: "explain --json and /api/explain",
-            text: schema_of::<ExplainAnswer>(),
-        },
-        SchemaFile {
-            file: "query.schema.json",
-            describes: "query --json and /api/query",
-            text: schema_of::<QueryAnswer>(),
-        },
-        SchemaFile {
-            file: "trace.schema.json",
-            describes: "trace --json and /api/trace",
-            text: schema_of::<TraceAnswer>(),
-        },
-        SchemaFile {
-            file: "trace-range.schema.json",
-            describes: "trace --range A..B --json",
-            text: schema_of::<RangeAnswer>(),
-        },
-        SchemaFile {
-            file: "check.schema.json",
-            describes: "check --json",
-            text: crate::check::report::schema_json(),
-        },
-        SchemaFile {
-            file: "check-photons.schema.json",
-            describes: "check --photon-map FILE --json",
-            text: crate::check::photons::schema_json(),
-        },
-        SchemaFile {
-            file: "dump-photons.schema.json",
-            describes: "dump's photons.json",
-            text: schema_of::<PhotonsFile<'static>>(),
-        },
-        SchemaFile {
-            file: "dump-kdtree.schema.json",
-            describes: "dump's kdtree.json",
-            text: schema_of::<KdtreeFile<'static>>(),
-        },
-        SchemaFile {
-            file: "dump-gather.schema.json",
-            describes: "dump's gather.json",
-            text: schema_of::<GatherFile<'static>>(),
-        },
-        SchemaFile {
-            file: "dump-cache.schema.json",
-            describes: "dump's cache.json (with final gathering through the irradiance cache)",
-            text: schema_of::<CacheFile>(),
-        },
-        SchemaFile {
-            file: "dump-sppm.schema.json",
-            describes: "dump --method sppm's sppm.json",
-            text: schema_of::<SppmFile>(),
-        },
-        SchemaFile {
-            file: "dump-sppm-iter.schema.json",
-            describes: "dump --method sppm's sppm-iter-K.json",
-            text: schema_of::<SppmSnapshotFile>(),
-        },
-        SchemaFile {
-            file: "dump-manifest.schema.json",
-            describes: "dump's manifest.json",
-            text: schema_of::<DumpManifest>(),
-        },
-        SchemaFile {
-            file: "dump-sppm-manifest.schema.json",
-            describes: "dump --method sppm's manifest.json",
-            text: schema_of::<SppmManifest>(),
-        },
-        SchemaFile {
-            file: "figure.schema.json",
-            describes: "a figure's description: manifest.json's files[].figure, /api/overlay.json and /api/step.json",
-            text: schema_of::<FigureJson>(),
-        },
-        SchemaFile {
-            file: "explain-manifest.schema.json",
-            describes: "explain --out's manifest.json",
-            text: schema_of::<ExplainManifest>(),
-        },
-        SchemaFile {
-            file: "trace-manifest.schema.json",
-            describes: "trace --out's manifest.json",
-            text: schema_of::<TraceManifest>(),
-        },
-        SchemaFile {
-            file: "query-manifest.schema.json",
-            describes: "query --out's manifest.json",
-            text: schema_of::<QueryManifest>(),
-        },
-        SchemaFile {
-            file: "check-manifest.schema.json",
-            describes: "check --out's manifest.json",
-            text: schema_of::<CheckManifest>(),
-        },
-        SchemaFile {
-            file: "api-info.schema.json",
-            describes: "/api/info",
-            text: schema_of::<InfoAnswer>(),
-        },
-        SchemaFile {
-            file: "api-status.schema.json",
-            describes: "/api/status",
-            text: schema_of::<StatusAnswer>(),
-        },
-        SchemaFile {
-            file: "api-render-started.schema.json",
-            describes: "POST /api/render, accepted (202)",
-            text: schema_of::<Started>(),
-        },
-        SchemaFile {
-            file: "api-render-refused.schema.json",
-            describes: "POST /api/render, refused fields (422)",
-            text: schema_of::<RefusedFields>(),
-        },
-        SchemaFile {
-            file: "api-legend.schema.json",
-            describes: "/api/gather.json and /api/path.json",
-            text: schema_of::<LegendAnswer>(),
-        },
-        SchemaFile {
-            file: "api-photon-at.schema.json",
-            describes: "/api/photon-at",
-            text: schema_of::<PhotonAt>(),
-        },
-        SchemaFile {
-            file: "api-error.schema.json",
-            describes: "every refused /api request (4xx, 5xx)",
-            text: schema_of::<ErrorAnswer>(),
-        },
-    ]
+    SCHEMAS
+        .iter()
+        .map(|&(file, describes, text)| SchemaFile {
+            file,
+            describes,
+            text: text(),
+        })
+        .collect()
 }

@@ -53,7 +53,7 @@ pub const GREY: Color = Color::rgb(70, 70, 76);
 
 impl Canvas {
     /// A `w` × `h` canvas filled with `bg`, in the thread's current type style
-    /// ([`style::current`]); `None` for a zero or huge size.
+    /// (`style::current`); `None` for a zero or huge size.
     pub fn new(w: u32, h: u32, bg: Color) -> Option<Self> {
         let mut pixmap = Pixmap::new(w, h)?;
         pixmap.fill(tiny_skia::Color::from_rgba8(bg.0, bg.1, bg.2, 255));

@@ -52,7 +52,7 @@ impl FigureStyle {
     }
 
     /// The size at which text a figure asks for at `px` pixels is set: `px` on screen,
-    /// at least [`SLIDE_MIN_PX`] on a slide.
+    /// at least `SLIDE_MIN_PX` on a slide.
     pub fn type_px(self, px: f32) -> f32 {
         match self {
             FigureStyle::Screen => px,

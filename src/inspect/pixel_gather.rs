@@ -49,7 +49,7 @@ pub struct PixelGather {
     pub radiance: Rgb,
 }
 
-/// Records [`PixelGather`] for the first sample of a pixel.
+/// Records `PixelGather` for the first sample of a pixel.
 #[derive(Clone, Debug, Default)]
 pub struct PixelGatherRecorder {
     weights: Vec<f32>,

@@ -85,7 +85,7 @@ pub fn sum3(v: &Num3) -> f64 {
     v.iter().map(|x| x.get()).sum()
 }
 
-/// A view model serialised in the layout of the dumps ([`super::json::to_text`]).
+/// A view model serialised in the layout of the dumps (`super::json::to_text`).
 pub fn to_text<T: Serialize>(model: &T) -> String {
     super::json::to_text(&serde_json::to_value(model).unwrap_or_default())
 }

@@ -85,7 +85,7 @@ pub struct BuildOptions {
     /// Build both maps whatever the method uses.
     pub all_maps: bool,
     /// Most photons both maps may store together (the memory budget's); a pass that
-    /// would store more stops and reports [`PhotonPass::over_limit`]. `None`: no limit.
+    /// would store more stops and reports `PhotonPass::over_limit`. `None`: no limit.
     pub max_stored: Option<u64>,
     /// Leave out the precomputed irradiance that final gathering reads: for what reads
     /// only the maps and their passes (`query`, `trace`).

@@ -65,7 +65,7 @@ struct Entry {
 
 impl PointGrid {
     /// Sorts `points` into a grid of cubic cells of edge `cell` (larger if the grid
-    /// would otherwise have more than [`CELLS_PER_POINT_MAX`] cells per point).
+    /// would otherwise have more than `CELLS_PER_POINT_MAX` cells per point).
     pub fn build(points: &[GridPoint], cell: f32) -> Self {
         if points.is_empty() {
             return PointGrid::default();

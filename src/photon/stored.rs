@@ -198,7 +198,7 @@ impl Photon {
         normal_table()[(self.bits & 0x0fff) as usize]
     }
 
-    /// The kd-tree split axis of this node (0, 1, 2), or [`LEAF`].
+    /// The kd-tree split axis of this node (0, 1, 2), or `LEAF`.
     #[inline]
     pub fn axis(&self) -> u8 {
         ((self.bits >> AXIS_SHIFT) & 3) as u8

@@ -73,7 +73,7 @@ fn distinct(probes: [&Probe; 5]) -> Option<u32> {
 
 /// The number of distinct surfaces that pixel (`x`, `y`)'s five probes (centre and
 /// corners) meet, when the pixel is to be supersampled (more than one, jensen, and
-/// `edge_samples` above `spp`); `None` otherwise. Reads the frame's [`EdgeMap`] when
+/// `edge_samples` above `spp`); `None` otherwise. Reads the frame's `EdgeMap` when
 /// the render made one (the same probes, each corner traced once for the four pixels
 /// that share it), else traces the five probes.
 pub fn edge_surfaces(ctx: &Context, x: u32, y: u32) -> Option<u32> {

@@ -1,4 +1,5 @@
-//! The eye pass: camera rays, the three render methods, and the frame they fill.
+//! The eye pass: camera rays, every render method's pixel (or frame), and the frame
+//! they fill.
 //!
 //! Each pixel sample has its own random stream (seed, pixel, sample) and pixels are
 //! computed independently, so a frame is byte-identical with any number of threads.
@@ -47,7 +48,7 @@ pub struct Context<'a> {
     pub cache: Option<std::borrow::Cow<'a, IrradianceCache>>,
     /// Time spent placing the cache's records.
     pub cache_time: std::time::Duration,
-    /// The frame's edge decisions, made once by the frame render ([`edges::EdgeMap`]);
+    /// The frame's edge decisions, made once by the frame render (`edges::EdgeMap`);
     /// unset, each pixel probes for itself (explain of one pixel), with the same result.
     pub edges: std::sync::OnceLock<Option<edges::EdgeMap>>,
 }

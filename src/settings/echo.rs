@@ -8,7 +8,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 use std::borrow::Cow;
 
-/// Every setting of a run by the scene file's sections and keys ([`super::echo`]).
+/// Every setting of a run by the scene file's sections and keys (`super::echo`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(transparent)]
 pub struct SettingsEcho(pub Value);

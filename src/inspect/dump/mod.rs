@@ -178,7 +178,7 @@ impl<'a> Run<'a> {
     }
 
     /// [`Run::new`] with the maps storing at most `max_stored` photons (the caller
-    /// checks [`crate::photon::PhotonPass::over_limit`] before using the run).
+    /// checks `crate::photon::PhotonPass::over_limit` before using the run).
     pub fn with_limit(
         scene: &'a Scene,
         settings: &'a Settings,

@@ -556,7 +556,7 @@ pub enum StepPictures {
     /// The steps in at most [`MAX_FRAMES`] groups (`--steps`).
     Grouped,
     /// One picture per step (`--steps --per-step`), for searches of at most
-    /// [`MAX_PER_STEP`] steps.
+    /// `MAX_PER_STEP` steps.
     PerStep,
 }
 

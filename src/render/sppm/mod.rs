@@ -104,7 +104,7 @@ pub struct IterationStats {
     /// RMS change of the image since the previous iteration, relative to its RMS.
     pub change: f64,
     /// RMS difference from the reference, relative to the reference's RMS, with the
-    /// pixels that see a light masked ([`masked_relative_rms`], [`light_mask`]).
+    /// pixels that see a light masked (`masked_relative_rms`, [`light_mask`]).
     pub error: Option<f64>,
 }
 
@@ -227,7 +227,7 @@ const INITIAL_SAMPLES: usize = 2048;
 /// The initial radius R_0: `settings.sppm.initial_radius` when given, else the median,
 /// over up to 2,048 photons of iteration 0's pass (every k-th in emission order, those
 /// the pixels gather: first hits dropped when direct light comes from shadow rays), of
-/// the distance to the [`INITIAL_NEIGHBOURS`]-th nearest other photon of that pass on a
+/// the distance to the `INITIAL_NEIGHBOURS`-th nearest other photon of that pass on a
 /// surface facing the same way. The first iteration's discs then hold about that many
 /// photons where a typical photon lands; darker places start with fewer and shrink more
 /// slowly (N grows by α M). It follows the photon count (R_0 ∝ 1/√M) and the scene's
