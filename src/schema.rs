@@ -37,9 +37,12 @@ pub fn schema_of<T: JsonSchema>() -> String {
     text
 }
 
+/// A row of [`SCHEMAS`]: file name, what it describes, the function making its text.
+type SchemaRow = (&'static str, &'static str, fn() -> String);
+
 /// Every schema, in a fixed order: its file name under docs/schema/, what it
 /// describes and the function that makes its text.
-const SCHEMAS: [(&str, &str, fn() -> String); 26] = [
+const SCHEMAS: [SchemaRow; 26] = [
     ("explain.schema.json", "explain --json and /api/explain", schema_of::<ExplainAnswer>),
     ("query.schema.json", "query --json and /api/query", schema_of::<QueryAnswer>),
     ("trace.schema.json", "trace --json and /api/trace", schema_of::<TraceAnswer>),
