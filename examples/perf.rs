@@ -677,6 +677,9 @@ fn encoding_error(path: &Path) -> EncodingError {
     // The check is about the global estimate at the eye hit, which final gathering (the
     // scene's default) replaces: it runs the plain two-pass estimate.
     settings.photons.final_gather = 0;
+    // Nor does it cover the edge pixels' extra sub-samples (--edge-samples), which the
+    // per-pixel recomputation below does not make.
+    settings.render.edge_samples = 0;
     let opts = BuildOptions {
         keep_traced: true,
         all_maps: false,
