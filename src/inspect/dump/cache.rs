@@ -84,7 +84,7 @@ pub fn figure(run: &Run, view: &View, cache: &IrradianceCache) -> Result<Figure>
             cache.records.len()
         ),
         format!(
-            "error bound a = {} (--cache-error) · {} gather rays per round (--final-gather), {} rounds per record on average · radius of validity a R_i within {} … {} (--cache-min-spacing, --cache-max-spacing)",
+            "error bound a = {} (--cache-error) · {} gather rays per round (--final-gather), {} rounds per record on average · radius of validity a R_i clamped to [{}, {}] (--cache-min-spacing, --cache-max-spacing)",
             label(s.cache.error as f64),
             cache.strata.rays(),
             label(mean_rounds),
