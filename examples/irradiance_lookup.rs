@@ -14,7 +14,7 @@
 use glam::Vec3;
 use photonscope::{build_maps, load_scene, BuildOptions, Silent};
 use photonscope::{cosine_hemisphere, Basis, Ray, Sampler, Stream};
-use photonscope::{GridPoint, NearestHeap, PointGrid, NORMAL_COS_MIN};
+use photonscope::{NearestHeap, PointGrid, NORMAL_COS_MIN};
 use std::time::Instant;
 
 fn main() {
@@ -66,16 +66,7 @@ fn main() {
             .count()
     });
     println!("kd-tree: {:.0} ns per lookup", per_query(tree));
-    let points: Vec<GridPoint> = irr
-        .map
-        .photons()
-        .iter()
-        .map(|ph| GridPoint {
-            position: ph.position(),
-            normal: ph.normal(),
-            tag: ph.tag(),
-        })
-        .collect();
+    let points = irr.grid_points();
     for factor in [1.0f32, 2.0, 3.0, 4.0, 6.0] {
         let grid = PointGrid::build(&points, factor * irr.first_radius);
         let r2 = max_radius * max_radius;

@@ -287,16 +287,7 @@ impl IrradianceMap {
             })
             .collect();
         let map = PhotonMap::build(records);
-        let points: Vec<GridPoint> = map
-            .photons()
-            .iter()
-            .map(|ph| GridPoint {
-                position: ph.position(),
-                normal: ph.normal(),
-                tag: ph.tag(),
-            })
-            .collect();
-        let grid = PointGrid::build(&points, GRID_CELL * first_radius);
+        let grid = PointGrid::build(&grid_points(&map), GRID_CELL * first_radius);
         IrradianceMap {
             grid_lookup: grid.crowding() <= MAX_GRID_CROWDING,
             grid,
@@ -334,6 +325,12 @@ impl IrradianceMap {
         }
     }
 
+    /// The irradiance points as the uniform grid takes them, for building a grid of
+    /// another cell size (examples/irradiance_lookup.rs compares cell sizes).
+    pub fn grid_points(&self) -> Vec<GridPoint> {
+        grid_points(&self.map)
+    }
+
     /// [`IrradianceMap::lookup`] through the kd-tree `map` instead of the grid (the same
     /// answer; kept to check the grid against, and the lookup the renderer made before
     /// the grid).
@@ -353,20 +350,16 @@ impl IrradianceMap {
     ) -> Option<(u32, Vec3)> {
         let accept = |ph: &Photon| (ph.normal().dot(n) < NORMAL_COS_MIN).then_some(Reject::Normal);
         let first = self.first_radius.min(max_radius);
-        let mut found = self
-            .map
-            .locate(x, 1, first * first, accept, heap, &mut NoSearchRecord);
-        if found.count == 0 && first < max_radius {
-            found = self.map.locate(
-                x,
-                1,
-                max_radius * max_radius,
-                accept,
-                heap,
-                &mut NoSearchRecord,
-            );
+        let mut locate = |r: f32| {
+            self.map
+                .locate(x, 1, r * r, accept, &mut *heap, &mut NoSearchRecord)
+                .count
+        };
+        let mut count = locate(first);
+        if count == 0 && first < max_radius {
+            count = locate(max_radius);
         }
-        (found.count > 0).then(|| {
+        (count > 0).then(|| {
             let ph = self.map.get(heap.as_slice()[0].index);
             (ph.tag(), ph.position())
         })
@@ -383,6 +376,19 @@ impl IrradianceMap {
     pub fn value(&self, k: u32) -> Rgb {
         self.irradiance[k as usize]
     }
+}
+
+/// The points of `map` (the irradiance points in kd-tree order) as the uniform grid
+/// takes them: position, normal and the point's index as its tag.
+fn grid_points(map: &PhotonMap) -> Vec<GridPoint> {
+    map.photons()
+        .iter()
+        .map(|ph| GridPoint {
+            position: ph.position(),
+            normal: ph.normal(),
+            tag: ph.tag(),
+        })
+        .collect()
 }
 
 #[cfg(test)]
