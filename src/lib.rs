@@ -167,6 +167,7 @@ pub use inspect::sppm::{
 pub use inspect::trace::figure::trace_figures;
 
 // Checking another renderer, and exporting for one.
+pub use check::figure::{check_figure, zscore_figure};
 pub use check::image::{quantised, read_image, Encoding, InputImage};
 pub use check::photons::schema_json as photon_check_schema_json;
 pub use check::report::{schema_json as check_schema_json, to_text as check_text, CheckReport};

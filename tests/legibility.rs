@@ -1,6 +1,6 @@
 //! Figures legible on a slide (issue 19 part 5), measured on the display lists: every
-//! kind of figure photonscope draws but check's is made here (a dump's with --steps,
-//! explain's, query's, trace's and SPPM's: over 90 figures), and each
+//! kind of figure photonscope draws is made here (a dump's with --steps, explain's,
+//! query's, trace's, SPPM's and check's: over 90 figures), and each
 //! text's laid-out box (its left and top, the font's width of the text and its line
 //! height at its size) is checked against every other text's box of the same figure,
 //! and its size against the floor below, in both figure styles (`screen`, the default,
@@ -62,7 +62,7 @@ fn small(mut s: Settings, w: u32, h: u32) -> Settings {
 
 /// One of every kind of figure: a dump's (photons, kd-tree views and steps, the gather
 /// heatmaps, the cache), explain's (gathers, final gather, cache lookup), query's steps,
-/// trace's, and SPPM's (heatmaps, convergence, disc).
+/// trace's, SPPM's (heatmaps, convergence, disc) and check's.
 fn every_kind() -> Vec<Figure> {
     let mut figs = Vec::new();
     // The Cornell box at its defaults (final gathering through the cache), small.
@@ -146,7 +146,33 @@ fn every_kind() -> Vec<Figure> {
     if let Some(v) = &sa.sppm {
         figs.extend(photonscope::sppm_disc_figure(v, [24, 40], "cornell.json").unwrap());
     }
+    figs.extend(check_figures());
     figs
+}
+
+/// check's pictures (check.png, zscore.png): a path-traced image of another seed
+/// against photonscope's own, small.
+fn check_figures() -> Vec<Figure> {
+    use photonscope::{render_seed, CheckOptions, Encoding, InputImage, Reference};
+    let (sc, mut s) = shipped("cornell.json");
+    s.render.method = photonscope::Method::Pathtrace;
+    let mut s = small(s, 32, 32);
+    s.render.spp = 4;
+    let opts = CheckOptions {
+        block: 8,
+        ..CheckOptions::default()
+    };
+    let r = Reference::new(&sc, &s, opts, Encoding::Linear, &Silent);
+    let frame = render_seed(&sc, &s, 5);
+    let image = InputImage {
+        frame: frame.clone(),
+        encoding: Encoding::Linear,
+    };
+    let rep = r.check(&["image0".to_string()], &[image], "");
+    vec![
+        photonscope::check_figure(&rep, &frame, s.render.exposure).unwrap(),
+        photonscope::zscore_figure(&rep, &r).unwrap(),
+    ]
 }
 
 /// Every text box of `figs` that overlaps another of its figure.
