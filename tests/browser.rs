@@ -736,3 +736,27 @@ fn final_gathering_shown_at_the_defaults() {
         );
     }
 }
+
+/// `photonscope serve scenes/cornell.json` as a user starts it, at the defaults (final
+/// gathering through the irradiance cache, 512 × 512): a click on pixel (100, 470)
+/// shows explain --json's radiance and the final-gather and cache-lookup pictures. Its
+/// screenshot is the docs' picture of the page.
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn the_defaults_page_explains_a_pixel() {
+    let p = open(&[]);
+    let shown = click_pixel(&p.d, 1);
+    let e = cli_json("explain", &[]);
+    assert_eq!(
+        shown,
+        radiance_of(&serde_json::to_vec(&e).unwrap()),
+        "the panel's radiance is not explain's at the defaults"
+    );
+    for id in ["final-gather-img", "cache-lookup-img"] {
+        p.d.wait(
+            id,
+            &format!("const i = document.getElementById('{id}'); return i && i.complete && i.naturalWidth > 0"),
+        );
+    }
+    p.d.screenshot("web-defaults.png");
+}
