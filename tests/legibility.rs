@@ -193,43 +193,31 @@ fn smaller_than(figs: &[Figure], floor: f32) -> Vec<String> {
         .collect()
 }
 
+/// The texts of `c` whose box runs out of its `w` × `h` area by more than a pixel,
+/// described as `file`'s, `area` naming the area.
+fn out_of(c: &photonscope::Canvas, file: &str, area: &str) -> Vec<String> {
+    let (w, h) = (c.width() as f32, c.height() as f32);
+    boxes(c)
+        .into_iter()
+        .filter(|b| b.0 < -1.0 || b.1 < -1.0 || b.2 > w + 1.0 || b.3 > h + 1.0)
+        .map(|b| {
+            let (x0, y0, x1, y1) = (b.0, b.1, b.2, b.3);
+            format!(
+                "{file}: {:?} at ({x0}, {y0})..({x1}, {y1}) out of the {w}x{h} {area}",
+                b.5
+            )
+        })
+        .collect()
+}
+
 /// Every text of `figs` whose box runs out of its picture, or out of the plot when it
 /// was drawn on the plot (by more than a pixel).
 fn cut_off(figs: &[Figure]) -> Vec<String> {
     figs.iter()
         .flat_map(|f| {
-            let (w, h) = (f.canvas.width() as f32, f.canvas.height() as f32);
-            let (pw, ph) = (f.plot.width() as f32, f.plot.height() as f32);
-            let in_plot = boxes(&f.plot)
-                .into_iter()
-                .filter(move |b| b.0 < -1.0 || b.1 < -1.0 || b.2 > pw + 1.0 || b.3 > ph + 1.0)
-                .map(move |b| {
-                    format!(
-                        "{}: {:?} at ({}, {})..({}, {}) out of the {pw}x{ph} plot",
-                        f.file(),
-                        b.5,
-                        b.0,
-                        b.1,
-                        b.2,
-                        b.3
-                    )
-                });
-            text_boxes(f)
-                .into_iter()
-                .filter(|b| b.0 < -1.0 || b.1 < -1.0 || b.2 > w + 1.0 || b.3 > h + 1.0)
-                .map(|b| {
-                    format!(
-                        "{}: {:?} at ({}, {})..({}, {}) in {w}x{h}",
-                        f.file(),
-                        b.5,
-                        b.0,
-                        b.1,
-                        b.2,
-                        b.3
-                    )
-                })
-                .chain(in_plot)
-                .collect::<Vec<_>>()
+            let mut out = out_of(&f.canvas, f.file(), "picture");
+            out.extend(out_of(&f.plot, f.file(), "plot"));
+            out
         })
         .collect()
 }
