@@ -258,8 +258,31 @@ pub fn query_answer(
     }
     let q = search_in_order(ctx, k, at, order)?;
     let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
-    let a = query_model(&q, ctx.maps.stage(k), &names, method.name());
+    let mut a = query_model(&q, ctx.maps.stage(k), &names, method.name());
+    if let Some(sentence) = final_gather_note(ctx, k, at) {
+        a.header.insert(1.min(a.header.len()), sentence);
+    }
     Ok((a, Some(q)))
+}
+
+/// The sentence that says which search a pixel's query shows when the method
+/// final-gathers: its indirect light does not read the global map at the pixel, so the
+/// search shown is the one the map's direct estimate makes there (`--final-gather 0`).
+fn final_gather_note(ctx: &Context, k: MapKind, at: QueryAt) -> Option<String> {
+    let p = &ctx.settings.photons;
+    let gathers = method::info(ctx.settings.render.method).final_gathers && p.final_gather > 0;
+    if !(gathers && k == MapKind::Global && matches!(at, QueryAt::Pixel(..))) {
+        return None;
+    }
+    let how = if p.cache.enabled {
+        "interpolated from the irradiance cache's records"
+    } else {
+        "gathered with rays over the hemisphere"
+    };
+    Some(format!(
+        "at these settings the pixel's indirect light comes from final gathering (--final-gather {}), {how}, which makes no global-map search at the pixel (explain shows it); shown is the search the global map's direct estimate makes here, as with --final-gather 0",
+        p.final_gather
+    ))
 }
 
 /// `photonscope query --json --order ORDER` in map `k`, as JSON text.
