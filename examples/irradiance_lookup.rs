@@ -1,6 +1,6 @@
 //! Times final gathering's nearest precomputed-irradiance lookup on the Cornell box:
 //! through the kd-tree of the irradiance points and through the uniform grid
-//! (src/photon/point_grid.rs) at several cell sizes, on the ends of gather rays.
+//! (crates/core/src/photon/point_grid.rs) at several cell sizes, on the ends of gather rays.
 //!
 //! ```sh
 //! cargo run --release --example irradiance_lookup

@@ -3,8 +3,8 @@
 //! examples). The command plumbing (clap's types, the commands, the server's glue and
 //! signal handling) is private to the crate.
 
-use crate::error::{Error, Result};
 use clap::Parser;
+use photonscope_core::error::{Error, Result};
 use std::ffi::OsString;
 use std::process::ExitCode;
 
@@ -14,7 +14,7 @@ use std::process::ExitCode;
 /// interrupted).
 pub fn main() -> ExitCode {
     let cli = crate::cli::Cli::parse();
-    crate::interrupt::install();
+    photonscope_core::interrupt::install();
     match crate::commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -33,6 +33,6 @@ where
 {
     let cli = crate::cli::Cli::try_parse_from(args)
         .map_err(|e| Error::input(e.render().to_string().trim_end().to_string()))?;
-    crate::interrupt::install();
+    photonscope_core::interrupt::install();
     crate::commands::run(cli)
 }

@@ -53,124 +53,106 @@
 // `!(x > 0.0)` is how this code says "not positive, or NaN"; the lint would hide the NaN case.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-mod budget;
-mod camera;
 mod check;
 mod cli;
 mod cli_entry;
 mod commands;
-mod error;
 mod export;
-mod figure;
-mod geometry;
-mod inspect;
-mod interrupt;
-mod light;
-mod material;
-mod method;
-mod output;
-mod photon;
-mod pool;
-mod progress;
-mod record;
-mod render;
-mod rng;
-mod sampling;
-mod scene;
 mod schema;
 mod serve;
-mod settings;
-mod timings;
 
 // The command line.
 pub use cli_entry::{main, run_cli};
 
 // Errors.
-pub use error::{Error, Result};
+pub use photonscope_core::error::{Error, Result};
 
 // The scene and its settings.
-pub use geometry::Ray;
-pub use light::Light;
-pub use material::{Material, Rgb};
-pub use scene::{load_scene, parse_scene, Scene};
-pub use settings::{
+pub use photonscope_core::geometry::Ray;
+pub use photonscope_core::light::Light;
+pub use photonscope_core::material::{Material, Rgb};
+pub use photonscope_core::scene::{load_scene, parse_scene, Scene};
+pub use photonscope_core::settings::{
     Estimator, Filter, Kind, Method, Planted, SettingSpec, SettingValue, Settings, SettingsEcho,
     SppmDirect, SETTINGS,
 };
 
 // Random numbers and the directions drawn with them.
-pub use rng::{Sampler, Stream};
-pub use sampling::{cosine_hemisphere, Frame as Basis};
+pub use photonscope_core::rng::{Sampler, Stream};
+pub use photonscope_core::sampling::{cosine_hemisphere, Frame as Basis};
 
 // Photon maps: tracing, the kd-tree and its searches, the density estimate.
-pub use photon::{
+pub use photonscope_core::photon::{
     admit, build_maps, compact, radiance_estimate, trace_pass, Bound, BuildOptions, Consider,
     Found, GatherParams, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap,
     PhotonMaps, SearchRecorder, TracedPhoton, Use, NORMAL_COS_MIN,
 };
-pub use photon::{GridPoint, PointGrid};
+pub use photonscope_core::photon::{GridPoint, PointGrid};
 
 // Rendering: the methods, the eye pass's parts, SPPM, images.
-pub use method::{
+pub use photonscope_core::method::{
     pixel_story, render_frame, render_frame_with, render_pixel, render_sample, PixelStory,
 };
-pub use output::{encode_image, write_image, ImageFormat, OutputDir};
-pub use render::edges::edge_surfaces;
-pub use render::sppm::{
+pub use photonscope_core::output::{encode_image, write_image, ImageFormat, OutputDir};
+pub use photonscope_core::render::edges::edge_surfaces;
+pub use photonscope_core::render::sppm::{
     initial_radius, render_sppm, watch_pixel, IterationStats, SppmOptions, SppmRun,
 };
-pub use render::{
+pub use photonscope_core::render::{
     direct_light, gather_ray, light_mask, linear_to_srgb8, Context, Frame, Scratch, ShadowRays,
     LIGHT_MARGIN, PILOT_SHADOW_RAYS,
 };
 
 // Running: memory, threads, progress and the recorder the debugger attaches.
-pub use budget::Budget;
-pub use pool::pool;
-pub use progress::{Progress, Silent};
-pub use record::{Event, EventLog, GatherOutcome, NoRecord, Recorder};
+pub use photonscope_core::budget::Budget;
+pub use photonscope_core::progress::{Progress, Silent};
+pub use photonscope_core::record::{Event, EventLog, GatherOutcome, NoRecord, Recorder};
+pub use photonscope_inspect::pool::pool;
 
 // The debugger's answers and their view models.
-pub use inspect::answers::{
+pub use photonscope_core::render::pixel_gather::PixelGatherRecorder;
+pub use photonscope_inspect::answers::{
     explain_answer, query_answer, search_in_order, trace_answer, QueryAt, TraceReply, TraceWhat,
 };
-pub use inspect::explain::text::to_text as explain_text;
-pub use inspect::explain::{answer as explain_model, explain_pixel};
-pub use inspect::gather::Formula;
-pub use inspect::pixel_gather::PixelGatherRecorder;
-pub use inspect::query::{
+pub use photonscope_inspect::explain::text::to_text as explain_text;
+pub use photonscope_inspect::explain::{answer as explain_model, explain_pixel};
+pub use photonscope_inspect::gather::Formula;
+pub use photonscope_inspect::query::{
     answer as query_model, run_query, run_query_in_order, to_text as query_text, QueryAnswer,
     SearchOrder, Step,
 };
-pub use inspect::text::Names;
-pub use inspect::trace::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
-pub use inspect::values::to_text as model_text;
+pub use photonscope_inspect::text::Names;
+pub use photonscope_inspect::trace::{
+    life_answer, resolve_photon, trace_one, trace_range, PhotonRef,
+};
+pub use photonscope_inspect::values::to_text as model_text;
 
 // Figures: the plotting kit and the debugger's pictures.
-pub use figure::{
+pub use photonscope_figure::{
     font, okabe_ito, with_style, Canvas, DisplayList, Figure, FigureDescription, FigureStyle, Mark,
     MarkKind, Prim, BLACK, GREY,
 };
-pub use inspect::figures::write_set;
-pub use inspect::gather_figure::gather_figures;
-pub use inspect::ortho::Ortho;
-pub use inspect::query::figure::{frames, query_figures, StepPictures, MAX_FRAMES};
+pub use photonscope_inspect::figures::write_set;
+pub use photonscope_inspect::gather_figure::gather_figures;
+pub use photonscope_inspect::ortho::Ortho;
+pub use photonscope_inspect::query::figure::{frames, query_figures, StepPictures, MAX_FRAMES};
 
 // Dumps.
-pub use inspect::dump::{dump_figure_list, dump_files, DumpOptions, MapChoice, Run, View};
-pub use inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
-pub use inspect::sppm::disc_figure::sppm_disc_figure;
-pub use inspect::sppm::dump_files as sppm_dump_files;
-pub use inspect::sppm::{
+pub use photonscope_inspect::dump::{
+    dump_figure_list, dump_files, DumpOptions, MapChoice, Run, View,
+};
+pub use photonscope_inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
+pub use photonscope_inspect::sppm::disc_figure::sppm_disc_figure;
+pub use photonscope_inspect::sppm::dump_files as sppm_dump_files;
+pub use photonscope_inspect::sppm::{
     convergence_plot, heatmap, layer_figure, map_values, shared_range, SnapshotMap,
 };
-pub use inspect::trace::figure::trace_figures;
+pub use photonscope_inspect::trace::figure::trace_figures;
 
 // Checking another renderer, and exporting for one.
 pub use check::figure::{check_figure, zscore_figure};
 pub use check::image::{quantised, read_image, Encoding, InputImage};
-pub use check::photons::schema_json as photon_check_schema_json;
-pub use check::report::{schema_json as check_schema_json, to_text as check_text, CheckReport};
+pub use check::report::{to_text as check_text, CheckReport};
 pub use check::welch::t_upper_tail;
 pub use check::{render_seed, CheckOptions, Reference, FIRST_SEED};
 

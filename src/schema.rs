@@ -3,18 +3,22 @@
 //! docs/schema/ holds them, written by `photonscope schema --out docs/schema`; a test
 //! fails when the committed files and the types differ.
 
-use crate::figure::FigureJson;
-use crate::inspect::dump::model::{
-    CacheFile, DumpManifest, GatherFile, KdtreeFile, PhotonsFile, SppmFile, SppmManifest,
-    SppmSnapshotFile,
-};
-use crate::inspect::explain::ExplainAnswer;
-use crate::inspect::query::QueryAnswer;
-use crate::inspect::set_manifest::{CheckManifest, ExplainManifest, QueryManifest, TraceManifest};
-use crate::inspect::trace::{RangeAnswer, TraceAnswer};
+use crate::check::photons::PhotonReport;
+use crate::check::report::CheckReport;
 use crate::serve::api::{
     ErrorAnswer, InfoAnswer, LegendAnswer, PhotonAt, RefusedFields, Started, StatusAnswer,
 };
+use photonscope_figure::FigureJson;
+use photonscope_inspect::dump::model::{
+    CacheFile, DumpManifest, GatherFile, KdtreeFile, PhotonsFile,
+};
+use photonscope_inspect::explain::ExplainAnswer;
+use photonscope_inspect::query::QueryAnswer;
+use photonscope_inspect::set_manifest::{
+    CheckManifest, ExplainManifest, QueryManifest, TraceManifest,
+};
+use photonscope_inspect::sppm::model::{SppmFile, SppmManifest, SppmSnapshotFile};
+use photonscope_inspect::trace::{RangeAnswer, TraceAnswer};
 use schemars::generate::SchemaSettings;
 use schemars::JsonSchema;
 
@@ -47,11 +51,11 @@ const SCHEMAS: [SchemaRow; 26] = [
     ("query.schema.json", "query --json and /api/query", schema_of::<QueryAnswer>),
     ("trace.schema.json", "trace --json and /api/trace", schema_of::<TraceAnswer>),
     ("trace-range.schema.json", "trace --range A..B --json", schema_of::<RangeAnswer>),
-    ("check.schema.json", "check --json", crate::check::report::schema_json),
+    ("check.schema.json", "check --json", schema_of::<CheckReport>),
     (
         "check-photons.schema.json",
         "check --photon-map FILE --json",
-        crate::check::photons::schema_json,
+        schema_of::<PhotonReport>,
     ),
     ("dump-photons.schema.json", "dump's photons.json", schema_of::<PhotonsFile<'static>>),
     ("dump-kdtree.schema.json", "dump's kdtree.json", schema_of::<KdtreeFile<'static>>),

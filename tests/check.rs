@@ -405,20 +405,3 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
         "{err}"
     );
 }
-
-/// docs/schema/check.schema.json is the schema generated from the report's types
-/// (PHOTONSCOPE_WRITE_SCHEMA=1 rewrites it).
-#[test]
-fn the_committed_schema_is_the_generated_one() {
-    let path = repo().join("docs/schema/check.schema.json");
-    let generated = photonscope::check_schema_json();
-    if std::env::var_os("PHOTONSCOPE_WRITE_SCHEMA").is_some() {
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        std::fs::write(&path, &generated).unwrap();
-    }
-    let committed = std::fs::read_to_string(&path).unwrap_or_default();
-    assert_eq!(
-        committed, generated,
-        "docs/schema/check.schema.json is stale"
-    );
-}

@@ -326,19 +326,3 @@ fn explain_reads_a_photon_file_with_photonscopes_kd_tree() {
     std::fs::write(&csv, halved).unwrap();
     assert_ne!(run(&["--photon-map", csv.to_str().unwrap()]), own);
 }
-
-/// docs/schema/check-photons.schema.json is the schema generated from the photon-map
-/// report's types (PHOTONSCOPE_WRITE_SCHEMA=1 rewrites it).
-#[test]
-fn the_committed_photon_schema_is_the_generated_one() {
-    let path = repo().join("docs/schema/check-photons.schema.json");
-    let generated = photonscope::photon_check_schema_json();
-    if std::env::var_os("PHOTONSCOPE_WRITE_SCHEMA").is_some() {
-        std::fs::write(&path, &generated).unwrap();
-    }
-    let committed = std::fs::read_to_string(&path).unwrap_or_default();
-    assert_eq!(
-        committed, generated,
-        "docs/schema/check-photons.schema.json is stale"
-    );
-}

@@ -16,7 +16,7 @@
 //!   and name the example that prints them;
 //! - inputs: a scene file's values (the light's radiance, a sphere's centre, n = 50,
 //!   the mesh's triangle count) and the flags' and the server's defaults and limits,
-//!   which the scene files, `src/settings/` and the code state;
+//!   which the scene files, `crates/core/src/settings/` and the code state;
 //! - arithmetic the prose does on measured numbers (π r², a ratio, a mean cosine,
 //!   2π(1 − cos θ)) and counts over a JSON list (the thin cells per depth, photons per
 //!   class), which the prose derives from the marked numbers;

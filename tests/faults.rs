@@ -4,7 +4,7 @@
 //! exit code, that nothing partial or temporary is left, and that the previous output
 //! is intact.
 //!
-//! Faults are injected through PHOTONSCOPE_FAULT (src/output.rs, docs/reliability.md);
+//! Faults are injected through PHOTONSCOPE_FAULT (crates/core/src/output.rs, docs/reliability.md);
 //! where the machine allows it (root on Linux), a real full tmpfs and a read-only
 //! mount are used too.
 

@@ -1,8 +1,8 @@
 //! The block grid: the image cut into square blocks, each block's mean over its pixels
 //! and channels, and the surfaces each block sees.
 
-use crate::render::Frame;
-use crate::scene::Scene;
+use photonscope_core::render::Frame;
+use photonscope_core::scene::Scene;
 
 /// One block of the grid, in pixels (the last column and row may be narrower).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

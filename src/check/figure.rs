@@ -3,11 +3,12 @@
 
 use super::report::CheckReport;
 use super::Reference;
-use crate::error::Result;
-use crate::figure::{
+use photonscope_core::error::Result;
+use photonscope_core::render::Frame;
+use photonscope_figure::{
     okabe_ito, Canvas, ColourBar, Figure, FigureDescription, Mark, Palette, BLACK,
 };
-use crate::render::Frame;
+use photonscope_inspect::OrInput;
 
 /// The plot is the image scaled up by a whole factor to at least this width.
 const MIN_PLOT_WIDTH: u32 = 512;
@@ -33,7 +34,13 @@ fn subtitle(r: &CheckReport) -> String {
 }
 
 /// Outlines the block at (x, y) of size w × h pixels, on a plot `s` times larger.
-fn outline(c: &mut Canvas, [x, y, w, h]: [u32; 4], s: u32, width: f32, col: crate::figure::Color) {
+fn outline(
+    c: &mut Canvas,
+    [x, y, w, h]: [u32; 4],
+    s: u32,
+    width: f32,
+    col: photonscope_figure::Color,
+) {
     let (x0, y0) = ((x * s) as f32 + 1.0, (y * s) as f32 + 1.0);
     let (x1, y1) = (((x + w) * s) as f32 - 1.0, ((y + h) * s) as f32 - 1.0);
     c.polyline(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1)], true, width, col);
@@ -106,7 +113,7 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
                 .unwrap_or("no classic mistake matches")
         ));
     }
-    Ok(Figure::new(d, &plot)?)
+    Ok(Figure::new(d, &plot).or_input()?)
 }
 
 /// zscore.png: each block coloured by its z-score, (image − photonscope) / standard
@@ -160,5 +167,5 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
         "|z| beyond {zmax} is drawn at the ends of the bar."
     ));
     d.colour_bar = Some(bar);
-    Ok(Figure::new(d, &plot)?)
+    Ok(Figure::new(d, &plot).or_input()?)
 }

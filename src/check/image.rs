@@ -5,9 +5,9 @@
 //! and decoded back, so that rounding and clipping are on both sides of the test and
 //! their noise is in photonscope's variance as well as in the image's.
 
-use crate::error::{Error, Result};
-use crate::material::Rgb;
-use crate::render::Frame;
+use photonscope_core::error::{Error, Result};
+use photonscope_core::material::Rgb;
+use photonscope_core::render::Frame;
 use std::path::Path;
 
 /// How an image stores radiance.
@@ -250,7 +250,10 @@ mod tests {
     #[test]
     fn srgb_decoding_inverts_the_encoder_at_every_code() {
         for c in 0..=255u8 {
-            assert_eq!(crate::render::linear_to_srgb8(srgb8_to_linear(c)), c);
+            assert_eq!(
+                photonscope_core::render::linear_to_srgb8(srgb8_to_linear(c)),
+                c
+            );
         }
     }
 
@@ -258,7 +261,12 @@ mod tests {
     fn pfm_rows_run_bottom_up_in_both_byte_orders() {
         let mut f = Frame::new(2, 2);
         f.pixels[1] = Rgb::new(1.0, 2.0, 3.0); // top right
-        let le = crate::output::encode_image(&f, crate::output::ImageFormat::Pfm, 1.0).unwrap();
+        let le = photonscope_core::output::encode_image(
+            &f,
+            photonscope_core::output::ImageFormat::Pfm,
+            1.0,
+        )
+        .unwrap();
         assert_eq!(read_pfm(&le).unwrap().pixels, f.pixels);
         let mut be = b"PF\n2 2\n1.0\n".to_vec();
         for y in (0..2).rev() {

@@ -1,13 +1,13 @@
 //! The classic mistakes of a photon mapper, and the diagnosis that names one.
 //!
-//! photonscope can make each mistake itself (src/settings/mod.rs, [`Planted`]): to say which
+//! photonscope can make each mistake itself (crates/core/src/settings/mod.rs, [`Planted`]): to say which
 //! one an image shows, check renders photonscope's estimator with each applicable
 //! mistake planted, and compares the ratio each predicts in every block with the ratio
 //! the image shows. The mistake whose pattern fits best, and clearly better than no
 //! mistake at all, is named.
 
-use crate::scene::Scene;
-use crate::settings::{Estimator, Method, Planted, Settings};
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::{Estimator, Method, Planted, Settings};
 
 /// A classic mistake check can diagnose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,7 +83,7 @@ impl Mistake {
                     && scene
                         .lights
                         .iter()
-                        .any(|l| matches!(l, crate::light::Light::Point { .. }))
+                        .any(|l| matches!(l, photonscope_core::light::Light::Point { .. }))
             }
             Mistake::DirectTwice => m == Method::Jensen,
             Mistake::SeedAsWritten => m == Method::Seed,

@@ -19,12 +19,12 @@ pub mod photons;
 pub mod report;
 pub mod welch;
 
-use crate::method::render_frame;
-use crate::photon::{build_maps, BuildOptions};
-use crate::progress::{Progress, Silent};
-use crate::render::{Context, Frame};
-use crate::scene::Scene;
-use crate::settings::Settings;
+use photonscope_core::method::render_frame;
+use photonscope_core::photon::{build_maps, BuildOptions};
+use photonscope_core::progress::{Progress, Silent};
+use photonscope_core::render::{Context, Frame};
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
 
 use blocks::{block_mean, block_surfaces, grid, surfaces_seen, Block};
 use image::{quantised, Encoding, InputImage};

@@ -9,10 +9,10 @@
 //! `p`, `power`, `wi` (arrays of 3), optional `n`, `map`, `depth`. Lines starting with `#`
 //! and blank lines are skipped.
 
-use crate::error::{Error, Result};
-use crate::photon::{MapKind, PhotonFlags, TracedPhoton};
-use crate::scene::Scene;
 use glam::Vec3;
+use photonscope_core::error::{Error, Result};
+use photonscope_core::photon::{MapKind, PhotonFlags, TracedPhoton};
+use photonscope_core::scene::Scene;
 use serde_json::Value;
 use std::path::Path;
 
@@ -214,7 +214,7 @@ fn read_dump(v: &Value, path: &Path) -> Result<(Vec<Raw>, (u64, u64))> {
 /// from just off the photon, along −ω_i, back to the surface.
 pub fn surface_under(scene: &Scene, p: Vec3, wi: Vec3) -> Option<(u32, Vec3)> {
     let eps = 1e-3 * scene.bounds().extent().length().max(1e-3);
-    let ray = crate::geometry::Ray::new(p + wi * eps, -wi);
+    let ray = photonscope_core::geometry::Ray::new(p + wi * eps, -wi);
     let hit = scene.geometry.intersect(&ray, 2.0 * eps)?;
     let n = hit.normals(wi).ns;
     Some((hit.tag.object, n))
@@ -278,8 +278,8 @@ pub fn read_photon_file(path: &Path, scene: &Scene) -> Result<PhotonFile> {
 
 /// photonscope's photon maps built from a file's photons (explain reads these in place
 /// of its own): each map balanced by photonscope's kd-tree, with the photons kept.
-pub fn maps_from_file(file: &PhotonFile) -> crate::photon::PhotonMaps {
-    use crate::photon::{compact, MapStage, PhotonMap, PhotonPass};
+pub fn maps_from_file(file: &PhotonFile) -> photonscope_core::photon::PhotonMaps {
+    use photonscope_core::photon::{compact, MapStage, PhotonMap, PhotonPass};
     let stage = |kind: MapKind, emitted: u64| {
         let photons: Vec<TracedPhoton> = file
             .photons
@@ -307,7 +307,7 @@ pub fn maps_from_file(file: &PhotonFile) -> crate::photon::PhotonMaps {
         }
     };
     let (eg, ec) = file.emitted.unwrap_or((0, 0));
-    crate::photon::PhotonMaps {
+    photonscope_core::photon::PhotonMaps {
         global: stage(MapKind::Global, eg),
         caustic: stage(MapKind::Caustic, ec),
         ..Default::default()

@@ -14,9 +14,9 @@
 use super::photon_file::{surface_under, PhotonFile};
 use super::report::r6;
 use super::welch::holm;
-use crate::photon::{build_maps, BuildOptions, MapKind, TracedPhoton};
-use crate::scene::Scene;
-use crate::settings::Settings;
+use photonscope_core::photon::{build_maps, BuildOptions, MapKind, TracedPhoton};
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
 use schemars::JsonSchema;
 use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
@@ -376,7 +376,7 @@ impl MapRows {
 /// The tallies of map `kind`: photonscope's photons of `stage` against the file's.
 fn map_rows(
     scene: &Scene,
-    stage: &crate::photon::MapStage,
+    stage: &photonscope_core::photon::MapStage,
     file: &PhotonFile,
     kind: MapKind,
 ) -> MapRows {
@@ -423,7 +423,12 @@ pub fn compare(
     s.photons.seed = seed;
     // Both maps, with their traced photons (DEBUG builds the caustic map whatever the
     // method reads).
-    let maps = build_maps(scene, &s, BuildOptions::DEBUG, &crate::progress::Silent);
+    let maps = build_maps(
+        scene,
+        &s,
+        BuildOptions::DEBUG,
+        &photonscope_core::progress::Silent,
+    );
     let mut compared = vec![map_rows(scene, &maps.global, file, MapKind::Global)];
     let caustic = map_rows(scene, &maps.caustic, file, MapKind::Caustic);
     if caustic.file_photons > 0 || !maps.caustic.pass.photons.is_empty() {
@@ -493,7 +498,7 @@ fn diagnose(
     let point = scene
         .lights
         .iter()
-        .any(|l| matches!(l, crate::light::Light::Point { .. }));
+        .any(|l| matches!(l, photonscope_core::light::Light::Point { .. }));
     if dens + dirs > 0 && point {
         out.push(format!(
             "the photons land with another density ({dens} surfaces) or arrive from other directions ({dirs}): emission directions that are not uniform over the sphere, such as points of the cube [-1,1]³ normalised"
@@ -576,11 +581,6 @@ pub fn to_text(r: &PhotonReport) -> String {
         let _ = writeln!(s, "diagnosis: {d}");
     }
     s
-}
-
-/// The JSON Schema of the report (docs/schema/check-photons.schema.json).
-pub fn schema_json() -> String {
-    crate::schema::schema_of::<PhotonReport>()
 }
 
 #[cfg(test)]

@@ -293,8 +293,3 @@ fn write_blocks(s: &mut String, r: &CheckReport) {
         }
     }
 }
-
-/// The JSON Schema of the report, as docs/schema/check.schema.json holds it.
-pub fn schema_json() -> String {
-    crate::schema::schema_of::<CheckReport>()
-}

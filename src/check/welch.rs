@@ -238,7 +238,8 @@ mod tests {
 
     /// Standard normal draws (Box–Muller) from photonscope's own generator.
     fn normals(seed: u64, k: usize) -> Vec<f64> {
-        let mut s = crate::rng::Sampler::new(seed, crate::rng::Stream::Pixel, 0, 0);
+        let mut s =
+            photonscope_core::rng::Sampler::new(seed, photonscope_core::rng::Stream::Pixel, 0, 0);
         (0..k)
             .map(|_| {
                 let (u, v) = (1.0 - s.next_f32() as f64, s.next_f32() as f64);

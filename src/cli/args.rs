@@ -1,9 +1,9 @@
 //! The subcommands' own flags (the settings they share are in [`super::SceneArgs`]).
 
 use super::SceneArgs;
-use crate::figure::FigureStyle;
-use crate::inspect::query::SearchOrder;
 use clap::{Args, ValueEnum};
+use photonscope_figure::FigureStyle;
+use photonscope_inspect::query::SearchOrder;
 use std::path::PathBuf;
 
 fn fraction(s: &str) -> std::result::Result<f64, String> {

@@ -2,12 +2,12 @@
 //! [`SETTINGS`] becomes a clap argument with the row's flag, value name, help, range and
 //! choices, and a parsed command line becomes the rows it gave a value for.
 
-use crate::settings::{Kind, SettingSpec, SettingValue, Settings, SETTINGS};
 use clap::builder::{
     PossibleValue, PossibleValuesParser, RangedI64ValueParser, RangedU64ValueParser,
     TypedValueParser, ValueParser,
 };
 use clap::{Arg, ArgMatches, Command};
+use photonscope_core::settings::{Kind, SettingSpec, SettingValue, Settings, SETTINGS};
 use std::collections::BTreeMap;
 
 /// The settings given on the command line, by their row of [`SETTINGS`].

@@ -2,10 +2,10 @@
 //! (from the one table) and the run's own (threads, quiet, memory).
 
 use super::Overrides;
-use crate::error::Result;
-use crate::scene::{load_scene_with, Scene};
-use crate::settings::{SettingValue, Settings};
 use clap::Args;
+use photonscope_core::error::Result;
+use photonscope_core::scene::{load_scene_with, Scene};
+use photonscope_core::settings::{SettingValue, Settings};
 use std::path::PathBuf;
 
 /// The scene file and every flag that overrides its settings. Each flag's default is
@@ -28,7 +28,7 @@ pub struct SceneArgs {
     /// Most memory the run may use, in bytes or with K, M, G (e.g. 2G); a run that
     /// needs more stops with exit code 2 before allocating it [default: the memory
     /// available, from /proc/meminfo].
-    #[arg(long, value_name = "SIZE", value_parser = crate::budget::parse_size)]
+    #[arg(long, value_name = "SIZE", value_parser = photonscope_core::budget::parse_size)]
     pub max_memory: Option<u64>,
 }
 
@@ -63,8 +63,8 @@ impl SceneArgs {
     }
 
     /// The memory budget (`--max-memory`, or what the system has available).
-    pub fn budget(&self) -> crate::budget::Budget {
-        crate::budget::Budget::new(self.max_memory)
+    pub fn budget(&self) -> photonscope_core::budget::Budget {
+        photonscope_core::budget::Budget::new(self.max_memory)
     }
 
     /// The settings' flags as they would be typed, to print commands that replay a
@@ -75,6 +75,6 @@ impl SceneArgs {
 
     /// Runs `f` on a thread pool of `--threads` workers (all cores by default).
     pub fn with_threads<T: Send>(&self, f: impl FnOnce() -> T + Send) -> Result<T> {
-        Ok(crate::pool::pool(self.threads)?.install(f))
+        Ok(photonscope_inspect::pool::pool(self.threads)?.install(f))
     }
 }

@@ -3,8 +3,10 @@
 //! form are the table's.
 
 use super::{Cli, Command, SceneArgs};
-use crate::settings::{defaults, echo, Kind, SettingSpec, SettingValue, Settings, SETTINGS};
 use clap::Parser;
+use photonscope_core::settings::{
+    defaults, echo, Kind, SettingSpec, SettingValue, Settings, SETTINGS,
+};
 
 /// The scene flags `photonscope render` parses from `flags`.
 fn parse(flags: &[String]) -> SceneArgs {
@@ -156,7 +158,8 @@ fn a_scene_file_gives_every_setting_by_its_key() {
         }
     }
     let (_, got) =
-        crate::scene::parse_scene(std::path::Path::new("t.json"), &scene.to_string()).unwrap();
+        photonscope_core::scene::parse_scene(std::path::Path::new("t.json"), &scene.to_string())
+            .unwrap();
     assert_eq!(got, want);
 }
 

@@ -1,7 +1,7 @@
 //! Progress bars on stderr, shown only to a person watching a terminal.
 
-use crate::progress::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use photonscope_core::progress::Progress;
 use std::io::IsTerminal;
 use std::sync::Mutex;
 

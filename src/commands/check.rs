@@ -6,7 +6,7 @@ use crate::check::image::{read_image, Encoding};
 use crate::check::report::{to_text, CheckReport};
 use crate::check::{CheckOptions, Reference};
 use crate::cli::CheckArgs;
-use crate::error::{Error, Result};
+use photonscope_core::error::{Error, Result};
 
 /// Runs `photonscope check`.
 pub fn check(a: &CheckArgs) -> Result<()> {
@@ -15,7 +15,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     }
     let (scene, settings) = a.scene.load()?;
     if let Some(dir) = &a.out {
-        crate::output::check_folder_target(dir)?;
+        photonscope_core::output::check_folder_target(dir)?;
     }
     let (w, h) = (settings.render.width, settings.render.height);
     let mut images = Vec::new();
@@ -59,7 +59,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     let flags = a.scene.to_flags();
     let (report, files) = a.scene.with_threads(|| -> Result<(CheckReport, Vec<_>)> {
         let reference = Reference::new(&scene, &settings, opts, encoding, &bars);
-        crate::interrupt::check()?;
+        photonscope_core::interrupt::check()?;
         let report = reference.check(&names, &images, &flags);
         let files = match &a.out {
             Some(_) => {
@@ -76,13 +76,13 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         Ok((report, files))
     })??;
     if let Some(dir) = &a.out {
-        let about = crate::inspect::set_manifest::CheckSet {
-            command: crate::inspect::set_manifest::CheckCommand::Check,
+        let about = photonscope_inspect::set_manifest::CheckSet {
+            command: photonscope_inspect::set_manifest::CheckCommand::Check,
             scene: report.scene.clone(),
             images: report.images.clone(),
             pass: report.pass,
         };
-        crate::inspect::figures::write_set(dir, &files, about)?;
+        photonscope_inspect::figures::write_set(dir, &files, about)?;
     }
     if a.json {
         println!(

@@ -4,7 +4,7 @@
 use crate::check::photon_file::read_photon_file;
 use crate::check::photons::{compare, to_text};
 use crate::cli::CheckArgs;
-use crate::error::{Error, Result};
+use photonscope_core::error::{Error, Result};
 use std::path::Path;
 
 /// Runs `photonscope check --photon-map FILE`.

@@ -2,12 +2,12 @@
 
 use super::Bars;
 use crate::cli::{DumpArgs, DumpMapArg, StageArg};
-use crate::error::Result;
-use crate::inspect::dump::{write_dump, DumpOptions, MapChoice, Run, Stages};
-use crate::inspect::sppm::{self, read_reference};
-use crate::output::OutputDir;
-use crate::scene::Scene;
-use crate::settings::Settings;
+use photonscope_core::error::Result;
+use photonscope_core::output::OutputDir;
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
+use photonscope_inspect::dump::{write_dump, DumpOptions, MapChoice, Run, Stages};
+use photonscope_inspect::sppm::{self, read_reference};
 
 /// Runs `photonscope dump`.
 pub fn dump(a: &DumpArgs) -> Result<()> {
@@ -35,14 +35,16 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
     // The scene is validated before anything exists at --out; the folder appears only
     // when it is complete (output::OutputDir).
     let (scene, settings) = a.scene.load()?;
-    crate::output::check_folder_target(&a.out)?;
+    photonscope_core::output::check_folder_target(&a.out)?;
     let budget = a.scene.budget();
     let bars = Bars::new(a.scene.quiet);
-    if crate::method::info(settings.render.method).renders == crate::method::Renders::PerFrame {
+    if photonscope_core::method::info(settings.render.method).renders
+        == photonscope_core::method::Renders::PerFrame
+    {
         return dump_sppm(a, &scene, &settings, budget, &bars);
     }
     let (files, caustic_note, caustic_stored) = a.scene.with_threads(|| -> Result<_> {
-        let frame_bytes = crate::budget::dump_bytes(&settings);
+        let frame_bytes = photonscope_core::budget::dump_bytes(&settings);
         budget.check(
             &format!(
                 "a dump of {}x{} pixels",
@@ -51,14 +53,14 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
             frame_bytes,
             "lower --width and --height",
         )?;
-        budget.check_run(&scene, &settings, crate::budget::Holds::Dump)?;
+        budget.check_run(&scene, &settings, photonscope_core::budget::Holds::Dump)?;
         let run = Run::with_limit(
             &scene,
             &settings,
             budget.photon_limit_kept(frame_bytes),
             &bars,
         );
-        crate::interrupt::check()?;
+        photonscope_core::interrupt::check()?;
         budget.check_maps(&run.maps)?;
         let mut out = OutputDir::create(&a.out)?;
         let files = write_dump(&run, &opts, &mut out)?;
@@ -88,17 +90,17 @@ fn dump_sppm(
     a: &DumpArgs,
     scene: &Scene,
     settings: &Settings,
-    budget: crate::budget::Budget,
+    budget: photonscope_core::budget::Budget,
     bars: &Bars,
 ) -> Result<()> {
     let (w, h) = (settings.render.width, settings.render.height);
     let every = a
         .dump_every
         .unwrap_or((settings.sppm.iterations / 4).max(1));
-    budget.check_run(scene, settings, crate::budget::Holds::Dump)?;
+    budget.check_run(scene, settings, photonscope_core::budget::Holds::Dump)?;
     budget.check(
         &format!("an sppm dump of {w}x{h} pixels"),
-        crate::budget::sppm_bytes(settings, Some(every)),
+        photonscope_core::budget::sppm_bytes(settings, Some(every)),
         "lower --width and --height, or keep fewer iterations (--dump-every)",
     )?;
     let reference = match &a.reference {
@@ -106,10 +108,10 @@ fn dump_sppm(
         None => None,
     };
     if let Some((p, f)) = &reference {
-        if crate::render::sppm::is_black(f) && !a.scene.quiet {
+        if photonscope_core::render::sppm::is_black(f) && !a.scene.quiet {
             eprintln!(
                 "photonscope: note: the reference {} is black everywhere: the relative error against it is undefined, and sppm.json and the convergence plot leave it out",
-                crate::scene::shown_path(p)
+                photonscope_core::scene::shown_path(p)
             );
         }
     }
@@ -123,7 +125,7 @@ fn dump_sppm(
             bars,
         )
     })??;
-    crate::interrupt::check()?;
+    photonscope_core::interrupt::check()?;
     let mut out = OutputDir::create(&a.out)?;
     for (name, bytes) in &files {
         out.write(name, bytes)?;

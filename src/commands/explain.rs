@@ -1,26 +1,26 @@
 //! `photonscope explain`, `trace` and `query`: the step-by-step debugger.
 
 use crate::cli::{ExplainArgs, MapArg, QueryArgs, TraceArgs};
-use crate::error::{Error, Result};
-use crate::inspect::answers::{
-    check_explain, query_answer, trace_answer, QueryAt, TraceReply, TraceWhat,
-};
-use crate::inspect::explain::text::to_text as explain_text;
-use crate::inspect::explain::{answer, explain_pixel_keeping};
-use crate::inspect::figures::write_files;
-use crate::inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
-use crate::inspect::gather_figure::{gather_figures, gather_files, scene_name};
-use crate::inspect::query::figure::query_files;
-use crate::inspect::query::to_text as query_text;
-use crate::inspect::text::{plural, Names};
-use crate::inspect::trace::life_text;
-use crate::inspect::values::to_text;
-use crate::photon::{build_maps, BuildOptions, MapKind, PhotonMaps};
-use crate::render::Context;
-use crate::scene::Scene;
-use crate::settings::Settings;
 use crate::Silent;
 use glam::Vec3;
+use photonscope_core::error::{Error, Result};
+use photonscope_core::photon::{build_maps, BuildOptions, MapKind, PhotonMaps};
+use photonscope_core::render::Context;
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
+use photonscope_inspect::answers::{
+    check_explain, query_answer, trace_answer, QueryAt, TraceReply, TraceWhat,
+};
+use photonscope_inspect::explain::text::to_text as explain_text;
+use photonscope_inspect::explain::{answer, explain_pixel_keeping};
+use photonscope_inspect::figures::write_files;
+use photonscope_inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
+use photonscope_inspect::gather_figure::{gather_figures, gather_files, scene_name};
+use photonscope_inspect::query::figure::query_files;
+use photonscope_inspect::query::to_text as query_text;
+use photonscope_inspect::text::{plural, Names};
+use photonscope_inspect::trace::life_text;
+use photonscope_inspect::values::to_text;
 
 /// Named files to write.
 type Files = Vec<(String, Vec<u8>)>;
@@ -31,16 +31,16 @@ type Files = Vec<(String, Vec<u8>)>;
 fn maps_for_debugging(
     scene: &Scene,
     settings: &Settings,
-    budget: crate::budget::Budget,
+    budget: photonscope_core::budget::Budget,
     base: BuildOptions,
 ) -> Result<PhotonMaps> {
-    budget.check_run(scene, settings, crate::budget::Holds::Debug)?;
+    budget.check_run(scene, settings, photonscope_core::budget::Holds::Debug)?;
     let opts = BuildOptions {
-        max_stored: Some(budget.photon_limit_kept(crate::budget::frame_bytes(settings))),
+        max_stored: Some(budget.photon_limit_kept(photonscope_core::budget::frame_bytes(settings))),
         ..base
     };
     let maps = build_maps(scene, settings, opts, &Silent);
-    crate::interrupt::check()?;
+    photonscope_core::interrupt::check()?;
     budget.check_maps(&maps)?;
     Ok(maps)
 }
@@ -50,7 +50,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
     check_explain(&settings, a.pixel, a.sample)?;
     if let Some(dir) = &a.out {
-        crate::output::check_folder_target(dir)?;
+        photonscope_core::output::check_folder_target(dir)?;
     }
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
         let maps = match &a.photon_map {
@@ -61,10 +61,10 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             None => maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::DEBUG)?,
         };
         let ctx = Context::new(&scene, &settings, &maps);
-        crate::interrupt::check()?;
+        photonscope_core::interrupt::check()?;
         let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
-        crate::interrupt::check()?;
-        crate::inspect::answers::check_sample_of(&e, a.sample)?;
+        photonscope_core::interrupt::check()?;
+        photonscope_inspect::answers::check_sample_of(&e, a.sample)?;
         let names = Names::for_run(&scene, &maps, &settings);
         let model = answer(&ctx, &e, a.sample as usize, &names);
         let files = match &a.out {
@@ -72,7 +72,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             None => Vec::new(),
         };
         // An explanation cut short by Ctrl-C is not printed as if it were complete.
-        crate::interrupt::check()?;
+        photonscope_core::interrupt::check()?;
         if a.json {
             return Ok((to_text(&model), files));
         }
@@ -89,7 +89,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         );
         Ok((explain_text(&model, &names, &header, a.rows), files))
     })??;
-    crate::interrupt::check()?;
+    photonscope_core::interrupt::check()?;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;
     }
@@ -107,8 +107,8 @@ fn explain_files(
     settings: &Settings,
     maps: &PhotonMaps,
     ctx: &Context,
-    e: &crate::inspect::explain::Explained,
-    model: &crate::inspect::explain::ExplainAnswer,
+    e: &photonscope_inspect::explain::Explained,
+    model: &photonscope_inspect::explain::ExplainAnswer,
     a: &ExplainArgs,
 ) -> Result<Files> {
     let name = scene_name(ctx);
@@ -132,7 +132,7 @@ fn explain_files(
     figures.extend(final_gather_figure(ctx, model, &name)?);
     figures.extend(cache_lookup_figure(ctx, model, &name)?);
     if let Some(s) = &model.sppm {
-        figures.extend(crate::inspect::sppm::disc_figure::sppm_disc_figure(
+        figures.extend(photonscope_inspect::sppm::disc_figure::sppm_disc_figure(
             s,
             model.pixel,
             &name,
@@ -152,7 +152,7 @@ fn kind(m: MapArg) -> MapKind {
 pub fn trace(a: &TraceArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
     if let Some(dir) = &a.out {
-        crate::output::check_folder_target(dir)?;
+        photonscope_core::output::check_folder_target(dir)?;
     }
     let k = kind(a.map.unwrap_or(MapArg::Global));
     let what = match (a.range, a.stored, a.node) {
@@ -165,10 +165,10 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         if a.out.is_some() {
             // The pictures draw the path over the render: the whole run, as dump makes it.
             let budget = a.scene.budget();
-            budget.check_run(&scene, &settings, crate::budget::Holds::Debug)?;
-            let limit = budget.photon_limit_kept(crate::budget::frame_bytes(&settings));
-            let run = crate::inspect::dump::Run::with_limit(&scene, &settings, limit, &Silent);
-            crate::interrupt::check()?;
+            budget.check_run(&scene, &settings, photonscope_core::budget::Holds::Debug)?;
+            let limit = budget.photon_limit_kept(photonscope_core::budget::frame_bytes(&settings));
+            let run = photonscope_inspect::dump::Run::with_limit(&scene, &settings, limit, &Silent);
+            photonscope_core::interrupt::check()?;
             budget.check_maps(&run.maps)?;
             let reply = trace_answer(&scene, &settings, &run.maps, k, what)?;
             let files = match &reply {
@@ -183,7 +183,7 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         let reply = trace_answer(&scene, &settings, &maps, k, what)?;
         Ok((trace_text(a, reply, &maps, k), Vec::new()))
     })??;
-    crate::interrupt::check()?;
+    photonscope_core::interrupt::check()?;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;
     }
@@ -210,31 +210,31 @@ fn trace_text(a: &TraceArgs, reply: TraceReply, maps: &PhotonMaps, k: MapKind) -
 
 /// trace-render.png, trace-top.png and their manifest.json.
 fn trace_files(
-    l: &crate::inspect::trace::TraceAnswer,
-    run: &crate::inspect::dump::Run,
+    l: &photonscope_inspect::trace::TraceAnswer,
+    run: &photonscope_inspect::dump::Run,
     map: MapKind,
 ) -> Result<Files> {
-    let view = crate::inspect::dump::View::new(run);
-    let figs = crate::inspect::trace::figure::trace_figures(
+    let view = photonscope_inspect::dump::View::new(run);
+    let figs = photonscope_inspect::trace::figure::trace_figures(
         l,
         &view,
         run.scene.bounds(),
         &run.scene_name(),
     )?;
-    use crate::inspect::set_manifest::{version, TraceCommand, TraceSet};
+    use photonscope_inspect::set_manifest::{version, TraceCommand, TraceSet};
     let about = TraceSet {
         photonscope_version: version(),
         command: TraceCommand::Trace,
         scene: run.scene.path.display().to_string(),
         map: map.into(),
         photon: l.emission,
-        settings: crate::inspect::dump::settings_json(run.settings),
+        settings: photonscope_inspect::dump::settings_json(run.settings),
     };
-    crate::inspect::figures::encode_set(&figs, about)
+    photonscope_inspect::figures::encode_set(&figs, about)
 }
 
 /// `trace --range A..B` as text: the energy accounting of a run of photons.
-fn range_text(r: &crate::inspect::trace::RangeAnswer, k: MapKind) -> String {
+fn range_text(r: &photonscope_inspect::trace::RangeAnswer, k: MapKind) -> String {
     let [lo, hi] = r.range;
     let mut out = format!(
         "photons {lo}..{hi} of the {} pass ({}): {} stored\n",
@@ -274,8 +274,8 @@ fn query_at(a: &QueryArgs) -> Result<QueryAt> {
 }
 
 /// The step pictures `query --out` draws, from its flags.
-fn step_pictures(a: &QueryArgs) -> crate::inspect::query::figure::StepPictures {
-    use crate::inspect::query::figure::StepPictures;
+fn step_pictures(a: &QueryArgs) -> photonscope_inspect::query::figure::StepPictures {
+    use photonscope_inspect::query::figure::StepPictures;
     match (a.steps, a.per_step) {
         (false, _) => StepPictures::None,
         (true, false) => StepPictures::Grouped,
@@ -287,10 +287,10 @@ fn step_pictures(a: &QueryArgs) -> crate::inspect::query::figure::StepPictures {
 pub fn query(a: &QueryArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
     if let Some(p) = a.pixel {
-        crate::inspect::answers::check_pixel(&settings, p)?;
+        photonscope_inspect::answers::check_pixel(&settings, p)?;
     }
     if let Some(dir) = &a.out {
-        crate::output::check_folder_target(dir)?;
+        photonscope_core::output::check_folder_target(dir)?;
     }
     let k = kind(a.map);
     let at = query_at(a)?;
@@ -314,7 +314,7 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         };
         Ok((if a.json { to_text(&model) } else { query_text(&model) }, files))
     })??;
-    crate::interrupt::check()?;
+    photonscope_core::interrupt::check()?;
     if let Some(dir) = &a.out {
         write_files(dir, &files)?;
     }

@@ -1,11 +1,11 @@
 //! `photonscope export`: the scene for pbrt-v4 or Mitsuba 3.
 
 use crate::cli::ExportArgs;
-use crate::error::Result;
+use photonscope_core::error::Result;
 
 /// Runs `photonscope export`.
 pub fn export(a: &ExportArgs) -> Result<()> {
-    let (scene, settings) = crate::scene::load_scene(&a.scene)?;
+    let (scene, settings) = photonscope_core::scene::load_scene(&a.scene)?;
     let lines = crate::export::export(&a.scene, &scene, &settings, a.to, &a.out, a.spp, a.strict)?;
     for l in lines {
         println!("{l}");

@@ -18,12 +18,12 @@ pub use render::render;
 pub use summary::{energy_report, maps_report, radius_warnings};
 
 use crate::cli::{Cli, Command};
-use crate::error::Result;
+use photonscope_core::error::Result;
 
 /// Runs the parsed command line. A command that draws figures draws them in its
 /// `--style` (the figure kit's ambient style, set for the whole command).
 pub fn run(cli: Cli) -> Result<()> {
-    use crate::figure::with_style;
+    use photonscope_figure::with_style;
     match cli.command {
         Command::Render(a) => render(&a),
         Command::Dump(a) => with_style(a.style, || dump(&a)),

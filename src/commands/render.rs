@@ -1,19 +1,19 @@
 //! `photonscope render`: scene to image, with a summary of what it took.
 
 use super::{energy_report, maps_report, radius_warnings, Bars};
-use crate::budget::Budget;
 use crate::cli::RenderArgs;
-use crate::error::Result;
-use crate::method::render_frame_with;
-use crate::output::{check_output, encode_image, write_atomic};
-use crate::photon::{build_maps, BuildOptions, PhotonMaps};
-use crate::progress::Progress;
-use crate::record::GatherCounts;
-use crate::render::sppm::{render_sppm, SppmOptions, SppmRun};
-use crate::render::{Context, Frame};
-use crate::scene::Scene;
-use crate::settings::Settings;
-use crate::timings::Timings;
+use photonscope_core::budget::Budget;
+use photonscope_core::error::Result;
+use photonscope_core::method::render_frame_with;
+use photonscope_core::output::{check_output, encode_image, write_atomic};
+use photonscope_core::photon::{build_maps, BuildOptions, PhotonMaps};
+use photonscope_core::progress::Progress;
+use photonscope_core::record::GatherCounts;
+use photonscope_core::render::sppm::{render_sppm, SppmOptions, SppmRun};
+use photonscope_core::render::{Context, Frame};
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
+use photonscope_core::timings::Timings;
 use std::time::{Duration, Instant};
 
 /// What the irradiance cache of a run was.
@@ -42,7 +42,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
     let load_time = t0.elapsed();
     let budget = a.scene.budget();
-    let frame_bytes = crate::budget::frame_bytes(&settings);
+    let frame_bytes = photonscope_core::budget::frame_bytes(&settings);
     budget.check(
         &format!(
             "a {}x{} frame",
@@ -51,7 +51,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         frame_bytes,
         "lower --width and --height",
     )?;
-    budget.check_run(&scene, &settings, crate::budget::Holds::Render)?;
+    budget.check_run(&scene, &settings, photonscope_core::budget::Holds::Render)?;
     let bars = Bars::new(a.scene.quiet);
     let r = a
         .scene
@@ -88,13 +88,13 @@ fn pipeline(
         ..BuildOptions::default()
     };
     let maps = build_maps(scene, settings, opts, bars as &dyn Progress);
-    crate::interrupt::check()?;
+    photonscope_core::interrupt::check()?;
     budget.check_maps(&maps)?;
     let ctx = Context::with_progress(scene, settings, &maps, bars);
-    crate::interrupt::check()?;
+    photonscope_core::interrupt::check()?;
     let t = Instant::now();
-    let per_frame =
-        crate::method::info(settings.render.method).renders == crate::method::Renders::PerFrame;
+    let per_frame = photonscope_core::method::info(settings.render.method).renders
+        == photonscope_core::method::Renders::PerFrame;
     let (frame, sppm, counts) = if per_frame {
         let opts = SppmOptions {
             budget: Some(budget),
@@ -111,7 +111,7 @@ fn pipeline(
         (frame, None, counts)
     };
     let render_time = t.elapsed();
-    crate::interrupt::check()?;
+    photonscope_core::interrupt::check()?;
     let cache = ctx.cache.as_ref().map(|c| CacheSummary {
         records: c.records.len(),
         points: c.stats.points,
@@ -214,7 +214,7 @@ fn anomaly_warnings(a: &RenderArgs, r: &Rendered) {
         }
         println!(
             "warning: {} had invalid power and were skipped; replay the first: {}",
-            crate::inspect::text::plural(an.count, &format!("{} photon", kind.name())),
+            photonscope_inspect::text::plural(an.count, &format!("{} photon", kind.name())),
             format!(
                 "photonscope trace {} --photon {} --map {} {}",
                 a.scene.scene.display(),
@@ -228,7 +228,11 @@ fn anomaly_warnings(a: &RenderArgs, r: &Rendered) {
     if let Some((x, y, k)) = r.frame.anomalies.first {
         println!(
             "warning: {} NaN, infinite or negative and count as black; replay the first: {}",
-            crate::inspect::text::count_of(r.frame.anomalies.count, "sample was", "samples were"),
+            photonscope_inspect::text::count_of(
+                r.frame.anomalies.count,
+                "sample was",
+                "samples were"
+            ),
             format!(
                 "photonscope explain {} --pixel {x},{y} --sample {k} {}",
                 a.scene.scene.display(),

@@ -1,12 +1,12 @@
 //! The closing summary of a render: what each photon map holds, where the light's
 //! power went, and how long each stage took.
 
-use crate::inspect::text::sig;
-use crate::photon::{MapStage, PhotonMaps};
-use crate::record::{GatherCounts, MapKind};
-use crate::scene::Scene;
-use crate::settings::Settings;
 use glam::DVec3;
+use photonscope_core::photon::{MapStage, PhotonMaps};
+use photonscope_core::record::{GatherCounts, MapKind};
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
+use photonscope_inspect::text::sig;
 use std::fmt::Write;
 
 /// Formats an RGB power as `[r, g, b]` with 4 significant digits.
@@ -24,7 +24,7 @@ fn map_line(name: &str, m: &MapStage) -> String {
             let _ = write!(
                 s,
                 "{} emitted, {} stored ({:.1} MB), stored power {}",
-                crate::inspect::text::plural(m.pass.emitted, "photon"),
+                photonscope_inspect::text::plural(m.pass.emitted, "photon"),
                 m.stored,
                 m.map.memory_bytes() as f64 / 1e6,
                 rgb(m.stored_power)
@@ -57,12 +57,15 @@ pub fn energy_report(scene: &Scene, maps: &PhotonMaps) -> String {
         let _ = writeln!(
             s,
             "light {k} ({}): {}, emitted {} W",
-            if matches!(scene.lights[k], crate::light::Light::Point { .. }) {
+            if matches!(
+                scene.lights[k],
+                photonscope_core::light::Light::Point { .. }
+            ) {
                 "point"
             } else {
                 "area"
             },
-            crate::inspect::text::plural(l.photons, "photon"),
+            photonscope_inspect::text::plural(l.photons, "photon"),
             rgb(l.emitted)
         );
         let _ = writeln!(
@@ -151,13 +154,13 @@ pub fn radius_warnings(
                 "warning: {share:.0}% of the {} map's {all} gathers found fewer than n = {n} photons: the map holds fewer than {n} admissible photons there ({} stored in all, and a gather admits only those arriving on its side of a surface facing its way), so the maximum radius {} did not stop them; emit more photons ({photons_flag}) or lower n ({n_flag}){caustic_note}",
                 map.name(),
                 stage.stored,
-                crate::figure::ticks::label(r as f64),
+                photonscope_figure::ticks::label(r as f64),
             ));
         } else {
             out.push(format!(
                 "warning: {share:.0}% of the {} map's {all} gathers stopped at the maximum radius {} before finding n = {n} photons; raise {radius_flag} or {photons_flag}{caustic_note}",
                 map.name(),
-                crate::figure::ticks::label(r as f64),
+                photonscope_figure::ticks::label(r as f64),
             ));
         }
     }
@@ -171,7 +174,7 @@ mod tests {
     #[test]
     fn warns_past_a_quarter_and_names_the_map_and_flag() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/caustic.json");
-        let (_, s) = crate::scene::load_scene(std::path::Path::new(path)).unwrap();
+        let (_, s) = photonscope_core::scene::load_scene(std::path::Path::new(path)).unwrap();
         let c = GatherCounts {
             global: (100, 25),
             caustic: (100, 26),

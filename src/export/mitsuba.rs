@@ -6,9 +6,9 @@
 //! point lights give `intensity = Φ/(4π)`, area lights are rectangles with their radiance.
 
 use super::{Exported, Shape};
-use crate::light::Light;
-use crate::material::{Material, Rgb};
 use glam::Vec3;
+use photonscope_core::light::Light;
+use photonscope_core::material::{Material, Rgb};
 use std::fmt::Write;
 
 fn rgb(name: &str, c: Rgb) -> String {

@@ -11,12 +11,12 @@
 pub mod mitsuba;
 pub mod pbrt;
 
-use crate::error::{Error, Result};
-use crate::light::Light;
-use crate::material::{Material, Rgb};
-use crate::scene::Scene;
-use crate::settings::Settings;
 use glam::Vec3;
+use photonscope_core::error::{Error, Result};
+use photonscope_core::light::Light;
+use photonscope_core::material::{Material, Rgb};
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
 use serde_json::Value;
 use std::path::Path;
 
@@ -153,7 +153,7 @@ pub fn neutral<'a>(
                 ];
                 notes.push(format!(
                     "objects[{i}] (plane) is written as a square quad {} units wide centred on its point",
-                    crate::inspect::text::sig(size as f64)
+                    photonscope_inspect::text::sig(size as f64)
                 ));
                 Shape::Triangles {
                     p: vec![[c[0], c[1], c[2]], [c[0], c[2], c[3]]],
@@ -181,8 +181,11 @@ pub fn neutral<'a>(
 fn mesh(path: &Path, o: &Value, i: usize) -> Result<Shape> {
     let file = o["obj"].as_str().unwrap_or("");
     let obj_path = path.parent().unwrap_or(Path::new(".")).join(file);
-    let m = crate::scene::load_obj_limited(&obj_path, crate::scene::MAX_OBJ_BYTES)
-        .map_err(|e| Error::input(format!("{}: objects[{i}].obj: {e}", path.display())))?;
+    let m = photonscope_core::scene::load_obj_limited(
+        &obj_path,
+        photonscope_core::scene::MAX_OBJ_BYTES,
+    )
+    .map_err(|e| Error::input(format!("{}: objects[{i}].obj: {e}", path.display())))?;
     let scale = o["scale"].as_f64().unwrap_or(1.0) as f32;
     let translate = vec3(&o["translate"]).unwrap_or(Vec3::ZERO);
     let mut p = Vec::new();
@@ -300,9 +303,9 @@ pub fn export(
         _ => std::path::PathBuf::from("."),
     };
     for (name, bytes) in &side {
-        crate::output::write_atomic(&dir.join(name), bytes)?;
+        photonscope_core::output::write_atomic(&dir.join(name), bytes)?;
     }
-    crate::output::write_atomic(out, text.as_bytes())?;
+    photonscope_core::output::write_atomic(out, text.as_bytes())?;
     let mut lines: Vec<String> = warnings
         .into_iter()
         .map(|w| format!("warning: {w}"))

@@ -7,9 +7,9 @@
 //! their radiance `L` (one-sided, as photonscope's).
 
 use super::{rgb_text, Exported, Shape};
-use crate::light::Light;
-use crate::material::{Material, Rgb};
 use glam::Vec3;
+use photonscope_core::light::Light;
+use photonscope_core::material::{Material, Rgb};
 use std::fmt::Write;
 
 fn v3(v: Vec3) -> String {

@@ -2,8 +2,8 @@
 //! reads about the runs. Serialised as they are; their schemas are in docs/schema/.
 
 use super::session::{Finished, Session};
-use crate::inspect::query::SearchOrder;
-use crate::inspect::values::Num;
+use photonscope_inspect::query::SearchOrder;
+use photonscope_inspect::values::Num;
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -125,7 +125,7 @@ impl InfoAnswer {
                 .iter()
                 .map(|n| n.to_string())
                 .collect(),
-            max_depth: crate::inspect::dump::kdtree_levels_drawn(),
+            max_depth: photonscope_inspect::dump::kdtree_levels_drawn(),
         }
     }
 }
@@ -229,7 +229,7 @@ pub struct LegendLine {
 #[serde(deny_unknown_fields)]
 pub struct PhotonAt {
     /// The map it is stored in.
-    pub map: crate::inspect::set_manifest::MapName,
+    pub map: photonscope_inspect::set_manifest::MapName,
     /// Its emission index (`/api/trace?photon=`).
     pub photon: u32,
 }

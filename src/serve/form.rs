@@ -5,8 +5,8 @@
 //! shows what `photonscope render` would print.
 
 use crate::cli::{Cli, Command, SceneArgs};
-use crate::settings::{SettingSpec, SettingValue, Settings, SETTINGS};
 use clap::Parser;
+use photonscope_core::settings::{SettingSpec, SettingValue, Settings, SETTINGS};
 
 /// The panel's fields: the settings of the one table that have a form label, in the
 /// table's order, each named by its flag with `_` for `-`.

@@ -1,26 +1,26 @@
 //! Refusing a run that would not fit in memory, before it starts, with the estimate
-//! and the budget every command uses ([`crate::budget`]): `--max-memory`, or what the
+//! and the budget every command uses ([`photonscope_core::budget`]): `--max-memory`, or what the
 //! system has available (MemAvailable, the cgroup's limit, the process's resource
 //! limits). A run the estimate lets through still stops at the budget's photon limit
 //! as its photons accrue (`Session`'s run checks [`Budget::check_maps`]).
 
-use crate::budget::{dump_bytes, sppm_bytes, Budget, Holds};
-use crate::error::Result;
-use crate::method::Renders;
-use crate::scene::Scene;
-use crate::settings::Settings;
+use photonscope_core::budget::{dump_bytes, sppm_bytes, Budget, Holds};
+use photonscope_core::error::Result;
+use photonscope_core::method::Renders;
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
 
 /// Bytes a run of the browser debugger holds besides its photons: what `dump` holds per
 /// pixel, the 8-bit view behind the overlays (at least 384 pixels on its longer side)
 /// and, under SPPM, what its render holds with the last iteration's R, N and τ kept
-/// for the SPPM layers ([`crate::method::render_frame_keeping`]).
+/// for the SPPM layers ([`photonscope_core::method::render_frame_keeping`]).
 pub fn reserved(settings: &Settings) -> u64 {
     let r = &settings.render;
     let pixels = r.width as u64 * r.height as u64;
     let scale = 384u64.div_ceil(r.width.max(r.height) as u64).max(1);
     // A per-frame method (SPPM) keeps its per-pixel state, and the last iteration's.
-    let sppm = match crate::method::info(settings.render.method).renders {
-        Renders::PerFrame => sppm_bytes(settings, Some(crate::method::SPPM_KEEP_LAST)),
+    let sppm = match photonscope_core::method::info(settings.render.method).renders {
+        Renders::PerFrame => sppm_bytes(settings, Some(photonscope_core::method::SPPM_KEEP_LAST)),
         Renders::PerRay => 0,
     };
     dump_bytes(settings)
@@ -43,11 +43,11 @@ pub fn check(scene: &Scene, settings: &Settings, budget: Budget) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::settings::Method;
+    use photonscope_core::settings::Method;
 
     fn settings(global: u64, w: u32) -> (Scene, Settings) {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.json");
-        let (scene, mut s) = crate::scene::load_scene(&path).unwrap();
+        let (scene, mut s) = photonscope_core::scene::load_scene(&path).unwrap();
         s.photons.global = global;
         s.photons.caustic = 0;
         s.render.width = w;
@@ -69,9 +69,11 @@ mod tests {
         // The render's per-pixel state and one snapshot: R, N, τ and the image.
         assert_eq!(
             reserved(&s) - others,
-            sppm_bytes(&s, Some(crate::method::SPPM_KEEP_LAST))
+            sppm_bytes(&s, Some(photonscope_core::method::SPPM_KEEP_LAST))
         );
-        assert!(sppm_bytes(&s, Some(crate::method::SPPM_KEEP_LAST)) > sppm_bytes(&s, None));
+        assert!(
+            sppm_bytes(&s, Some(photonscope_core::method::SPPM_KEEP_LAST)) > sppm_bytes(&s, None)
+        );
     }
 
     #[test]

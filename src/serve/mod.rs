@@ -26,9 +26,9 @@ mod worker;
 pub use session::Session;
 
 use crate::cli::ServeArgs;
-use crate::error::{Error, Result};
-use crate::scene::load_scene;
 use axum::extract::DefaultBodyLimit;
+use photonscope_core::error::{Error, Result};
+use photonscope_core::scene::load_scene;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::Arc;
 use std::time::Duration;

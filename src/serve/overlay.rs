@@ -4,17 +4,18 @@
 //! `trace` and `query`, with the same canvas, camera view and orthographic views.
 
 use super::session::Finished;
-use crate::error::{Error, Result};
-use crate::figure::canvas::{Canvas, Color, WHITE};
-use crate::inspect::answers::{search_in_order, QueryAt};
-use crate::inspect::dump::{view_figure, DumpOptions, Stages};
-use crate::inspect::explain::explain_pixel_keeping;
-use crate::inspect::query::figure::step_figure;
-use crate::inspect::query::SearchOrder;
-use crate::inspect::trace::trace_one;
-use crate::photon::MapKind;
-use crate::record::{Decision, Event};
 use glam::Vec3;
+use photonscope_core::error::{Error, Result};
+use photonscope_core::photon::MapKind;
+use photonscope_core::record::{Decision, Event};
+use photonscope_figure::canvas::{Canvas, Color, WHITE};
+use photonscope_inspect::answers::{search_in_order, QueryAt};
+use photonscope_inspect::dump::{view_figure, DumpOptions, Stages};
+use photonscope_inspect::explain::explain_pixel_keeping;
+use photonscope_inspect::query::figure::step_figure;
+use photonscope_inspect::query::SearchOrder;
+use photonscope_inspect::trace::trace_one;
+use photonscope_inspect::OrInput;
 use std::sync::Arc;
 
 /// The overlays a page may ask for, by the name of their dump file.
@@ -68,8 +69,8 @@ pub fn view_overlay(f: &Finished, name: &str, depth: u32) -> Result<Arc<Overlay>
     let fig = view_figure(&f.run, &f.view, &opts, name)
         .ok_or_else(|| Error::input(format!("there is no overlay `{name}`")))??;
     let o = Arc::new(Overlay {
-        png: fig.plot.to_png()?,
-        description: crate::inspect::values::to_text(&fig.described()),
+        png: fig.plot.to_png().or_input()?,
+        description: photonscope_inspect::values::to_text(&fig.described()),
     });
     f.overlays.lock().unwrap().insert(key, o.clone());
     Ok(o)
@@ -213,7 +214,7 @@ pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Marks>
         about.draw(&mut c, 28);
     }
     Ok(Marks {
-        png: c.to_png()?,
+        png: c.to_png().or_input()?,
         legend: about,
     })
 }
@@ -301,7 +302,7 @@ pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<
         about.draw(&mut c, 76);
     }
     Ok(Marks {
-        png: c.to_png()?,
+        png: c.to_png().or_input()?,
         legend: about,
     })
 }
@@ -318,7 +319,7 @@ pub fn photon_at(f: &Finished, map: MapKind, px: f32, py: f32, reach: f32) -> Op
         let d2 = (x - px).powi(2) + (y - py).powi(2);
         if d2 <= reach * reach
             && best.is_none_or(|(b, _)| d2 < b)
-            && crate::inspect::dump::visible(run, p.p)
+            && photonscope_inspect::dump::visible(run, p.p)
         {
             best = Some((d2, p.id));
         }
@@ -349,13 +350,16 @@ pub fn search_step(
     };
     let fig = search_step_figure(f, map, (x, y), k, axes, order)?;
     if legend {
-        return Ok(fig.png()?);
+        return Ok(fig.png().or_input()?);
     }
     // For the page, which shows the legend beside the picture from step.json: the
     // same picture framed without its legend entries.
     let mut d = fig.description.clone();
     d.legend.clear();
-    Ok(crate::figure::Figure::new(d, &fig.plot)?.png()?)
+    Ok(photonscope_figure::Figure::new(d, &fig.plot)
+        .or_input()?
+        .png()
+        .or_input()?)
 }
 
 /// The description of that picture (title, legend with its colours, notes), as the
@@ -368,7 +372,7 @@ pub fn search_step_description(
     order: SearchOrder,
 ) -> Result<String> {
     let fig = search_step_figure(f, map, xy, k, (0, 2), order)?;
-    Ok(crate::inspect::values::to_text(&fig.described()))
+    Ok(photonscope_inspect::values::to_text(&fig.described()))
 }
 
 fn search_step_figure(
@@ -378,7 +382,7 @@ fn search_step_figure(
     k: usize,
     axes: (usize, usize),
     order: SearchOrder,
-) -> Result<crate::figure::Figure> {
+) -> Result<photonscope_figure::Figure> {
     let run = &f.run;
     let ctx = f.context();
     let q = search_in_order(&ctx, map, QueryAt::Pixel(x, y), order)?;

@@ -1,6 +1,6 @@
 //! The HTTP routes: the embedded page and the API. Every answer comes from a library
 //! function that a command also calls — `explain`, `trace` and `query` JSON from
-//! [`crate::inspect::answers`], overlays from `dump`'s pictures — so the API adds no
+//! [`photonscope_inspect::answers`], overlays from `dump`'s pictures — so the API adds no
 //! second implementation of any stage. No route reads a file: the page is compiled in
 //! and the scene is the one given on the command line.
 
@@ -9,17 +9,17 @@ use super::form;
 use super::overlay::{self, MAX_DEPTH, VIEW_PICTURES};
 use super::page;
 use super::session::{Finished, Session};
-use crate::error::Error;
-use crate::inspect::answers::{explain_json, query_json, trace_json, QueryAt, TraceWhat};
-use crate::inspect::query::SearchOrder;
-use crate::inspect::values::to_text;
-use crate::photon::MapKind;
 use axum::body::{Body, Bytes};
 use axum::extract::{Query, State};
 use axum::http::{header, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::Router;
+use photonscope_core::error::Error;
+use photonscope_core::photon::MapKind;
+use photonscope_inspect::answers::{explain_json, query_json, trace_json, QueryAt, TraceWhat};
+use photonscope_inspect::query::SearchOrder;
+use photonscope_inspect::values::to_text;
 use serde_json::Value;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -258,7 +258,10 @@ fn order_param(p: &Params) -> Result<SearchOrder, Refusal> {
 }
 
 fn check_pixel(f: &Finished, xy: (u32, u32)) -> Result<(), Refusal> {
-    Ok(crate::inspect::answers::check_pixel(f.run.settings, xy)?)
+    Ok(photonscope_inspect::answers::check_pixel(
+        f.run.settings,
+        xy,
+    )?)
 }
 
 async fn gather_marks(s: &Arc<Session>, p: &Params) -> Result<overlay::Marks, Refusal> {
@@ -285,7 +288,7 @@ async fn path_marks(s: &Arc<Session>, p: &Params) -> Result<overlay::Marks, Refu
     let f = finished(s, p)?;
     let id: u32 = param(p, "photon", None)?;
     let map = map_param(p)?;
-    crate::inspect::answers::check_trace(&f.run.maps, map, TraceWhat::Photon(id))?;
+    photonscope_inspect::answers::check_trace(&f.run.maps, map, TraceWhat::Photon(id))?;
     let legend = param(p, "legend", Some(1u8))? != 0;
     Ok(blocking(s, move |_| overlay::photon_path(&f, map, id, legend)).await??)
 }
@@ -362,7 +365,7 @@ async fn final_gather_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
         }
     };
     let bytes = blocking(&s, move |_| {
-        crate::inspect::final_gather_figure::figure_png(&f.context(), xy, lookup)
+        photonscope_inspect::final_gather_figure::figure_png(&f.context(), xy, lookup)
     })
     .await??;
     bytes.map(png).ok_or_else(|| {

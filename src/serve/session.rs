@@ -11,12 +11,12 @@
 use super::memory;
 use super::worker::Worker;
 use crate::cli::SceneArgs;
-use crate::error::Result;
-use crate::inspect::dump::{Run, View};
-use crate::progress::Progress;
-use crate::scene::Scene;
-use crate::settings::Settings;
-use crate::timings::Timings;
+use photonscope_core::error::Result;
+use photonscope_core::progress::Progress;
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
+use photonscope_core::timings::Timings;
+use photonscope_inspect::dump::{Run, View};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -52,8 +52,8 @@ pub struct Finished {
 impl Finished {
     /// The eye pass's context over this run, with the run's own irradiance cache: every
     /// question is answered from the run as computed, nothing is placed again.
-    pub fn context(&self) -> crate::render::Context<'_> {
-        crate::render::Context::with_cache(
+    pub fn context(&self) -> photonscope_core::render::Context<'_> {
+        photonscope_core::render::Context::with_cache(
             self.run.scene,
             self.run.settings,
             &self.run.maps,
@@ -112,7 +112,7 @@ impl Progress for Job {
     }
     fn end(&self) {}
     fn cancelled(&self) -> bool {
-        self.cancel.load(Ordering::Relaxed) || crate::interrupt::requested()
+        self.cancel.load(Ordering::Relaxed) || photonscope_core::interrupt::requested()
     }
 }
 
@@ -140,7 +140,7 @@ pub struct Session {
 impl Session {
     /// A session over `scene` with the command line's flags.
     pub fn new(scene: Scene, file_settings: Settings, base: SceneArgs) -> Result<Self> {
-        let pool = crate::pool::pool(base.threads)?;
+        let pool = photonscope_inspect::pool::pool(base.threads)?;
         Ok(Session {
             // The scene lives as long as the server, which is the whole process.
             scene: Box::leak(Box::new(scene)),
@@ -280,7 +280,7 @@ impl Session {
             .push("eye pass", eye_pass)
             .push("total", total);
         let view = View::new(&run);
-        let png = crate::output::encode_png_rgb8(
+        let png = photonscope_core::output::encode_png_rgb8(
             &run.frame.to_srgb8(settings.render.exposure),
             run.frame.width,
             run.frame.height,

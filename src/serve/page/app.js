@@ -191,7 +191,7 @@ async function drawBase() {
 }
 
 // The difference view: |L_A − L_B| per pixel (luminance), on the viridis scale.
-// The colour maps' stops, the same as the server's (src/inspect/figure/palette.rs).
+// The colour maps' stops, the same as the server's (crates/inspect/src/figure/palette.rs).
 const PALETTES = {
   viridis: [[68, 1, 84], [71, 44, 122], [59, 81, 139], [44, 113, 142], [33, 144, 141], [39, 173, 129], [92, 200, 99], [170, 220, 50], [253, 231, 37]],
   cividis: [[0, 32, 77], [65, 77, 107], [124, 123, 120], [188, 175, 111], [255, 234, 70]],

@@ -1,0 +1,46 @@
+//! photonscope's core: everything from a scene file to a rendered frame.
+//!
+//! ```text
+//! scene file ─load─▶ Scene ─trace─▶ PhotonPass ─balance─▶ PhotonMap ─gather─▶ Frame
+//! ```
+//!
+//! This crate is the pipeline and nothing above it: it knows nothing of the debugger's
+//! models, of figures or of the browser page (the inspect crate and the application
+//! read what it records). Its modules, from the ground up:
+//!
+//! ```text
+//! error, interrupt, progress, timings, rng, sampling     the run's vocabulary
+//! geometry/, camera, material, light                    what rays meet
+//! settings/, scene/                                     what a scene file says
+//! record/                                               the Recorder the passes report to
+//! photon/                                               photon passes, the kd-tree, estimates
+//! render/                                               the eye pass and its parts
+//! method/                                               the registry of render methods
+//! budget, output                                        memory estimates, image files
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+// `!(x > 0.0)` is how this code says "not positive, or NaN"; the lint would hide the NaN case.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod budget;
+pub mod camera;
+pub mod error;
+pub mod geometry;
+pub mod interrupt;
+pub mod light;
+pub mod material;
+pub mod method;
+pub mod output;
+pub mod photon;
+pub mod progress;
+pub mod record;
+pub mod render;
+pub mod rng;
+pub mod sampling;
+pub mod scene;
+pub mod settings;
+pub mod timings;
+
+pub use error::{Error, Result};

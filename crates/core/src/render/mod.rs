@@ -1,0 +1,196 @@
+//! The eye pass: camera rays, every render method's pixel (or frame), and the frame
+//! they fill.
+//!
+//! Each pixel sample has its own random stream (seed, pixel, sample) and pixels are
+//! computed independently, so a frame is byte-identical with any number of threads.
+//! `crate::method::render_pixel` is the one function that says what a pixel is;
+//! `render` calls it for every pixel and `explain` for one, with a recorder attached.
+
+pub mod cache;
+mod direct;
+pub mod edges;
+mod error;
+mod film;
+mod gather;
+pub(crate) mod jensen;
+pub(crate) mod pathtrace;
+pub mod pixel_gather;
+pub mod sppm;
+
+pub use cache::IrradianceCache;
+pub use direct::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
+pub use error::{light_mask, masked_relative_rms, LIGHT_MARGIN};
+pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
+pub use gather::{gather_ray, GatherHit};
+
+use crate::geometry::{Normals, SurfaceHit};
+use crate::material::Rgb;
+use crate::photon::{caustic_params, global_params, GatherParams, NearestHeap, PhotonMaps};
+use crate::progress::{Progress, Silent};
+use crate::record::{Event, Recorder};
+use crate::scene::Scene;
+use crate::settings::Settings;
+use rayon::prelude::*;
+
+/// Everything the eye pass reads: scene, settings and photon maps.
+pub struct Context<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Settings after overrides.
+    pub settings: &'a Settings,
+    /// The photon maps (empty ones for the path tracer).
+    pub maps: &'a PhotonMaps,
+    /// Gather settings of the caustic estimate.
+    pub caustic: GatherParams,
+    /// Gather settings of the global estimate (indirect only for jensen, all for seed).
+    pub global: GatherParams,
+    /// The irradiance cache, when final gathering uses one: placed for this context,
+    /// or borrowed from a run that placed it (serve answers every question from one).
+    pub cache: Option<std::borrow::Cow<'a, IrradianceCache>>,
+    /// Time spent placing the cache's records.
+    pub cache_time: std::time::Duration,
+    /// The frame's edge decisions, made once by the frame render (`edges::EdgeMap`);
+    /// unset, each pixel probes for itself (explain of one pixel), with the same result.
+    pub edges: std::sync::OnceLock<Option<edges::EdgeMap>>,
+}
+
+impl<'a> Context<'a> {
+    /// The context for rendering `scene` with `settings` from `maps`, with its
+    /// irradiance cache placed when the settings ask for one.
+    pub fn new(scene: &'a Scene, settings: &'a Settings, maps: &'a PhotonMaps) -> Self {
+        Self::with_progress(scene, settings, maps, &Silent)
+    }
+
+    /// The context without an irradiance cache: for what reads none (`query`, the
+    /// stage dumps' second pass). Final gathering, where the settings ask for it, is then
+    /// made uncached at each point.
+    pub fn without_cache(scene: &'a Scene, settings: &'a Settings, maps: &'a PhotonMaps) -> Self {
+        Self::with_cache(scene, settings, maps, None)
+    }
+
+    /// The context with `cache` already placed (serve keeps a run's cache and answers
+    /// every question from it instead of placing it again).
+    pub fn with_cache(
+        scene: &'a Scene,
+        settings: &'a Settings,
+        maps: &'a PhotonMaps,
+        cache: Option<&'a IrradianceCache>,
+    ) -> Self {
+        let use_photons = crate::method::global_photons(settings.render.method, scene);
+        Context {
+            scene,
+            settings,
+            maps,
+            caustic: caustic_params(settings),
+            global: global_params(settings, use_photons),
+            cache: cache.map(std::borrow::Cow::Borrowed),
+            cache_time: std::time::Duration::ZERO,
+            edges: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// [`Context::new`], reporting the cache's placement to `progress`.
+    pub fn with_progress(
+        scene: &'a Scene,
+        settings: &'a Settings,
+        maps: &'a PhotonMaps,
+        progress: &dyn Progress,
+    ) -> Self {
+        let mut ctx = Self::with_cache(scene, settings, maps, None);
+        if ctx.uses_cache() {
+            let t = std::time::Instant::now();
+            ctx.cache = Some(std::borrow::Cow::Owned(cache::build_cache(&ctx, progress)));
+            ctx.cache_time = t.elapsed();
+        }
+        ctx
+    }
+
+    /// Whether the eye pass interpolates final gathering from an irradiance cache.
+    pub fn uses_cache(&self) -> bool {
+        let p = &self.settings.photons;
+        crate::method::info(self.settings.render.method).final_gathers
+            && p.final_gather > 0
+            && p.cache.enabled
+            && !self.maps.irradiance.is_empty()
+    }
+}
+
+/// Per-thread scratch memory of the eye pass.
+#[derive(Default)]
+pub struct Scratch {
+    /// Candidate heap of the nearest-photon searches.
+    pub heap: NearestHeap,
+    /// Set while an edge pixel's sub-samples are shaded ([`edges`]).
+    pub(crate) lookup_only: bool,
+}
+
+/// The eye pass's driver: every pixel of the frame through `pixel` in parallel, row by
+/// row, with a fresh recorder from `make` for each, keeping what `keep` makes of it, in
+/// pixel order (row-major from the top-left). `keep` runs as soon as the pixel is done,
+/// so only what it keeps is held for the whole frame. Rows left after a cancel or
+/// Ctrl-C are skipped (black, with fresh recorders): the caller checks
+/// [`crate::interrupt::check`] and discards the frame. What a pixel is, per method, is
+/// `crate::method::render_pixel`.
+pub fn render_rows<R: Recorder + Send, T: Send>(
+    ctx: &Context,
+    make: impl Fn() -> R + Sync,
+    keep: impl Fn(R) -> T + Sync,
+    pixel: impl Fn(&Context, u32, u32, &mut Scratch, &mut PixelAnomalies, &mut R) -> Rgb + Sync,
+    progress: &dyn Progress,
+) -> (Frame, Vec<T>) {
+    let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
+    progress.begin("rendering", h as u64);
+    // Rows go to threads at least 4 at a time: neighbouring rows gather from the same
+    // photons, so a thread that keeps them finds those photons in its cache (measured:
+    // the eye pass on 2 threads went from about 1.75 to 1.8-1.9 times faster than on 1).
+    let rows: Vec<(Vec<Rgb>, Vec<T>, PixelAnomalies)> = (0..h)
+        .into_par_iter()
+        .with_min_len(4)
+        .map_init(Scratch::default, |scratch, y| {
+            let mut anomalies = PixelAnomalies::default();
+            let mut recs = Vec::with_capacity(w as usize);
+            if progress.cancelled() || crate::interrupt::requested() {
+                // The result will be thrown away: skip the row's work.
+                recs.extend((0..w).map(|_| keep(make())));
+                return (vec![Rgb::ZERO; w as usize], recs, anomalies);
+            }
+            let row = (0..w)
+                .map(|x| {
+                    let mut rec = make();
+                    let l = pixel(ctx, x, y, scratch, &mut anomalies, &mut rec);
+                    recs.push(keep(rec));
+                    l
+                })
+                .collect();
+            progress.advance(1);
+            (row, recs, anomalies)
+        })
+        .collect();
+    progress.end();
+    let mut frame = Frame::new(w, h);
+    frame.pixels.clear();
+    let mut all = Vec::with_capacity(w as usize * h as usize);
+    for (row, recs, a) in rows {
+        frame.pixels.extend(row);
+        all.extend(recs);
+        frame.anomalies.merge(&a);
+    }
+    (frame, all)
+}
+
+/// Reports an eye-path hit at `depth` specular bounces, with its normals `n` (facing
+/// the ray's origin); free with [`NoRecord`].
+#[inline(always)]
+pub(crate) fn record_hit<R: Recorder>(rec: &mut R, depth: u32, hit: &SurfaceHit, n: Normals) {
+    if R::ENABLED {
+        rec.record(Event::Hit {
+            depth,
+            object: hit.tag.object,
+            material: hit.tag.material,
+            p: hit.p,
+            n: n.ng,
+            ns: n.shading(),
+            t: hit.t,
+        });
+    }
+}

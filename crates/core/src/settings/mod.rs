@@ -1,0 +1,353 @@
+//! Validated render settings: what the scene file's "camera" image size, "photons" and
+//! "render" sections say, after the command line has overridden them. Each setting's
+//! flag, scene key, type, range, default and help are in the one table, [`SETTINGS`].
+
+mod echo;
+mod rows;
+mod table;
+pub use echo::SettingsEcho;
+pub use table::{
+    defaults, echo, names_list, section, setting, Kind, SettingSpec, SettingValue, SETTINGS,
+};
+
+/// Which algorithm computes the radiance of an eye ray.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Jensen's two-pass method: direct light by shadow rays, specular by recursion,
+    /// caustics from the caustic map, indirect from the global map or final gathering.
+    Jensen,
+    /// The seed's method: the global map read straight at the first diffuse hit.
+    Seed,
+    /// The seed's method exactly as its pseudo-code reads, mistakes included: photon
+    /// directions normalised from the cube [-1,1]³, f_r = k_d (N·L) and a division by
+    /// 2π r² (see [`Planted::seed_as_written`]); for comparing with `seed`.
+    SeedAsWritten,
+    /// An unbiased path tracer with next-event estimation: the reference.
+    Pathtrace,
+    /// Stochastic progressive photon mapping (Hachisuka and Jensen 2009): iterations of
+    /// eye paths and photons whose per-pixel radius shrinks.
+    Sppm,
+}
+
+impl Method {
+    /// Every method, in the order `--help` and the page list them.
+    pub const ALL: [Method; 5] = [
+        Method::Jensen,
+        Method::Seed,
+        Method::SeedAsWritten,
+        Method::Pathtrace,
+        Method::Sppm,
+    ];
+
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Jensen => "jensen",
+            Method::Seed => "seed",
+            Method::SeedAsWritten => "seed-as-written",
+            Method::Pathtrace => "pathtrace",
+            Method::Sppm => "sppm",
+        }
+    }
+
+    /// What the method is, in one line (`--help` and the page): its registry entry's
+    /// summary.
+    pub fn help(self) -> &'static str {
+        crate::method::info(self).summary
+    }
+
+    /// Whether this is one of the seed's methods (the global map read at the first
+    /// diffuse hit, plus the ambient term).
+    pub fn is_seed(self) -> bool {
+        matches!(self, Method::Seed | Method::SeedAsWritten)
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "jensen" => Some(Method::Jensen),
+            "seed" => Some(Method::Seed),
+            "seed-as-written" => Some(Method::SeedAsWritten),
+            "pathtrace" => Some(Method::Pathtrace),
+            "sppm" => Some(Method::Sppm),
+            _ => None,
+        }
+    }
+}
+
+/// How the n-nearest density estimate is normalised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Estimator {
+    /// Jensen's Σ f_r Φ / (π r²) with r the distance to the n-th photon.
+    Jensen,
+    /// The same times (n − 1)/n when the n-th photon set r, which removes the
+    /// estimate's n/(n − 1) bias (García et al. 2012).
+    Unbiased,
+}
+
+impl Estimator {
+    /// Every estimator.
+    pub const ALL: [Estimator; 2] = [Estimator::Jensen, Estimator::Unbiased];
+
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Estimator::Jensen => "jensen",
+            Estimator::Unbiased => "unbiased",
+        }
+    }
+
+    /// What the estimator is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            Estimator::Jensen => "Σ f_r Φ / (π r²)",
+            Estimator::Unbiased => "The same times (n − 1)/n when n photons were found",
+        }
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "jensen" => Some(Estimator::Jensen),
+            "unbiased" => Some(Estimator::Unbiased),
+            _ => None,
+        }
+    }
+}
+
+/// The weight given to each gathered photon by its distance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Filter {
+    /// Every photon weighs 1 (the plain estimate).
+    Box,
+    /// Jensen's cone filter, w = 1 − d/(k r) with k = 1.1, normalised by 1 − 2/(3k).
+    Cone,
+    /// Jensen's Gaussian filter (Pavicic), α = 0.918, β = 1.953.
+    Gaussian,
+}
+
+impl Filter {
+    /// Every filter.
+    pub const ALL: [Filter; 3] = [Filter::Box, Filter::Cone, Filter::Gaussian];
+
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Filter::Box => "none",
+            Filter::Cone => "cone",
+            Filter::Gaussian => "gaussian",
+        }
+    }
+
+    /// What the filter is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            Filter::Box => "No filter",
+            Filter::Cone => "Jensen's cone filter (k = 1.1)",
+            Filter::Gaussian => "Jensen's Gaussian filter",
+        }
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "none" => Some(Filter::Box),
+            "cone" => Some(Filter::Cone),
+            "gaussian" => Some(Filter::Gaussian),
+            _ => None,
+        }
+    }
+}
+
+/// Photon-pass and radiance-estimate settings (the scene's "photons" section).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhotonSettings {
+    /// Photons emitted for the global map.
+    pub global: u64,
+    /// Photons emitted for the caustic map.
+    pub caustic: u64,
+    /// n, the number of nearest photons gathered from the global map.
+    pub gather: usize,
+    /// n for the caustic map.
+    pub caustic_gather: usize,
+    /// Largest gather radius in the global map.
+    pub max_radius: f32,
+    /// Largest gather radius in the caustic map.
+    pub caustic_max_radius: f32,
+    /// Final-gather rays per diffuse hit (0 = read the global map directly).
+    pub final_gather: u32,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// Normalisation of the density estimate.
+    pub estimator: Estimator,
+    /// Photon weighting by distance.
+    pub filter: Filter,
+    /// The irradiance cache of final gathering.
+    pub cache: CacheSettings,
+}
+
+/// Irradiance-cache settings (the scene's "photons" keys `irradiance_cache`,
+/// `cache_error`, `cache_min_spacing`, `cache_max_spacing`; see crates/core/src/render/cache/).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CacheSettings {
+    /// Final gathering through the cache (when `final_gather` > 0); off: a gather at
+    /// every diffuse hit.
+    pub enabled: bool,
+    /// Ward's error bound a: a record is used at x while its error ε(x) < a.
+    pub error: f32,
+    /// Smallest radius of validity a · R_i of a record, in scene units.
+    pub min_spacing: f32,
+    /// Largest radius of validity a · R_i of a record, in scene units.
+    pub max_spacing: f32,
+}
+
+/// Eye-pass settings (the scene's "render" section, and the image size).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Algorithm.
+    pub method: Method,
+    /// Linear scale applied before 8-bit sRGB encoding (PNG, PPM only).
+    pub exposure: f32,
+    /// Longest eye path: specular bounces for jensen and seed, path length for pathtrace.
+    pub max_depth: u32,
+    /// Shadow rays per area light at each diffuse hit (stratified over the light).
+    pub shadow_rays: u32,
+    /// Shadow rays per area light where a pilot finds a penumbra (adaptive shadow rays,
+    /// crates/core/src/render/direct.rs); not above `shadow_rays`: no pilot, always `shadow_rays`.
+    pub penumbra_rays: u32,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Camera samples per pixel.
+    pub spp: u32,
+    /// Samples of a pixel whose probe rays meet more than one surface (adaptive
+    /// supersampling of geometric edges, jensen only; crates/core/src/render/edges.rs); not above
+    /// `spp`: off.
+    pub edge_samples: u32,
+}
+
+/// Where stochastic progressive photon mapping takes direct light from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SppmDirect {
+    /// Shadow rays at each iteration's visible point; photons carry indirect light only.
+    ShadowRays,
+    /// The photons, first hits included (the papers' form: slower to converge, but
+    /// every term is a density estimate).
+    Photons,
+}
+
+impl SppmDirect {
+    /// Every source of direct light.
+    pub const ALL: [SppmDirect; 2] = [SppmDirect::ShadowRays, SppmDirect::Photons];
+
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SppmDirect::ShadowRays => "shadow",
+            SppmDirect::Photons => "photons",
+        }
+    }
+
+    /// What it is, in one line.
+    pub fn help(self) -> &'static str {
+        match self {
+            SppmDirect::ShadowRays => {
+                "Shadow rays at each visible point; photons carry indirect light only"
+            }
+            SppmDirect::Photons => "The photons, first hits included",
+        }
+    }
+
+    /// Parses a scene-file or command-line name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|d| d.name() == s)
+    }
+}
+
+/// Stochastic progressive photon mapping's settings (the scene's "sppm" section).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SppmSettings {
+    /// Iterations: each traces one eye path per pixel and then a photon pass.
+    pub iterations: u32,
+    /// Photons emitted per iteration, M.
+    pub photons_per_iteration: u64,
+    /// α in (0, 1): the fraction of each iteration's photons kept (Hachisuka et al.).
+    pub alpha: f32,
+    /// Where direct light comes from.
+    pub direct: SppmDirect,
+    /// Initial radius R_0 (`--sppm-radius`); `None`: chosen from the first photon
+    /// pass's density (`sppm::initial_radius`).
+    pub initial_radius: Option<f32>,
+}
+
+impl Default for SppmSettings {
+    /// The table's defaults.
+    fn default() -> Self {
+        defaults(1.0).sppm
+    }
+}
+
+/// Everything a render needs besides the scene itself.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Photon pass and estimates.
+    pub photons: PhotonSettings,
+    /// Eye pass.
+    pub render: RenderSettings,
+    /// SPPM's iterations (used by the sppm method only).
+    pub sppm: SppmSettings,
+}
+
+/// Classic photon-mapping mistakes, planted on purpose: `--method seed-as-written` plants
+/// the seed's three, and `photonscope check`'s tests and measurements plant each one to
+/// show that check catches it. A loaded scene has none.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Planted {
+    /// Divide the radiance estimate by 2π r² instead of π r² (the seed's pseudo-code).
+    pub two_pi_r2: bool,
+    /// Use f_r = k_d (N·L) per photon instead of the Lambertian ρ/π (the seed's).
+    pub kd_cos: bool,
+    /// Emit point-light photons in directions normalised from a uniform point of the
+    /// cube [-1,1]³ instead of uniformly over the sphere (the seed's).
+    pub cube_directions: bool,
+    /// After Russian roulette keep the power Φ ρ instead of Φ ρ / P (not dividing by
+    /// the survival probability).
+    pub no_survival_division: bool,
+    /// Count direct light twice: the global map's direct photons in the estimate as
+    /// well as the shadow rays (jensen method).
+    pub direct_twice: bool,
+}
+
+impl Planted {
+    /// The seed's pseudo-code as written: cube directions, k_d (N·L) and 2π r².
+    pub const fn seed_as_written() -> Planted {
+        Planted {
+            two_pi_r2: true,
+            kd_cos: true,
+            cube_directions: true,
+            no_survival_division: false,
+            direct_twice: false,
+        }
+    }
+
+    /// Both sets together.
+    pub fn or(self, o: Planted) -> Planted {
+        Planted {
+            two_pi_r2: self.two_pi_r2 || o.two_pi_r2,
+            kd_cos: self.kd_cos || o.kd_cos,
+            cube_directions: self.cube_directions || o.cube_directions,
+            no_survival_division: self.no_survival_division || o.no_survival_division,
+            direct_twice: self.direct_twice || o.direct_twice,
+        }
+    }
+
+    /// What a scene's planted mistakes and the render method plant together.
+    pub fn effective(self, method: Method) -> Planted {
+        if method == Method::SeedAsWritten {
+            self.or(Planted::seed_as_written())
+        } else {
+            self
+        }
+    }
+}
