@@ -13,9 +13,9 @@
 
 use photonscope::t_upper_tail;
 use photonscope::{load_scene, Scene, Settings, Silent};
+use photonscope::{method_name, Estimator};
 use photonscope::{render_seed, CheckOptions, Reference, FIRST_SEED};
 use photonscope::{Encoding, InputImage};
-use photonscope::{Estimator, Method};
 use std::path::Path;
 
 fn scene(name: &str) -> (Scene, Settings) {
@@ -27,7 +27,7 @@ fn scene(name: &str) -> (Scene, Settings) {
 
 fn seed_scene() -> (Scene, Settings) {
     let (sc, mut s) = scene("seed.json");
-    s.render.method = Method::Seed;
+    s.render.method = method_name("seed");
     s.render.width = 64;
     s.render.height = 48;
     s.photons.global = 100_000;
@@ -152,7 +152,7 @@ fn main() {
     let mut small_n_wrong = small_n.clone();
     small_n_wrong.photons.estimator = Estimator::Jensen;
     let mut as_written = s.clone();
-    as_written.render.method = Method::SeedAsWritten;
+    as_written.render.method = method_name("seed-as-written");
     let plant = |sc: &Scene, f: fn(&mut photonscope::Planted)| {
         let mut x = sc.clone();
         f(&mut x.planted);

@@ -39,7 +39,9 @@ use reference_sums::{Reference, Sums};
 
 use photonscope::render_frame;
 use photonscope::Context;
-use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
+use photonscope::{
+    build_maps, load_scene, method_name, BuildOptions, MethodName, Scene, Settings, Silent,
+};
 use photonscope::{Material, Rgb};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -56,7 +58,7 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn settings_for(base: &Settings, method: Method, seed: u64) -> Settings {
+fn settings_for(base: &Settings, method: MethodName, seed: u64) -> Settings {
     let mut s = base.clone();
     s.render.method = method;
     s.render.width = SIZE;
@@ -72,7 +74,7 @@ fn settings_for(base: &Settings, method: Method, seed: u64) -> Settings {
 
 /// One path-traced frame through the pixel centres with stream seed `seed`.
 fn pathtrace_frame(scene: &Scene, base: &Settings, seed: u64) -> Vec<Rgb> {
-    let s = settings_for(base, Method::Pathtrace, seed);
+    let s = settings_for(base, method_name("pathtrace"), seed);
     let maps = build_maps(scene, &s, BuildOptions::default(), &Silent);
     render_frame(&Context::new(scene, &s, &maps), &Silent).pixels
 }
@@ -386,7 +388,7 @@ fn main() {
     let mask = light_mask(&scene);
 
     // 2. The defaults, timed from photons to frame.
-    let pm = settings_for(&base, Method::Jensen, base.photons.seed);
+    let pm = settings_for(&base, method_name("jensen"), base.photons.seed);
     let t = Instant::now();
     let maps = build_maps(&scene, &pm, BuildOptions::default(), &Silent);
     let t_maps = t.elapsed().as_secs_f64();

@@ -22,7 +22,7 @@
 //! reference's, and the worst of the 16 blocks of a 4 × 4 grid (R + G + B).
 
 use photonscope::{initial_radius, render_sppm, Frame, Rgb, SppmOptions};
-use photonscope::{load_scene, Method, Scene, Settings, Silent};
+use photonscope::{load_scene, method_name, Scene, Settings, Silent};
 use std::path::PathBuf;
 use std::sync::Mutex;
 
@@ -39,7 +39,7 @@ fn run(
     keep: &[u32],
 ) -> Vec<(u32, Frame)> {
     let mut s = base.clone();
-    s.render.method = Method::Sppm;
+    s.render.method = method_name("sppm");
     s.sppm.initial_radius = r0;
     s.sppm.iterations = iterations;
     let kept = Mutex::new(Vec::new());
@@ -182,7 +182,7 @@ fn main() {
     );
     let rule = {
         let mut s = base.clone();
-        s.render.method = Method::Sppm;
+        s.render.method = method_name("sppm");
         s.sppm.initial_radius = None;
         initial_radius(&scene, &s)
     };

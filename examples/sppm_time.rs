@@ -40,7 +40,7 @@ use reference_sums::{Reference, Sums};
 
 use photonscope::NoRecord;
 use photonscope::Rgb;
-use photonscope::{build_maps, load_scene, BuildOptions, Method, Scene, Settings, Silent};
+use photonscope::{build_maps, load_scene, method_name, BuildOptions, Scene, Settings, Silent};
 use photonscope::{light_mask, Context, Scratch, LIGHT_MARGIN};
 use photonscope::{render_frame, render_sample};
 use photonscope::{render_sppm, SppmOptions};
@@ -72,7 +72,7 @@ fn reference(scene: &Scene, base: &Settings, path: &Path, spp: u64) -> Reference
     let (w, h) = (base.render.width, base.render.height);
     let mut sums = Sums::read_or_empty(path, (w * h) as usize);
     let mut s = base.clone();
-    s.render.method = Method::Pathtrace;
+    s.render.method = method_name("pathtrace");
     // More than one sample per pixel: render_sample jitters each over the pixel.
     s.render.spp = 65536;
     s.photons.seed = 1000;
@@ -252,7 +252,7 @@ fn main() {
 
     if arg("--method").as_deref() == Some("jensen") {
         let mut s = base.clone();
-        s.render.method = Method::Jensen;
+        s.render.method = method_name("jensen");
         if let Some(v) = num("--spp") {
             s.render.spp = v as u32;
         }
@@ -290,7 +290,7 @@ fn main() {
     }
 
     let mut s = base.clone();
-    s.render.method = Method::Sppm;
+    s.render.method = method_name("sppm");
     s.sppm.photons_per_iteration = num("--photons").map_or(100_000, |v| v as u64);
     s.sppm.iterations = num("--iterations").map_or(100_000, |v| v as u32);
     if let Some(a) = num("--alpha") {

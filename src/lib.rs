@@ -70,11 +70,14 @@ pub use photonscope_core::error::{Error, Result};
 // The scene and its settings.
 pub use photonscope_core::geometry::Ray;
 pub use photonscope_core::light::Light;
+pub use photonscope_core::load::{load_scene, parse_scene};
 pub use photonscope_core::material::{Material, Rgb};
-pub use photonscope_core::scene::{load_scene, parse_scene, Scene};
+pub use photonscope_core::scene::Scene;
 pub use photonscope_core::settings::{
-    Estimator, Filter, Kind, Method, Planted, SettingSpec, SettingValue, Settings, SettingsEcho,
-    SppmDirect, SETTINGS,
+    Estimator, Filter, MethodName, Planted, Settings, SppmDirect,
+};
+pub use photonscope_core::settings_table::{
+    Kind, SettingSpec, SettingValue, SettingsEcho, SETTINGS,
 };
 
 // Random numbers and the directions drawn with them.
@@ -83,15 +86,16 @@ pub use photonscope_core::sampling::{cosine_hemisphere, Frame as Basis};
 
 // Photon maps: tracing, the kd-tree and its searches, the density estimate.
 pub use photonscope_core::photon::{
-    admit, build_maps, compact, radiance_estimate, trace_pass, Bound, BuildOptions, Consider,
-    Found, GatherParams, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap,
-    PhotonMaps, SearchRecorder, TracedPhoton, Use, NORMAL_COS_MIN,
+    admit, compact, radiance_estimate, trace_pass, Bound, BuildOptions, Consider, Found,
+    GatherParams, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap, PhotonMaps,
+    SearchRecorder, TracedPhoton, Use, NORMAL_COS_MIN,
 };
 pub use photonscope_core::photon::{GridPoint, PointGrid};
 
 // Rendering: the methods, the eye pass's parts, SPPM, images.
 pub use photonscope_core::method::{
-    pixel_story, render_frame, render_frame_with, render_pixel, render_sample, PixelStory,
+    build_maps, get as method, named as method_name, pixel_story, render_frame, render_frame_with,
+    Method, PixelStory, METHODS,
 };
 pub use photonscope_core::output::{encode_image, write_image, ImageFormat, OutputDir};
 pub use photonscope_core::render::edges::edge_surfaces;
@@ -102,6 +106,7 @@ pub use photonscope_core::render::{
     direct_light, gather_ray, light_mask, linear_to_srgb8, Context, Frame, Scratch, ShadowRays,
     LIGHT_MARGIN, PILOT_SHADOW_RAYS,
 };
+pub use photonscope_core::render::{render_pixel, render_sample};
 
 // Running: memory, threads, progress and the recorder the debugger attaches.
 pub use photonscope_core::budget::Budget;

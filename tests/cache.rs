@@ -9,8 +9,8 @@ use crate::common::{shipped, with_threads};
 use photonscope::render_frame;
 use photonscope::Context;
 use photonscope::{build_maps, BuildOptions};
+use photonscope::{method_name, MethodName, Scene, Settings, Silent};
 use photonscope::{Material, Rgb};
-use photonscope::{Method, Scene, Settings, Silent};
 
 const W: u32 = 32;
 const REFERENCE_FRAMES: u64 = 1024;
@@ -21,7 +21,7 @@ struct Reference {
     var1: Vec<f64>,
 }
 
-fn small(method: Method) -> (Scene, Settings) {
+fn small(method: MethodName) -> (Scene, Settings) {
     let (scene, mut s) = shipped("cornell.json");
     s.render.method = method;
     s.render.width = W;
@@ -37,7 +37,7 @@ fn frame(scene: &Scene, s: &Settings) -> Vec<Rgb> {
 }
 
 fn reference() -> Reference {
-    let (scene, mut s) = small(Method::Pathtrace);
+    let (scene, mut s) = small(method_name("pathtrace"));
     let n = (W * W) as usize;
     let (mut s1, mut s2) = (vec![[0.0f64; 3]; n], vec![0.0f64; n]);
     for k in 0..REFERENCE_FRAMES {
@@ -100,7 +100,7 @@ fn compare(img: &[Rgb], r: &Reference, mask: &[bool]) -> (f64, f64) {
 #[test]
 fn final_gathering_with_and_without_the_cache_agrees_with_the_path_tracer() {
     let r = reference();
-    let (scene, s) = small(Method::Jensen);
+    let (scene, s) = small(method_name("jensen"));
     let mask = light_mask(&scene);
     let keep: Vec<usize> = (0..mask.len()).filter(|&i| !mask[i]).collect();
     let ref_mean = keep
@@ -139,7 +139,7 @@ fn final_gathering_with_and_without_the_cache_agrees_with_the_path_tracer() {
 /// every pixel finite, and the image not black.
 #[test]
 fn gather_one_with_final_gathering_is_finite() {
-    let (scene, mut s) = small(Method::Jensen);
+    let (scene, mut s) = small(method_name("jensen"));
     s.photons.gather = 1;
     s.photons.global = 20_000;
     let img = frame(&scene, &s);
@@ -153,7 +153,7 @@ fn gather_one_with_final_gathering_is_finite() {
 fn the_cache_does_not_depend_on_threads() {
     let run = |t: usize| {
         with_threads(t, || {
-            let (scene, s) = small(Method::Jensen);
+            let (scene, s) = small(method_name("jensen"));
             let maps = build_maps(&scene, &s, BuildOptions::default(), &Silent);
             let ctx = Context::new(&scene, &s, &maps);
             let records = ctx.cache.as_ref().unwrap().records.clone();
@@ -182,7 +182,7 @@ fn short_gather_rays_are_taken_one_bounce_further() {
     use photonscope::Ray;
     use photonscope::{gather_ray, Scratch};
     use photonscope::{Sampler, Stream};
-    let (scene, mut s) = small(Method::Jensen);
+    let (scene, mut s) = small(method_name("jensen"));
     s.photons.global = 50_000;
     let maps = build_maps(&scene, &s, BuildOptions::default(), &Silent);
     let ctx = Context::new(&scene, &s, &maps);

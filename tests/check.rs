@@ -6,15 +6,15 @@
 use crate::common::{repo, shipped, temp_dir, with_threads};
 use photonscope::CheckReport;
 use photonscope::Frame;
+use photonscope::{method_name, Estimator};
 use photonscope::{quantised, Encoding, InputImage};
 use photonscope::{render_seed, CheckOptions, Reference};
-use photonscope::{Estimator, Method};
 use photonscope::{Scene, Settings};
 
 /// seed.json at 64×48 with 100 000 photons and n = 100, the seed's method.
 pub(crate) fn seed_scene() -> (Scene, Settings) {
     let (scene, mut s) = shipped("seed.json");
-    s.render.method = Method::Seed;
+    s.render.method = method_name("seed");
     s.render.width = 64;
     s.render.height = 48;
     s.photons.global = 100_000;
@@ -93,7 +93,7 @@ fn the_unbiased_estimator_passes_against_its_own_settings() {
 #[test]
 fn a_converged_path_traced_cornell_box_passes_against_pathtrace() {
     let (scene, mut s) = shipped("cornell.json");
-    s.render.method = Method::Pathtrace;
+    s.render.method = method_name("pathtrace");
     s.render.width = 32;
     s.render.height = 32;
     s.render.spp = 256;
@@ -258,7 +258,7 @@ fn n_where_the_unbiased_estimate_uses_n_minus_one_is_caught() {
 fn the_seed_as_written_fails_against_the_seed_method() {
     let (scene, s) = seed_scene();
     let mut w = s.clone();
-    w.render.method = Method::SeedAsWritten;
+    w.render.method = method_name("seed-as-written");
     caught(&scene, &s, (scene.clone(), w), "seed-as-written", true);
 }
 

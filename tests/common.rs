@@ -17,7 +17,7 @@ pub fn shipped(name: &str) -> (Scene, Settings) {
 /// (the scene file defaults to jensen with final gathering, the clean picture).
 pub fn seed_method(scene: &str, settings: &mut Settings) {
     if scene == "seed" {
-        settings.render.method = photonscope::Method::Seed;
+        settings.render.method = photonscope::method_name("seed");
     }
 }
 

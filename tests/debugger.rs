@@ -16,9 +16,9 @@ use photonscope::{build_maps, BuildOptions, MapKind, NearestHeap, NoSearchRecord
 use photonscope::{explain_model as answer, explain_pixel};
 use photonscope::{frames, query_figures, StepPictures, MAX_FRAMES};
 use photonscope::{life_answer, resolve_photon, trace_one, trace_range, PhotonRef};
+use photonscope::{method_name, PhotonMaps, Scene, Settings, Silent};
 use photonscope::{query_model as query_answer, run_query, run_query_in_order, SearchOrder, Step};
 use photonscope::{search_in_order, QueryAt};
-use photonscope::{Method, PhotonMaps, Scene, Settings, Silent};
 
 /// Snapshot names used by this module.
 pub fn snapshot_names() -> Vec<String> {
@@ -67,7 +67,7 @@ const TEXT_CASES: [Case; 3] = [
     ("cornell-defaults", |_| {}),
     ("cornell-final-gather-0", |s| s.photons.final_gather = 0),
     ("cornell-sppm", |s| {
-        s.render.method = Method::Sppm;
+        s.render.method = method_name("sppm");
         s.sppm.iterations = 4;
         s.sppm.photons_per_iteration = 2000;
     }),
@@ -121,7 +121,7 @@ fn sppm_explain_is_the_render_and_its_query_is_the_last_gather() {
     small(&mut settings);
     settings.render.width = 24;
     settings.render.height = 18;
-    settings.render.method = Method::Sppm;
+    settings.render.method = method_name("sppm");
     settings.sppm.iterations = 5;
     settings.sppm.photons_per_iteration = 3000;
     let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
@@ -201,14 +201,22 @@ fn small(settings: &mut Settings) {
 #[test]
 fn explain_radiance_equals_rendered_pixel_for_every_method() {
     for scene in ["cornell", "caustic"] {
-        for method in [Method::Jensen, Method::Seed, Method::Pathtrace] {
+        for method in [
+            method_name("jensen"),
+            method_name("seed"),
+            method_name("pathtrace"),
+        ] {
             let (sc, mut settings) = shipped(&format!("{scene}.json"));
             small(&mut settings);
             settings.render.width = 24;
             settings.render.height = 18;
             settings.render.spp = 2;
             settings.render.method = method;
-            settings.photons.final_gather = if method == Method::Jensen { 4 } else { 0 };
+            settings.photons.final_gather = if method == method_name("jensen") {
+                4
+            } else {
+                0
+            };
             let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
             let ctx = Context::new(&sc, &settings, &maps);
             let frame = render_frame(&ctx, &Silent);
@@ -414,7 +422,7 @@ fn seed_as_written_explains_the_area_it_divides_by() {
     let (sc, mut settings) = shipped("seed.json");
     small(&mut settings);
     settings.photons.global = 4_000;
-    settings.render.method = Method::SeedAsWritten;
+    settings.render.method = method_name("seed-as-written");
     let maps = build_maps(&sc, &settings, BuildOptions::DEBUG, &Silent);
     let ctx = Context::new(&sc, &settings, &maps);
     let frame = render_frame(&ctx, &Silent);

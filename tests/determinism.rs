@@ -5,9 +5,9 @@ use photonscope::render_frame;
 use photonscope::Context;
 use photonscope::{build_maps, BuildOptions};
 use photonscope::{encode_image, ImageFormat};
-use photonscope::{Method, Silent};
+use photonscope::{method_name, MethodName, Silent};
 
-fn render_bytes(method: Method, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {
+fn render_bytes(method: MethodName, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {
     let (scene, mut settings) = shipped("caustic.json");
     settings.render.method = method;
     settings.render.width = 48;
@@ -33,7 +33,11 @@ fn render_bytes(method: Method, threads: usize) -> (Vec<u8>, Vec<[f32; 3]>) {
 
 #[test]
 fn one_and_two_threads_give_identical_images_and_photons() {
-    for method in [Method::Jensen, Method::Seed, Method::Pathtrace] {
+    for method in [
+        method_name("jensen"),
+        method_name("seed"),
+        method_name("pathtrace"),
+    ] {
         let (a, pa) = render_bytes(method, 1);
         let (b, pb) = render_bytes(method, 2);
         assert!(a == b, "{method:?}: images differ");

@@ -6,7 +6,7 @@ use crate::common::scene_from;
 use photonscope::render_frame;
 use photonscope::Context;
 use photonscope::{build_maps, BuildOptions};
-use photonscope::{Method, Silent};
+use photonscope::{method_name, MethodName, Silent};
 
 /// A camera at the centre of a glass sphere (ior 1.5) looking at an area light of
 /// radiance 1 that fills its view. Every eye ray meets the glass at normal incidence,
@@ -20,7 +20,7 @@ const INSIDE_GLASS: &str = r#"{
   "render": {"method": "jensen", "max_depth": 16}
 }"#;
 
-fn mean_radiance(method: Method, spp: u32) -> f64 {
+fn mean_radiance(method: MethodName, spp: u32) -> f64 {
     let (scene, mut settings) = scene_from("inside-glass.json", INSIDE_GLASS);
     settings.render.method = method;
     settings.render.spp = spp;
@@ -45,7 +45,7 @@ fn a_camera_inside_glass_sees_eta_squared_times_the_radiance() {
     // jensen follows both lobes at the first two interfaces and one lobe, chosen by F,
     // deeper: only paths with two reflections or more (weight F² = 0.0016) are random,
     // so the pixel mean is within 0.2% of the answer.
-    let jensen = mean_radiance(Method::Jensen, 1);
+    let jensen = mean_radiance(method_name("jensen"), 1);
     assert!(
         (jensen - expected).abs() < 0.002 * expected,
         "jensen {jensen} vs {expected}"
@@ -54,7 +54,7 @@ fn a_camera_inside_glass_sees_eta_squared_times_the_radiance() {
     // about 0.96 and 0 otherwise, a standard deviation of 2.25 √(0.96 · 0.04) = 0.44.
     // 64 pixels × 64 samples give 0.44 / 64 = 0.0069 (0.32%) on the mean; 5 standard
     // deviations: 1.6%.
-    let pt = mean_radiance(Method::Pathtrace, 64);
+    let pt = mean_radiance(method_name("pathtrace"), 64);
     assert!(
         (pt - expected).abs() < 0.016 * expected,
         "pathtrace {pt} vs {expected}"
@@ -144,7 +144,7 @@ fn a_glass_sphere_caustic_agrees_with_the_path_tracer() {
     let mut pt = Vec::new();
     for k in 0..96u64 {
         let mut s = settings.clone();
-        s.render.method = Method::Pathtrace;
+        s.render.method = method_name("pathtrace");
         s.render.spp = 192;
         s.photons.seed = 100 + k;
         let m = build_maps(&scene, &s, BuildOptions::default(), &Silent);

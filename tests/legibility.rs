@@ -110,7 +110,7 @@ fn every_kind() -> Vec<Figure> {
     figs.extend(dump_figure_list(&crun, &DumpOptions::default()).unwrap());
     // SPPM: the heatmaps of one dump, the convergence plot and one pixel's disc.
     let mut ss = small(shipped("cornell.json").1, 48, 48);
-    ss.render.method = photonscope::Method::Sppm;
+    ss.render.method = photonscope::method_name("sppm");
     ss.sppm.iterations = 4;
     ss.sppm.photons_per_iteration = 3000;
     let opts = photonscope::SppmOptions {
@@ -155,7 +155,7 @@ fn every_kind() -> Vec<Figure> {
 fn check_figures() -> Vec<Figure> {
     use photonscope::{render_seed, CheckOptions, Encoding, InputImage, Reference};
     let (sc, mut s) = shipped("cornell.json");
-    s.render.method = photonscope::Method::Pathtrace;
+    s.render.method = photonscope::method_name("pathtrace");
     let mut s = small(s, 32, 32);
     s.render.spp = 4;
     let opts = CheckOptions {

@@ -11,9 +11,9 @@ use crate::common::shipped;
 use photonscope::NoRecord;
 use photonscope::Rgb;
 use photonscope::{build_maps, BuildOptions};
+use photonscope::{method_name, MethodName, Silent};
 use photonscope::{render_frame, render_sample};
 use photonscope::{Context, Scratch};
-use photonscope::{Method, Silent};
 use rayon::prelude::*;
 
 const W: u32 = 48;
@@ -28,7 +28,7 @@ struct Reference {
 
 fn reference() -> Reference {
     let (scene, mut settings) = shipped("cornell.json");
-    settings.render.method = Method::Pathtrace;
+    settings.render.method = method_name("pathtrace");
     settings.render.width = W;
     settings.render.height = H;
     let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
@@ -55,7 +55,7 @@ fn reference() -> Reference {
     }
 }
 
-fn render(method: Method) -> Vec<Rgb> {
+fn render(method: MethodName) -> Vec<Rgb> {
     let (scene, mut settings) = shipped("cornell.json");
     settings.render.method = method;
     settings.render.width = W;
@@ -63,7 +63,7 @@ fn render(method: Method) -> Vec<Rgb> {
     // The reference's samples all go through the pixel centres: so do these, edges
     // included (no edge supersampling).
     settings.render.edge_samples = 0;
-    if method == Method::Seed {
+    if method == method_name("seed") {
         // The seed method reads the global map at every pixel: it keeps the 100 photons
         // per estimate that cornell.json used before final gathering (which reads the
         // map only at gather rays' ends) lowered the scene's gather to 50.
@@ -82,7 +82,7 @@ fn jensen_and_seed_agree_with_the_path_tracer() {
     let r = reference();
     let m_ref = mean(&r.mean);
     let noise2 = r.var_of_mean.iter().sum::<f64>() / r.var_of_mean.len() as f64;
-    for method in [Method::Jensen, Method::Seed] {
+    for method in [method_name("jensen"), method_name("seed")] {
         let img = render(method);
         let m = mean(&img);
         let rel = (m - m_ref).abs() / m_ref;

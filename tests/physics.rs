@@ -11,7 +11,7 @@ use photonscope::{
     build_maps, radiance_estimate, BuildOptions, GatherParams, MapKind, NearestHeap, Use,
 };
 use photonscope::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
-use photonscope::{Estimator, Filter, Method, Silent};
+use photonscope::{method_name, Estimator, Filter, Silent};
 use photonscope::{Event, EventLog, NoRecord};
 use photonscope::{Sampler, Stream};
 use std::f32::consts::PI;
@@ -73,7 +73,7 @@ fn point_light_over_plane_direct_term_is_exact() {
 #[test]
 fn point_light_over_plane_photon_estimate() {
     let (scene, mut settings) = scene_from("plane.json", PLANE);
-    settings.render.method = Method::Seed;
+    settings.render.method = method_name("seed");
     let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
     // Each photon that heads for the 20 × 20 quad is stored once and none comes back:
     // the quad subtends 4 asin(a b / √((a² + h²)(b² + h²))) steradians from the light.

@@ -441,7 +441,7 @@ fn every_json_file_dump_writes_validates_against_its_schema() {
     let (sc, mut settings) = crate::common::shipped("cornell.json");
     settings.render.width = 24;
     settings.render.height = 18;
-    settings.render.method = photonscope::Method::Sppm;
+    settings.render.method = photonscope::method_name("sppm");
     settings.sppm.iterations = 3;
     settings.sppm.photons_per_iteration = 1000;
     let files = photonscope::sppm_dump_files(

@@ -67,7 +67,7 @@ fn the_form_offers_every_method_and_both_search_orders() {
             .map(|v| v.as_str().unwrap().to_string())
             .collect()
     };
-    let methods: Vec<String> = photonscope::Method::ALL
+    let methods: Vec<String> = photonscope::METHODS
         .iter()
         .map(|m| m.name().to_string())
         .collect();
@@ -581,8 +581,8 @@ fn assert_serves_the_render(s: &Server, args: &[&str], w: usize, tag: &str) {
 /// `/api/explain` is `explain --json`'s bytes (issue 18 part 3).
 #[test]
 fn every_method_serves_its_render_and_explains_as_the_command_does() {
-    for method in photonscope::Method::ALL {
-        let name = method.name();
+    for method in photonscope::METHODS {
+        let name = method.name().name();
         let args = [
             "scenes/cornell.json",
             "--width",
@@ -622,7 +622,7 @@ fn sppm_settings() -> (photonscope::Scene, photonscope::Settings) {
     let (scene, mut s) = crate::common::shipped("cornell.json");
     s.render.width = 48;
     s.render.height = 48;
-    s.render.method = photonscope::Method::Sppm;
+    s.render.method = photonscope::method_name("sppm");
     s.sppm.iterations = 4;
     s.sppm.photons_per_iteration = 3000;
     (scene, s)

@@ -7,7 +7,7 @@ use photonscope::render_frame;
 use photonscope::Context;
 use photonscope::Rgb;
 use photonscope::{build_maps, BuildOptions};
-use photonscope::{Method, Silent};
+use photonscope::{method_name, MethodName, Silent};
 use std::f32::consts::PI;
 use std::fmt::Write;
 use std::path::Path;
@@ -65,7 +65,7 @@ fn sphere_obj(lon: usize, lat: usize, smooth: bool) -> String {
 
 /// The sphere (analytic, or the mesh at `obj`) lit by a point light, seen from the
 /// front at 64 × 64, on its own in black space: every pixel's light is direct.
-fn sphere_scene(object: &str, method: Method) -> String {
+fn sphere_scene(object: &str, method: MethodName) -> String {
     let method = method.name();
     format!(
         r#"{{
@@ -123,7 +123,11 @@ fn a_smooth_tessellated_sphere_shades_like_the_analytic_one_with_every_method() 
         )
     };
     let analytic = r#"{"type": "sphere", "center": [0, 0, 0], "radius": 1, "material": "white"}"#;
-    for method in [Method::Pathtrace, Method::Jensen, Method::Sppm] {
+    for method in [
+        method_name("pathtrace"),
+        method_name("jensen"),
+        method_name("sppm"),
+    ] {
         let reference = render(&sphere_scene(analytic, method));
         let (e_smooth, n) = rel_rmse(&render(&sphere_scene(&mesh(&smooth), method)), &reference);
         let (e_flat, _) = rel_rmse(&render(&sphere_scene(&mesh(&flat), method)), &reference);
@@ -249,7 +253,7 @@ fn explain_and_trace_show_the_shading_normal_only_where_it_differs() {
                 .to_string(),
         };
         let scene = dir.join("scene.json");
-        std::fs::write(&scene, sphere_scene(&object, Method::Jensen)).unwrap();
+        std::fs::write(&scene, sphere_scene(&object, method_name("jensen"))).unwrap();
         let mut args = command.to_vec();
         args.push(scene.to_str().unwrap());
         args.push("--json");
@@ -299,7 +303,7 @@ fn a_bad_normal_index_is_a_clean_error_naming_both_files() {
         &scene,
         sphere_scene(
             r#"{"type": "mesh", "obj": "bad.obj", "material": "white"}"#,
-            Method::Jensen,
+            method_name("jensen"),
         ),
     )
     .unwrap();

@@ -184,7 +184,7 @@ const REFERENCE_SPP: u32 = 256;
 /// `relative_rms`'s units, from the samples' own variance.
 fn path_traced(scene: &Scene, settings: &Settings) -> (Frame, f64) {
     let mut settings = settings.clone();
-    settings.render.method = photonscope::Method::Pathtrace;
+    settings.render.method = photonscope::method_name("pathtrace");
     settings.render.spp = REFERENCE_SPP;
     let maps = photonscope::PhotonMaps::default();
     let ctx = Context::new(scene, &settings, &maps);
@@ -217,7 +217,7 @@ fn sppm_cornell_box_converges_to_the_path_tracer() {
     settings.render.width = W;
     settings.render.height = H;
     let (reference, floor) = path_traced(&scene, &settings);
-    settings.render.method = photonscope::Method::Sppm;
+    settings.render.method = photonscope::method_name("sppm");
     settings.sppm.iterations = 64;
     settings.sppm.photons_per_iteration = 20_000;
     let run = run_with(&scene, &settings, &reference);
@@ -263,7 +263,7 @@ fn check_trend(run: &SppmRun, at: &[u32], slope: f64, pixels: usize, floor: f64,
 #[test]
 fn sppm_is_identical_with_any_thread_count_and_explain_agrees() {
     let (scene, mut settings) = shipped("cornell.json");
-    settings.render.method = photonscope::Method::Sppm;
+    settings.render.method = photonscope::method_name("sppm");
     settings.render.width = 24;
     settings.render.height = 24;
     settings.sppm.iterations = 6;

@@ -6,8 +6,10 @@
 //! the image shows. The mistake whose pattern fits best, and clearly better than no
 //! mistake at all, is named.
 
+use photonscope_core::method;
+use photonscope_core::render::Eye;
 use photonscope_core::scene::Scene;
-use photonscope_core::settings::{Estimator, Method, Planted, Settings};
+use photonscope_core::settings::{Estimator, Planted, Settings};
 
 /// A classic mistake check can diagnose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,8 +75,11 @@ impl Mistake {
 
     /// Whether the mistake can happen with this method and scene.
     pub fn applies(self, scene: &Scene, settings: &Settings) -> bool {
-        let m = settings.render.method;
-        let photons = m == Method::Jensen || m == Method::Seed;
+        // The mistakes are planted in a photon mapper that makes none of its own: one
+        // that reads the global map (Jensen's split or the seed's direct read).
+        let m = method::get(settings.render.method);
+        let eye = m.shading(scene).eye;
+        let photons = m.reads_global_map() && m.planted() == Planted::default();
         match self {
             Mistake::TwoPiR2 | Mistake::KdCos | Mistake::NoSurvivalDivision => photons,
             Mistake::NMinusOne => photons,
@@ -85,8 +90,8 @@ impl Mistake {
                         .iter()
                         .any(|l| matches!(l, photonscope_core::light::Light::Point { .. }))
             }
-            Mistake::DirectTwice => m == Method::Jensen,
-            Mistake::SeedAsWritten => m == Method::Seed,
+            Mistake::DirectTwice => photons && eye == Eye::Jensen,
+            Mistake::SeedAsWritten => photons && eye == Eye::GlobalMapAndAmbient,
         }
     }
 

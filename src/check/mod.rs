@@ -19,8 +19,9 @@ pub mod photons;
 pub mod report;
 pub mod welch;
 
+use photonscope_core::method::build_maps;
 use photonscope_core::method::render_frame;
-use photonscope_core::photon::{build_maps, BuildOptions};
+use photonscope_core::photon::BuildOptions;
 use photonscope_core::progress::{Progress, Silent};
 use photonscope_core::render::{Context, Frame};
 use photonscope_core::scene::Scene;

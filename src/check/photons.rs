@@ -14,7 +14,8 @@
 use super::photon_file::{surface_under, PhotonFile};
 use super::report::r6;
 use super::welch::holm;
-use photonscope_core::photon::{build_maps, BuildOptions, MapKind, TracedPhoton};
+use photonscope_core::method::build_maps;
+use photonscope_core::photon::{BuildOptions, MapKind, TracedPhoton};
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
 use schemars::JsonSchema;

@@ -1,7 +1,7 @@
 //! The command line: raw flags as clap parses them, and their conversion into
 //! validated [`Settings`](photonscope_core::settings::Settings) on top of what the scene file says.
 //! The settings' flags are made from the one table of settings
-//! ([`photonscope_core::settings::SETTINGS`]).
+//! ([`photonscope_core::settings_table::SETTINGS`]).
 
 mod args;
 mod overrides;

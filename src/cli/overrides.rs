@@ -7,7 +7,8 @@ use clap::builder::{
     TypedValueParser, ValueParser,
 };
 use clap::{Arg, ArgMatches, Command};
-use photonscope_core::settings::{Kind, SettingSpec, SettingValue, Settings, SETTINGS};
+use photonscope_core::settings::Settings;
+use photonscope_core::settings_table::{Kind, SettingSpec, SettingValue, SETTINGS};
 use std::collections::BTreeMap;
 
 /// The settings given on the command line, by their row of [`SETTINGS`].

@@ -4,8 +4,10 @@
 use super::Overrides;
 use clap::Args;
 use photonscope_core::error::Result;
-use photonscope_core::scene::{load_scene_with, Scene};
-use photonscope_core::settings::{SettingValue, Settings};
+use photonscope_core::load::load_scene_with;
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
+use photonscope_core::settings_table::SettingValue;
 use std::path::PathBuf;
 
 /// The scene file and every flag that overrides its settings. Each flag's default is

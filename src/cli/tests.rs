@@ -4,9 +4,8 @@
 
 use super::{Cli, Command, SceneArgs};
 use clap::Parser;
-use photonscope_core::settings::{
-    defaults, echo, Kind, SettingSpec, SettingValue, Settings, SETTINGS,
-};
+use photonscope_core::settings::Settings;
+use photonscope_core::settings_table::{defaults, echo, Kind, SettingSpec, SettingValue, SETTINGS};
 
 /// The scene flags `photonscope render` parses from `flags`.
 fn parse(flags: &[String]) -> SceneArgs {
@@ -158,7 +157,7 @@ fn a_scene_file_gives_every_setting_by_its_key() {
         }
     }
     let (_, got) =
-        photonscope_core::scene::parse_scene(std::path::Path::new("t.json"), &scene.to_string())
+        photonscope_core::load::parse_scene(std::path::Path::new("t.json"), &scene.to_string())
             .unwrap();
     assert_eq!(got, want);
 }

@@ -38,9 +38,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
     photonscope_core::output::check_folder_target(&a.out)?;
     let budget = a.scene.budget();
     let bars = Bars::new(a.scene.quiet);
-    if photonscope_core::method::info(settings.render.method).renders
-        == photonscope_core::method::Renders::PerFrame
-    {
+    if photonscope_core::method::get(settings.render.method).renders_whole_frames() {
         return dump_sppm(a, &scene, &settings, budget, &bars);
     }
     let (files, caustic_note, caustic_stored) = a.scene.with_threads(|| -> Result<_> {
@@ -111,7 +109,7 @@ fn dump_sppm(
         if photonscope_core::render::sppm::is_black(f) && !a.scene.quiet {
             eprintln!(
                 "photonscope: note: the reference {} is black everywhere: the relative error against it is undefined, and sppm.json and the convergence plot leave it out",
-                photonscope_core::scene::shown_path(p)
+                photonscope_core::load::shown_path(p)
             );
         }
     }

@@ -5,7 +5,7 @@ use photonscope_core::error::Result;
 
 /// Runs `photonscope export`.
 pub fn export(a: &ExportArgs) -> Result<()> {
-    let (scene, settings) = photonscope_core::scene::load_scene(&a.scene)?;
+    let (scene, settings) = photonscope_core::load::load_scene(&a.scene)?;
     let lines = crate::export::export(&a.scene, &scene, &settings, a.to, &a.out, a.spp, a.strict)?;
     for l in lines {
         println!("{l}");

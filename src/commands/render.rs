@@ -4,12 +4,12 @@ use super::{energy_report, maps_report, radius_warnings, Bars};
 use crate::cli::RenderArgs;
 use photonscope_core::budget::Budget;
 use photonscope_core::error::Result;
-use photonscope_core::method::render_frame_with;
+use photonscope_core::method::build_maps;
+use photonscope_core::method::{render_frame_with, RenderOptions, Rendered as MethodRender};
 use photonscope_core::output::{check_output, encode_image, write_atomic};
-use photonscope_core::photon::{build_maps, BuildOptions, PhotonMaps};
+use photonscope_core::photon::{BuildOptions, PhotonMaps};
 use photonscope_core::progress::Progress;
 use photonscope_core::record::GatherCounts;
-use photonscope_core::render::sppm::{render_sppm, SppmOptions, SppmRun};
 use photonscope_core::render::{Context, Frame};
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
@@ -29,7 +29,8 @@ struct CacheSummary {
 struct Rendered {
     maps: PhotonMaps,
     frame: Frame,
-    sppm: Option<SppmRun>,
+    /// What the method said of its own passes (times, summary lines).
+    own: MethodRender,
     counts: GatherCounts,
     render_time: Duration,
     cache: Option<CacheSummary>,
@@ -93,22 +94,23 @@ fn pipeline(
     let ctx = Context::with_progress(scene, settings, &maps, bars);
     photonscope_core::interrupt::check()?;
     let t = Instant::now();
-    let per_frame = photonscope_core::method::info(settings.render.method).renders
-        == photonscope_core::method::Renders::PerFrame;
-    let (frame, sppm, counts) = if per_frame {
-        let opts = SppmOptions {
+    let method = photonscope_core::method::get(settings.render.method);
+    let (frame, own, counts) = if method.renders_whole_frames() {
+        // A pixel's value is not its own eye paths' mean: no recorder sees the render.
+        let opts = RenderOptions {
             budget: Some(budget),
-            ..SppmOptions::default()
+            keep_state: false,
         };
-        let run = render_sppm(scene, settings, &opts, bars)?;
-        (run.frame.clone(), Some(run), GatherCounts::default())
+        let mut own = method.render(&ctx, &opts, bars)?;
+        let frame = std::mem::replace(&mut own.frame, Frame::new(0, 0));
+        (frame, own, GatherCounts::default())
     } else {
         // The counting recorder adds one increment per gather and changes no pixel.
         let (frame, recs) = render_frame_with(&ctx, GatherCounts::default, bars);
         let counts = recs
             .into_iter()
             .fold(GatherCounts::default(), GatherCounts::plus);
-        (frame, None, counts)
+        (frame, MethodRender::frame(Frame::new(0, 0)), counts)
     };
     let render_time = t.elapsed();
     photonscope_core::interrupt::check()?;
@@ -124,7 +126,7 @@ fn pipeline(
     Ok(Rendered {
         maps,
         frame,
-        sppm,
+        own,
         counts,
         render_time,
         cache,
@@ -141,10 +143,8 @@ fn timings(r: &Rendered, load_time: Duration, write_time: Duration) -> Timings {
             r.cache.as_ref().map_or(Duration::ZERO, |c| c.time),
         )
         .push("eye pass", r.render_time);
-    if let Some(run) = &r.sppm {
-        t.push("  sppm eye paths", run.times[0])
-            .push("  sppm photon passes", run.times[1])
-            .push("  sppm gathers + updates", run.times[2]);
+    for (name, time) in &r.own.passes {
+        t.push(name, *time);
     }
     t.push("writing the image", write_time);
     t
@@ -164,19 +164,8 @@ fn summary(a: &RenderArgs, scene: &Scene, settings: &Settings, r: &Rendered) {
             .threads
             .map_or(rayon::current_num_threads(), |t| t as usize)
     );
-    if let Some(run) = &r.sppm {
-        if let Some(last) = run.stats.last() {
-            println!(
-                "sppm: {} iterations of {} photons (alpha {}), {} photons emitted; mean radius {:.4} (from R0 = {:.4}), mean N {:.1}",
-                last.iteration,
-                settings.sppm.photons_per_iteration,
-                settings.sppm.alpha,
-                last.emitted,
-                last.mean_radius,
-                run.initial_radius,
-                last.mean_n
-            );
-        }
+    for line in &r.own.summary {
+        println!("{line}");
     }
     let maps = &r.maps;
     print!("{}", maps_report(maps));

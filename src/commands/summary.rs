@@ -174,7 +174,7 @@ mod tests {
     #[test]
     fn warns_past_a_quarter_and_names_the_map_and_flag() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/caustic.json");
-        let (_, s) = photonscope_core::scene::load_scene(std::path::Path::new(path)).unwrap();
+        let (_, s) = photonscope_core::load::load_scene(std::path::Path::new(path)).unwrap();
         let c = GatherCounts {
             global: (100, 25),
             caustic: (100, 26),

@@ -181,11 +181,9 @@ pub fn neutral<'a>(
 fn mesh(path: &Path, o: &Value, i: usize) -> Result<Shape> {
     let file = o["obj"].as_str().unwrap_or("");
     let obj_path = path.parent().unwrap_or(Path::new(".")).join(file);
-    let m = photonscope_core::scene::load_obj_limited(
-        &obj_path,
-        photonscope_core::scene::MAX_OBJ_BYTES,
-    )
-    .map_err(|e| Error::input(format!("{}: objects[{i}].obj: {e}", path.display())))?;
+    let m =
+        photonscope_core::load::load_obj_limited(&obj_path, photonscope_core::load::MAX_OBJ_BYTES)
+            .map_err(|e| Error::input(format!("{}: objects[{i}].obj: {e}", path.display())))?;
     let scale = o["scale"].as_f64().unwrap_or(1.0) as f32;
     let translate = vec3(&o["translate"]).unwrap_or(Vec3::ZERO);
     let mut p = Vec::new();

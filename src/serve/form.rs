@@ -6,7 +6,8 @@
 
 use crate::cli::{Cli, Command, SceneArgs};
 use clap::Parser;
-use photonscope_core::settings::{SettingSpec, SettingValue, Settings, SETTINGS};
+use photonscope_core::settings::Settings;
+use photonscope_core::settings_table::{SettingSpec, SettingValue, SETTINGS};
 
 /// The panel's fields: the settings of the one table that have a form label, in the
 /// table's order, each named by its flag with `_` for `-`.

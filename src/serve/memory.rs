@@ -6,7 +6,6 @@
 
 use photonscope_core::budget::{dump_bytes, sppm_bytes, Budget, Holds};
 use photonscope_core::error::Result;
-use photonscope_core::method::Renders;
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
 
@@ -19,9 +18,10 @@ pub fn reserved(settings: &Settings) -> u64 {
     let pixels = r.width as u64 * r.height as u64;
     let scale = 384u64.div_ceil(r.width.max(r.height) as u64).max(1);
     // A per-frame method (SPPM) keeps its per-pixel state, and the last iteration's.
-    let sppm = match photonscope_core::method::info(settings.render.method).renders {
-        Renders::PerFrame => sppm_bytes(settings, Some(photonscope_core::method::SPPM_KEEP_LAST)),
-        Renders::PerRay => 0,
+    let sppm = if photonscope_core::method::get(settings.render.method).renders_whole_frames() {
+        sppm_bytes(settings, Some(photonscope_core::method::SPPM_KEEP_LAST))
+    } else {
+        0
     };
     dump_bytes(settings)
         .saturating_add(pixels.saturating_mul(3 * scale * scale))
@@ -43,11 +43,10 @@ pub fn check(scene: &Scene, settings: &Settings, budget: Budget) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use photonscope_core::settings::Method;
 
     fn settings(global: u64, w: u32) -> (Scene, Settings) {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.json");
-        let (scene, mut s) = photonscope_core::scene::load_scene(&path).unwrap();
+        let (scene, mut s) = photonscope_core::load::load_scene(&path).unwrap();
         s.photons.global = global;
         s.photons.caustic = 0;
         s.render.width = w;
@@ -65,7 +64,7 @@ mod tests {
     fn an_sppm_run_counts_its_kept_state() {
         let (_, mut s) = settings(1000, 64);
         let others = reserved(&s);
-        s.render.method = Method::Sppm;
+        s.render.method = photonscope_core::method::named("sppm");
         // The render's per-pixel state and one snapshot: R, N, τ and the image.
         assert_eq!(
             reserved(&s) - others,

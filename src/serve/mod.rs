@@ -28,7 +28,7 @@ pub use session::Session;
 use crate::cli::ServeArgs;
 use axum::extract::DefaultBodyLimit;
 use photonscope_core::error::{Error, Result};
-use photonscope_core::scene::load_scene;
+use photonscope_core::load::load_scene;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::Arc;
 use std::time::Duration;

@@ -118,7 +118,7 @@ impl Budget {
 
     /// The largest OBJ file that fits the budget.
     pub fn obj_limit(&self) -> u64 {
-        (self.bytes / BYTES_PER_OBJ_BYTE).min(crate::scene::MAX_OBJ_BYTES)
+        (self.bytes / BYTES_PER_OBJ_BYTE).min(crate::load::MAX_OBJ_BYTES)
     }
 
     /// An error if a photon pass stopped at the budget's photon limit.
@@ -223,8 +223,8 @@ impl Budget {
         let (w, h) = (settings.render.width, settings.render.height);
         let method = settings.render.method;
         let p = &settings.photons;
-        let per_frame = crate::method::info(method).renders == crate::method::Renders::PerFrame;
-        if per_frame && holds != Holds::Debug {
+        let m = crate::method::get(method);
+        if m.renders_whole_frames() && holds != Holds::Debug {
             let every = (holds != Holds::Render).then_some((settings.sppm.iterations / 4).max(1));
             let pixels = sppm_bytes(settings, every);
             self.check(
@@ -254,9 +254,8 @@ impl Budget {
             reserved,
             "lower --width and --height",
         )?;
-        let needs = crate::method::info(method);
-        let global = all_maps || needs.global_map;
-        let caustic = all_maps || needs.caustic_map;
+        let global = all_maps || m.reads_global_map();
+        let caustic = all_maps || m.reads_caustic_map();
         let rate_g = if global {
             stores_per_photon(scene, MapKind::Global, p.global, p.seed)
         } else {

@@ -11,11 +11,13 @@
 //! ```text
 //! error, interrupt, progress, timings, rng, sampling     the run's vocabulary
 //! geometry/, camera, material, light                    what rays meet
-//! settings/, scene/                                     what a scene file says
+//! settings/, scene/                                     the settings' values, the scene
 //! record/                                               the Recorder the passes report to
 //! photon/                                               photon passes, the kd-tree, estimates
 //! render/                                               the eye pass and its parts
-//! method/                                               the registry of render methods
+//! method/                                               the render methods and their registry
+//! settings_table/                                       the one table of settings
+//! load/                                                 reading scene and OBJ files
 //! budget, output                                        memory estimates, image files
 //! ```
 
@@ -30,6 +32,7 @@ pub mod error;
 pub mod geometry;
 pub mod interrupt;
 pub mod light;
+pub mod load;
 pub mod material;
 pub mod method;
 pub mod output;
@@ -41,6 +44,7 @@ pub mod rng;
 pub mod sampling;
 pub mod scene;
 pub mod settings;
+pub mod settings_table;
 pub mod timings;
 
 pub use error::{Error, Result};

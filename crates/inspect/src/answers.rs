@@ -18,7 +18,7 @@ use super::trace::{
 use super::values::to_text;
 use glam::Vec3;
 use photonscope_core::error::{Error, Result};
-use photonscope_core::method::{self, Renders};
+use photonscope_core::method;
 use photonscope_core::photon::{MapKind, PhotonMaps, Use};
 use photonscope_core::render::pixel_gather::PixelGatherRecorder;
 use photonscope_core::render::{Context, PixelAnomalies, Scratch};
@@ -39,16 +39,8 @@ pub fn check_pixel(settings: &Settings, (x, y): (u32, u32)) -> Result<()> {
 /// Checks a pixel and a sample index of it.
 pub fn check_explain(settings: &Settings, pixel: (u32, u32), sample: u32) -> Result<()> {
     check_pixel(settings, pixel)?;
-    let samples = match method::info(settings.render.method).renders {
-        // An edge pixel takes `edge_samples` sub-samples instead of `spp`.
-        Renders::PerRay => settings.render.spp.max(settings.render.edge_samples),
-        Renders::PerFrame => settings.sppm.iterations,
-    };
+    let (samples, what) = method::get(settings.render.method).samples(settings);
     if sample >= samples {
-        let what = match method::info(settings.render.method).renders {
-            Renders::PerRay => "samples per pixel",
-            Renders::PerFrame => "iterations",
-        };
         return Err(Error::input(format!(
             "--sample {sample} is not below the {samples} {what}"
         )));
@@ -195,11 +187,10 @@ pub fn search_in_order(
     let (p, normal, uses) = match at {
         QueryAt::Pixel(x, y) => {
             check_pixel(ctx.settings, (x, y))?;
-            let method = ctx.settings.render.method;
-            let info = method::info(method);
+            let method = method::get(ctx.settings.render.method);
             let reads = match k {
-                MapKind::Global => info.global_map,
-                MapKind::Caustic => info.caustic_map,
+                MapKind::Global => method.reads_global_map(),
+                MapKind::Caustic => method.reads_caustic_map(),
             };
             if !reads {
                 return Err(Error::input(format!(
@@ -209,7 +200,7 @@ pub fn search_in_order(
                 )));
             }
             let mut rec = PixelGatherRecorder::default();
-            photonscope_core::method::render_pixel(
+            photonscope_core::render::render_pixel(
                 ctx,
                 x,
                 y,
@@ -247,7 +238,7 @@ pub fn query_answer(
     order: SearchOrder,
 ) -> Result<(QueryAnswer, Option<Query>)> {
     let method = ctx.settings.render.method;
-    if let (QueryAt::Pixel(x, y), Renders::PerFrame) = (at, method::info(method).renders) {
+    if let (QueryAt::Pixel(x, y), true) = (at, method::get(method).renders_whole_frames()) {
         check_pixel(ctx.settings, (x, y))?;
         let fs = method::frame_search(ctx, x, y).ok_or_else(|| {
             Error::input(format!(
@@ -270,7 +261,7 @@ pub fn query_answer(
 /// search shown is the one the map's direct estimate makes there (`--final-gather 0`).
 fn final_gather_note(ctx: &Context, k: MapKind, at: QueryAt) -> Option<String> {
     let p = &ctx.settings.photons;
-    let gathers = method::info(ctx.settings.render.method).final_gathers && p.final_gather > 0;
+    let gathers = ctx.shading.final_gathers && p.final_gather > 0;
     if !(gathers && k == MapKind::Global && matches!(at, QueryAt::Pixel(..))) {
         return None;
     }

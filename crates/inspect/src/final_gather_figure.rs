@@ -153,7 +153,7 @@ fn whole_view(ctx: &Context, s: u32) -> Result<Canvas> {
         .into_par_iter()
         .map(|i| {
             let (x, y) = ((i % w) * s, (i / w) * s);
-            let l = photonscope_core::method::render_pixel(
+            let l = photonscope_core::render::render_pixel(
                 ctx,
                 x.min(r.width - 1),
                 y.min(r.height - 1),

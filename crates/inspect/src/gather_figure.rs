@@ -20,11 +20,11 @@ use crate::gather::Formula;
 use crate::OrInput;
 use glam::Vec3;
 use photonscope_core::error::Result;
-use photonscope_core::method::render_pixel;
 use photonscope_core::photon::{
     admit, GatherParams, MapKind, NearestHeap, NoSearchRecord, PhotonMap, Reject,
 };
 use photonscope_core::record::{Bound, Event, GatherRecord};
+use photonscope_core::render::render_pixel;
 use photonscope_core::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
 use photonscope_figure::{
     okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, WHITE,

@@ -4,7 +4,7 @@
 
 use crate::figures::FigureSetManifest;
 use crate::values::Num3;
-use photonscope_core::settings::SettingsEcho;
+use photonscope_core::settings_table::SettingsEcho;
 use schemars::JsonSchema;
 use serde::Serialize;
 

@@ -1,291 +1,227 @@
-//! The render methods, in one registry: each method's name, the maps it needs,
-//! whether it renders per ray or per frame, and what it contributes to `explain` and
-//! `query`. render, dump, explain, query, trace and serve all go through here, so no
-//! method is special-cased anywhere else.
+//! The render methods: each is an implementation of [`Method`], and the registry
+//! ([`registry::METHODS`]) maps a method's name to it (as pbrt-v4's
+//! `Integrator::Create` maps a scene's integrator). render, dump, explain, query,
+//! trace, check and serve all go through here: they ask the method what it needs and
+//! how it renders, never which method it is.
 //!
-//! The shading code itself stays with the eye pass (`render::jensen`, `render::pathtrace`,
-//! `render::sppm`); this module says which of it a method runs.
+//! The shading code itself stays with the eye pass (`render::jensen`,
+//! `render::pathtrace`, `render::sppm`): a method says which of it runs (its
+//! [`Shading`]), which photon maps it reads ([`MapNeeds`]), and, for a method that
+//! makes its image in passes over the whole frame, how it renders the frame and tells
+//! one pixel's story. Adding a method is its own file and one row of the registry.
 
+mod context;
+mod jensen;
+mod pathtrace;
+pub mod registry;
+mod seed;
+mod sppm;
+
+pub use registry::{get, named, METHODS};
+pub use sppm::KEEP_LAST as SPPM_KEEP_LAST;
+
+use crate::budget::Budget;
+use crate::error::Result;
 use crate::material::Rgb;
-use crate::photon::Use;
+use crate::photon::{build_maps_for, BuildOptions, MapNeeds, PhotonMaps, Use};
 use crate::progress::Progress;
-use crate::record::{Event, NoRecord, Recorder};
-use crate::render::sppm::{self, watch_pixel, PixelStep, VisiblePoint};
-use crate::render::{self, Context, Frame, PixelAnomalies, Scratch};
-use crate::rng::{Sampler, Stream};
-use crate::settings::Method;
+use crate::record::{NoRecord, Recorder};
+use crate::render::sppm::{PixelStep, Snapshot, VisiblePoint};
+use crate::render::{self, Context, Eye, Frame, Shading};
+use crate::scene::Scene;
+use crate::settings::{MethodName, Planted, Settings};
+use std::time::Duration;
 
-/// How a method makes its image.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Renders {
-    /// Each pixel sample is one eye path whose radiance depends on that path alone
-    /// (and the maps made before the eye pass).
-    PerRay,
-    /// The image is made by passes over the whole frame: a pixel's value depends on
-    /// every iteration (SPPM).
-    PerFrame,
-}
+/// A render method: what it reads and computes, and how it makes a frame.
+///
+/// A method that renders per ray gives its [`Shading`] and the maps it reads; the
+/// provided methods then render every pixel through the eye pass. A method that
+/// renders in passes over the whole frame (SPPM) overrides [`Method::render`],
+/// [`Method::pixel_story`] and [`Method::frame_search`].
+pub trait Method: Sync {
+    /// The name scene files and the command line use.
+    fn name(&self) -> MethodName;
 
-/// What a method computes where an eye path first meets a diffuse surface.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DiffuseHit {
-    /// Jensen's split: direct light by shadow rays, the caustic map, and the indirect
-    /// light from the global map (read directly or through final gathering).
-    Split,
-    /// The seed's: the global map read straight at the hit (all photons, direct ones
-    /// included), plus the material's ambient term.
-    GlobalMapAndAmbient,
-    /// Not a photon-map shading: the method's own eye pass (path tracing, SPPM).
-    Own,
-}
-
-/// What one method is and needs.
-#[derive(Clone, Copy, Debug)]
-pub struct MethodInfo {
-    /// The method.
-    pub method: Method,
     /// What it is, in one line (`--help`, the page, the docs).
-    pub summary: &'static str,
+    fn summary(&self) -> &'static str;
+
+    /// What its eye pass computes in `scene`.
+    fn shading(&self, scene: &Scene) -> Shading;
+
     /// Whether it reads the global photon map built before the eye pass.
-    pub global_map: bool,
+    fn reads_global_map(&self) -> bool;
+
     /// Whether it reads the caustic photon map built before the eye pass.
-    pub caustic_map: bool,
-    /// Whether it final-gathers when `--final-gather` is above 0 (the precomputed
-    /// irradiance and the irradiance cache).
-    pub final_gathers: bool,
-    /// Which photons its global-map estimate uses.
-    pub global_photons: Use,
-    /// Per ray or per frame.
-    pub renders: Renders,
-    /// What it computes at an eye path's first diffuse hit.
-    pub diffuse_hit: DiffuseHit,
-    /// Whether its eye pass supersamples the pixels where geometric edges cross
-    /// (`--edge-samples`): the methods whose sub-samples cost a cache lookup, not a gather.
-    pub edge_supersamples: bool,
+    fn reads_caustic_map(&self) -> bool;
+
+    /// The mistakes it plants itself (the seed's pseudo-code as written plants three).
+    fn planted(&self) -> Planted {
+        Planted::default()
+    }
+
+    /// What a pixel's samples are called and how many a pixel of `settings` may have
+    /// ("samples per pixel"; an edge pixel takes `edge_samples` sub-samples).
+    fn samples(&self, settings: &Settings) -> (u32, &'static str) {
+        let r = &settings.render;
+        (r.spp.max(r.edge_samples), "samples per pixel")
+    }
+
+    /// Renders the whole frame. A cancelled or interrupted render may return early
+    /// with a partial frame, which the caller discards (it checks the interrupt).
+    fn render(
+        &self,
+        ctx: &Context,
+        _opts: &RenderOptions,
+        progress: &dyn Progress,
+    ) -> Result<Rendered> {
+        trace_edges(ctx);
+        let (frame, _) =
+            render::render_rows(ctx, || NoRecord, |r| r, render::render_pixel, progress);
+        Ok(Rendered::frame(frame))
+    }
+
+    /// Whether its frame is made by passes over the whole frame, so that a pixel's
+    /// value is not the mean of its own eye paths ([`Method::render`] and
+    /// [`Method::pixel_story`] say how).
+    fn renders_whole_frames(&self) -> bool {
+        false
+    }
+
+    /// What the method adds to one pixel's explanation beyond the eye path of a
+    /// sample.
+    fn pixel_story(&self, _ctx: &Context, _x: u32, _y: u32) -> PixelStory {
+        PixelStory::EyePath
+    }
+
+    /// Where the method itself searches for photons at pixel (`x`, `y`), when it does
+    /// not search the maps built before the eye pass (SPPM: its last iteration's
+    /// photons, within that iteration's radius). `None` for the methods whose pixels
+    /// search the global and caustic maps.
+    fn frame_search(&self, _ctx: &Context, _x: u32, _y: u32) -> Option<FrameSearch> {
+        None
+    }
 }
 
-/// Every method, in the order `--help` and the page list them.
-pub const METHODS: [MethodInfo; 5] = [
-    MethodInfo {
-        method: Method::Jensen,
-        summary: "Jensen's two-pass method: shadow rays, specular recursion, the caustic map, and final gathering (or the global map read directly)",
-        global_map: true,
-        caustic_map: true,
-        final_gathers: true,
-        global_photons: Use::IndirectOnly,
-        renders: Renders::PerRay,
-        diffuse_hit: DiffuseHit::Split,
-        edge_supersamples: true,
-    },
-    MethodInfo {
-        method: Method::Seed,
-        summary: "the CS 580 seed's method: the global map read straight at the first diffuse hit, plus the material's ambient term",
-        global_map: true,
-        caustic_map: false,
-        final_gathers: false,
-        global_photons: Use::All,
-        renders: Renders::PerRay,
-        diffuse_hit: DiffuseHit::GlobalMapAndAmbient,
-        edge_supersamples: false,
-    },
-    MethodInfo {
-        method: Method::SeedAsWritten,
-        summary: "the seed's pseudo-code exactly as written (2π r², f_r = k_d (N·L), directions from the cube): what `photonscope check` diagnoses by name",
-        global_map: true,
-        caustic_map: false,
-        final_gathers: false,
-        global_photons: Use::All,
-        renders: Renders::PerRay,
-        diffuse_hit: DiffuseHit::GlobalMapAndAmbient,
-        edge_supersamples: false,
-    },
-    MethodInfo {
-        method: Method::Pathtrace,
-        summary: "an unbiased path tracer with next-event estimation: the reference",
-        global_map: false,
-        caustic_map: false,
-        final_gathers: false,
-        global_photons: Use::All,
-        renders: Renders::PerRay,
-        diffuse_hit: DiffuseHit::Own,
-        edge_supersamples: false,
-    },
-    MethodInfo {
-        method: Method::Sppm,
-        summary: "stochastic progressive photon mapping (Hachisuka and Jensen 2009): per-pixel radii that shrink over iterations of eye paths and photons",
-        global_map: false,
-        caustic_map: false,
-        final_gathers: false,
-        global_photons: Use::All,
-        renders: Renders::PerFrame,
-        diffuse_hit: DiffuseHit::Own,
-        edge_supersamples: false,
-    },
-];
-
-/// The registry's entry of `m`.
-pub fn info(m: Method) -> &'static MethodInfo {
-    METHODS
-        .iter()
-        .find(|i| i.method == m)
-        .unwrap_or(&METHODS[0])
+/// What a caller asks of a method's render besides the image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// The memory budget a method that allocates as it goes (SPPM's photon passes)
+    /// stops at, with the budget's message. `None`: no limit.
+    pub budget: Option<Budget>,
+    /// Keep the per-pixel state the method holds after its last pass
+    /// ([`Rendered::state`]).
+    pub keep_state: bool,
 }
 
-/// Which photons the global-map estimate of `m` uses in `scene`: the registry's
-/// answer, except that a planted "direct light counted twice" (`photonscope check`'s
-/// mistakes) makes an indirect-only estimate read the direct photons too.
-pub fn global_photons(m: Method, scene: &crate::scene::Scene) -> Use {
-    match info(m).global_photons {
+/// A method's render of the whole frame.
+#[derive(Clone, Debug)]
+pub struct Rendered {
+    /// The image.
+    pub frame: Frame,
+    /// The per-pixel state the method keeps after its last pass, when asked
+    /// ([`RenderOptions::keep_state`]) and when it has any: SPPM's radius R, photon
+    /// count N, flux τ and image.
+    pub state: Option<Snapshot>,
+    /// The method's own passes and the time each took, for `render --timings`.
+    pub passes: Vec<(&'static str, Duration)>,
+    /// What the method says of its render in `render`'s summary, a line each.
+    pub summary: Vec<String>,
+}
+
+impl Rendered {
+    /// A render that is only its image.
+    pub fn frame(frame: Frame) -> Self {
+        Rendered {
+            frame,
+            state: None,
+            passes: Vec::new(),
+            summary: Vec::new(),
+        }
+    }
+}
+
+/// The frame's edge probes, traced once (each corner for its four pixels) before the
+/// pixels read them.
+fn trace_edges(ctx: &Context) {
+    ctx.edges.get_or_init(|| render::edges::EdgeMap::of(ctx));
+}
+
+/// The maps `method` reads, as the photon passes take them.
+pub fn map_needs(method: &dyn Method, scene: &Scene) -> MapNeeds {
+    let shading = method.shading(scene);
+    MapNeeds {
+        method: method.name(),
+        global: method.reads_global_map(),
+        caustic: method.reads_caustic_map(),
+        final_gathers: shading.final_gathers,
+        planted: shading.planted,
+    }
+}
+
+/// The shading of a per-ray photon-mapping method in `scene`: `eye`, reading
+/// `global_photons` from the global map, with the scene's and `planted` mistakes.
+/// A planted "direct light counted twice" (`photonscope check`'s mistakes) makes an
+/// indirect-only estimate read the direct photons too.
+fn photon_shading(
+    scene: &Scene,
+    eye: Eye,
+    final_gathers: bool,
+    global_photons: Use,
+    edge_supersamples: bool,
+    planted: Planted,
+) -> Shading {
+    let global_photons = match global_photons {
         Use::IndirectOnly if scene.planted.direct_twice => Use::AllButCaustic,
         u => u,
-    }
-}
-
-/// The radiance of sample `sample` of pixel (`x`, `y`) under a per-ray method; under
-/// a per-frame method (SPPM), the eye path of iteration `sample` and the light it finds
-/// without photons (the rest needs every pixel: see [`pixel_story`]).
-pub fn render_sample<R: Recorder>(
-    ctx: &Context,
-    x: u32,
-    y: u32,
-    sample: u32,
-    scratch: &mut Scratch,
-    rec: &mut R,
-) -> Rgb {
-    render_sample_in(ctx, x, y, sample, None, scratch, rec)
-}
-
-/// Sample `sample` of pixel (`x`, `y`); with `edge` = Some((n, surfaces)) it is one of
-/// the n sub-samples of an edge pixel whose probes met `surfaces` surfaces, placed in
-/// its stratum (`render::edges::stratum`).
-fn render_sample_in<R: Recorder>(
-    ctx: &Context,
-    x: u32,
-    y: u32,
-    sample: u32,
-    edge: Option<(u32, u32)>,
-    scratch: &mut Scratch,
-    rec: &mut R,
-) -> Rgb {
-    let r = &ctx.settings.render;
-    if r.method == Method::Sppm {
-        return sppm::trace_visible(ctx.scene, ctx.settings, x, y, sample, rec).0;
-    }
-    let pixel = y as u64 * r.width as u64 + x as u64;
-    let mut s = Sampler::new(
-        ctx.settings.photons.seed,
-        Stream::Pixel,
-        pixel,
-        sample as u64,
-    );
-    // One sample goes through the pixel centre; more are jittered over the pixel, and
-    // an edge pixel's sub-samples each within its stratum.
-    let (jx, jy) = match edge {
-        Some((n, _)) => {
-            let (u, v) = s.next_2d();
-            render::edges::stratum(sample, n, u, v)
-        }
-        None if r.spp == 1 => (0.5, 0.5),
-        None => s.next_2d(),
     };
-    let ray = ctx
-        .scene
-        .camera
-        .ray(x as f32 + jx, y as f32 + jy, r.width, r.height);
-    if R::ENABLED {
-        rec.record(Event::CameraRay { x, y, sample, ray });
-        if let Some((samples, surfaces)) = edge {
-            rec.record(Event::EdgeSample {
-                sample,
-                samples,
-                surfaces,
-            });
-        }
+    Shading {
+        eye,
+        final_gathers,
+        global_photons,
+        edge_supersamples,
+        planted: scene.planted.or(planted),
     }
-    let l = match r.method {
-        Method::Pathtrace => render::pathtrace::radiance(ctx, &ray, &mut s, rec),
-        _ => render::jensen::eye_radiance(ctx, &ray, 0, &mut s, scratch, rec),
-    };
-    if R::ENABLED {
-        rec.record(Event::Sample {
-            sample,
-            radiance: l,
-        });
-    }
-    l
 }
 
-/// The radiance of pixel (`x`, `y`) under a per-ray method: the mean of its samples,
-/// as written to a float image. Samples that are not finite or negative are counted in
-/// `anomalies` and count as black. A jensen pixel whose probe rays find a geometric
-/// edge takes `edge_samples` stratified sub-samples instead of `spp` samples
-/// (`render::edges`), each reading the irradiance cache rather than gathering.
-pub fn render_pixel<R: Recorder>(
-    ctx: &Context,
-    x: u32,
-    y: u32,
-    scratch: &mut Scratch,
-    anomalies: &mut PixelAnomalies,
-    rec: &mut R,
-) -> Rgb {
-    let edge =
-        render::edges::edge_surfaces(ctx, x, y).map(|s| (ctx.settings.render.edge_samples, s));
-    let spp = edge.map_or(ctx.settings.render.spp, |e| e.0);
-    scratch.lookup_only = edge.is_some();
-    let mut sum = Rgb::ZERO;
-    for k in 0..spp {
-        let l = render_sample_in(ctx, x, y, k, edge, scratch, rec);
-        if l.is_finite() && l.min_element() >= 0.0 {
-            sum += l;
-        } else {
-            anomalies.note(x, y, k);
-        }
-    }
-    scratch.lookup_only = false;
-    sum / spp as f32
+/// Runs the photon passes the settings' method needs and balances their maps.
+pub fn build_maps(
+    scene: &Scene,
+    settings: &Settings,
+    opts: BuildOptions,
+    progress: &dyn Progress,
+) -> PhotonMaps {
+    let needs = map_needs(get(settings.render.method), scene);
+    build_maps_for(scene, settings, needs, opts, progress)
 }
 
-/// Renders the whole frame as the method does (for SPPM: all its iterations).
+/// Renders the whole frame as the context's method does (for SPPM: all its
+/// iterations).
 pub fn render_frame(ctx: &Context, progress: &dyn Progress) -> Frame {
     render_frame_keeping(ctx, progress).0
 }
 
-/// What [`render_frame_keeping`] asks SPPM to keep: only the last iteration's maps
-/// (`k % u32::MAX` is never 0 for the iterations a run can have), so that
-/// [`crate::budget::sppm_bytes`] with it counts one snapshot.
-pub const SPPM_KEEP_LAST: u32 = u32::MAX;
-
-/// [`render_frame`], keeping for SPPM the per-pixel state after the last iteration
-/// (radius R, photon count N, flux τ and the image), exactly as the render left it.
-/// `None` for a method that has no per-pixel state, and for a cancelled SPPM run.
-pub fn render_frame_keeping(
-    ctx: &Context,
-    progress: &dyn Progress,
-) -> (Frame, Option<sppm::Snapshot>) {
-    match info(ctx.settings.render.method).renders {
-        Renders::PerFrame => {
-            let opts = sppm::SppmOptions {
-                snapshot_every: Some(SPPM_KEEP_LAST),
-                ..sppm::SppmOptions::default()
-            };
-            // A cancelled run's frame is thrown away by the caller.
+/// [`render_frame`], keeping the per-pixel state the method keeps after its last pass
+/// (SPPM's radius R, photon count N, flux τ and image), exactly as the render left it.
+/// A render that fails (it is cancelled) gives a black frame, which the caller
+/// discards.
+pub fn render_frame_keeping(ctx: &Context, progress: &dyn Progress) -> (Frame, Option<Snapshot>) {
+    let opts = RenderOptions {
+        budget: None,
+        keep_state: true,
+    };
+    match get(ctx.settings.render.method).render(ctx, &opts, progress) {
+        Ok(r) => (r.frame, r.state),
+        Err(_) => {
             let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
-            match sppm::render_sppm(ctx.scene, ctx.settings, &opts, progress) {
-                Ok(mut r) => {
-                    let last = r.snapshots.pop();
-                    (r.frame, last)
-                }
-                Err(_) => (Frame::new(w, h), None),
-            }
+            (Frame::new(w, h), None)
         }
-        Renders::PerRay => (render_frame_with(ctx, || NoRecord, progress).0, None),
     }
 }
 
 /// Renders the whole frame with a fresh recorder from `make` for every pixel, and
-/// returns the recorders in pixel order (row-major from the top-left). Under a
-/// per-frame method the recorders see each pixel's first eye path and the frame is
-/// the method's own.
+/// returns the recorders in pixel order (row-major from the top-left). Under a method
+/// that renders whole frames the recorders see each pixel's first eye path and the
+/// frame is the method's own.
 pub fn render_frame_with<R: Recorder + Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
@@ -297,8 +233,8 @@ pub fn render_frame_with<R: Recorder + Send>(
 /// Renders the whole frame with a fresh recorder from `make` for every pixel, and
 /// returns what `keep` makes of each pixel's recorder, in pixel order. `keep` runs
 /// as soon as the pixel is done, so only what it keeps is held for the whole frame.
-/// Under a per-frame method the recorders see each pixel's first eye path, and the
-/// frame is the method's own render.
+/// Under a method that renders whole frames the recorders see each pixel's first eye
+/// path, and the frame is the method's own render.
 pub fn render_frame_map<R: Recorder + Send, T: Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
@@ -309,25 +245,24 @@ pub fn render_frame_map<R: Recorder + Send, T: Send>(
     (frame, recs)
 }
 
-/// [`render_frame_map`], keeping SPPM's per-pixel state after the last iteration as
+/// [`render_frame_map`], keeping the method's per-pixel state after its last pass as
 /// [`render_frame_keeping`] does.
 pub fn render_frame_map_keeping<R: Recorder + Send, T: Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     keep: impl Fn(R) -> T + Sync,
     progress: &dyn Progress,
-) -> (Frame, Vec<T>, Option<sppm::Snapshot>) {
-    if info(ctx.settings.render.method).renders == Renders::PerRay {
-        // The frame's edge probes, traced once (each corner for its four pixels).
-        ctx.edges.get_or_init(|| render::edges::EdgeMap::of(ctx));
+) -> (Frame, Vec<T>, Option<Snapshot>) {
+    let method = get(ctx.settings.render.method);
+    if !method.renders_whole_frames() {
+        trace_edges(ctx);
     }
-    let (frame, recs) = render::render_rows(ctx, make, keep, render_pixel, progress);
-    match info(ctx.settings.render.method).renders {
-        Renders::PerRay => (frame, recs, None),
-        Renders::PerFrame => {
-            let (frame, kept) = render_frame_keeping(ctx, progress);
-            (frame, recs, kept)
-        }
+    let (frame, recs) = render::render_rows(ctx, make, keep, render::render_pixel, progress);
+    if method.renders_whole_frames() {
+        let (frame, kept) = render_frame_keeping(ctx, progress);
+        (frame, recs, kept)
+    } else {
+        (frame, recs, None)
     }
 }
 
@@ -350,22 +285,14 @@ impl PixelStory {
     }
 }
 
-/// The method's story of pixel (`x`, `y`): for SPPM its statistics over every
-/// iteration, computed for that pixel alone with the render's own functions, so its
-/// last radiance is the render's value bit for bit.
+/// The story of pixel (`x`, `y`) under the context's method.
 pub fn pixel_story(ctx: &Context, x: u32, y: u32) -> PixelStory {
-    match info(ctx.settings.render.method).renders {
-        Renders::PerRay => PixelStory::EyePath,
-        // Interrupted, the story is cut short: the commands check the interrupt before
-        // they print, so it is never shown as complete.
-        Renders::PerFrame => {
-            PixelStory::Sppm(watch_pixel(ctx.scene, ctx.settings, x, y, None).unwrap_or_default())
-        }
-    }
+    get(ctx.settings.render.method).pixel_story(ctx, x, y)
 }
 
-/// Where a pixel's search happens under a per-frame method: the pixel's last
-/// iteration's visible point, the radius it gathered within, and that iteration.
+/// Where a pixel's search happens under a method that searches its own photons: the
+/// pixel's last iteration's visible point, the radius it gathered within, and that
+/// iteration.
 pub struct FrameSearch {
     /// The visible point.
     pub vp: VisiblePoint,
@@ -375,36 +302,7 @@ pub struct FrameSearch {
     pub iteration: u32,
 }
 
-/// The SPPM search of pixel (`x`, `y`): its last iteration with a visible point, with
-/// the radius it gathered within (`None` when no iteration left one).
+/// The method's own search at pixel (`x`, `y`), when it makes one.
 pub fn frame_search(ctx: &Context, x: u32, y: u32) -> Option<FrameSearch> {
-    let PixelStory::Sppm(steps) = pixel_story(ctx, x, y) else {
-        return None;
-    };
-    let last = steps.iter().rev().find(|s| s.visible)?;
-    let iteration = last.iteration - 1;
-    let (_, vp) = sppm::trace_visible(ctx.scene, ctx.settings, x, y, iteration, &mut NoRecord);
-    vp.map(|vp| FrameSearch {
-        vp,
-        r: last.r_gather,
-        iteration,
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_method_has_one_entry() {
-        for m in [
-            Method::Jensen,
-            Method::Seed,
-            Method::Pathtrace,
-            Method::Sppm,
-        ] {
-            assert_eq!(METHODS.iter().filter(|i| i.method == m).count(), 1);
-            assert_eq!(info(m).method, m);
-        }
-    }
+    get(ctx.settings.render.method).frame_search(ctx, x, y)
 }

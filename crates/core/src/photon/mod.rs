@@ -29,7 +29,7 @@ pub use trace::{
 
 use crate::progress::Progress;
 use crate::scene::Scene;
-use crate::settings::Settings;
+use crate::settings::{MethodName, Planted, Settings};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -197,34 +197,52 @@ pub fn caustic_params(settings: &Settings) -> GatherParams {
     }
 }
 
-/// Runs the photon passes the render method needs and balances their maps.
-pub fn build_maps(
+/// Which photon maps a render method reads before its eye pass, and whether it
+/// final-gathers from the global one: the method's implementation says
+/// (`crate::method`), the photon passes read it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MapNeeds {
+    /// The method, for the note on a map it does not read.
+    pub method: MethodName,
+    /// Whether it reads the global map.
+    pub global: bool,
+    /// Whether it reads the caustic map.
+    pub caustic: bool,
+    /// Whether it final-gathers where `--final-gather` is above 0 (which reads the
+    /// global map's precomputed irradiance).
+    pub final_gathers: bool,
+    /// The mistakes planted in the photon passes: the scene's and the method's own.
+    pub planted: Planted,
+}
+
+/// Runs the photon passes that `needs` names and balances their maps.
+pub fn build_maps_for(
     scene: &Scene,
     settings: &Settings,
+    needs: MapNeeds,
     opts: BuildOptions,
     progress: &dyn Progress,
 ) -> PhotonMaps {
-    let method = settings.render.method;
+    let method = needs.method;
     let p = &settings.photons;
     let unused = |why: &str| MapStage {
         note: Some(why.to_string()),
         ..MapStage::default()
     };
     // sppm traces its own photons, a pass per iteration.
-    let needs = crate::method::info(method);
-    let want_global = opts.all_maps || needs.global_map;
+    let want_global = opts.all_maps || needs.global;
     // seed-as-written plants the seed's cube directions in the photon pass.
     let planted_scene;
-    let scene = if scene.planted.effective(method) != scene.planted {
+    let scene = if needs.planted != scene.planted {
         planted_scene = Scene {
-            planted: scene.planted.effective(method),
+            planted: needs.planted,
             ..scene.clone()
         };
         &planted_scene
     } else {
         scene
     };
-    let want_caustic = opts.all_maps || needs.caustic_map;
+    let want_caustic = opts.all_maps || needs.caustic;
     let limit = opts.max_stored.unwrap_or(u64::MAX);
     let global = if want_global {
         build_stage(

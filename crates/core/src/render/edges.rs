@@ -50,11 +50,11 @@ fn same(a: &Probe, b: &Probe) -> bool {
     }
 }
 
-/// Whether pixels are supersampled at edges at all: a method whose registry entry says
-/// so (jensen), with `edge_samples` above `spp`.
+/// Whether pixels are supersampled at edges at all: where the method's shading says so
+/// (jensen), with `edge_samples` above `spp`.
 fn enabled(ctx: &Context) -> bool {
     let r = &ctx.settings.render;
-    crate::method::info(r.method).edge_supersamples && r.edge_samples > r.spp
+    ctx.shading.edge_supersamples && r.edge_samples > r.spp
 }
 
 /// The number of distinct surfaces among one pixel's five probes (centre, then the
@@ -186,7 +186,7 @@ mod tests {
     fn the_frames_edge_map_is_each_pixels_own_probes() {
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell.json");
-        let (scene, mut settings) = crate::scene::load_scene(&path).unwrap();
+        let (scene, mut settings) = crate::load::load_scene(&path).unwrap();
         settings.render.width = 96;
         // 72 rows: four full bands and one of 8.
         settings.render.height = 72;

@@ -358,7 +358,8 @@ fn secondary_bounce(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::photon::{build_maps, BuildOptions};
+    use crate::method::build_maps;
+    use crate::photon::BuildOptions;
     use crate::progress::Silent;
     use crate::rng::Stream;
 
@@ -372,7 +373,7 @@ mod tests {
     fn short_rays_at_the_foot_of_a_block_agree_with_the_path_tracer() {
         let path =
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell.json");
-        let (scene, mut settings) = crate::scene::load_scene(&path).unwrap();
+        let (scene, mut settings) = crate::load::load_scene(&path).unwrap();
         settings.photons.cache.enabled = false;
         let maps = build_maps(&scene, &settings, BuildOptions::default(), &Silent);
         let ctx = Context::new(&scene, &settings, &maps);

@@ -194,44 +194,43 @@ fn shade_diffuse<R: Recorder>(
     // The photon estimates filter photons by, and evaluate the BRDF with, the shading
     // normal (crates/core/src/photon/estimate.rs), as do the cache's weights.
     let n = nn.ns;
-    let planted = ctx.scene.planted.effective(ctx.settings.render.method);
-    let (direct, caustic, indirect, ambient) =
-        match crate::method::info(ctx.settings.render.method).diffuse_hit {
-            crate::method::DiffuseHit::GlobalMapAndAmbient => {
-                let indirect = global_estimate(ctx, x, n, wo, material, scratch, rec);
-                let ambient = match material {
-                    Material::Diffuse { ambient, .. } => *ambient,
-                    _ => Rgb::ZERO,
-                };
-                (Rgb::ZERO, Rgb::ZERO, indirect, ambient)
-            }
-            _ => {
-                let direct = direct_light(
-                    ctx.scene,
-                    x,
-                    nn,
-                    wo,
-                    material,
-                    ShadowRays::of(&ctx.settings.render),
-                    s,
-                    rec,
-                );
-                let caustic = estimate(
-                    &maps.caustic.map,
-                    MapKind::Caustic,
-                    x,
-                    n,
-                    wo,
-                    material,
-                    &ctx.caustic,
-                    planted,
-                    scratch,
-                    rec,
-                );
-                let indirect = indirect_light(ctx, x, nn, wo, material, s, scratch, rec);
-                (direct, caustic, indirect, Rgb::ZERO)
-            }
-        };
+    let planted = ctx.shading.planted;
+    let (direct, caustic, indirect, ambient) = match ctx.shading.eye {
+        super::Eye::GlobalMapAndAmbient => {
+            let indirect = global_estimate(ctx, x, n, wo, material, scratch, rec);
+            let ambient = match material {
+                Material::Diffuse { ambient, .. } => *ambient,
+                _ => Rgb::ZERO,
+            };
+            (Rgb::ZERO, Rgb::ZERO, indirect, ambient)
+        }
+        _ => {
+            let direct = direct_light(
+                ctx.scene,
+                x,
+                nn,
+                wo,
+                material,
+                ShadowRays::of(&ctx.settings.render),
+                s,
+                rec,
+            );
+            let caustic = estimate(
+                &maps.caustic.map,
+                MapKind::Caustic,
+                x,
+                n,
+                wo,
+                material,
+                &ctx.caustic,
+                planted,
+                scratch,
+                rec,
+            );
+            let indirect = indirect_light(ctx, x, nn, wo, material, s, scratch, rec);
+            (direct, caustic, indirect, Rgb::ZERO)
+        }
+    };
     let total = direct + caustic + indirect + ambient;
     if R::ENABLED {
         rec.record(Event::Diffuse {
@@ -293,7 +292,7 @@ fn global_estimate<R: Recorder>(
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
-    let planted = ctx.scene.planted.effective(ctx.settings.render.method);
+    let planted = ctx.shading.planted;
     let map = &ctx.maps.global.map;
     estimate(
         map,

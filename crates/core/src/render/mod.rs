@@ -3,8 +3,10 @@
 //!
 //! Each pixel sample has its own random stream (seed, pixel, sample) and pixels are
 //! computed independently, so a frame is byte-identical with any number of threads.
-//! `crate::method::render_pixel` is the one function that says what a pixel is;
-//! `render` calls it for every pixel and `explain` for one, with a recorder attached.
+//! [`render_pixel`] is the one function that says what a pixel is, for the eye path the
+//! method's [`Shading`] names; `render` calls it for every pixel and `explain` for one,
+//! with a recorder attached. Which method runs is not asked here: the method registry
+//! (`crate::method`) makes the context's shading.
 
 pub mod cache;
 mod direct;
@@ -15,6 +17,8 @@ mod gather;
 pub(crate) mod jensen;
 pub(crate) mod pathtrace;
 pub mod pixel_gather;
+mod sample;
+mod shading;
 pub mod sppm;
 
 pub use cache::IrradianceCache;
@@ -22,22 +26,27 @@ pub use direct::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
 pub use error::{light_mask, masked_relative_rms, LIGHT_MARGIN};
 pub use film::{linear_to_srgb8, Frame, PixelAnomalies};
 pub use gather::{gather_ray, GatherHit};
+pub use sample::{render_pixel, render_sample};
+pub use shading::{Eye, Shading};
 
 use crate::geometry::{Normals, SurfaceHit};
 use crate::material::Rgb;
 use crate::photon::{caustic_params, global_params, GatherParams, NearestHeap, PhotonMaps};
-use crate::progress::{Progress, Silent};
+use crate::progress::Progress;
 use crate::record::{Event, Recorder};
 use crate::scene::Scene;
 use crate::settings::Settings;
 use rayon::prelude::*;
 
-/// Everything the eye pass reads: scene, settings and photon maps.
+/// Everything the eye pass reads: scene, settings, photon maps and what the method's
+/// pixels compute. `crate::method` makes it for the settings' method (`Context::new`).
 pub struct Context<'a> {
     /// The scene.
     pub scene: &'a Scene,
     /// Settings after overrides.
     pub settings: &'a Settings,
+    /// What the method's eye pass computes.
+    pub shading: Shading,
     /// The photon maps (empty ones for the path tracer).
     pub maps: &'a PhotonMaps,
     /// Gather settings of the caustic estimate.
@@ -55,60 +64,45 @@ pub struct Context<'a> {
 }
 
 impl<'a> Context<'a> {
-    /// The context for rendering `scene` with `settings` from `maps`, with its
-    /// irradiance cache placed when the settings ask for one.
-    pub fn new(scene: &'a Scene, settings: &'a Settings, maps: &'a PhotonMaps) -> Self {
-        Self::with_progress(scene, settings, maps, &Silent)
-    }
-
-    /// The context without an irradiance cache: for what reads none (`query`, the
-    /// stage dumps' second pass). Final gathering, where the settings ask for it, is then
-    /// made uncached at each point.
-    pub fn without_cache(scene: &'a Scene, settings: &'a Settings, maps: &'a PhotonMaps) -> Self {
-        Self::with_cache(scene, settings, maps, None)
-    }
-
-    /// The context with `cache` already placed (serve keeps a run's cache and answers
-    /// every question from it instead of placing it again).
-    pub fn with_cache(
+    /// The context for rendering `scene` with `settings` from `maps` as `shading` says,
+    /// with `cache` already placed (serve keeps a run's cache and answers every question
+    /// from it), or none: what reads none (`query`, the stage dumps' second pass) then
+    /// final-gathers uncached at each point where the shading asks for it.
+    pub fn with_shading(
         scene: &'a Scene,
         settings: &'a Settings,
         maps: &'a PhotonMaps,
+        shading: Shading,
         cache: Option<&'a IrradianceCache>,
     ) -> Self {
-        let use_photons = crate::method::global_photons(settings.render.method, scene);
         Context {
             scene,
             settings,
+            shading,
             maps,
             caustic: caustic_params(settings),
-            global: global_params(settings, use_photons),
+            global: global_params(settings, shading.global_photons),
             cache: cache.map(std::borrow::Cow::Borrowed),
             cache_time: std::time::Duration::ZERO,
             edges: std::sync::OnceLock::new(),
         }
     }
 
-    /// [`Context::new`], reporting the cache's placement to `progress`.
-    pub fn with_progress(
-        scene: &'a Scene,
-        settings: &'a Settings,
-        maps: &'a PhotonMaps,
-        progress: &dyn Progress,
-    ) -> Self {
-        let mut ctx = Self::with_cache(scene, settings, maps, None);
-        if ctx.uses_cache() {
+    /// The context with its irradiance cache placed, when it reads one and has none
+    /// yet, reporting the placement to `progress`.
+    pub fn placing_cache(mut self, progress: &dyn Progress) -> Self {
+        if self.cache.is_none() && self.uses_cache() {
             let t = std::time::Instant::now();
-            ctx.cache = Some(std::borrow::Cow::Owned(cache::build_cache(&ctx, progress)));
-            ctx.cache_time = t.elapsed();
+            self.cache = Some(std::borrow::Cow::Owned(cache::build_cache(&self, progress)));
+            self.cache_time = t.elapsed();
         }
-        ctx
+        self
     }
 
     /// Whether the eye pass interpolates final gathering from an irradiance cache.
     pub fn uses_cache(&self) -> bool {
         let p = &self.settings.photons;
-        crate::method::info(self.settings.render.method).final_gathers
+        self.shading.final_gathers
             && p.final_gather > 0
             && p.cache.enabled
             && !self.maps.irradiance.is_empty()
@@ -129,8 +123,8 @@ pub struct Scratch {
 /// pixel order (row-major from the top-left). `keep` runs as soon as the pixel is done,
 /// so only what it keeps is held for the whole frame. Rows left after a cancel or
 /// Ctrl-C are skipped (black, with fresh recorders): the caller checks
-/// [`crate::interrupt::check`] and discards the frame. What a pixel is, per method, is
-/// `crate::method::render_pixel`.
+/// [`crate::interrupt::check`] and discards the frame. What a pixel is, is
+/// [`render_pixel`].
 pub fn render_rows<R: Recorder + Send, T: Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,

@@ -1,15 +1,9 @@
-//! Scenes: what the scene file describes, loaded, validated and ready to render.
+//! Scenes: what the scene file describes, validated and ready to render (`crate::load`
+//! reads scene files).
 //!
 //! A [`Scene`] is immutable once loaded: geometry with its BVH, materials, lights and
 //! camera. The image size, photon counts and the other knobs that the command line may
 //! override live beside it in [`Settings`](crate::settings::Settings).
-
-mod load;
-mod locate;
-mod obj;
-
-pub use load::{load_scene, load_scene_with, parse_scene, shown_path};
-pub use obj::{load_obj_limited, MAX_OBJ_BYTES};
 
 use crate::camera::Camera;
 use crate::geometry::{Aabb, Geometry, Tag};

@@ -1,77 +1,32 @@
 //! Validated render settings: what the scene file's "camera" image size, "photons" and
-//! "render" sections say, after the command line has overridden them. Each setting's
-//! flag, scene key, type, range, default and help are in the one table, [`SETTINGS`].
+//! "render" sections say, after the command line has overridden them. These are the
+//! values only; each setting's flag, scene key, type, range, default and help are in the
+//! one table of settings (`crate::settings_table`), which sits above the method registry
+//! because the `method` setting's choices are the registry's names.
 
-mod echo;
-mod rows;
-mod table;
-pub use echo::SettingsEcho;
-pub use table::{
-    defaults, echo, names_list, section, setting, Kind, SettingSpec, SettingValue, SETTINGS,
-};
-
-/// Which algorithm computes the radiance of an eye ray.
+/// A render method, by the name it is registered under: the method registry
+/// (`crate::method::registry`) maps the name to the method's implementation. The
+/// settings only carry the name; nothing below the registry asks which method runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Method {
-    /// Jensen's two-pass method: direct light by shadow rays, specular by recursion,
-    /// caustics from the caustic map, indirect from the global map or final gathering.
-    Jensen,
-    /// The seed's method: the global map read straight at the first diffuse hit.
-    Seed,
-    /// The seed's method exactly as its pseudo-code reads, mistakes included: photon
-    /// directions normalised from the cube [-1,1]³, f_r = k_d (N·L) and a division by
-    /// 2π r² (see [`Planted::seed_as_written`]); for comparing with `seed`.
-    SeedAsWritten,
-    /// An unbiased path tracer with next-event estimation: the reference.
-    Pathtrace,
-    /// Stochastic progressive photon mapping (Hachisuka and Jensen 2009): iterations of
-    /// eye paths and photons whose per-pixel radius shrinks.
-    Sppm,
-}
+pub struct MethodName(&'static str);
 
-impl Method {
-    /// Every method, in the order `--help` and the page list them.
-    pub const ALL: [Method; 5] = [
-        Method::Jensen,
-        Method::Seed,
-        Method::SeedAsWritten,
-        Method::Pathtrace,
-        Method::Sppm,
-    ];
+impl MethodName {
+    /// The name `name`, as a registry row gives it (the settings table and the registry
+    /// make every other one from the registry's rows, so an unregistered name is a
+    /// programming error, which `registry::get` reports).
+    pub const fn registered(name: &'static str) -> Self {
+        MethodName(name)
+    }
 
     /// The name used in scene files and on the command line.
     pub fn name(self) -> &'static str {
-        match self {
-            Method::Jensen => "jensen",
-            Method::Seed => "seed",
-            Method::SeedAsWritten => "seed-as-written",
-            Method::Pathtrace => "pathtrace",
-            Method::Sppm => "sppm",
-        }
+        self.0
     }
+}
 
-    /// What the method is, in one line (`--help` and the page): its registry entry's
-    /// summary.
-    pub fn help(self) -> &'static str {
-        crate::method::info(self).summary
-    }
-
-    /// Whether this is one of the seed's methods (the global map read at the first
-    /// diffuse hit, plus the ambient term).
-    pub fn is_seed(self) -> bool {
-        matches!(self, Method::Seed | Method::SeedAsWritten)
-    }
-
-    /// Parses a scene-file or command-line name.
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "jensen" => Some(Method::Jensen),
-            "seed" => Some(Method::Seed),
-            "seed-as-written" => Some(Method::SeedAsWritten),
-            "pathtrace" => Some(Method::Pathtrace),
-            "sppm" => Some(Method::Sppm),
-            _ => None,
-        }
+impl std::fmt::Display for MethodName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.0)
     }
 }
 
@@ -204,8 +159,8 @@ pub struct CacheSettings {
 /// Eye-pass settings (the scene's "render" section, and the image size).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
-    /// Algorithm.
-    pub method: Method,
+    /// Algorithm, by its registered name.
+    pub method: MethodName,
     /// Linear scale applied before 8-bit sRGB encoding (PNG, PPM only).
     pub exposure: f32,
     /// Longest eye path: specular bounces for jensen and seed, path length for pathtrace.
@@ -281,13 +236,6 @@ pub struct SppmSettings {
     pub initial_radius: Option<f32>,
 }
 
-impl Default for SppmSettings {
-    /// The table's defaults.
-    fn default() -> Self {
-        defaults(1.0).sppm
-    }
-}
-
 /// Everything a render needs besides the scene itself.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
@@ -339,15 +287,6 @@ impl Planted {
             cube_directions: self.cube_directions || o.cube_directions,
             no_survival_division: self.no_survival_division || o.no_survival_division,
             direct_twice: self.direct_twice || o.direct_twice,
-        }
-    }
-
-    /// What a scene's planted mistakes and the render method plant together.
-    pub fn effective(self, method: Method) -> Planted {
-        if method == Method::SeedAsWritten {
-            self.or(Planted::seed_as_written())
-        } else {
-            self
         }
     }
 }

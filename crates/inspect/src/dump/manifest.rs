@@ -4,10 +4,11 @@ use super::model::{DrawnMaps, DumpManifest, DumpManifestOptions, DumpStage, MapB
 use super::{DumpOptions, MapChoice, Run};
 use crate::figures::ManifestFile;
 use crate::values::to_text;
-use photonscope_core::settings::{Settings, SettingsEcho};
+use photonscope_core::settings::Settings;
+use photonscope_core::settings_table::SettingsEcho;
 
 /// All settings after overrides, by the scene file's sections and keys: the one
-/// table's echo ([`photonscope_core::settings::echo`]).
+/// table's echo ([`photonscope_core::settings_table::echo`]).
 pub fn settings_json(s: &Settings) -> SettingsEcho {
     SettingsEcho::of(s)
 }

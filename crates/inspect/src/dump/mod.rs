@@ -25,9 +25,10 @@ pub use view::View;
 
 use crate::figures::ManifestFile;
 use photonscope_core::error::Result;
+use photonscope_core::method::build_maps;
 use photonscope_core::method::{render_frame_map, render_frame_map_keeping};
 use photonscope_core::output::OutputDir;
-use photonscope_core::photon::{build_maps, BuildOptions, MapKind, MapStage, PhotonMaps};
+use photonscope_core::photon::{BuildOptions, MapKind, MapStage, PhotonMaps};
 use photonscope_core::progress::Progress;
 use photonscope_core::render::pixel_gather::{PixelGather, PixelGatherRecorder};
 use photonscope_core::render::{Context, Frame};
@@ -209,10 +210,10 @@ impl<'a> Run<'a> {
         let (frame, mut pixels, sppm) =
             render_frame_map_keeping(&ctx, PixelGatherRecorder::default, |r| r.best, progress);
         let cache = ctx.cache.take().map(std::borrow::Cow::into_owned);
-        drop(ctx);
-        let final_gathers = photonscope_core::method::info(settings.render.method).final_gathers
+        let final_gathers = ctx.shading.final_gathers
             && settings.photons.final_gather > 0
             && !maps.global.map.is_empty();
+        drop(ctx);
         if final_gathers {
             // The same eye pass reading the global map directly; only each pixel's
             // global-map gather is kept (the image, the caustic gathers and the radiance

@@ -16,11 +16,11 @@ use super::dump::settings_json;
 use super::text::{plural, sig, Names};
 use super::values::{c3, t3};
 use photonscope_core::material::Rgb;
-use photonscope_core::method::render_pixel;
 use photonscope_core::method::{self, PixelStory};
 use photonscope_core::photon::{Bound, MapKind};
 use photonscope_core::record::{Event, EventLog, Recorder};
 use photonscope_core::render::cache::replay_record;
+use photonscope_core::render::render_pixel;
 use photonscope_core::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
 
 /// What `explain` recorded about one pixel, before it is put into words.

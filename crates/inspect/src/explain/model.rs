@@ -355,7 +355,7 @@ pub struct ExplainAnswer {
     /// Exposure applied before encoding.
     pub exposure: Num,
     /// The settings of the run.
-    pub settings: photonscope_core::settings::SettingsEcho,
+    pub settings: photonscope_core::settings_table::SettingsEcho,
     /// The steps of the sample, in order.
     pub events: Vec<Step>,
     /// The cache records made at this pixel's diffuse points.

@@ -24,7 +24,8 @@ use model::{SppmFile, SppmManifest, SppmSettings, SppmSnapshotFile};
 use photonscope_core::error::{Error, Result};
 use photonscope_core::render::sppm::{PixelStep, Snapshot, SppmRun};
 use photonscope_core::render::Frame;
-use photonscope_core::settings::{Settings, SettingsEcho};
+use photonscope_core::settings::Settings;
+use photonscope_core::settings_table::SettingsEcho;
 use std::path::Path;
 
 /// Reads a reference image written by `photonscope render -o FILE.pfm` (linear float
@@ -37,7 +38,7 @@ use std::path::Path;
 /// says, or not a PFM is an input error (exit code 2) naming the file.
 pub fn read_reference(path: &Path, w: u32, h: u32) -> Result<Frame> {
     use std::io::Read;
-    let shown = photonscope_core::scene::shown_path(path);
+    let shown = photonscope_core::load::shown_path(path);
     let refuse = |why: String| Error::input(format!("--reference {shown}: {why}"));
     let meta = std::fs::metadata(path).map_err(|e| refuse(format!("cannot read it: {e}")))?;
     if !meta.is_file() {

@@ -5,7 +5,8 @@
 use crate::figures::ManifestFile;
 use crate::values::{c3, Num, Num3};
 use photonscope_core::render::sppm::{IterationStats, Snapshot};
-use photonscope_core::settings::{Settings, SettingsEcho, SppmDirect};
+use photonscope_core::settings::{Settings, SppmDirect};
+use photonscope_core::settings_table::SettingsEcho;
 use schemars::JsonSchema;
 use serde::Serialize;
 

@@ -3,7 +3,7 @@
 //! sppm`).
 
 use crate::figures::ManifestFile;
-use photonscope_core::settings::SettingsEcho;
+use photonscope_core::settings_table::SettingsEcho;
 use schemars::JsonSchema;
 use serde::Serialize;
 

@@ -2,7 +2,7 @@
 //! [`super::echo`]'s, and its JSON Schema is made from the one table of settings, so a
 //! key the table lacks or a value of the wrong type or range fails validation.
 
-use super::table::{section, Default, Kind, SECTIONS};
+use super::{section, Default, Kind, SECTIONS};
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::Serialize;
 use serde_json::{Map, Value};
@@ -15,7 +15,7 @@ pub struct SettingsEcho(pub Value);
 
 impl SettingsEcho {
     /// The echo of `s`.
-    pub fn of(s: &super::Settings) -> Self {
+    pub fn of(s: &crate::settings::Settings) -> Self {
         SettingsEcho(super::echo(s))
     }
 }

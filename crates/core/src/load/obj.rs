@@ -15,7 +15,7 @@
 //! corners all name a normal is smooth (its triangles carry the normals, see
 //! [`crate::geometry::Normals`]); a face without normals is flat.
 
-use super::load::{read_limited, shown_path};
+use super::{read_limited, shown_path};
 use glam::Vec3;
 use std::path::Path;
 

@@ -1,8 +1,9 @@
 //! The rows of the one table of settings ([`SettingSpec`]): one per setting, in the order
 //! of `--help`.
 
-use super::table::{Default, Kind, SettingSpec, SettingValue};
-use super::{Estimator, Filter, Method, SppmDirect};
+use super::{Default, Kind, SettingSpec, SettingValue};
+use crate::method::registry;
+use crate::settings::{Estimator, Filter, SppmDirect};
 use SettingValue::{Count, Flag, Name, Real};
 
 pub(super) const fn count(min: u64, max: u64) -> Kind {
@@ -24,7 +25,10 @@ const fn wide(min: u64, max: u64) -> Kind {
 const POSITIVE: Kind = Kind::Positive { max: None };
 
 fn methods() -> Vec<(&'static str, &'static str)> {
-    Method::ALL.iter().map(|m| (m.name(), m.help())).collect()
+    registry::METHODS
+        .iter()
+        .map(|m| (m.name().name(), m.summary()))
+        .collect()
 }
 
 fn estimators() -> Vec<(&'static str, &'static str)> {
@@ -204,7 +208,7 @@ pub static SETTINGS: &[SettingSpec] = &[
         help: "Render method",
         form_label: Some("method"),
         get: |s| Some(Name(s.render.method.name())),
-        set: |s, v| s.render.method = Method::parse(v.name()).expect("a name of Method::ALL"),
+        set: |s, v| s.render.method = registry::named(v.name()),
     },
     SettingSpec {
         flag: "estimator",

@@ -1,10 +1,19 @@
 //! The one table of settings: each setting's flag, scene key, type, default, range and
-//! help text, written once. The command line's flags (src/cli/), the scene loader
+//! help text, written once. It sits above the method registry, whose names are the
+//! `method` setting's choices. The command line's flags (src/cli/), the scene loader
 //! (crates/core/src/scene/load/settings.rs), the manifests' echo of the settings, the browser
 //! debugger's form and `/api/info`'s choices are all made from [`SETTINGS`].
 
-pub use super::rows::SETTINGS;
-use super::{Estimator, Filter, Method, Settings, SppmDirect};
+mod echo;
+mod rows;
+
+pub use echo::SettingsEcho;
+pub use rows::SETTINGS;
+
+use crate::settings::{
+    CacheSettings, Estimator, Filter, PhotonSettings, RenderSettings, Settings, SppmDirect,
+    SppmSettings,
+};
 
 /// One setting's value, as the table reads, writes and compares it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -282,7 +291,7 @@ pub fn section(section: &str) -> impl Iterator<Item = &'static SettingSpec> + '_
 /// The settings every default gives, in a scene whose diagonal is `diag`.
 pub fn defaults(diag: f32) -> Settings {
     let mut s = Settings {
-        photons: super::PhotonSettings {
+        photons: PhotonSettings {
             global: 0,
             caustic: 0,
             gather: 0,
@@ -293,15 +302,15 @@ pub fn defaults(diag: f32) -> Settings {
             seed: 0,
             estimator: Estimator::Jensen,
             filter: Filter::Box,
-            cache: super::CacheSettings {
+            cache: CacheSettings {
                 enabled: false,
                 error: 0.0,
                 min_spacing: 0.0,
                 max_spacing: 0.0,
             },
         },
-        render: super::RenderSettings {
-            method: Method::Jensen,
+        render: RenderSettings {
+            method: crate::method::registry::DEFAULT,
             exposure: 0.0,
             max_depth: 0,
             shadow_rays: 0,
@@ -311,7 +320,7 @@ pub fn defaults(diag: f32) -> Settings {
             spp: 0,
             edge_samples: 0,
         },
-        sppm: super::SppmSettings {
+        sppm: SppmSettings {
             iterations: 0,
             photons_per_iteration: 0,
             alpha: 0.0,
@@ -338,4 +347,11 @@ pub fn echo(s: &Settings) -> serde_json::Value {
         out.insert(name.to_string(), keys.into());
     }
     out.into()
+}
+
+impl std::default::Default for SppmSettings {
+    /// The table's defaults.
+    fn default() -> Self {
+        defaults(1.0).sppm
+    }
 }

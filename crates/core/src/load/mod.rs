@@ -1,16 +1,15 @@
 //! Reading a scene file: JSON syntax, then every field checked and converted, with
 //! errors of the form `FILE:LINE:COL: FIELD: what is wrong`.
 
-use super::locate::{duplicate_key, join_key, line_col, locate, parse_path, quoted, written_at};
-use super::obj::load_obj_limited;
-use super::{ObjectInfo, Scene, SpecularTarget, TargetShape};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Geometry, Plane, Shape, Sphere, Tag, Triangle};
 use crate::light::Light;
 use crate::material::{Material, Rgb};
+use crate::scene::{ObjectInfo, Scene, SpecularTarget, TargetShape};
 use crate::settings::{CacheSettings, Settings};
 use glam::Vec3;
+use locate::{duplicate_key, join_key, line_col, locate, parse_path, quoted, written_at};
 use serde_json::{Map, Value};
 use std::fmt::Display;
 use std::path::Path;
@@ -21,7 +20,7 @@ pub const MAX_SCENE_BYTES: u64 = 16 << 20;
 
 /// Reads and validates the scene file at `path`.
 pub fn load_scene(path: &Path) -> Result<(Scene, Settings)> {
-    load_scene_with(path, super::obj::MAX_OBJ_BYTES)
+    load_scene_with(path, obj::MAX_OBJ_BYTES)
 }
 
 /// [`load_scene`], reading OBJ files of at most `obj_limit` bytes (the memory budget's).
@@ -88,7 +87,7 @@ fn line_col_bytes(b: &[u8], offset: usize) -> (usize, usize) {
 /// materials, lights, objects, the area lights' surfaces, the values derived from all
 /// of them (bounds, default radii), then the photon and render settings.
 pub fn parse_scene(path: &Path, source: &str) -> Result<(Scene, Settings)> {
-    parse_scene_with(path, source, super::obj::MAX_OBJ_BYTES)
+    parse_scene_with(path, source, obj::MAX_OBJ_BYTES)
 }
 
 /// [`parse_scene`], reading OBJ files of at most `obj_limit` bytes.
@@ -143,7 +142,7 @@ pub fn parse_scene_with(path: &Path, source: &str, obj_limit: u64) -> Result<(Sc
     read.extend(cx.settings_section(top.get("photons"), "photons", "the photon settings")?);
     read.extend(cx.settings_section(top.get("render"), "render", "the render settings")?);
     read.extend(cx.settings_section(top.get("sppm"), "sppm", "the sppm settings")?);
-    let mut settings = crate::settings::defaults(diag);
+    let mut settings = crate::settings_table::defaults(diag);
     for (spec, v) in read {
         (spec.set)(&mut settings, v);
     }
@@ -254,6 +253,10 @@ fn kind_of(v: &Value) -> &'static str {
     }
 }
 
+mod locate;
+mod obj;
 mod settings;
 mod values;
 mod world;
+
+pub use obj::{load_obj_limited, MAX_OBJ_BYTES};

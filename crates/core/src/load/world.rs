@@ -310,10 +310,10 @@ impl Ctx<'_> {
                 .is_some_and(|p| p.contains_key(k))
         };
         let tiny = ["radius", "caustic-radius"].into_iter().any(|flag| {
-            crate::settings::setting(flag)
+            crate::settings_table::setting(flag)
                 .and_then(|s| s.default_value(diag))
                 .is_some_and(
-                    |v| !matches!(v, crate::settings::SettingValue::Real(r) if r.is_normal()),
+                    |v| !matches!(v, crate::settings_table::SettingValue::Real(r) if r.is_normal()),
                 )
         });
         for key in ["max_radius", "caustic_max_radius"] {

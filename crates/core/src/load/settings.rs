@@ -1,9 +1,9 @@
 //! The settings of a scene file: the camera's image size and the "photons", "render"
 //! and "sppm" sections, each key read and checked as its row of the one table of
-//! settings ([`SETTINGS`](crate::settings::SETTINGS)) says.
+//! settings ([`SETTINGS`](crate::settings_table::SETTINGS)) says.
 
 use super::*;
-use crate::settings::{names_list, section, Kind, SettingSpec, SettingValue};
+use crate::settings_table::{names_list, section, Kind, SettingSpec, SettingValue};
 
 /// Values read from a scene file, each with its row of the table.
 pub(super) type Read = Vec<(&'static SettingSpec, SettingValue)>;
