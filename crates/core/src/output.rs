@@ -252,8 +252,8 @@ pub fn check_folder_target(path: &Path) -> Result<()> {
 /// Ctrl-C) removes the temporary folder and leaves the output as it was.
 ///
 /// ```no_run
-/// # fn main() -> photonscope::Result<()> {
-/// let mut out = photonscope::OutputDir::create("figures".as_ref())?;
+/// # fn main() -> photonscope_core::Result<()> {
+/// let mut out = photonscope_core::output::OutputDir::create("figures".as_ref())?;
 /// out.write("a.png", b"...")?;
 /// out.commit()?;
 /// # Ok(()) }
