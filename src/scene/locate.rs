@@ -55,16 +55,32 @@ pub fn parse_path(path: &str) -> Vec<Segment> {
 /// `path.key`, or `path["key"]` when the key is not a plain name, so that every field
 /// path names exactly one field and prints no control character.
 pub fn join_key(path: &str, key: &str) -> String {
-    let plain = !key.is_empty()
-        && key
-            .chars()
-            .all(|c| c.is_alphanumeric() || c == '_' || c == '-');
+    let plain = is_plain(key);
     if plain && path.is_empty() {
         key.to_string()
     } else if plain {
         format!("{path}.{key}")
     } else {
         format!("{path}[{}]", quoted(key))
+    }
+}
+
+/// A name that needs no quotes in a message: letters, digits, `_` and `-` only.
+fn is_plain(name: &str) -> bool {
+    !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_alphanumeric() || c == '_' || c == '-')
+}
+
+/// A name taken from a file (a material's), for a message: as it is when plain, else as
+/// a JSON string literal ([`quoted`]), so that a message shows where the name ends and
+/// never holds a control character from it.
+pub fn shown_name(name: &str) -> String {
+    if is_plain(name) {
+        name.to_string()
+    } else {
+        quoted(name)
     }
 }
 
@@ -380,6 +396,14 @@ impl Scan<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn names_are_shown_plain_or_quoted() {
+        assert_eq!(shown_name("floor_2-b"), "floor_2-b");
+        assert_eq!(shown_name("a b"), r#""a b""#);
+        assert_eq!(shown_name("x\n\u{1b}\"y"), r#""x\n\u001b\"y""#);
+        assert_eq!(shown_name(""), r#""""#);
+    }
 
     #[test]
     fn finds_nested_fields() {

@@ -8,7 +8,8 @@ mod load;
 mod locate;
 mod obj;
 
-pub use load::{load_scene, load_scene_with, parse_scene, shown_path};
+pub use load::{load_scene, load_scene_with, parse_scene, read_scene_source, shown_path};
+pub use locate::shown_name;
 pub use obj::{load_obj_limited, MAX_OBJ_BYTES};
 
 use crate::camera::Camera;

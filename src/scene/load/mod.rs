@@ -26,6 +26,12 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Settings)> {
 
 /// [`load_scene`], reading OBJ files of at most `obj_limit` bytes (the memory budget's).
 pub fn load_scene_with(path: &Path, obj_limit: u64) -> Result<(Scene, Settings)> {
+    parse_scene_with(path, &read_scene_source(path)?, obj_limit)
+}
+
+/// The text of the scene file at `path`, read as every command reads it: a regular file
+/// of at most [`MAX_SCENE_BYTES`], valid UTF-8, a leading byte-order mark skipped.
+pub fn read_scene_source(path: &Path) -> Result<String> {
     let bytes = read_limited(path, MAX_SCENE_BYTES, "scene file", "")
         .map_err(|e| Error::input(format!("{}: {e}", shown_path(path))))?;
     // A UTF-8 byte-order mark (some Windows editors write one) is not part of the JSON;
@@ -34,14 +40,13 @@ pub fn load_scene_with(path: &Path, obj_limit: u64) -> Result<(Scene, Settings)>
         Some(rest) => rest.to_vec(),
         None => bytes,
     };
-    let source = String::from_utf8(bytes).map_err(|e| {
+    String::from_utf8(bytes).map_err(|e| {
         let (line, col) = line_col_bytes(e.as_bytes(), e.utf8_error().valid_up_to());
         Error::input(format!(
             "{}:{line}:{col}: invalid UTF-8 in the scene file",
             shown_path(path)
         ))
-    })?;
-    parse_scene_with(path, &source, obj_limit)
+    })
 }
 
 /// Reads at most `limit` bytes of the regular file at `path`, or says why not. Only
