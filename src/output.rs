@@ -10,8 +10,9 @@
 //! Every file is written to a temporary name in the same folder and renamed over the
 //! output name only when complete, so a failed or interrupted run never leaves a
 //! partial file under the name asked for; folders of files (dumps, query pictures) go
-//! through [`OutputDir`], which does the same for a whole folder. docs/reliability.md
-//! lists these promises and the tests that hold them.
+//! through [`OutputDir`], which does the same for a whole folder, and files that belong
+//! together in one folder (an exported scene and its meshes) through [`FileSet`].
+//! docs/reliability.md lists these promises and the tests that hold them.
 
 use crate::error::{Error, Result};
 use crate::render::Frame;
@@ -55,6 +56,13 @@ impl ImageFormat {
 /// an existing folder.
 pub fn check_output(path: &Path) -> Result<ImageFormat> {
     let format = ImageFormat::from_path(path)?;
+    check_folder_exists(path)?;
+    Ok(format)
+}
+
+/// Checks, before any work is done, that the folder `path` would be written into
+/// exists (an I/O error saying that it does not, otherwise).
+pub fn check_folder_exists(path: &Path) -> Result<()> {
     let dir = parent_dir(path);
     if !dir.is_dir() {
         return Err(Error::io(
@@ -66,7 +74,28 @@ pub fn check_output(path: &Path) -> Result<ImageFormat> {
             ),
         ));
     }
-    Ok(format)
+    Ok(())
+}
+
+/// Whether `a` and `b` name the same existing file (after symlinks; hard links and a
+/// case-insensitive file system's spellings included). A missing file is no other file.
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    let (Ok(ma), Ok(mb)) = (std::fs::metadata(a), std::fs::metadata(b)) else {
+        return false;
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        ma.dev() == mb.dev() && ma.ino() == mb.ino()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (ma, mb);
+        matches!(
+            (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+            (Ok(x), Ok(y)) if x == y
+        )
+    }
 }
 
 fn parent_dir(path: &Path) -> PathBuf {
@@ -126,21 +155,141 @@ pub fn write_image(path: &Path, frame: &Frame, exposure: f32) -> Result<()> {
 /// exclusively (never through an existing file or symlink) with the permissions of a
 /// new file (0666 less the umask); it is removed on every error and on Ctrl-C.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = parent_dir(path);
-    let name = file_name(path);
-    let prefix = format!(".{name}.");
-    let mut tmp = temp_builder(&prefix)
-        .tempfile_in(&dir)
-        .map_err(|e| Error::io(path, "create a temporary file for", e))?;
-    write_checked(tmp.as_file_mut(), bytes).map_err(|e| io_or_interrupt(path, e))?;
-    tmp.as_file()
-        .sync_all()
-        .map_err(|e| Error::io(path, "write", e))?;
+    let tmp = staged(path, bytes)?;
     fault::pause("rename");
     crate::interrupt::check()?;
     fault::rename()
         .and_then(|()| tmp.persist(path).map(|_| ()).map_err(|e| e.error))
         .map_err(|e| Error::io(path, "write", e))
+}
+
+/// `bytes` written and synced to a new temporary file next to `path` (see
+/// [`write_atomic`]), which is removed when dropped.
+fn staged(path: &Path, bytes: &[u8]) -> Result<tempfile::NamedTempFile> {
+    crate::interrupt::check()?;
+    let prefix = format!(".{}.", file_name(path));
+    let mut tmp = temp_builder(&prefix)
+        .tempfile_in(parent_dir(path))
+        .map_err(|e| Error::io(path, "create a temporary file for", e))?;
+    write_checked(tmp.as_file_mut(), bytes).map_err(|e| io_or_interrupt(path, e))?;
+    tmp.as_file()
+        .sync_all()
+        .map_err(|e| Error::io(path, "write", e))?;
+    Ok(tmp)
+}
+
+/// Files that appear together or not at all (a scene and the meshes beside it).
+///
+/// [`FileSet::add`] writes each file to a temporary name in its own folder, as
+/// [`write_atomic`] does; [`FileSet::commit`] then renames them all into place, in the
+/// order they were added. A file already at one of the names is first set aside under a
+/// temporary name and deleted only when every file is in place; if a rename fails, or
+/// Ctrl-C arrives during the commit, the files already moved are taken back and the
+/// previous ones restored. Dropping a set without committing (an error, a Ctrl-C while
+/// writing) removes its temporary files, so every name is then as it was.
+#[derive(Debug, Default)]
+pub struct FileSet {
+    staged: Vec<(PathBuf, tempfile::NamedTempFile)>,
+}
+
+/// A file of a [`FileSet`] moved into place, with the previous file at its name, set
+/// aside (removed when dropped).
+struct Placed {
+    path: PathBuf,
+    previous: Option<tempfile::TempPath>,
+}
+
+impl FileSet {
+    /// An empty set.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Writes `bytes` to a temporary file that [`FileSet::commit`] renames to `path`.
+    pub fn add(&mut self, path: &Path, bytes: &[u8]) -> Result<()> {
+        let tmp = staged(path, bytes)?;
+        self.staged.push((path.to_path_buf(), tmp));
+        Ok(())
+    }
+
+    /// Renames every file into place, or leaves every name as it was.
+    pub fn commit(self) -> Result<()> {
+        fault::pause("rename");
+        crate::interrupt::check()?;
+        let mut placed: Vec<Placed> = Vec::new();
+        for (k, (path, tmp)) in self.staged.into_iter().enumerate() {
+            if k > 0 {
+                fault::pause("swap");
+            }
+            let moved = if crate::interrupt::requested() {
+                Err(Error::Interrupted)
+            } else {
+                place(&path, tmp)
+            };
+            match moved {
+                Ok(p) => placed.push(p),
+                Err(e) => {
+                    for p in placed.into_iter().rev() {
+                        p.undo();
+                    }
+                    return Err(e);
+                }
+            }
+        }
+        // Dropping `placed` deletes the previous files, now replaced.
+        Ok(())
+    }
+}
+
+/// Moves `tmp` to `path`, setting aside the file there first.
+fn place(path: &Path, tmp: tempfile::NamedTempFile) -> Result<Placed> {
+    let previous = match std::fs::symlink_metadata(path) {
+        Err(_) => None,
+        Ok(_) => {
+            // An empty file of an unpredictable name, which the previous file replaces.
+            let aside = temp_builder(&format!(".{}.", file_name(path)))
+                .suffix(".old")
+                .tempfile_in(parent_dir(path))
+                .map_err(|e| Error::io(path, "make room to replace", e))?
+                .into_temp_path();
+            fault::rename()
+                .and_then(|()| std::fs::rename(path, &aside))
+                .map_err(|e| Error::io(path, "set aside the previous", e))?;
+            Some(aside)
+        }
+    };
+    let placed = Placed {
+        path: path.to_path_buf(),
+        previous,
+    };
+    match fault::rename().and_then(|()| tmp.persist(path).map(|_| ()).map_err(|e| e.error)) {
+        Ok(()) => Ok(placed),
+        Err(e) => {
+            placed.restore();
+            Err(Error::io(path, "write", e))
+        }
+    }
+}
+
+impl Placed {
+    /// Takes the new file back out and puts the previous one back.
+    fn undo(self) {
+        if self.previous.is_none() {
+            let _ = std::fs::remove_file(&self.path);
+        }
+        self.restore();
+    }
+
+    /// Puts the previous file (if any) back at its name.
+    fn restore(self) {
+        if let Some(aside) = self.previous {
+            // Should the rename back fail, the previous file stays under its temporary
+            // name rather than be deleted.
+            if let Ok(aside) = aside.keep() {
+                let _ = std::fs::rename(&aside, &self.path);
+            }
+        }
+    }
 }
 
 /// Writes `bytes` in chunks, checking for Ctrl-C and injected faults between them.
