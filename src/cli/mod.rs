@@ -8,7 +8,7 @@ mod overrides;
 mod scene_args;
 
 pub use args::*;
-pub use overrides::Overrides;
+pub use overrides::{ExportOverrides, Overrides};
 pub use scene_args::SceneArgs;
 
 use clap::{Parser, Subcommand};

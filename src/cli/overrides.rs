@@ -115,6 +115,32 @@ fn parser(spec: &'static SettingSpec) -> ValueParser {
     }
 }
 
+impl Overrides {
+    /// The values `m` gives for the settings that `keep` picks.
+    fn update_kept(&mut self, m: &ArgMatches, keep: fn(&SettingSpec) -> bool) {
+        for (i, spec) in SETTINGS.iter().enumerate() {
+            if !keep(spec) {
+                continue;
+            }
+            if let Some(v) = m.get_one::<SettingValue>(spec.flag) {
+                self.values.insert(i, *v);
+            }
+        }
+    }
+}
+
+/// `cmd` with a flag for each setting that `keep` picks.
+fn augment_kept(cmd: Command, keep: fn(&SettingSpec) -> bool) -> Command {
+    SETTINGS
+        .iter()
+        .filter(|s| keep(s))
+        .fold(cmd, |c, spec| c.arg(arg(spec)))
+}
+
+fn every(_: &SettingSpec) -> bool {
+    true
+}
+
 impl clap::FromArgMatches for Overrides {
     fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
         let mut o = Overrides::default();
@@ -123,18 +149,50 @@ impl clap::FromArgMatches for Overrides {
     }
 
     fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
-        for (i, spec) in SETTINGS.iter().enumerate() {
-            if let Some(v) = m.get_one::<SettingValue>(spec.flag) {
-                self.values.insert(i, *v);
-            }
-        }
+        self.update_kept(m, every);
         Ok(())
     }
 }
 
 impl clap::Args for Overrides {
     fn augment_args(cmd: Command) -> Command {
-        SETTINGS.iter().fold(cmd, |c, spec| c.arg(arg(spec)))
+        augment_kept(cmd, every)
+    }
+
+    fn augment_args_for_update(cmd: Command) -> Command {
+        Self::augment_args(cmd)
+    }
+}
+
+/// The settings that `photonscope export` writes into the exported scene, so that the
+/// other renderer's image has the size (and depth) that `check` is given.
+pub const EXPORT_SETTINGS: &[&str] = &["width", "height", "max-depth"];
+
+fn exported(spec: &SettingSpec) -> bool {
+    EXPORT_SETTINGS.contains(&spec.flag)
+}
+
+/// The flags of [`EXPORT_SETTINGS`], made from the table as every command's settings
+/// flags are (same names, ranges and help).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ExportOverrides(pub Overrides);
+
+impl clap::FromArgMatches for ExportOverrides {
+    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+        let mut o = ExportOverrides::default();
+        o.update_from_arg_matches(m)?;
+        Ok(o)
+    }
+
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        self.0.update_kept(m, exported);
+        Ok(())
+    }
+}
+
+impl clap::Args for ExportOverrides {
+    fn augment_args(cmd: Command) -> Command {
+        augment_kept(cmd, exported)
     }
 
     fn augment_args_for_update(cmd: Command) -> Command {
