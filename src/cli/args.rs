@@ -89,7 +89,8 @@ pub struct ExportArgs {
     /// The renderer to write for.
     #[arg(long, value_enum)]
     pub to: ExportTarget,
-    /// The file to write (.pbrt or .xml); OBJ meshes are written beside it.
+    /// The file to write (.pbrt or .xml); meshes are written beside it (PLY for pbrt-v4,
+    /// OBJ for Mitsuba), all files at once or none.
     #[arg(short, long, value_name = "FILE")]
     pub out: PathBuf,
     /// Samples per pixel the exported scene asks for.
@@ -99,6 +100,10 @@ pub struct ExportArgs {
     /// without it each such thing is a printed warning.
     #[arg(long)]
     pub strict: bool,
+    /// The image size and depth to write, over the scene file's (the flags `render` and
+    /// `check` take).
+    #[command(flatten)]
+    pub overrides: super::ExportOverrides,
 }
 
 /// `photonscope serve`.

@@ -1,15 +1,27 @@
 //! `photonscope export`: the scene for pbrt-v4 or Mitsuba 3.
 
-use crate::cli::ExportArgs;
+use crate::cli::{ExportArgs, ExportTarget};
 use crate::error::Result;
+use crate::export::{Format, Options};
 
 /// Runs `photonscope export`.
 pub fn export(a: &ExportArgs) -> Result<()> {
-    let (scene, settings) = crate::scene::load_scene(&a.scene)?;
-    let lines = crate::export::export(&a.scene, &scene, &settings, a.to, &a.out, a.spp, a.strict)?;
+    // The scene file is read once, as every command reads it (a byte-order mark
+    // skipped), and the objects are taken from that same text.
+    let source = crate::scene::read_scene_source(&a.scene)?;
+    let (scene, mut settings) = crate::scene::parse_scene(&a.scene, &source)?;
+    a.overrides.0.apply(&mut settings);
+    let opts = Options {
+        format: match a.to {
+            ExportTarget::PbrtV4 => Format::PbrtV4,
+            ExportTarget::Mitsuba3 => Format::Mitsuba3,
+        },
+        spp: a.spp,
+        strict: a.strict,
+    };
+    let lines = crate::export::export(&a.scene, &source, &scene, &settings, &a.out, opts)?;
     for l in lines {
         println!("{l}");
     }
-    println!("wrote {}", a.out.display());
     Ok(())
 }

@@ -4,10 +4,16 @@
 //! and `fov_axis` "y" takes photonscope's vertical field of view as it is. Diffuse and
 //! mirror surfaces are wrapped in `twosided` (photonscope's surfaces are two-sided);
 //! point lights give `intensity = Φ/(4π)`, area lights are rectangles with their radiance.
+//!
+//! The XML is well-formed whatever the names: attribute values are escaped ([`attr`]),
+//! the header comment never holds `--` ([`comment`]), a material whose name XML 1.0
+//! cannot hold (or Mitsuba reads otherwise: a leading `_`, a `$`) gets a generated id,
+//! with a warning, and a mesh file whose name XML cannot hold is refused.
 
 use super::{Exported, Shape};
 use crate::light::Light;
 use crate::material::{Material, Rgb};
+use crate::scene::{shown_name, shown_path};
 use glam::Vec3;
 use std::fmt::Write;
 
@@ -19,15 +25,92 @@ fn v3(v: Vec3) -> String {
     format!("{}, {}, {}", v.x, v.y, v.z)
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+/// Whether XML 1.0 can hold `c` at all, raw or as a character reference (its `Char`
+/// production): not U+0000–U+0008, U+000B, U+000C, U+000E–U+001F, U+FFFE or U+FFFF.
+pub fn xml_char(c: char) -> bool {
+    matches!(c, '\t' | '\n' | '\r' | '\u{20}'..='\u{D7FF}' | '\u{E000}'..='\u{FFFD}' | '\u{10000}'..)
+}
+
+/// `s` as the text of a double-quoted attribute value that reads back as exactly `s`:
+/// markup characters and both quotes as entities, tab, newline and carriage return as
+/// character references (a parser turns them into spaces when raw). `s` must hold only
+/// [`xml_char`]s.
+pub fn attr(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            '\t' => out.push_str("&#9;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `text` made fit for the inside of an XML comment: characters XML cannot hold are
+/// written as `\u{..}` escapes, and the second `-` of every `--` as `\u{2d}`, since a
+/// comment may not hold `--`.
+pub fn comment(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        if !xml_char(c) || (c == '-' && out.ends_with('-')) {
+            out.push_str(&format!("\\u{{{:x}}}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Why Mitsuba cannot take `name` as an object id as it is, if it cannot.
+fn unfit_id(name: &str) -> Option<String> {
+    if let Some(c) = name.chars().find(|&c| !xml_char(c)) {
+        Some(format!(
+            "its name holds U+{:04X}, which XML 1.0 cannot hold",
+            c as u32
+        ))
+    } else if name.is_empty() {
+        Some("its name is empty".into())
+    } else if name.starts_with('_') {
+        Some("Mitsuba reserves ids that start with `_`".into())
+    } else if name.contains('$') {
+        Some("Mitsuba reads `$` in an attribute as a parameter to substitute".into())
+    } else {
+        None
+    }
+}
+
+/// The id each material is written with: its name, or where Mitsuba could not read that
+/// back, `material-K` (K its index, made unique among the names), with a warning.
+fn ids(names: &[String], materials: &[Material], warnings: &mut Vec<String>) -> Vec<String> {
+    let mut ids: Vec<String> = names.to_vec();
+    for (k, (name, m)) in names.iter().zip(materials).enumerate() {
+        let Some(why) = unfit_id(name) else {
+            continue;
+        };
+        let mut id = format!("material-{k}");
+        while ids.contains(&id) {
+            id.push('x');
+        }
+        if !matches!(m, Material::Emitter { .. }) {
+            warnings.push(format!(
+                "material {}: {why}; written with the id \"{id}\"",
+                shown_name(name)
+            ));
+        }
+        ids[k] = id;
+    }
+    ids
 }
 
 fn bsdf(id: &str, m: &Material) -> String {
-    let id = esc(id);
+    let id = attr(id);
     match m {
         Material::Diffuse { albedo, .. } => format!(
             "  <bsdf type=\"twosided\" id=\"{id}\">\n    <bsdf type=\"diffuse\">{}</bsdf>\n  </bsdf>\n",
@@ -148,9 +231,11 @@ fn light(l: &Light) -> String {
     s
 }
 
-/// The XML text, the side files (name, bytes) and the warnings.
-pub fn write(ex: &Exported, stem: &str) -> super::Written {
-    let warnings = ex.common_warnings();
+/// The XML text, the side files (name, bytes) and the warnings; or why not, when a mesh
+/// file named after `stem` could not be named in XML.
+pub fn write(ex: &Exported, stem: &str) -> Result<super::Written, String> {
+    let mut warnings = ex.common_warnings();
+    let ids = ids(&ex.scene.material_names, &ex.scene.materials, &mut warnings);
     let mut side = Vec::new();
     let r = &ex.settings.render;
     let mut s = String::new();
@@ -158,7 +243,7 @@ pub fn write(ex: &Exported, stem: &str) -> super::Written {
     let _ = writeln!(
         s,
         "<!-- {}: exported by photonscope for Mitsuba 3 -->",
-        esc(&ex.scene.path.display().to_string())
+        comment(&shown_path(&ex.scene.path))
     );
     let _ = writeln!(s, "<scene version=\"3.0.0\">");
     let _ = writeln!(
@@ -167,14 +252,14 @@ pub fn write(ex: &Exported, stem: &str) -> super::Written {
         r.max_depth
     );
     s.push_str(&sensor(ex));
-    for (name, m) in ex.scene.material_names.iter().zip(&ex.scene.materials) {
-        s.push_str(&bsdf(name, m));
+    for (id, m) in ids.iter().zip(&ex.scene.materials) {
+        s.push_str(&bsdf(id, m));
     }
     for l in &ex.scene.lights {
         s.push_str(&light(l));
     }
     for (i, o) in ex.objects.iter().enumerate() {
-        let id = esc(&ex.scene.material_names[o.material]);
+        let id = attr(&ids[o.material]);
         match &o.shape {
             Shape::Sphere { center, radius } => {
                 let _ = writeln!(
@@ -185,16 +270,59 @@ pub fn write(ex: &Exported, stem: &str) -> super::Written {
             }
             Shape::Triangles { p, n } => {
                 let file = format!("{stem}-object-{i}.obj");
+                if let Some(c) = file.chars().find(|&c| !xml_char(c)) {
+                    return Err(format!(
+                        "the mesh files beside it are named after it, and it holds U+{:04X}, which XML 1.0 cannot hold",
+                        c as u32
+                    ));
+                }
                 side.push((file.clone(), obj(p, n.as_ref())));
                 let _ = writeln!(
                     s,
                     "  <shape type=\"obj\"><string name=\"filename\" value=\"{}\"/><boolean name=\"face_normals\" value=\"{}\"/><ref id=\"{id}\"/></shape>",
-                    esc(&file),
+                    attr(&file),
                     n.is_none()
                 );
             }
         }
     }
     let _ = writeln!(s, "</scene>");
-    (s, side, warnings)
+    Ok((s, side, warnings))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{attr, comment, ids, xml_char};
+    use crate::material::{Material, Rgb};
+
+    #[test]
+    fn attribute_values_and_comments_are_well_formed() {
+        assert_eq!(
+            attr("<a & 'b'> \"c\"\t\n\r"),
+            "&lt;a &amp; &apos;b&apos;&gt; &quot;c&quot;&#9;&#10;&#13;"
+        );
+        assert_eq!(comment("a--b---c-"), r"a-\u{2d}b-\u{2d}-c-");
+        assert_eq!(comment("x\u{1}\u{fffe}y"), r"x\u{1}\u{fffe}y");
+        assert!(!comment("----").contains("--"));
+        assert!(xml_char('\n') && xml_char('é') && xml_char('\u{10000}'));
+        assert!(!xml_char('\u{0}') && !xml_char('\u{1b}') && !xml_char('\u{ffff}'));
+    }
+
+    #[test]
+    fn unfit_ids_are_replaced_by_unique_generated_ones() {
+        let m = Material::Mirror {
+            reflectance: Rgb::ONE,
+        };
+        let names: Vec<String> = ["\u{1}", "_x", "material-0", "ok"]
+            .map(String::from)
+            .to_vec();
+        let mut w = Vec::new();
+        let got = ids(&names, &vec![m; 4], &mut w);
+        assert_eq!(got, ["material-0x", "material-1", "material-0", "ok"]);
+        assert_eq!(w.len(), 2);
+        assert!(
+            w[0].contains(r#""\u0001""#) && w[0].contains("U+0001"),
+            "{w:?}"
+        );
+    }
 }

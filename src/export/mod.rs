@@ -6,7 +6,13 @@
 //! quads, OBJ meshes their transformed triangles). Each writer then spells that form in
 //! its renderer's format. What has no exact equivalent is said in a warning that the
 //! command prints (and `--strict` turns into an error): the seed's ambient term, glossy
-//! lobes (the nearest microfacet conductor), tinted glass, coloured mirrors in pbrt-v4.
+//! lobes (the nearest microfacet conductor), tinted glass, coloured mirrors in pbrt-v4,
+//! material names that Mitsuba cannot take as ids.
+//!
+//! Nothing from the scene or the command line can steer the written file: every string
+//! is written by its format's quoting rules (or refused), and a comment never ends
+//! before its line does. The main file and its side files are written all or nothing
+//! ([`crate::output::FileSet`]), never over the scene or a mesh it reads.
 
 pub mod mitsuba;
 pub mod pbrt;
@@ -14,11 +20,41 @@ pub mod pbrt;
 use crate::error::{Error, Result};
 use crate::light::Light;
 use crate::material::{Material, Rgb};
-use crate::scene::Scene;
+use crate::scene::{shown_name, shown_path, Scene};
 use crate::settings::Settings;
 use glam::Vec3;
 use serde_json::Value;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// The renderers export writes for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// pbrt-v4's scene format (a .pbrt file, meshes as PLY files beside it).
+    PbrtV4,
+    /// Mitsuba 3's XML scene format (meshes as OBJ files beside it).
+    Mitsuba3,
+}
+
+impl Format {
+    /// The main file's usual extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::PbrtV4 => "pbrt",
+            Format::Mitsuba3 => "xml",
+        }
+    }
+}
+
+/// What to write, beside the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// The renderer.
+    pub format: Format,
+    /// Samples per pixel to ask for.
+    pub spp: u32,
+    /// Refuse what does not translate exactly instead of warning.
+    pub strict: bool,
+}
 
 /// A plane becomes a square quad this many scene diagonals wide.
 pub const PLANE_SIZE: f32 = 1000.0;
@@ -65,6 +101,9 @@ pub struct Exported<'a> {
     pub objects: Vec<Object>,
     /// Notes on documented translations (planes as quads).
     pub notes: Vec<String>,
+    /// The files the export reads (the scene file and its OBJ meshes), which it must
+    /// never write over.
+    pub inputs: Vec<PathBuf>,
 }
 
 fn vec3(v: &Value) -> Option<Vec3> {
@@ -86,26 +125,27 @@ fn tangents(n: Vec3) -> (Vec3, Vec3) {
     (t, n.cross(t))
 }
 
-/// Reads the scene file's objects (the loaded `scene` has validated them) into the
-/// neutral form.
+/// Reads the objects of the scene file `path`, whose text `source` the loaded `scene`
+/// was parsed from (and validated by), into the neutral form.
 pub fn neutral<'a>(
     path: &Path,
+    source: &str,
     scene: &'a Scene,
     settings: &'a Settings,
     spp: u32,
 ) -> Result<Exported<'a>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
-    let top: Value = serde_json::from_str(&text)
-        .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+    let top: Value = serde_json::from_str(source)
+        .map_err(|e| Error::input(format!("{}: {e}", shown_path(path))))?;
     let objs = top["objects"].as_array().cloned().unwrap_or_default();
     let size = PLANE_SIZE * scene.bounds().extent().length().max(1.0);
     let mut objects = Vec::new();
     let mut notes = Vec::new();
+    let mut inputs = vec![path.to_path_buf()];
     for (i, o) in objs.iter().enumerate() {
         let at = |f: &str| {
             Error::input(format!(
                 "{}: objects[{i}].{f}: not readable",
-                path.display()
+                shown_path(path)
             ))
         };
         let name = o["material"].as_str().unwrap_or("");
@@ -160,7 +200,7 @@ pub fn neutral<'a>(
                     n: None,
                 }
             }
-            "mesh" => mesh(path, o, i)?,
+            "mesh" => mesh(path, o, i, &mut inputs)?,
             _ => return Err(at("type")),
         };
         objects.push(Object {
@@ -175,14 +215,16 @@ pub fn neutral<'a>(
         spp,
         objects,
         notes,
+        inputs,
     })
 }
 
-fn mesh(path: &Path, o: &Value, i: usize) -> Result<Shape> {
+fn mesh(path: &Path, o: &Value, i: usize, inputs: &mut Vec<PathBuf>) -> Result<Shape> {
     let file = o["obj"].as_str().unwrap_or("");
     let obj_path = path.parent().unwrap_or(Path::new(".")).join(file);
     let m = crate::scene::load_obj_limited(&obj_path, crate::scene::MAX_OBJ_BYTES)
-        .map_err(|e| Error::input(format!("{}: objects[{i}].obj: {e}", path.display())))?;
+        .map_err(|e| Error::input(format!("{}: objects[{i}].obj: {e}", shown_path(path))))?;
+    inputs.push(obj_path);
     let scale = o["scale"].as_f64().unwrap_or(1.0) as f32;
     let translate = vec3(&o["translate"]).unwrap_or(Vec3::ZERO);
     let mut p = Vec::new();
@@ -206,6 +248,7 @@ impl Exported<'_> {
     pub fn common_warnings(&self) -> Vec<String> {
         let mut w = Vec::new();
         for (name, m) in self.scene.material_names.iter().zip(&self.scene.materials) {
+            let name = shown_name(name);
             match m {
                 Material::Diffuse { ambient, .. } if ambient.max_element() > 0.0 => w.push(format!(
                     "material {name}: the ambient term {} has no equivalent and is dropped (only the seed methods add it)",
@@ -269,48 +312,117 @@ pub fn rgb_text(c: Rgb) -> String {
     format!("[{}, {}, {}]", c.x, c.y, c.z)
 }
 
-/// Writes the export of `scene` for `target` into `out` (and its side files next to it),
-/// returning the warnings and notes to print.
+/// Writes the export of `scene` (parsed from the text `source` of the scene file `path`)
+/// into `out` and its side files beside it, all or nothing, returning the warnings and
+/// notes to print. No mesh is read before `out` is known to name a file in an existing
+/// folder, and nothing is written over the scene file or a mesh it reads.
 pub fn export(
     path: &Path,
+    source: &str,
     scene: &Scene,
     settings: &Settings,
-    target: crate::cli::ExportTarget,
     out: &Path,
-    spp: u32,
-    strict: bool,
+    opts: Options,
 ) -> Result<Vec<String>> {
-    let ex = neutral(path, scene, settings, spp)?;
-    let stem = out
-        .file_stem()
-        .map_or("scene".to_string(), |s| s.to_string_lossy().to_string());
-    let (text, side, warnings) = match target {
-        crate::cli::ExportTarget::PbrtV4 => pbrt::write(&ex, &stem),
-        crate::cli::ExportTarget::Mitsuba3 => mitsuba::write(&ex, &stem),
+    let stem = output_stem(path, out, opts.format)?;
+    crate::output::check_folder_exists(out)?;
+    let ex = neutral(path, source, scene, settings, opts.spp)?;
+    let (text, side, warnings) = match opts.format {
+        Format::PbrtV4 => pbrt::write(&ex, &stem),
+        Format::Mitsuba3 => mitsuba::write(&ex, &stem).map_err(|why| {
+            Error::input(format!(
+                "{}: {why}; choose another name (nothing was written)",
+                shown_path(out)
+            ))
+        })?,
     };
-    if strict && !warnings.is_empty() {
+    if opts.strict && !warnings.is_empty() {
         return Err(Error::input(format!(
             "{}: does not translate exactly (--strict): {}",
-            path.display(),
+            shown_path(path),
             warnings.join("; ")
         )));
     }
     let dir = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
+        _ => PathBuf::from("."),
     };
-    for (name, bytes) in &side {
-        crate::output::write_atomic(&dir.join(name), bytes)?;
+    let mut files: Vec<(PathBuf, &[u8])> = side
+        .iter()
+        .map(|(n, b)| (dir.join(n), b.as_slice()))
+        .collect();
+    files.push((out.to_path_buf(), text.as_bytes()));
+    for (target, _) in &files {
+        if let Some(input) = ex
+            .inputs
+            .iter()
+            .find(|i| crate::output::same_file(target, i))
+        {
+            let what = if input == path {
+                "the scene file".to_string()
+            } else {
+                format!("the mesh {}", shown_path(input))
+            };
+            return Err(Error::input(format!(
+                "{}: the export would write {} over {what}, which it reads; choose another output name (nothing was written)",
+                shown_path(out),
+                shown_path(target)
+            )));
+        }
     }
-    crate::output::write_atomic(out, text.as_bytes())?;
+    let mut set = crate::output::FileSet::new();
+    for (target, bytes) in &files {
+        set.add(target, bytes)?;
+    }
+    set.commit()?;
     let mut lines: Vec<String> = warnings
         .into_iter()
         .map(|w| format!("warning: {w}"))
         .collect();
     lines.extend(ex.notes.iter().map(|n| format!("note: {n}")));
     lines.extend(
-        side.iter()
-            .map(|(n, _)| format!("wrote {}", dir.join(n).display())),
+        files
+            .iter()
+            .map(|(p, _)| format!("wrote {}", shown_path(p))),
     );
     Ok(lines)
+}
+
+/// The name the side files (and pbrt's film) are named after: `out`'s file name without
+/// its extension. Refused: an output that is a folder (or names one), and a name that is
+/// not UTF-8, which the written file could not spell.
+fn output_stem(scene: &Path, out: &Path, format: Format) -> Result<String> {
+    let ends_in_slash = out
+        .as_os_str()
+        .to_string_lossy()
+        .ends_with(['/', std::path::MAIN_SEPARATOR]);
+    let is_dir = out.is_dir();
+    if is_dir || out.file_name().is_none() || ends_in_slash {
+        let example = out.join(format!(
+            "{}.{}",
+            scene
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy()),
+            format.extension()
+        ));
+        return Err(Error::io(
+            out,
+            "write",
+            std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                format!(
+                    "it {} a folder, not a file; name the file to write in it (such as {}); nothing was written",
+                    if is_dir { "is" } else { "names" },
+                    shown_path(&example)
+                ),
+            ),
+        ));
+    }
+    let name = out.file_stem().unwrap_or_default();
+    name.to_str().map(str::to_string).ok_or_else(|| {
+        Error::input(format!(
+            "{}: the output's name is not valid UTF-8, and the exported scene names its files after it; choose another name (nothing was written)",
+            shown_path(out)
+        ))
+    })
 }

@@ -5,12 +5,42 @@
 //! right-handed picture unmirrored; pbrt's `fov` is the shorter image axis's, so a
 //! portrait image gets the horizontal angle. Point lights give `I = Φ/(4π)`, area lights
 //! their radiance `L` (one-sided, as photonscope's).
+//!
+//! Strings (material names, file names) are written by pbrt-v4's rules for quoted
+//! strings ([`quoted`]); the header comment holds the scene's path with every control
+//! character escaped, so that it ends where its line does.
 
 use super::{rgb_text, Exported, Shape};
 use crate::light::Light;
 use crate::material::{Material, Rgb};
+use crate::scene::{shown_name, shown_path};
 use glam::Vec3;
 use std::fmt::Write;
+
+/// `s` as a pbrt-v4 quoted string that reads back as exactly `s`. pbrt-v4's tokenizer
+/// (src/pbrt/parser.cpp) ends a string at the first `"` not preceded by `\`, refuses a
+/// newline inside one, and decodes `\b \f \n \r \t \\ \' \"`; every other
+/// character stands for itself. So `"` and `\` are escaped, and the characters that
+/// have an escape are written with it (a raw tab or carriage return would read back
+/// too, but is invisible in the file).
+pub fn quoted(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            '\u{8}' => out.push_str("\\b"),
+            '\u{c}' => out.push_str("\\f"),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
 
 fn v3(v: Vec3) -> String {
     format!("{} {} {}", v.x, v.y, v.z)
@@ -32,7 +62,8 @@ fn material(name: &str, m: &Material) -> (String, Option<String>) {
             // 1 it brightens towards grazing angles, and at exactly 1 k is infinite.
             let r = reflectance.min(Rgb::splat(0.9999));
             let warn = (*reflectance != Rgb::ONE).then(|| format!(
-                "material {name}: pbrt-v4's conductor with reflectance {} follows Fresnel (brighter at grazing angles) where photonscope's mirror is constant",
+                "material {}: pbrt-v4's conductor with reflectance {} follows Fresnel (brighter at grazing angles) where photonscope's mirror is constant",
+                shown_name(name),
                 rgb_text(*reflectance)
             ));
             (
@@ -126,15 +157,17 @@ pub fn write(ex: &Exported, stem: &str) -> super::Written {
     let _ = writeln!(
         s,
         "# {}: exported by photonscope for pbrt-v4",
-        ex.scene.path.display()
+        shown_path(&ex.scene.path)
     );
     let _ = writeln!(s, "Scale -1 1 1");
     let _ = writeln!(s, "LookAt {}  {}  {}", v3(eye), v3(target), v3(up));
     let _ = writeln!(s, "Camera \"perspective\" \"float fov\" [{fov}]");
     let _ = writeln!(
         s,
-        "Film \"rgb\" \"integer xresolution\" [{}] \"integer yresolution\" [{}] \"string filename\" [\"{stem}.exr\"]",
-        r.width, r.height
+        "Film \"rgb\" \"integer xresolution\" [{}] \"integer yresolution\" [{}] \"string filename\" [{}]",
+        r.width,
+        r.height,
+        quoted(&format!("{stem}.exr"))
     );
     // The box filter of radius 0.5 (pbrt-v4's default radius): each sample counts for
     // its own pixel only, as in photonscope.
@@ -156,7 +189,7 @@ pub fn write(ex: &Exported, stem: &str) -> super::Written {
         }
         let (params, warn) = material(name, m);
         warnings.extend(warn);
-        let _ = writeln!(s, "MakeNamedMaterial \"{name}\" {params}");
+        let _ = writeln!(s, "MakeNamedMaterial {} {params}", quoted(name));
     }
     for l in &ex.scene.lights {
         match l {
@@ -185,7 +218,7 @@ pub fn write(ex: &Exported, stem: &str) -> super::Written {
     for (i, o) in ex.objects.iter().enumerate() {
         let name = &ex.scene.material_names[o.material];
         let _ = writeln!(s, "AttributeBegin");
-        let _ = writeln!(s, "  NamedMaterial \"{name}\"");
+        let _ = writeln!(s, "  NamedMaterial {}", quoted(name));
         match &o.shape {
             Shape::Sphere { center, radius } => {
                 let _ = writeln!(s, "  Translate {}", v3(*center));
@@ -194,7 +227,11 @@ pub fn write(ex: &Exported, stem: &str) -> super::Written {
             Shape::Triangles { p, n } if o.kind == "mesh" => {
                 let file = format!("{stem}-object-{i}.ply");
                 side.push((file.clone(), ply(p, n.as_ref())));
-                let _ = writeln!(s, "  Shape \"plymesh\" \"string filename\" [\"{file}\"]");
+                let _ = writeln!(
+                    s,
+                    "  Shape \"plymesh\" \"string filename\" [{}]",
+                    quoted(&file)
+                );
             }
             Shape::Triangles { p, n } => {
                 let _ = writeln!(s, "  {}", triangles(p, n.as_ref()));
@@ -203,4 +240,19 @@ pub fn write(ex: &Exported, stem: &str) -> super::Written {
         let _ = writeln!(s, "AttributeEnd");
     }
     (s, side, warnings)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::quoted;
+
+    #[test]
+    fn strings_are_escaped_by_pbrt_v4_rules() {
+        assert_eq!(quoted("plain"), "\"plain\"");
+        assert_eq!(quoted(r#"a" Shape "b"#), r#""a\" Shape \"b""#);
+        assert_eq!(quoted(r"re\d"), r#""re\\d""#);
+        assert_eq!(quoted("a\nb\rc\td\u{8}e\u{c}"), r#""a\nb\rc\td\be\f""#);
+        // No escape exists for the other characters; pbrt-v4 reads them as they are.
+        assert_eq!(quoted("\u{1}\u{1b}é#"), "\"\u{1}\u{1b}é#\"");
+    }
 }
