@@ -40,7 +40,7 @@ fn setup(tag: &str) -> (PathBuf, PathBuf) {
 }
 
 /// Every file under `dir` (recursively) with its bytes.
-fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+pub fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     let mut out = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -59,7 +59,7 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
-fn assert_no_temporaries(dir: &Path) {
+pub fn assert_no_temporaries(dir: &Path) {
     let names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .flatten()
@@ -249,7 +249,7 @@ fn an_output_folder_that_is_a_file_is_refused_before_the_run() {
 
 /// Starts `args` with PHOTONSCOPE_FAULT=`fault`, waits until it says "paused at", runs
 /// `during`, and returns the exit code and stderr.
-fn paused(args: &[&str], fault: &str, during: impl FnOnce(u32)) -> (i32, String) {
+pub fn paused(args: &[&str], fault: &str, during: impl FnOnce(u32)) -> (i32, String) {
     let mut child = bin()
         .args(args)
         .env("PHOTONSCOPE_FAULT", fault)
@@ -280,7 +280,7 @@ fn paused(args: &[&str], fault: &str, during: impl FnOnce(u32)) -> (i32, String)
     (code, text)
 }
 
-fn signal(pid: u32, sig: &str) {
+pub fn signal(pid: u32, sig: &str) {
     let ok = Command::new("kill")
         .args([sig, &pid.to_string()])
         .status()

@@ -16,6 +16,7 @@ mod faults;
 mod figures;
 mod fuzz;
 mod glass;
+mod hostile_export;
 mod http;
 mod kdtree;
 mod legibility;
