@@ -206,7 +206,21 @@ impl FileSet {
     }
 
     /// Writes `bytes` to a temporary file that [`FileSet::commit`] renames to `path`.
+    /// Only a regular file or a symlink at `path` is replaced (a symlink itself, not
+    /// what it points to): a folder, FIFO or device there is refused at once.
     pub fn add(&mut self, path: &Path, bytes: &[u8]) -> Result<()> {
+        if let Ok(m) = std::fs::symlink_metadata(path) {
+            if !m.is_file() && !m.is_symlink() {
+                return Err(Error::io(
+                    path,
+                    "replace",
+                    std::io::Error::new(
+                        std::io::ErrorKind::AlreadyExists,
+                        "it is not a regular file (a folder, FIFO or device); nothing was written",
+                    ),
+                ));
+            }
+        }
         let tmp = staged(path, bytes)?;
         self.staged.push((path.to_path_buf(), tmp));
         Ok(())

@@ -486,6 +486,22 @@ fn refused_outputs_leave_everything_as_it_was() {
         assert!(std::fs::read_link(&link).is_ok());
         assert_no_temporaries(&dir);
     }
+    // A FIFO where a mesh file would go is refused, not replaced (nor opened).
+    let fifos = dir.join("fifos");
+    std::fs::create_dir(&fifos).unwrap();
+    let fifo = fifos.join("f-object-1.obj");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    assert!(made.is_ok_and(|s| s.success()));
+    let (code, _, err) = run(
+        &export_args(&scene, "mitsuba3", &fifos.join("f.xml"), &[]),
+        "",
+    );
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("not a regular file") && err.contains("nothing was written"));
+    let left: Vec<_> = std::fs::read_dir(&fifos).unwrap().flatten().collect();
+    assert_eq!(left.len(), 1);
+    use std::os::unix::fs::FileTypeExt;
+    assert!(left[0].file_type().unwrap().is_fifo());
 }
 
 /// A previous export, its files overwritten with markers so that any file replaced is
