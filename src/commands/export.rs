@@ -1,8 +1,8 @@
 //! `photonscope export`: the scene for pbrt-v4 or Mitsuba 3.
 
 use crate::cli::{ExportArgs, ExportTarget};
-use photonscope_core::error::Result;
 use crate::export::{Format, Options};
+use photonscope_core::error::Result;
 
 /// Runs `photonscope export`.
 pub fn export(a: &ExportArgs) -> Result<()> {

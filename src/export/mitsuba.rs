@@ -11,9 +11,9 @@
 //! with a warning, and a mesh file whose name XML cannot hold is refused.
 
 use super::{Exported, Shape};
-use photonscope_core::load::{shown_name, shown_path};
 use glam::Vec3;
 use photonscope_core::light::Light;
+use photonscope_core::load::{shown_name, shown_path};
 use photonscope_core::material::{Material, Rgb};
 use std::fmt::Write;
 

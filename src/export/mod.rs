@@ -17,8 +17,215 @@
 pub mod mitsuba;
 pub mod pbrt;
 
-    let m = photonscope_core::load::load_obj_limited(&obj_path, photonscope_core::load::MAX_OBJ_BYTES)
-        .map_err(|e| Error::input(format!("{}: objects[{i}].obj: {e}", shown_path(path))))?;
+use glam::Vec3;
+use photonscope_core::error::{Error, Result};
+use photonscope_core::light::Light;
+use photonscope_core::load::{shown_name, shown_path};
+use photonscope_core::material::{Material, Rgb};
+use photonscope_core::scene::Scene;
+use photonscope_core::settings::Settings;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// The renderers export writes for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// pbrt-v4's scene format (a .pbrt file, meshes as PLY files beside it).
+    PbrtV4,
+    /// Mitsuba 3's XML scene format (meshes as OBJ files beside it).
+    Mitsuba3,
+}
+
+impl Format {
+    /// The main file's usual extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::PbrtV4 => "pbrt",
+            Format::Mitsuba3 => "xml",
+        }
+    }
+}
+
+/// What to write, beside the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// The renderer.
+    pub format: Format,
+    /// Samples per pixel to ask for.
+    pub spp: u32,
+    /// Refuse what does not translate exactly instead of warning.
+    pub strict: bool,
+}
+
+/// A plane becomes a square quad this many scene diagonals wide.
+pub const PLANE_SIZE: f32 = 1000.0;
+
+/// An object's surface in the neutral form.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A sphere.
+    Sphere {
+        /// Centre.
+        center: Vec3,
+        /// Radius.
+        radius: f32,
+    },
+    /// Triangles, with per-corner normals for a smooth mesh.
+    Triangles {
+        /// Corners.
+        p: Vec<[Vec3; 3]>,
+        /// Corner normals, when every triangle has them.
+        n: Option<Vec<[Vec3; 3]>>,
+    },
+}
+
+/// One object: its surface and its material's index.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    /// What the scene file calls it ("plane", "mesh", ...).
+    pub kind: String,
+    /// The surface.
+    pub shape: Shape,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+}
+
+/// The scene in the neutral form both writers read.
+pub struct Exported<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Its settings (image size, depth).
+    pub settings: &'a Settings,
+    /// Samples per pixel to ask for.
+    pub spp: u32,
+    /// The objects of the scene file, in order.
+    pub objects: Vec<Object>,
+    /// Notes on documented translations (planes as quads).
+    pub notes: Vec<String>,
+    /// The files the export reads (the scene file and its OBJ meshes), which it must
+    /// never write over.
+    pub inputs: Vec<PathBuf>,
+}
+
+fn vec3(v: &Value) -> Option<Vec3> {
+    let a = v.as_array()?;
+    if a.len() != 3 {
+        return None;
+    }
+    Some(Vec3::new(
+        a[0].as_f64()? as f32,
+        a[1].as_f64()? as f32,
+        a[2].as_f64()? as f32,
+    ))
+}
+
+/// Two unit vectors that make a right-handed frame with unit `n`.
+fn tangents(n: Vec3) -> (Vec3, Vec3) {
+    let a = if n.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+    let t = n.cross(a).normalize();
+    (t, n.cross(t))
+}
+
+/// Reads the objects of the scene file `path`, whose text `source` the loaded `scene`
+/// was parsed from (and validated by), into the neutral form.
+pub fn neutral<'a>(
+    path: &Path,
+    source: &str,
+    scene: &'a Scene,
+    settings: &'a Settings,
+    spp: u32,
+) -> Result<Exported<'a>> {
+    let top: Value = serde_json::from_str(source)
+        .map_err(|e| Error::input(format!("{}: {e}", shown_path(path))))?;
+    let objs = top["objects"].as_array().cloned().unwrap_or_default();
+    let size = PLANE_SIZE * scene.bounds().extent().length().max(1.0);
+    let mut objects = Vec::new();
+    let mut notes = Vec::new();
+    let mut inputs = vec![path.to_path_buf()];
+    for (i, o) in objs.iter().enumerate() {
+        let at = |f: &str| {
+            Error::input(format!(
+                "{}: objects[{i}].{f}: not readable",
+                shown_path(path)
+            ))
+        };
+        let name = o["material"].as_str().unwrap_or("");
+        let material = scene
+            .material_names
+            .iter()
+            .position(|m| m == name)
+            .ok_or_else(|| at("material"))?;
+        let kind = o["type"].as_str().unwrap_or("").to_string();
+        let verts = |k: usize| -> Result<Vec<Vec3>> {
+            let v: Option<Vec<Vec3>> = o["vertices"]
+                .as_array()
+                .map(|a| a.iter().filter_map(vec3).collect());
+            v.filter(|v| v.len() == k).ok_or_else(|| at("vertices"))
+        };
+        let shape = match kind.as_str() {
+            "sphere" => Shape::Sphere {
+                center: vec3(&o["center"]).ok_or_else(|| at("center"))?,
+                radius: o["radius"].as_f64().ok_or_else(|| at("radius"))? as f32,
+            },
+            "triangle" => {
+                let v = verts(3)?;
+                Shape::Triangles {
+                    p: vec![[v[0], v[1], v[2]]],
+                    n: None,
+                }
+            }
+            "quad" => {
+                let v = verts(4)?;
+                Shape::Triangles {
+                    p: vec![[v[0], v[1], v[2]], [v[0], v[2], v[3]]],
+                    n: None,
+                }
+            }
+            "plane" => {
+                let p = vec3(&o["point"]).ok_or_else(|| at("point"))?;
+                let n = vec3(&o["normal"]).ok_or_else(|| at("normal"))?.normalize();
+                let (t, b) = tangents(n);
+                let h = 0.5 * size;
+                let c = [
+                    p - t * h - b * h,
+                    p + t * h - b * h,
+                    p + t * h + b * h,
+                    p - t * h + b * h,
+                ];
+                notes.push(format!(
+                    "objects[{i}] (plane) is written as a square quad {} units wide centred on its point",
+                    photonscope_inspect::text::sig(size as f64)
+                ));
+                Shape::Triangles {
+                    p: vec![[c[0], c[1], c[2]], [c[0], c[2], c[3]]],
+                    n: None,
+                }
+            }
+            "mesh" => mesh(path, o, i, &mut inputs)?,
+            _ => return Err(at("type")),
+        };
+        objects.push(Object {
+            kind,
+            shape,
+            material,
+        });
+    }
+    Ok(Exported {
+        scene,
+        settings,
+        spp,
+        objects,
+        notes,
+        inputs,
+    })
+}
+
+fn mesh(path: &Path, o: &Value, i: usize, inputs: &mut Vec<PathBuf>) -> Result<Shape> {
+    let file = o["obj"].as_str().unwrap_or("");
+    let obj_path = path.parent().unwrap_or(Path::new(".")).join(file);
+    let m =
+        photonscope_core::load::load_obj_limited(&obj_path, photonscope_core::load::MAX_OBJ_BYTES)
+            .map_err(|e| Error::input(format!("{}: objects[{i}].obj: {e}", shown_path(path))))?;
     inputs.push(obj_path);
     let scale = o["scale"].as_f64().unwrap_or(1.0) as f32;
     let translate = vec3(&o["translate"]).unwrap_or(Vec3::ZERO);

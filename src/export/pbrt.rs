@@ -11,9 +11,9 @@
 //! character escaped, so that it ends where its line does.
 
 use super::{rgb_text, Exported, Shape};
-use photonscope_core::load::{shown_name, shown_path};
 use glam::Vec3;
 use photonscope_core::light::Light;
+use photonscope_core::load::{shown_name, shown_path};
 use photonscope_core::material::{Material, Rgb};
 use std::fmt::Write;
 
