@@ -39,3 +39,32 @@ pub fn check() -> Result<()> {
         Ok(())
     }
 }
+
+/// The test suite's pause (`PHOTONSCOPE_FAULT=pause=PHASE`, docs/reliability.md): the
+/// first time the run reaches the phase the variable names, prints `photonscope: paused
+/// at PHASE` to stderr and waits until a signal arrives or 20 s pass, so that a test
+/// can send its signal in that phase. Phases: `read:WHAT` (an input file being read,
+/// src/input/: after its first chunk, or its 1024th line; WHAT is `scene file`, `OBJ
+/// file`, `image`, `reference image` or `photon map`), `balance` (before a photon
+/// file's kd-trees are built), and
+/// the writers' `write`, `rename`, `commit` and `swap` (src/output.rs). Unset, each call
+/// after the first is one load.
+pub fn pause_at(phase: &str) {
+    use std::sync::OnceLock;
+    static PAUSE: OnceLock<Option<String>> = OnceLock::new();
+    static DONE: AtomicBool = AtomicBool::new(false);
+    let wanted = PAUSE.get_or_init(|| {
+        let spec = std::env::var("PHOTONSCOPE_FAULT").unwrap_or_default();
+        spec.split(',')
+            .find_map(|item| item.strip_prefix("pause="))
+            .map(str::to_string)
+    });
+    if wanted.as_deref() != Some(phase) || DONE.swap(true, Ordering::SeqCst) {
+        return;
+    }
+    eprintln!("photonscope: paused at {phase}");
+    let t = std::time::Instant::now();
+    while !requested() && t.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}

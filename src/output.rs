@@ -443,7 +443,6 @@ pub mod fault {
     struct Plan {
         write_fail_after: Option<u64>,
         rename_fail: Option<u64>,
-        pause: Option<String>,
     }
 
     static WRITTEN: AtomicU64 = AtomicU64::new(0);
@@ -458,7 +457,6 @@ pub mod fault {
                 match item.split_once('=') {
                     Some(("write-fail-after", n)) => p.write_fail_after = n.parse().ok(),
                     Some(("rename-fail", k)) => p.rename_fail = k.parse().ok(),
-                    Some(("pause", phase)) => p.pause = Some(phase.to_string()),
                     _ => {}
                 }
             }
@@ -493,17 +491,9 @@ pub mod fault {
     }
 
     /// Waits at `phase` if the plan says so (the first time only), until a signal
-    /// arrives or 20 s pass.
+    /// arrives or 20 s pass ([`crate::interrupt::pause_at`], which the readers share).
     pub(super) fn pause(phase: &str) {
-        static DONE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-        if plan().pause.as_deref() != Some(phase) || DONE.swap(true, Ordering::SeqCst) {
-            return;
-        }
-        eprintln!("photonscope: paused at {phase}");
-        let t = std::time::Instant::now();
-        while !crate::interrupt::requested() && t.elapsed().as_secs() < 20 {
-            std::thread::sleep(std::time::Duration::from_millis(5));
-        }
+        crate::interrupt::pause_at(phase)
     }
 }
 
