@@ -24,6 +24,10 @@
 //! ```text
 //! figure/              the figure kit: canvas, frame, colour bars, the display list;
 //!                      knows tiny-skia and the font, nothing of photonscope
+//! error, input, interrupt
+//!                      errors and their exit codes; every input file read one way
+//!                      (input: regular files only, sizes checked first, Ctrl-C heeded);
+//!                      the Ctrl-C flag, which imports only error
 //! rng, sampling, geometry/, camera, light, material, scene/, settings/
 //!                      the scene and its settings: one table of settings (settings/rows.rs)
 //! record/              the Recorder trait the pipeline reports through (no-op by default)
@@ -32,7 +36,7 @@
 //! render/              the eye pass: Jensen's split, final gathering and the irradiance
 //!                      cache (render/cache/), the path tracer, SPPM (render/sppm/), edges
 //! method/              the registry of render methods: what each needs and how it renders
-//! budget, pool, timings, progress, interrupt, output
+//! budget, pool, timings, progress, output
 //!                      the run's shared infrastructure: memory, threads, stage times
 //! inspect/             one folder per question, each a model with its text and figures:
 //!                      explain/, trace/, query/, dump/, sppm/; gather/ is the estimate
@@ -63,6 +67,7 @@ mod error;
 mod export;
 mod figure;
 mod geometry;
+mod input;
 mod inspect;
 mod interrupt;
 mod light;

@@ -5,10 +5,11 @@
 //! override live beside it in [`Settings`](crate::settings::Settings).
 
 mod load;
-mod locate;
+pub mod locate;
 mod obj;
 
-pub use load::{load_scene, load_scene_with, parse_scene, shown_path};
+pub use crate::input::shown_path;
+pub use load::{load_scene, load_scene_with, parse_scene};
 pub use obj::{load_obj_limited, MAX_OBJ_BYTES};
 
 use crate::camera::Camera;

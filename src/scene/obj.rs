@@ -15,7 +15,8 @@
 //! corners all name a normal is smooth (its triangles carry the normals, see
 //! [`crate::geometry::Normals`]); a face without normals is flat.
 
-use super::load::{read_limited, shown_path};
+use crate::error::Error;
+use crate::input::{shown_path, InputFile, BOM};
 use glam::Vec3;
 use std::path::Path;
 
@@ -44,18 +45,22 @@ impl ObjMesh {
     }
 }
 
-/// The triangles of every model in the OBJ file at `path`, or a message saying why it
-/// cannot be read (naming the file, and the line and column of a bad statement); files
-/// over `limit` bytes are refused.
-pub fn load_obj_limited(path: &Path, limit: u64) -> Result<ObjMesh, String> {
-    let bytes = read_limited(
-        path,
+/// The triangles of every model in the OBJ file at `path`, or an input error saying why
+/// it cannot be read (naming the file, and the line and column of a bad statement);
+/// files over `limit` bytes are refused. Ctrl-C stops the read and the parse
+/// ([`Error::Interrupted`]).
+pub fn load_obj_limited(path: &Path, limit: u64) -> crate::error::Result<ObjMesh> {
+    let bytes = InputFile::open(path, "OBJ file")?.read_all(
         limit,
-        "OBJ file",
         " (a scene's meshes must fit the memory budget, --max-memory)",
-    )
-    .map_err(|e| format!("{}: {e}", shown_path(path)))?;
-    parse_obj(path, &bytes)
+    )?;
+    parse_obj(path, &bytes).map_err(|e| {
+        if crate::interrupt::requested() {
+            Error::Interrupted
+        } else {
+            Error::input(e)
+        }
+    })
 }
 
 /// A statement's words with the 1-based byte column each starts at.
@@ -246,9 +251,12 @@ pub fn parse_obj(path: &Path, bytes: &[u8]) -> Result<ObjMesh, String> {
     };
     let mut tris = ObjMesh::default();
     // A UTF-8 byte-order mark is not part of the first line's first word.
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let bytes = bytes.strip_prefix(BOM).unwrap_or(bytes);
     for line in bytes.split(|&b| b == b'\n') {
         r.line += 1;
+        if r.line.is_multiple_of(1 << 16) && crate::interrupt::requested() {
+            return Err("interrupted".into());
+        }
         let mut ws = words(line);
         let Some((col, key)) = ws.next() else {
             continue;

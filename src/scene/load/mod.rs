@@ -7,6 +7,7 @@ use super::{ObjectInfo, Scene, SpecularTarget, TargetShape};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::geometry::{Aabb, Geometry, Plane, Shape, Sphere, Tag, Triangle};
+use crate::input::{shown_path, InputFile, BOM};
 use crate::light::Light;
 use crate::material::{Material, Rgb};
 use crate::settings::{CacheSettings, Settings};
@@ -26,11 +27,10 @@ pub fn load_scene(path: &Path) -> Result<(Scene, Settings)> {
 
 /// [`load_scene`], reading OBJ files of at most `obj_limit` bytes (the memory budget's).
 pub fn load_scene_with(path: &Path, obj_limit: u64) -> Result<(Scene, Settings)> {
-    let bytes = read_limited(path, MAX_SCENE_BYTES, "scene file", "")
-        .map_err(|e| Error::input(format!("{}: {e}", shown_path(path))))?;
+    let bytes = InputFile::open(path, "scene file")?.read_all(MAX_SCENE_BYTES, "")?;
     // A UTF-8 byte-order mark (some Windows editors write one) is not part of the JSON;
     // positions in messages count from the character after it.
-    let bytes = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
+    let bytes = match bytes.strip_prefix(BOM) {
         Some(rest) => rest.to_vec(),
         None => bytes,
     };
@@ -42,41 +42,6 @@ pub fn load_scene_with(path: &Path, obj_limit: u64) -> Result<(Scene, Settings)>
         ))
     })?;
     parse_scene_with(path, &source, obj_limit)
-}
-
-/// Reads at most `limit` bytes of the regular file at `path`, or says why not. Only
-/// regular files are opened: a FIFO, a device such as /dev/zero or a folder is refused
-/// before it is opened, so a read can neither hang nor grow without bound.
-pub fn read_limited(
-    path: &Path,
-    limit: u64,
-    what: &str,
-    flag: &str,
-) -> std::result::Result<Vec<u8>, String> {
-    use std::io::Read;
-    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {what}: {e}"))?;
-    if !meta.is_file() {
-        return Err(format!("cannot read {what}: it is not a regular file"));
-    }
-    let too_big =
-        |n: u64| format!("the {what} is {n} bytes, more than the limit of {limit} bytes{flag}");
-    if meta.len() > limit {
-        return Err(too_big(meta.len()));
-    }
-    let f = std::fs::File::open(path).map_err(|e| format!("cannot read {what}: {e}"))?;
-    let mut out = Vec::with_capacity(meta.len() as usize);
-    f.take(limit.saturating_add(1))
-        .read_to_end(&mut out)
-        .map_err(|e| format!("cannot read {what}: {e}"))?;
-    if out.len() as u64 > limit {
-        return Err(too_big(out.len() as u64));
-    }
-    Ok(out)
-}
-
-/// A path for a message, with control characters escaped.
-pub fn shown_path(path: &Path) -> String {
-    path.display().to_string().escape_debug().to_string()
 }
 
 fn line_col_bytes(b: &[u8], offset: usize) -> (usize, usize) {

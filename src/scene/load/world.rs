@@ -477,7 +477,10 @@ impl Ctx<'_> {
         let scale = self.opt(m, path, "scale", 1.0, |v, p| self.positive(v, p))?;
         let translate = self.opt(m, path, "translate", Vec3::ZERO, |v, p| self.vec3(v, p))?;
         let file = self.file.parent().unwrap_or(Path::new("")).join(rel);
-        let tris = load_obj_limited(&file, self.obj_limit).map_err(|e| self.err(&op, e))?;
+        let tris = load_obj_limited(&file, self.obj_limit).map_err(|e| match e {
+            Error::Input(m) => self.err(&op, m),
+            other => other,
+        })?;
         for (corners, normals) in tris.iter() {
             let [a, b, c] = corners.map(|v| v * scale + translate);
             if let Some(t) = Triangle::new(a, b, c) {
