@@ -6,6 +6,7 @@
 //! their noise is in photonscope's variance as well as in the image's.
 
 use crate::error::{Error, Result};
+use crate::input::{pnm, shown_path, shown_value, InputFile, Watched};
 use crate::material::Rgb;
 use crate::render::Frame;
 use std::path::Path;
@@ -54,31 +55,50 @@ pub fn quantised(frame: &Frame, exposure: f32) -> Frame {
     out
 }
 
+/// The largest width and height of an image check reads.
+pub const MAX_SIDE: u32 = 16384;
+
 /// Reads `path` (.pfm, .exr, .ppm or .png); 8-bit images are decoded with `exposure`.
+///
+/// The file is read as every input is ([`crate::input::InputFile`]): a regular file only,
+/// its size checked before its pixels are read. A PFM or PPM must be exactly as long as
+/// its header says; a PNG or OpenEXR file at most [`compressed_limit`] bytes for the size
+/// its header gives. Missing, unreadable, not a regular file, too large or not an image:
+/// an input error (exit code 2) naming the file. Ctrl-C stops the read and the decoding.
 pub fn read_image(path: &Path, exposure: f32) -> Result<InputImage> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, "read", e))?;
-    let bad = |why: String| Error::input(format!("{}: {why}", path.display()));
-    let (frame, encoding) =
-        match ext.as_deref() {
-            Some("pfm") => (read_pfm(&bytes).map_err(bad)?, Encoding::Linear),
-            Some("ppm") => (
-                decode8(read_ppm(&bytes).map_err(bad)?, exposure),
-                Encoding::Srgb8,
+    let bad = |why: String| Error::input(format!("{}: {why}", shown_path(path)));
+    // A FIFO or a device is refused as such, whatever its name.
+    let file = InputFile::open(path, "image")?;
+    if !matches!(ext.as_deref(), Some("pfm" | "ppm" | "exr" | "png")) {
+        return Err(bad(
+            "unknown image extension; check reads .pfm, .exr (linear), .ppm, .png (8-bit sRGB)"
+                .into(),
+        ));
+    }
+    let (frame, encoding) = match ext.as_deref() {
+        Some("pfm") => (read_pfm(file)?, Encoding::Linear),
+        Some("ppm") => (decode8(read_ppm(file)?, exposure), Encoding::Srgb8),
+        Some("exr") => (
+            read_exr(&read_compressed(
+                file,
+                image::ImageFormat::OpenExr,
+                "OpenEXR file",
+            )?)
+            .map_err(bad)?,
+            Encoding::Linear,
+        ),
+        _ => (
+            decode8(
+                read_png(&read_compressed(file, image::ImageFormat::Png, "PNG")?).map_err(bad)?,
+                exposure,
             ),
-            Some("exr") => (read_exr(&bytes).map_err(bad)?, Encoding::Linear),
-            Some("png") => (
-                decode8(read_png(&bytes).map_err(bad)?, exposure),
-                Encoding::Srgb8,
-            ),
-            _ => return Err(bad(
-                "unknown image extension; check reads .pfm, .exr (linear), .ppm, .png (8-bit sRGB)"
-                    .into(),
-            )),
-        };
+            Encoding::Srgb8,
+        ),
+    };
     if let Some((i, p)) = frame
         .pixels
         .iter()
@@ -96,6 +116,50 @@ pub fn read_image(path: &Path, exposure: f32) -> Result<InputImage> {
     Ok(InputImage { frame, encoding })
 }
 
+/// The most bytes a PNG or OpenEXR file of `w` × `h` pixels may hold: 64 bytes a pixel
+/// (sixteen 32-bit channels; a 16-bit RGBA PNG needs 8, stored uncompressed), a byte a
+/// row, and 1 MiB of header and other chunks.
+pub fn compressed_limit(w: u32, h: u32) -> u64 {
+    64 * w as u64 * h as u64 + h as u64 + (1 << 20)
+}
+
+/// A compressed image's header decoded, its size in pixels checked ([`MAX_SIDE`]) and
+/// the file's size against [`compressed_limit`], then the file decoded, watching
+/// Ctrl-C as it reads.
+fn read_compressed(
+    mut file: InputFile,
+    format: image::ImageFormat,
+    kind: &str,
+) -> Result<image::DynamicImage> {
+    use std::io::Cursor;
+    let limits = || {
+        let mut l = image::Limits::default();
+        l.max_image_width = Some(MAX_SIDE);
+        l.max_image_height = Some(MAX_SIDE);
+        l
+    };
+    let unreadable = |file: &InputFile, e: image::ImageError| {
+        if crate::interrupt::requested() {
+            return Error::Interrupted;
+        }
+        file.refuse(format!("not a readable {kind}: {e}"))
+    };
+    let mut head = Vec::new();
+    file.fill(&mut head, 1 << 20)?;
+    let mut r = image::ImageReader::with_format(Cursor::new(&head), format);
+    r.limits(limits());
+    let (w, h) = r.into_dimensions().map_err(|e| unreadable(&file, e))?;
+    file.check_limit(
+        compressed_limit(w, h),
+        &format!(" for its {w}x{h} pixels (64 bytes a pixel and 1 MiB)"),
+    )?;
+    let mut bytes = head;
+    file.fill(&mut bytes, file.len().saturating_add(1))?;
+    let mut r = image::ImageReader::with_format(Watched::new(Cursor::new(bytes)), format);
+    r.limits(limits());
+    r.decode().map_err(|e| unreadable(&file, e))
+}
+
 type Rgb8 = (u32, u32, Vec<u8>);
 
 fn decode8((w, h, codes): Rgb8, exposure: f32) -> Frame {
@@ -110,115 +174,38 @@ fn decode8((w, h, codes): Rgb8, exposure: f32) -> Frame {
     f
 }
 
-/// The header fields of a PNM-style file: `n` whitespace-separated tokens (comments
-/// from `#` to the end of a line skipped) and the offset after the single whitespace
-/// byte that ends the last one.
-fn header(bytes: &[u8], n: usize) -> std::result::Result<(Vec<String>, usize), String> {
-    let mut fields = Vec::new();
-    let mut at = 0;
-    while fields.len() < n {
-        while at < bytes.len() && (bytes[at].is_ascii_whitespace() || bytes[at] == b'#') {
-            if bytes[at] == b'#' {
-                while at < bytes.len() && bytes[at] != b'\n' {
-                    at += 1;
-                }
-            } else {
-                at += 1;
-            }
-        }
-        let start = at;
-        while at < bytes.len() && !bytes[at].is_ascii_whitespace() {
-            at += 1;
-        }
-        if at >= bytes.len() {
-            return Err("the header is cut short".into());
-        }
-        fields.push(String::from_utf8_lossy(&bytes[start..at]).to_string());
-        at += 1;
-    }
-    Ok((fields, at))
-}
-
-fn size(w: &str, h: &str) -> std::result::Result<(u32, u32), String> {
-    match (w.parse::<u32>(), h.parse::<u32>()) {
-        (Ok(a), Ok(b)) if a > 0 && b > 0 && a <= 16384 && b <= 16384 => Ok((a, b)),
-        _ => Err(format!(
-            "the size {w}x{h} in the header is not 1 to 16384 pixels a side"
-        )),
-    }
-}
-
-fn read_pfm(bytes: &[u8]) -> std::result::Result<Frame, String> {
-    let (f, at) = header(bytes, 4)?;
-    let channels = match f[0].as_str() {
-        "PF" => 3,
-        "Pf" => 1,
-        _ => return Err("not a PFM file: it does not start with PF or Pf".into()),
-    };
-    let (w, h) = size(&f[1], &f[2])?;
-    let scale: f32 = f[3]
-        .parse()
-        .map_err(|_| format!("the scale `{}` in the header is not a number", f[3]))?;
-    let little = scale < 0.0;
-    let n = w as usize * h as usize * channels;
-    let data = &bytes[at..];
-    if data.len() < n * 4 {
-        return Err(format!(
-            "the header says {w}x{h} pixels but the file holds only {} bytes of them",
-            data.len()
-        ));
-    }
+fn read_pfm(file: InputFile) -> Result<Frame> {
+    let p = pnm::read(file, 4, "PFM image", "", |f| pnm::pfm_bytes(f, MAX_SIDE))?;
+    let (w, h) = pnm::side(&p.fields, MAX_SIDE).unwrap_or((0, 0));
     let mut frame = Frame::new(w, h);
-    for (i, c) in data[..n * 4].chunks_exact(4).enumerate() {
-        let b = [c[0], c[1], c[2], c[3]];
-        let v = if little {
-            f32::from_le_bytes(b)
-        } else {
-            f32::from_be_bytes(b)
-        };
-        let px = i / channels;
-        // PFM rows run from the bottom of the picture up.
-        let (x, y) = (px % w as usize, h as usize - 1 - px / w as usize);
-        let p = &mut frame.pixels[y * w as usize + x];
-        if channels == 1 {
-            *p = Rgb::splat(v);
-        } else {
-            p[i % 3] = v;
-        }
-    }
+    pnm::pfm_pixels(&p, |i, c| frame.pixels[i] = Rgb::from_array(c));
     Ok(frame)
 }
 
-fn read_ppm(bytes: &[u8]) -> std::result::Result<Rgb8, String> {
-    let (f, at) = header(bytes, 4)?;
-    if f[0] != "P6" {
-        return Err(format!(
-            "not a binary PPM (P6) file: it starts with `{}`",
-            f[0]
-        ));
-    }
-    let (w, h) = size(&f[1], &f[2])?;
-    if f[3] != "255" {
-        return Err(format!(
-            "its maximum value is {}, check reads 8-bit PPM (255) only; write PFM or EXR for more",
-            f[3]
-        ));
-    }
-    let n = w as usize * h as usize * 3;
-    if bytes.len() < at + n {
-        return Err(format!(
-            "the header says {w}x{h} pixels but the file holds only {} bytes of them",
-            bytes.len() - at
-        ));
-    }
-    Ok((w, h, bytes[at..at + n].to_vec()))
+fn read_ppm(file: InputFile) -> Result<Rgb8> {
+    let p = pnm::read(file, 4, "PPM image", "", |f| {
+        if f[0] != "P6" {
+            return Err(format!(
+                "not a binary PPM (P6) file: it starts with {}",
+                shown_value(&f[0])
+            ));
+        }
+        let (w, h) = pnm::side(f, MAX_SIDE)?;
+        if f[3] != "255" {
+            return Err(format!(
+                "its maximum value is {}, check reads 8-bit PPM (255) only; write PFM or EXR for more",
+                shown_value(&f[3])
+            ));
+        }
+        Ok((w as u64 * h as u64 * 3, format!("{w}x{h} pixels")))
+    })?;
+    let (w, h) = pnm::side(&p.fields, MAX_SIDE).unwrap_or((0, 0));
+    Ok((w, h, p.data))
 }
 
-fn read_png(bytes: &[u8]) -> std::result::Result<Rgb8, String> {
-    let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
-        .map_err(|e| format!("not a readable PNG: {e}"))?;
+fn read_png(img: &image::DynamicImage) -> std::result::Result<Rgb8, String> {
     use image::DynamicImage as D;
-    match &img {
+    match img {
         D::ImageRgb8(_) | D::ImageRgba8(_) | D::ImageLuma8(_) | D::ImageLumaA8(_) => {}
         _ => {
             return Err(
@@ -231,12 +218,9 @@ fn read_png(bytes: &[u8]) -> std::result::Result<Rgb8, String> {
     Ok((rgb.width(), rgb.height(), rgb.into_raw()))
 }
 
-fn read_exr(bytes: &[u8]) -> std::result::Result<Frame, String> {
-    let img = image::load_from_memory_with_format(bytes, image::ImageFormat::OpenExr)
-        .map_err(|e| format!("not a readable OpenEXR file: {e}"))?;
+fn read_exr(img: &image::DynamicImage) -> std::result::Result<Frame, String> {
     let rgb = img.to_rgb32f();
-    let (w, h) = size(&rgb.width().to_string(), &rgb.height().to_string())?;
-    let mut frame = Frame::new(w, h);
+    let mut frame = Frame::new(rgb.width(), rgb.height());
     for (p, c) in frame.pixels.iter_mut().zip(rgb.as_raw().chunks_exact(3)) {
         *p = Rgb::new(c[0], c[1], c[2]);
     }
@@ -256,10 +240,17 @@ mod tests {
 
     #[test]
     fn pfm_rows_run_bottom_up_in_both_byte_orders() {
+        let dir = std::env::temp_dir().join(format!("photonscope-pfm-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("a.pfm");
+        let read = |bytes: &[u8]| {
+            std::fs::write(&path, bytes).unwrap();
+            read_pfm(InputFile::open(&path, "image").unwrap())
+        };
         let mut f = Frame::new(2, 2);
         f.pixels[1] = Rgb::new(1.0, 2.0, 3.0); // top right
         let le = crate::output::encode_image(&f, crate::output::ImageFormat::Pfm, 1.0).unwrap();
-        assert_eq!(read_pfm(&le).unwrap().pixels, f.pixels);
+        assert_eq!(read(&le).unwrap().pixels, f.pixels);
         let mut be = b"PF\n2 2\n1.0\n".to_vec();
         for y in (0..2).rev() {
             for x in 0..2 {
@@ -268,7 +259,15 @@ mod tests {
                 }
             }
         }
-        assert_eq!(read_pfm(&be).unwrap().pixels, f.pixels);
-        assert!(read_pfm(&be[..20]).unwrap_err().contains("holds only"));
+        assert_eq!(read(&be).unwrap().pixels, f.pixels);
+        let e = read(&be[..20]).unwrap_err().to_string();
+        assert!(
+            e.contains("the PFM image is 20 bytes, but its header says 2x2 pixels"),
+            "{e}"
+        );
+        let mut tail = be.clone();
+        tail.push(0);
+        assert!(read(&tail).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

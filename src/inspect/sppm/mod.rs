@@ -26,99 +26,44 @@ use crate::settings::Settings;
 use std::path::Path;
 
 /// Reads a reference image written by `photonscope render -o FILE.pfm` (linear float
-/// RGB, little-endian, bottom row first), checking its size against `w` × `h`.
+/// RGB, bottom row first), checking its size against `w` × `h`.
 ///
-/// Like every input it is read only when it is a regular file (a FIFO, a device or a
-/// folder is refused before it is opened, so the read can neither hang nor grow without
-/// bound), and its size is checked against its header before the pixels are read: a
-/// file that is missing, unreadable, not a regular file, of another size than its header
-/// says, or not a PFM is an input error (exit code 2) naming the file.
+/// Like every input it is read through [`crate::input::InputFile`]: only a regular file
+/// (a FIFO, a device or a folder is refused before it is opened, so the read can neither
+/// hang nor grow without bound), its header read first and the file's size checked
+/// against it before the pixels are read: a file that is missing, unreadable, not a
+/// regular file, of another size than its header says, or not a PFM of the render's size
+/// is an input error (exit code 2) naming the file.
 pub fn read_reference(path: &Path, w: u32, h: u32) -> Result<Frame> {
-    use std::io::Read;
+    use crate::input::pnm;
+    let prefix = |e: Error| match e {
+        Error::Input(m) => Error::input(format!("--reference {m}")),
+        other => other,
+    };
+    let file = crate::input::InputFile::open(path, "reference image").map_err(prefix)?;
+    let hint = " (write one with `photonscope render -o FILE.pfm`)";
     let shown = crate::scene::shown_path(path);
-    let refuse = |why: String| Error::input(format!("--reference {shown}: {why}"));
-    let meta = std::fs::metadata(path).map_err(|e| refuse(format!("cannot read it: {e}")))?;
-    if !meta.is_file() {
-        return Err(refuse(
-            "not a regular file (a folder, FIFO or device is never read)".into(),
-        ));
-    }
-    // The header: "PF", width, height, scale, each followed by one whitespace byte; a
-    // header longer than 256 bytes is no PFM that photonscope writes.
-    let mut file = std::fs::File::open(path).map_err(|e| refuse(format!("cannot read it: {e}")))?;
-    let mut head = Vec::with_capacity(256);
-    (&mut file)
-        .take(256)
-        .read_to_end(&mut head)
-        .map_err(|e| refuse(format!("cannot read it: {e}")))?;
-    let bad = |why: &str| {
-        Error::input(format!(
-            "{shown}: not a reference image: {why} (write one with `photonscope render -o FILE.pfm`)"
-        ))
-    };
-    let mut fields = Vec::new();
-    let mut at = 0;
-    while fields.len() < 4 {
-        let start = at;
-        while at < head.len() && !head[at].is_ascii_whitespace() {
-            at += 1;
+    let image = pnm::read(file, 4, "reference image", hint, |f| {
+        let (bytes, what) = pnm::pfm_bytes(f, u32::MAX)?;
+        let (fw, fh) = pnm::side(f, u32::MAX)?;
+        if (fw, fh) != (w, h) {
+            return Err(format!(
+                "the reference is {fw}x{fh} pixels but the render is {w}x{h}"
+            ));
         }
-        if at >= head.len() {
-            return Err(bad("the header is cut short"));
-        }
-        fields.push(String::from_utf8_lossy(&head[start..at]).to_string());
-        at += 1;
-    }
-    if fields[0] != "PF" {
-        return Err(bad("it does not start with PF (colour PFM)"));
-    }
-    let (fw, fh) = match (fields[1].parse::<u32>(), fields[2].parse::<u32>()) {
-        (Ok(a), Ok(b)) => (a, b),
-        _ => return Err(bad("its width and height are not numbers")),
-    };
-    if (fw, fh) != (w, h) {
-        return Err(Error::input(format!(
-            "{shown}: the reference is {fw}x{fh} pixels but the render is {w}x{h}"
-        )));
-    }
-    let n = w as usize * h as usize;
-    let expected = at as u64 + n as u64 * 12;
-    if meta.len() != expected {
-        return Err(bad(&format!(
-            "it is {} bytes, but its header says {fw}x{fh} pixels, {expected} bytes with the header",
-            meta.len()
-        )));
-    }
-    let mut bytes = head;
-    (&mut file)
-        .take(expected + 1 - bytes.len() as u64)
-        .read_to_end(&mut bytes)
-        .map_err(|e| refuse(format!("cannot read it: {e}")))?;
-    if bytes.len() as u64 != expected {
-        return Err(bad("it changed size while it was read"));
-    }
-    let little = fields[3].parse::<f32>().is_ok_and(|s| s < 0.0);
-    let data = &bytes[at..];
+        Ok((bytes, what))
+    })
+    .map_err(prefix)?;
     let mut f = Frame::new(w, h);
-    for row in 0..h as usize {
-        // The file's first row is the image's bottom row.
-        let y = h as usize - 1 - row;
-        for x in 0..w as usize {
-            let mut c = [0.0f32; 3];
-            for (k, v) in c.iter_mut().enumerate() {
-                let o = ((row * w as usize + x) * 3 + k) * 4;
-                let b = [data[o], data[o + 1], data[o + 2], data[o + 3]];
-                *v = if little {
-                    f32::from_le_bytes(b)
-                } else {
-                    f32::from_be_bytes(b)
-                };
-            }
-            if !c.iter().all(|v| v.is_finite()) {
-                return Err(bad("it holds a NaN or infinite value"));
-            }
-            f.pixels[y * w as usize + x] = glam::Vec3::from_array(c);
-        }
+    let mut finite = true;
+    pnm::pfm_pixels(&image, |i, c| {
+        finite &= c.iter().all(|v| v.is_finite());
+        f.pixels[i] = glam::Vec3::from_array(c);
+    });
+    if !finite {
+        return Err(Error::input(format!(
+            "--reference {shown}: not a reference image: it holds a NaN or infinite value{hint}"
+        )));
     }
     Ok(f)
 }
