@@ -262,7 +262,7 @@ fn bad_photon_files_name_the_line_and_field() {
     let (code, _, err) = check_map(&csv, &[]);
     assert_eq!(code, 2, "{err}");
     assert!(
-        err.contains("bad.csv:1: the header has no column `wz`"),
+        err.contains("bad.csv:1:1: the header has no column `wz`"),
         "{err}"
     );
     std::fs::write(
@@ -273,7 +273,7 @@ fn bad_photon_files_name_the_line_and_field() {
     let (code, _, err) = check_map(&csv, &[]);
     assert_eq!(code, 2, "{err}");
     assert!(
-        err.contains("bad.csv:3: g: `nan` is not a finite number"),
+        err.contains("bad.csv:3:9: g: `nan` is not a finite number"),
         "{err}"
     );
 }

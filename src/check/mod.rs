@@ -14,7 +14,6 @@ pub mod blocks;
 pub mod figure;
 pub mod image;
 pub mod mistakes;
-pub mod photon_file;
 pub mod photons;
 pub mod report;
 pub mod welch;

@@ -11,9 +11,9 @@
 //! each surface's cells (a grid over the scene) and of the incoming directions' cos θ
 //! are compared with two-sample χ² tests. Holm's correction runs over every test.
 
-use super::photon_file::{surface_under, PhotonFile};
 use super::report::r6;
 use super::welch::holm;
+use crate::photon::file::{surface_under, PhotonFile};
 use crate::photon::{build_maps, BuildOptions, MapKind, TracedPhoton};
 use crate::scene::Scene;
 use crate::settings::Settings;
@@ -141,17 +141,17 @@ impl Tally {
 }
 
 fn tally(
-    ours: &[(TracedPhoton, Option<u32>)],
-    theirs: &[(TracedPhoton, Option<u32>)],
+    ours: Side,
+    theirs: Side,
     n: u64,
     on: Option<u32>,
     f: impl Fn(&TracedPhoton) -> f64,
 ) -> Tally {
-    let pick = |o: &Option<u32>| on.is_none() || *o == on;
-    let t = theirs.iter().filter(|p| pick(&p.1)).map(|p| f(&p.0)).sum();
+    let pick = |o: Option<u32>| on.is_none() || o == on;
+    let t = theirs.iter().filter(|p| pick(p.1)).map(|p| f(p.0)).sum();
     // Group photonscope's photons by path: they are stored in emission order.
     let (mut sum, mut sum_sq, mut cur, mut id) = (0.0, 0.0, 0.0, u32::MAX);
-    for (p, o) in ours {
+    for (p, o) in ours.iter() {
         if p.id != id {
             sum_sq += cur * cur;
             cur = 0.0;
@@ -218,8 +218,24 @@ fn cos_bin(p: &TracedPhoton) -> usize {
     ((p.wi.dot(p.n).clamp(0.0, 0.9999) * COS_BINS as f32) as usize).min(COS_BINS - 1)
 }
 
-/// Photons tagged with the object they lie on.
-type Tagged = Vec<(TracedPhoton, Option<u32>)>;
+/// One side's photons, each with the object it lies on.
+#[derive(Clone, Copy)]
+struct Side<'a> {
+    photons: &'a [TracedPhoton],
+    objects: &'a [Option<u32>],
+}
+
+impl<'a> Side<'a> {
+    fn iter(self) -> impl Iterator<Item = (&'a TracedPhoton, Option<u32>)> {
+        self.photons.iter().zip(self.objects.iter().copied())
+    }
+}
+
+/// A photon's power, the channels summed in 64 bits (a sum of finite 32-bit powers can
+/// overflow 32 bits).
+fn power_sum(p: &TracedPhoton) -> f64 {
+    p.power.as_dvec3().element_sum()
+}
 
 /// One surface's tallies and histograms, before the correction.
 struct Row {
@@ -231,9 +247,9 @@ struct Row {
 }
 
 /// The surfaces either map has photons on, most photons first.
-fn objects_of(ours: &Tagged, theirs: &Tagged) -> Vec<u32> {
+fn objects_of(ours: Side, theirs: Side) -> Vec<u32> {
     let mut objects: Vec<(u32, usize)> = Vec::new();
-    for o in ours.iter().chain(theirs).filter_map(|p| p.1) {
+    for o in ours.iter().chain(theirs.iter()).filter_map(|p| p.1) {
         match objects.iter_mut().find(|x| x.0 == o) {
             Some(x) => x.1 += 1,
             None => objects.push((o, 1)),
@@ -243,8 +259,8 @@ fn objects_of(ours: &Tagged, theirs: &Tagged) -> Vec<u32> {
     objects.into_iter().map(|o| o.0).collect()
 }
 
-fn row(scene: &Scene, ours: &Tagged, theirs: &Tagged, emitted: u64, o: u32) -> Row {
-    let hist = |v: &Tagged, bins: usize, f: &dyn Fn(&TracedPhoton) -> usize| {
+fn row(scene: &Scene, ours: Side, theirs: Side, emitted: u64, o: u32) -> Row {
+    let hist = |v: Side, bins: usize, f: &dyn Fn(&TracedPhoton) -> usize| {
         let mut h = vec![0u64; bins];
         for (p, _) in v.iter().filter(|p| p.1 == Some(o)) {
             h[f(p)] += 1;
@@ -255,9 +271,7 @@ fn row(scene: &Scene, ours: &Tagged, theirs: &Tagged, emitted: u64, o: u32) -> R
     let cellf = |p: &TracedPhoton| cell(scene, p.p);
     Row {
         object: o,
-        power: tally(ours, theirs, emitted, Some(o), |p| {
-            p.power.element_sum() as f64
-        }),
+        power: tally(ours, theirs, emitted, Some(o), power_sum),
         count: tally(ours, theirs, emitted, Some(o), |_| 1.0),
         density: chi2_two_sample(&hist(theirs, cells, &cellf), &hist(ours, cells, &cellf)),
         directions: chi2_two_sample(
@@ -380,30 +394,32 @@ fn map_rows(
     file: &PhotonFile,
     kind: MapKind,
 ) -> MapRows {
+    use rayon::prelude::*;
     let emitted = stage.pass.emitted;
-    let ours: Tagged = stage
+    let objects: Vec<Option<u32>> = stage
         .pass
         .photons
-        .iter()
-        .map(|p| (*p, surface_under(scene, p.p, p.wi).map(|u| u.0)))
+        .par_iter()
+        .map(|p| surface_under(scene, p.p, p.wi).map(|u| u.0))
         .collect();
-    let theirs: Tagged = file
-        .photons
-        .iter()
-        .filter(|p| p.map == kind)
-        .map(|p| (p.photon, p.object))
-        .collect();
-    let total = tally(&ours, &theirs, emitted, None, |p| {
-        p.power.element_sum() as f64
-    });
-    let rows = objects_of(&ours, &theirs)
+    let ours = Side {
+        photons: &stage.pass.photons,
+        objects: &objects,
+    };
+    let m = file.map(kind);
+    let theirs = Side {
+        photons: &m.photons,
+        objects: &m.objects,
+    };
+    let total = tally(ours, theirs, emitted, None, power_sum);
+    let rows = objects_of(ours, theirs)
         .into_iter()
-        .map(|o| row(scene, &ours, &theirs, emitted, o))
+        .map(|o| row(scene, ours, theirs, emitted, o))
         .collect();
     MapRows {
         kind,
         emitted,
-        file_photons: theirs.len() as u64,
+        file_photons: m.photons.len() as u64,
         total,
         rows,
     }
@@ -470,7 +486,7 @@ pub fn compare(
         schema: "photonscope-check-photons/2".into(),
         scene: scene.path.display().to_string(),
         file: file_name.to_string(),
-        format: file.format.clone(),
+        format: file.format.name().to_string(),
         seed,
         significance,
         pass: failures.is_empty(),
@@ -529,7 +545,10 @@ pub fn to_text(r: &PhotonReport) -> String {
     let _ = writeln!(
         s,
         "check the photon map {} ({}) against photonscope's maps of {} (seed {})",
-        r.file, r.format, r.scene, r.seed
+        r.file.escape_debug(),
+        r.format,
+        r.scene.escape_debug(),
+        r.seed
     );
     let _ = writeln!(
         s,

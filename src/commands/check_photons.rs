@@ -1,10 +1,10 @@
 //! `photonscope check --photon-map FILE`: another renderer's photon map against
 //! photonscope's for the same scene and photon count.
 
-use crate::check::photon_file::read_photon_file;
 use crate::check::photons::{compare, to_text};
 use crate::cli::CheckArgs;
 use crate::error::{Error, Result};
+use crate::input::shown_path;
 use std::path::Path;
 
 /// Runs `photonscope check --photon-map FILE`.
@@ -15,30 +15,53 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
         ));
     }
     let (scene, settings) = a.scene.load()?;
-    let photons = read_photon_file(file, &scene)?;
-    if let Some((g, c)) = photons.emitted {
+    super::photon_map::refuse_without_a_map(
+        settings.render.method,
+        "has no map of photonscope's to be compared with",
+    )?;
+    let report = a.scene.with_threads(|| -> Result<_> {
+        // check holds the file's photons and builds photonscope's maps of the same photon
+        // counts, which store about as many, their traced photons kept.
+        let photons = super::photon_map::read_within(
+            file,
+            &scene,
+            a.scene.budget(),
+            0,
+            crate::photon::file::BYTES_PER_FILE_PHOTON + crate::budget::BYTES_PER_KEPT_PHOTON,
+        )?;
         for (kind, file_n, ours, flag) in [
-            ("global", g, settings.photons.global, "--photons"),
-            ("caustic", c, settings.photons.caustic, "--caustic-photons"),
+            (
+                "global",
+                photons.global.emitted,
+                settings.photons.global,
+                "--photons",
+            ),
+            (
+                "caustic",
+                photons.caustic.emitted,
+                settings.photons.caustic,
+                "--caustic-photons",
+            ),
         ] {
-            if file_n > 0 && file_n != ours {
+            if let Some(n) = file_n.filter(|&n| n != ours) {
                 return Err(Error::input(format!(
-                    "{}: the {kind} map was traced with {file_n} photons but photonscope would emit {ours}; pass {flag} {file_n}",
-                    file.display()
+                    "{}: the {kind} map was traced with {n} photons but photonscope would emit {ours}; pass {flag} {n}",
+                    shown_path(file)
                 )));
             }
         }
-    }
-    let report = a.scene.with_threads(|| {
-        compare(
+        let report = compare(
             &scene,
             &settings,
             &photons,
             &file.display().to_string(),
             crate::check::FIRST_SEED,
             a.significance,
-        )
-    })?;
+        );
+        // A comparison cut short by Ctrl-C is not reported as if it were complete.
+        crate::interrupt::check()?;
+        Ok(report)
+    })??;
     if a.json {
         println!(
             "{}",

@@ -49,15 +49,28 @@ fn maps_for_debugging(
 pub fn explain(a: &ExplainArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
     check_explain(&settings, a.pixel, a.sample)?;
+    if a.photon_map.is_some() {
+        super::photon_map::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
+    }
     if let Some(dir) = &a.out {
         crate::output::check_folder_target(dir)?;
     }
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
+        let mut from_file = None;
         let maps = match &a.photon_map {
-            // Another renderer's photons, in photonscope's kd-trees, in place of its own.
-            Some(f) => crate::check::photon_file::maps_from_file(
-                &crate::check::photon_file::read_photon_file(f, &scene)?,
-            ),
+            // Another renderer's photons, in photonscope's kd-trees, in place of its own:
+            // held as a debugging run's maps are, with their traced photons kept.
+            Some(f) => {
+                let file = super::photon_map::read_within(
+                    f,
+                    &scene,
+                    a.scene.budget(),
+                    crate::budget::frame_bytes(&settings),
+                    crate::budget::BYTES_PER_KEPT_PHOTON,
+                )?;
+                from_file = Some(super::photon_map::replaced(&file, settings.render.method));
+                crate::photon::file::maps_from_file(file)?
+            }
             None => maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::DEBUG)?,
         };
         let ctx = Context::new(&scene, &settings, &maps);
@@ -87,6 +100,10 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             r.height,
             plural(r.spp, "sample")
         );
+        let header = match from_file {
+            Some(line) => format!("{header}\n{line}"),
+            None => header,
+        };
         Ok((explain_text(&model, &names, &header, a.rows), files))
     })??;
     crate::interrupt::check()?;

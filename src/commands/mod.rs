@@ -6,6 +6,7 @@ mod check_photons;
 mod dump;
 mod explain;
 mod export;
+mod photon_map;
 mod render;
 mod summary;
 

@@ -3,6 +3,7 @@
 
 mod emitter;
 mod estimate;
+pub mod file;
 mod irradiance;
 mod kdtree;
 mod point_grid;

@@ -100,6 +100,9 @@ impl PhotonMap {
         let mut index: std::collections::HashMap<[u32; 5], Vec<u32>> =
             std::collections::HashMap::with_capacity(photons.len());
         for (i, p) in photons.iter().enumerate() {
+            if i.is_multiple_of(1 << 16) && stop() {
+                return (PhotonMap::default(), Vec::new());
+            }
             index.entry(p.identity()).or_default().push(i as u32);
         }
         for v in index.values_mut() {
