@@ -232,7 +232,7 @@ fn every_input_file_is_a_regular_file_of_the_size_it_says() {
         (image("zero.pfm"), vec!["zero.pfm: cannot read image: it is a character device"]),
         (image("/dev/zero"), vec!["/dev/zero: cannot read image: it is a character device"]),
         (image("fifo.pfm"), vec!["fifo.pfm: cannot read image: it is a FIFO (named pipe), not a regular file"]),
-        (image("tail.pfm"), vec!["tail.pfm: the PFM image is 2147485966 bytes, but its header says 16x12 pixels, 2318 bytes with the header"]),
+        (image("tail.pfm"), vec!["tail.pfm: the header says 16x12 pixels, 2318 bytes with the header, but the PFM image is 2147485966 bytes"]),
         (map("missing.csv"), vec!["missing.csv: cannot read photon map: No such file"]),
         (map("folder.csv"), vec!["folder.csv: cannot read photon map: it is a folder"]),
         (map("loop.csv"), vec!["loop.csv: cannot read photon map:", "symbolic links"]),

@@ -262,7 +262,7 @@ mod tests {
         assert_eq!(read(&be).unwrap().pixels, f.pixels);
         let e = read(&be[..20]).unwrap_err().to_string();
         assert!(
-            e.contains("the PFM image is 20 bytes, but its header says 2x2 pixels"),
+            e.contains("the header says 2x2 pixels, 59 bytes with the header, but the PFM image is 20 bytes"),
             "{e}"
         );
         let mut tail = be.clone();

@@ -66,7 +66,7 @@ pub fn read(
     let expected = (at as u64).saturating_add(bytes);
     if file.len() != expected {
         return Err(file.refuse(format!(
-            "the {kind} is {} bytes, but its header says {what}, {expected} bytes with the header{hint}",
+            "the header says {what}, {expected} bytes with the header, but the {kind} is {} bytes{hint}",
             file.len()
         )));
     }
