@@ -17,6 +17,7 @@ mod figures;
 mod fuzz;
 mod glass;
 mod hostile_export;
+mod hostile_input;
 mod http;
 mod kdtree;
 mod legibility;

@@ -109,7 +109,7 @@ fn dump_sppm(
         if photonscope_core::render::sppm::is_black(f) && !a.scene.quiet {
             eprintln!(
                 "photonscope: note: the reference {} is black everywhere: the relative error against it is undefined, and sppm.json and the convergence plot leave it out",
-                photonscope_core::load::shown_path(p)
+                photonscope_core::input::shown_path(p)
             );
         }
     }

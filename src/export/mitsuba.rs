@@ -12,8 +12,9 @@
 
 use super::{Exported, Shape};
 use glam::Vec3;
+use photonscope_core::input::shown_path;
 use photonscope_core::light::Light;
-use photonscope_core::load::{shown_name, shown_path};
+use photonscope_core::load::shown_name;
 use photonscope_core::material::{Material, Rgb};
 use std::fmt::Write;
 

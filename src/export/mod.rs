@@ -19,8 +19,9 @@ pub mod pbrt;
 
 use glam::Vec3;
 use photonscope_core::error::{Error, Result};
+use photonscope_core::input::shown_path;
 use photonscope_core::light::Light;
-use photonscope_core::load::{shown_name, shown_path};
+use photonscope_core::load::shown_name;
 use photonscope_core::material::{Material, Rgb};
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;

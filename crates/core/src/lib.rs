@@ -30,6 +30,7 @@ pub mod budget;
 pub mod camera;
 pub mod error;
 pub mod geometry;
+pub mod input;
 pub mod interrupt;
 pub mod light;
 pub mod load;
