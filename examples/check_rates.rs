@@ -54,7 +54,7 @@ fn reference<'a>(sc: &'a Scene, s: &'a Settings, t: u64) -> Reference<'a> {
         first_seed: FIRST_SEED + 1000 * t,
         ..CheckOptions::default()
     };
-    Reference::new(sc, s, opts, Encoding::Linear, &Silent)
+    Reference::new(sc, s, opts, Encoding::Linear, &Silent).expect("photonscope's seeds")
 }
 
 /// Checks photonscope's render of `image` at seed `t` against `r`: failed, and the
@@ -64,7 +64,7 @@ fn check(r: &Reference, image: (&Scene, &Settings), t: u64) -> (bool, Option<Str
         frame: render_seed(image.0, image.1, t),
         encoding: Encoding::Linear,
     };
-    let rep = r.check(&["image".into()], &[img], "");
+    let rep = r.check(&["image".into()], &[img], "").expect("the check");
     (!rep.pass, rep.diagnosis.and_then(|d| d.key))
 }
 
@@ -102,7 +102,9 @@ fn main() {
             r.options.significance = alpha;
             r.options.tolerance = tol;
             r.options.diagnose = false;
-            let rep = r.check(&["image".into()], std::slice::from_ref(&img), "");
+            let rep = r
+                .check(&["image".into()], std::slice::from_ref(&img), "")
+                .expect("the check");
             fails[k] += !rep.pass as u32;
             if k == 0 {
                 // One image: t with K − 1 degrees of freedom.

@@ -219,6 +219,18 @@ impl Budget {
         settings: &Settings,
         holds: Holds,
     ) -> Result<()> {
+        self.check_run_holding(scene, settings, holds, 0)
+    }
+
+    /// [`Budget::check_run`] for a caller that keeps `held` bytes of its own beside the
+    /// run (check's images and statistics, a photon file's photons).
+    pub fn check_run_holding(
+        &self,
+        scene: &crate::scene::Scene,
+        settings: &Settings,
+        holds: Holds,
+        held: u64,
+    ) -> Result<()> {
         use crate::photon::MapKind;
         let (w, h) = (settings.render.width, settings.render.height);
         let method = settings.render.method;
@@ -227,6 +239,7 @@ impl Budget {
         if per_frame && holds != Holds::Debug {
             let every = (holds != Holds::Render).then_some((settings.sppm.iterations / 4).max(1));
             let pixels = sppm_bytes(settings, every);
+            let pixels = pixels.saturating_add(held);
             self.check(
                 &format!("sppm over {w}x{h} pixels"),
                 pixels,
@@ -249,6 +262,7 @@ impl Budget {
             Holds::Debug => (frame_bytes(settings), BYTES_PER_KEPT_PHOTON, true),
             Holds::Dump | Holds::Serve => (dump_bytes(settings), BYTES_PER_KEPT_PHOTON, true),
         };
+        let reserved = reserved.saturating_add(held);
         self.check(
             &format!("a run of {w}x{h} pixels"),
             reserved,
@@ -279,6 +293,35 @@ impl Budget {
             reserved.saturating_add(stored.saturating_mul(per_photon)),
             "emit fewer photons (--photons, --caustic-photons)",
         )
+    }
+}
+
+impl Budget {
+    /// `photonscope check`: refuses (exit code 2), before any image is read or anything
+    /// rendered, a check whose estimate exceeds the budget. It keeps `held` bytes from
+    /// the first image to the report (the images' mean frame and block means,
+    /// photonscope's sums, each block's statistics), `peak` bytes more at its largest
+    /// moment outside the renders (`peak_is`: reading the largest image, drawing the
+    /// figures), and renders photonscope's seeds and the diagnosis's mistakes one at a
+    /// time, each estimated as [`Budget::check_run`] estimates `render`'s, beside `held`.
+    pub fn check_check(
+        &self,
+        scene: &crate::scene::Scene,
+        settings: &Settings,
+        held: u64,
+        peak: u64,
+        peak_is: &str,
+    ) -> Result<()> {
+        let (w, h) = (settings.render.width, settings.render.height);
+        self.check(
+            &format!(
+                "check at {w}x{h} pixels (the images' and photonscope's block statistics and mean frames, {} held throughout, and {peak_is})",
+                human(held)
+            ),
+            held.saturating_add(peak),
+            "lower --width and --height or --seeds, or raise --block",
+        )?;
+        self.check_run_holding(scene, settings, Holds::Render, held)
     }
 }
 

@@ -494,7 +494,7 @@ pub mod fault {
 
     /// Waits at `phase` if the plan says so (the first time only), until a signal
     /// arrives or 20 s pass.
-    pub(super) fn pause(phase: &str) {
+    pub fn pause(phase: &str) {
         static DONE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
         if plan().pause.as_deref() != Some(phase) || DONE.swap(true, Ordering::SeqCst) {
             return;

@@ -46,7 +46,7 @@ fn linear(frame: Frame) -> InputImage {
 fn check(reference: &Reference, images: Vec<Frame>) -> CheckReport {
     let names: Vec<String> = (0..images.len()).map(|i| format!("image{i}")).collect();
     let images: Vec<InputImage> = images.into_iter().map(linear).collect();
-    reference.check(&names, &images, "")
+    reference.check(&names, &images, "").unwrap()
 }
 
 fn reference<'a>(scene: &'a Scene, settings: &'a Settings) -> Reference<'a> {
@@ -57,6 +57,7 @@ fn reference<'a>(scene: &'a Scene, settings: &'a Settings) -> Reference<'a> {
         Encoding::Linear,
         &photonscope::Silent,
     )
+    .unwrap()
 }
 
 #[test]
@@ -108,7 +109,8 @@ fn a_converged_path_traced_cornell_box_passes_against_pathtrace() {
         },
         Encoding::Linear,
         &photonscope::Silent,
-    );
+    )
+    .unwrap();
     let rep = check(&r, vec![converged]);
     assert!(rep.pass, "{}", photonscope::check_text(&rep));
 }
@@ -273,13 +275,14 @@ fn eight_bit_images_are_compared_after_the_same_quantisation() {
         CheckOptions::default(),
         Encoding::Srgb8,
         &photonscope::Silent,
-    );
+    )
+    .unwrap();
     let e = s.render.exposure;
     let ok = InputImage {
         frame: quantised(&render_seed(&scene, &s, 4), e),
         encoding: Encoding::Srgb8,
     };
-    let rep = r.check(&["ok.png".into()], &[ok], "");
+    let rep = r.check(&["ok.png".into()], &[ok], "").unwrap();
     assert!(rep.pass, "{}", photonscope::check_text(&rep));
     assert!(
         rep.remarks.iter().any(|m| m.contains("8-bit")),
@@ -291,7 +294,7 @@ fn eight_bit_images_are_compared_after_the_same_quantisation() {
         frame: quantised(&render_seed(&sc, &st, 4), e),
         encoding: Encoding::Srgb8,
     };
-    let rep = r.check(&["bad.png".into()], &[bad], "");
+    let rep = r.check(&["bad.png".into()], &[bad], "").unwrap();
     assert!(!rep.pass);
 }
 

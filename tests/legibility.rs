@@ -162,13 +162,13 @@ fn check_figures() -> Vec<Figure> {
         block: 8,
         ..CheckOptions::default()
     };
-    let r = Reference::new(&sc, &s, opts, Encoding::Linear, &Silent);
+    let r = Reference::new(&sc, &s, opts, Encoding::Linear, &Silent).unwrap();
     let frame = render_seed(&sc, &s, 5);
     let image = InputImage {
         frame: frame.clone(),
         encoding: Encoding::Linear,
     };
-    let rep = r.check(&["image0".to_string()], &[image], "");
+    let rep = r.check(&["image0".to_string()], &[image], "").unwrap();
     vec![
         photonscope::check_figure(&rep, &frame, s.render.exposure).unwrap(),
         photonscope::zscore_figure(&rep, &r).unwrap(),

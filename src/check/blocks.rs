@@ -21,23 +21,33 @@ pub struct Block {
 /// row from the top left. Edge blocks narrower than half a block are merged into their
 /// neighbour, so that no block's mean rests on a handful of pixels.
 pub fn grid(width: u32, height: u32, size: u32) -> Vec<Block> {
-    let cuts = |n: u32| -> Vec<(u32, u32)> {
-        let size = size.clamp(1, n);
-        let mut v: Vec<(u32, u32)> = (0..n.div_ceil(size))
-            .map(|i| (i * size, size.min(n - i * size)))
-            .collect();
-        if v.len() > 1 && v.last().is_some_and(|l| l.1 * 2 < size) {
-            let (_, w) = v.pop().unwrap_or((0, 0));
-            if let Some(l) = v.last_mut() {
-                l.1 += w;
-            }
-        }
-        v
-    };
-    let (xs, ys) = (cuts(width), cuts(height));
+    let (xs, ys) = (cuts(width, size), cuts(height, size));
     ys.iter()
         .flat_map(|&(y, h)| xs.iter().map(move |&(x, w)| Block { x, y, w, h }))
         .collect()
+}
+
+/// The columns and rows of [`grid`]'s blocks, without making them.
+pub fn grid_size(width: u32, height: u32, size: u32) -> (u32, u32) {
+    (
+        cuts(width, size).len() as u32,
+        cuts(height, size).len() as u32,
+    )
+}
+
+/// Where the blocks of side `size` start along `n` pixels, and their lengths.
+fn cuts(n: u32, size: u32) -> Vec<(u32, u32)> {
+    let size = size.clamp(1, n.max(1));
+    let mut v: Vec<(u32, u32)> = (0..n.div_ceil(size))
+        .map(|i| (i * size, size.min(n - i * size)))
+        .collect();
+    if v.len() > 1 && v.last().is_some_and(|l| l.1 * 2 < size) {
+        let (_, w) = v.pop().unwrap_or((0, 0));
+        if let Some(l) = v.last_mut() {
+            l.1 += w;
+        }
+    }
+    v
 }
 
 /// The mean of `frame` over `block`, per channel.
@@ -62,10 +72,16 @@ pub fn block_mean(frame: &Frame, b: &Block) -> f64 {
 }
 
 /// What the camera sees at each pixel centre: (object, material) of the first surface
-/// hit, `None` for a miss, row by row from the top left.
+/// hit, `None` for a miss, row by row from the top left. At Ctrl-C or SIGTERM it stops
+/// between rows and leaves the rest `None`: the caller checks the interrupt and throws
+/// the result away.
 pub fn surfaces_seen(scene: &Scene, width: u32, height: u32) -> Vec<Option<(u32, u32)>> {
     let mut out = Vec::with_capacity(width as usize * height as usize);
     for y in 0..height {
+        if crate::interrupt::requested() {
+            out.resize(width as usize * height as usize, None);
+            break;
+        }
         for x in 0..width {
             let ray = scene
                 .camera

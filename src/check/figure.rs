@@ -12,7 +12,7 @@ use crate::render::Frame;
 /// The plot is the image scaled up by a whole factor to at least this width.
 const MIN_PLOT_WIDTH: u32 = 512;
 
-fn scale_for(w: u32) -> u32 {
+pub(crate) fn scale_for(w: u32) -> u32 {
     MIN_PLOT_WIDTH.div_ceil(w.max(1)).clamp(1, 16)
 }
 

@@ -19,6 +19,8 @@ pub mod photons;
 pub mod report;
 pub mod welch;
 
+use crate::budget::Budget;
+use crate::error::{Error, Result};
 use crate::method::render_frame;
 use crate::photon::{build_maps, BuildOptions};
 use crate::progress::{Progress, Silent};
@@ -29,7 +31,7 @@ use crate::settings::Settings;
 use blocks::{block_mean, block_surfaces, grid, surfaces_seen, Block};
 use image::{quantised, Encoding, InputImage};
 use mistakes::{misfit, Mistake, MATCH_SHARE};
-use report::{r6, BlockResult, Candidate, CheckReport, Diagnosis, SurfaceResult};
+use report::{r6, BlockResult, Candidate, CheckReport, Detectable, Diagnosis, SurfaceResult};
 use std::sync::OnceLock;
 
 /// K, photonscope's seeds, by default: with 16 seeds a single image's test has 15
@@ -65,6 +67,13 @@ pub struct CheckOptions {
     pub tolerance: f64,
     /// Try the classic mistakes when a block fails.
     pub diagnose: bool,
+    /// The memory budget each of photonscope's renders (reference and diagnosis) must
+    /// fit in: its photon maps stop at the budget's photon limit (exit code 2, as in
+    /// `render`). Unlimited by default.
+    pub budget: Budget,
+    /// Bytes the caller keeps beside each render (the images' statistics, photonscope's
+    /// sums: [`memory`]'s `held`), set aside from the budget before the photons' share.
+    pub held: u64,
 }
 
 impl Default for CheckOptions {
@@ -76,17 +85,193 @@ impl Default for CheckOptions {
             significance: DEFAULT_SIGNIFICANCE,
             tolerance: DEFAULT_TOLERANCE,
             diagnose: true,
+            budget: Budget::UNLIMITED,
+            held: 0,
         }
     }
 }
 
-/// Renders `scene` with `settings` and its seed replaced by `seed`.
+/// Renders `scene` with `settings` and its seed replaced by `seed`, with no memory
+/// limit. A run stopped by Ctrl-C returns a frame to throw away, as
+/// [`render_frame`] does; [`render_seed_within`] says so instead.
 pub fn render_seed(scene: &Scene, settings: &Settings, seed: u64) -> Frame {
+    render_seed_within(scene, settings, seed, Budget::UNLIMITED, 0)
+        .unwrap_or_else(|_| Frame::new(settings.render.width, settings.render.height))
+}
+
+/// [`render_seed`] within `budget`, `held` bytes of it kept by the caller: the photon
+/// maps stop at the budget's photon limit and the run fails with the budget's message
+/// (exit code 2, as `render` does), SPPM's iterations likewise; Ctrl-C or SIGTERM is
+/// [`Error::Interrupted`].
+pub fn render_seed_within(
+    scene: &Scene,
+    settings: &Settings,
+    seed: u64,
+    budget: Budget,
+    held: u64,
+) -> Result<Frame> {
     let mut s = settings.clone();
     s.photons.seed = seed;
-    let maps = build_maps(scene, &s, BuildOptions::default(), &Silent);
+    if crate::method::info(s.render.method).renders == crate::method::Renders::PerFrame {
+        // SPPM traces its own photons, an iteration at a time, within what the caller
+        // leaves of the budget.
+        let opts = crate::render::sppm::SppmOptions {
+            budget: Some(Budget {
+                bytes: budget.bytes.saturating_sub(held),
+                ..budget
+            }),
+            ..Default::default()
+        };
+        return Ok(crate::render::sppm::render_sppm(scene, &s, &opts, &Silent)?.frame);
+    }
+    let reserved = crate::budget::frame_bytes(&s).saturating_add(held);
+    let opts = BuildOptions {
+        max_stored: Some(budget.photon_limit(reserved)),
+        ..BuildOptions::default()
+    };
+    let maps = build_maps(scene, &s, opts, &Silent);
+    crate::interrupt::check()?;
+    budget.check_maps(&maps)?;
     let ctx = Context::new(scene, &s, &maps);
-    render_frame(&ctx, &Silent)
+    crate::interrupt::check()?;
+    let frame = render_frame(&ctx, &Silent);
+    crate::interrupt::check()?;
+    Ok(frame)
+}
+
+/// Bytes of one frame of `settings`' size (a radiance per pixel).
+fn frame_of(settings: &Settings) -> u64 {
+    pixels_of(settings) * std::mem::size_of::<crate::material::Rgb>() as u64
+}
+
+fn pixels_of(settings: &Settings) -> u64 {
+    settings.render.width as u64 * settings.render.height as u64
+}
+
+/// Bytes of the report and the analysis per block besides the block means: the
+/// block, its test, its p-values and Holm's orders, its z (and its line in the JSON),
+/// and at most one [`BlockResult`] with its strings (failing or a note, each line of
+/// the JSON about 600 bytes), the diagnosis's ratios.
+const BLOCK_BYTES: u64 = (std::mem::size_of::<Block>()
+    + std::mem::size_of::<welch::Welch>()
+    + std::mem::size_of::<BlockResult>()
+    + 2 * std::mem::size_of::<Vec<f64>>()) as u64
+    + 1024;
+
+/// Bytes decoded per pixel while one image is read, at most: the decoder's RGBA floats
+/// (16, OpenEXR), their RGB copy (12) and the frame (12).
+pub const DECODE_BYTES_PER_PIXEL: u64 = 40;
+
+/// Bytes per pixel of the plot while the figures are drawn: the plot's canvas (4), its
+/// scaled copy of the image (3), and for each of the two figures its framed canvas (4)
+/// and its PNG (at most 4, uncompressed), with a share for the margins.
+pub const FIGURE_BYTES_PER_PIXEL: u64 = 4 + 3 + 2 * (4 + 4) + 8;
+
+/// What `photonscope check` holds, estimated before it reads or renders anything.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CheckMemory {
+    /// Bytes kept from the first image read to the report: the images' mean frame and
+    /// block means (and the first image, for the figures), photonscope's mean frame,
+    /// what each pixel sees, K block means and the analysis per block. Each of
+    /// photonscope's renders comes on top (`Budget::check_check`).
+    pub held: u64,
+    /// The most held at once besides that outside the renders: reading the largest
+    /// image (its file and its decoded pixels), or drawing the figures.
+    pub peak: u64,
+    /// What `peak` is, for the message.
+    pub peak_is: String,
+}
+
+/// The memory a check of `images` (their files' sizes in bytes, in order, with their
+/// names) holds at `settings` and `options`, `figures` when it draws check.png and
+/// zscore.png. Images are read one at a time, so the count of images adds only its
+/// block means; photonscope's K frames are summed as they are rendered, so K adds
+/// only its block means.
+pub fn memory(
+    settings: &Settings,
+    options: &CheckOptions,
+    images: &[(String, u64)],
+    figures: bool,
+) -> CheckMemory {
+    let px = pixels_of(settings);
+    let (columns, rows) =
+        blocks::grid_size(settings.render.width, settings.render.height, options.block);
+    let blocks = columns as u64 * rows as u64;
+    let seen = px * std::mem::size_of::<Option<(u32, u32)>>() as u64;
+    let frames = (2 + figures as u64) * frame_of(settings);
+    let per_block = BLOCK_BYTES + 8 * (options.seeds as u64 + images.len() as u64);
+    let held = frames
+        .saturating_add(seen)
+        .saturating_add(blocks.saturating_mul(per_block));
+    let decoded = px.saturating_mul(DECODE_BYTES_PER_PIXEL);
+    let (mut peak, mut peak_is) = (0, String::new());
+    if let Some((name, bytes)) = images.iter().max_by_key(|i| i.1) {
+        peak = bytes.saturating_add(decoded);
+        peak_is = format!(
+            "reading the largest image, {name} ({})",
+            crate::budget::human(*bytes)
+        );
+    }
+    if figures {
+        let s = figure::scale_for(settings.render.width) as u64;
+        let drawn = (px * s * s).saturating_mul(FIGURE_BYTES_PER_PIXEL) + 3 * px;
+        if drawn > peak {
+            (peak, peak_is) = (drawn, "drawing the figures".to_string());
+        }
+    }
+    CheckMemory {
+        held,
+        peak,
+        peak_is,
+    }
+}
+
+/// The other renderer's images as the test reads them, added one at a time so that
+/// one image is held at once whatever their number: each block's mean in each image,
+/// the images' mean frame and, when asked, the first image (for check.png).
+pub struct Observed {
+    /// The images' names, in the order added.
+    pub names: Vec<String>,
+    /// Each block's mean in each image: `means[block][image]`.
+    pub means: Vec<Vec<f64>>,
+    /// The mean of the images.
+    pub mean_frame: Frame,
+    /// The first image, when kept.
+    pub first: Option<Frame>,
+    blocks: Vec<Block>,
+    count: usize,
+    keep_first: bool,
+}
+
+impl Observed {
+    /// Ready for `count` images of `width` × `height` pixels, cut into blocks of `block`
+    /// pixels; `keep_first` keeps the first image.
+    pub fn new(width: u32, height: u32, block: u32, count: usize, keep_first: bool) -> Self {
+        let blocks = grid(width, height, block);
+        Observed {
+            names: Vec::with_capacity(count),
+            means: vec![Vec::with_capacity(count); blocks.len()],
+            mean_frame: Frame::new(width, height),
+            first: None,
+            blocks,
+            count,
+            keep_first,
+        }
+    }
+
+    /// Adds one image (of the size given to [`Observed::new`]).
+    pub fn add(&mut self, name: String, frame: &Frame) {
+        for (m, b) in self.means.iter_mut().zip(&self.blocks) {
+            m.push(block_mean(frame, b));
+        }
+        for (s, p) in self.mean_frame.pixels.iter_mut().zip(&frame.pixels) {
+            *s += *p / self.count as f32;
+        }
+        if self.keep_first && self.first.is_none() {
+            self.first = Some(frame.clone());
+        }
+        self.names.push(name);
+    }
 }
 
 /// photonscope's side of a check, rendered once and reusable for many images.
@@ -118,14 +303,16 @@ pub struct Reference<'a> {
 
 impl<'a> Reference<'a> {
     /// Renders photonscope's K seeds of `scene` at `settings`, for images stored as
-    /// `encoding` (8-bit ones with `exposure`).
+    /// `encoding` (8-bit ones with `exposure`), one at a time and summed as they come:
+    /// within `options.budget` (the budget's message when a render's photons would not
+    /// fit), and [`Error::Interrupted`] at Ctrl-C or SIGTERM.
     pub fn new(
         scene: &'a Scene,
         settings: &'a Settings,
         options: CheckOptions,
         encoding: Encoding,
         progress: &dyn Progress,
-    ) -> Reference<'a> {
+    ) -> Result<Reference<'a>> {
         let (w, h) = (settings.render.width, settings.render.height);
         let exposure = settings.render.exposure;
         let blocks = grid(w, h, options.block);
@@ -135,7 +322,9 @@ impl<'a> Reference<'a> {
         let mut means = vec![Vec::with_capacity(options.seeds as usize); blocks.len()];
         let mut sum = Frame::new(w, h);
         for k in 0..options.seeds {
-            let f = render_seed(scene, settings, options.first_seed + k as u64);
+            crate::output::fault::pause("check-seed");
+            let seed = options.first_seed + k as u64;
+            let f = render_seed_within(scene, settings, seed, options.budget, options.held)?;
             let f = match encoding {
                 Encoding::Linear => f,
                 Encoding::Srgb8 => quantised(&f, exposure),
@@ -149,7 +338,9 @@ impl<'a> Reference<'a> {
             progress.advance(1);
         }
         progress.end();
-        Reference {
+        let seen = surfaces_seen(scene, w, h);
+        crate::interrupt::check()?;
+        Ok(Reference {
             scene,
             settings,
             options,
@@ -160,39 +351,74 @@ impl<'a> Reference<'a> {
             rows,
             means,
             mean_frame: sum,
-            seen: surfaces_seen(scene, w, h),
+            seen,
             mistakes: OnceLock::new(),
-        }
-    }
-
-    /// Each applicable mistake's block means (rendered on first use).
-    fn mistake_means(&self) -> &[(Mistake, Vec<f64>)] {
-        self.mistakes.get_or_init(|| {
-            Mistake::ALL
-                .iter()
-                .filter(|m| m.applies(self.scene, self.settings))
-                .map(|&m| {
-                    let (sc, st) = m.plant(self.scene, self.settings);
-                    let mut acc = vec![0.0; self.blocks.len()];
-                    for j in 0..MISTAKE_RENDERS {
-                        let f = render_seed(&sc, &st, MISTAKE_SEED + j as u64);
-                        let f = match self.encoding {
-                            Encoding::Linear => f,
-                            Encoding::Srgb8 => quantised(&f, self.exposure),
-                        };
-                        for (a, b) in acc.iter_mut().zip(&self.blocks) {
-                            *a += block_mean(&f, b) / MISTAKE_RENDERS as f64;
-                        }
-                    }
-                    (m, acc)
-                })
-                .collect()
         })
     }
 
-    /// Checks `images` (named `names`) against this reference.
-    pub fn check(&self, names: &[String], images: &[InputImage], flags: &str) -> CheckReport {
-        analyse(self, names, images, flags)
+    /// Each applicable mistake's block means (rendered on first use, within the budget
+    /// and stopped by Ctrl-C as the reference's renders are).
+    fn mistake_means(&self) -> Result<&[(Mistake, Vec<f64>)]> {
+        if let Some(m) = self.mistakes.get() {
+            return Ok(m);
+        }
+        let mut out = Vec::new();
+        for &m in Mistake::ALL
+            .iter()
+            .filter(|m| m.applies(self.scene, self.settings))
+        {
+            let (sc, st) = m.plant(self.scene, self.settings);
+            let mut acc = vec![0.0; self.blocks.len()];
+            for j in 0..MISTAKE_RENDERS {
+                crate::output::fault::pause("check-diagnosis");
+                let seed = MISTAKE_SEED + j as u64;
+                let (budget, held) = (self.options.budget, self.options.held);
+                let f = render_seed_within(&sc, &st, seed, budget, held)?;
+                let f = match self.encoding {
+                    Encoding::Linear => f,
+                    Encoding::Srgb8 => quantised(&f, self.exposure),
+                };
+                for (a, b) in acc.iter_mut().zip(&self.blocks) {
+                    *a += block_mean(&f, b) / MISTAKE_RENDERS as f64;
+                }
+            }
+            out.push((m, acc));
+        }
+        Ok(self.mistakes.get_or_init(|| out))
+    }
+
+    /// Checks `images` (named `names`) against this reference: [`Reference::check_observed`]
+    /// of them.
+    pub fn check(
+        &self,
+        names: &[String],
+        images: &[InputImage],
+        flags: &str,
+    ) -> Result<CheckReport> {
+        let (w, h) = (self.settings.render.width, self.settings.render.height);
+        let mut observed = Observed::new(w, h, self.options.block, images.len(), false);
+        for (n, i) in names.iter().zip(images) {
+            observed.add(n.clone(), &i.frame);
+        }
+        self.check_observed(&observed, flags)
+    }
+
+    /// Checks the images `observed` holds against this reference (the diagnosis's
+    /// renders, when blocks fail, within the budget and stopped by Ctrl-C).
+    pub fn check_observed(&self, observed: &Observed, flags: &str) -> Result<CheckReport> {
+        if observed.names.len() != observed.count
+            || observed.means.len() != self.blocks.len()
+            || observed.count == 0
+        {
+            return Err(Error::input(format!(
+                "internal: check was given {} of {} images over {} blocks, for {} blocks",
+                observed.names.len(),
+                observed.count,
+                observed.means.len(),
+                self.blocks.len()
+            )));
+        }
+        analyse(self, observed, flags)
     }
 }
 
@@ -211,16 +437,13 @@ pub fn object_name(scene: &Scene, o: u32) -> String {
     }
 }
 
-/// Each block: the images' block means x and the test against photonscope's.
-fn block_tests(r: &Reference, images: &[InputImage]) -> Vec<(Vec<f64>, welch::Welch)> {
-    r.blocks
+/// Each block's test of the images' block means against photonscope's.
+fn block_tests(r: &Reference, observed: &Observed) -> Vec<welch::Welch> {
+    observed
+        .means
         .iter()
         .zip(&r.means)
-        .map(|(b, y)| {
-            let x: Vec<f64> = images.iter().map(|i| block_mean(&i.frame, b)).collect();
-            let t = welch::welch(&x, y, r.options.tolerance);
-            (x, t)
-        })
+        .map(|(x, y)| welch::welch(x, y, r.options.tolerance))
         .collect()
 }
 
@@ -236,12 +459,13 @@ fn surface_label(scene: &Scene, o: u32, m: u32) -> String {
 /// Block `i`'s line in the report, with the adjusted p-value `p`.
 fn block_result(
     r: &Reference,
-    tests: &[(Vec<f64>, welch::Welch)],
+    observed: &Observed,
+    tests: &[welch::Welch],
     i: usize,
     p: f64,
 ) -> BlockResult {
     let b = &r.blocks[i];
-    let (x, t) = &tests[i];
+    let (x, t) = (&observed.means[i], &tests[i]);
     let xm = x.iter().sum::<f64>() / x.len() as f64;
     let ym = r.means[i].iter().sum::<f64>() / r.means[i].len() as f64;
     BlockResult {
@@ -262,17 +486,6 @@ fn block_result(
             .map(|&(o, m, _)| surface_label(r.scene, o, m))
             .collect(),
     }
-}
-
-/// The mean of the images.
-fn mean_frame(images: &[InputImage], w: u32, h: u32) -> Frame {
-    let mut xbar = Frame::new(w, h);
-    for img in images {
-        for (s, p) in xbar.pixels.iter_mut().zip(&img.frame.pixels) {
-            *s += *p / images.len() as f32;
-        }
-    }
-    xbar
 }
 
 /// The report's sentences on how to read it.
@@ -318,37 +531,42 @@ fn estimator_settings(s: &Settings, flags: &str) -> report::EstimatorSettings {
     }
 }
 
-fn analyse(r: &Reference, names: &[String], images: &[InputImage], flags: &str) -> CheckReport {
+fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckReport> {
     let opts = r.options;
-    let tests = block_tests(r, images);
-    let p_margin: Vec<f64> = tests.iter().map(|t| t.1.p_margin).collect();
-    let p_zero: Vec<f64> = tests.iter().map(|t| t.1.p_zero).collect();
+    let images = observed.names.len();
+    let tests = block_tests(r, observed);
+    let p_margin: Vec<f64> = tests.iter().map(|t| t.p_margin).collect();
+    let p_zero: Vec<f64> = tests.iter().map(|t| t.p_zero).collect();
     let (fail, adj) = welch::holm(&p_margin, opts.significance);
     let (diff, adj0) = welch::holm(&p_zero, opts.significance);
     let mut failing: Vec<BlockResult> = (0..fail.len())
         .filter(|&i| fail[i])
-        .map(|i| block_result(r, &tests, i, adj[i]))
+        .map(|i| block_result(r, observed, &tests, i, adj[i]))
         .collect();
     let mut within: Vec<BlockResult> = (0..diff.len())
         .filter(|&i| diff[i] && !fail[i])
-        .map(|i| block_result(r, &tests, i, adj0[i]))
+        .map(|i| block_result(r, observed, &tests, i, adj0[i]))
         .collect();
     let by_z = |a: &BlockResult, b: &BlockResult| b.z.abs().total_cmp(&a.z.abs());
     failing.sort_by(by_z);
     within.sort_by(by_z);
     // The images' mean frame, for ratios per channel and per surface.
-    let xbar = mean_frame(images, r.settings.render.width, r.settings.render.height);
+    let xbar = &observed.mean_frame;
     let total = |f: &Frame, c: usize| f.pixels.iter().map(|p| p[c] as f64).sum::<f64>();
     let mean_ratio = [0, 1, 2].map(|c| {
         let y = total(&r.mean_frame, c);
-        r6(if y > 0.0 { total(&xbar, c) / y } else { 0.0 })
+        r6(if y > 0.0 { total(xbar, c) / y } else { 0.0 })
     });
-    let surfaces = failing_surfaces(r, &fail, &xbar);
-    let diagnosis = (opts.diagnose && !failing.is_empty()).then(|| diagnose(r, &tests, &fail));
-    CheckReport {
+    let surfaces = failing_surfaces(r, &fail, xbar);
+    let diagnosis = match opts.diagnose && !failing.is_empty() {
+        true => Some(diagnose(r, observed, &fail)?),
+        false => None,
+    };
+    let detectable = detectable(r, observed);
+    Ok(CheckReport {
         schema: report::SCHEMA.to_string(),
         scene: r.scene.path.display().to_string(),
-        images: names.to_vec(),
+        images: observed.names.clone(),
         encoding: r.encoding,
         estimator: estimator_settings(r.settings, flags),
         test: report::TestSettings {
@@ -360,7 +578,7 @@ fn analyse(r: &Reference, names: &[String], images: &[InputImage], flags: &str) 
             significance: opts.significance,
             tolerance: opts.tolerance,
             correction: "holm".to_string(),
-            variance_from: match images.len() {
+            variance_from: match images {
                 n if n >= welch::MIN_WELCH_IMAGES => "images",
                 1 => "photonscope",
                 _ => "pooled",
@@ -368,14 +586,15 @@ fn analyse(r: &Reference, names: &[String], images: &[InputImage], flags: &str) 
             .to_string(),
         },
         pass: failing.is_empty(),
+        detectable,
         mean_ratio,
         failing,
         within_tolerance: within,
         surfaces,
         diagnosis,
-        z: tests.iter().map(|t| r6(t.1.z)).collect(),
-        remarks: remarks(r, images.len()),
-    }
+        z: tests.iter().map(|t| r6(t.z)).collect(),
+        remarks: remarks(r, images),
+    })
 }
 
 /// The surfaces the failing blocks see, with their ratio over all their pixels.
@@ -419,16 +638,17 @@ fn failing_surfaces(r: &Reference, fail: &[bool], xbar: &Frame) -> Vec<SurfaceRe
 }
 
 /// Tries each applicable mistake against the observed block ratios.
-fn diagnose(r: &Reference, tests: &[(Vec<f64>, welch::Welch)], fail: &[bool]) -> Diagnosis {
+fn diagnose(r: &Reference, observed: &Observed, fail: &[bool]) -> Result<Diagnosis> {
     let y: Vec<f64> = r
         .means
         .iter()
         .map(|m| m.iter().sum::<f64>() / m.len() as f64)
         .collect();
-    let observed: Vec<f64> = tests
+    let observed: Vec<f64> = observed
+        .means
         .iter()
         .zip(&y)
-        .map(|((x, _), &ym)| {
+        .map(|(x, &ym)| {
             let xm = x.iter().sum::<f64>() / x.len() as f64;
             if ym > 0.0 {
                 xm / ym
@@ -452,7 +672,7 @@ fn diagnose(r: &Reference, tests: &[(Vec<f64>, welch::Welch)], fail: &[bool]) ->
         misfit: r6(misfit(&observed, &vec![1.0; y.len()], &y)),
         predicted_ratio: 1.0,
     }];
-    for (m, means) in r.mistake_means() {
+    for (m, means) in r.mistake_means()? {
         let pred: Vec<f64> = means
             .iter()
             .zip(&y)
@@ -486,10 +706,229 @@ fn diagnose(r: &Reference, tests: &[(Vec<f64>, welch::Welch)], fail: &[bool]) ->
             100.0 * (none.exp() - 1.0)
         ),
     };
-    Diagnosis {
+    Ok(Diagnosis {
         mistake: best.as_ref().map(|c| c.name.clone()),
         key: best.map(|c| c.key),
         sentence,
         candidates,
+    })
+}
+
+/// The smallest relative difference the test detects with [`welch::DETECTION_POWER`]:
+/// in each block with light (photonscope's mean above 1% of the mean block's, as the
+/// diagnosis counts them), [`welch::detectable`] at the level of Holm's first step,
+/// α / 2B for each side of B blocks (the level a block that alone differs must reach);
+/// the median block's and the most sensitive block's. The shift λ is computed once per
+/// class of degrees of freedom, rounded down ([`df_class`]: fewer degrees, a larger λ).
+fn detectable(r: &Reference, observed: &Observed) -> Detectable {
+    let opts = r.options;
+    let level = opts.significance / (2.0 * r.blocks.len().max(1) as f64);
+    let y: Vec<f64> = r.means.iter().map(|m| welch::mean_var(m).0).collect();
+    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
+    let mut shifts: Vec<(f64, f64)> = Vec::new();
+    let mut shift = |df: f64| {
+        let df = df_class(df);
+        match shifts.iter().find(|s| s.0 == df) {
+            Some(s) => s.1,
+            None => {
+                let l = welch::power_shift(df, level, welch::DETECTION_POWER);
+                shifts.push((df, l));
+                l
+            }
+        }
+    };
+    let mut d: Vec<f64> = observed
+        .means
+        .iter()
+        .zip(&r.means)
+        .zip(&y)
+        .filter(|(_, &ym)| ym > 0.01 * mean)
+        .filter_map(|((x, ys), _)| welch::detectable(x, ys, opts.tolerance, &mut shift))
+        .collect();
+    d.sort_by(f64::total_cmp);
+    let median = match d.len() {
+        0 => None,
+        k if k % 2 == 1 => Some(d[k / 2]),
+        k => Some(0.5 * (d[k / 2 - 1] + d[k / 2])),
+    };
+    Detectable {
+        power: welch::DETECTION_POWER,
+        difference: median.map(r6),
+        smallest: d.first().copied().map(r6),
+        blocks: d.len() as u32,
+    }
+}
+
+/// Rounds degrees of freedom down to two significant digits (whole numbers below 100),
+/// so that the blocks of a Welch test share a few computations of λ.
+fn df_class(df: f64) -> f64 {
+    if df < 100.0 {
+        return df.floor().max(1.0);
+    }
+    let unit = 10f64.powi(df.log10().floor() as i32 - 1);
+    (df / unit).floor() * unit
+}
+
+/// The most seeds `--seeds` takes.
+pub const MAX_SEEDS: u32 = 4096;
+
+/// A test with fewer degrees of freedom than makes λ this many times its value with
+/// unlimited seeds is refused ([`too_few_seeds`]).
+pub const MAX_SEED_COST: f64 = 2.0;
+
+/// The degrees of freedom of a block's test of `images` against `seeds` seeds when both
+/// renderers are equally noisy (what the same estimator gives): K − 1 for one image,
+/// M + K − 2 pooled below [`welch::MIN_WELCH_IMAGES`] images, Welch–Satterthwaite's
+/// for the contrast x̄ − (1 + T) ȳ above.
+pub fn expected_df(images: usize, seeds: u32, tolerance: f64) -> f64 {
+    let (m, k) = (images as f64, seeds as f64);
+    if images >= welch::MIN_WELCH_IMAGES {
+        let c = 1.0 + tolerance;
+        let (a, b) = (1.0 / m, c * c / k);
+        (a + b) * (a + b) / (a * a / (m - 1.0) + b * b / (k - 1.0))
+    } else {
+        m + k - 2.0
+    }
+}
+
+/// The shift λ at which a block fails 80% of the time at the level of Holm's first
+/// step, with the degrees of freedom `images` against `seeds` give, and with unlimited
+/// seeds.
+fn seed_cost(images: usize, seeds: u32, blocks: usize, options: &CheckOptions) -> (f64, f64, f64) {
+    let level = options.significance / (2.0 * blocks.max(1) as f64);
+    let df = expected_df(images, seeds, options.tolerance);
+    let at = welch::power_shift(df, level, welch::DETECTION_POWER);
+    let unlimited = welch::power_shift(f64::INFINITY, level, welch::DETECTION_POWER);
+    (df, at, unlimited)
+}
+
+/// Refuses (exit code 2, before anything is rendered) a `--seeds` so small for
+/// `images` images that the test could not fail much: where its few degrees of freedom
+/// ask a block to differ by more than [`MAX_SEED_COST`] times the standard errors that
+/// unlimited seeds would (Student's t's tails at the level of Holm's first step over
+/// the `blocks`). `check --seeds 2` with one image has 1 degree of freedom, and a block
+/// must then differ by hundreds of standard errors: an image at half the brightness
+/// passed. The message names the fewest seeds that make the test worth running.
+pub fn too_few_seeds(images: usize, blocks: usize, options: &CheckOptions) -> Result<()> {
+    let (df, at, unlimited) = seed_cost(images, options.seeds, blocks, options);
+    if at <= MAX_SEED_COST * unlimited {
+        return Ok(());
+    }
+    // The cost falls as the seeds grow: the fewest that do, by bisection.
+    let enough = |k: u32| seed_cost(images, k, blocks, options).1 <= MAX_SEED_COST * unlimited;
+    let (mut lo, mut hi) = (options.seeds, MAX_SEEDS);
+    let advice = if enough(hi) {
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if enough(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        format!("give --seeds {hi} or more")
+    } else {
+        format!("even --seeds {MAX_SEEDS} would not do: raise --block or --significance")
+    };
+    Err(Error::input(format!(
+        "--seeds {} is too few for {images} image{} over {blocks} blocks at significance {}: the test would have {} degree{} of freedom, and a block would have to differ by {} standard errors beyond the tolerance to fail 80% of the time ({} with many seeds), so a pass would say little; {advice}{}",
+        options.seeds,
+        if images == 1 { "" } else { "s" },
+        options.significance,
+        r6(df),
+        if df == 1.0 { "" } else { "s" },
+        sig3(at),
+        sig3(unlimited),
+        if images < welch::MIN_WELCH_IMAGES {
+            ", or give more images"
+        } else {
+            ""
+        }
+    )))
+}
+
+/// Three significant digits, for a message.
+fn sig3(x: f64) -> String {
+    let e = if x > 0.0 { x.log10().floor() as i32 } else { 0 };
+    format!("{:.*}", (2 - e).max(0) as usize, x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(w: u32, h: u32) -> Settings {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/seed.json");
+        let (_, mut s) = crate::scene::load_scene(&path).unwrap();
+        s.render.width = w;
+        s.render.height = h;
+        s
+    }
+
+    /// Images are read one at a time: each more image adds only its block means.
+    #[test]
+    fn memory_grows_with_the_images_only_by_their_block_means() {
+        let s = settings(256, 192);
+        let o = CheckOptions::default();
+        let one = memory(&s, &o, &[("a".into(), 1000)], false);
+        let many: Vec<(String, u64)> = (0..100).map(|i| (format!("{i}"), 1000)).collect();
+        let hundred = memory(&s, &o, &many, false);
+        let blocks = 16 * 12;
+        assert_eq!(hundred.held - one.held, blocks * 8 * 99);
+        assert_eq!(hundred.peak, one.peak);
+        // The largest file is the peak, by name.
+        let big = memory(&s, &o, &[("a".into(), 10), ("b".into(), 1 << 30)], false);
+        assert!(
+            big.peak > 1 << 30 && big.peak_is.contains("b (1.0 GiB)"),
+            "{big:?}"
+        );
+        // Photonscope's seeds add their block means too, never a frame each.
+        let k = CheckOptions { seeds: 1016, ..o };
+        assert_eq!(
+            memory(&s, &k, &[("a".into(), 1000)], false).held - one.held,
+            blocks * 8 * 1000
+        );
+    }
+
+    /// Equal variances: K − 1 for one image, M + K − 2 pooled, and Welch–Satterthwaite's
+    /// between min(M, K) − 1 and M + K − 2 from 8 images.
+    #[test]
+    fn expected_degrees_of_freedom() {
+        assert_eq!(expected_df(1, 16, 0.05), 15.0);
+        assert_eq!(expected_df(3, 16, 0.05), 17.0);
+        let w = expected_df(8, 16, 0.0);
+        assert!(w > 7.0 && w < 22.0, "{w}");
+    }
+
+    /// --seeds 2 with one image is refused with the fewest seeds that do; the default
+    /// 16 is not, nor 2 seeds against enough images to carry the test.
+    #[test]
+    fn too_few_seeds_are_refused_with_the_number_that_would_do() {
+        let o = |seeds| CheckOptions {
+            seeds,
+            ..CheckOptions::default()
+        };
+        let e = too_few_seeds(1, 12, &o(2)).unwrap_err().to_string();
+        assert!(
+            e.starts_with("--seeds 2 is too few for 1 image over 12 blocks"),
+            "{e}"
+        );
+        assert!(
+            e.contains("1 degree of freedom") && e.contains("give --seeds 7 or more"),
+            "{e}"
+        );
+        assert!(too_few_seeds(1, 12, &o(7)).is_ok());
+        assert!(too_few_seeds(1, 12, &o(6)).is_err());
+        assert!(too_few_seeds(1, 192, &o(16)).is_ok());
+        assert!(too_few_seeds(7, 12, &o(2)).is_ok());
+    }
+
+    #[test]
+    fn degrees_of_freedom_are_classed_downwards() {
+        assert_eq!(df_class(0.4), 1.0);
+        assert_eq!(df_class(15.9), 15.0);
+        assert_eq!(df_class(1234.5), 1200.0);
+        assert_eq!(sig3(979.039), "979");
+        assert_eq!(sig3(4.1831), "4.18");
     }
 }

@@ -411,6 +411,9 @@ fn map_rows(
 
 /// Compares each map of `file` with photonscope's at `settings` (seed `seed`): the
 /// global map always, the caustic map when photonscope or the file has caustic photons.
+/// photonscope's maps are built within a budget, of which the caller keeps `held`
+/// bytes (the file's photons): the budget's message when they would not fit (exit code 2),
+/// and [`crate::Error::Interrupted`] at Ctrl-C or SIGTERM.
 pub fn compare(
     scene: &Scene,
     settings: &Settings,
@@ -418,12 +421,19 @@ pub fn compare(
     file_name: &str,
     seed: u64,
     significance: f64,
-) -> PhotonReport {
+    (budget, held): (crate::budget::Budget, u64),
+) -> crate::error::Result<PhotonReport> {
     let mut s = settings.clone();
     s.photons.seed = seed;
     // Both maps, with their traced photons (DEBUG builds the caustic map whatever the
-    // method reads).
-    let maps = build_maps(scene, &s, BuildOptions::DEBUG, &crate::progress::Silent);
+    // method reads), stopped at the budget's limit once `held` bytes are set aside.
+    let opts = BuildOptions {
+        max_stored: Some(budget.photon_limit_kept(held)),
+        ..BuildOptions::DEBUG
+    };
+    let maps = build_maps(scene, &s, opts, &crate::progress::Silent);
+    crate::interrupt::check()?;
+    budget.check_maps(&maps)?;
     let mut compared = vec![map_rows(scene, &maps.global, file, MapKind::Global)];
     let caustic = map_rows(scene, &maps.caustic, file, MapKind::Caustic);
     if caustic.file_photons > 0 || !maps.caustic.pass.photons.is_empty() {
@@ -466,7 +476,7 @@ pub fn compare(
             surfaces,
         });
     }
-    PhotonReport {
+    Ok(PhotonReport {
         schema: "photonscope-check-photons/2".into(),
         scene: scene.path.display().to_string(),
         file: file_name.to_string(),
@@ -477,7 +487,7 @@ pub fn compare(
         maps: out,
         failures,
         diagnosis,
-    }
+    })
 }
 
 /// What the failed tests point to, by the pattern of what failed.

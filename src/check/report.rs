@@ -26,6 +26,9 @@ pub struct CheckReport {
     pub test: TestSettings,
     /// Whether no block is significantly further from photonscope than the tolerance.
     pub pass: bool,
+    /// The smallest difference the test detects, at its settings and the images' and
+    /// photonscope's noise.
+    pub detectable: Detectable,
     /// The images' mean over photonscope's mean, per channel (R, G, B).
     pub mean_ratio: [f64; 3],
     /// The blocks that fail, most significant first.
@@ -91,6 +94,25 @@ pub struct TestSettings {
     /// Where the images' variance comes from: "images" (8 or more: Welch's test),
     /// "pooled" (2 to 7, pooled with photonscope's) or "photonscope" (one image).
     pub variance_from: String,
+}
+
+/// The smallest relative difference between the images and photonscope that the test
+/// detects (docs/check.md, "What it can detect").
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct Detectable {
+    /// The chance that a block that far off fails (0.8).
+    pub power: f64,
+    /// The relative difference |x̄/ȳ − 1| at which the median block fails with that
+    /// power: its own standard error and degrees of freedom, at the level of Holm's
+    /// first step (α over twice the blocks: what a block that alone differs must reach).
+    /// A difference spread over many blocks is caught sooner (Holm's later steps are
+    /// milder, and any block failing fails the image). Null when no block has light.
+    pub difference: Option<f64>,
+    /// The same for the most sensitive block: an image off by this much everywhere
+    /// fails at least that often (that block alone fails it).
+    pub smallest: Option<f64>,
+    /// The blocks measured: those whose photonscope mean is above 1% of the mean block's.
+    pub blocks: u32,
 }
 
 /// One block's result.
@@ -219,6 +241,17 @@ pub fn to_text(r: &CheckReport) -> String {
         r6(100.0 * t.tolerance),
         t.significance
     );
+    if let Some(d) = r.detectable.difference {
+        let _ = writeln!(
+            s,
+            "detects: a block {}% brighter or darker than photonscope fails {}% of the time (the median of {} blocks with light; the most sensitive block: {}%); the tolerance is {}%",
+            r6(100.0 * d),
+            r6(100.0 * r.detectable.power),
+            r.detectable.blocks,
+            r6(100.0 * r.detectable.smallest.unwrap_or(d)),
+            r6(100.0 * t.tolerance)
+        );
+    }
     for m in &r.remarks {
         let _ = writeln!(s, "note: {m}");
     }

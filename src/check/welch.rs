@@ -145,6 +145,73 @@ pub fn welch(x: &[f64], y: &[f64], tolerance: f64) -> Welch {
     }
 }
 
+/// The power at which check states the difference it can detect: a block biased by the
+/// report's `detectable.difference` fails its test 80% of the time (docs/check.md).
+pub const DETECTION_POWER: f64 = 0.8;
+
+/// Quantiles of the χ² distribution over which [`power_shift`] averages.
+const POWER_QUANTILES: usize = 400;
+
+/// The shift λ, in standard errors, of a t statistic with `df` degrees of freedom at
+/// which a one-sided test that rejects beyond the upper `level` quantile c of Student's
+/// t rejects with probability `power`: the noncentrality of the noncentral t
+/// distribution, P(Z + λ > c √(V/df)) = power for Z standard normal and V χ² with `df`
+/// degrees of freedom. The probability is averaged over 400 evenly spaced quantiles of
+/// V and λ found by bisection; for df → ∞ it tends to z₁₋ₗₑᵥₑₗ + z_power.
+pub fn power_shift(df: f64, level: f64, power: f64) -> f64 {
+    use statrs::distribution::{ChiSquared, Normal};
+    let level = level.clamp(1e-300, 0.5);
+    let normal = Normal::new(0.0, 1.0).expect("the standard normal");
+    // sqrt(V/df) at evenly spaced quantiles: 1 when the degrees are beyond counting.
+    let (c, s): (f64, Vec<f64>) = match (StudentsT::new(0.0, 1.0, df), ChiSquared::new(df)) {
+        (Ok(t), Ok(chi)) if df < 1e7 => (
+            t.inverse_cdf(1.0 - level),
+            (0..POWER_QUANTILES)
+                .map(|j| {
+                    let q = (j as f64 + 0.5) / POWER_QUANTILES as f64;
+                    (chi.inverse_cdf(q) / df).sqrt()
+                })
+                .collect(),
+        ),
+        _ => (normal.inverse_cdf(1.0 - level), vec![1.0]),
+    };
+    let rejects =
+        |lambda: f64| s.iter().map(|&s| normal.cdf(lambda - c * s)).sum::<f64>() / s.len() as f64;
+    let (mut lo, mut hi) = (0.0, c * s.iter().fold(1.0f64, |m, &v| m.max(v)) + 10.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if rejects(mid) < power {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// The smallest relative bias δ of the images over photonscope (x̄ = (1 ± δ) ȳ) that
+/// fails this block's test against the tolerance with the power `shift` was made for:
+/// δ = T + λ se / ȳ, with the standard error and degrees of freedom of the block's
+/// contrast x̄ − (1 + T) ȳ (the noisier of the two sides, so that a block darker by δ
+/// fails at least as often) and λ = `shift(df)`. `None` where photonscope's block mean
+/// is not positive.
+pub fn detectable(
+    x: &[f64],
+    y: &[f64],
+    tolerance: f64,
+    shift: impl FnOnce(f64) -> f64,
+) -> Option<f64> {
+    let (my, _) = mean_var(y);
+    if !(my > 0.0) {
+        return None;
+    }
+    let (_, se, df) = contrast(x, y, 1.0 + tolerance);
+    if !(se > 0.0) {
+        return Some(tolerance);
+    }
+    Some(tolerance + shift(df) * se / my)
+}
+
 /// Holm's step-down correction: which of the p-values `p` are rejected at family-wise
 /// significance `alpha`, and each one's adjusted p-value (monotone, at most 1).
 pub fn holm(p: &[f64], alpha: f64) -> (Vec<bool>, Vec<f64>) {
@@ -284,6 +351,68 @@ mod tests {
         assert_eq!((w.p_zero, w.p_margin, w.z), (1.0, 1.0, 0.0));
         let w = welch(&[1.0], &[0.0, 0.0, 0.0], 0.05);
         assert_eq!(w.p_margin, 0.0);
+    }
+
+    /// With unlimited degrees of freedom the shift is z₁₋ₗₑᵥₑₗ + z_power: 1.959964 +
+    /// 0.841621 at a level of 2.5% and 80% power (normal tables).
+    #[test]
+    fn the_power_shift_tends_to_the_normal_one() {
+        let l = power_shift(f64::INFINITY, 0.025, 0.8);
+        assert!((l - 2.801_585).abs() < 1e-4, "{l}");
+        let l = power_shift(1e6, 0.025, 0.8);
+        assert!((l - 2.801_585).abs() < 1e-2, "{l}");
+    }
+
+    /// The shift rejects at the stated power: t′ = (Z + λ) / √(V/df) drawn 40 000 times
+    /// (V a sum of df squared normals) exceeds the level's critical value about 80% of
+    /// the time, within 4 standard errors, at 3 and 12 degrees of freedom. (With one
+    /// degree the critical value of a level of 10⁻³ is 318, and λ about 1.28 × 318:
+    /// |Z|'s 80% quantile is 1.2816.)
+    #[test]
+    fn the_power_shift_rejects_at_the_stated_power() {
+        let trials = 40_000u64;
+        for (df, level) in [(3usize, 0.01), (12, 0.001)] {
+            let lambda = power_shift(df as f64, level, 0.8);
+            let c = StudentsT::new(0.0, 1.0, df as f64)
+                .unwrap()
+                .inverse_cdf(1.0 - level);
+            let mut hits = 0u64;
+            for t in 0..trials {
+                let v = normals(7_000_000 + t, df + 1);
+                let chi: f64 = v[1..].iter().map(|z| z * z).sum();
+                hits += ((v[0] + lambda) / (chi / df as f64).sqrt() > c) as u64;
+            }
+            let rate = hits as f64 / trials as f64;
+            let bound = 4.0 * (0.8 * 0.2 / trials as f64).sqrt();
+            assert!(
+                (rate - 0.8).abs() < bound,
+                "df {df}: rate {rate}, λ {lambda}"
+            );
+        }
+        let c1 = StudentsT::new(0.0, 1.0, 1.0)
+            .unwrap()
+            .inverse_cdf(1.0 - 1e-3);
+        let l1 = power_shift(1.0, 1e-3, 0.8);
+        assert!((l1 / (1.2816 * c1) - 1.0).abs() < 0.01, "{l1} vs {c1}");
+    }
+
+    /// δ = T + λ se / ȳ with the contrast x̄ − (1 + T) ȳ's standard error: one image
+    /// against photonscope's y (mean 3, s² 2.5) at T = 5%, se = √2.5 √(1 + 1.05²/5).
+    #[test]
+    fn the_detectable_difference_is_the_tolerance_plus_the_shifted_error() {
+        let y = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let d = detectable(&[3.0], &y, 0.05, |df| {
+            assert_eq!(df, 4.0);
+            5.0
+        });
+        let se = 2.5_f64.sqrt() * (1.0 + 1.05 * 1.05 / 5.0_f64).sqrt();
+        assert!(
+            (d.unwrap() - (0.05 + 5.0 * se / 3.0)).abs() < 1e-12,
+            "{d:?}"
+        );
+        // No light: nothing to detect; no noise: exactly the tolerance.
+        assert_eq!(detectable(&[0.0], &[0.0, 0.0], 0.05, |_| 5.0), None);
+        assert_eq!(detectable(&[2.0], &[2.0, 2.0], 0.05, |_| 5.0), Some(0.05));
     }
 
     /// Holm's adjusted p-values, computed by hand for p = (0.01, 0.04, 0.03, 0.005):

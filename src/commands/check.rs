@@ -2,13 +2,16 @@
 
 use super::Bars;
 use crate::check::figure::{check_figure, zscore_figure};
-use crate::check::image::{read_image, Encoding};
+use crate::check::image::read_image;
 use crate::check::report::{to_text, CheckReport};
-use crate::check::{CheckOptions, Reference};
+use crate::check::{CheckOptions, Observed, Reference};
 use crate::cli::CheckArgs;
 use crate::error::{Error, Result};
+use crate::scene::shown_path;
 
-/// Runs `photonscope check`.
+/// Runs `photonscope check`: the budget's estimate first, then the images one at a
+/// time, photonscope's seeds, the report (and the diagnosis's renders); a Ctrl-C or
+/// SIGTERM at any of them exits 130 with no report.
 pub fn check(a: &CheckArgs) -> Result<()> {
     if let Some(file) = &a.photon_map {
         return super::check_photons::check_photons(a, file);
@@ -18,63 +21,72 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         crate::output::check_folder_target(dir)?;
     }
     let (w, h) = (settings.render.width, settings.render.height);
-    let mut images = Vec::new();
-    for p in &a.images {
-        let img = read_image(p, settings.render.exposure)?;
-        if (img.frame.width, img.frame.height) != (w, h) {
-            return Err(Error::input(format!(
-                "{}: the image is {}x{} pixels but {} renders {w}x{h}; pass --width {} --height {} (or fix the image)",
-                p.display(),
-                img.frame.width,
-                img.frame.height,
-                a.scene.scene.display(),
-                img.frame.width,
-                img.frame.height
-            )));
-        }
-        images.push(img);
-    }
-    let encoding = images[0].encoding;
-    if let Some((p, _)) = a
-        .images
-        .iter()
-        .zip(&images)
-        .find(|(_, i)| i.encoding != encoding)
-    {
-        return Err(Error::input(format!(
-            "{}: mixes 8-bit and float images; give images of one kind",
-            p.display()
-        )));
-    }
-    let opts = CheckOptions {
+    let budget = a.scene.budget();
+    let mut opts = CheckOptions {
         seeds: a.seeds,
         block: a.block,
         significance: a.significance,
         tolerance: a.tolerance,
         diagnose: !a.no_diagnosis,
+        budget,
         ..CheckOptions::default()
     };
-    let names: Vec<String> = a.images.iter().map(|p| p.display().to_string()).collect();
+    let (columns, rows) = crate::check::blocks::grid_size(w, h, a.block);
+    let blocks = columns as usize * rows as usize;
+    crate::check::too_few_seeds(a.images.len(), blocks, &opts)?;
+    // The estimate, before anything is read: each file's size as the system gives it
+    // (a missing or unreadable file counts 0, and its reader says what is wrong).
+    let files: Vec<(String, u64)> = a
+        .images
+        .iter()
+        .map(|p| (shown_path(p), std::fs::metadata(p).map_or(0, |m| m.len())))
+        .collect();
+    let memory = crate::check::memory(&settings, &opts, &files, a.out.is_some());
+    budget.check_check(&scene, &settings, memory.held, memory.peak, &memory.peak_is)?;
+    opts.held = memory.held;
+    let mut observed = Observed::new(w, h, a.block, a.images.len(), a.out.is_some());
+    let mut encoding = None;
+    for p in &a.images {
+        crate::output::fault::pause("check-read");
+        crate::interrupt::check()?;
+        let img = read_image(p, settings.render.exposure)?;
+        crate::interrupt::check()?;
+        if (img.frame.width, img.frame.height) != (w, h) {
+            return Err(Error::input(format!(
+                "{}: the image is {}x{} pixels but {} renders {w}x{h}; pass --width {} --height {} (or fix the image)",
+                shown_path(p),
+                img.frame.width,
+                img.frame.height,
+                shown_path(&a.scene.scene),
+                img.frame.width,
+                img.frame.height
+            )));
+        }
+        if *encoding.get_or_insert(img.encoding) != img.encoding {
+            return Err(Error::input(format!(
+                "{}: mixes 8-bit and float images; give images of one kind",
+                shown_path(p)
+            )));
+        }
+        observed.add(p.display().to_string(), &img.frame);
+    }
+    let encoding = encoding.ok_or_else(|| Error::input("check needs an image"))?;
     let bars = Bars::new(a.scene.quiet || a.json);
     let flags = a.scene.to_flags();
     let (report, files) = a.scene.with_threads(|| -> Result<(CheckReport, Vec<_>)> {
-        let reference = Reference::new(&scene, &settings, opts, encoding, &bars);
+        let reference = Reference::new(&scene, &settings, opts, encoding, &bars)?;
+        let report = reference.check_observed(&observed, &flags)?;
         crate::interrupt::check()?;
-        let report = reference.check(&names, &images, &flags);
-        let files = match &a.out {
-            Some(_) => {
-                let exposure = match encoding {
-                    Encoding::Linear | Encoding::Srgb8 => settings.render.exposure,
-                };
-                vec![
-                    check_figure(&report, &images[0].frame, exposure)?,
-                    zscore_figure(&report, &reference)?,
-                ]
-            }
-            None => Vec::new(),
+        let files = match &observed.first {
+            Some(first) if a.out.is_some() => vec![
+                check_figure(&report, first, settings.render.exposure)?,
+                zscore_figure(&report, &reference)?,
+            ],
+            _ => Vec::new(),
         };
         Ok((report, files))
     })??;
+    crate::interrupt::check()?;
     if let Some(dir) = &a.out {
         let about = crate::inspect::set_manifest::CheckSet {
             command: crate::inspect::set_manifest::CheckCommand::Check,

@@ -1,13 +1,15 @@
 //! `photonscope check --photon-map FILE`: another renderer's photon map against
 //! photonscope's for the same scene and photon count.
 
-use crate::check::photon_file::read_photon_file;
+use crate::budget::Holds;
+use crate::check::photon_file::{read_photon_file, FilePhoton};
 use crate::check::photons::{compare, to_text};
 use crate::cli::CheckArgs;
 use crate::error::{Error, Result};
 use std::path::Path;
 
-/// Runs `photonscope check --photon-map FILE`.
+/// Runs `photonscope check --photon-map FILE`: within the memory budget, and a Ctrl-C or
+/// SIGTERM while it reads or compares exits 130 with no report.
 pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
     if a.out.is_some() {
         return Err(Error::input(
@@ -15,7 +17,14 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
         ));
     }
     let (scene, settings) = a.scene.load()?;
+    // photonscope's maps (both, with their traced photons, as `compare` builds them),
+    // estimated before the file is read and again beside the file's photons.
+    let budget = a.scene.budget();
+    budget.check_run(&scene, &settings, Holds::Debug)?;
     let photons = read_photon_file(file, &scene)?;
+    crate::interrupt::check()?;
+    let held = photons.photons.len() as u64 * std::mem::size_of::<FilePhoton>() as u64;
+    budget.check_run_holding(&scene, &settings, Holds::Debug, held)?;
     if let Some((g, c)) = photons.emitted {
         for (kind, file_n, ours, flag) in [
             ("global", g, settings.photons.global, "--photons"),
@@ -29,6 +38,7 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
             }
         }
     }
+    crate::output::fault::pause("check-photons");
     let report = a.scene.with_threads(|| {
         compare(
             &scene,
@@ -37,8 +47,10 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
             &file.display().to_string(),
             crate::check::FIRST_SEED,
             a.significance,
+            (budget, held),
         )
-    })?;
+    })??;
+    crate::interrupt::check()?;
     if a.json {
         println!(
             "{}",
