@@ -205,7 +205,7 @@ fn every_input_file_is_a_regular_file_of_the_size_it_says() {
         r#""objects": [{"type": "mesh", "obj": "fifo.obj", "material": "white"},"#,
     );
     std::fs::write(d("obj.json"), obj_scene).unwrap();
-    let image = |f: &'static str| vec!["check", "s.json", f, "--seeds", "2"];
+    let image = |f: &'static str| vec!["check", "s.json", f, "--seeds", "6"];
     let map = |f: &'static str| vec!["check", "s.json", "--photon-map", f];
     let explain =
         |f: &'static str| vec!["explain", "s.json", "--pixel", "16,12", "--photon-map", f];
@@ -276,7 +276,7 @@ fn sigint_stops_every_read_and_the_tree_build() {
     for (phase, args) in [
         (
             "read:image",
-            &["check", "s.json", "good.pfm", "--seeds", "2"][..],
+            &["check", "s.json", "good.pfm", "--seeds", "6"][..],
         ),
         ("read:scene file", &explain[..]),
         ("read:photon map", &explain[..]),

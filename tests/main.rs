@@ -16,6 +16,7 @@ mod faults;
 mod figures;
 mod fuzz;
 mod glass;
+mod hostile_check;
 mod hostile_export;
 mod hostile_input;
 mod http;

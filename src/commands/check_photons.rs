@@ -3,11 +3,14 @@
 
 use crate::check::photons::{compare, to_text};
 use crate::cli::CheckArgs;
+use photonscope_core::budget::{Holds, BYTES_PER_KEPT_PHOTON};
 use photonscope_core::error::{Error, Result};
 use photonscope_core::input::shown_path;
+use photonscope_core::photon::file::BYTES_PER_FILE_PHOTON;
 use std::path::Path;
 
-/// Runs `photonscope check --photon-map FILE`.
+/// Runs `photonscope check --photon-map FILE`: within the memory budget, and a Ctrl-C or
+/// SIGTERM while it reads or compares exits 130 with no report.
 pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
     if a.out.is_some() {
         return Err(Error::input(
@@ -19,15 +22,19 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
         settings.render.method,
         "has no map of photonscope's to be compared with",
     )?;
+    // photonscope's maps (both, with their traced photons, as `compare` builds them),
+    // estimated before the file is read and again beside the file's photons.
+    let budget = a.scene.budget();
+    budget.check_run(&scene, &settings, Holds::Debug)?;
     let report = a.scene.with_threads(|| -> Result<_> {
         // check holds the file's photons and builds photonscope's maps of the same photon
         // counts, which store about as many, their traced photons kept.
         let photons = super::photon_map::read_within(
             file,
             &scene,
-            a.scene.budget(),
+            budget,
             0,
-            photonscope_core::photon::file::BYTES_PER_FILE_PHOTON + photonscope_core::budget::BYTES_PER_KEPT_PHOTON,
+            BYTES_PER_FILE_PHOTON + BYTES_PER_KEPT_PHOTON,
         )?;
         for (kind, file_n, ours, flag) in [
             (
@@ -50,6 +57,10 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
                 )));
             }
         }
+        let held = (photons.global.photons.len() + photons.caustic.photons.len()) as u64
+            * BYTES_PER_FILE_PHOTON;
+        budget.check_run_holding(&scene, &settings, Holds::Debug, held)?;
+        photonscope_core::interrupt::pause_at("check-photons");
         let report = compare(
             &scene,
             &settings,
@@ -57,7 +68,8 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
             &file.display().to_string(),
             crate::check::FIRST_SEED,
             a.significance,
-        );
+            (budget, held),
+        )?;
         // A comparison cut short by Ctrl-C is not reported as if it were complete.
         photonscope_core::interrupt::check()?;
         Ok(report)
