@@ -14,8 +14,8 @@
 //! lists these promises and the tests that hold them.
 
 use crate::error::{Error, Result};
-use crate::render::Frame;
-use std::io::Write;
+use crate::render::{linear_to_srgb8, Frame};
+use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 
 /// An image file format.
@@ -76,36 +76,75 @@ fn parent_dir(path: &Path) -> PathBuf {
     }
 }
 
-/// Encodes `frame` in the format of `path`'s extension.
+/// Encodes `frame` in `format` (after multiplying by `exposure` for the 8-bit ones), in
+/// memory. The bytes are those [`write_image`] writes.
 pub fn encode_image(frame: &Frame, format: ImageFormat, exposure: f32) -> Result<Vec<u8>> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    encode_image_to(frame, format, exposure, &mut out)
+        .map_err(|e| Error::input(format!("cannot encode the image: {e}")))?;
+    Ok(out.into_inner())
+}
+
+/// Encodes `frame` in `format` into `out`, holding no second copy of the frame: PPM and
+/// PFM rows are converted and written one at a time, OpenEXR reads its pixels from the
+/// frame as it writes them; PNG's encoder alone takes the whole image, as 8-bit codes
+/// (3 bytes per pixel) that it compresses into a buffer of the compressed size before
+/// writing it (docs/performance.md, "Memory per pixel").
+pub fn encode_image_to<W: Write + Seek>(
+    frame: &Frame,
+    format: ImageFormat,
+    exposure: f32,
+    out: &mut W,
+) -> std::io::Result<()> {
     let (w, h) = (frame.width, frame.height);
+    let rows = || frame.pixels.chunks(w.max(1) as usize);
     match format {
-        ImageFormat::Png => encode_png_rgb8(&frame.to_srgb8(exposure), w, h),
+        ImageFormat::Png => {
+            crate::figure::canvas::write_png_rgb8(&frame.to_srgb8(exposure), w, h, out)
+        }
         ImageFormat::Ppm => {
-            let mut out = format!("P6\n{w} {h}\n255\n").into_bytes();
-            out.extend(frame.to_srgb8(exposure));
-            Ok(out)
+            write!(out, "P6\n{w} {h}\n255\n")?;
+            let mut line = Vec::with_capacity(3 * w as usize);
+            for row in rows() {
+                line.clear();
+                line.extend(
+                    row.iter()
+                        .flat_map(|p| (*p * exposure).to_array().map(linear_to_srgb8)),
+                );
+                out.write_all(&line)?;
+            }
+            Ok(())
         }
         ImageFormat::Pfm => {
-            let mut out = format!("PF\n{w} {h}\n-1.0\n").into_bytes();
-            out.reserve(frame.pixels.len() * 12);
-            for y in (0..h).rev() {
-                for x in 0..w {
-                    for c in frame.get(x, y).to_array() {
-                        out.extend_from_slice(&c.to_le_bytes());
-                    }
-                }
+            write!(out, "PF\n{w} {h}\n-1.0\n")?;
+            let mut line = Vec::with_capacity(12 * w as usize);
+            // Bottom row first, as the format defines.
+            for row in rows().rev() {
+                line.clear();
+                line.extend(
+                    row.iter()
+                        .flat_map(|p| p.to_array())
+                        .flat_map(f32::to_le_bytes),
+                );
+                out.write_all(&line)?;
             }
-            Ok(out)
+            Ok(())
         }
         ImageFormat::Exr => {
-            let data: Vec<f32> = frame.pixels.iter().flat_map(|p| p.to_array()).collect();
-            let img = image::Rgb32FImage::from_raw(w, h, data)
-                .ok_or_else(|| Error::input("internal: frame size does not match its pixels"))?;
-            let mut buf = std::io::Cursor::new(Vec::new());
-            img.write_to(&mut buf, image::ImageFormat::OpenExr)
-                .map_err(|e| Error::input(format!("cannot encode OpenEXR: {e}")))?;
-            Ok(buf.into_inner())
+            use exr::prelude::{Image, SpecificChannels, Vec2, WritableImage};
+            let width = w as usize;
+            // The channels and the layout of `image`'s OpenEXR encoder, which wrote
+            // these files before (the same bytes).
+            Image::from_channels(
+                (width, h as usize),
+                SpecificChannels::rgb(|at: Vec2<usize>| {
+                    let p = frame.pixels[at.y() * width + at.x()];
+                    (p.x, p.y, p.z)
+                }),
+            )
+            .write()
+            .to_buffered(out)
+            .map_err(|e| std::io::Error::other(format!("cannot encode OpenEXR: {e}")))
         }
     }
 }
@@ -115,10 +154,21 @@ pub fn encode_png_rgb8(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
     Ok(crate::figure::canvas::encode_png_rgb8(rgb, w, h)?)
 }
 
-/// Writes `frame` to `path`, atomically, in the format its extension names.
+/// Writes `frame` to `path`, atomically, in the format its extension names, encoded
+/// straight into the file ([`encode_image_to`]).
 pub fn write_image(path: &Path, frame: &Frame, exposure: f32) -> Result<()> {
     let format = ImageFormat::from_path(path)?;
-    write_atomic(path, &encode_image(frame, format, exposure)?)
+    write_image_as(path, frame, format, exposure)
+}
+
+/// [`write_image`] in `format`.
+pub fn write_image_as(
+    path: &Path,
+    frame: &Frame,
+    format: ImageFormat,
+    exposure: f32,
+) -> Result<()> {
+    write_atomic_with(path, |out| encode_image_to(frame, format, exposure, out))
 }
 
 /// Writes `bytes` to a new temporary file next to `path` and renames it to `path`
@@ -126,13 +176,26 @@ pub fn write_image(path: &Path, frame: &Frame, exposure: f32) -> Result<()> {
 /// exclusively (never through an existing file or symlink) with the permissions of a
 /// new file (0666 less the umask); it is removed on every error and on Ctrl-C.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic_with(path, |out| out.write_all(bytes))
+}
+
+/// [`write_atomic`] of what `fill` writes: into the temporary file through a buffer,
+/// checking for Ctrl-C and injected faults as the bytes go.
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut std::io::BufWriter<CheckedFile<'_>>) -> std::io::Result<()>,
+) -> Result<()> {
     let dir = parent_dir(path);
     let name = file_name(path);
     let prefix = format!(".{name}.");
     let mut tmp = temp_builder(&prefix)
         .tempfile_in(&dir)
         .map_err(|e| Error::io(path, "create a temporary file for", e))?;
-    write_checked(tmp.as_file_mut(), bytes).map_err(|e| io_or_interrupt(path, e))?;
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, CheckedFile::new(tmp.as_file_mut()));
+    fill(&mut out)
+        .and_then(|()| out.flush())
+        .map_err(|e| io_or_interrupt(path, e))?;
+    drop(out);
     tmp.as_file()
         .sync_all()
         .map_err(|e| Error::io(path, "write", e))?;
@@ -143,15 +206,46 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .map_err(|e| Error::io(path, "write", e))
 }
 
-/// Writes `bytes` in chunks, checking for Ctrl-C and injected faults between them.
-fn write_checked(f: &mut std::fs::File, bytes: &[u8]) -> std::io::Result<()> {
-    for (i, chunk) in bytes.chunks(WRITE_CHUNK).enumerate() {
-        if i > 0 {
+/// A file being written by [`write_atomic_with`]: each write stops on Ctrl-C and obeys
+/// the injected faults, and the writes pause (for `PHOTONSCOPE_FAULT=pause=write`)
+/// between chunks of [`WRITE_CHUNK`] bytes.
+pub struct CheckedFile<'a> {
+    file: &'a mut std::fs::File,
+    written: u64,
+}
+
+impl<'a> CheckedFile<'a> {
+    fn new(file: &'a mut std::fs::File) -> Self {
+        CheckedFile { file, written: 0 }
+    }
+}
+
+impl Write for CheckedFile<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let chunk = WRITE_CHUNK as u64;
+        if self.written > 0 && self.written.is_multiple_of(chunk) && !buf.is_empty() {
             fault::pause("write");
         }
-        FaultWriter(f).write_all(chunk)?;
+        if crate::interrupt::requested() {
+            return Err(interrupted());
+        }
+        // Up to the next chunk boundary at most.
+        let room = (chunk - self.written % chunk) as usize;
+        let n = fault::allow(buf.len().min(room))?;
+        let n = self.file.write(&buf[..n])?;
+        self.written += n as u64;
+        Ok(n)
     }
-    Ok(())
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+impl Seek for CheckedFile<'_> {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.file.seek(to)
+    }
 }
 
 /// Bytes written between two checks for Ctrl-C.
@@ -189,23 +283,6 @@ fn temp_builder(prefix: &str) -> tempfile::Builder<'_, 'static> {
         b.permissions(std::fs::Permissions::from_mode(0o666));
     }
     b
-}
-
-/// A writer that counts bytes for fault injection and stops on Ctrl-C.
-struct FaultWriter<'a, W: Write>(&'a mut W);
-
-impl<W: Write> Write for FaultWriter<'_, W> {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        if crate::interrupt::requested() {
-            return Err(interrupted());
-        }
-        let n = fault::allow(buf.len())?;
-        self.0.write(&buf[..n])
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.0.flush()
-    }
 }
 
 /// The empty file that marks a folder as an [`OutputDir`], which a later run may replace.

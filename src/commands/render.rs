@@ -4,8 +4,8 @@ use super::{energy_report, maps_report, radius_warnings, Bars};
 use crate::budget::Budget;
 use crate::cli::RenderArgs;
 use crate::error::Result;
-use crate::method::render_frame_with;
-use crate::output::{check_output, encode_image, write_atomic};
+use crate::method::render_frame_fold;
+use crate::output::{check_output, write_image_as};
 use crate::photon::{build_maps, BuildOptions, PhotonMaps};
 use crate::progress::Progress;
 use crate::record::GatherCounts;
@@ -57,10 +57,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         .scene
         .with_threads(|| pipeline(&scene, &settings, budget, frame_bytes, &bars))??;
     let t = Instant::now();
-    write_atomic(
-        &a.out,
-        &encode_image(&r.frame, format, settings.render.exposure)?,
-    )?;
+    write_image_as(&a.out, &r.frame, format, settings.render.exposure)?;
     let write_time = t.elapsed();
     // --timings prints its table even with --quiet: it was asked for explicitly.
     if a.timings {
@@ -100,12 +97,20 @@ fn pipeline(
             budget: Some(budget),
             ..SppmOptions::default()
         };
-        let run = render_sppm(scene, settings, &opts, bars)?;
-        (run.frame.clone(), Some(run), GatherCounts::default())
+        let mut run = render_sppm(scene, settings, &opts, bars)?;
+        // The frame moves out of the run (its statistics stay for the summary).
+        let frame = std::mem::replace(&mut run.frame, Frame::new(0, 0));
+        (frame, Some(run), GatherCounts::default())
     } else {
-        // The counting recorder adds one increment per gather and changes no pixel.
-        let (frame, recs) = render_frame_with(&ctx, GatherCounts::default, bars);
-        let counts = recs
+        // The counting recorder adds one increment per gather and changes no pixel;
+        // each row sums its pixels' counts, so nothing but the frame grows with them.
+        let (frame, rows) = render_frame_fold(
+            &ctx,
+            GatherCounts::default,
+            |row: &mut GatherCounts, r| *row = row.plus(r),
+            bars,
+        );
+        let counts = rows
             .into_iter()
             .fold(GatherCounts::default(), GatherCounts::plus);
         (frame, None, counts)

@@ -341,10 +341,19 @@ impl Canvas {
 
 /// PNG bytes of an 8-bit RGB image of `w` by `h` pixels, row-major.
 pub fn encode_png_rgb8(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
-    use image::ImageEncoder;
     let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
-        .map_err(|e| FigureError(format!("cannot encode PNG: {e}")))?;
+    write_png_rgb8(rgb, w, h, &mut out).map_err(|e| FigureError(e.to_string()))?;
     Ok(out)
+}
+
+/// [`encode_png_rgb8`] written into `out` (the same bytes); an error of `out` is
+/// returned as it came.
+pub fn write_png_rgb8(rgb: &[u8], w: u32, h: u32, out: impl std::io::Write) -> std::io::Result<()> {
+    use image::ImageEncoder;
+    image::codecs::png::PngEncoder::new(out)
+        .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
+        .map_err(|e| match e {
+            image::ImageError::IoError(e) => e,
+            e => std::io::Error::other(format!("cannot encode PNG: {e}")),
+        })
 }

@@ -286,7 +286,7 @@ pub fn render_frame_keeping(
 /// returns the recorders in pixel order (row-major from the top-left). Under a
 /// per-frame method the recorders see each pixel's first eye path and the frame is
 /// the method's own.
-pub fn render_frame_with<R: Recorder + Send>(
+pub fn render_frame_with<R: Recorder + Default + Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     progress: &dyn Progress,
@@ -299,7 +299,7 @@ pub fn render_frame_with<R: Recorder + Send>(
 /// as soon as the pixel is done, so only what it keeps is held for the whole frame.
 /// Under a per-frame method the recorders see each pixel's first eye path, and the
 /// frame is the method's own render.
-pub fn render_frame_map<R: Recorder + Send, T: Send>(
+pub fn render_frame_map<R: Recorder + Send, T: Default + Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     keep: impl Fn(R) -> T + Sync,
@@ -311,22 +311,66 @@ pub fn render_frame_map<R: Recorder + Send, T: Send>(
 
 /// [`render_frame_map`], keeping SPPM's per-pixel state after the last iteration as
 /// [`render_frame_keeping`] does.
-pub fn render_frame_map_keeping<R: Recorder + Send, T: Send>(
+pub fn render_frame_map_keeping<R: Recorder + Send, T: Default + Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     keep: impl Fn(R) -> T + Sync,
     progress: &dyn Progress,
 ) -> (Frame, Vec<T>, Option<sppm::Snapshot>) {
+    edge_map(ctx);
+    let (frame, recs) = render::render_rows(ctx, make, keep, render_pixel, progress);
+    let (frame, kept) = frame_of_method(ctx, frame, progress);
+    (frame, recs, kept)
+}
+
+/// Renders the whole frame with a fresh recorder from `make` for every pixel, each
+/// handed to `keep` with the accumulator of its row as soon as the pixel is done;
+/// returns the frame and one accumulator per row (top row first), so that what is
+/// kept of the recorders does not grow with the pixels (`render` sums its gather
+/// counts so). Under a per-frame method the recorders see each pixel's first eye path,
+/// and the frame is the method's own render.
+pub fn render_frame_fold<R: Recorder + Send, A: Default + Send>(
+    ctx: &Context,
+    make: impl Fn() -> R + Sync,
+    keep: impl Fn(&mut A, R) + Sync,
+    progress: &dyn Progress,
+) -> (Frame, Vec<A>) {
+    use rayon::prelude::*;
+    edge_map(ctx);
+    let h = ctx.settings.render.height as usize;
+    let mut rows: Vec<A> = std::iter::repeat_with(A::default).take(h).collect();
+    let frame = render::render_rows_into(
+        ctx,
+        rows.par_iter_mut(),
+        make,
+        |acc, _, rec| keep(acc, rec),
+        render_pixel,
+        progress,
+    );
+    (frame_of_method(ctx, frame, progress).0, rows)
+}
+
+/// Traces the frame's edge probes once (each corner for its four pixels), under a
+/// per-ray method, before its eye pass.
+fn edge_map(ctx: &Context) {
     if info(ctx.settings.render.method).renders == Renders::PerRay {
-        // The frame's edge probes, traced once (each corner for its four pixels).
         ctx.edges.get_or_init(|| render::edges::EdgeMap::of(ctx));
     }
-    let (frame, recs) = render::render_rows(ctx, make, keep, render_pixel, progress);
+}
+
+/// The frame of the method, from the eye pass's `frame`: that frame under a per-ray
+/// method; under a per-frame one (SPPM) the method's own render (`frame` is dropped
+/// first), with its per-pixel state after the last iteration.
+fn frame_of_method(
+    ctx: &Context,
+    frame: Frame,
+    progress: &dyn Progress,
+) -> (Frame, Option<sppm::Snapshot>) {
     match info(ctx.settings.render.method).renders {
-        Renders::PerRay => (frame, recs, None),
+        Renders::PerRay => (frame, None),
         Renders::PerFrame => {
-            let (frame, kept) = render_frame_keeping(ctx, progress);
-            (frame, recs, kept)
+            drop(frame);
+            render_frame_keeping(ctx, progress)
         }
     }
 }

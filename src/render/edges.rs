@@ -103,10 +103,12 @@ const BAND: u32 = 16;
 /// again by the next band: 1/16 more). The decisions are those of [`edge_surfaces`]'s
 /// own five probes, bit for bit (the corner at x + 1 of pixel x is the ray through
 /// `(x + 1) as f32`, the same float), so explain, which probes one pixel, agrees with
-/// the render. One byte per pixel is kept; a band's corners live only while it runs.
+/// the render. Half a byte per pixel is kept (the count of surfaces, 2 to 5, or 0),
+/// written in place by each band; a band's corners live only while it runs.
 pub struct EdgeMap {
     width: u32,
-    /// Distinct surfaces per pixel, 0 where the pixel is not supersampled.
+    /// Distinct surfaces per pixel, 0 where the pixel is not supersampled: pixel i
+    /// in the low (i even) or high (i odd) four bits of byte i / 2.
     surfaces: Vec<u8>,
 }
 
@@ -118,34 +120,36 @@ impl EdgeMap {
             return None;
         }
         let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
-        let bands: Vec<Vec<u8>> = (0..h.div_ceil(BAND))
-            .into_par_iter()
-            .map(|band| {
+        let mut surfaces = vec![0u8; (w as usize * h as usize).div_ceil(2)];
+        // A band's BAND × w pixels (an even number) fill BAND × w / 2 bytes.
+        let band_bytes = (BAND as usize * w as usize / 2).max(1);
+        surfaces
+            .par_chunks_mut(band_bytes)
+            .enumerate()
+            .for_each(|(band, out)| {
+                let band = band as u32;
                 let (y0, y1) = (band * BAND, ((band + 1) * BAND).min(h));
                 let corners: Vec<Probe> = (0..(y1 - y0 + 1) * (w + 1))
                     .map(|i| probe(ctx, (i % (w + 1)) as f32, (y0 + i / (w + 1)) as f32))
                     .collect();
                 let c = |x: u32, y: u32| &corners[((y - y0) * (w + 1) + x) as usize];
-                let mut out = Vec::with_capacity(((y1 - y0) * w) as usize);
                 for y in y0..y1 {
                     for x in 0..w {
                         let centre = probe(ctx, x as f32 + 0.5, y as f32 + 0.5);
                         let probes = [&centre, c(x, y), c(x + 1, y), c(x, y + 1), c(x + 1, y + 1)];
-                        out.push(distinct(probes).map_or(0, |n| n as u8));
+                        let n = distinct(probes).map_or(0, |n| n as u8);
+                        let j = ((y - y0) * w + x) as usize;
+                        out[j / 2] |= n << (4 * (j % 2));
                     }
                 }
-                out
-            })
-            .collect();
-        Some(EdgeMap {
-            width: w,
-            surfaces: bands.concat(),
-        })
+            });
+        Some(EdgeMap { width: w, surfaces })
     }
 
     /// Pixel (`x`, `y`)'s decision: its distinct surfaces when more than one.
     pub fn surfaces(&self, x: u32, y: u32) -> Option<u32> {
-        match self.surfaces[(y * self.width + x) as usize] {
+        let i = y as usize * self.width as usize + x as usize;
+        match (self.surfaces[i / 2] >> (4 * (i % 2))) & 0xf {
             0 => None,
             n => Some(n as u32),
         }
@@ -153,7 +157,10 @@ impl EdgeMap {
 
     /// How many pixels are supersampled.
     pub fn edge_pixels(&self) -> usize {
-        self.surfaces.iter().filter(|&&s| s > 0).count()
+        self.surfaces
+            .iter()
+            .map(|&b| (b & 0xf != 0) as usize + (b >> 4 != 0) as usize)
+            .sum()
     }
 }
 

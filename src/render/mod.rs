@@ -124,13 +124,61 @@ pub struct Scratch {
 }
 
 /// The eye pass's driver: every pixel of the frame through `pixel` in parallel, row by
-/// row, with a fresh recorder from `make` for each, keeping what `keep` makes of it, in
-/// pixel order (row-major from the top-left). `keep` runs as soon as the pixel is done,
-/// so only what it keeps is held for the whole frame. Rows left after a cancel or
-/// Ctrl-C are skipped (black, with fresh recorders): the caller checks
-/// [`crate::interrupt::check`] and discards the frame. What a pixel is, per method, is
-/// `crate::method::render_pixel`.
-pub fn render_rows<R: Recorder + Send, T: Send>(
+/// row, each written into the frame in place, with a fresh recorder from `make` for
+/// each pixel, handed with its column to `keep` together with its row's item of
+/// `rows` (one item per row, top row first: a row's slice of a per-pixel vector, or one
+/// accumulator per row). `keep` runs as soon as the pixel is done, so only what it
+/// keeps is held for the whole frame, and the frame is the only per-pixel buffer the
+/// driver allocates. Rows left after a cancel or Ctrl-C are skipped (black, their items
+/// untouched): the caller checks [`crate::interrupt::check`] and discards the frame.
+/// What a pixel is, per method, is `crate::method::render_pixel`.
+pub fn render_rows_into<R: Recorder, A: Send>(
+    ctx: &Context,
+    rows: impl IndexedParallelIterator<Item = A>,
+    make: impl Fn() -> R + Sync,
+    keep: impl Fn(&mut A, u32, R) + Sync,
+    pixel: impl Fn(&Context, u32, u32, &mut Scratch, &mut PixelAnomalies, &mut R) -> Rgb + Sync,
+    progress: &dyn Progress,
+) -> Frame {
+    let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
+    debug_assert_eq!(rows.len(), h as usize, "one item per row");
+    progress.begin("rendering", h as u64);
+    let mut frame = Frame::new(w, h);
+    // Rows go to threads at least 4 at a time: neighbouring rows gather from the same
+    // photons, so a thread that keeps them finds those photons in its cache (measured:
+    // the eye pass on 2 threads went from about 1.75 to 1.8-1.9 times faster than on 1).
+    let anomalies: Vec<PixelAnomalies> = frame
+        .pixels
+        .par_chunks_mut(w.max(1) as usize)
+        .zip(rows)
+        .enumerate()
+        .with_min_len(4)
+        .map_init(Scratch::default, |scratch, (y, (out, mut item))| {
+            let mut anomalies = PixelAnomalies::default();
+            if progress.cancelled() || crate::interrupt::requested() {
+                // The result will be thrown away: skip the row's work.
+                return anomalies;
+            }
+            for (x, l) in (0..w).zip(out.iter_mut()) {
+                let mut rec = make();
+                *l = pixel(ctx, x, y as u32, scratch, &mut anomalies, &mut rec);
+                keep(&mut item, x, rec);
+            }
+            progress.advance(1);
+            anomalies
+        })
+        .collect();
+    progress.end();
+    for a in &anomalies {
+        frame.anomalies.merge(a);
+    }
+    frame
+}
+
+/// [`render_rows_into`] keeping what `keep` makes of each pixel's recorder, in pixel
+/// order (row-major from the top-left), written in place into one vector of
+/// `width × height` items (a cancelled run's rows keep `T::default()`).
+pub fn render_rows<R: Recorder, T: Default + Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     keep: impl Fn(R) -> T + Sync,
@@ -138,42 +186,18 @@ pub fn render_rows<R: Recorder + Send, T: Send>(
     progress: &dyn Progress,
 ) -> (Frame, Vec<T>) {
     let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
-    progress.begin("rendering", h as u64);
-    // Rows go to threads at least 4 at a time: neighbouring rows gather from the same
-    // photons, so a thread that keeps them finds those photons in its cache (measured:
-    // the eye pass on 2 threads went from about 1.75 to 1.8-1.9 times faster than on 1).
-    let rows: Vec<(Vec<Rgb>, Vec<T>, PixelAnomalies)> = (0..h)
-        .into_par_iter()
-        .with_min_len(4)
-        .map_init(Scratch::default, |scratch, y| {
-            let mut anomalies = PixelAnomalies::default();
-            let mut recs = Vec::with_capacity(w as usize);
-            if progress.cancelled() || crate::interrupt::requested() {
-                // The result will be thrown away: skip the row's work.
-                recs.extend((0..w).map(|_| keep(make())));
-                return (vec![Rgb::ZERO; w as usize], recs, anomalies);
-            }
-            let row = (0..w)
-                .map(|x| {
-                    let mut rec = make();
-                    let l = pixel(ctx, x, y, scratch, &mut anomalies, &mut rec);
-                    recs.push(keep(rec));
-                    l
-                })
-                .collect();
-            progress.advance(1);
-            (row, recs, anomalies)
-        })
+    let mut all: Vec<T> = std::iter::repeat_with(T::default)
+        .take(w as usize * h as usize)
         .collect();
-    progress.end();
-    let mut frame = Frame::new(w, h);
-    frame.pixels.clear();
-    let mut all = Vec::with_capacity(w as usize * h as usize);
-    for (row, recs, a) in rows {
-        frame.pixels.extend(row);
-        all.extend(recs);
-        frame.anomalies.merge(&a);
-    }
+    let rows = all.par_chunks_mut(w.max(1) as usize);
+    let frame = render_rows_into(
+        ctx,
+        rows,
+        make,
+        |row, x, rec| row[x as usize] = keep(rec),
+        pixel,
+        progress,
+    );
     (frame, all)
 }
 

@@ -120,23 +120,34 @@ pub fn build_cache(ctx: &Context, progress: &dyn Progress) -> IrradianceCache {
     let (w, h) = (ctx.settings.render.width, ctx.settings.render.height);
     let c = ctx.settings.photons.cache;
     let strata = Strata::for_rays(ctx.settings.photons.final_gather);
-    // 1. Candidates, pixel by pixel in row order.
-    let points: Vec<Vec<(Vec3, Normals)>> = (0..w * h)
+    // 1. Candidates: their bounds and count. A pixel's points are traced again in the
+    // pass that visits it (each pixel is visited by one pass) rather than kept for the
+    // whole frame: kept, they held about 180 bytes per pixel (a list per pixel), more
+    // than the image itself (docs/performance.md, "Memory per pixel").
+    let empty = || {
+        (
+            Vec3::splat(f32::INFINITY),
+            Vec3::splat(f32::NEG_INFINITY),
+            0u64,
+        )
+    };
+    let (mut lo, mut hi, points) = (0..w * h)
         .into_par_iter()
         .with_min_len(64)
-        .map(|i| pixel_points(ctx, i % w, i / w))
-        .collect();
-    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-    for &(p, _) in points.iter().flatten() {
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
+        .map(|i| {
+            pixel_points(ctx, i % w, i / w)
+                .iter()
+                .fold(empty(), |(lo, hi, n), &(p, _)| {
+                    (lo.min(p), hi.max(p), n + 1)
+                })
+        })
+        .reduce(empty, |a, b| (a.0.min(b.0), a.1.max(b.1), a.2 + b.2));
     if lo.x > hi.x {
         (lo, hi) = (Vec3::ZERO, Vec3::ZERO);
     }
     let mut cache = IrradianceCache::new(c.error, strata, lo, hi, c.max_spacing);
-    cache.stats.pixels = points.len() as u64;
-    cache.stats.points = points.iter().map(|v| v.len() as u64).sum();
+    cache.stats.pixels = w as u64 * h as u64;
+    cache.stats.points = points;
     // 2. Passes from the coarse stride down to 1.
     let mut stride = FIRST_STRIDE;
     while stride > 1 && (stride > w / 4 || stride > h / 4) {
@@ -153,13 +164,23 @@ pub fn build_cache(ctx: &Context, progress: &dyn Progress) -> IrradianceCache {
         if progress.cancelled() {
             break;
         }
-        let sites: Vec<Site> = (0..w * h)
+        let visits: Vec<u32> = (0..w * h)
             .filter(|&i| visited(i % w, i / w, stride, sub, first))
-            .flat_map(|i| {
-                points[i as usize]
-                    .iter()
-                    .enumerate()
-                    .map(move |(k, &(p, n))| Site {
+            .collect();
+        // 3. Records where the cache as it stood at the start of the pass reaches none,
+        // in candidate order (pixel, then point); only the records made are kept.
+        let made: Vec<_> = visits
+            .par_iter()
+            .with_min_len(8)
+            .map_init(Scratch::default, |scratch, &i| {
+                let mut records = Vec::new();
+                for (k, (p, n)) in pixel_points(ctx, i % w, i / w).into_iter().enumerate() {
+                    // A cancelled run (Ctrl-C, a newer run in the debugger) is thrown
+                    // away: the records left are skipped.
+                    if progress.cancelled() || cache.covers(p, n.ns) {
+                        continue;
+                    }
+                    let site = Site {
                         p,
                         // Ward's weights compare shading normals; rays start off ng.
                         n: n.ns,
@@ -167,22 +188,15 @@ pub fn build_cache(ctx: &Context, progress: &dyn Progress) -> IrradianceCache {
                         pixel: i,
                         point: k as u32,
                         pass: pass as u32,
-                    })
+                    };
+                    records.push(make_record(ctx, site, strata, 0, scratch, &mut NoRecord));
+                }
+                records
             })
-            .collect();
-        // 3. Records where the cache as it stood at the start of the pass reaches none.
-        let made: Vec<_> = sites
-            .par_iter()
-            .with_min_len(8)
-            .map_init(Scratch::default, |scratch, site| {
-                // A cancelled run (Ctrl-C, a newer run in the debugger) is thrown away:
-                // the records left are skipped.
-                (!progress.cancelled() && !cache.covers(site.p, site.n))
-                    .then(|| make_record(ctx, *site, strata, 0, scratch, &mut NoRecord))
-            })
+            .flatten_iter()
             .collect();
         let before = cache.records.len();
-        for r in made.into_iter().flatten() {
+        for r in made {
             cache.push(r);
         }
         if sub == 0 || first {
