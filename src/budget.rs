@@ -154,12 +154,14 @@ impl Budget {
 pub enum Holds {
     /// `render`: the frame and the maps the method reads.
     Render,
-    /// `dump`: both maps with their traced photons, the frame and a record per pixel
-    /// (for sppm: the kept iterations' statistics).
+    /// `dump` and `trace --out`: both maps with their traced photons, the frame, a
+    /// record per pixel and the pictures ([`dump_bytes`]; for sppm: the kept
+    /// iterations' statistics and files, [`sppm_dump_bytes`]).
     Dump,
     /// `explain`, `trace`, `query`: both maps with their traced photons and the frame.
     Debug,
-    /// The browser debugger's run: what `dump` holds, and the overlay view.
+    /// The browser debugger's run: what `dump` holds, render.png and the overlays kept
+    /// ([`serve_bytes`]).
     Serve,
 }
 
@@ -225,8 +227,12 @@ impl Budget {
         let p = &settings.photons;
         let per_frame = crate::method::info(method).renders == crate::method::Renders::PerFrame;
         if per_frame && holds != Holds::Debug {
-            let every = (holds != Holds::Render).then_some((settings.sppm.iterations / 4).max(1));
-            let pixels = sppm_bytes(settings, every);
+            let every = (settings.sppm.iterations / 4).max(1);
+            let pixels = match holds {
+                Holds::Dump => sppm_dump_bytes(settings, every, false),
+                Holds::Serve => serve_bytes(settings),
+                _ => sppm_bytes(settings, None),
+            };
             self.check(
                 &format!("sppm over {w}x{h} pixels"),
                 pixels,
@@ -247,7 +253,8 @@ impl Budget {
         let (reserved, per_photon, all_maps) = match holds {
             Holds::Render => (frame_bytes(settings), BYTES_PER_STORED_PHOTON, false),
             Holds::Debug => (frame_bytes(settings), BYTES_PER_KEPT_PHOTON, true),
-            Holds::Dump | Holds::Serve => (dump_bytes(settings), BYTES_PER_KEPT_PHOTON, true),
+            Holds::Dump => (dump_bytes(settings), BYTES_PER_KEPT_PHOTON, true),
+            Holds::Serve => (serve_bytes(settings), BYTES_PER_KEPT_PHOTON, true),
         };
         self.check(
             &format!("a run of {w}x{h} pixels"),
@@ -293,37 +300,128 @@ fn sig2(x: f64) -> String {
     }
 }
 
-/// Bytes of the frame and its 8-bit and encoded copies: what `render` holds per pixel.
+/// Bytes per pixel of the frame: linear RGB radiance, three `f32`. The eye pass writes
+/// its rows into the frame in place; it is the only full-size image a render holds.
+pub const FRAME_BYTES_PER_PIXEL: u64 = 12;
+
+/// Bytes per pixel the eye pass holds besides the frame, at most: the edge map (half a
+/// byte per pixel, `render::edges::EdgeMap`) and the irradiance cache's list of the
+/// pixels one placement pass visits (a `u32` for at most a quarter of them: 1 byte per
+/// pixel). The cache's records are per record, not per pixel.
+pub const EYE_PASS_BYTES_PER_PIXEL: u64 = 2;
+
+/// Bytes per pixel of the largest image encoder, PNG's, at worst: the 8-bit codes it
+/// takes (3) and the compressed stream it holds before writing it (at most the codes
+/// stored uncompressed with a filter byte per row: under 4). PPM, PFM and OpenEXR are
+/// written from the frame row by row (`output::encode_image_to`).
+pub const ENCODER_BYTES_PER_PIXEL: u64 = 3 + 4;
+
+/// Bytes `render` holds per pixel, at most: the frame, the eye pass's edge map and
+/// cache pass, and the encoder. Measured (docs/performance.md, "Memory per pixel"):
+/// about 17 bytes per pixel on the Cornell box, whose PNG compresses to about a byte
+/// per pixel; this bound is the worst case (an image that does not compress).
 pub fn frame_bytes(settings: &Settings) -> u64 {
-    pixels(settings) * (12 + 3 + 12)
+    pixels(settings)
+        .saturating_mul(FRAME_BYTES_PER_PIXEL + EYE_PASS_BYTES_PER_PIXEL + ENCODER_BYTES_PER_PIXEL)
 }
 
-/// Bytes a dump holds per pixel beyond the frame: the per-pixel gather record, the
-/// picture background and the canvases drawn at once (one per thread, RGBA).
+/// Bytes a picture the debugger draws over the image holds while it is made, per pixel
+/// of its plot: the plot's RGBA canvas (4), the framed picture's canvas with its title,
+/// legend and colour bar (at most twice the plot's area: 8), its 8-bit copy for the
+/// encoder (6), the compressed PNG (under 8) and the canvas's display list. Measured:
+/// about 31 bytes per plot pixel for each picture being drawn (dump of the Cornell box
+/// at 1024², two threads; docs/performance.md, "Memory per pixel"), counted as 40.
+pub const PICTURE_BYTES_PER_PIXEL: u64 = 40;
+
+/// Pixels of the view the debugger's pictures are drawn on: the image enlarged to at
+/// least [`crate::figure::canvas::MIN_VIEW_SIDE`] on its longer side.
+fn view_pixels(settings: &Settings) -> u64 {
+    let r = &settings.render;
+    let s = crate::figure::canvas::view_scale(r.width, r.height) as u64;
+    pixels(settings).saturating_mul(s * s)
+}
+
+/// Bytes a dump (and `trace --out`, which draws over a dump's run) holds per pixel, at
+/// most: what `render` holds ([`frame_bytes`]); the per-pixel gather record; the frame
+/// of the second eye pass that reads the global map directly (under final gathering;
+/// its gathers update the records in place); the view the pictures are drawn on (the
+/// 8-bit render and its enlargement); and the pictures drawn at once, one per thread,
+/// each written as soon as it is made.
 pub fn dump_bytes(settings: &Settings) -> u64 {
     let record = std::mem::size_of::<Option<crate::inspect::pixel_gather::PixelGather>>() as u64;
-    let canvases = 4 * rayon::current_num_threads() as u64;
-    frame_bytes(settings) + pixels(settings) * (record + 3 + canvases)
+    let threads = rayon::current_num_threads() as u64;
+    frame_bytes(settings)
+        .saturating_add(pixels(settings).saturating_mul(record + FRAME_BYTES_PER_PIXEL + 3))
+        .saturating_add(view_pixels(settings).saturating_mul(3 + threads * PICTURE_BYTES_PER_PIXEL))
 }
 
-/// Bytes an SPPM render holds besides its photons: per pixel its statistics, the
-/// iteration's eye path and gather, the current and previous images and the 8-bit copy,
-/// and with `snapshot_every` (dump) the radius, N, τ and image of each kept iteration.
+/// Overlays the browser debugger keeps drawn per run (the most recent ones).
+pub const OVERLAYS_KEPT: u64 = 8;
+
+/// Bytes one run of the browser debugger holds, at most: what `dump` holds
+/// ([`dump_bytes`]), its render.png (under 4 bytes per pixel), the overlays it keeps
+/// drawn ([`OVERLAYS_KEPT`] PNGs of the view, under 4 bytes per view pixel each) and,
+/// under SPPM, what its render holds with the last iteration's R, N and τ kept for the
+/// SPPM layers ([`crate::method::render_frame_keeping`]).
+pub fn serve_bytes(settings: &Settings) -> u64 {
+    let per_frame =
+        crate::method::info(settings.render.method).renders == crate::method::Renders::PerFrame;
+    let sppm = if per_frame {
+        sppm_bytes(settings, Some(crate::method::SPPM_KEEP_LAST))
+    } else {
+        0
+    };
+    dump_bytes(settings)
+        .saturating_add(pixels(settings).saturating_mul(4))
+        .saturating_add(view_pixels(settings).saturating_mul(OVERLAYS_KEPT * 4))
+        .saturating_add(sppm)
+}
+
+/// Bytes an SPPM render holds besides its photons, at most: per pixel its statistics,
+/// the disc it last found whole, the iteration's eye path and gather, the radii sorted
+/// for the photon grid, the current and previous images, the light mask of an error
+/// measured against a reference, and the encoder; with `snapshot_every` (dump, the
+/// browser debugger) the radius, N, τ and image of each kept iteration.
 pub fn sppm_bytes(settings: &Settings, snapshot_every: Option<u32>) -> u64 {
-    use crate::render::sppm::{IterationGather, SppmPixel, VisiblePoint};
+    use crate::render::sppm::{IterationGather, SppmPixel, VisiblePoint, WholeDisc};
     use std::mem::size_of;
-    let per_pixel = size_of::<SppmPixel>()
+    let per_pixel = (size_of::<SppmPixel>()
+        + size_of::<WholeDisc>()
         + size_of::<(crate::material::Rgb, Option<VisiblePoint>)>()
-        + size_of::<IterationGather>()
-        + 2 * 12;
-    let snapshots = snapshot_every.map_or(0, |e| (settings.sppm.iterations / e.max(1)) as u64 + 1);
-    frame_bytes(settings)
-        .saturating_add(pixels(settings).saturating_mul(per_pixel as u64))
-        .saturating_add(
-            pixels(settings)
-                .saturating_mul(4 + 4 + 12 + 12)
-                .saturating_mul(snapshots),
-        )
+        + size_of::<IterationGather>()) as u64
+        + 4
+        + 2 * FRAME_BYTES_PER_PIXEL
+        + 2
+        + ENCODER_BYTES_PER_PIXEL;
+    pixels(settings).saturating_mul(per_pixel).saturating_add(
+        pixels(settings)
+            .saturating_mul(SNAPSHOT_BYTES_PER_PIXEL)
+            .saturating_mul(sppm_snapshots(settings, snapshot_every)),
+    )
+}
+
+/// Bytes per pixel of one kept SPPM iteration: R, N, τ and the image.
+pub const SNAPSHOT_BYTES_PER_PIXEL: u64 = 4 + 4 + 12 + 12;
+
+/// The iterations an SPPM run keeps with `snapshot_every`: every K-th and the last.
+fn sppm_snapshots(settings: &Settings, snapshot_every: Option<u32>) -> u64 {
+    snapshot_every.map_or(0, |e| (settings.sppm.iterations / e.max(1)) as u64 + 1)
+}
+
+/// Bytes an SPPM dump holds, at most: the render's ([`sppm_bytes`]) and, for each kept
+/// iteration, the files made of it before they are written: its JSON (R, N and τ of
+/// every pixel as text, at most 64 bytes a pixel), its render's PNG (under 4 bytes a
+/// pixel) and its three heatmaps' PNGs over the view (framed: under 8 bytes a view
+/// pixel each); with `reference`, the reference image.
+pub fn sppm_dump_bytes(settings: &Settings, every: u32, reference: bool) -> u64 {
+    let kept = sppm_snapshots(settings, Some(every));
+    let files = pixels(settings)
+        .saturating_mul(64 + 4)
+        .saturating_add(view_pixels(settings).saturating_mul(3 * 8))
+        .saturating_mul(kept);
+    sppm_bytes(settings, Some(every))
+        .saturating_add(files)
+        .saturating_add(pixels(settings).saturating_mul(FRAME_BYTES_PER_PIXEL * reference as u64))
 }
 
 fn pixels(settings: &Settings) -> u64 {

@@ -98,7 +98,7 @@ fn dump_sppm(
     budget.check_run(scene, settings, crate::budget::Holds::Dump)?;
     budget.check(
         &format!("an sppm dump of {w}x{h} pixels"),
-        crate::budget::sppm_bytes(settings, Some(every)),
+        crate::budget::sppm_dump_bytes(settings, every, a.reference.is_some()),
         "lower --width and --height, or keep fewer iterations (--dump-every)",
     )?;
     let reference = match &a.reference {

@@ -165,8 +165,8 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         if a.out.is_some() {
             // The pictures draw the path over the render: the whole run, as dump makes it.
             let budget = a.scene.budget();
-            budget.check_run(&scene, &settings, crate::budget::Holds::Debug)?;
-            let limit = budget.photon_limit_kept(crate::budget::frame_bytes(&settings));
+            budget.check_run(&scene, &settings, crate::budget::Holds::Dump)?;
+            let limit = budget.photon_limit_kept(crate::budget::dump_bytes(&settings));
             let run = crate::inspect::dump::Run::with_limit(&scene, &settings, limit, &Silent);
             crate::interrupt::check()?;
             budget.check_maps(&run.maps)?;

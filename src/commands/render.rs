@@ -4,7 +4,7 @@ use super::{energy_report, maps_report, radius_warnings, Bars};
 use crate::budget::Budget;
 use crate::cli::RenderArgs;
 use crate::error::Result;
-use crate::method::render_frame_fold;
+use crate::method::render_frame_rows;
 use crate::output::{check_output, write_image_as};
 use crate::photon::{build_maps, BuildOptions, PhotonMaps};
 use crate::progress::Progress;
@@ -104,10 +104,13 @@ fn pipeline(
     } else {
         // The counting recorder adds one increment per gather and changes no pixel;
         // each row sums its pixels' counts, so nothing but the frame grows with them.
-        let (frame, rows) = render_frame_fold(
+        use rayon::prelude::*;
+        let mut rows = vec![GatherCounts::default(); settings.render.height as usize];
+        let frame = render_frame_rows(
             &ctx,
+            rows.par_iter_mut(),
             GatherCounts::default,
-            |row: &mut GatherCounts, r| *row = row.plus(r),
+            |row: &mut &mut GatherCounts, _, r| **row = row.plus(r),
             bars,
         );
         let counts = rows

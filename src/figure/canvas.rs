@@ -339,6 +339,17 @@ impl Canvas {
     }
 }
 
+/// Pictures drawn over an image are at least this many pixels on their longer side, so
+/// that their labels stay legible.
+pub const MIN_VIEW_SIDE: u32 = 512;
+
+/// The whole factor by which a picture over an image of `w` by `h` pixels enlarges it
+/// (each image pixel a square of that many picture pixels a side): the smallest that
+/// brings the longer side to [`MIN_VIEW_SIDE`], 1 for images already that large.
+pub fn view_scale(w: u32, h: u32) -> u32 {
+    MIN_VIEW_SIDE.div_ceil(w.max(h).max(1)).max(1)
+}
+
 /// PNG bytes of an 8-bit RGB image of `w` by `h` pixels, row-major.
 pub fn encode_png_rgb8(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
     let mut out = Vec::new();

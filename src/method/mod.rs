@@ -324,30 +324,22 @@ pub fn render_frame_map_keeping<R: Recorder + Send, T: Default + Send>(
 }
 
 /// Renders the whole frame with a fresh recorder from `make` for every pixel, each
-/// handed to `keep` with the accumulator of its row as soon as the pixel is done;
-/// returns the frame and one accumulator per row (top row first), so that what is
-/// kept of the recorders does not grow with the pixels (`render` sums its gather
-/// counts so). Under a per-frame method the recorders see each pixel's first eye path,
-/// and the frame is the method's own render.
-pub fn render_frame_fold<R: Recorder + Send, A: Default + Send>(
+/// handed to `keep` with its column and its row's item of `rows` (one item per row, top
+/// row first: a row's slice of a per-pixel vector to update in place, or an accumulator
+/// per row) as soon as the pixel is done, so that what is kept of the recorders need not
+/// grow with the pixels (`render` sums its gather counts so; `dump`'s second pass
+/// updates its records in place). Under a per-frame method the recorders see each
+/// pixel's first eye path, and the frame is the method's own render.
+pub fn render_frame_rows<R: Recorder + Send, A: Send>(
     ctx: &Context,
+    rows: impl rayon::iter::IndexedParallelIterator<Item = A>,
     make: impl Fn() -> R + Sync,
-    keep: impl Fn(&mut A, R) + Sync,
+    keep: impl Fn(&mut A, u32, R) + Sync,
     progress: &dyn Progress,
-) -> (Frame, Vec<A>) {
-    use rayon::prelude::*;
+) -> Frame {
     edge_map(ctx);
-    let h = ctx.settings.render.height as usize;
-    let mut rows: Vec<A> = std::iter::repeat_with(A::default).take(h).collect();
-    let frame = render::render_rows_into(
-        ctx,
-        rows.par_iter_mut(),
-        make,
-        |acc, _, rec| keep(acc, rec),
-        render_pixel,
-        progress,
-    );
-    (frame_of_method(ctx, frame, progress).0, rows)
+    let frame = render::render_rows_into(ctx, rows, make, keep, render_pixel, progress);
+    frame_of_method(ctx, frame, progress).0
 }
 
 /// Traces the frame's edge probes once (each corner for its four pixels), under a

@@ -4,45 +4,52 @@
 //! limits). A run the estimate lets through still stops at the budget's photon limit
 //! as its photons accrue (`Session`'s run checks [`Budget::check_maps`]).
 
-use crate::budget::{dump_bytes, sppm_bytes, Budget, Holds};
+use crate::budget::{serve_bytes, Budget, Holds};
 use crate::error::Result;
-use crate::method::Renders;
 use crate::scene::Scene;
 use crate::settings::Settings;
 
-/// Bytes a run of the browser debugger holds besides its photons: what `dump` holds per
-/// pixel, the 8-bit view behind the overlays (at least 384 pixels on its longer side)
-/// and, under SPPM, what its render holds with the last iteration's R, N and τ kept
-/// for the SPPM layers ([`crate::method::render_frame_keeping`]).
+/// Bytes a run of the browser debugger holds besides its photons
+/// ([`crate::budget::serve_bytes`]: what `dump` holds per pixel, render.png, the
+/// overlays kept drawn and, under SPPM, its per-pixel state and last iteration).
 pub fn reserved(settings: &Settings) -> u64 {
-    let r = &settings.render;
-    let pixels = r.width as u64 * r.height as u64;
-    let scale = 384u64.div_ceil(r.width.max(r.height) as u64).max(1);
-    // A per-frame method (SPPM) keeps its per-pixel state, and the last iteration's.
-    let sppm = match crate::method::info(settings.render.method).renders {
-        Renders::PerFrame => sppm_bytes(settings, Some(crate::method::SPPM_KEEP_LAST)),
-        Renders::PerRay => 0,
-    };
-    dump_bytes(settings)
-        .saturating_add(pixels.saturating_mul(3 * scale * scale))
-        .saturating_add(sppm)
+    serve_bytes(settings)
 }
 
 /// Refuses `settings` when its run would not fit in `budget`: the pixels and the view,
-/// then the photons the maps would store, estimated as `dump` estimates them.
-pub fn check(scene: &Scene, settings: &Settings, budget: Budget) -> Result<()> {
+/// then the photons the maps would store, estimated as `dump` estimates them. `kept`
+/// is what the finished runs the session keeps (the current one and the one before,
+/// for the A/B toggle) hold while this one is made: counted against a `--max-memory`
+/// budget, already counted in the memory in use when the budget is what the system
+/// has available.
+pub fn check(scene: &Scene, settings: &Settings, budget: Budget, kept: u64) -> Result<()> {
     let r = &settings.render;
+    let kept = if budget.from_flag { kept } else { 0 };
+    let what = match kept {
+        0 => format!("a debugging run of {}x{} pixels", r.width, r.height),
+        k => format!(
+            "a debugging run of {}x{} pixels, with the {} held by the runs kept for the A/B toggle,",
+            r.width,
+            r.height,
+            crate::budget::human(k)
+        ),
+    };
     budget.check(
-        &format!("a debugging run of {}x{} pixels", r.width, r.height),
-        reserved(settings),
+        &what,
+        reserved(settings).saturating_add(kept),
         "lower --width and --height",
     )?;
-    budget.check_run(scene, settings, Holds::Serve)
+    let left = Budget {
+        bytes: budget.bytes.saturating_sub(kept),
+        ..budget
+    };
+    left.check_run(scene, settings, Holds::Serve)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::budget::sppm_bytes;
     use crate::settings::Method;
 
     fn settings(global: u64, w: u32) -> (Scene, Settings) {
@@ -78,12 +85,12 @@ mod tests {
     fn a_run_beyond_the_budget_is_refused_with_the_reason() {
         let b = Budget::new(Some(64 << 20));
         let (scene, s) = settings(100_000_000, 64);
-        let e = check(&scene, &s, b).unwrap_err().to_string();
+        let e = check(&scene, &s, b, 0).unwrap_err().to_string();
         assert!(e.contains("--max-memory") && e.contains("--photons"), "{e}");
         let (scene, s) = settings(1000, 64);
-        assert!(check(&scene, &s, b).is_ok());
+        assert!(check(&scene, &s, b, 0).is_ok());
         let (scene, s) = settings(1000, 16384);
-        let e = check(&scene, &s, b).unwrap_err().to_string();
+        let e = check(&scene, &s, b, 0).unwrap_err().to_string();
         assert!(e.contains("--width"), "{e}");
     }
 }

@@ -65,7 +65,7 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
     // The first run's settings and memory, checked exactly as `render` checks them:
     // refused here, before the server starts, with exit code 2.
     let settings = session.settings_for(&a.scene)?;
-    memory::check(session.scene, &settings, a.scene.budget())?;
+    memory::check(session.scene, &settings, a.scene.budget(), 0)?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .max_blocking_threads(BLOCKING_THREADS)

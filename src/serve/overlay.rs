@@ -47,7 +47,8 @@ pub struct Overlay {
     pub description: String,
 }
 
-/// One of `dump`'s pictures of run `f`, drawn once and then kept.
+/// One of `dump`'s pictures of run `f`, drawn once and then kept while it is one of the
+/// [`crate::budget::OVERLAYS_KEPT`] drawn most recently.
 pub fn view_overlay(f: &Finished, name: &str, depth: u32) -> Result<Arc<Overlay>> {
     let key = (
         name.to_string(),
@@ -57,7 +58,7 @@ pub fn view_overlay(f: &Finished, name: &str, depth: u32) -> Result<Arc<Overlay>
             0
         },
     );
-    if let Some(o) = f.overlays.lock().unwrap().get(&key) {
+    if let Some((_, o)) = f.overlays.lock().unwrap().iter().find(|(k, _)| *k == key) {
         return Ok(o.clone());
     }
     let opts = DumpOptions {
@@ -71,7 +72,14 @@ pub fn view_overlay(f: &Finished, name: &str, depth: u32) -> Result<Arc<Overlay>
         png: fig.plot.to_png()?,
         description: crate::inspect::values::to_text(&fig.described()),
     });
-    f.overlays.lock().unwrap().insert(key, o.clone());
+    // Kept within the memory the run's estimate counts for them (the oldest goes).
+    let mut kept = f.overlays.lock().unwrap();
+    if !kept.iter().any(|(k, _)| *k == key) {
+        kept.push((key, o.clone()));
+    }
+    if kept.len() > crate::budget::OVERLAYS_KEPT as usize {
+        kept.remove(0);
+    }
     Ok(o)
 }
 

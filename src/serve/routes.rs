@@ -90,6 +90,9 @@ pub fn router(session: Arc<Session>) -> Router {
         .route("/api/final-gather.png", get(final_gather_png))
         .route("/api/step.json", get(step_json))
         .route("/api/render", post(rerender))
+        // After every route: it answers each route's other methods (axum adds the
+        // route's methods in an Allow header).
+        .method_not_allowed_fallback(wrong_method)
         .fallback(|| async {
             Refusal(
                 StatusCode::NOT_FOUND,
@@ -97,6 +100,31 @@ pub fn router(session: Arc<Session>) -> Router {
             )
         })
         .with_state(session)
+}
+
+/// A route asked with a method it does not answer: 405, as every refusal, a one-line
+/// `{"error": ...}` (axum's own 405 has an empty body) that names the methods it
+/// answers, as the Allow header axum adds does.
+async fn wrong_method(method: axum::http::Method, uri: axum::http::Uri) -> Refusal {
+    let path = uri.path();
+    let answers = if path == "/api/render" {
+        "POST (a run with new settings)"
+    } else {
+        "GET and HEAD"
+    };
+    Refusal(
+        StatusCode::METHOD_NOT_ALLOWED,
+        format!(
+            "`{} {}`: this route answers only {answers}",
+            method
+                .as_str()
+                .chars()
+                .take(20)
+                .collect::<String>()
+                .escape_debug(),
+            path.chars().take(80).collect::<String>().escape_debug()
+        ),
+    )
 }
 
 /// A parameter parsed as `T`, or its default when absent.

@@ -17,13 +17,13 @@ use crate::progress::Progress;
 use crate::scene::Scene;
 use crate::settings::Settings;
 use crate::timings::Timings;
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
-/// Overlays drawn so far, by name and kd-tree depth.
-pub type OverlayCache = Mutex<HashMap<(String, u32), Arc<super::overlay::Overlay>>>;
+/// The overlays drawn most recently (at most [`crate::budget::OVERLAYS_KEPT`], oldest
+/// first), by name and kd-tree depth.
+pub type OverlayCache = Mutex<Vec<((String, u32), Arc<super::overlay::Overlay>)>>;
 
 /// The latest and the previous finished runs.
 type Runs = (Option<Arc<Finished>>, Option<Arc<Finished>>);
@@ -201,8 +201,13 @@ impl Session {
     /// would not fit in the memory budget, is refused here, before it starts.
     pub fn start(self: &Arc<Self>, flags: SceneArgs) -> Result<Arc<Job>> {
         let settings = self.settings_for(&flags)?;
-        // The runs kept for the A/B toggle are already counted in the memory in use.
-        memory::check(self.scene, &settings, flags.budget())?;
+        // The runs kept for the A/B toggle stay while this one is made.
+        let kept: u64 = [self.current(), self.previous()]
+            .iter()
+            .flatten()
+            .map(|f| memory::reserved(f.run.settings))
+            .sum();
+        memory::check(self.scene, &settings, flags.budget(), kept)?;
         let worker = match self.worker.get() {
             Some(w) => w.clone(),
             None => {
@@ -299,7 +304,7 @@ impl Session {
             view,
             timings,
             render_png,
-            overlays: Mutex::new(HashMap::new()),
+            overlays: Mutex::new(Vec::new()),
         });
         {
             let mut runs = self.runs.lock().unwrap();

@@ -26,7 +26,7 @@ use super::pixel_gather::{PixelGather, PixelGatherRecorder};
 use crate::error::Result;
 use crate::figure::{with_style, Figure, FigureJson};
 use crate::inspect::figures::ManifestFile;
-use crate::method::{render_frame_map, render_frame_map_keeping};
+use crate::method::{render_frame_map_keeping, render_frame_rows};
 use crate::output::OutputDir;
 use crate::photon::{build_maps, BuildOptions, MapKind, MapStage, PhotonMaps};
 use crate::progress::Progress;
@@ -218,23 +218,27 @@ impl<'a> Run<'a> {
             // stay those of final gathering).
             let mut direct = settings.clone();
             direct.photons.final_gather = 0;
+            // Each pixel's record is updated in place as the pixel is done.
+            use rayon::prelude::*;
             let ctx = Context::with_progress(scene, &direct, &maps, progress);
-            let (_, global) = render_frame_map(
+            let w = settings.render.width.max(1) as usize;
+            render_frame_rows(
                 &ctx,
+                pixels.par_chunks_mut(w),
                 PixelGatherRecorder::default,
-                |r| r.best.map(|b| (b.p, b.global)),
+                |row, x, r| {
+                    // Beyond the glass interfaces where both lobes are followed, an eye
+                    // path picks its lobe at random, and the two passes draw different
+                    // numbers: a gather is taken only where both passes reached the
+                    // same point.
+                    if let (Some(px), Some(b)) = (&mut row[x as usize], r.best) {
+                        if px.p == b.p {
+                            px.global = b.global;
+                        }
+                    }
+                },
                 progress,
             );
-            // Beyond the glass interfaces where both lobes are followed, an eye path
-            // picks its lobe at random, and the two passes draw different numbers: a
-            // gather is taken only where both passes reached the same point.
-            for (px, g) in pixels.iter_mut().zip(global) {
-                if let (Some(px), Some((p, g))) = (px, g) {
-                    if px.p == p {
-                        px.global = g;
-                    }
-                }
-            }
         }
         Run {
             scene,
@@ -438,12 +442,16 @@ pub fn write_dump(
     let jobs = jobs(run, opts, &view);
     let style = crate::figure::style::current();
     let mut entries: Vec<Vec<ManifestFile>> = vec![Vec::new(); jobs.len()];
+    // The pictures are written as they are made (a few at a time, one per thread),
+    // never all held at once; the JSON files stream beside them.
+    let shared = std::sync::Mutex::new(&mut *out);
+    let dir = || shared.lock().unwrap_or_else(|e| e.into_inner());
     let (streamed, made) = rayon::join(
         || -> Result<Vec<(usize, ManifestFile)>> {
             let mut done = Vec::new();
             for (i, job) in jobs.iter().enumerate() {
                 if let Job::Json(name, write) = job {
-                    let mut file = out.file(name)?;
+                    let mut file = dir().file(name)?;
                     let written = {
                         let mut counted = Counted(&mut file, 0);
                         write(&mut counted).map(|()| counted.1)
@@ -462,14 +470,21 @@ pub fn write_dump(
             }
             Ok(done)
         },
-        || -> Result<Vec<(usize, Vec<DumpFile>)>> {
+        || -> Result<Vec<(usize, Vec<ManifestFile>)>> {
             jobs.par_iter()
                 .enumerate()
                 .filter_map(|(i, job)| match job {
                     Job::Json(..) => None,
                     made => match crate::interrupt::check() {
                         Err(e) => Some(Err(e)),
-                        Ok(()) => with_style(style, || made.files()).map(|f| f.map(|f| (i, f))),
+                        Ok(()) => with_style(style, || made.files()).map(|files| {
+                            let mut written = Vec::new();
+                            for (name, bytes, desc) in files? {
+                                dir().write(&name, &bytes)?;
+                                written.push(ManifestFile::new(&name, bytes.len(), desc));
+                            }
+                            Ok((i, written))
+                        }),
                     },
                 })
                 .collect()
@@ -479,10 +494,7 @@ pub fn write_dump(
         entries[i].push(e);
     }
     for (i, files) in made? {
-        for (name, bytes, desc) in files {
-            out.write(&name, &bytes)?;
-            entries[i].push(ManifestFile::new(&name, bytes.len(), desc));
-        }
+        entries[i].extend(files);
     }
     let entries: Vec<ManifestFile> = entries.into_iter().flatten().collect();
     let manifest = manifest::json(run, opts, &entries);

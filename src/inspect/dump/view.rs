@@ -6,8 +6,6 @@ use crate::error::{Error, Result};
 use crate::figure::{Canvas, BLACK};
 use glam::Vec3;
 
-/// Overlays are at least this many pixels on their longer side.
-const MIN_SIZE: u32 = 512;
 /// Brightness of the render under an overlay.
 const DIM: f32 = 0.35;
 
@@ -25,7 +23,8 @@ impl View {
     /// The view of `run`'s camera.
     pub fn new(run: &Run) -> Self {
         let (w, h) = (run.frame.width, run.frame.height);
-        let scale = MIN_SIZE.div_ceil(w.max(h)).max(1);
+        // At least `figure::canvas::MIN_VIEW_SIDE` pixels on the longer side.
+        let scale = crate::figure::canvas::view_scale(w, h);
         let src = run.frame.to_srgb8(run.settings.render.exposure);
         let (sw, sh) = (w * scale, h * scale);
         let mut background = Vec::with_capacity((sw * sh * 3) as usize);

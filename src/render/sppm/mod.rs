@@ -491,9 +491,12 @@ pub fn watch_pixel(
 }
 
 fn image(pixels: &[SppmPixel], k: u32, w: u32, h: u32) -> Frame {
-    let mut f = Frame::new(w, h);
-    f.pixels = pixels.iter().map(|p| p.radiance(k)).collect();
-    f
+    Frame {
+        width: w,
+        height: h,
+        pixels: pixels.iter().map(|p| p.radiance(k)).collect(),
+        anomalies: Default::default(),
+    }
 }
 
 /// RMS of a − b over RMS of b, over every pixel and channel (0 when b is black

@@ -211,15 +211,15 @@ fn iteration_stats(
     frame: &Frame,
     error: Option<f64>,
 ) -> IterationStats {
-    let gathered: Vec<&SppmPixel> = pixels.iter().filter(|p| p.n > 0.0).collect();
+    // The pixels that have gathered a photon, counted and summed without a list of them.
+    let gathered = || pixels.iter().filter(|p| p.n > 0.0);
     IterationStats {
         iteration: k,
         seconds,
         emitted: k as u64 * sp.photons_per_iteration,
         photons: photons.len(),
         visible: eye.iter().filter(|e| e.1.is_some()).count(),
-        mean_radius: gathered.iter().map(|p| p.r as f64).sum::<f64>()
-            / gathered.len().max(1) as f64,
+        mean_radius: gathered().map(|p| p.r as f64).sum::<f64>() / gathered().count().max(1) as f64,
         mean_n: pixels.iter().map(|p| p.n).sum::<f64>() / pixels.len().max(1) as f64,
         change: relative_rms(prev, frame),
         error,
