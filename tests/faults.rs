@@ -249,7 +249,7 @@ fn an_output_folder_that_is_a_file_is_refused_before_the_run() {
 
 /// Starts `args` with PHOTONSCOPE_FAULT=`fault`, waits until it says "paused at", runs
 /// `during`, and returns the exit code and stderr.
-fn paused(args: &[&str], fault: &str, during: impl FnOnce(u32)) -> (i32, String) {
+pub(crate) fn paused(args: &[&str], fault: &str, during: impl FnOnce(u32)) -> (i32, String) {
     let mut child = bin()
         .args(args)
         .env("PHOTONSCOPE_FAULT", fault)
@@ -280,7 +280,7 @@ fn paused(args: &[&str], fault: &str, during: impl FnOnce(u32)) -> (i32, String)
     (code, text)
 }
 
-fn signal(pid: u32, sig: &str) {
+pub(crate) fn signal(pid: u32, sig: &str) {
     let ok = Command::new("kill")
         .args([sig, &pid.to_string()])
         .status()

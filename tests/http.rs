@@ -86,7 +86,9 @@ pub fn raw(
         .iter()
         .any(|(k, v)| k == "transfer-encoding" && v.contains("chunked"));
     let mut body = Vec::new();
-    if chunked {
+    if method == "HEAD" {
+        // An answer to HEAD has the headers of a GET and never a body.
+    } else if chunked {
         loop {
             line.clear();
             r.read_line(&mut line).unwrap();

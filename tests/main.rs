@@ -16,6 +16,7 @@ mod faults;
 mod figures;
 mod fuzz;
 mod glass;
+mod hostile_pixels;
 mod http;
 mod kdtree;
 mod legibility;

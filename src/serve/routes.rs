@@ -27,12 +27,16 @@ use std::sync::Arc;
 /// The query string's parameters.
 type Params = Query<HashMap<String, String>>;
 
-/// An answer that is not a success: a status and a one-line message.
+/// An answer that is not a success: a status and a one-line message, sent as one line
+/// of JSON, `{"error":"…"}` (api-error.schema.json; a line break in the message is
+/// escaped as JSON escapes it).
 pub struct Refusal(pub StatusCode, pub String);
 
 impl IntoResponse for Refusal {
     fn into_response(self) -> Response {
-        let body = to_text(&ErrorAnswer { error: self.1 });
+        let mut body = serde_json::to_string(&ErrorAnswer { error: self.1 })
+            .unwrap_or_else(|_| r#"{"error":"the refusal could not be encoded"}"#.into());
+        body.push('\n');
         (
             self.0,
             [(header::CONTENT_TYPE, "application/json; charset=utf-8")],
