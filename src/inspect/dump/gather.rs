@@ -15,8 +15,13 @@ use crate::inspect::ortho::SCENE_UNIT;
 use crate::inspect::pixel_gather::GatherSummary;
 use crate::photon::{Bound, MapKind};
 
-fn pick(run: &Run, map: MapKind) -> Vec<Option<GatherSummary>> {
-    gathers_of(&run.pixels, map).collect()
+/// Each pixel's gather of `map`, read from the run's records as the picture needs them
+/// (never copied into a list of its own: a picture holds its canvases, not the data).
+fn pick<'a>(
+    run: &'a Run<'_>,
+    map: MapKind,
+) -> impl Iterator<Item = Option<GatherSummary>> + Clone + 'a {
+    gathers_of(&run.pixels, map)
 }
 
 /// gather.json, streamed into `w` one pixel at a time.
@@ -94,10 +99,16 @@ fn gather_subtitle(run: &Run, map: MapKind) -> String {
 }
 
 /// Paints one colour per render pixel onto `c` (each pixel a `scale` × `scale` block).
-fn paint(c: &mut Canvas, what: &str, width: usize, scale: i32, colours: &[Color]) {
+fn paint(
+    c: &mut Canvas,
+    what: &str,
+    width: usize,
+    scale: i32,
+    colours: impl Iterator<Item = Color>,
+) {
     let (w, h) = (c.width() as i32, c.height() as i32);
     c.raster(what, (0, 0, w, h), |c| {
-        for (i, &col) in colours.iter().enumerate() {
+        for (i, col) in colours.enumerate() {
             let (x, y) = ((i % width) as i32 * scale, (i / width) as i32 * scale);
             c.rect(x, y, scale, scale, col);
         }
@@ -108,9 +119,8 @@ fn paint(c: &mut Canvas, what: &str, width: usize, scale: i32, colours: &[Color]
 /// quantity per pixel of the camera view, with a colour bar (log when it spans more
 /// than two decades).
 pub fn heatmap_figure(run: &Run, view: &View, map: MapKind, q: Quantity) -> Result<Figure> {
-    let g = pick(run, map);
-    let vals: Vec<Option<f64>> = g.iter().map(|s| s.as_ref().map(|s| q.value(s))).collect();
-    let finite = || vals.iter().flatten().copied().filter(|v| v.is_finite());
+    let vals = || pick(run, map).map(|s| s.as_ref().map(|s| q.value(s)));
+    let finite = || vals().flatten().filter(|v| v.is_finite());
     let hi = finite().fold(f64::NEG_INFINITY, f64::max);
     let lo = finite().fold(f64::INFINITY, f64::min);
     let lo_pos = finite().filter(|&v| v > 0.0).fold(f64::INFINITY, f64::min);
@@ -128,17 +138,14 @@ pub fn heatmap_figure(run: &Run, view: &View, map: MapKind, q: Quantity) -> Resu
         ),
     };
     let bar = ColourBar::new(label, unit, palette, bar_lo, hi);
-    let colours: Vec<Color> = vals
-        .iter()
-        .map(|v| v.map_or(GREY, |v| bar.colour(v)))
-        .collect();
+    let colours = vals().map(|v| v.map_or(GREY, |v| bar.colour(v)));
     let mut c = view.blank()?;
     paint(
         &mut c,
         &format!("{} per pixel", q.stem()),
         run.frame.width as usize,
         view.scale() as i32,
-        &colours,
+        colours,
     );
     let title = match q {
         Quantity::Radius => format!("Gather radius r at each pixel, {} map", map.name()),
@@ -172,28 +179,21 @@ pub fn bound_figure(run: &Run, view: &View, map: MapKind) -> Result<Figure> {
     let g = pick(run, map);
     let n_col = okabe_ito::BLUE;
     let r_col = okabe_ito::ORANGE;
-    let colours: Vec<Color> = g
-        .iter()
-        .map(|v| match v {
-            Some(v) if v.bound == Bound::Count => n_col,
-            Some(_) => r_col,
-            None => GREY,
-        })
-        .collect();
+    let colours = g.clone().map(|v| match v {
+        Some(v) if v.bound == Bound::Count => n_col,
+        Some(_) => r_col,
+        None => GREY,
+    });
     let mut c = view.blank()?;
     paint(
         &mut c,
         "bound per pixel",
         run.frame.width as usize,
         view.scale() as i32,
-        &colours,
+        colours,
     );
-    let searched = g.iter().flatten().count();
-    let by_n = g
-        .iter()
-        .flatten()
-        .filter(|s| s.bound == Bound::Count)
-        .count();
+    let searched = g.clone().flatten().count();
+    let by_n = g.flatten().filter(|s| s.bound == Bound::Count).count();
     let share = |k: usize| {
         if searched == 0 {
             "0 %".to_string()
