@@ -75,6 +75,19 @@ fn peak_of(args: &[&str], phase: &str) -> f64 {
     peak
 }
 
+/// A row of the peak test: the command, its output flag and output, the image's side,
+/// more flags, the fault-injection pause after its last write, and the most bytes per
+/// pixel allowed besides the estimate.
+type PeakRow<'a> = (
+    &'a str,
+    &'a str,
+    &'a str,
+    u32,
+    &'a [&'a str],
+    &'a str,
+    Option<f64>,
+);
+
 /// The peak memory of a render, a dump (its pictures, records and second pass) and a
 /// render through the irradiance cache, above a 16×16 render's, within the command's
 /// estimate; a render's, per pixel, within 24 bytes (the frame, the eye pass and the
@@ -102,9 +115,7 @@ fn what_a_run_holds_per_pixel_is_within_its_estimate() {
         "16",
     ];
     let base = peak_of(&base_args, "rename");
-    // (command, output flag, output, size, flags, the pause after its last write,
-    // the most bytes per pixel allowed besides the estimate)
-    let rows: &[(&str, &str, &str, u32, &[&str], &str, Option<f64>)] = &[
+    let rows: &[PeakRow] = &[
         (
             "render",
             "-o",
