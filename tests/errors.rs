@@ -635,7 +635,8 @@ fn the_memory_budget_refuses_before_allocating() {
     assert_eq!(o.code, 2, "{}", o.stderr);
     for n in [
         "16384x16384",
-        "6.8 GiB",
+        // 21 bytes a pixel: the frame, the eye pass and the PNG encoder (issue 28).
+        "5.2 GiB",
         "1.0 GiB",
         "--max-memory",
         "--width",
