@@ -19,6 +19,7 @@ mod glass;
 mod hostile_check;
 mod hostile_export;
 mod hostile_input;
+mod hostile_pixels;
 mod http;
 mod kdtree;
 mod legibility;

@@ -183,8 +183,8 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         if a.out.is_some() {
             // The pictures draw the path over the render: the whole run, as dump makes it.
             let budget = a.scene.budget();
-            budget.check_run(&scene, &settings, photonscope_core::budget::Holds::Debug)?;
-            let limit = budget.photon_limit_kept(photonscope_core::budget::frame_bytes(&settings));
+            budget.check_run(&scene, &settings, photonscope_core::budget::Holds::Dump)?;
+            let limit = budget.photon_limit_kept(photonscope_core::budget::dump_bytes(&settings));
             let run = photonscope_inspect::dump::Run::with_limit(&scene, &settings, limit, &Silent);
             photonscope_core::interrupt::check()?;
             budget.check_maps(&run.maps)?;

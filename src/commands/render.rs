@@ -5,8 +5,8 @@ use crate::cli::RenderArgs;
 use photonscope_core::budget::Budget;
 use photonscope_core::error::Result;
 use photonscope_core::method::build_maps;
-use photonscope_core::method::{render_frame_with, RenderOptions, Rendered as MethodRender};
-use photonscope_core::output::{check_output, encode_image, write_atomic};
+use photonscope_core::method::{render_frame_rows, RenderOptions, Rendered as MethodRender};
+use photonscope_core::output::{check_output, write_image_as};
 use photonscope_core::photon::{BuildOptions, PhotonMaps};
 use photonscope_core::progress::Progress;
 use photonscope_core::record::GatherCounts;
@@ -58,10 +58,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         .scene
         .with_threads(|| pipeline(&scene, &settings, budget, frame_bytes, &bars))??;
     let t = Instant::now();
-    write_atomic(
-        &a.out,
-        &encode_image(&r.frame, format, settings.render.exposure)?,
-    )?;
+    write_image_as(&a.out, &r.frame, format, settings.render.exposure)?;
     let write_time = t.elapsed();
     // --timings prints its table even with --quiet: it was asked for explicitly.
     if a.timings {
@@ -105,9 +102,18 @@ fn pipeline(
         let frame = std::mem::replace(&mut own.frame, Frame::new(0, 0));
         (frame, own, GatherCounts::default())
     } else {
-        // The counting recorder adds one increment per gather and changes no pixel.
-        let (frame, recs) = render_frame_with(&ctx, GatherCounts::default, bars);
-        let counts = recs
+        // The counting recorder adds one increment per gather and changes no pixel;
+        // each row sums its pixels' counts, so nothing but the frame grows with them.
+        use rayon::prelude::*;
+        let mut rows = vec![GatherCounts::default(); settings.render.height as usize];
+        let frame = render_frame_rows(
+            &ctx,
+            rows.par_iter_mut(),
+            GatherCounts::default,
+            |row: &mut &mut GatherCounts, _, r| **row = row.plus(r),
+            bars,
+        );
+        let counts = rows
             .into_iter()
             .fold(GatherCounts::default(), GatherCounts::plus);
         (frame, MethodRender::frame(Frame::new(0, 0)), counts)

@@ -27,12 +27,16 @@ use std::sync::Arc;
 /// The query string's parameters.
 type Params = Query<HashMap<String, String>>;
 
-/// An answer that is not a success: a status and a one-line message.
+/// An answer that is not a success: a status and a one-line message, sent as one line
+/// of JSON, `{"error":"…"}` (api-error.schema.json; a line break in the message is
+/// escaped as JSON escapes it).
 pub struct Refusal(pub StatusCode, pub String);
 
 impl IntoResponse for Refusal {
     fn into_response(self) -> Response {
-        let body = to_text(&ErrorAnswer { error: self.1 });
+        let mut body = serde_json::to_string(&ErrorAnswer { error: self.1 })
+            .unwrap_or_else(|_| r#"{"error":"the refusal could not be encoded"}"#.into());
+        body.push('\n');
         (
             self.0,
             [(header::CONTENT_TYPE, "application/json; charset=utf-8")],
@@ -90,6 +94,9 @@ pub fn router(session: Arc<Session>) -> Router {
         .route("/api/final-gather.png", get(final_gather_png))
         .route("/api/step.json", get(step_json))
         .route("/api/render", post(rerender))
+        // After every route: it answers each route's other methods (axum adds the
+        // route's methods in an Allow header).
+        .method_not_allowed_fallback(wrong_method)
         .fallback(|| async {
             Refusal(
                 StatusCode::NOT_FOUND,
@@ -97,6 +104,31 @@ pub fn router(session: Arc<Session>) -> Router {
             )
         })
         .with_state(session)
+}
+
+/// A route asked with a method it does not answer: 405, as every refusal, a one-line
+/// `{"error": ...}` (axum's own 405 has an empty body) that names the methods it
+/// answers, as the Allow header axum adds does.
+async fn wrong_method(method: axum::http::Method, uri: axum::http::Uri) -> Refusal {
+    let path = uri.path();
+    let answers = if path == "/api/render" {
+        "POST (a run with new settings)"
+    } else {
+        "GET and HEAD"
+    };
+    Refusal(
+        StatusCode::METHOD_NOT_ALLOWED,
+        format!(
+            "`{} {}`: this route answers only {answers}",
+            method
+                .as_str()
+                .chars()
+                .take(20)
+                .collect::<String>()
+                .escape_debug(),
+            path.chars().take(80).collect::<String>().escape_debug()
+        ),
+    )
 }
 
 /// A parameter parsed as `T`, or its default when absent.

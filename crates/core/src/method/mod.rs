@@ -222,7 +222,7 @@ pub fn render_frame_keeping(ctx: &Context, progress: &dyn Progress) -> (Frame, O
 /// returns the recorders in pixel order (row-major from the top-left). Under a method
 /// that renders whole frames the recorders see each pixel's first eye path and the
 /// frame is the method's own.
-pub fn render_frame_with<R: Recorder + Send>(
+pub fn render_frame_with<R: Recorder + Default + Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     progress: &dyn Progress,
@@ -235,7 +235,7 @@ pub fn render_frame_with<R: Recorder + Send>(
 /// as soon as the pixel is done, so only what it keeps is held for the whole frame.
 /// Under a method that renders whole frames the recorders see each pixel's first eye
 /// path, and the frame is the method's own render.
-pub fn render_frame_map<R: Recorder + Send, T: Send>(
+pub fn render_frame_map<R: Recorder + Send, T: Default + Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     keep: impl Fn(R) -> T + Sync,
@@ -247,22 +247,58 @@ pub fn render_frame_map<R: Recorder + Send, T: Send>(
 
 /// [`render_frame_map`], keeping the method's per-pixel state after its last pass as
 /// [`render_frame_keeping`] does.
-pub fn render_frame_map_keeping<R: Recorder + Send, T: Send>(
+pub fn render_frame_map_keeping<R: Recorder + Send, T: Default + Send>(
     ctx: &Context,
     make: impl Fn() -> R + Sync,
     keep: impl Fn(R) -> T + Sync,
     progress: &dyn Progress,
 ) -> (Frame, Vec<T>, Option<Snapshot>) {
-    let method = get(ctx.settings.render.method);
-    if !method.renders_whole_frames() {
+    edge_map(ctx);
+    let (frame, recs) = render::render_rows(ctx, make, keep, render::render_pixel, progress);
+    let (frame, kept) = frame_of_method(ctx, frame, progress);
+    (frame, recs, kept)
+}
+
+/// Renders the whole frame with a fresh recorder from `make` for every pixel, each
+/// handed to `keep` with its column and its row's item of `rows` (one item per row, top
+/// row first: a row's slice of a per-pixel vector to update in place, or an accumulator
+/// per row) as soon as the pixel is done, so that what is kept of the recorders need not
+/// grow with the pixels (`render` sums its gather counts so; `dump`'s second pass
+/// updates its records in place). Under a method that renders whole frames the
+/// recorders see each pixel's first eye path, and the frame is the method's own render.
+pub fn render_frame_rows<R: Recorder + Send, A: Send>(
+    ctx: &Context,
+    rows: impl rayon::iter::IndexedParallelIterator<Item = A>,
+    make: impl Fn() -> R + Sync,
+    keep: impl Fn(&mut A, u32, R) + Sync,
+    progress: &dyn Progress,
+) -> Frame {
+    edge_map(ctx);
+    let frame = render::render_rows_into(ctx, rows, make, keep, render::render_pixel, progress);
+    frame_of_method(ctx, frame, progress).0
+}
+
+/// Traces the frame's edge probes once (each corner for its four pixels), under a
+/// method whose pixels are their own eye paths, before its eye pass.
+fn edge_map(ctx: &Context) {
+    if !get(ctx.settings.render.method).renders_whole_frames() {
         trace_edges(ctx);
     }
-    let (frame, recs) = render::render_rows(ctx, make, keep, render::render_pixel, progress);
-    if method.renders_whole_frames() {
-        let (frame, kept) = render_frame_keeping(ctx, progress);
-        (frame, recs, kept)
+}
+
+/// The frame of the method, from the eye pass's `frame`: that frame when the pixels are
+/// their own eye paths; under a method that renders whole frames (SPPM) the method's
+/// own render (`frame` is dropped first), with its per-pixel state after the last pass.
+fn frame_of_method(
+    ctx: &Context,
+    frame: Frame,
+    progress: &dyn Progress,
+) -> (Frame, Option<Snapshot>) {
+    if get(ctx.settings.render.method).renders_whole_frames() {
+        drop(frame);
+        render_frame_keeping(ctx, progress)
     } else {
-        (frame, recs, None)
+        (frame, None)
     }
 }
 
