@@ -59,14 +59,13 @@
 
 mod check;
 mod cli;
-mod cli_entry;
 mod commands;
 mod export;
 mod schema;
 mod serve;
 
 // The command line.
-pub use cli_entry::{main, run_cli};
+pub use commands::{main, run_cli};
 
 // Errors.
 pub use photonscope_core::error::{Error, Result};
@@ -147,6 +146,7 @@ pub use photonscope_inspect::ortho::Ortho;
 pub use photonscope_inspect::query::figure::{frames, query_figures, StepPictures, MAX_FRAMES};
 
 // Dumps.
+pub use photonscope_inspect::dump::sppm_layer::layer_figure;
 pub use photonscope_inspect::dump::{
     dump_figure_list, dump_files, DumpOptions, MapChoice, Run, View,
 };
@@ -154,7 +154,7 @@ pub use photonscope_inspect::final_gather_figure::{cache_lookup_figure, final_ga
 pub use photonscope_inspect::sppm::disc_figure::sppm_disc_figure;
 pub use photonscope_inspect::sppm::dump_files as sppm_dump_files;
 pub use photonscope_inspect::sppm::{
-    convergence_plot, heatmap, layer_figure, map_values, shared_range, SnapshotMap,
+    convergence_plot, heatmap, map_values, shared_range, SnapshotMap,
 };
 pub use photonscope_inspect::trace::figure::trace_figures;
 

@@ -51,7 +51,7 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
     let (w, h) = (image.width, image.height);
     let s = scale_for(w);
     let mut plot = Canvas::new(w * s, h * s, BLACK)
-        .ok_or_else(|| crate::Error::input("the image is too large to draw"))?;
+        .ok_or_else(|| photonscope_core::Error::input("the image is too large to draw"))?;
     let codes = image.to_srgb8(exposure);
     let mut big = Vec::with_capacity((w * s * h * s * 3) as usize);
     for y in 0..h * s {
@@ -125,7 +125,7 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
     );
     let s = scale_for(w);
     let mut plot = Canvas::new(w * s, h * s, BLACK)
-        .ok_or_else(|| crate::Error::input("the image is too large to draw"))?;
+        .ok_or_else(|| photonscope_core::Error::input("the image is too large to draw"))?;
     let zmax =
         r.z.iter()
             .map(|z| z.abs())

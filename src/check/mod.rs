@@ -112,7 +112,7 @@ pub fn render_seed_within(
 ) -> Result<Frame> {
     let mut s = settings.clone();
     s.photons.seed = seed;
-    let reserved = photonscope_core::budget::frame_bytes(&s).saturating_add(held);
+    let reserved = photonscope_core::render::memory::frame_bytes(&s).saturating_add(held);
     let opts = BuildOptions {
         max_stored: Some(budget.photon_limit(reserved)),
         ..BuildOptions::default()

@@ -55,7 +55,7 @@ impl SceneArgs {
                 Some(SettingValue::Real(f)) => format!("{f} (--{flag})"),
                 _ => format!("{v} (the scene's photons.{})", flag.replace('-', "_")),
             };
-            return Err(crate::Error::input(format!(
+            return Err(photonscope_core::Error::input(format!(
                 "the cache's smallest spacing {} is larger than its largest {}: the smallest must not exceed the largest (--cache-min-spacing, --cache-max-spacing)",
                 shown("cache-min-spacing", c.min_spacing),
                 shown("cache-max-spacing", c.max_spacing)

@@ -3,8 +3,9 @@
 
 use crate::check::photons::{compare, to_text};
 use crate::cli::CheckArgs;
-use photonscope_core::budget::{Holds, BYTES_PER_KEPT_PHOTON};
+use photonscope_core::budget::BYTES_PER_KEPT_PHOTON;
 use photonscope_core::error::{Error, Result};
+use photonscope_core::estimate::Holds;
 use photonscope_core::input::shown_path;
 use photonscope_core::photon::file::BYTES_PER_FILE_PHOTON;
 use std::path::Path;

@@ -42,7 +42,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
         return dump_sppm(a, &scene, &settings, budget, &bars);
     }
     let (files, caustic_note, caustic_stored) = a.scene.with_threads(|| -> Result<_> {
-        let frame_bytes = photonscope_core::budget::dump_bytes(&settings);
+        let frame_bytes = photonscope_core::estimate::dump_bytes(&settings);
         budget.check(
             &format!(
                 "a dump of {}x{} pixels",
@@ -51,7 +51,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
             frame_bytes,
             "lower --width and --height",
         )?;
-        budget.check_run(&scene, &settings, photonscope_core::budget::Holds::Dump)?;
+        budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Dump)?;
         let run = Run::with_limit(
             &scene,
             &settings,
@@ -95,10 +95,10 @@ fn dump_sppm(
     let every = a
         .dump_every
         .unwrap_or((settings.sppm.iterations / 4).max(1));
-    budget.check_run(scene, settings, photonscope_core::budget::Holds::Dump)?;
+    budget.check_run(scene, settings, photonscope_core::estimate::Holds::Dump)?;
     budget.check(
         &format!("an sppm dump of {w}x{h} pixels"),
-        photonscope_core::budget::sppm_dump_bytes(settings, every, a.reference.is_some()),
+        photonscope_core::estimate::sppm_dump_bytes(settings, every, a.reference.is_some()),
         "lower --width and --height, or keep fewer iterations (--dump-every)",
     )?;
     let reference = match &a.reference {

@@ -1,11 +1,11 @@
 //! `photonscope explain`, `trace` and `query`: the step-by-step debugger.
 
 use crate::cli::{ExplainArgs, MapArg, QueryArgs, TraceArgs};
-use crate::Silent;
 use glam::Vec3;
 use photonscope_core::error::{Error, Result};
 use photonscope_core::method::build_maps;
 use photonscope_core::photon::{BuildOptions, MapKind, PhotonMaps};
+use photonscope_core::progress::Silent;
 use photonscope_core::render::Context;
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
@@ -35,9 +35,11 @@ fn maps_for_debugging(
     budget: photonscope_core::budget::Budget,
     base: BuildOptions,
 ) -> Result<PhotonMaps> {
-    budget.check_run(scene, settings, photonscope_core::budget::Holds::Debug)?;
+    budget.check_run(scene, settings, photonscope_core::estimate::Holds::Debug)?;
     let opts = BuildOptions {
-        max_stored: Some(budget.photon_limit_kept(photonscope_core::budget::frame_bytes(settings))),
+        max_stored: Some(
+            budget.photon_limit_kept(photonscope_core::render::memory::frame_bytes(settings)),
+        ),
         ..base
     };
     let maps = build_maps(scene, settings, opts, &Silent);
@@ -66,7 +68,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
                     f,
                     &scene,
                     a.scene.budget(),
-                    photonscope_core::budget::frame_bytes(&settings),
+                    photonscope_core::render::memory::frame_bytes(&settings),
                     photonscope_core::budget::BYTES_PER_KEPT_PHOTON,
                 )?;
                 from_file = Some(super::photon_map::replaced(&file, settings.render.method));
@@ -183,8 +185,8 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         if a.out.is_some() {
             // The pictures draw the path over the render: the whole run, as dump makes it.
             let budget = a.scene.budget();
-            budget.check_run(&scene, &settings, photonscope_core::budget::Holds::Dump)?;
-            let limit = budget.photon_limit_kept(photonscope_core::budget::dump_bytes(&settings));
+            budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Dump)?;
+            let limit = budget.photon_limit_kept(photonscope_core::estimate::dump_bytes(&settings));
             let run = photonscope_inspect::dump::Run::with_limit(&scene, &settings, limit, &Silent);
             photonscope_core::interrupt::check()?;
             budget.check_maps(&run.maps)?;

@@ -43,7 +43,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
     let load_time = t0.elapsed();
     let budget = a.scene.budget();
-    let frame_bytes = photonscope_core::budget::frame_bytes(&settings);
+    let frame_bytes = photonscope_core::render::memory::frame_bytes(&settings);
     budget.check(
         &format!(
             "a {}x{} frame",
@@ -52,7 +52,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
         frame_bytes,
         "lower --width and --height",
     )?;
-    budget.check_run(&scene, &settings, photonscope_core::budget::Holds::Render)?;
+    budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Render)?;
     let bars = Bars::new(a.scene.quiet);
     let r = a
         .scene

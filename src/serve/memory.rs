@@ -4,13 +4,14 @@
 //! limits). A run the estimate lets through still stops at the budget's photon limit
 //! as its photons accrue (`Session`'s run checks [`Budget::check_maps`]).
 
-use photonscope_core::budget::{serve_bytes, Budget, Holds};
+use photonscope_core::budget::Budget;
 use photonscope_core::error::Result;
+use photonscope_core::estimate::{serve_bytes, Holds};
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
 
 /// Bytes a run of the browser debugger holds besides its photons
-/// ([`photonscope_core::budget::serve_bytes`]: what `dump` holds per pixel, render.png, the
+/// ([`photonscope_core::estimate::serve_bytes`]: what `dump` holds per pixel, render.png, the
 /// overlays kept drawn and, under SPPM, its per-pixel state and last iteration).
 pub fn reserved(settings: &Settings) -> u64 {
     serve_bytes(settings)
@@ -68,7 +69,7 @@ mod tests {
 
     #[test]
     fn an_sppm_run_counts_its_kept_state() {
-        use photonscope_core::budget::sppm_bytes;
+        use photonscope_core::render::sppm::memory::sppm_bytes;
         let (_, mut s) = settings(1000, 64);
         let others = reserved(&s);
         s.render.method = photonscope_core::method::named("sppm");

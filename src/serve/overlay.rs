@@ -49,7 +49,7 @@ pub struct Overlay {
 }
 
 /// One of `dump`'s pictures of run `f`, drawn once and then kept while it is one of the
-/// [`photonscope_core::budget::OVERLAYS_KEPT`] drawn most recently.
+/// [`photonscope_core::estimate::OVERLAYS_KEPT`] drawn most recently.
 pub fn view_overlay(f: &Finished, name: &str, depth: u32) -> Result<Arc<Overlay>> {
     let key = (
         name.to_string(),
@@ -78,7 +78,7 @@ pub fn view_overlay(f: &Finished, name: &str, depth: u32) -> Result<Arc<Overlay>
     if !kept.iter().any(|(k, _)| *k == key) {
         kept.push((key, o.clone()));
     }
-    if kept.len() > photonscope_core::budget::OVERLAYS_KEPT as usize {
+    if kept.len() > photonscope_core::estimate::OVERLAYS_KEPT as usize {
         kept.remove(0);
     }
     Ok(o)

@@ -21,7 +21,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
-/// The overlays drawn most recently (at most [`photonscope_core::budget::OVERLAYS_KEPT`], oldest
+/// The overlays drawn most recently (at most [`photonscope_core::estimate::OVERLAYS_KEPT`], oldest
 /// first), by name and kd-tree depth.
 pub type OverlayCache = Mutex<Vec<((String, u32), Arc<super::overlay::Overlay>)>>;
 
@@ -215,7 +215,9 @@ impl Session {
                 let w = Worker::spawn(move |(job, flags, settings): Queued| {
                     me.run(job, flags, settings)
                 })
-                .map_err(|e| crate::Error::input(format!("cannot start the run's thread: {e}")))?;
+                .map_err(|e| {
+                    photonscope_core::Error::input(format!("cannot start the run's thread: {e}"))
+                })?;
                 self.worker.get_or_init(|| w).clone()
             }
         };

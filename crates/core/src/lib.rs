@@ -9,16 +9,18 @@
 //! read what it records). Its modules, from the ground up:
 //!
 //! ```text
-//! error, interrupt, progress, timings, rng, sampling     the run's vocabulary
+//! error, interrupt, input, progress, timings, rng, sampling
+//!                                                       the run's vocabulary, input files
 //! geometry/, camera, material, light                    what rays meet
 //! settings/, scene/                                     the settings' values, the scene
 //! record/                                               the Recorder the passes report to
 //! photon/                                               photon passes, the kd-tree, estimates
+//! budget                                                the memory budget
 //! render/                                               the eye pass and its parts
 //! method/                                               the render methods and their registry
 //! settings_table/                                       the one table of settings
 //! load/                                                 reading scene and OBJ files
-//! budget, output                                        memory estimates, image files
+//! estimate, output                                      memory estimates, image files
 //! ```
 
 #![forbid(unsafe_code)]
@@ -29,6 +31,7 @@
 pub mod budget;
 pub mod camera;
 pub mod error;
+pub mod estimate;
 pub mod geometry;
 pub mod input;
 pub mod interrupt;

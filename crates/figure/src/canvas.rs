@@ -2,10 +2,11 @@
 //! pictures need (marks, lines, rectangles, text), and a display list that records what
 //! was drawn where in which colour, so that tests can compare drawings as text.
 
+pub use super::color::{Color, BLACK, GREY, WHITE};
 use super::display::{DisplayList, MarkKind, Prim};
+use super::error::{FigureError, Result};
 use super::font;
 use super::style::{self, FigureStyle};
-use super::{FigureError, Result};
 use tiny_skia::{Paint, PathBuilder, Pixmap, PremultipliedColorU8, Stroke, Transform};
 
 /// An opaque RGB image being drawn on, with the record of what was drawn.
@@ -18,38 +19,6 @@ pub struct Canvas {
     /// The type style its text is set in: the thread's style when it was made.
     style: FigureStyle,
 }
-
-/// An 8-bit colour with alpha.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Color(pub u8, pub u8, pub u8, pub u8);
-
-impl Color {
-    /// Opaque colour.
-    pub const fn rgb(r: u8, g: u8, b: u8) -> Self {
-        Color(r, g, b, 255)
-    }
-
-    /// The same colour with alpha `a`.
-    pub const fn alpha(self, a: u8) -> Self {
-        Color(self.0, self.1, self.2, a)
-    }
-
-    /// `#rrggbb` (and `aa` when not opaque).
-    pub fn hex(self) -> String {
-        if self.3 == 255 {
-            format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
-        } else {
-            format!("#{:02x}{:02x}{:02x}{:02x}", self.0, self.1, self.2, self.3)
-        }
-    }
-}
-
-/// White.
-pub const WHITE: Color = Color::rgb(255, 255, 255);
-/// Near-black background of the plots.
-pub const BLACK: Color = Color::rgb(12, 12, 16);
-/// Grey for "no data".
-pub const GREY: Color = Color::rgb(70, 70, 76);
 
 impl Canvas {
     /// A `w` × `h` canvas filled with `bg`, in the thread's current type style

@@ -3,7 +3,7 @@
 //! another are kept as one entry with their count and bounding box, so a picture of
 //! 30,000 photons is a few lines, and a change of a legend, a tick or a colour is one.
 
-use super::canvas::Color;
+use super::color::Color;
 use std::fmt::Write;
 
 /// The shape of a data mark.

@@ -38,8 +38,10 @@
 #![warn(missing_docs)]
 
 pub mod canvas;
+pub mod color;
 pub mod describe;
 pub mod display;
+pub mod error;
 pub mod font;
 pub mod frame;
 pub mod model;
@@ -51,27 +53,10 @@ pub mod ticks;
 pub use canvas::{Canvas, Color, BLACK, GREY, WHITE};
 pub use describe::{Axes, Axis, ColourBar, FigureDescription, Mark};
 pub use display::{DisplayList, MarkKind, Prim};
+pub use error::{FigureError, Result};
 pub use model::FigureJson;
 pub use palette::{depth_colour, okabe_ito, Palette, NEUTRAL};
 pub use style::{with_style, FigureStyle};
-
-use std::fmt;
-
-/// A figure that cannot be made or encoded; the message says which and why. The rest
-/// of photonscope reports it as an input error.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct FigureError(pub String);
-
-impl fmt::Display for FigureError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for FigureError {}
-
-/// The figure kit's result.
-pub type Result<T> = std::result::Result<T, FigureError>;
 
 /// A finished picture: its description and the framed canvas drawn from it.
 #[derive(Clone)]

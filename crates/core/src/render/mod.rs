@@ -15,6 +15,7 @@ mod error;
 mod film;
 mod gather;
 pub(crate) mod jensen;
+pub mod memory;
 pub(crate) mod pathtrace;
 pub mod pixel_gather;
 mod sample;

@@ -11,6 +11,7 @@ mod kdtree;
 mod manifest;
 pub mod model;
 mod photons;
+pub mod sppm_layer;
 mod view;
 
 use crate::OrInput;
@@ -540,7 +541,7 @@ pub fn view_figure(
         return Some(photons_figure(run, view, opts));
     }
     if let Some(map) = crate::sppm::SnapshotMap::of_layer(name) {
-        return Some(crate::sppm::layer_figure(run, view.scale(), map));
+        return Some(sppm_layer::layer_figure(run, view.scale(), map));
     }
     for map in [MapKind::Global, MapKind::Caustic] {
         let Some(rest) = name.strip_prefix(kdtree::prefix(map)) else {

@@ -8,12 +8,10 @@
 pub mod convergence;
 pub mod disc_figure;
 pub mod heatmap;
-pub mod layer;
 pub mod model;
 
 pub use convergence::convergence_plot;
 pub use heatmap::{heatmap, map_values, shared_range, SnapshotMap};
-pub use layer::layer_figure;
 
 use crate::figures::ManifestFile;
 use crate::json::write_model;

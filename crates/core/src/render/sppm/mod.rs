@@ -22,6 +22,7 @@
 //! ([`grid`]), so images are byte-identical with any thread count.
 
 pub mod grid;
+pub mod memory;
 pub mod pixel;
 mod run;
 pub mod visible;

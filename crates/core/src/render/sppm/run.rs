@@ -112,7 +112,7 @@ fn check_budget(
     opts: &SppmOptions,
 ) -> Result<Option<(crate::budget::Budget, u64)>> {
     let (w, h) = (settings.render.width, settings.render.height);
-    let held = crate::budget::sppm_bytes(settings, opts.snapshot_every);
+    let held = crate::render::sppm::memory::sppm_bytes(settings, opts.snapshot_every);
     if let Some(b) = opts.budget {
         b.check(
             &format!("sppm over {w}x{h} pixels"),

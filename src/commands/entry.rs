@@ -15,7 +15,7 @@ use std::process::ExitCode;
 pub fn main() -> ExitCode {
     let cli = crate::cli::Cli::parse();
     photonscope_core::interrupt::install();
-    match crate::commands::run(cli) {
+    match super::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("photonscope: error: {e}");
@@ -34,5 +34,5 @@ where
     let cli = crate::cli::Cli::try_parse_from(args)
         .map_err(|e| Error::input(e.render().to_string().trim_end().to_string()))?;
     photonscope_core::interrupt::install();
-    crate::commands::run(cli)
+    super::run(cli)
 }

@@ -2,8 +2,8 @@
 //! by the same code and colour scale as `dump --method sppm`'s radius-K.png, n-K.png and
 //! tau-K.png, from the per-pixel state the run kept ([`Run::sppm`]).
 
-use super::heatmap::{heatmap_scaled, shared_range, SnapshotMap};
-use crate::dump::Run;
+use super::Run;
+use crate::sppm::heatmap::{heatmap_scaled, shared_range, SnapshotMap};
 use photonscope_core::error::{Error, Result};
 use photonscope_figure::Figure;
 
