@@ -111,3 +111,40 @@ fn jensen_and_seed_agree_with_the_path_tracer() {
         );
     }
 }
+
+/// Every row of the method registry renders: a forgotten or broken row fails here. Each
+/// registered method renders a small Cornell box to a finite, non-negative image that
+/// is not black, through the same entry point `render` uses, and explains a pixel with
+/// the radiance the frame has there.
+#[test]
+fn every_registered_method_renders_and_explains_its_pixel() {
+    let (scene, base) = shipped("cornell.json");
+    assert!(photonscope::METHODS.len() >= 5);
+    for m in photonscope::METHODS {
+        let mut settings = base.clone();
+        settings.render.method = m.name();
+        settings.render.width = 16;
+        settings.render.height = 16;
+        settings.photons.global = 2_000;
+        settings.photons.caustic = 1_000;
+        settings.photons.final_gather = 16;
+        settings.sppm.iterations = 2;
+        settings.sppm.photons_per_iteration = 2_000;
+        let maps = build_maps(&scene, &settings, BuildOptions::DEBUG, &Silent);
+        let ctx = Context::new(&scene, &settings, &maps);
+        let frame = render_frame(&ctx, &Silent);
+        assert_eq!(frame.pixels.len(), 16 * 16, "{}", m.name());
+        assert!(
+            frame.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0),
+            "{}: a pixel is not finite or negative",
+            m.name()
+        );
+        let total: f32 = frame.pixels.iter().map(|p| p.element_sum()).sum();
+        assert!(total > 0.0, "{}: the image is black", m.name());
+        let answer = photonscope::explain_answer(&ctx, (8, 12), 0).unwrap();
+        let explained = serde_json::to_value(&answer).unwrap()["radiance"].clone();
+        let pixel = frame.pixels[12 * 16 + 8];
+        let shown: [f64; 3] = serde_json::from_value(explained).unwrap();
+        assert_eq!(shown.map(|v| v as f32), pixel.to_array(), "{}", m.name());
+    }
+}
