@@ -135,7 +135,10 @@ fn every_registered_method_renders_and_explains_its_pixel() {
         let frame = render_frame(&ctx, &Silent);
         assert_eq!(frame.pixels.len(), 16 * 16, "{}", m.name());
         assert!(
-            frame.pixels.iter().all(|p| p.is_finite() && p.min_element() >= 0.0),
+            frame
+                .pixels
+                .iter()
+                .all(|p| p.is_finite() && p.min_element() >= 0.0),
             "{}: a pixel is not finite or negative",
             m.name()
         );

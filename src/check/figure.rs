@@ -113,7 +113,7 @@ pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Fig
                 .unwrap_or("no classic mistake matches")
         ));
     }
-    Ok(Figure::new(d, &plot).or_input()?)
+    Figure::new(d, &plot).or_input()
 }
 
 /// zscore.png: each block coloured by its z-score, (image − photonscope) / standard
@@ -167,5 +167,5 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
         "|z| beyond {zmax} is drawn at the ends of the bar."
     ));
     d.colour_bar = Some(bar);
-    Ok(Figure::new(d, &plot).or_input()?)
+    Figure::new(d, &plot).or_input()
 }

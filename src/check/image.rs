@@ -62,7 +62,7 @@ pub const MAX_SIDE: u32 = 16384;
 ///
 /// The file is read as every input is ([`photonscope_core::input::InputFile`]): a regular file only,
 /// its size checked before its pixels are read. A PFM or PPM must be exactly as long as
-/// its header says; a PNG or OpenEXR file at most [`compressed_limit`] bytes for the size
+/// its header says; a PNG or OpenEXR file at most `compressed_limit` bytes for the size
 /// its header gives. Missing, unreadable, not a regular file, too large or not an image:
 /// an input error (exit code 2) naming the file. Ctrl-C stops the read and the decoding.
 pub fn read_image(path: &Path, exposure: f32) -> Result<InputImage> {

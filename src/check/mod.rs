@@ -72,7 +72,7 @@ pub struct CheckOptions {
     /// `render`). Unlimited by default.
     pub budget: Budget,
     /// Bytes the caller keeps beside each render (the images' statistics, photonscope's
-    /// sums: [`memory`]'s `held`), set aside from the budget before the photons' share.
+    /// sums: `memory`'s `held`), set aside from the budget before the photons' share.
     pub held: u64,
 }
 
@@ -93,7 +93,7 @@ impl Default for CheckOptions {
 
 /// Renders `scene` with `settings` and its seed replaced by `seed`, with no memory
 /// limit. A run stopped by Ctrl-C returns a frame to throw away, as
-/// `method::render_frame` does; [`render_seed_within`] says so instead.
+/// `method::render_frame` does; `render_seed_within` says so instead.
 pub fn render_seed(scene: &Scene, settings: &Settings, seed: u64) -> Frame {
     render_seed_within(scene, settings, seed, Budget::UNLIMITED, 0)
         .unwrap_or_else(|_| Frame::new(settings.render.width, settings.render.height))

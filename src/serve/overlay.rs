@@ -358,16 +358,16 @@ pub fn search_step(
     };
     let fig = search_step_figure(f, map, (x, y), k, axes, order)?;
     if legend {
-        return Ok(fig.png().or_input()?);
+        return fig.png().or_input();
     }
     // For the page, which shows the legend beside the picture from step.json: the
     // same picture framed without its legend entries.
     let mut d = fig.description.clone();
     d.legend.clear();
-    Ok(photonscope_figure::Figure::new(d, &fig.plot)
+    photonscope_figure::Figure::new(d, &fig.plot)
         .or_input()?
         .png()
-        .or_input()?)
+        .or_input()
 }
 
 /// The description of that picture (title, legend with its colours, notes), as the

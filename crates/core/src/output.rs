@@ -388,7 +388,7 @@ impl Placed {
 
 /// A file being written by [`write_atomic_with`]: each write stops on Ctrl-C and obeys
 /// the injected faults, and the writes pause (for `PHOTONSCOPE_FAULT=pause=write`)
-/// between chunks of [`WRITE_CHUNK`] bytes.
+/// between chunks of `WRITE_CHUNK` bytes.
 pub struct CheckedFile<'a> {
     file: &'a mut std::fs::File,
     written: u64,

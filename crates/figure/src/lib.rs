@@ -36,6 +36,8 @@
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// `!(x > 0.0)` is how this code says "not positive, or NaN"; the lint would hide the NaN case.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod canvas;
 pub mod color;

@@ -469,7 +469,7 @@ pub fn figure_png(ctx: &Context, pixel: (u32, u32), lookup: bool) -> Result<Opti
     } else {
         final_gather_figure(ctx, &a, &name)?
     };
-    Ok(figure.map(|f| f.png()).transpose().or_input()?)
+    figure.map(|f| f.png()).transpose().or_input()
 }
 
 /// cache-lookup.png's words: the legend, each record used with its numbers, and the

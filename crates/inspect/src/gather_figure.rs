@@ -446,7 +446,7 @@ fn gather_figure(
             WHITE,
         );
     }
-    Ok(Figure::new(describe(e, g, depth, file, scene_name, &near), &plot).or_input()?)
+    Figure::new(describe(e, g, depth, file, scene_name, &near), &plot).or_input()
 }
 
 /// The figure's words: title, subtitle, legend with counts, the formula with its numbers.

@@ -149,6 +149,11 @@ impl InputFile {
         self.len
     }
 
+    /// Whether the file was empty when it was opened.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
     /// The path it was opened by.
     pub fn path(&self) -> &Path {
         &self.path

@@ -13,7 +13,7 @@ use crate::render::{Context, Eye, Shading};
 use crate::scene::Scene;
 use crate::settings::{MethodName, Settings};
 
-/// What [`Sppm::render`] asks the render to keep: only the last iteration's maps
+/// What `Sppm::render` asks the render to keep: only the last iteration's maps
 /// (`k % u32::MAX` is never 0 for the iterations a run can have), so that
 /// `render::sppm::memory::sppm_bytes` with it counts one snapshot.
 pub const KEEP_LAST: u32 = u32::MAX;

@@ -78,7 +78,7 @@ pub const COVERAGE_MIN: f32 = 0.25;
 
 /// The fraction of the estimate's disc (centre `x`, unit normal `n`, radius `r`) that
 /// lies on a surface `x` can see along its tangent plane: where photons could have
-/// landed. [`COVERAGE_PROBES`] points spread evenly over the disc (Vogel's spiral, a
+/// landed. `COVERAGE_PROBES` points spread evenly over the disc (Vogel's spiral, a
 /// fixed pattern, so the result has no noise and does not depend on threads), each lifted
 /// r/10 off the tangent plane, count when the lifted centre sees the lifted probe and a
 /// ray from the probe down the normal meets, within r/10 + r/2, a surface whose normal
@@ -103,7 +103,7 @@ pub fn disc_coverage(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> f32 {
     (inside as f32 / COVERAGE_PROBES as f32).max(COVERAGE_MIN)
 }
 
-/// Whether [`disc_coverage`] takes the disc as whole: its [`RIM_PROBES`] points on the
+/// Whether [`disc_coverage`] takes the disc as whole: its `RIM_PROBES` points on the
 /// rim are all covered.
 pub fn disc_is_whole(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> bool {
     let covered = probe(geometry, x, n, r);
@@ -198,13 +198,13 @@ pub struct IrradianceMap {
     /// index of its value in `irradiance`.
     pub map: PhotonMap,
     /// Irradiance E at each point, in the order the points were taken from the global
-    /// map (point k is global-map heap node k · [`IRRADIANCE_STRIDE`]).
+    /// map (point k is global-map heap node k · `IRRADIANCE_STRIDE`).
     pub irradiance: Vec<Rgb>,
     /// Radius r of each point's estimate: the distance to its n-th photon, or the
     /// maximum radius where fewer were found. Final gathering uses it to tell when a
     /// ray ends too close to an edge for the estimate to be trusted (crates/core/src/render/gather.rs).
     pub radius: Vec<f32>,
-    /// Half the median of `radius`; the cells of `grid` are [`GRID_CELL`] times as large.
+    /// Half the median of `radius`; the cells of `grid` are `GRID_CELL` times as large.
     pub first_radius: f32,
     /// The same points in a uniform grid, for [`IrradianceMap::lookup`].
     pub grid: PointGrid,
@@ -225,7 +225,7 @@ impl IrradianceMap {
         self.irradiance.len()
     }
 
-    /// Precomputes the irradiance at every [`IRRADIANCE_STRIDE`]-th photon of `global`
+    /// Precomputes the irradiance at every `IRRADIANCE_STRIDE`-th photon of `global`
     /// with the estimate `params` (f_r = 1) over the photons that `params.use_photons`
     /// admits, each photon left out of its own estimate, and divided by the part of its
     /// disc on the surface in `geometry` (`disc_coverage`; without a geometry, by the
@@ -307,7 +307,7 @@ impl IrradianceMap {
     /// against 598 ns per lookup, and the README's 512 × 512 render in 4.8–5.1 CPU-s
     /// instead of 6.1–6.9; docs/performance.md).
     ///
-    /// Where the grid's cells are crowded (more than [`MAX_GRID_CROWDING`] points in a
+    /// Where the grid's cells are crowded (more than `MAX_GRID_CROWDING` points in a
     /// point's cell on average) the kd-tree answers instead, with `heap`: the same point.
     #[inline]
     pub fn lookup(

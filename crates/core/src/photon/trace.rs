@@ -214,7 +214,7 @@ const CHECK_EVERY: u64 = 256;
 /// What one chunk of a pass traced: its photons, its ledger per light, its anomalies.
 type ChunkResult = (Vec<TracedPhoton>, Vec<LightLedger>, PhotonAnomalies);
 
-/// [`trace_pass_limited`], reporting into `progress` and stopping (with nothing
+/// `trace_pass_limited`, reporting into `progress` and stopping (with nothing
 /// stored) as soon as `progress` says the run was cancelled or Ctrl-C was pressed
 /// ([`crate::progress::Progress::cancelled`]); the caller checks it before using the pass.
 pub fn trace_pass_in(

@@ -88,6 +88,17 @@ pub fn linear_to_srgb8(v: f32) -> u8 {
     (s * 255.0 + 0.5) as u8
 }
 
+/// Pictures drawn over an image are at least this many pixels on their longer side, so
+/// that their labels stay legible.
+pub const MIN_VIEW_SIDE: u32 = 512;
+
+/// The whole factor by which a picture over an image of `w` by `h` pixels enlarges it
+/// (each image pixel a square of that many picture pixels a side): the smallest that
+/// brings the longer side to [`MIN_VIEW_SIDE`], 1 for images already that large.
+pub fn view_scale(w: u32, h: u32) -> u32 {
+    MIN_VIEW_SIDE.div_ceil(w.max(h).max(1)).max(1)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -100,15 +111,4 @@ mod tests {
         // 18% grey is sRGB 118.
         assert_eq!(linear_to_srgb8(0.18), 118);
     }
-}
-
-/// Pictures drawn over an image are at least this many pixels on their longer side, so
-/// that their labels stay legible.
-pub const MIN_VIEW_SIDE: u32 = 512;
-
-/// The whole factor by which a picture over an image of `w` by `h` pixels enlarges it
-/// (each image pixel a square of that many picture pixels a side): the smallest that
-/// brings the longer side to [`MIN_VIEW_SIDE`], 1 for images already that large.
-pub fn view_scale(w: u32, h: u32) -> u32 {
-    MIN_VIEW_SIDE.div_ceil(w.max(h).max(1)).max(1)
 }

@@ -97,5 +97,5 @@ pub fn figure(run: &Run, view: &View, cache: &IrradianceCache) -> Result<Figure>
     .entry(format!("a R_i in its tangent plane, of every {} record ({drawn} drawn)", ordinal(every as u64)), ring, Mark::Line)
     .note("R_i is the harmonic mean distance of the record's gather rays (limited by its gradient): records crowd where surfaces are close (corners, edges) and spread over open walls. Every pixel interpolates the records whose circles reach it.");
     d.colour_bar = Some(bar);
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }

@@ -172,7 +172,7 @@ pub fn heatmap_figure(run: &Run, view: &View, map: MapKind, q: Quantity) -> Resu
     if q == Quantity::Estimate {
         d = d.note("The estimate Σ f_r Φ / (π r²) at the eye ray's main diffuse hit, before direct light and other terms.");
     }
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }
 
 /// bound.png (caustic-bound.png): which limit stopped each pixel's search of the map.
@@ -222,5 +222,5 @@ pub fn bound_figure(run: &Run, view: &View, map: MapKind) -> Result<Figure> {
     )
     .entry(format!("no {}-map gather", map.name()), GREY, Mark::Area)
     .note("Where the maximum radius stops the search, fewer than n photons were found: the estimate is noisier there.");
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }

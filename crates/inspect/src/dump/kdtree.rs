@@ -166,7 +166,7 @@ pub fn kdtree_perspective_figure(
             "The tree has {depth} levels; the orthographic views and --steps show more of them."
         ));
     }
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }
 
 /// The box an orthographic kd-tree view shows, and how many photons lie outside it: the
@@ -334,7 +334,7 @@ pub fn kdtree_orthographic_figure(
             face_on_note(&nodes, levels.saturating_sub(1), 3 - a - b)
         ));
     d = outside_note(d, outside);
-    Ok(Figure::new(d, &o.canvas).or_input()?)
+    Figure::new(d, &o.canvas).or_input()
 }
 
 /// The two axes of the view that shows most of the top levels' planes: the one axis
@@ -514,7 +514,7 @@ fn contact_sheet(
         .note("Read left to right, top to bottom: each tile adds one level's planes (drawn thickest) to those above it.");
     d = outside_note(d, outside);
     let _ = BLACK;
-    Ok(Figure::new(d, &sheet).or_input()?)
+    Figure::new(d, &sheet).or_input()
 }
 
 /// `s` with a capital first letter.

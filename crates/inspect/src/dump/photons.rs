@@ -208,7 +208,7 @@ pub fn photons_figure(run: &Run, view: &View, opts: &DumpOptions) -> Result<Figu
             thousands(hidden)
         ));
     }
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }
 
 /// "global map: 9,812 stored of 10,000 emitted · caustic map: …" for the maps shown.

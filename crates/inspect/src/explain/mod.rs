@@ -1,6 +1,6 @@
 //! `explain`: how one pixel's radiance was computed, step by step, with the real
 //! numbers. It calls the renderer's own `render_pixel` with an [`EventLog`] attached,
-//! turns the log into the [`ExplainAnswer`] model once ([`steps`]), and every view
+//! turns the log into the [`ExplainAnswer`] model once (`steps`), and every view
 //! renders that model: the text ([`text`]), the JSON (the model serialised), the page.
 
 pub mod model;

@@ -514,7 +514,7 @@ pub fn step_figure(
             d = d.note(line);
         }
     }
-    Ok(Figure::new(d, &plot).or_input()?)
+    Figure::new(d, &plot).or_input()
 }
 
 /// All step pictures in one grid.
@@ -546,7 +546,7 @@ fn sheet(q: &Query, stage: &MapStage, tiles: Vec<Canvas>, scene_name: &str) -> R
         scene_name,
     )
     .note("Each tile is one query-step-NN.png: the search after that picture's steps, its own steps drawn thick.");
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }
 
 /// Which step pictures `query --out` draws.

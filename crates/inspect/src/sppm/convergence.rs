@@ -51,7 +51,7 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
         });
     if !ylo.is_finite() {
         c.label("NO ITERATION TO PLOT", 20, geo.height / 2 - 20, 2, WHITE);
-        return Ok(Figure::new(d, &c).or_input()?);
+        return Figure::new(d, &c).or_input();
     }
     let (ylo, yhi) = (
         10f64.powf(ylo.log10().floor()),
@@ -97,7 +97,7 @@ pub fn convergence_plot(run: &SppmRun, settings: &Settings, scene: &str) -> Resu
     } else {
         d.note("Change: RMS over pixels and channels of (image_i − image_(i−1)) / RMS of image_i. It is not the error, and its slope is not the −1/3 of the theory's error (which needs a reference: --reference FILE.pfm draws the error and that slope).")
     };
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }
 
 /// Where the panels' axes and labels go: measured from the labels' type size in the

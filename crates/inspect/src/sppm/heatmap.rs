@@ -170,5 +170,5 @@ pub fn heatmap_scaled(
         SnapshotMap::Count => "N grows by α M per iteration: the photons kept, at the density of all photons found.",
         SnapshotMap::Flux => "τ is rescaled by R²_new/R²_old each update; the radiance is τ / (π R² · iterations).",
     });
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }

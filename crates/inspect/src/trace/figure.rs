@@ -221,7 +221,7 @@ fn over_render(a: &TraceAnswer, vs: &[Vertex], view: &View, scene: &str) -> Resu
         scene,
     )
     .note("Vertices outside the camera's view are left out; the top view shows them all.");
-    Ok(Figure::new(d, &c).or_input()?)
+    Figure::new(d, &c).or_input()
 }
 
 /// trace-top.png: the path seen from above (looking down y), over the scene's bounds.
@@ -252,7 +252,7 @@ fn top_view(
     )
     .note("The grey outline is the scene's bounding box.");
     d.axes = Some(o.axes());
-    Ok(Figure::new(d, &o.canvas).or_input()?)
+    Figure::new(d, &o.canvas).or_input()
 }
 
 /// The two pictures of photon `a`'s life.

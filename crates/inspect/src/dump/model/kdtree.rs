@@ -37,7 +37,7 @@ pub struct TreeDump<'a> {
     pub listing: String,
     /// Nodes listed.
     pub listed: usize,
-    /// The nodes of the top [`DETAILED_LEVELS`] levels, with the photons on each side.
+    /// The nodes of the top `DETAILED_LEVELS` levels, with the photons on each side.
     pub top_levels: Vec<TopNode>,
     /// The listed nodes, in heap order.
     pub heap: Listing<'a, NodeRecord>,
@@ -261,7 +261,7 @@ impl TreeSummary {
     }
 }
 
-/// The nodes of the top [`DETAILED_LEVELS`] levels: axis, split, and the photons on
+/// The nodes of the top `DETAILED_LEVELS` levels: axis, split, and the photons on
 /// each side, so that the median choice can be followed.
 pub fn top_levels(m: &MapStage, nodes: &[NodeInfo]) -> Vec<TopNode> {
     let size = subtree_sizes(nodes.len());
