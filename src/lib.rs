@@ -11,46 +11,24 @@
 //! The debugger commands read the same values and call the same functions with a
 //! [`Recorder`] attached.
 //!
-//! The modules are private; what a program may use is the list of re-exports below,
-//! grouped by what it is for (the scene and its settings, photon maps, rendering, the
-//! debugger's answers and figures, dumps, checking, schemas). The command line's
-//! plumbing (clap's types, the commands, the server's glue and signal handling) is the
-//! crate's own; [`main`] is the `photonscope` binary, and [`run_cli`] runs a command
-//! line in-process.
-//!
-//! The source, in pipeline order (figure/ imports nothing of photonscope; the method
-//! registry and the shared infrastructure are read by the passes around them):
+//! photonscope is a workspace of four crates, one per layer (ARCHITECTURE.md), so that an
+//! import can only point down:
 //!
 //! ```text
-//! figure/              the figure kit: canvas, frame, colour bars, the display list;
-//!                      knows tiny-skia and the font, nothing of photonscope
-//! error, input, interrupt
-//!                      errors and their exit codes; every input file read one way
-//!                      (input: regular files only, sizes checked first, Ctrl-C heeded);
-//!                      the Ctrl-C flag, which imports only error
-//! rng, sampling, geometry/, camera, light, material, scene/, settings/
-//!                      the scene and its settings: one table of settings (settings/rows.rs)
-//! record/              the Recorder trait the pipeline reports through (no-op by default)
-//! photon/              photon tracing, the balanced kd-tree (photon/kdtree/), estimates,
-//!                      the precomputed irradiance
-//! render/              the eye pass: Jensen's split, final gathering and the irradiance
-//!                      cache (render/cache/), the path tracer, SPPM (render/sppm/), edges
-//! method/              the registry of render methods: what each needs and how it renders
-//! budget, pool, timings, progress, output
-//!                      the run's shared infrastructure: memory, threads, stage times
-//! inspect/             one folder per question, each a model with its text and figures:
-//!                      explain/, trace/, query/, dump/, sppm/; gather/ is the estimate
-//!                      they share, json/ the dumps' number format, answers.rs the entry
-//!                      points that serve and the commands both call
-//! check/, export/      grading another renderer; writing the scene for pbrt-v4 or Mitsuba 3
-//! schema               the JSON Schema of every model (docs/schema/)
-//! serve/               the browser debugger: routes, the run it keeps, its worker
-//! cli/, commands/      the command line, crate-private
+//! photonscope (this package)   cli/, commands/ (the binary's main), serve/, check/,
+//!                              export/, schema (the list of every published schema)
+//! photonscope-inspect          one model per answer (explain, trace, query, the stage
+//!                              dumps, SPPM) with its text, JSON and figures
+//! photonscope-core             scene to frame: geometry, settings, scene, input files,
+//!                              record, photon, budget, render, method (the registry),
+//!                              settings_table, load, estimate, output
+//! photonscope-figure           the plotting kit over tiny-skia; knows no photons
 //! ```
 //!
-//! Two choices are deliberate: the figure kit is a layer of its own at the top (not a
-//! part of the debugger), so every picture shares one style; and the method registry is
-//! a module of its own, so no command or view names a method.
+//! This package's own modules are private; what a program may use is the list of
+//! re-exports below, grouped by what it is for (the scene and its settings, photon maps,
+//! rendering, the debugger's answers and figures, dumps, checking, schemas). [`main`]
+//! is the `photonscope` binary, and [`run_cli`] runs a command line in-process.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]

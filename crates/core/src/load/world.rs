@@ -4,7 +4,7 @@ use super::*;
 
 impl Ctx<'_> {
     /// The camera; its image size and samples per pixel are settings, read with the
-    /// others (crates/core/src/scene/load/settings.rs).
+    /// others (crates/core/src/load/settings.rs).
     pub(super) fn camera(&self, m: &Map<String, Value>) -> Result<Camera> {
         let p = "camera";
         let eye = self.vec3(self.get(m, p, "eye")?, "camera.eye")?;

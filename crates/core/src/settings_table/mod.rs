@@ -1,7 +1,7 @@
 //! The one table of settings: each setting's flag, scene key, type, default, range and
 //! help text, written once. It sits above the method registry, whose names are the
 //! `method` setting's choices. The command line's flags (src/cli/), the scene loader
-//! (crates/core/src/scene/load/settings.rs), the manifests' echo of the settings, the browser
+//! (crates/core/src/load/settings.rs), the manifests' echo of the settings, the browser
 //! debugger's form and `/api/info`'s choices are all made from [`SETTINGS`].
 
 mod echo;
