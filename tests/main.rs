@@ -24,6 +24,7 @@ mod http;
 mod kdtree;
 mod legibility;
 mod methods;
+mod other_mapper;
 mod physics;
 mod schema;
 mod schema_docs;
