@@ -5,7 +5,7 @@
 //! small ones (kd-tree steps, queries).
 
 #[path = "../examples/docs_pictures/jobs.rs"]
-mod jobs;
+pub mod jobs;
 
 use crate::common::{repo, temp_dir};
 

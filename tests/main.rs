@@ -7,6 +7,7 @@ mod check_maps;
 mod common;
 mod debugger;
 mod determinism;
+mod docs_commands;
 mod docs_numbers;
 mod docs_pictures;
 mod docs_transcripts;
