@@ -41,7 +41,7 @@ pub struct CheckArgs {
     /// the one the map was traced with.)
     #[arg(long, value_name = "FILE", conflicts_with = "images")]
     pub photon_map: Option<PathBuf>,
-    /// K, photonscope's renders with independent seeds [default: 16].
+    /// K, photonscope's renders with independent seeds.
     #[arg(long, value_name = "K", default_value_t = crate::check::DEFAULT_SEEDS, value_parser = clap::value_parser!(u32).range(2..=4096))]
     pub seeds: u32,
     /// Block side in pixels.

@@ -66,12 +66,17 @@ impl Overrides {
     }
 }
 
+/// The help's heading over the settings' flags, so that a subcommand's own options
+/// stand apart from the run's settings every subcommand shares.
+pub const HEADING: &str = "Settings of the run (each overrides the scene key it names)";
+
 /// clap's argument for one setting.
 fn arg(spec: &'static SettingSpec) -> Arg {
     let a = Arg::new(spec.flag)
         .long(spec.flag)
         .value_name(spec.value_name)
         .help(spec.help_text())
+        .help_heading(HEADING)
         .value_parser(parser(spec));
     match spec.kind {
         Kind::Flag => a.action(clap::ArgAction::Set),

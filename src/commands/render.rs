@@ -60,15 +60,14 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     let t = Instant::now();
     write_image_as(&a.out, &r.frame, format, settings.render.exposure)?;
     let write_time = t.elapsed();
+    let stages = timings(&r, load_time, write_time);
+    let total = t0.elapsed();
     // --timings prints its table even with --quiet: it was asked for explicitly.
     if a.timings {
-        print!(
-            "{}",
-            timings(&r, load_time, write_time).to_text(t0.elapsed())
-        );
+        print!("{}", stages.to_text(total));
     }
     if !a.scene.quiet {
-        summary(a, &scene, &settings, &r);
+        summary(a, &scene, &settings, &r, &stages, total);
     }
     Ok(())
 }
@@ -157,7 +156,14 @@ fn timings(r: &Rendered, load_time: Duration, write_time: Duration) -> Timings {
 }
 
 /// The summary printed after the image is written.
-fn summary(a: &RenderArgs, scene: &Scene, settings: &Settings, r: &Rendered) {
+fn summary(
+    a: &RenderArgs,
+    scene: &Scene,
+    settings: &Settings,
+    r: &Rendered,
+    stages: &Timings,
+    total: Duration,
+) {
     let s = &settings.render;
     println!(
         "{}: method {}, {}x{} pixels, {} spp, {} threads",
@@ -189,12 +195,8 @@ fn summary(a: &RenderArgs, scene: &Scene, settings: &Settings, r: &Rendered) {
     for w in radius_warnings(&r.counts, settings, maps) {
         println!("{w}");
     }
-    let build = maps.global.balance_time + maps.caustic.balance_time;
-    println!(
-        "kd-tree build {:.3} s, render {:.3} s",
-        build.as_secs_f64(),
-        r.render_time.as_secs_f64()
-    );
+    // The stages of --timings' table on one line, adding up to the run's time.
+    println!("{}", stages.to_line(total));
     anomaly_warnings(a, r);
     println!("wrote {}", a.out.display());
 }

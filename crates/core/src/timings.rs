@@ -43,6 +43,28 @@ impl Timings {
         self.rows.iter().map(|r| r.1).sum()
     }
 
+    /// The stages on one line, as render's summary ends: every stage that took time, in
+    /// pipeline order, and what the stages leave of the run's wall-clock `total`
+    /// ("other": argument checks, stages under half a millisecond), so the parts add up
+    /// to the total the line starts with.
+    pub fn to_line(&self, total: Duration) -> String {
+        let mut out = format!("time: {:.3} s =", total.as_secs_f64());
+        let mut first = true;
+        // A stage under half a millisecond prints as 0.000: it joins "other".
+        let shown: Vec<_> = self
+            .rows
+            .iter()
+            .filter(|(_, d)| d.as_secs_f64() >= 0.0005)
+            .collect();
+        let other = total.saturating_sub(shown.iter().map(|r| r.1).sum());
+        for (name, d) in shown.into_iter().chain([&("other", other)]) {
+            let plus = if first { " " } else { " + " };
+            first = false;
+            out.push_str(&format!("{plus}{name} {:.3}", d.as_secs_f64()));
+        }
+        out
+    }
+
     /// The table as text, one row per stage and a last row `total`.
     pub fn to_text(&self, total: Duration) -> String {
         let mut out = String::from("timings:\n");
@@ -50,5 +72,22 @@ impl Timings {
             out.push_str(&format!("  {name:<28}{:>9.3} s\n", d.as_secs_f64()));
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_line_adds_up_to_the_total() {
+        let mut t = Timings::new();
+        t.push("scene load + BVH", Duration::from_millis(10))
+            .push("global map balancing", Duration::ZERO)
+            .push("eye pass", Duration::from_millis(1500));
+        assert_eq!(
+            t.to_line(Duration::from_millis(1600)),
+            "time: 1.600 s = scene load + BVH 0.010 + eye pass 1.500 + other 0.090"
+        );
     }
 }

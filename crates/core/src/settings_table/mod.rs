@@ -173,10 +173,12 @@ impl SettingSpec {
         format!("{}.{}", self.section, self.key)
     }
 
-    /// The flag's help: what it is, its scene key and its default.
+    /// The flag's help: what it is, its scene key and the value a scene without the
+    /// key gets. (That value is not called "the default": without the flag, a run takes
+    /// the scene's value, and the docs call that the default of that scene.)
     pub fn help_text(&self) -> String {
         format!(
-            "{} [scene: {}, default {}].",
+            "{} [scene: {}; {} if the scene does not set it].",
             self.help,
             self.scene_key(),
             self.default_text
