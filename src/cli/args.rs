@@ -321,7 +321,9 @@ pub struct DumpArgs {
     /// k-th photon and kdtree.json the top levels, and says so.
     #[arg(long, value_name = "N", default_value_t = 100_000, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
     pub dump_limit: u64,
-    /// kd-tree levels drawn in the kd-tree pictures (1 to 16: 2^16 planes is already a blur).
+    /// kd-tree levels drawn in the orthographic kd-tree pictures, kdtree-xy/xz/yz.png (1
+    /// to 16: 2^16 planes is already a blur); kdtree.png, on the camera view, draws at
+    /// most the top 4 of them and says how many it drew.
     #[arg(long, value_name = "LEVELS", default_value_t = 6, value_parser = clap::value_parser!(u32).range(1..=16))]
     pub depth: u32,
     /// Also draw, faintly, the photons that the camera cannot see.
