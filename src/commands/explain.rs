@@ -93,8 +93,15 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             return Ok((to_text(&model), files));
         }
         let r = &settings.render;
+        // An edge pixel takes more samples than --spp: the header says how many the
+        // pixel's value is the mean of, as the answer counts them.
+        let edge = if model.samples as u64 != r.spp as u64 {
+            format!(" (this edge pixel: {} sub-samples)", model.samples)
+        } else {
+            String::new()
+        };
         let header = format!(
-            "photonscope explain {} --pixel {},{}: method {}, {}x{} pixels, {} per pixel",
+            "photonscope explain {} --pixel {},{}: method {}, {}x{} pixels, {} per pixel{edge}",
             scene.path.display(),
             a.pixel.0,
             a.pixel.1,

@@ -73,7 +73,7 @@ pub fn steps(events: &[Event], names: &Names, a: f32) -> Vec<Step> {
             depth,
             a,
         };
-        if let Some(s) = path_step(ev, depth, names).or_else(|| shading_step(ev, &at, names)) {
+        if let Some(s) = path_step(ev, depth, names, a).or_else(|| shading_step(ev, &at, names)) {
             out.push(s);
         }
     }
@@ -84,8 +84,9 @@ fn step(data: EventView, indent: usize, text: Vec<String>) -> Step {
     Step { data, indent, text }
 }
 
-/// The eye path itself: camera ray, hits, misses, lights, specular branches.
-fn path_step(ev: &Event, depth: u32, names: &Names) -> Option<Step> {
+/// The eye path itself: camera ray, hits, misses, lights, specular branches; `a` is
+/// the irradiance cache's error bound (0 without a cache).
+fn path_step(ev: &Event, depth: u32, names: &Names, a: f32) -> Option<Step> {
     Some(match ev {
         Event::CameraRay { x, y, sample, ray } => {
             let (o, d) = (v3(ray.o), v3(ray.d));
@@ -139,7 +140,14 @@ fn path_step(ev: &Event, depth: u32, names: &Names) -> Option<Step> {
             },
             0,
             vec![format!(
-                "  edge sub-sample {sample} of {samples}: the pixel's centre and corner probe rays met {surfaces} surfaces, so it takes {samples} stratified sub-samples that read the irradiance cache (no gather of their own)"
+                "  edge sub-sample {sample} of {samples}: the pixel's centre and corner probe rays met {surfaces} surfaces, so it takes {samples} stratified sub-samples{}",
+                // Only the cache's lookups are cheap enough to repeat 16 times a pixel;
+                // without a cache every sub-sample is shaded as a pixel is.
+                if a > 0.0 {
+                    " that read the irradiance cache (no gather of their own)"
+                } else {
+                    ", each shaded in full as below"
+                }
             )],
         ),
         Event::DepthLimit { depth: d } => step(
