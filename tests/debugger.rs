@@ -827,3 +827,36 @@ fn query_at_a_pixel_names_the_method_that_reads_no_map() {
         assert!(!out.is_empty());
     }
 }
+
+/// An edge pixel's explanation says how many sub-samples its value is the mean of, and
+/// that they read the irradiance cache only where the run has one: without final
+/// gathering each sub-sample is shaded in full (it once said "read the irradiance
+/// cache" there too, and "1 sample per pixel" alone).
+#[test]
+fn an_edge_pixel_says_what_its_sub_samples_do() {
+    let run = |extra: &[&str]| {
+        let out = crate::common::cli()
+            .current_dir(crate::common::repo())
+            .args(["explain", "scenes/cornell.json", "--pixel", "264,300"])
+            .args(["--photons", "3000", "--rows", "1"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let text = run(&["--final-gather", "0"]);
+    assert!(
+        text.lines()
+            .next()
+            .unwrap()
+            .ends_with("1 sample per pixel (this edge pixel: 16 sub-samples)"),
+        "{text}"
+    );
+    assert!(text.contains("16 stratified sub-samples, each shaded in full as below"));
+    assert!(!text.contains("read the irradiance cache"), "{text}");
+}
