@@ -95,7 +95,7 @@ fn another_seeds_photon_map_passes_in_every_format() {
     let (code, out, err) = check_map(&csv, &["--json"]);
     assert_eq!(code, 0, "{out}{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["schema"], "photonscope-check-photons/2");
+    assert_eq!(v["schema"], "photonscope-check-photons/3");
     assert_eq!(
         v["maps"].as_array().unwrap().len(),
         1,
@@ -151,9 +151,12 @@ fn a_cube_direction_map_fails_on_density_and_directions() {
     std::fs::write(&csv, map_csv(&scene, &s, 5, true)).unwrap();
     let (code, out, err) = check_map(&csv, &[]);
     assert_eq!(code, 3, "{out}{err}");
-    assert!(out.contains("density over its cells differs"), "{out}");
     assert!(
-        out.contains("diagnosis: the photons land with another density"),
+        out.contains("power over its cells differs in shape"),
+        "{out}"
+    );
+    assert!(
+        out.contains("diagnosis: the power lands elsewhere or from other directions"),
         "{out}"
     );
     assert!(out.contains("cube [-1,1]³"), "{out}");
@@ -170,7 +173,7 @@ fn failures(v: &serde_json::Value) -> Vec<&str> {
 }
 
 #[test]
-fn a_map_without_the_survival_division_fails_on_power_not_counts() {
+fn a_map_without_the_survival_division_fails_on_power_by_depth() {
     let dir = temp_dir("check-map-rr");
     let (mut scene, s) = map_scene();
     scene.planted.no_survival_division = true;
@@ -181,17 +184,18 @@ fn a_map_without_the_survival_division_fails_on_power_not_counts() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let fails = failures(&v);
     assert!(
-        fails.iter().any(|f| f.contains("stored power differs")),
+        fails.iter().any(|f| f.contains("depth 2: stored power")),
         "{fails:?}"
     );
+    // The direct photons carry the right power: depth 0 passes.
     assert!(
-        !fails.iter().any(|f| f.contains("photon count differs")),
+        !fails.iter().any(|f| f.starts_with("depth 0:")),
         "{fails:?}"
     );
     assert!(v["maps"][0]["total"]["z"].as_f64().unwrap() < 0.0);
     let d = v["diagnosis"].to_string();
     assert!(
-        d.contains("not divided by their survival probability"),
+        d.contains("survivors too dark by ρ/P: no survival division?"),
         "{d}"
     );
 }
@@ -249,8 +253,7 @@ fn the_caustic_map_is_compared_map_by_map() {
         fails.iter().all(|f| f.starts_with("caustic map: ")),
         "{fails:?}"
     );
-    let ratio = v["maps"][1]["total"]["theirs"].as_f64().unwrap()
-        / v["maps"][1]["total"]["ours"].as_f64().unwrap();
+    let ratio = v["maps"][1]["total"]["ratio"].as_f64().unwrap();
     assert!((ratio - 0.5).abs() < 0.05, "caustic power ratio {ratio}");
 }
 

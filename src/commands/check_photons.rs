@@ -1,6 +1,7 @@
 //! `photonscope check --photon-map FILE`: another renderer's photon map against
 //! photonscope's for the same scene and photon count.
 
+use crate::check::photons::figure::{file_name, power_figure};
 use crate::check::photons::{compare, to_text};
 use crate::cli::CheckArgs;
 use photonscope_core::budget::BYTES_PER_KEPT_PHOTON;
@@ -13,12 +14,10 @@ use std::path::Path;
 /// Runs `photonscope check --photon-map FILE`: within the memory budget, and a Ctrl-C or
 /// SIGTERM while it reads or compares exits 130 with no report.
 pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
-    if a.out.is_some() {
-        return Err(Error::input(
-            "--out draws the image check's figures; with --photon-map use --json",
-        ));
-    }
     let (scene, settings) = a.scene.load()?;
+    if let Some(dir) = &a.out {
+        photonscope_core::output::check_folder_target(dir)?;
+    }
     super::photon_map::refuse_without_a_map(
         settings.render.method,
         "has no map of photonscope's to be compared with",
@@ -75,6 +74,20 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
         photonscope_core::interrupt::check()?;
         Ok(report)
     })??;
+    if let Some(dir) = &a.out {
+        let figures = report
+            .maps
+            .iter()
+            .map(|m| power_figure(&report, m))
+            .collect::<Result<Vec<_>>>()?;
+        let about = photonscope_inspect::set_manifest::CheckSet {
+            command: photonscope_inspect::set_manifest::CheckCommand::Check,
+            scene: report.scene.clone(),
+            images: vec![report.file.clone()],
+            pass: report.pass,
+        };
+        photonscope_inspect::figures::write_set(dir, &figures, about)?;
+    }
     if a.json {
         println!(
             "{}",
@@ -83,13 +96,21 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
         );
     } else {
         print!("{}", to_text(&report));
+        if let Some(dir) = &a.out {
+            let names: Vec<String> = report.maps.iter().map(file_name).collect();
+            println!(
+                "wrote {}/{}, manifest.json",
+                dir.display(),
+                names.join(", ")
+            );
+        }
     }
     if report.pass {
         Ok(())
     } else {
         Err(Error::CheckFailed(format!(
-            "check failed: {} photon-map tests failed",
-            report.failures.len()
+            "check failed: {} of the photon map failed",
+            crate::check::photons::count(report.failures.len(), "test", "tests")
         )))
     }
 }
