@@ -329,3 +329,288 @@ fn explain_reads_a_photon_file_with_photonscopes_kd_tree() {
     std::fs::write(&csv, halved).unwrap();
     assert_ne!(run(&["--photon-map", csv.to_str().unwrap()]), own);
 }
+
+// ---------------------------------------------------------------------------------------
+// Maps made by another program (tests/other_mapper.rs): its own scene reading,
+// intersection and random numbers, and the sampling choices real photon mappers differ in.
+
+use crate::other_mapper::{self as om, Emission, PhotonOptions, Roulette};
+
+/// Photons the other program emits for the Cornell boxes, and photonscope's `--photons`.
+const OTHER_EMITTED: u64 = 20_000;
+
+/// The other program's map of `scene` (under scenes/) with `o`, written as CSV into a
+/// fresh folder named by `tag`.
+fn other_map(scene: &str, tag: &str, o: PhotonOptions) -> std::path::PathBuf {
+    let s = om::load(&repo().join("scenes").join(scene));
+    let photons = om::trace_photons(&s, &o);
+    let dir = temp_dir(tag);
+    let csv = dir.join("other.csv");
+    std::fs::write(&csv, om::photons_csv(&photons, o.emitted)).unwrap();
+    csv
+}
+
+fn options(seed: u64) -> PhotonOptions {
+    PhotonOptions {
+        emitted: OTHER_EMITTED,
+        seed,
+        ..PhotonOptions::default()
+    }
+}
+
+/// `check --photon-map` of `csv` for `scene` with the photon count the file was traced
+/// with, as JSON, and the exit code.
+fn check_other(scene: &str, csv: &std::path::Path, extra: &[&str]) -> (i32, serde_json::Value) {
+    let path = repo().join("scenes").join(scene);
+    let n = OTHER_EMITTED.to_string();
+    let mut args = vec![
+        "check",
+        path.to_str().unwrap(),
+        "-q",
+        "--photon-map",
+        csv.to_str().unwrap(),
+        "--method",
+        "jensen",
+        "--photons",
+        &n,
+        "--json",
+    ];
+    args.extend(extra);
+    let (code, out, err) = bin(&args);
+    let v = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}{err}"));
+    (code, v)
+}
+
+/// Correct maps sampled unlike photonscope's pass: Russian roulette by luminance or by
+/// the mean albedo, uniform-hemisphere emission from the area light (each photon weighted
+/// 2 cos θ), a point light with a non-uniform pdf (weighted by its inverse). Their photon
+/// counts differ from photonscope's, which compared as counts failed them before.
+#[test]
+fn correct_maps_sampled_otherwise_pass() {
+    let cases = [
+        ("cornell.json", Roulette::Luminance, Emission::Cosine),
+        ("cornell.json", Roulette::Mean, Emission::Cosine),
+        ("cornell.json", Roulette::MaxChannel, Emission::Uniform),
+        (
+            "cornell-point.json",
+            Roulette::MaxChannel,
+            Emission::Uniform,
+        ),
+        ("cornell-point.json", Roulette::Luminance, Emission::Uniform),
+    ];
+    let mut counts_differ = 0;
+    for (k, (scene, roulette, emission)) in cases.into_iter().enumerate() {
+        let o = PhotonOptions {
+            roulette,
+            emission,
+            ..options(11 + k as u64)
+        };
+        let csv = other_map(scene, &format!("other-ok-{k}"), o);
+        let (code, v) = check_other(scene, &csv, &[]);
+        assert_eq!(code, 0, "{scene} {roulette:?} {emission:?}: {v:#}");
+        let m = &v["maps"][0];
+        assert_eq!(m["depths"].as_array().unwrap().len(), 9, "{m}");
+        // How far the counts are apart, in Poisson standard deviations.
+        let c = |s: &serde_json::Value, w: &str| s["photons"][w].as_f64().unwrap();
+        counts_differ += m["surfaces"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|s| {
+                let (a, b) = (c(s, "file"), c(s, "photonscope"));
+                (a - b).abs() > 5.0 * (a + b).sqrt()
+            })
+            .count();
+    }
+    assert!(
+        counts_differ > 0,
+        "no case's counts differ: the test shows nothing"
+    );
+}
+
+/// The failed tests and diagnosis of a photon-map report as one string.
+fn said(v: &serde_json::Value) -> String {
+    format!("{}\n{}", v["failures"], v["diagnosis"])
+}
+
+/// Biased maps fail with their cause named: a hard depth limit at 5 (a 4% deficit,
+/// like pbrt-v2's photon map at depth 5), survivors not divided by their survival
+/// probability, every photon's power times 0.9.
+#[test]
+fn biased_maps_fail_with_the_right_diagnosis() {
+    let cut = PhotonOptions {
+        max_depth: 5,
+        ..options(21)
+    };
+    let csv = other_map("cornell.json", "other-cut", cut);
+    let (code, v) = check_other("cornell.json", &csv, &[]);
+    assert_eq!(code, 3, "{v:#}");
+    let ratio = v["maps"][0]["total"]["ratio"].as_f64().unwrap();
+    assert!((0.93..0.99).contains(&ratio), "depth-5 total ratio {ratio}");
+    let d = v["diagnosis"].to_string();
+    assert!(
+        d.contains("too little power at depth ≥ 5") && d.contains("a depth limit?"),
+        "{}",
+        said(&v)
+    );
+
+    let rr = PhotonOptions {
+        divide_by_survival: false,
+        ..options(22)
+    };
+    let csv = other_map("cornell.json", "other-rr", rr);
+    let (code, v) = check_other("cornell.json", &csv, &[]);
+    assert_eq!(code, 3, "{v:#}");
+    let d = v["diagnosis"].to_string();
+    assert!(
+        d.contains("survivors too dark by ρ/P: no survival division?"),
+        "{}",
+        said(&v)
+    );
+    // The direct photons are right.
+    assert!(!v["maps"][0]["depths"][0]["power"]["fails"]
+        .as_bool()
+        .unwrap());
+
+    let dim = PhotonOptions {
+        power_scale: 0.9,
+        roulette: Roulette::Luminance,
+        ..options(23)
+    };
+    let csv = other_map("cornell.json", "other-dim", dim);
+    let (code, v) = check_other("cornell.json", &csv, &[]);
+    assert_eq!(code, 3, "{v:#}");
+    let d = v["diagnosis"].to_string();
+    assert!(
+        d.contains("Too little power at every depth by the same factor"),
+        "{}",
+        said(&v)
+    );
+    assert!(v["maps"][0]["depths"][0]["power"]["fails"]
+        .as_bool()
+        .unwrap());
+}
+
+/// Without a depth column the deficits are told apart by surface: one factor on every
+/// surface (a scale) against another factor on each (missing survival division).
+#[test]
+fn without_depths_a_scale_and_a_missing_survival_division_differ_by_surface() {
+    let strip = |csv: &std::path::Path| {
+        let text: String = std::fs::read_to_string(csv)
+            .unwrap()
+            .lines()
+            .map(|l| match l.rsplit_once(',') {
+                Some((head, _)) if !l.starts_with('#') => format!("{head}\n"),
+                _ => format!("{l}\n"),
+            })
+            .collect();
+        std::fs::write(csv, text).unwrap();
+    };
+    let csv = other_map(
+        "cornell.json",
+        "other-dim-nodepth",
+        PhotonOptions {
+            power_scale: 0.9,
+            ..options(31)
+        },
+    );
+    strip(&csv);
+    let (code, v) = check_other("cornell.json", &csv, &[]);
+    assert_eq!(code, 3, "{v:#}");
+    assert!(v["maps"][0]["depths"].as_array().unwrap().is_empty());
+    assert!(
+        v["diagnosis"]
+            .to_string()
+            .contains("power on every surface by one factor"),
+        "{}",
+        said(&v)
+    );
+    let csv = other_map(
+        "cornell.json",
+        "other-rr-nodepth",
+        PhotonOptions {
+            divide_by_survival: false,
+            ..options(32)
+        },
+    );
+    strip(&csv);
+    let (code, v) = check_other("cornell.json", &csv, &[]);
+    assert_eq!(code, 3, "{v:#}");
+    assert!(
+        v["diagnosis"]
+            .to_string()
+            .contains("by another factor on each surface"),
+        "{}",
+        said(&v)
+    );
+}
+
+/// Photons on the light (another program's Kd-0 emitter) are said to be where photonscope
+/// stores none, never compared as a ratio or a z; the rest of the map passes.
+#[test]
+fn photons_on_the_light_are_reported_not_compared() {
+    let csv = other_map("cornell.json", "other-light", options(41));
+    let mut text = std::fs::read_to_string(&csv).unwrap();
+    for k in 0..50 {
+        let x = 280.0 + k as f32;
+        text.push_str(&format!("{x},548.7,280,0.01,0.01,0.01,0,-1,0,0,-1,0,1\n"));
+    }
+    std::fs::write(&csv, text).unwrap();
+    let (code, v) = check_other("cornell.json", &csv, &[]);
+    assert_eq!(code, 0, "{v:#}");
+    let m = &v["maps"][0];
+    let nc = m["not_compared"].as_array().unwrap();
+    assert_eq!(nc.len(), 1, "{m}");
+    assert_eq!(nc[0]["file_photons"], 50);
+    let notes = v["notes"].to_string();
+    assert!(
+        notes.contains("photonscope stores none on light 0"),
+        "{notes}"
+    );
+    assert!(!v.to_string().contains("1000000000"), "{v}");
+}
+
+/// The file's `# emitted: N` must be photonscope's --photons.
+#[test]
+fn the_emitted_count_must_match_photons() {
+    let csv = other_map("cornell.json", "other-emitted", options(51));
+    let path = repo().join("scenes/cornell.json");
+    let (code, _, err) = bin(&[
+        "check",
+        path.to_str().unwrap(),
+        "-q",
+        "--photon-map",
+        csv.to_str().unwrap(),
+        "--photons",
+        "10000",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("the global map was traced with 20000 photons but photonscope would emit 10000; pass --photons 20000"), "{err}");
+}
+
+/// --out draws each map's power by surface and depth: photons.png and its manifest,
+/// whose description names every mark and the diagnosis.
+#[test]
+fn the_power_figure_is_written_with_its_manifest() {
+    let csv = other_map(
+        "cornell.json",
+        "other-fig",
+        PhotonOptions {
+            max_depth: 5,
+            ..options(61)
+        },
+    );
+    let out = csv.parent().unwrap().join("figs");
+    let (code, _) = check_other("cornell.json", &csv, &["--out", out.to_str().unwrap()]);
+    assert_eq!(code, 3);
+    let png = std::fs::read(out.join("photons.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
+    for words in [
+        "photonscope ± 2σ of the difference",
+        "the file, significantly too little power",
+        "Diagnosis: too little power at depth ≥ 5",
+    ] {
+        assert!(manifest.contains(words), "{words}: {manifest}");
+    }
+}

@@ -222,12 +222,7 @@ fn by_depth(m: &MapComparison) -> Vec<String> {
     if !direct_ok {
         let r0 = d[0].power.ratio.unwrap_or(0.0);
         // The same factor at every depth: a scale on every photon's power.
-        let same = d.iter().filter(|x| x.photons.photonscope >= 100).all(|x| {
-            x.power
-                .ratio
-                .is_some_and(|r| (r - r0).abs() <= 0.05 * r0.max(1e-9))
-        });
-        if same {
+        if one_factor(d.iter().map(|x| &x.power), m.total.ratio.unwrap_or(0.0)) {
             return vec![format!(
                 "{} power at every depth by the same factor ({ratios}): every photon's power is scaled; check the emitted power per photon, Φ_light / N with N the photons emitted (--photons {}), and the light's power",
                 capital(dark_or_bright(&d[0].power)),
@@ -267,20 +262,7 @@ fn by_surface(m: &MapComparison) -> Vec<String> {
         .collect();
     let what = dark_or_bright(&m.total);
     let rt = m.total.ratio.unwrap_or(0.0);
-    // Do the surfaces' ratios agree with the total's? χ² of S'_s − r S_s over their noise.
-    let (mut chi2, mut df) = (0.0, 0u32);
-    for s in m.surfaces.iter().filter(|s| s.power.photonscope > 0.0) {
-        let var = s.power.sigma_file.powi(2) + (rt * s.power.sigma_photonscope).powi(2);
-        if var > 0.0 {
-            chi2 += (s.power.file - rt * s.power.photonscope).powi(2) / var;
-            df += 1;
-        }
-    }
-    let uniform = df < 2
-        || statrs::distribution::ChiSquared::new((df - 1) as f64).map_or(true, |c| {
-            statrs::distribution::ContinuousCDF::sf(&c, chi2) > 0.01
-        });
-    if uniform {
+    if one_factor(m.surfaces.iter().map(|s| &s.power), rt) {
         vec![format!(
             "{} power on every surface by one factor (total ratio {rt:.3}): every photon's power is scaled; check the emitted power per photon, Φ_light / N with N the photons emitted (--photons {}), the light's power, and Φ ρ / P after Russian roulette (a `depth` column in the file would tell these apart)",
             capital(what),
@@ -292,6 +274,24 @@ fn by_surface(m: &MapComparison) -> Vec<String> {
             if fails.is_empty() { "no surface alone fails".to_string() } else { fails.join(", ") }
         )]
     }
+}
+
+/// Whether the powers `q` are the file's = r × photonscope's for one factor r (the total's
+/// ratio), within their noise: χ² of S' − r S over √(σ_file² + r² σ_photonscope²), with one
+/// degree of freedom fewer than powers, not significant at 1%.
+fn one_factor<'a>(q: impl Iterator<Item = &'a Quantity>, r: f64) -> bool {
+    let (mut chi2, mut df) = (0.0, 0u32);
+    for q in q.filter(|q| q.photonscope > 0.0) {
+        let var = q.sigma_file.powi(2) + (r * q.sigma_photonscope).powi(2);
+        if var > 0.0 {
+            chi2 += (q.file - r * q.photonscope).powi(2) / var;
+            df += 1;
+        }
+    }
+    df < 2
+        || statrs::distribution::ChiSquared::new((df - 1) as f64).map_or(true, |c| {
+            statrs::distribution::ContinuousCDF::sf(&c, chi2) > 0.01
+        })
 }
 
 fn capital(s: &str) -> String {
