@@ -614,3 +614,43 @@ fn the_power_figure_is_written_with_its_manifest() {
         assert!(manifest.contains(words), "{words}: {manifest}");
     }
 }
+
+/// The file's variance comes from its own photons (a file lists photons, not paths):
+/// for a map sampled as photonscope samples, it is photonscope's per-path variance within
+/// a few percent on the total, where the photons one path stores together count for most
+/// of it; for uniform emission (weights 2 cos θ) it is larger, as that estimator's is.
+#[test]
+fn the_files_variance_from_its_own_photons_matches_the_paths() {
+    let sigmas = |o: PhotonOptions, tag: &str| {
+        let csv = other_map("cornell.json", tag, o);
+        let (code, v) = check_other("cornell.json", &csv, &[]);
+        assert_eq!(code, 0, "{v:#}");
+        let t = &v["maps"][0]["total"];
+        let d0 = &v["maps"][0]["depths"][0]["power"];
+        let ratio = |q: &serde_json::Value| {
+            q["sigma_file"].as_f64().unwrap() / q["sigma_photonscope"].as_f64().unwrap()
+        };
+        (ratio(t), ratio(d0))
+    };
+    let (same, d0_same) = sigmas(options(71), "other-var-same");
+    assert!((same - 1.0).abs() < 0.05, "σ_file / σ_photonscope {same}");
+    // At one depth a path stores one photon at most: the file's estimate is then
+    // photonscope's formula itself, Σ φ² − S²/N (the open box's front lets photons out).
+    assert!(
+        (d0_same - 1.0).abs() < 0.05,
+        "depth 0: σ_file / σ_photonscope {d0_same}"
+    );
+    let uniform = PhotonOptions {
+        emission: Emission::Uniform,
+        ..options(72)
+    };
+    let (wider, d0_uniform) = sigmas(uniform, "other-var-uniform");
+    assert!(
+        wider > 1.1,
+        "σ_file / σ_photonscope {wider} for uniform emission"
+    );
+    assert!(
+        d0_uniform > 1.1,
+        "depth 0: σ_file / σ_photonscope {d0_uniform}"
+    );
+}
