@@ -408,6 +408,7 @@ fn correct_maps_sampled_otherwise_pass() {
         let csv = other_map(scene, &format!("other-ok-{k}"), o);
         let (code, v) = check_other(scene, &csv, &[]);
         assert_eq!(code, 0, "{scene} {roulette:?} {emission:?}: {v:#}");
+        crate::schema::assert_valid("check-photons.schema.json", &v);
         let m = &v["maps"][0];
         assert_eq!(m["depths"].as_array().unwrap().len(), 9, "{m}");
         // How far the counts are apart, in Poisson standard deviations.
@@ -445,6 +446,7 @@ fn biased_maps_fail_with_the_right_diagnosis() {
     let csv = other_map("cornell.json", "other-cut", cut);
     let (code, v) = check_other("cornell.json", &csv, &[]);
     assert_eq!(code, 3, "{v:#}");
+    crate::schema::assert_valid("check-photons.schema.json", &v);
     let ratio = v["maps"][0]["total"]["ratio"].as_f64().unwrap();
     assert!((0.93..0.99).contains(&ratio), "depth-5 total ratio {ratio}");
     let d = v["diagnosis"].to_string();
@@ -652,5 +654,67 @@ fn the_files_variance_from_its_own_photons_matches_the_paths() {
     assert!(
         d0_uniform > 1.1,
         "depth 0: σ_file / σ_photonscope {d0_uniform}"
+    );
+}
+
+/// The marker before docs/check.md's worked example of another program's map.
+const EXAMPLE: &str = "<!-- check_maps: the other program's map, depth limit 5 -->";
+
+/// docs/check.md's worked example is what check prints today for the other program's
+/// map of the Cornell box with paths cut after 5 bounces (tests/other_mapper.rs, seed 5,
+/// luminance roulette, uniform emission from the light).
+#[test]
+fn the_docs_worked_example_is_what_check_prints() {
+    let o = PhotonOptions {
+        roulette: Roulette::Luminance,
+        emission: Emission::Uniform,
+        max_depth: 5,
+        ..options(5)
+    };
+    let csv = other_map("cornell.json", "other-docs", o);
+    let dir = csv.parent().unwrap();
+    let figs = dir.join("figs");
+    let (_, out, err) = bin(&[
+        "check",
+        "scenes/cornell.json",
+        "--photon-map",
+        csv.to_str().unwrap(),
+        "--method",
+        "jensen",
+        "--photons",
+        "20000",
+        "-q",
+        "--out",
+        figs.to_str().unwrap(),
+    ]);
+    // The picture in docs/check.md is this run's figure.
+    let drawn = std::fs::read(figs.join("photons.png")).unwrap();
+    assert!(
+        std::fs::read(repo().join("docs/check/photons.png")).ok() == Some(drawn),
+        "docs/check/photons.png is not what check draws: copy {}",
+        figs.join("photons.png").display()
+    );
+    let out: String = out
+        .lines()
+        .filter(|l| !l.starts_with("wrote "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let out = out.replace(&format!("{}/", dir.display()), "");
+    let doc = std::fs::read_to_string(repo().join("docs/check.md")).unwrap();
+    let at = doc
+        .find(EXAMPLE)
+        .unwrap_or_else(|| panic!("docs/check.md has no `{EXAMPLE}`; the output:\n{out}"));
+    let block: Vec<&str> = doc[at..]
+        .lines()
+        .skip(2)
+        .take_while(|l| !l.starts_with("```"))
+        .collect();
+    let prompt = "$ photonscope check scenes/cornell.json --photon-map other.csv --method jensen --photons 20000 -q";
+    assert_eq!(block.first(), Some(&prompt));
+    let printed: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        block[1..],
+        printed[..],
+        "docs/check.md's example differs from the output:\n{out}{err}"
     );
 }

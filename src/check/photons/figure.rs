@@ -76,6 +76,7 @@ pub fn power_figure(r: &PhotonReport, m: &MapComparison) -> Result<Figure> {
         (lo - 0.05 * (hi - lo)).max(0.0),
         (hi + 0.05 * (hi - lo)).min(4.0),
     );
+    let lo = if lo < 0.05 { 0.0 } else { lo };
     let probe = Canvas::new(1, 1, BLACK).expect("a 1×1 canvas");
     let px = probe.type_px(16.0);
     let row_h = (font::line_height(px) * 1.9).ceil() as u32;
@@ -102,7 +103,12 @@ pub fn power_figure(r: &PhotonReport, m: &MapComparison) -> Result<Figure> {
         .ok_or_else(|| photonscope_core::Error::input("the figure is too large to draw"))?;
     let x_of = |v: f64| left as f32 + plot_w as f32 * ((v - lo) / (hi - lo)) as f32;
     let grid = ticks(lo, hi, Scale::Linear);
-    for &t in &grid[1..grid.len().saturating_sub(1)] {
+    // The inner ticks, and 0 when the axis starts there (a map with none at some depth).
+    let mut shown = grid[1..grid.len().saturating_sub(1)].to_vec();
+    if lo == 0.0 {
+        shown.insert(0, 0.0);
+    }
+    for &t in &shown {
         let x = x_of(t);
         c.polyline(
             &[(x, 0.0), (x, (h - axis_h) as f32)],

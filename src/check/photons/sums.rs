@@ -161,7 +161,7 @@ mod tests {
         TracedPhoton {
             id,
             p: Vec3::ZERO,
-            power: Vec3::splat(power / 3.0).into(),
+            power: Vec3::splat(power / 3.0),
             wi: Vec3::Y,
             n: Vec3::Y,
             depth: 0,
