@@ -552,6 +552,12 @@ fn without_depths_a_scale_and_a_missing_survival_division_differ_by_surface() {
 #[test]
 fn photons_on_the_light_are_reported_not_compared() {
     let csv = other_map("cornell.json", "other-light", options(41));
+    // The same report with one thread and with two.
+    let one = check_other("cornell.json", &csv, &["--threads", "1"]).1;
+    assert_eq!(
+        one,
+        check_other("cornell.json", &csv, &["--threads", "2"]).1
+    );
     let mut text = std::fs::read_to_string(&csv).unwrap();
     for k in 0..50 {
         let x = 280.0 + k as f32;

@@ -60,7 +60,8 @@ pub struct CheckArgs {
     /// Print the report as JSON (schema: docs/schema/check.schema.json).
     #[arg(long)]
     pub json: bool,
-    /// Also write check.png, zscore.png and manifest.json into this folder.
+    /// Also write check.png, zscore.png (with --photon-map: photons.png, and
+    /// photons-caustic.png for a caustic map) and manifest.json into this folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// The figures' type: `slide` sets every text at least 22 px, so that it is still
