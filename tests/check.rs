@@ -408,3 +408,57 @@ fn the_command_exits_0_3_and_2_and_writes_its_figures() {
         "{err}"
     );
 }
+
+/// photonscope's path tracer at `spp` on the Cornell box at 32×32, blocks of 8.
+fn cornell_pathtrace(spp: u32) -> (Scene, Settings) {
+    let (scene, mut s) = shipped("cornell.json");
+    s.render.method = method_name("pathtrace");
+    s.render.width = 32;
+    s.render.height = 32;
+    s.render.spp = spp;
+    (scene, s)
+}
+
+/// One correct image that is far noisier than photonscope's at the check's settings
+/// (1 sample per pixel against 16: sixteen times the variance) passes: check measures
+/// its noise from neighbouring pixels and scales photonscope's variance by it, and
+/// says so. With photonscope's variance it failed (the single-image test assumed the
+/// same noise). An image as noisy as photonscope's keeps photonscope's variance.
+#[test]
+fn a_noisier_single_image_is_tested_with_its_own_noise() {
+    let (scene, s) = cornell_pathtrace(16);
+    let r = Reference::new(
+        &scene,
+        &s,
+        CheckOptions {
+            block: 8,
+            ..CheckOptions::default()
+        },
+        Encoding::Linear,
+        &photonscope::Silent,
+    )
+    .unwrap();
+    let (_, one) = cornell_pathtrace(1);
+    let noisy = render_seed(&scene, &one, 5);
+    let rep = check(&r, vec![noisy]);
+    let text = photonscope::check_text(&rep);
+    assert!(rep.pass, "{text}");
+    assert_eq!(rep.test.variance_from, "image-noise", "{text}");
+    let n = rep.noise.as_ref().unwrap();
+    let ratio = n.ratio.unwrap();
+    // Sixteen times the variance per pixel, within the estimate's noise.
+    assert!((8.0..32.0).contains(&ratio), "{ratio}\n{text}");
+    assert!(n.used && text.contains("pixel-to-pixel noise is"), "{text}");
+    // The detectable difference reflects the noise used: far coarser than photonscope's
+    // own image at 16 samples would give.
+    let same = check(&r, vec![render_seed(&scene, &s, 6)]);
+    let sn = same.noise.as_ref().unwrap();
+    assert!(!sn.used, "{:?}", sn);
+    assert_eq!(same.test.variance_from, "photonscope");
+    assert!((0.75..1.25).contains(&sn.ratio.unwrap()), "{sn:?}");
+    let (d1, d16) = (
+        rep.detectable.difference.unwrap(),
+        same.detectable.difference.unwrap(),
+    );
+    assert!(d1 > 2.0 * d16, "{d1} vs {d16}");
+}

@@ -1,9 +1,6 @@
-//! The other renderer's images: linear PFM and OpenEXR, or 8-bit sRGB PPM and PNG.
-//!
-//! An 8-bit image has lost its radiance to rounding and clipping; check then compares it
-//! with photonscope's frames put through the same sRGB encoding (with the same exposure)
-//! and decoded back, so that rounding and clipping are on both sides of the test and
-//! their noise is in photonscope's variance as well as in the image's.
+//! The other renderer's images: linear PFM and OpenEXR, or 8-bit PPM (binary P6 or
+//! ASCII P3) and PNG in the encoding `--encoding` names (src/check/encoding.rs; sRGB by
+//! default).
 
 use photonscope_core::error::{Error, Result};
 use photonscope_core::input::{pnm, shown_path, shown_value, InputFile, Watched};
@@ -11,15 +8,7 @@ use photonscope_core::material::Rgb;
 use photonscope_core::render::Frame;
 use std::path::Path;
 
-/// How an image stores radiance.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
-#[serde(rename_all = "kebab-case")]
-pub enum Encoding {
-    /// Linear floats (PFM, OpenEXR): radiance as it is.
-    Linear,
-    /// 8-bit sRGB (PPM, PNG), after an exposure scale: rounded and clipped at 1.
-    Srgb8,
-}
+pub use super::encoding::{Encoding, EncodingChoice};
 
 /// An image read from a file, as linear radiance (8-bit ones decoded and divided by the
 /// exposure).
@@ -31,28 +20,9 @@ pub struct InputImage {
     pub encoding: Encoding,
 }
 
-/// The linear value of an sRGB code `c`, before an exposure scale.
-pub fn srgb8_to_linear(c: u8) -> f32 {
-    let s = c as f32 / 255.0;
-    if s <= 0.040_45 {
-        s / 12.92
-    } else {
-        ((s + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 /// `frame` as an 8-bit sRGB file with `exposure` would hold it, decoded back to radiance.
 pub fn quantised(frame: &Frame, exposure: f32) -> Frame {
-    let codes = frame.to_srgb8(exposure);
-    let mut out = Frame::new(frame.width, frame.height);
-    for (p, c) in out.pixels.iter_mut().zip(codes.chunks_exact(3)) {
-        *p = Rgb::new(
-            srgb8_to_linear(c[0]),
-            srgb8_to_linear(c[1]),
-            srgb8_to_linear(c[2]),
-        ) / exposure;
-    }
-    out
+    Encoding::Srgb8.round_trip(frame, exposure)
 }
 
 /// The largest width and height of an image check reads.
@@ -66,6 +36,16 @@ pub const MAX_SIDE: u32 = 16384;
 /// its header gives. Missing, unreadable, not a regular file, too large or not an image:
 /// an input error (exit code 2) naming the file. Ctrl-C stops the read and the decoding.
 pub fn read_image(path: &Path, exposure: f32) -> Result<InputImage> {
+    read_image_as(path, exposure, None)
+}
+
+/// [`read_image`] with 8-bit images decoded as `choice` says (sRGB when `None`). A
+/// `choice` other than linear for a float image is refused: its values are radiance.
+pub fn read_image_as(
+    path: &Path,
+    exposure: f32,
+    choice: Option<EncodingChoice>,
+) -> Result<InputImage> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -75,13 +55,22 @@ pub fn read_image(path: &Path, exposure: f32) -> Result<InputImage> {
     let file = InputFile::open(path, "image")?;
     if !matches!(ext.as_deref(), Some("pfm" | "ppm" | "exr" | "png")) {
         return Err(bad(
-            "unknown image extension; check reads .pfm, .exr (linear), .ppm, .png (8-bit sRGB)"
+            "unknown image extension; check reads .pfm, .exr (linear), .ppm, .png (8-bit sRGB, or as --encoding says)"
                 .into(),
         ));
     }
+    let eight = choice.unwrap_or(EncodingChoice::Srgb).eight_bit();
+    if matches!(ext.as_deref(), Some("pfm" | "exr"))
+        && choice.is_some_and(|c| c != EncodingChoice::Linear)
+    {
+        return Err(bad(format!(
+            "--encoding {} is for 8-bit images (.ppm, .png); this file holds linear floats, read as they are",
+            eight.flag()
+        )));
+    }
     let (frame, encoding) = match ext.as_deref() {
         Some("pfm") => (read_pfm(file)?, Encoding::Linear),
-        Some("ppm") => (decode8(read_ppm(file)?, exposure), Encoding::Srgb8),
+        Some("ppm") => (decode8(read_ppm(file)?, eight, exposure), eight),
         Some("exr") => (
             read_exr(&read_compressed(
                 file,
@@ -94,9 +83,10 @@ pub fn read_image(path: &Path, exposure: f32) -> Result<InputImage> {
         _ => (
             decode8(
                 read_png(&read_compressed(file, image::ImageFormat::Png, "PNG")?).map_err(bad)?,
+                eight,
                 exposure,
             ),
-            Encoding::Srgb8,
+            eight,
         ),
     };
     if let Some((i, p)) = frame
@@ -162,16 +152,8 @@ fn read_compressed(
 
 type Rgb8 = (u32, u32, Vec<u8>);
 
-fn decode8((w, h, codes): Rgb8, exposure: f32) -> Frame {
-    let mut f = Frame::new(w, h);
-    for (p, c) in f.pixels.iter_mut().zip(codes.chunks_exact(3)) {
-        *p = Rgb::new(
-            srgb8_to_linear(c[0]),
-            srgb8_to_linear(c[1]),
-            srgb8_to_linear(c[2]),
-        ) / exposure;
-    }
-    f
+fn decode8((w, h, codes): Rgb8, encoding: Encoding, exposure: f32) -> Frame {
+    encoding.decode_frame(w, h, &codes, exposure)
 }
 
 fn read_pfm(file: InputFile) -> Result<Frame> {
@@ -182,11 +164,16 @@ fn read_pfm(file: InputFile) -> Result<Frame> {
     Ok(frame)
 }
 
-fn read_ppm(file: InputFile) -> Result<Rgb8> {
+fn read_ppm(mut file: InputFile) -> Result<Rgb8> {
+    if file.sample(2)? == b"P3" {
+        let p = pnm::read_plain_ppm(file, "PPM image", MAX_SIDE)?;
+        let (w, h) = pnm::side(&p.fields, MAX_SIDE).unwrap_or((0, 0));
+        return Ok((w, h, p.data));
+    }
     let p = pnm::read(file, 4, "PPM image", "", |f| {
         if f[0] != "P6" {
             return Err(format!(
-                "not a binary PPM (P6) file: it starts with {}",
+                "not a PPM (P6 or P3) file: it starts with {}",
                 shown_value(&f[0])
             ));
         }
@@ -235,7 +222,9 @@ mod tests {
     fn srgb_decoding_inverts_the_encoder_at_every_code() {
         for c in 0..=255u8 {
             assert_eq!(
-                photonscope_core::render::linear_to_srgb8(srgb8_to_linear(c)),
+                photonscope_core::render::linear_to_srgb8(super::super::encoding::srgb8_to_linear(
+                    c
+                )),
                 c
             );
         }

@@ -11,9 +11,11 @@
 //! compares photon maps instead (src/check/photons.rs).
 
 pub mod blocks;
+pub mod encoding;
 pub mod figure;
 pub mod image;
 pub mod mistakes;
+pub mod noise;
 pub mod photons;
 pub mod report;
 pub mod welch;
@@ -29,7 +31,7 @@ use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
 
 use blocks::{block_mean, block_surfaces, grid, surfaces_seen, Block};
-use image::{quantised, Encoding, InputImage};
+use image::{Encoding, InputImage};
 use mistakes::{misfit, Mistake, MATCH_SHARE};
 use report::{r6, BlockResult, Candidate, CheckReport, Detectable, Diagnosis, SurfaceResult};
 use std::sync::OnceLock;
@@ -237,6 +239,9 @@ pub struct Observed {
     pub mean_frame: Frame,
     /// The first image, when kept.
     pub first: Option<Frame>,
+    /// Each block's roughness in the first image (src/check/noise.rs): a single
+    /// image's own noise is measured from it.
+    pub roughness: Vec<f64>,
     blocks: Vec<Block>,
     count: usize,
     keep_first: bool,
@@ -252,6 +257,7 @@ impl Observed {
             means: vec![Vec::with_capacity(count); blocks.len()],
             mean_frame: Frame::new(width, height),
             first: None,
+            roughness: Vec::new(),
             blocks,
             count,
             keep_first,
@@ -265,6 +271,13 @@ impl Observed {
         }
         for (s, p) in self.mean_frame.pixels.iter_mut().zip(&frame.pixels) {
             *s += *p / self.count as f32;
+        }
+        if self.names.is_empty() {
+            self.roughness = self
+                .blocks
+                .iter()
+                .map(|b| noise::roughness(frame, b))
+                .collect();
         }
         if self.keep_first && self.first.is_none() {
             self.first = Some(frame.clone());
@@ -295,6 +308,8 @@ pub struct Reference<'a> {
     pub means: Vec<Vec<f64>>,
     /// The mean of photonscope's frames.
     pub mean_frame: Frame,
+    /// Each block's roughness (src/check/noise.rs), averaged over photonscope's frames.
+    pub roughness: Vec<f64>,
     /// What each pixel centre sees.
     pub seen: Vec<Option<(u32, u32)>>,
     mistakes: OnceLock<Vec<(Mistake, Vec<f64>)>>,
@@ -319,17 +334,16 @@ impl<'a> Reference<'a> {
         let rows = blocks.len() as u32 / columns.max(1);
         progress.begin("photonscope's seeds", options.seeds as u64);
         let mut means = vec![Vec::with_capacity(options.seeds as usize); blocks.len()];
+        let mut roughness = vec![0.0; blocks.len()];
         let mut sum = Frame::new(w, h);
         for k in 0..options.seeds {
             photonscope_core::interrupt::pause_at("check-seed");
             let seed = options.first_seed + k as u64;
             let f = render_seed_within(scene, settings, seed, options.budget, options.held)?;
-            let f = match encoding {
-                Encoding::Linear => f,
-                Encoding::Srgb8 => quantised(&f, exposure),
-            };
-            for (m, b) in means.iter_mut().zip(&blocks) {
+            let f = encoding.round_trip(&f, exposure);
+            for ((m, d), b) in means.iter_mut().zip(&mut roughness).zip(&blocks) {
                 m.push(block_mean(&f, b));
+                *d += noise::roughness(&f, b) / options.seeds as f64;
             }
             for (s, p) in sum.pixels.iter_mut().zip(&f.pixels) {
                 *s += *p / options.seeds as f32;
@@ -350,6 +364,7 @@ impl<'a> Reference<'a> {
             rows,
             means,
             mean_frame: sum,
+            roughness,
             seen,
             mistakes: OnceLock::new(),
         })
@@ -373,10 +388,7 @@ impl<'a> Reference<'a> {
                 let seed = MISTAKE_SEED + j as u64;
                 let (budget, held) = (self.options.budget, self.options.held);
                 let f = render_seed_within(&sc, &st, seed, budget, held)?;
-                let f = match self.encoding {
-                    Encoding::Linear => f,
-                    Encoding::Srgb8 => quantised(&f, self.exposure),
-                };
+                let f = self.encoding.round_trip(&f, self.exposure);
                 for (a, b) in acc.iter_mut().zip(&self.blocks) {
                     *a += block_mean(&f, b) / MISTAKE_RENDERS as f64;
                 }
@@ -436,14 +448,44 @@ pub fn object_name(scene: &Scene, o: u32) -> String {
     }
 }
 
-/// Each block's test of the images' block means against photonscope's.
-fn block_tests(r: &Reference, observed: &Observed) -> Vec<welch::Welch> {
+/// Each block's test of the images' block means against photonscope's, a single
+/// image's variance `scales[i]` times photonscope's.
+fn block_tests(r: &Reference, observed: &Observed, scales: &[f64]) -> Vec<welch::Welch> {
     observed
         .means
         .iter()
         .zip(&r.means)
-        .map(|(x, y)| welch::welch(x, y, r.options.tolerance))
+        .zip(scales)
+        .map(|((x, y), &c)| welch::welch_scaled(x, y, r.options.tolerance, c))
         .collect()
+}
+
+/// The blocks with light: photonscope's mean above 1% of the mean block's (the blocks
+/// the diagnosis, the detectable difference and the noise ratio count).
+fn lit_blocks(r: &Reference) -> Vec<bool> {
+    let y: Vec<f64> = r.means.iter().map(|m| welch::mean_var(m).0).collect();
+    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
+    y.iter().map(|&v| v > 0.01 * mean).collect()
+}
+
+/// A single image's noise against photonscope's (src/check/noise.rs); `None` for
+/// several images, which measure their own.
+fn single_image_noise(r: &Reference, observed: &Observed) -> Option<noise::NoiseRatio> {
+    if observed.names.len() != 1 || observed.roughness.len() != r.blocks.len() {
+        return None;
+    }
+    let mean: Vec<f64> = r
+        .blocks
+        .iter()
+        .map(|b| noise::roughness(&r.mean_frame, b))
+        .collect();
+    Some(noise::ratio(
+        &observed.roughness,
+        &r.roughness,
+        &mean,
+        r.options.seeds,
+        &lit_blocks(r),
+    ))
 }
 
 /// "object (material)" for a surface of the scene.
@@ -488,12 +530,29 @@ fn block_result(
 }
 
 /// The report's sentences on how to read it.
-fn remarks(r: &Reference, images: usize) -> Vec<String> {
+fn remarks(r: &Reference, images: usize, noise: Option<&noise::NoiseRatio>) -> Vec<String> {
     let mut out = Vec::new();
     if images == 1 {
+        let measured = match noise.and_then(|n| n.median.map(|m| (m, n.measured))) {
+            Some((m, b)) => format!(
+                "its pixel-to-pixel noise is {}× photonscope's (median of {b} block{}, neighbouring pixels with the signal's gradient removed)",
+                r6(m),
+                if b == 1 { "" } else { "s" }
+            ),
+            None => "its pixel-to-pixel noise could not be measured (no block with light and noise)".to_string(),
+        };
+        let used = match noise {
+            Some(n) if n.noisier() => format!(
+                "so each block's variance is photonscope's times the image's noise ratio there (at least {}×)",
+                r6(n.median.unwrap_or(1.0))
+            ),
+            _ => format!(
+                "so its variance is taken from photonscope's {} seeds",
+                r.options.seeds
+            ),
+        };
         out.push(format!(
-            "one image: its variance is taken from photonscope's {} seeds (the same estimator at the same settings has the same variance); give {} or more images rendered with different seeds to measure theirs",
-            r.options.seeds,
+            "one image: {measured}, {used}; give {} or more images rendered with different seeds to measure theirs",
             welch::MIN_WELCH_IMAGES
         ));
     } else if images < welch::MIN_WELCH_IMAGES {
@@ -504,9 +563,10 @@ fn remarks(r: &Reference, images: usize) -> Vec<String> {
             welch::MIN_WELCH_IMAGES
         ));
     }
-    if r.encoding == Encoding::Srgb8 {
+    if r.encoding.is_8bit() {
         out.push(format!(
-            "8-bit sRGB images (exposure {}): photonscope's frames were rounded and clipped the same way before the test, so quantisation is on both sides; clipped (white) pixels carry no information",
+            "{} images (exposure {}): photonscope's frames were rounded and clipped the same way before the test, so quantisation is on both sides; clipped (white) pixels carry no information",
+            r.encoding.describe(),
             r.exposure
         ));
     }
@@ -533,7 +593,23 @@ fn estimator_settings(s: &Settings, flags: &str) -> report::EstimatorSettings {
 fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckReport> {
     let opts = r.options;
     let images = observed.names.len();
-    let tests = block_tests(r, observed);
+    let noise = single_image_noise(r, observed);
+    if let Some(n) = noise
+        .as_ref()
+        .filter(|n| n.noisier() && n.measured < noise::MIN_NOISE_BLOCKS)
+    {
+        return Err(Error::input(format!(
+            "the image is noisier than photonscope's at these settings ({}× its pixel-to-pixel noise) but that was measured in only {} block{}, too few to test one image by: give {} or more images rendered with different seeds",
+            r6(n.median.unwrap_or(0.0)),
+            n.measured,
+            if n.measured == 1 { "" } else { "s" },
+            welch::MIN_WELCH_IMAGES
+        )));
+    }
+    let scales: Vec<f64> = (0..r.blocks.len())
+        .map(|i| noise.as_ref().map_or(1.0, |n| n.scale(i)))
+        .collect();
+    let tests = block_tests(r, observed, &scales);
     let p_margin: Vec<f64> = tests.iter().map(|t| t.p_margin).collect();
     let p_zero: Vec<f64> = tests.iter().map(|t| t.p_zero).collect();
     let (fail, adj) = welch::holm(&p_margin, opts.significance);
@@ -561,7 +637,7 @@ fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckRepor
         true => Some(diagnose(r, observed, &fail)?),
         false => None,
     };
-    let detectable = detectable(r, observed);
+    let detectable = detectable(r, observed, &scales);
     Ok(CheckReport {
         schema: report::SCHEMA.to_string(),
         scene: r.scene.path.display().to_string(),
@@ -579,6 +655,7 @@ fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckRepor
             correction: "holm".to_string(),
             variance_from: match images {
                 n if n >= welch::MIN_WELCH_IMAGES => "images",
+                1 if noise.as_ref().is_some_and(|n| n.noisier()) => "image-noise",
                 1 => "photonscope",
                 _ => "pooled",
             }
@@ -592,7 +669,13 @@ fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckRepor
         surfaces,
         diagnosis,
         z: tests.iter().map(|t| r6(t.z)).collect(),
-        remarks: remarks(r, images),
+        noise: noise.as_ref().map(|n| report::NoiseReport {
+            ratio: n.median.map(r6),
+            blocks: n.measured,
+            noisier_above: noise::NOISIER,
+            used: n.noisier(),
+        }),
+        remarks: remarks(r, images, noise.as_ref()),
     })
 }
 
@@ -719,11 +802,10 @@ fn diagnose(r: &Reference, observed: &Observed, fail: &[bool]) -> Result<Diagnos
 /// α / 2B for each side of B blocks (the level a block that alone differs must reach);
 /// the median block's and the most sensitive block's. The shift λ is computed once per
 /// class of degrees of freedom, rounded down ([`df_class`]: fewer degrees, a larger λ).
-fn detectable(r: &Reference, observed: &Observed) -> Detectable {
+fn detectable(r: &Reference, observed: &Observed, scales: &[f64]) -> Detectable {
     let opts = r.options;
     let level = opts.significance / (2.0 * r.blocks.len().max(1) as f64);
-    let y: Vec<f64> = r.means.iter().map(|m| welch::mean_var(m).0).collect();
-    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
+    let lit = lit_blocks(r);
     let mut shifts: Vec<(f64, f64)> = Vec::new();
     let mut shift = |df: f64| {
         let df = df_class(df);
@@ -740,9 +822,12 @@ fn detectable(r: &Reference, observed: &Observed) -> Detectable {
         .means
         .iter()
         .zip(&r.means)
-        .zip(&y)
-        .filter(|(_, &ym)| ym > 0.01 * mean)
-        .filter_map(|((x, ys), _)| welch::detectable(x, ys, opts.tolerance, &mut shift))
+        .zip(&lit)
+        .zip(scales)
+        .filter(|((_, &l), _)| l)
+        .filter_map(|(((x, ys), _), &c)| {
+            welch::detectable_scaled(x, ys, opts.tolerance, c, &mut shift)
+        })
         .collect();
     d.sort_by(f64::total_cmp);
     let median = match d.len() {

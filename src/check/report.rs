@@ -41,8 +41,28 @@ pub struct CheckReport {
     pub diagnosis: Option<Diagnosis>,
     /// Every block's z-score (x̄ − ȳ)/se, row by row from the top left.
     pub z: Vec<f64>,
+    /// A single image's own noise against photonscope's (null for several images,
+    /// which measure their variance): src/check/noise.rs.
+    pub noise: Option<NoiseReport>,
     /// Sentences about how to read the result (variance source, quantisation).
     pub remarks: Vec<String>,
+}
+
+/// A single image's pixel-to-pixel noise against photonscope's in the same blocks
+/// (docs/check.md, "One image").
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct NoiseReport {
+    /// The median over the blocks measured of the image's noise over photonscope's
+    /// (neighbouring pixels' squared differences, the signal's gradient removed); null
+    /// when no block could be measured.
+    pub ratio: Option<f64>,
+    /// The blocks measured (with light, and noise on photonscope's side).
+    pub blocks: u32,
+    /// The image counts as noisier above this ratio.
+    pub noisier_above: f64,
+    /// Whether the test used the image's noise: each block's variance photonscope's
+    /// times max(the block's ratio, the median).
+    pub used: bool,
 }
 
 /// The render settings photonscope's reference used (every render flag applies).
@@ -92,7 +112,9 @@ pub struct TestSettings {
     /// The multiple-test correction ("holm").
     pub correction: String,
     /// Where the images' variance comes from: "images" (8 or more: Welch's test),
-    /// "pooled" (2 to 7, pooled with photonscope's) or "photonscope" (one image).
+    /// "pooled" (2 to 7, pooled with photonscope's), "photonscope" (one image, as noisy
+    /// as photonscope's) or "image-noise" (one image clearly noisier: photonscope's
+    /// variance scaled by the image's measured noise, `noise`).
     pub variance_from: String,
 }
 

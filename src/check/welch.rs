@@ -81,8 +81,14 @@ pub struct Welch {
 /// estimated alone (see the module documentation).
 pub const MIN_WELCH_IMAGES: usize = 8;
 
-/// The contrast x̄ − c ȳ: its value, standard error and degrees of freedom.
-fn contrast(x: &[f64], y: &[f64], c: f64) -> (f64, f64, f64) {
+/// The contrast x̄ − c ȳ: its value, standard error and degrees of freedom, a single
+/// image's variance taken as `scale` times photonscope's
+/// per-image variance s_y² (src/check/noise.rs measures the scale from the image's
+/// own pixel-to-pixel noise): se² = s_y² (scale + c²/K), still with K − 1 degrees of
+/// freedom (the variance is photonscope's, scaled by a factor measured from hundreds
+/// of pixel differences, whose own uncertainty is small beside s_y²'s). Several images
+/// ignore `scale`: they measure their own variance.
+fn contrast_scaled(x: &[f64], y: &[f64], c: f64, scale: f64) -> (f64, f64, f64) {
     let (mx, vx) = mean_var(x);
     let (my, vy) = mean_var(y);
     let (m, k) = (x.len() as f64, y.len() as f64);
@@ -102,14 +108,18 @@ fn contrast(x: &[f64], y: &[f64], c: f64) -> (f64, f64, f64) {
         // Pooled: the same estimator has the same variance (one image adds no degree
         // of freedom, and the test is the prediction test of a new draw).
         let pooled = ((m - 1.0) * vx + (k - 1.0) * vy) / (m + k - 2.0);
-        let se2 = pooled * (1.0 / m + c * c / k);
+        let se2 = if x.len() == 1 {
+            vy * (scale + c * c / k)
+        } else {
+            pooled * (1.0 / m + c * c / k)
+        };
         (d, se2.sqrt(), m + k - 2.0)
     }
 }
 
 /// One-sided p-value of μ_x − c μ_y > 0 (`sign` = 1) or < 0 (`sign` = −1).
-fn one_sided(x: &[f64], y: &[f64], c: f64, sign: f64) -> f64 {
-    let (d, se, df) = contrast(x, y, c);
+fn one_sided(x: &[f64], y: &[f64], c: f64, sign: f64, scale: f64) -> f64 {
+    let (d, se, df) = contrast_scaled(x, y, c, scale);
     if se > 0.0 {
         t_upper_tail(sign * d / se, df)
     } else if sign * d > 0.0 {
@@ -121,9 +131,16 @@ fn one_sided(x: &[f64], y: &[f64], c: f64, sign: f64) -> f64 {
 
 /// Welch's test of the other renderer's block means `x` against photonscope's `y`
 /// (at least 2), with relative tolerance `tolerance` ≥ 0 (pooled below
-/// [`MIN_WELCH_IMAGES`] images).
+/// [`MIN_WELCH_IMAGES`] images), a single image as noisy as photonscope.
+#[cfg(test)]
 pub fn welch(x: &[f64], y: &[f64], tolerance: f64) -> Welch {
-    let (diff, se, df) = contrast(x, y, 1.0);
+    welch_scaled(x, y, tolerance, 1.0)
+}
+
+/// `welch` with a single image's variance `scale` times photonscope's
+/// ([`contrast_scaled`]); several images ignore it. `scale` 1: the single image as noisy as photonscope.
+pub fn welch_scaled(x: &[f64], y: &[f64], tolerance: f64, scale: f64) -> Welch {
+    let (diff, se, df) = contrast_scaled(x, y, 1.0, scale);
     let z = if se > 0.0 {
         diff / se
     } else if diff == 0.0 {
@@ -131,9 +148,12 @@ pub fn welch(x: &[f64], y: &[f64], tolerance: f64) -> Welch {
     } else {
         diff.signum() * f64::INFINITY
     };
-    let (up0, dn0) = (one_sided(x, y, 1.0, 1.0), one_sided(x, y, 1.0, -1.0));
-    let up = one_sided(x, y, 1.0 + tolerance, 1.0);
-    let dn = one_sided(x, y, 1.0 - tolerance, -1.0);
+    let (up0, dn0) = (
+        one_sided(x, y, 1.0, 1.0, scale),
+        one_sided(x, y, 1.0, -1.0, scale),
+    );
+    let up = one_sided(x, y, 1.0 + tolerance, 1.0, scale);
+    let dn = one_sided(x, y, 1.0 - tolerance, -1.0, scale);
     Welch {
         diff,
         se,
@@ -195,17 +215,30 @@ pub fn power_shift(df: f64, level: f64, power: f64) -> f64 {
 /// contrast x̄ − (1 + T) ȳ (the noisier of the two sides, so that a block darker by δ
 /// fails at least as often) and λ = `shift(df)`. `None` where photonscope's block mean
 /// is not positive.
+#[cfg(test)]
 pub fn detectable(
     x: &[f64],
     y: &[f64],
     tolerance: f64,
     shift: impl FnOnce(f64) -> f64,
 ) -> Option<f64> {
+    detectable_scaled(x, y, tolerance, 1.0, shift)
+}
+
+/// `detectable` with a single image's variance `scale` times photonscope's, as the
+/// block's test ([`welch_scaled`]) takes it.
+pub fn detectable_scaled(
+    x: &[f64],
+    y: &[f64],
+    tolerance: f64,
+    scale: f64,
+    shift: impl FnOnce(f64) -> f64,
+) -> Option<f64> {
     let (my, _) = mean_var(y);
     if !(my > 0.0) {
         return None;
     }
-    let (_, se, df) = contrast(x, y, 1.0 + tolerance);
+    let (_, se, df) = contrast_scaled(x, y, 1.0 + tolerance, scale);
     if !(se > 0.0) {
         return Some(tolerance);
     }
@@ -301,6 +334,33 @@ mod tests {
         assert!((w.z - t).abs() < 1e-12, "{} vs {t}", w.z);
         assert_eq!(w.df, 4.0);
         assert!((w.p_zero - 2.0 * t_upper_tail(t, 4.0)).abs() < 1e-12);
+    }
+
+    /// A single image whose variance is r times photonscope's: the prediction test
+    /// t = (x − ȳ) / (s_y √(r + 1/K)), and it rejects equal means at α when the image
+    /// really is that noisy (20 000 trials, r = 9, within 4 standard errors) where the
+    /// unscaled test rejects far more often.
+    #[test]
+    fn a_noisier_single_image_is_tested_with_its_scaled_variance() {
+        let y = [1.0, 2.0, 3.0, 4.0, 5.0];
+        let w = welch_scaled(&[6.0], &y, 0.0, 4.0);
+        let t = 3.0 / (2.5_f64.sqrt() * (4.0_f64 + 1.0 / 5.0).sqrt());
+        assert!((w.z - t).abs() < 1e-12, "{} vs {t}", w.z);
+        assert_eq!(w.df, 4.0);
+        let (trials, alpha) = (20_000u64, 0.05);
+        let (mut scaled, mut plain) = (0u32, 0u32);
+        for t in 0..trials {
+            let v = normals(3_000_000 + t, 17);
+            let v: Vec<f64> = v.iter().map(|z| 1.0 + 0.03 * z).collect();
+            // The image three times as noisy (variance nine times).
+            let x = [1.0 + 3.0 * (v[16] - 1.0)];
+            scaled += (welch_scaled(&x, &v[..16], 0.0, 9.0).p_zero < alpha) as u32;
+            plain += (welch(&x, &v[..16], 0.0).p_zero < alpha) as u32;
+        }
+        let rate = scaled as f64 / trials as f64;
+        let bound = 4.0 * (alpha * (1.0 - alpha) / trials as f64).sqrt();
+        assert!((rate - alpha).abs() < bound, "scaled: {rate}");
+        assert!(plain as f64 / trials as f64 > 0.3, "plain: {plain}");
     }
 
     /// Standard normal draws (Box–Muller) from photonscope's own generator.

@@ -24,6 +24,10 @@ fn tolerance(s: &str) -> std::result::Result<f64, String> {
     }
 }
 
+fn encoding(s: &str) -> std::result::Result<crate::check::encoding::EncodingChoice, String> {
+    crate::check::encoding::EncodingChoice::parse(s)
+}
+
 /// `photonscope check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
@@ -31,9 +35,9 @@ pub struct CheckArgs {
     /// which must be those the images were rendered with.
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// The other renderer's images of SCENE: .pfm or .exr (linear), .ppm or .png (8-bit
-    /// sRGB after the exposure); several images rendered with different seeds give their
-    /// own variance.
+    /// The other renderer's images of SCENE: .pfm or .exr (linear), .ppm (P6 or P3) or
+    /// .png (8-bit, after the exposure, in the --encoding); several images rendered with
+    /// different seeds give their own variance.
     #[arg(value_name = "IMAGE", required_unless_present = "photon_map")]
     pub images: Vec<PathBuf>,
     /// Check this photon map instead of images: CSV or JSON Lines (docs/check.md), or
@@ -54,6 +58,10 @@ pub struct CheckArgs {
     /// more than T times photonscope's value.
     #[arg(long, value_name = "T", default_value_t = crate::check::DEFAULT_TOLERANCE, value_parser = tolerance)]
     pub tolerance: f64,
+    /// How 8-bit images (.ppm, .png) encode radiance: srgb, linear, gamma2.2, or a number
+    /// (the gamma) [default: srgb].
+    #[arg(long, value_name = "E", value_parser = encoding)]
+    pub encoding: Option<crate::check::encoding::EncodingChoice>,
     /// Do not try the classic mistakes when blocks fail (saves a few renders).
     #[arg(long)]
     pub no_diagnosis: bool,

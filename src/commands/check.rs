@@ -2,7 +2,7 @@
 
 use super::Bars;
 use crate::check::figure::{check_figure, zscore_figure};
-use crate::check::image::read_image;
+use crate::check::image::read_image_as;
 use crate::check::report::{to_text, CheckReport};
 use crate::check::{CheckOptions, Observed, Reference};
 use crate::cli::CheckArgs;
@@ -49,7 +49,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     for p in &a.images {
         photonscope_core::interrupt::pause_at("check-read");
         photonscope_core::interrupt::check()?;
-        let img = read_image(p, settings.render.exposure)?;
+        let img = read_image_as(p, settings.render.exposure, a.encoding)?;
         photonscope_core::interrupt::check()?;
         if (img.frame.width, img.frame.height) != (w, h) {
             return Err(Error::input(format!(
@@ -64,7 +64,7 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         }
         if *encoding.get_or_insert(img.encoding) != img.encoding {
             return Err(Error::input(format!(
-                "{}: mixes 8-bit and float images; give images of one kind",
+                "{}: mixes 8-bit and float images (or 8-bit images of two encodings); give images of one kind",
                 shown_path(p)
             )));
         }

@@ -1,7 +1,10 @@
-//! Images of the PNM family (binary PFM, linear floats; binary PPM, 8 bits): the header
-//! is read first, and the file's size checked against what the header announces before
-//! a pixel is read. A valid 16×12 PFM followed by a 2 GiB tail is refused after reading
-//! its header, never allocated whole.
+//! Images of the PNM family (binary PFM, linear floats; binary PPM, 8 bits; ASCII PPM,
+//! P3): the header is read first, and the file's size checked against what the header
+//! announces before a pixel is read. A valid 16×12 PFM followed by a 2 GiB tail is
+//! refused after reading its header, never allocated whole. An ASCII PPM's samples are
+//! decimal numbers of any length of white space apart, so its size has a bound
+//! ([`MAX_PLAIN_BYTES_PER_SAMPLE`]) rather than an exact length, and every sample is
+//! read strictly: a whole number in range, as many as the header says, nothing after.
 
 use super::InputFile;
 use crate::error::Result;
@@ -143,6 +146,97 @@ pub fn side(f: &[String], max_side: u32) -> std::result::Result<(u32, u32), Stri
             super::shown_value(&f[2])
         )),
     }
+}
+
+/// The most bytes an ASCII PPM may take per sample, with its white space: `255` and a
+/// separator take 4, and a writer that pads or breaks lines takes a few more; 16 is
+/// far beyond any writer's and keeps a file of spaces from being read without end.
+pub const MAX_PLAIN_BYTES_PER_SAMPLE: u64 = 16;
+
+/// Reads an ASCII PPM (P3) whose samples are at most 255: `P3`, width, height and
+/// maximum value (which must be 255, as a binary PPM's) in the header, then 3 × width ×
+/// height decimal samples separated by white space, row by row from the top. The
+/// samples are returned as bytes, as a P6 file holds them. `max_side` bounds the width
+/// and height; `kind` names the format in messages ("PPM image"). Every error names the
+/// file, and a bad sample its line and column and what it is.
+pub fn read_plain_ppm(mut file: InputFile, kind: &str, max_side: u32) -> Result<Pnm> {
+    let mut head = Vec::new();
+    file.fill(&mut head, MAX_HEADER)?;
+    let (fields, at) = header(&head, 4).map_err(|e| file.refuse(format!("not a {kind}: {e}")))?;
+    if fields[0] != "P3" {
+        return Err(file.refuse(format!(
+            "not an ASCII PPM (P3) file: it starts with {}",
+            super::shown_value(&fields[0])
+        )));
+    }
+    let (w, h) = side(&fields, max_side).map_err(|e| file.refuse(e))?;
+    if fields[3] != "255" {
+        return Err(file.refuse(format!(
+            "its maximum value is {}, check reads 8-bit PPM (255) only; write PFM or EXR for more",
+            super::shown_value(&fields[3])
+        )));
+    }
+    let samples = 3 * w as u64 * h as u64;
+    let limit = (at as u64).saturating_add(samples.saturating_mul(MAX_PLAIN_BYTES_PER_SAMPLE));
+    file.check_limit(
+        limit,
+        &format!(
+            " for its {w}x{h} pixels ({MAX_PLAIN_BYTES_PER_SAMPLE} bytes a sample with its white space)"
+        ),
+    )?;
+    file.fill(&mut head, limit.saturating_add(1))?;
+    let text = &head[at..];
+    // The line and column of byte `i` of the raster, counted in the whole file.
+    let place = |i: usize| {
+        let before = &head[..at + i];
+        let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+        let col = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
+        (line, col)
+    };
+    let mut data = Vec::with_capacity(samples as usize);
+    let mut i = 0;
+    while i < text.len() {
+        if text[i].is_ascii_whitespace() {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < text.len() && !text[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        let token = String::from_utf8_lossy(&text[start..i]);
+        let (line, col) = place(start);
+        if data.len() as u64 == samples {
+            return Err(file.refuse(format!(
+                "line {line}, column {col}: {} after the last of the {samples} samples the header's {w}x{h} pixels hold",
+                super::shown_value(&token)
+            )));
+        }
+        match token.parse::<u32>() {
+            Ok(v) if v <= 255 && token.bytes().all(|b| b.is_ascii_digit()) => data.push(v as u8),
+            _ => {
+                let (x, y, c) = (
+                    data.len() as u64 / 3 % w as u64,
+                    data.len() as u64 / 3 / w as u64,
+                    ["red", "green", "blue"][data.len() % 3],
+                );
+                return Err(file.refuse(format!(
+                    "line {line}, column {col}: the {c} sample of pixel {x},{y} is {}, not a whole number from 0 to 255",
+                    super::shown_value(&token)
+                )));
+            }
+        }
+        if data.len() % (1 << 16) == 0 {
+            crate::interrupt::check()?;
+        }
+    }
+    if (data.len() as u64) < samples {
+        return Err(file.refuse(format!(
+            "the header says {w}x{h} pixels, {samples} samples, but the {kind} holds {}",
+            data.len()
+        )));
+    }
+    Ok(Pnm { fields, data })
 }
 
 #[cfg(test)]
