@@ -4,7 +4,7 @@
 //! fails when the committed files and the types differ.
 
 use crate::check::photons::PhotonReport;
-use crate::check::report::CheckReport;
+use crate::check::report::{CheckReport, SanityReport};
 use crate::serve::api::{
     ErrorAnswer, InfoAnswer, LegendAnswer, PhotonAt, RefusedFields, Started, StatusAnswer,
 };
@@ -46,12 +46,17 @@ type SchemaRow = (&'static str, &'static str, fn() -> String);
 
 /// Every schema, in a fixed order: its file name under docs/schema/, what it
 /// describes and the function that makes its text.
-const SCHEMAS: [SchemaRow; 26] = [
+const SCHEMAS: [SchemaRow; 27] = [
     ("explain.schema.json", "explain --json and /api/explain", schema_of::<ExplainAnswer>),
     ("query.schema.json", "query --json and /api/query", schema_of::<QueryAnswer>),
     ("trace.schema.json", "trace --json and /api/trace", schema_of::<TraceAnswer>),
     ("trace-range.schema.json", "trace --range A..B --json", schema_of::<RangeAnswer>),
     ("check.schema.json", "check --json", schema_of::<CheckReport>),
+    (
+        "check-sanity.schema.json",
+        "check --json when a sanity check ends it before the test",
+        schema_of::<SanityReport>,
+    ),
     (
         "check-photons.schema.json",
         "check --photon-map FILE --json",

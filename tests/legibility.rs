@@ -170,7 +170,7 @@ fn check_figures() -> Vec<Figure> {
     };
     let rep = r.check(&["image0".to_string()], &[image], "").unwrap();
     vec![
-        photonscope::check_figure(&rep, &frame, s.render.exposure).unwrap(),
+        photonscope::check_figure(&rep, &frame, &r.mean_frame, s.render.exposure).unwrap(),
         photonscope::zscore_figure(&rep, &r).unwrap(),
     ]
 }

@@ -3,6 +3,7 @@
 mod browser;
 mod cache;
 mod check;
+mod check_images;
 mod check_maps;
 mod common;
 mod debugger;

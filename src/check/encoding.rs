@@ -137,13 +137,21 @@ impl Encoding {
         }
         let mut out = frame.clone();
         for p in &mut out.pixels {
-            *p = Rgb::from_array(
-                (*p * exposure)
-                    .to_array()
-                    .map(|v| self.decode(self.encode(v)) / exposure),
-            );
+            *p = self.round_trip_value(*p, exposure);
         }
         out
+    }
+
+    /// One radiance `v` as a file of this encoding with `exposure` holds it, decoded.
+    pub fn round_trip_value(self, v: Rgb, exposure: f32) -> Rgb {
+        if !self.is_8bit() {
+            return v;
+        }
+        Rgb::from_array(
+            (v * exposure)
+                .to_array()
+                .map(|c| self.decode(self.encode(c)) / exposure),
+        )
     }
 
     /// The 8-bit codes behind a frame this encoding decoded with `exposure` (each

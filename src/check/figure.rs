@@ -33,59 +33,97 @@ fn subtitle(r: &CheckReport) -> String {
     )
 }
 
-/// Outlines the block at (x, y) of size w × h pixels, on a plot `s` times larger.
+/// Outlines the block at (x, y) of size w × h pixels, on a plot `s` times larger, `dx`
+/// plot pixels to the right.
 fn outline(
     c: &mut Canvas,
     [x, y, w, h]: [u32; 4],
     s: u32,
     width: f32,
     col: photonscope_figure::Color,
+    dx: u32,
 ) {
-    let (x0, y0) = ((x * s) as f32 + 1.0, (y * s) as f32 + 1.0);
-    let (x1, y1) = (((x + w) * s) as f32 - 1.0, ((y + h) * s) as f32 - 1.0);
+    let (x0, y0) = ((x * s + dx) as f32 + 1.0, (y * s) as f32 + 1.0);
+    let (x1, y1) = (((x + w) * s + dx) as f32 - 1.0, ((y + h) * s) as f32 - 1.0);
     c.polyline(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1)], true, width, col);
 }
 
-/// check.png: the (first) image, failing blocks outlined by sign, notes thinly.
-pub fn check_figure(r: &CheckReport, image: &Frame, exposure: f32) -> Result<Figure> {
+/// The gap between the two pictures of check.png, in plot pixels.
+const GAP: u32 = 16;
+
+/// check.png: the (first) image with its failing blocks outlined by sign and notes
+/// thinly, and photonscope's mean image beside it with the same outlines, at the same
+/// exposure, so that a reader sees what the image should have looked like.
+pub fn check_figure(
+    r: &CheckReport,
+    image: &Frame,
+    photonscope: &Frame,
+    exposure: f32,
+) -> Result<Figure> {
     let (w, h) = (image.width, image.height);
     let s = scale_for(w);
-    let mut plot = Canvas::new(w * s, h * s, BLACK)
+    let pw = 2 * w * s + GAP;
+    let mut plot = Canvas::new(pw, h * s, BLACK)
         .ok_or_else(|| photonscope_core::Error::input("the image is too large to draw"))?;
-    let codes = image.to_srgb8(exposure);
-    let mut big = Vec::with_capacity((w * s * h * s * 3) as usize);
+    let (codes, theirs) = (image.to_srgb8(exposure), photonscope.to_srgb8(exposure));
+    let mut big = Vec::with_capacity((pw * h * s * 3) as usize);
     for y in 0..h * s {
-        for x in 0..w * s {
-            let i = (((y / s) * w + x / s) * 3) as usize;
-            big.extend_from_slice(&codes[i..i + 3]);
+        for x in 0..pw {
+            let (src, px) = match x {
+                x if x < w * s => (&codes, x),
+                x if x >= w * s + GAP => (&theirs, x - w * s - GAP),
+                _ => {
+                    big.extend_from_slice(&[0, 0, 0]);
+                    continue;
+                }
+            };
+            let i = (((y / s) * w + px / s) * 3) as usize;
+            big.extend_from_slice(&src[i..i + 3]);
         }
     }
     plot.put_rgb8(&big, 0.8);
-    for b in &r.within_tolerance {
-        outline(
-            &mut plot,
-            [b.x, b.y, b.width, b.height],
-            s,
-            1.5,
-            okabe_ito::YELLOW,
-        );
+    for dx in [0, w * s + GAP] {
+        for b in &r.within_tolerance {
+            outline(
+                &mut plot,
+                [b.x, b.y, b.width, b.height],
+                s,
+                1.5,
+                okabe_ito::YELLOW,
+                dx,
+            );
+        }
+        for b in &r.failing {
+            let col = if b.z >= 0.0 {
+                okabe_ito::VERMILLION
+            } else {
+                okabe_ito::SKY_BLUE
+            };
+            outline(&mut plot, [b.x, b.y, b.width, b.height], s, 3.0, col, dx);
+        }
     }
-    for b in &r.failing {
-        let col = if b.z >= 0.0 {
-            okabe_ito::VERMILLION
-        } else {
-            okabe_ito::SKY_BLUE
-        };
-        outline(&mut plot, [b.x, b.y, b.width, b.height], s, 3.0, col);
-    }
+    let name = r.images.first().map_or("the image".to_string(), |n| {
+        std::path::Path::new(n)
+            .file_name()
+            .map_or(n.clone(), |f| f.to_string_lossy().to_string())
+    });
+    let label_scale = (s / 4).clamp(1, 2);
+    plot.label(&name, 8, 6, label_scale, photonscope_figure::WHITE);
+    plot.label(
+        &format!("photonscope, mean of {} seeds", r.test.seeds),
+        (w * s + GAP + 8) as i32,
+        6,
+        label_scale,
+        photonscope_figure::WHITE,
+    );
     let verdict = if r.pass { "PASS" } else { "FAIL" };
     let mut d = FigureDescription::new(
         "check.png",
         "check",
         format!(
-            "check {verdict}: {} of {} blocks significantly beyond the tolerance",
+            "check {verdict}: {} of {} significantly beyond the tolerance (left: the image; right: photonscope)",
             r.failing.len(),
-            r.test.columns * r.test.rows
+            super::report::count((r.test.columns * r.test.rows) as usize, "block", "blocks")
         ),
         subtitle(r),
     )
@@ -150,7 +188,7 @@ pub fn zscore_figure(r: &CheckReport, reference: &Reference) -> Result<Figure> {
         );
     }
     for b in &r.failing {
-        outline(&mut plot, [b.x, b.y, b.width, b.height], s, 3.0, BLACK);
+        outline(&mut plot, [b.x, b.y, b.width, b.height], s, 3.0, BLACK, 0);
     }
     let mut d = FigureDescription::new(
         "zscore.png",

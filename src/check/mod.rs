@@ -18,6 +18,7 @@ pub mod mistakes;
 pub mod noise;
 pub mod photons;
 pub mod report;
+pub mod sanity;
 pub mod welch;
 
 use photonscope_core::budget::Budget;
@@ -199,7 +200,10 @@ pub fn memory(
         blocks::grid_size(settings.render.width, settings.render.height, options.block);
     let blocks = columns as u64 * rows as u64;
     let seen = px * std::mem::size_of::<Option<(u32, u32)>>() as u64;
-    let frames = (2 + figures as u64) * frame_of(settings);
+    // The images' mean, photonscope's mean, the first image (the sanity checks and the
+    // figures read it) and the sanity checks' frame of the first seed, which the
+    // reference then takes as its first.
+    let frames = 4 * frame_of(settings);
     let per_block = BLOCK_BYTES + 8 * (options.seeds as u64 + images.len() as u64);
     let held = frames
         .saturating_add(seen)
@@ -215,7 +219,8 @@ pub fn memory(
     }
     if figures {
         let s = figure::scale_for(settings.render.width) as u64;
-        let drawn = (px * s * s).saturating_mul(FIGURE_BYTES_PER_PIXEL) + 3 * px;
+        // check.png draws the image and photonscope's mean side by side.
+        let drawn = (2 * px * s * s).saturating_mul(FIGURE_BYTES_PER_PIXEL) + 6 * px;
         if drawn > peak {
             (peak, peak_is) = (drawn, "drawing the figures".to_string());
         }
@@ -327,6 +332,20 @@ impl<'a> Reference<'a> {
         encoding: Encoding,
         progress: &dyn Progress,
     ) -> Result<Reference<'a>> {
+        Self::new_reusing(scene, settings, options, encoding, progress, None)
+    }
+
+    /// [`Reference::new`] with the first seed's frame already rendered (`first`, the
+    /// linear frame of `options.first_seed` at `settings`, which the sanity checks
+    /// render: src/check/sanity.rs), so that it is not rendered twice.
+    pub fn new_reusing(
+        scene: &'a Scene,
+        settings: &'a Settings,
+        options: CheckOptions,
+        encoding: Encoding,
+        progress: &dyn Progress,
+        mut first: Option<Frame>,
+    ) -> Result<Reference<'a>> {
         let (w, h) = (settings.render.width, settings.render.height);
         let exposure = settings.render.exposure;
         let blocks = grid(w, h, options.block);
@@ -339,7 +358,10 @@ impl<'a> Reference<'a> {
         for k in 0..options.seeds {
             photonscope_core::interrupt::pause_at("check-seed");
             let seed = options.first_seed + k as u64;
-            let f = render_seed_within(scene, settings, seed, options.budget, options.held)?;
+            let f = match first.take() {
+                Some(f) if k == 0 => f,
+                _ => render_seed_within(scene, settings, seed, options.budget, options.held)?,
+            };
             let f = encoding.round_trip(&f, exposure);
             for ((m, d), b) in means.iter_mut().zip(&mut roughness).zip(&blocks) {
                 m.push(block_mean(&f, b));
@@ -573,19 +595,37 @@ fn remarks(r: &Reference, images: usize, noise: Option<&noise::NoiseRatio>) -> V
     out
 }
 
-fn estimator_settings(s: &Settings, flags: &str) -> report::EstimatorSettings {
+/// The settings of the reference's estimator that its method reads (the settings
+/// table's [`photonscope_core::settings_table::reads`]).
+pub fn estimator_settings(scene: &Scene, s: &Settings, flags: &str) -> report::EstimatorSettings {
+    use photonscope_core::settings_table::{reads, setting, SETTINGS};
+    let method = photonscope_core::method::get(s.render.method);
+    let read = |flag: &str| setting(flag).is_some_and(|spec| reads(spec, method, scene, s));
     let p = &s.photons;
+    // Named in the header already, or not the estimate's: the check's own seeds replace
+    // the seed.
+    let shown = ["method", "width", "height", "spp", "seed", "exposure"];
     report::EstimatorSettings {
         method: s.render.method.name().to_string(),
-        photons: p.global,
-        caustic_photons: p.caustic,
-        gather: p.gather as u64,
-        radius: r6(p.max_radius as f64),
-        final_gather: p.final_gather,
-        estimator: p.estimator.name().to_string(),
+        photons: read("photons").then_some(p.global),
+        caustic_photons: read("caustic-photons").then_some(p.caustic),
+        gather: read("gather").then_some(p.gather as u64),
+        radius: read("radius").then_some(r6(p.max_radius as f64)),
+        final_gather: read("final-gather").then_some(p.final_gather),
+        estimator: read("estimator").then(|| p.estimator.name().to_string()),
         width: s.render.width,
         height: s.render.height,
         spp: s.render.spp,
+        reads: SETTINGS
+            .iter()
+            .filter(|spec| !shown.contains(&spec.flag) && reads(spec, method, scene, s))
+            .filter_map(|spec| {
+                Some(report::SettingRead {
+                    flag: spec.flag.to_string(),
+                    value: (spec.get)(s)?.to_string(),
+                })
+            })
+            .collect(),
         flags: flags.to_string(),
     }
 }
@@ -643,7 +683,7 @@ fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckRepor
         scene: r.scene.path.display().to_string(),
         images: observed.names.clone(),
         encoding: r.encoding,
-        estimator: estimator_settings(r.settings, flags),
+        estimator: estimator_settings(r.scene, r.settings, flags),
         test: report::TestSettings {
             seeds: opts.seeds,
             first_seed: opts.first_seed,
@@ -778,14 +818,14 @@ fn diagnose(r: &Reference, observed: &Observed, fail: &[bool]) -> Result<Diagnos
         Some(c) => format!(
             "the failing blocks look like {}: photonscope with that mistake planted predicts block ratios within {:.1}% (median) of the images', against {:.1}% for no mistake; observed ratio over the failing blocks {}, predicted {}",
             c.name,
-            100.0 * (c.misfit.exp() - 1.0),
-            100.0 * (none.exp() - 1.0),
+            report::misfit_percent(c.misfit),
+            report::misfit_percent(none),
             r6(failing_mean(&observed)),
             c.predicted_ratio
         ),
         None => format!(
             "no classic mistake explains the failing blocks better than half the misfit of no mistake ({:.1}%): look at the failing surfaces with `photonscope explain`",
-            100.0 * (none.exp() - 1.0)
+            report::misfit_percent(none)
         ),
     };
     Ok(Diagnosis {

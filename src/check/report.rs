@@ -44,8 +44,169 @@ pub struct CheckReport {
     /// A single image's own noise against photonscope's (null for several images,
     /// which measure their variance): src/check/noise.rs.
     pub noise: Option<NoiseReport>,
-    /// Sentences about how to read the result (variance source, quantisation).
+    /// Sentences about how to read the result (variance source, quantisation, the
+    /// sanity checks' remarks).
     pub remarks: Vec<String>,
+}
+
+/// The version tag of a check that its sanity checks ended before any test.
+pub const SANITY_SCHEMA: &str = "photonscope-check-sanity/1";
+
+/// A check ended by a sanity check (docs/check.md, "Sanity first"): one sentence with
+/// the fix, before (or instead of) photonscope's reference renders. Exit code 3.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct SanityReport {
+    /// Always "photonscope-check-sanity/1".
+    pub schema: String,
+    /// The scene file.
+    pub scene: String,
+    /// The images checked.
+    pub images: Vec<String>,
+    /// How the images store radiance.
+    pub encoding: Encoding,
+    /// photonscope's estimator the images were to be compared with.
+    pub estimator: EstimatorSettings,
+    /// Always false.
+    pub pass: bool,
+    /// Which check ended it: "black", "light", "encoding", "mirror" or "scale".
+    pub check: String,
+    /// What it found and the fix, in one sentence.
+    pub sentence: String,
+    /// The reference renders made before it ended: 0 (the light's pixels need none) or
+    /// 1 (the reference's first seed, for mirror, scale and encoding).
+    pub renders: u32,
+}
+
+/// A sanity report as text: the header and the sentence.
+pub fn sanity_text(r: &SanityReport) -> String {
+    format!(
+        "{}\nFAIL before the test: {}\n",
+        header(&r.images, &r.estimator),
+        r.sentence
+    )
+}
+
+/// A single image's pixel-to-pixel noise against photonscope's in the same blocks
+/// (docs/check.md, "One image").
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct NoiseReport {
+    /// The median over the blocks measured of the image's noise over photonscope's
+    /// (neighbouring pixels' squared differences, the signal's gradient removed); null
+    /// when no block could be measured.
+    pub ratio: Option<f64>,
+    /// The blocks measured (with light, and noise on photonscope's side).
+    pub blocks: u32,
+    /// The image counts as noisier above this ratio.
+    pub noisier_above: f64,
+    /// Whether the test used the image's noise: each block's variance photonscope's
+    /// times max(the block's ratio, the median).
+    pub used: bool,
+}
+
+/// The render settings photonscope's reference used (every render flag applies): the
+/// ones the method reads, as the settings table and the method registry say
+/// (`photonscope_core::settings_table::reads`); a setting the method does not read is
+/// null.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct EstimatorSettings {
+    /// Render method.
+    pub method: String,
+    /// Global-map photons (null: the method reads no global map).
+    pub photons: Option<u64>,
+    /// Caustic-map photons (null: the method reads no caustic map).
+    pub caustic_photons: Option<u64>,
+    /// n of the global estimate.
+    pub gather: Option<u64>,
+    /// Maximum global gather radius.
+    pub radius: Option<f64>,
+    /// Final-gather rays (0 = off; null: the method never final-gathers).
+    pub final_gather: Option<u32>,
+    /// Density estimator ("jensen" or "unbiased").
+    pub estimator: Option<String>,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Every other setting the method reads, as its flag and value, in the settings
+    /// table's order (the header prints them).
+    pub reads: Vec<SettingRead>,
+    /// The flags given, as typed.
+    pub flags: String,
+}
+
+/// One setting the method reads.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct SettingRead {
+    /// Its flag, without `--`.
+    pub flag: String,
+    /// Its value as the flag takes it.
+    pub value: String,
+}
+
+/// How the test was run.
+    pub test: TestSettings,
+    /// Whether no block is significantly further from photonscope than the tolerance.
+    pub pass: bool,
+    /// The smallest difference the test detects, at its settings and the images' and
+    /// photonscope's noise.
+    pub detectable: Detectable,
+    /// The images' mean over photonscope's mean, per channel (R, G, B).
+    pub mean_ratio: [f64; 3],
+    /// The blocks that fail, most significant first.
+    pub failing: Vec<BlockResult>,
+    /// Blocks significantly different from photonscope but within the tolerance.
+    pub within_tolerance: Vec<BlockResult>,
+    /// The surfaces the failing blocks cover, most failing blocks first.
+    pub surfaces: Vec<SurfaceResult>,
+    /// Which classic mistake, if any, explains the failing blocks.
+    pub diagnosis: Option<Diagnosis>,
+    /// Every block's z-score (x̄ − ȳ)/se, row by row from the top left.
+    pub z: Vec<f64>,
+    /// A single image's own noise against photonscope's (null for several images,
+    /// which measure their variance): src/check/noise.rs.
+    pub noise: Option<NoiseReport>,
+    /// Sentences about how to read the result (variance source, quantisation, the
+    /// sanity checks' remarks).
+    pub remarks: Vec<String>,
+}
+
+/// The version tag of a check that its sanity checks ended before any test.
+pub const SANITY_SCHEMA: &str = "photonscope-check-sanity/1";
+
+/// A check ended by a sanity check (docs/check.md, "Sanity first"): one sentence with
+/// the fix, before (or instead of) photonscope's reference renders. Exit code 3.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct SanityReport {
+    /// Always "photonscope-check-sanity/1".
+    pub schema: String,
+    /// The scene file.
+    pub scene: String,
+    /// The images checked.
+    pub images: Vec<String>,
+    /// How the images store radiance.
+    pub encoding: Encoding,
+    /// photonscope's estimator the images were to be compared with.
+    pub estimator: EstimatorSettings,
+    /// Always false.
+    pub pass: bool,
+    /// Which check ended it: "black", "light", "encoding", "mirror" or "scale".
+    pub check: String,
+    /// What it found and the fix, in one sentence.
+    pub sentence: String,
+    /// The reference renders made before it ended: 0 (the light's pixels need none) or
+    /// 1 (the reference's first seed, for mirror, scale and encoding).
+    pub renders: u32,
+}
+
+/// A sanity report as text: the header and the sentence.
+pub fn sanity_text(r: &SanityReport) -> String {
+    format!(
+        "{}\nFAIL before the test: {}\n",
+        header(&r.images, &r.estimator),
+        r.sentence
+    )
 }
 
 /// A single image's pixel-to-pixel noise against photonscope's in the same blocks
@@ -225,32 +386,50 @@ pub fn r6(x: f64) -> f64 {
     (x * f).round() / f
 }
 
+/// "1 block", "2 blocks".
+pub fn count(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+/// The report's first line: the images, the method and the settings it reads.
+pub fn header(images: &[String], e: &EstimatorSettings) -> String {
+    let reads: Vec<String> = e
+        .reads
+        .iter()
+        .map(|r| format!("--{} {}", r.flag, r.value))
+        .collect();
+    format!(
+        "check {} against photonscope's {} at {}x{}, {} spp{}{}",
+        images.join(", "),
+        e.method,
+        e.width,
+        e.height,
+        e.spp,
+        if reads.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", reads.join(" "))
+        },
+        if e.flags.is_empty() {
+            String::new()
+        } else {
+            format!("; given: {}", e.flags)
+        }
+    )
+}
+
+/// The misfit of a mistake's prediction as the diagnosis states it: the median block
+/// ratio's distance e^m − 1, in percent. The sentence and the table both print this.
+pub fn misfit_percent(misfit: f64) -> f64 {
+    100.0 * (misfit.exp() - 1.0)
+}
+
 /// The report as text.
 pub fn to_text(r: &CheckReport) -> String {
     let mut s = String::new();
     let t = &r.test;
     let e = &r.estimator;
-    let _ = writeln!(
-        s,
-        "check {} against photonscope's {} ({} photons, n = {}, {}x{}, {} spp{}{})",
-        r.images.join(", "),
-        e.method,
-        e.photons,
-        e.gather,
-        e.width,
-        e.height,
-        e.spp,
-        if e.final_gather > 0 {
-            format!(", final gather {}", e.final_gather)
-        } else {
-            String::new()
-        },
-        if e.flags.is_empty() {
-            String::new()
-        } else {
-            format!("; {}", e.flags)
-        }
-    );
+    let _ = writeln!(s, "{}", header(&r.images, e));
     let _ = writeln!(
         s,
         "test: Welch's t-test in each of {} blocks of {} px ({}x{}) against {} photonscope seeds from {}, tolerance T = {}%, significance {} after Holm's correction",
@@ -284,11 +463,13 @@ pub fn to_text(r: &CheckReport) -> String {
     );
     let _ = writeln!(
         s,
-        "{}: {} of {} blocks fail; {} more differ significantly, but not significantly beyond the tolerance",
+        "{}: {} of {} {}; {} more {} significantly, but not significantly beyond the tolerance",
         if r.pass { "PASS" } else { "FAIL" },
         r.failing.len(),
-        t.columns * t.rows,
-        r.within_tolerance.len()
+        count((t.columns * t.rows) as usize, "block", "blocks"),
+        if r.failing.len() == 1 { "fails" } else { "fail" },
+        r.within_tolerance.len(),
+        if r.within_tolerance.len() == 1 { "differs" } else { "differ" }
     );
     write_blocks(&mut s, r);
     if !r.surfaces.is_empty() {
@@ -296,8 +477,12 @@ pub fn to_text(r: &CheckReport) -> String {
         for f in &r.surfaces {
             let _ = writeln!(
                 s,
-                "  {} ({}): {} failing blocks, {} (ratio {})",
-                f.name, f.material, f.failing_blocks, f.sign, f.ratio
+                "  {} ({}): {}, {} (ratio {})",
+                f.name,
+                f.material,
+                count(f.failing_blocks as usize, "failing block", "failing blocks"),
+                f.sign,
+                f.ratio
             );
         }
     }
@@ -306,8 +491,10 @@ pub fn to_text(r: &CheckReport) -> String {
         for c in &d.candidates {
             let _ = writeln!(
                 s,
-                "  {:<58} misfit {:>7.3}, ratio {}",
-                c.name, c.misfit, c.predicted_ratio
+                "  {:<58} within {:>5.1}% (median), ratio {}",
+                c.name,
+                misfit_percent(c.misfit),
+                c.predicted_ratio
             );
         }
     }

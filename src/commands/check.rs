@@ -3,7 +3,8 @@
 use super::Bars;
 use crate::check::figure::{check_figure, zscore_figure};
 use crate::check::image::read_image_as;
-use crate::check::report::{to_text, CheckReport};
+use crate::check::report::{sanity_text, to_text, CheckReport, SanityReport};
+use crate::check::sanity;
 use crate::check::{CheckOptions, Observed, Reference};
 use crate::cli::CheckArgs;
 use photonscope_core::error::{Error, Result};
@@ -44,7 +45,8 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     let memory = crate::check::memory(&settings, &opts, &files, a.out.is_some());
     budget.check_check(&scene, &settings, memory.held, memory.peak, &memory.peak_is)?;
     opts.held = memory.held;
-    let mut observed = Observed::new(w, h, a.block, a.images.len(), a.out.is_some());
+    // The first image is kept: the sanity checks read it (and check.png draws it).
+    let mut observed = Observed::new(w, h, a.block, a.images.len(), true);
     let mut encoding = None;
     for p in &a.images {
         photonscope_core::interrupt::pause_at("check-read");
@@ -73,19 +75,53 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     let encoding = encoding.ok_or_else(|| Error::input("check needs an image"))?;
     let bars = Bars::new(a.scene.quiet || a.json);
     let flags = a.scene.to_flags();
-    let (report, files) = a.scene.with_threads(|| -> Result<(CheckReport, Vec<_>)> {
-        let reference = Reference::new(&scene, &settings, opts, encoding, &bars)?;
-        let report = reference.check_observed(&observed, &flags)?;
+    let exposure = settings.render.exposure;
+    let first = observed
+        .first
+        .clone()
+        .ok_or_else(|| Error::input("check needs an image"))?;
+    // Sanity first: the light's own pixels need no render.
+    let light = sanity::light_check(&scene, &first, encoding, exposure);
+    photonscope_core::interrupt::check()?;
+    if let Some(stop) = &light.stop {
+        return sanity_stop(a, &scene, &settings, &observed, encoding, &flags, stop, 0);
+    }
+    let outcome = a.scene.with_threads(|| -> Result<Result<(CheckReport, Vec<_>), sanity::Sanity>> {
+        // Mirror, scale and encoding against the reference's first seed, which the
+        // reference then takes instead of rendering it again.
+        let seed = crate::check::render_seed_within(
+            &scene,
+            &settings,
+            opts.first_seed,
+            opts.budget,
+            opts.held,
+        )?;
+        let compared = sanity::compare(&first, &seed, encoding, exposure, a.block, &light);
+        if compared.stop.is_some() {
+            return Ok(Err(compared));
+        }
+        let reference =
+            Reference::new_reusing(&scene, &settings, opts, encoding, &bars, Some(seed))?;
+        let mut report = reference.check_observed(&observed, &flags)?;
+        report.remarks.extend(light.remarks.iter().cloned());
+        report.remarks.extend(compared.remarks);
         photonscope_core::interrupt::check()?;
-        let files = match &observed.first {
-            Some(first) if a.out.is_some() => vec![
-                check_figure(&report, first, settings.render.exposure)?,
+        let files = match a.out.is_some() {
+            true => vec![
+                check_figure(&report, &first, &reference.mean_frame, exposure)?,
                 zscore_figure(&report, &reference)?,
             ],
-            _ => Vec::new(),
+            false => Vec::new(),
         };
-        Ok((report, files))
+        Ok(Ok((report, files)))
     })??;
+    let (report, files) = match outcome {
+        Ok(done) => done,
+        Err(found) => {
+            let stop = found.stop.unwrap_or_default();
+            return sanity_stop(a, &scene, &settings, &observed, encoding, &flags, &stop, 1);
+        }
+    };
     photonscope_core::interrupt::check()?;
     if let Some(dir) = &a.out {
         let about = photonscope_inspect::set_manifest::CheckSet {
@@ -115,8 +151,47 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         Ok(())
     } else {
         Err(Error::CheckFailed(format!(
-            "check failed: {} blocks differ from photonscope by more than the tolerance",
-            report.failing.len()
+            "check failed: {} from photonscope by more than the tolerance",
+            match report.failing.len() {
+                1 => "1 block differs".to_string(),
+                n => format!("{n} blocks differ"),
+            }
         )))
     }
+}
+
+/// Ends the check with a sanity check's sentence (`stop`: its kind and sentence), after
+/// `renders` of photonscope's renders: the report as text or JSON, exit code 3.
+#[allow(clippy::too_many_arguments)]
+fn sanity_stop(
+    a: &CheckArgs,
+    scene: &photonscope_core::scene::Scene,
+    settings: &photonscope_core::settings::Settings,
+    observed: &Observed,
+    encoding: crate::check::encoding::Encoding,
+    flags: &str,
+    (check, sentence): &(String, String),
+    renders: u32,
+) -> Result<()> {
+    let report = SanityReport {
+        schema: crate::check::report::SANITY_SCHEMA.to_string(),
+        scene: scene.path.display().to_string(),
+        images: observed.names.clone(),
+        encoding,
+        estimator: crate::check::estimator_settings(scene, settings, flags),
+        pass: false,
+        check: check.clone(),
+        sentence: sentence.clone(),
+        renders,
+    };
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report)
+                .map_err(|e| Error::input(format!("internal: {e}")))?
+        );
+    } else {
+        print!("{}", sanity_text(&report));
+    }
+    Err(Error::CheckFailed(format!("check failed: {sentence}")))
 }

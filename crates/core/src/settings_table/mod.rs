@@ -5,9 +5,11 @@
 //! debugger's form and `/api/info`'s choices are all made from [`SETTINGS`].
 
 mod echo;
+mod reads;
 mod rows;
 
 pub use echo::SettingsEcho;
+pub use reads::reads;
 pub use rows::SETTINGS;
 
 use crate::settings::{
