@@ -18,7 +18,11 @@ const CORNELL: [&str; 8] = [
 ];
 
 fn cornell() -> String {
-    repo().join("scenes/cornell.json").to_str().unwrap().to_string()
+    repo()
+        .join("scenes/cornell.json")
+        .to_str()
+        .unwrap()
+        .to_string()
 }
 
 /// photonscope's render of the Cornell box at `seed`, as linear radiance.
@@ -26,7 +30,15 @@ fn render(dir: &std::path::Path, seed: u64) -> photonscope::Frame {
     let out = dir.join(format!("r{seed}.pfm"));
     let seed = seed.to_string();
     let scene = cornell();
-    let mut args = vec!["render", &scene, "-q", "--seed", &seed, "-o", out.to_str().unwrap()];
+    let mut args = vec![
+        "render",
+        &scene,
+        "-q",
+        "--seed",
+        &seed,
+        "-o",
+        out.to_str().unwrap(),
+    ];
     args.extend(CORNELL);
     assert_eq!(bin(&args).0, 0);
     photonscope::read_image(&out, 1.0).unwrap().frame
@@ -63,7 +75,13 @@ fn gamma22(v: f32) -> u8 {
 
 fn check(image: &std::path::Path, extra: &[&str]) -> (i32, String, String) {
     let scene = cornell();
-    let mut args = vec!["check", &scene, image.to_str().unwrap(), "-q", "--no-diagnosis"];
+    let mut args = vec![
+        "check",
+        &scene,
+        image.to_str().unwrap(),
+        "-q",
+        "--no-diagnosis",
+    ];
     args.extend(CORNELL);
     args.extend(extra);
     bin(&args)
@@ -97,7 +115,12 @@ fn a_gamma_ascii_ppm_is_read_with_its_encoding() {
     assert_eq!(check(&p, &args).0, 0);
     // Linear 8-bit codes, binary P6, with --encoding linear.
     let l = dir.join("linear.ppm");
-    ppm(&l, &f, |v| ((v * 0.05).clamp(0.0, 1.0) * 255.0).round() as u8, false);
+    ppm(
+        &l,
+        &f,
+        |v| ((v * 0.05).clamp(0.0, 1.0) * 255.0).round() as u8,
+        false,
+    );
     let mut args = EXPOSURE.to_vec();
     args.extend(["--encoding", "linear"]);
     let (code, out, err) = check(&l, &args);
@@ -106,7 +129,10 @@ fn a_gamma_ascii_ppm_is_read_with_its_encoding() {
     let pfm = dir.join("r3.pfm");
     let (code, _, err) = check(&pfm, &["--encoding", "gamma2.2"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--encoding gamma2.2 is for 8-bit images"), "{err}");
+    assert!(
+        err.contains("--encoding gamma2.2 is for 8-bit images"),
+        "{err}"
+    );
 }
 
 /// ASCII PPM is read strictly: a sample out of range names its line, column, pixel and
@@ -123,10 +149,16 @@ fn ascii_ppm_errors_name_the_place() {
     );
     std::fs::write(&bad, "P3\n2 1\n255\n0 0 0\n0 0\n").unwrap();
     let img = photonscope::read_image(&bad, 1.0).unwrap_err().to_string();
-    assert!(img.contains("the header says 2x1 pixels, 6 samples, but the PPM image holds 5"), "{img}");
+    assert!(
+        img.contains("the header says 2x1 pixels, 6 samples, but the PPM image holds 5"),
+        "{img}"
+    );
     std::fs::write(&bad, "P3\n1 1\n255\n1 2 3 4\n").unwrap();
     let img = photonscope::read_image(&bad, 1.0).unwrap_err().to_string();
-    assert!(img.contains("line 4, column 7: `4` after the last of the 3 samples"), "{img}");
+    assert!(
+        img.contains("line 4, column 7: `4` after the last of the 3 samples"),
+        "{img}"
+    );
     std::fs::write(&bad, "P3\n1 1\n255\n1 2 3\n").unwrap();
     let ok = photonscope::read_image(&bad, 1.0).unwrap().frame;
     assert_eq!(ok.pixels.len(), 1);
@@ -144,11 +176,20 @@ fn black_scaled_and_mirrored_images_are_named_in_one_sentence() {
     photonscope::write_image(&black, &photonscope::Frame::new(w, h), 1.0).unwrap();
     let (code, out, err) = check(&black, &[]);
     assert_eq!(code, 3, "{out}{err}");
-    assert!(out.contains("FAIL before the test: the image is black"), "{out}");
-    assert!(out.contains("L_e = (17, 12, 4)") && out.lines().count() == 2, "{out}");
+    assert!(
+        out.contains("FAIL before the test: the image is black"),
+        "{out}"
+    );
+    assert!(
+        out.contains("L_e = (17, 12, 4)") && out.lines().count() == 2,
+        "{out}"
+    );
     let (_, json, _) = check(&black, &["--json"]);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!((v["check"].as_str(), v["renders"].as_u64()), (Some("black"), Some(0)));
+    assert_eq!(
+        (v["check"].as_str(), v["renders"].as_u64()),
+        (Some("black"), Some(0))
+    );
     crate::schema::assert_valid_text("check-sanity.schema.json", &json);
     let mut half = f.clone();
     for p in &mut half.pixels {
@@ -158,7 +199,10 @@ fn black_scaled_and_mirrored_images_are_named_in_one_sentence() {
     photonscope::write_image(&hp, &half, 1.0).unwrap();
     let (code, out, _) = check(&hp, &[]);
     assert_eq!(code, 3, "{out}");
-    assert!(out.contains("the light's own pixels read 0.500×L_e"), "{out}");
+    assert!(
+        out.contains("the light's own pixels read 0.500×L_e"),
+        "{out}"
+    );
     assert!(out.contains("darker by a factor 2.00"), "{out}");
     let mut m = f.clone();
     for y in 0..h {
@@ -170,9 +214,89 @@ fn black_scaled_and_mirrored_images_are_named_in_one_sentence() {
     photonscope::write_image(&mp, &m, 1.0).unwrap();
     let (code, out, _) = check(&mp, &[]);
     assert_eq!(code, 3, "{out}");
-    assert!(out.contains("matches photonscope's when mirrored left-right"), "{out}");
+    assert!(
+        out.contains("matches photonscope's when mirrored left-right"),
+        "{out}"
+    );
     assert!(out.contains("flip your camera's x"), "{out}");
     // The header names only what the path tracer reads.
-    assert!(!out.contains("--photons") && !out.contains("final-gather"), "{out}");
+    assert!(
+        !out.contains("--photons") && !out.contains("final-gather"),
+        "{out}"
+    );
     assert!(out.contains("at 32x32, 16 spp (--max-depth"), "{out}");
+}
+
+use crate::other_mapper::{self as om, Encode, ImageOptions};
+
+/// The tests' other renderer's image of the Cornell box at 32×32, linear, scaled by
+/// `k` (an exposure), `spp` samples, no depth limit.
+fn other(spp: u32, seed: u64, k: f32) -> Vec<[f32; 3]> {
+    let scene = om::load(&repo().join("scenes/cornell.json"));
+    om::path_trace(
+        &scene,
+        &ImageOptions {
+            width: 32,
+            height: 32,
+            spp,
+            seed,
+            max_depth: u32::MAX,
+        },
+    )
+    .into_iter()
+    .map(|p| p.map(|c| c * k))
+    .collect()
+}
+
+/// Another program's plain path tracer (no next-event estimation: far noisier than
+/// photonscope's at the same samples), one image at 64 samples against `--spp 64`:
+/// check measures that it is noisier, uses its noise, and passes. With photonscope's
+/// variance assumed, the same image failed.
+#[test]
+fn another_programs_noisier_path_traced_image_passes_alone() {
+    let dir = temp_dir("check-other-noise");
+    let p = dir.join("other.pfm");
+    om::write_pfm(&p, 32, 32, &other(64, 11, 1.0));
+    let scene = cornell();
+    let mut args = vec![
+        "check",
+        &scene,
+        p.to_str().unwrap(),
+        "-q",
+        "--json",
+        "--block",
+        "8",
+    ];
+    args.extend(&CORNELL[..6]);
+    args.extend(["--spp", "64"]);
+    let (code, out, err) = bin(&args);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|_| panic!("{out}{err}"));
+    assert_eq!(code, 0, "{out}{err}");
+    assert_eq!(v["test"]["variance_from"], "image-noise", "{out}");
+    assert!(v["noise"]["ratio"].as_f64().unwrap() > 1.25, "{out}");
+    crate::schema::assert_valid_text("check.schema.json", &out);
+}
+
+/// Another program's image written by that program as a gamma-2.2 ASCII PPM: the
+/// sanity check names the encoding; with --encoding gamma2.2 the light reads L_e and
+/// no encoding sentence stops it. Mirrored left-right by that program, it is named
+/// mirrored.
+#[test]
+fn another_programs_gamma_and_mirrored_images_are_named() {
+    let dir = temp_dir("check-other-encoding");
+    let img = other(1024, 5, 0.05);
+    let p = dir.join("other.ppm");
+    om::write_ppm(&p, 32, 32, &img, Encode::Gamma(2.2), true);
+    let (code, out, err) = check(&p, &EXPOSURE);
+    assert_eq!(code, 3, "{out}{err}");
+    assert!(out.contains("try --encoding gamma2.2"), "{out}");
+    let mut args = EXPOSURE.to_vec();
+    args.extend(["--encoding", "gamma2.2"]);
+    let (_, out, err) = check(&p, &args);
+    assert!(!out.contains("FAIL before the test"), "{out}{err}");
+    let m = dir.join("mirrored.pfm");
+    om::write_pfm(&m, 32, 32, &om::mirrored_x(&other(256, 6, 1.0), 32, 32));
+    let (code, out, _) = check(&m, &[]);
+    assert_eq!(code, 3, "{out}");
+    assert!(out.contains("when mirrored left-right"), "{out}");
 }

@@ -146,114 +146,6 @@ pub struct SettingRead {
 }
 
 /// How the test was run.
-    pub test: TestSettings,
-    /// Whether no block is significantly further from photonscope than the tolerance.
-    pub pass: bool,
-    /// The smallest difference the test detects, at its settings and the images' and
-    /// photonscope's noise.
-    pub detectable: Detectable,
-    /// The images' mean over photonscope's mean, per channel (R, G, B).
-    pub mean_ratio: [f64; 3],
-    /// The blocks that fail, most significant first.
-    pub failing: Vec<BlockResult>,
-    /// Blocks significantly different from photonscope but within the tolerance.
-    pub within_tolerance: Vec<BlockResult>,
-    /// The surfaces the failing blocks cover, most failing blocks first.
-    pub surfaces: Vec<SurfaceResult>,
-    /// Which classic mistake, if any, explains the failing blocks.
-    pub diagnosis: Option<Diagnosis>,
-    /// Every block's z-score (x̄ − ȳ)/se, row by row from the top left.
-    pub z: Vec<f64>,
-    /// A single image's own noise against photonscope's (null for several images,
-    /// which measure their variance): src/check/noise.rs.
-    pub noise: Option<NoiseReport>,
-    /// Sentences about how to read the result (variance source, quantisation, the
-    /// sanity checks' remarks).
-    pub remarks: Vec<String>,
-}
-
-/// The version tag of a check that its sanity checks ended before any test.
-pub const SANITY_SCHEMA: &str = "photonscope-check-sanity/1";
-
-/// A check ended by a sanity check (docs/check.md, "Sanity first"): one sentence with
-/// the fix, before (or instead of) photonscope's reference renders. Exit code 3.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
-pub struct SanityReport {
-    /// Always "photonscope-check-sanity/1".
-    pub schema: String,
-    /// The scene file.
-    pub scene: String,
-    /// The images checked.
-    pub images: Vec<String>,
-    /// How the images store radiance.
-    pub encoding: Encoding,
-    /// photonscope's estimator the images were to be compared with.
-    pub estimator: EstimatorSettings,
-    /// Always false.
-    pub pass: bool,
-    /// Which check ended it: "black", "light", "encoding", "mirror" or "scale".
-    pub check: String,
-    /// What it found and the fix, in one sentence.
-    pub sentence: String,
-    /// The reference renders made before it ended: 0 (the light's pixels need none) or
-    /// 1 (the reference's first seed, for mirror, scale and encoding).
-    pub renders: u32,
-}
-
-/// A sanity report as text: the header and the sentence.
-pub fn sanity_text(r: &SanityReport) -> String {
-    format!(
-        "{}\nFAIL before the test: {}\n",
-        header(&r.images, &r.estimator),
-        r.sentence
-    )
-}
-
-/// A single image's pixel-to-pixel noise against photonscope's in the same blocks
-/// (docs/check.md, "One image").
-#[derive(Clone, Debug, Serialize, JsonSchema)]
-pub struct NoiseReport {
-    /// The median over the blocks measured of the image's noise over photonscope's
-    /// (neighbouring pixels' squared differences, the signal's gradient removed); null
-    /// when no block could be measured.
-    pub ratio: Option<f64>,
-    /// The blocks measured (with light, and noise on photonscope's side).
-    pub blocks: u32,
-    /// The image counts as noisier above this ratio.
-    pub noisier_above: f64,
-    /// Whether the test used the image's noise: each block's variance photonscope's
-    /// times max(the block's ratio, the median).
-    pub used: bool,
-}
-
-/// The render settings photonscope's reference used (every render flag applies).
-#[derive(Clone, Debug, Serialize, JsonSchema)]
-pub struct EstimatorSettings {
-    /// Render method.
-    pub method: String,
-    /// Global-map photons.
-    pub photons: u64,
-    /// Caustic-map photons.
-    pub caustic_photons: u64,
-    /// n of the global estimate.
-    pub gather: u64,
-    /// Maximum global gather radius.
-    pub radius: f64,
-    /// Final-gather rays (0 = off).
-    pub final_gather: u32,
-    /// Density estimator ("jensen" or "unbiased").
-    pub estimator: String,
-    /// Image width.
-    pub width: u32,
-    /// Image height.
-    pub height: u32,
-    /// Samples per pixel.
-    pub spp: u32,
-    /// The flags given, as typed.
-    pub flags: String,
-}
-
-/// How the test was run.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct TestSettings {
     /// K, photonscope's independent seeds.
@@ -467,9 +359,17 @@ pub fn to_text(r: &CheckReport) -> String {
         if r.pass { "PASS" } else { "FAIL" },
         r.failing.len(),
         count((t.columns * t.rows) as usize, "block", "blocks"),
-        if r.failing.len() == 1 { "fails" } else { "fail" },
+        if r.failing.len() == 1 {
+            "fails"
+        } else {
+            "fail"
+        },
         r.within_tolerance.len(),
-        if r.within_tolerance.len() == 1 { "differs" } else { "differ" }
+        if r.within_tolerance.len() == 1 {
+            "differs"
+        } else {
+            "differ"
+        }
     );
     write_blocks(&mut s, r);
     if !r.surfaces.is_empty() {

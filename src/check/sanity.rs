@@ -15,7 +15,7 @@
 //!   its light is centred). The comparison is on block means, whose noise in one frame
 //!   is a few percent, against differences (a mirrored wall, a factor 2) of tens.
 
-use super::blocks::{block_mean, grid, Block};
+use super::blocks::{block_rgb, grid, Block};
 use super::encoding::Encoding;
 use photonscope_core::material::Rgb;
 use photonscope_core::render::Frame;
@@ -197,7 +197,9 @@ pub fn light_check(scene: &Scene, image: &Frame, encoding: Encoding, exposure: f
         let best = CANDIDATES
             .iter()
             .filter(|&&e| e != encoding)
-            .filter_map(|&e| median(ratios(e, Some(&codes)).iter().flatten().copied().collect()).map(|r| (e, r)))
+            .filter_map(|&e| {
+                median(ratios(e, Some(&codes)).iter().flatten().copied().collect()).map(|r| (e, r))
+            })
             .min_by(|a, b| a.1.ln().abs().total_cmp(&b.1.ln().abs()));
         if let Some((e, rb)) = best.filter(|(_, rb)| rb.ln().abs() <= (1.0 + LIGHT_REMARK).ln()) {
             out.stop = Some((
@@ -233,14 +235,19 @@ pub fn light_check(scene: &Scene, image: &Frame, encoding: Encoding, exposure: f
     out
 }
 
-/// Each block's mean of `frame`, mirrored left-right (`fx`) and up-down (`fy`) first.
+/// Each block's mean of `frame` per channel (three values a block: the Cornell box's red
+/// and green walls have nearly the same mean over the channels, so a mirrored box is
+/// seen only in the channels), mirrored left-right (`fx`) and up-down (`fy`) first.
 fn means(frame: &Frame, blocks: &[Block], fx: bool, fy: bool) -> Vec<f64> {
     let (w, h) = (frame.width, frame.height);
     let f = if fx || fy {
         let mut m = Frame::new(w, h);
         for y in 0..h {
             for x in 0..w {
-                let (sx, sy) = (if fx { w - 1 - x } else { x }, if fy { h - 1 - y } else { y });
+                let (sx, sy) = (
+                    if fx { w - 1 - x } else { x },
+                    if fy { h - 1 - y } else { y },
+                );
                 m.pixels[(y * w + x) as usize] = frame.get(sx, sy);
             }
         }
@@ -248,7 +255,7 @@ fn means(frame: &Frame, blocks: &[Block], fx: bool, fy: bool) -> Vec<f64> {
     } else {
         std::borrow::Cow::Borrowed(frame)
     };
-    blocks.iter().map(|b| block_mean(&f, b)).collect()
+    blocks.iter().flat_map(|b| block_rgb(&f, b)).collect()
 }
 
 /// The median |ln(x/y) − ln s| over the blocks where `lit`, and s = exp(median ln(x/y)).
@@ -288,29 +295,6 @@ pub fn compare(
     }
     let x = means(image, &blocks, false, false);
     let (misfit, s) = fit(&x, &y, &lit);
-    // Mirrored: the misfit after the best scale, with the image flipped.
-    let flips = [
-        (true, false, "left-right", "flip your camera's x (its right vector, or the image's columns)"),
-        (false, true, "up-down", "flip your camera's y (its up vector, or the image's rows: PFM rows run bottom up)"),
-        (true, true, "left-right and up-down", "turn your camera's image by 180° (both its x and y are flipped)"),
-    ];
-    let best = flips
-        .iter()
-        .map(|&(fx, fy, what, fix)| (fit(&means(image, &blocks, fx, fy), &y, &lit).0, what, fix))
-        .min_by(|a, b| a.0.total_cmp(&b.0));
-    if let Some((m, what, fix)) = best {
-        if misfit > MISFIT_NOISE && m < MISFIT_NOISE && m < 0.5 * misfit {
-            out.stop = Some((
-                "mirror".into(),
-                format!(
-                    "your image matches photonscope's when mirrored {what} (blocks within {:.1}% against {:.1}% as it is): {fix}",
-                    100.0 * (m.exp() - 1.0),
-                    100.0 * (misfit.exp() - 1.0)
-                ),
-            ));
-            return out;
-        }
-    }
     // Another encoding of the same codes that fits where this one does not.
     if encoding.is_8bit() && misfit > MISFIT_NOISE {
         let codes = encoding.codes(image, exposure);
@@ -319,7 +303,12 @@ pub fn compare(
             .iter()
             .filter(|&&e| e != encoding)
             .map(|&e| {
-                let xe = means(&e.decode_frame(w, h, &codes, exposure), &blocks, false, false);
+                let xe = means(
+                    &e.decode_frame(w, h, &codes, exposure),
+                    &blocks,
+                    false,
+                    false,
+                );
                 let ye = means(&e.round_trip(frame, exposure), &blocks, false, false);
                 let (m, se) = fit(&xe, &ye, &lit);
                 (e, m, se)
@@ -341,6 +330,44 @@ pub fn compare(
                 ));
                 return out;
             }
+        }
+    }
+    // Mirrored: the misfit after the best scale, with the image flipped.
+    let flips = [
+        (
+            true,
+            false,
+            "left-right",
+            "flip your camera's x (its right vector, or the image's columns)",
+        ),
+        (
+            false,
+            true,
+            "up-down",
+            "flip your camera's y (its up vector, or the image's rows: PFM rows run bottom up)",
+        ),
+        (
+            true,
+            true,
+            "left-right and up-down",
+            "turn your camera's image by 180° (both its x and y are flipped)",
+        ),
+    ];
+    let best = flips
+        .iter()
+        .map(|&(fx, fy, what, fix)| (fit(&means(image, &blocks, fx, fy), &y, &lit).0, what, fix))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((m, what, fix)) = best {
+        if misfit > MISFIT_NOISE && m < MISFIT_NOISE && m < 0.5 * misfit {
+            out.stop = Some((
+                "mirror".into(),
+                format!(
+                    "your image matches photonscope's when mirrored {what} (blocks within {:.1}% against {:.1}% as it is): {fix}",
+                    100.0 * (m.exp() - 1.0),
+                    100.0 * (misfit.exp() - 1.0)
+                ),
+            ));
+            return out;
         }
     }
     // A uniform factor: every block off by the same s.
@@ -411,7 +438,10 @@ mod tests {
         }
         let s = compare(&half, &f, Encoding::Linear, 1.0, 16, &none);
         assert!(s.stop.is_none(), "{s:?}");
-        assert!(s.remarks[0].starts_with("the image is 0.500× photonscope's everywhere"), "{s:?}");
+        assert!(
+            s.remarks[0].starts_with("the image is 0.500× photonscope's everywhere"),
+            "{s:?}"
+        );
         let mut tiny = f.clone();
         for p in &mut tiny.pixels {
             *p *= 0.01;

@@ -86,35 +86,37 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     if let Some(stop) = &light.stop {
         return sanity_stop(a, &scene, &settings, &observed, encoding, &flags, stop, 0);
     }
-    let outcome = a.scene.with_threads(|| -> Result<Result<(CheckReport, Vec<_>), sanity::Sanity>> {
-        // Mirror, scale and encoding against the reference's first seed, which the
-        // reference then takes instead of rendering it again.
-        let seed = crate::check::render_seed_within(
-            &scene,
-            &settings,
-            opts.first_seed,
-            opts.budget,
-            opts.held,
-        )?;
-        let compared = sanity::compare(&first, &seed, encoding, exposure, a.block, &light);
-        if compared.stop.is_some() {
-            return Ok(Err(compared));
-        }
-        let reference =
-            Reference::new_reusing(&scene, &settings, opts, encoding, &bars, Some(seed))?;
-        let mut report = reference.check_observed(&observed, &flags)?;
-        report.remarks.extend(light.remarks.iter().cloned());
-        report.remarks.extend(compared.remarks);
-        photonscope_core::interrupt::check()?;
-        let files = match a.out.is_some() {
-            true => vec![
-                check_figure(&report, &first, &reference.mean_frame, exposure)?,
-                zscore_figure(&report, &reference)?,
-            ],
-            false => Vec::new(),
-        };
-        Ok(Ok((report, files)))
-    })??;
+    let outcome = a.scene.with_threads(
+        || -> Result<std::result::Result<(CheckReport, Vec<_>), sanity::Sanity>> {
+            // Mirror, scale and encoding against the reference's first seed, which the
+            // reference then takes instead of rendering it again.
+            let seed = crate::check::render_seed_within(
+                &scene,
+                &settings,
+                opts.first_seed,
+                opts.budget,
+                opts.held,
+            )?;
+            let compared = sanity::compare(&first, &seed, encoding, exposure, a.block, &light);
+            if compared.stop.is_some() {
+                return Ok(Err(compared));
+            }
+            let reference =
+                Reference::new_reusing(&scene, &settings, opts, encoding, &bars, Some(seed))?;
+            let mut report = reference.check_observed(&observed, &flags)?;
+            report.remarks.extend(light.remarks.iter().cloned());
+            report.remarks.extend(compared.remarks);
+            photonscope_core::interrupt::check()?;
+            let files = match a.out.is_some() {
+                true => vec![
+                    check_figure(&report, &first, &reference.mean_frame, exposure)?,
+                    zscore_figure(&report, &reference)?,
+                ],
+                false => Vec::new(),
+            };
+            Ok(Ok((report, files)))
+        },
+    )??;
     let (report, files) = match outcome {
         Ok(done) => done,
         Err(found) => {

@@ -43,7 +43,8 @@ mod tests {
     use crate::settings_table::SETTINGS;
 
     fn read_by(method: &str) -> Vec<&'static str> {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell.json");
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell.json");
         let (scene, s) = crate::load::load_scene(&path).unwrap();
         let m = get(named(method));
         SETTINGS
@@ -58,18 +59,40 @@ mod tests {
     #[test]
     fn each_method_reads_what_it_uses() {
         let pt = read_by("pathtrace");
-        for f in ["photons", "gather", "final-gather", "caustic-photons", "iterations", "shadow-rays"] {
+        for f in [
+            "photons",
+            "gather",
+            "final-gather",
+            "caustic-photons",
+            "iterations",
+            "shadow-rays",
+        ] {
             assert!(!pt.contains(&f), "pathtrace reads {f}: {pt:?}");
         }
         assert!(pt.contains(&"spp") && pt.contains(&"max-depth"), "{pt:?}");
         let j = read_by("jensen");
-        for f in ["photons", "gather", "final-gather", "caustic-photons", "shadow-rays"] {
+        for f in [
+            "photons",
+            "gather",
+            "final-gather",
+            "caustic-photons",
+            "shadow-rays",
+        ] {
             assert!(j.contains(&f), "jensen does not read {f}: {j:?}");
         }
-        assert!(!j.contains(&"iterations") && !j.contains(&"exposure"), "{j:?}");
+        assert!(
+            !j.contains(&"iterations") && !j.contains(&"exposure"),
+            "{j:?}"
+        );
         let sp = read_by("sppm");
-        assert!(sp.contains(&"iterations") && !sp.contains(&"photons"), "{sp:?}");
+        assert!(
+            sp.contains(&"iterations") && !sp.contains(&"photons"),
+            "{sp:?}"
+        );
         let seed = read_by("seed");
-        assert!(seed.contains(&"photons") && !seed.contains(&"shadow-rays"), "{seed:?}");
+        assert!(
+            seed.contains(&"photons") && !seed.contains(&"shadow-rays"),
+            "{seed:?}"
+        );
     }
 }
