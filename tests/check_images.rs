@@ -300,3 +300,80 @@ fn another_programs_gamma_and_mirrored_images_are_named() {
     assert_eq!(code, 3, "{out}");
     assert!(out.contains("when mirrored left-right"), "{out}");
 }
+
+fn frame_of(img: &[[f32; 3]], w: u32, h: u32) -> photonscope::Frame {
+    let mut f = photonscope::Frame::new(w, h);
+    for (p, c) in f.pixels.iter_mut().zip(img) {
+        *p = photonscope::Rgb::from_array(*c);
+    }
+    f
+}
+
+/// The measurement behind docs/check.md's tolerance advice: eight images of another
+/// program's path tracer, depth-limited (a few percent of the light missing), against
+/// photonscope's path tracer, at T = 5% and 2%. Prints the numbers; run with
+/// `cargo test --release --test main tolerance_measurement -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn tolerance_measurement() {
+    use photonscope::{method_name, CheckOptions, Encoding, InputImage, Reference};
+    let (w, h) = (64u32, 64u32);
+    let (scene, mut s) = crate::common::shipped("cornell.json");
+    s.render.method = method_name("pathtrace");
+    s.render.width = w;
+    s.render.height = h;
+    s.render.spp = 64;
+    let oscene = om::load(&repo().join("scenes/cornell.json"));
+    let image = |depth: u32, seed: u64, spp: u32| {
+        frame_of(
+            &om::path_trace(
+                &oscene,
+                &ImageOptions {
+                    width: w,
+                    height: h,
+                    spp,
+                    seed,
+                    max_depth: depth,
+                },
+            ),
+            w,
+            h,
+        )
+    };
+    let mean = |f: &photonscope::Frame| f.pixels.iter().map(|p| p.element_sum() as f64).sum::<f64>();
+    let full: f64 = (0..4).map(|k| mean(&image(u32::MAX, 900 + k, 256))).sum();
+    for t in [0.05, 0.02] {
+        let r = Reference::new(
+            &scene,
+            &s,
+            CheckOptions {
+                tolerance: t,
+                diagnose: false,
+                ..CheckOptions::default()
+            },
+            Encoding::Linear,
+            &photonscope::Silent,
+        )
+        .unwrap();
+        for depth in [3u32, 4, 5, 6, u32::MAX] {
+            let imgs: Vec<InputImage> = (0..8)
+                .map(|k| InputImage {
+                    frame: image(depth, 100 + k, 64),
+                    encoding: Encoding::Linear,
+                })
+                .collect();
+            let part: f64 = (0..4).map(|k| mean(&image(depth, 900 + k, 256))).sum();
+            let names: Vec<String> = (0..8).map(|k| format!("d{depth}-{k}")).collect();
+            let rep = r.check(&names, &imgs, "").unwrap();
+            println!(
+                "T {t} depth {depth}: deficit {:.2}% (other program, 4x256 spp), mean ratio {:?}, pass {}, {} of {} blocks fail, detectable {:?}",
+                100.0 * (1.0 - part / full),
+                rep.mean_ratio,
+                rep.pass,
+                rep.failing.len(),
+                rep.test.columns * rep.test.rows,
+                rep.detectable.difference
+            );
+        }
+    }
+}
