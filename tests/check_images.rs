@@ -340,7 +340,8 @@ fn tolerance_measurement() {
             h,
         )
     };
-    let mean = |f: &photonscope::Frame| f.pixels.iter().map(|p| p.element_sum() as f64).sum::<f64>();
+    let mean =
+        |f: &photonscope::Frame| f.pixels.iter().map(|p| p.element_sum() as f64).sum::<f64>();
     let full: f64 = (0..4).map(|k| mean(&image(u32::MAX, 900 + k, 256))).sum();
     for t in [0.05, 0.02] {
         let r = Reference::new(

@@ -107,7 +107,8 @@ pub fn check_figure(
             .file_name()
             .map_or(n.clone(), |f| f.to_string_lossy().to_string())
     });
-    let label_scale = (s / 4).clamp(1, 2);
+    // Twice the kit's label size, so that the names stay legible at half size.
+    let label_scale = 2;
     plot.label(&name, 8, 6, label_scale, photonscope_figure::WHITE);
     plot.label(
         &format!("photonscope, mean of {} seeds", r.test.seeds),

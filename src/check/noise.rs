@@ -32,9 +32,11 @@ use super::blocks::Block;
 use photonscope_core::render::Frame;
 
 /// The image counts as noisier than photonscope when its median noise ratio exceeds
-/// this. A correct image of photonscope's own estimator measured 0.93–1.07 (median of
-/// 12 blocks, seed 64×48; tests/check.rs), so 1.25 is well clear of chance, and a
-/// ratio below it changes a z-score by at most √((1.25 + 1/K)/(1 + 1/K)) ≈ 1.11.
+/// this. photonscope's own seed-method image (seed.json 64×48, 100 000 photons, n = 100,
+/// seeds 7–10) measured 0.87–0.91 over its 12 blocks (the median of a ratio of noisy
+/// estimates sits a little below 1), and its path tracer's on the Cornell box lies
+/// within 0.75–1.25 (tests/check.rs), so 1.25 is clear of chance; a true ratio just
+/// below it changes a z-score by at most √((1.25 + 1/K)/(1 + 1/K)) ≈ 1.11.
 pub const NOISIER: f64 = 1.25;
 
 /// Fewer blocks measured than this and a noisier image is not tested alone: the ratio

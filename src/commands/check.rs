@@ -195,5 +195,7 @@ fn sanity_stop(
     } else {
         print!("{}", sanity_text(&report));
     }
-    Err(Error::CheckFailed(format!("check failed: {sentence}")))
+    Err(Error::CheckFailed(format!(
+        "check failed before the test: the {check} check (the report says what and how to fix it)"
+    )))
 }
