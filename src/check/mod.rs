@@ -11,11 +11,14 @@
 //! compares photon maps instead (src/check/photons.rs).
 
 pub mod blocks;
+pub mod encoding;
 pub mod figure;
 pub mod image;
 pub mod mistakes;
+pub mod noise;
 pub mod photons;
 pub mod report;
+pub mod sanity;
 pub mod welch;
 
 use photonscope_core::budget::Budget;
@@ -29,7 +32,7 @@ use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
 
 use blocks::{block_mean, block_surfaces, grid, surfaces_seen, Block};
-use image::{quantised, Encoding, InputImage};
+use image::{Encoding, InputImage};
 use mistakes::{misfit, Mistake, MATCH_SHARE};
 use report::{r6, BlockResult, Candidate, CheckReport, Detectable, Diagnosis, SurfaceResult};
 use std::sync::OnceLock;
@@ -197,7 +200,10 @@ pub fn memory(
         blocks::grid_size(settings.render.width, settings.render.height, options.block);
     let blocks = columns as u64 * rows as u64;
     let seen = px * std::mem::size_of::<Option<(u32, u32)>>() as u64;
-    let frames = (2 + figures as u64) * frame_of(settings);
+    // The images' mean, photonscope's mean, the first image (the sanity checks and the
+    // figures read it) and the sanity checks' frame of the first seed, which the
+    // reference then takes as its first.
+    let frames = 4 * frame_of(settings);
     let per_block = BLOCK_BYTES + 8 * (options.seeds as u64 + images.len() as u64);
     let held = frames
         .saturating_add(seen)
@@ -213,7 +219,8 @@ pub fn memory(
     }
     if figures {
         let s = figure::scale_for(settings.render.width) as u64;
-        let drawn = (px * s * s).saturating_mul(FIGURE_BYTES_PER_PIXEL) + 3 * px;
+        // check.png draws the image and photonscope's mean side by side.
+        let drawn = (2 * px * s * s).saturating_mul(FIGURE_BYTES_PER_PIXEL) + 6 * px;
         if drawn > peak {
             (peak, peak_is) = (drawn, "drawing the figures".to_string());
         }
@@ -237,6 +244,9 @@ pub struct Observed {
     pub mean_frame: Frame,
     /// The first image, when kept.
     pub first: Option<Frame>,
+    /// Each block's roughness in the first image (src/check/noise.rs): a single
+    /// image's own noise is measured from it.
+    pub roughness: Vec<f64>,
     blocks: Vec<Block>,
     count: usize,
     keep_first: bool,
@@ -252,6 +262,7 @@ impl Observed {
             means: vec![Vec::with_capacity(count); blocks.len()],
             mean_frame: Frame::new(width, height),
             first: None,
+            roughness: Vec::new(),
             blocks,
             count,
             keep_first,
@@ -265,6 +276,13 @@ impl Observed {
         }
         for (s, p) in self.mean_frame.pixels.iter_mut().zip(&frame.pixels) {
             *s += *p / self.count as f32;
+        }
+        if self.names.is_empty() {
+            self.roughness = self
+                .blocks
+                .iter()
+                .map(|b| noise::roughness(frame, b))
+                .collect();
         }
         if self.keep_first && self.first.is_none() {
             self.first = Some(frame.clone());
@@ -295,6 +313,8 @@ pub struct Reference<'a> {
     pub means: Vec<Vec<f64>>,
     /// The mean of photonscope's frames.
     pub mean_frame: Frame,
+    /// Each block's roughness (src/check/noise.rs), averaged over photonscope's frames.
+    pub roughness: Vec<f64>,
     /// What each pixel centre sees.
     pub seen: Vec<Option<(u32, u32)>>,
     mistakes: OnceLock<Vec<(Mistake, Vec<f64>)>>,
@@ -312,6 +332,20 @@ impl<'a> Reference<'a> {
         encoding: Encoding,
         progress: &dyn Progress,
     ) -> Result<Reference<'a>> {
+        Self::new_reusing(scene, settings, options, encoding, progress, None)
+    }
+
+    /// [`Reference::new`] with the first seed's frame already rendered (`first`, the
+    /// linear frame of `options.first_seed` at `settings`, which the sanity checks
+    /// render: src/check/sanity.rs), so that it is not rendered twice.
+    pub fn new_reusing(
+        scene: &'a Scene,
+        settings: &'a Settings,
+        options: CheckOptions,
+        encoding: Encoding,
+        progress: &dyn Progress,
+        mut first: Option<Frame>,
+    ) -> Result<Reference<'a>> {
         let (w, h) = (settings.render.width, settings.render.height);
         let exposure = settings.render.exposure;
         let blocks = grid(w, h, options.block);
@@ -319,17 +353,19 @@ impl<'a> Reference<'a> {
         let rows = blocks.len() as u32 / columns.max(1);
         progress.begin("photonscope's seeds", options.seeds as u64);
         let mut means = vec![Vec::with_capacity(options.seeds as usize); blocks.len()];
+        let mut roughness = vec![0.0; blocks.len()];
         let mut sum = Frame::new(w, h);
         for k in 0..options.seeds {
             photonscope_core::interrupt::pause_at("check-seed");
             let seed = options.first_seed + k as u64;
-            let f = render_seed_within(scene, settings, seed, options.budget, options.held)?;
-            let f = match encoding {
-                Encoding::Linear => f,
-                Encoding::Srgb8 => quantised(&f, exposure),
+            let f = match first.take() {
+                Some(f) if k == 0 => f,
+                _ => render_seed_within(scene, settings, seed, options.budget, options.held)?,
             };
-            for (m, b) in means.iter_mut().zip(&blocks) {
+            let f = encoding.round_trip(&f, exposure);
+            for ((m, d), b) in means.iter_mut().zip(&mut roughness).zip(&blocks) {
                 m.push(block_mean(&f, b));
+                *d += noise::roughness(&f, b) / options.seeds as f64;
             }
             for (s, p) in sum.pixels.iter_mut().zip(&f.pixels) {
                 *s += *p / options.seeds as f32;
@@ -350,6 +386,7 @@ impl<'a> Reference<'a> {
             rows,
             means,
             mean_frame: sum,
+            roughness,
             seen,
             mistakes: OnceLock::new(),
         })
@@ -373,10 +410,7 @@ impl<'a> Reference<'a> {
                 let seed = MISTAKE_SEED + j as u64;
                 let (budget, held) = (self.options.budget, self.options.held);
                 let f = render_seed_within(&sc, &st, seed, budget, held)?;
-                let f = match self.encoding {
-                    Encoding::Linear => f,
-                    Encoding::Srgb8 => quantised(&f, self.exposure),
-                };
+                let f = self.encoding.round_trip(&f, self.exposure);
                 for (a, b) in acc.iter_mut().zip(&self.blocks) {
                     *a += block_mean(&f, b) / MISTAKE_RENDERS as f64;
                 }
@@ -436,14 +470,44 @@ pub fn object_name(scene: &Scene, o: u32) -> String {
     }
 }
 
-/// Each block's test of the images' block means against photonscope's.
-fn block_tests(r: &Reference, observed: &Observed) -> Vec<welch::Welch> {
+/// Each block's test of the images' block means against photonscope's, a single
+/// image's variance `scales[i]` times photonscope's.
+fn block_tests(r: &Reference, observed: &Observed, scales: &[f64]) -> Vec<welch::Welch> {
     observed
         .means
         .iter()
         .zip(&r.means)
-        .map(|(x, y)| welch::welch(x, y, r.options.tolerance))
+        .zip(scales)
+        .map(|((x, y), &c)| welch::welch_scaled(x, y, r.options.tolerance, c))
         .collect()
+}
+
+/// The blocks with light: photonscope's mean above 1% of the mean block's (the blocks
+/// the diagnosis, the detectable difference and the noise ratio count).
+fn lit_blocks(r: &Reference) -> Vec<bool> {
+    let y: Vec<f64> = r.means.iter().map(|m| welch::mean_var(m).0).collect();
+    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
+    y.iter().map(|&v| v > 0.01 * mean).collect()
+}
+
+/// A single image's noise against photonscope's (src/check/noise.rs); `None` for
+/// several images, which measure their own.
+fn single_image_noise(r: &Reference, observed: &Observed) -> Option<noise::NoiseRatio> {
+    if observed.names.len() != 1 || observed.roughness.len() != r.blocks.len() {
+        return None;
+    }
+    let mean: Vec<f64> = r
+        .blocks
+        .iter()
+        .map(|b| noise::roughness(&r.mean_frame, b))
+        .collect();
+    Some(noise::ratio(
+        &observed.roughness,
+        &r.roughness,
+        &mean,
+        r.options.seeds,
+        &lit_blocks(r),
+    ))
 }
 
 /// "object (material)" for a surface of the scene.
@@ -488,12 +552,29 @@ fn block_result(
 }
 
 /// The report's sentences on how to read it.
-fn remarks(r: &Reference, images: usize) -> Vec<String> {
+fn remarks(r: &Reference, images: usize, noise: Option<&noise::NoiseRatio>) -> Vec<String> {
     let mut out = Vec::new();
     if images == 1 {
+        let measured = match noise.and_then(|n| n.median.map(|m| (m, n.measured))) {
+            Some((m, b)) => format!(
+                "its pixel-to-pixel noise is {}× photonscope's (median of {b} block{}, neighbouring pixels with the signal's gradient removed)",
+                r6(m),
+                if b == 1 { "" } else { "s" }
+            ),
+            None => "its pixel-to-pixel noise could not be measured (no block with light and noise)".to_string(),
+        };
+        let used = match noise {
+            Some(n) if n.noisier() => format!(
+                "so each block's variance is photonscope's times the image's noise ratio there (at least {}×)",
+                r6(n.median.unwrap_or(1.0))
+            ),
+            _ => format!(
+                "so its variance is taken from photonscope's {} seeds",
+                r.options.seeds
+            ),
+        };
         out.push(format!(
-            "one image: its variance is taken from photonscope's {} seeds (the same estimator at the same settings has the same variance); give {} or more images rendered with different seeds to measure theirs",
-            r.options.seeds,
+            "one image: {measured}, {used}; give {} or more images rendered with different seeds to measure theirs",
             welch::MIN_WELCH_IMAGES
         ));
     } else if images < welch::MIN_WELCH_IMAGES {
@@ -504,28 +585,47 @@ fn remarks(r: &Reference, images: usize) -> Vec<String> {
             welch::MIN_WELCH_IMAGES
         ));
     }
-    if r.encoding == Encoding::Srgb8 {
+    if r.encoding.is_8bit() {
         out.push(format!(
-            "8-bit sRGB images (exposure {}): photonscope's frames were rounded and clipped the same way before the test, so quantisation is on both sides; clipped (white) pixels carry no information",
+            "{} images (exposure {}): photonscope's frames were rounded and clipped the same way before the test, so quantisation is on both sides; clipped (white) pixels carry no information",
+            r.encoding.describe(),
             r.exposure
         ));
     }
     out
 }
 
-fn estimator_settings(s: &Settings, flags: &str) -> report::EstimatorSettings {
+/// The settings of the reference's estimator that its method reads (the settings
+/// table's [`photonscope_core::settings_table::reads`]).
+pub fn estimator_settings(scene: &Scene, s: &Settings, flags: &str) -> report::EstimatorSettings {
+    use photonscope_core::settings_table::{reads, setting, SETTINGS};
+    let method = photonscope_core::method::get(s.render.method);
+    let read = |flag: &str| setting(flag).is_some_and(|spec| reads(spec, method, scene, s));
     let p = &s.photons;
+    // Named in the header already, or not the estimate's: the check's own seeds replace
+    // the seed.
+    let shown = ["method", "width", "height", "spp", "seed", "exposure"];
     report::EstimatorSettings {
         method: s.render.method.name().to_string(),
-        photons: p.global,
-        caustic_photons: p.caustic,
-        gather: p.gather as u64,
-        radius: r6(p.max_radius as f64),
-        final_gather: p.final_gather,
-        estimator: p.estimator.name().to_string(),
+        photons: read("photons").then_some(p.global),
+        caustic_photons: read("caustic-photons").then_some(p.caustic),
+        gather: read("gather").then_some(p.gather as u64),
+        radius: read("radius").then_some(r6(p.max_radius as f64)),
+        final_gather: read("final-gather").then_some(p.final_gather),
+        estimator: read("estimator").then(|| p.estimator.name().to_string()),
         width: s.render.width,
         height: s.render.height,
         spp: s.render.spp,
+        reads: SETTINGS
+            .iter()
+            .filter(|spec| !shown.contains(&spec.flag) && reads(spec, method, scene, s))
+            .filter_map(|spec| {
+                Some(report::SettingRead {
+                    flag: spec.flag.to_string(),
+                    value: (spec.get)(s)?.to_string(),
+                })
+            })
+            .collect(),
         flags: flags.to_string(),
     }
 }
@@ -533,7 +633,23 @@ fn estimator_settings(s: &Settings, flags: &str) -> report::EstimatorSettings {
 fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckReport> {
     let opts = r.options;
     let images = observed.names.len();
-    let tests = block_tests(r, observed);
+    let noise = single_image_noise(r, observed);
+    if let Some(n) = noise
+        .as_ref()
+        .filter(|n| n.noisier() && n.measured < noise::MIN_NOISE_BLOCKS)
+    {
+        return Err(Error::input(format!(
+            "the image is noisier than photonscope's at these settings ({}× its pixel-to-pixel noise) but that was measured in only {} block{}, too few to test one image by: give {} or more images rendered with different seeds",
+            r6(n.median.unwrap_or(0.0)),
+            n.measured,
+            if n.measured == 1 { "" } else { "s" },
+            welch::MIN_WELCH_IMAGES
+        )));
+    }
+    let scales: Vec<f64> = (0..r.blocks.len())
+        .map(|i| noise.as_ref().map_or(1.0, |n| n.scale(i)))
+        .collect();
+    let tests = block_tests(r, observed, &scales);
     let p_margin: Vec<f64> = tests.iter().map(|t| t.p_margin).collect();
     let p_zero: Vec<f64> = tests.iter().map(|t| t.p_zero).collect();
     let (fail, adj) = welch::holm(&p_margin, opts.significance);
@@ -561,13 +677,13 @@ fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckRepor
         true => Some(diagnose(r, observed, &fail)?),
         false => None,
     };
-    let detectable = detectable(r, observed);
+    let detectable = detectable(r, observed, &scales);
     Ok(CheckReport {
         schema: report::SCHEMA.to_string(),
         scene: r.scene.path.display().to_string(),
         images: observed.names.clone(),
         encoding: r.encoding,
-        estimator: estimator_settings(r.settings, flags),
+        estimator: estimator_settings(r.scene, r.settings, flags),
         test: report::TestSettings {
             seeds: opts.seeds,
             first_seed: opts.first_seed,
@@ -579,6 +695,7 @@ fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckRepor
             correction: "holm".to_string(),
             variance_from: match images {
                 n if n >= welch::MIN_WELCH_IMAGES => "images",
+                1 if noise.as_ref().is_some_and(|n| n.noisier()) => "image-noise",
                 1 => "photonscope",
                 _ => "pooled",
             }
@@ -592,7 +709,13 @@ fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result<CheckRepor
         surfaces,
         diagnosis,
         z: tests.iter().map(|t| r6(t.z)).collect(),
-        remarks: remarks(r, images),
+        noise: noise.as_ref().map(|n| report::NoiseReport {
+            ratio: n.median.map(r6),
+            blocks: n.measured,
+            noisier_above: noise::NOISIER,
+            used: n.noisier(),
+        }),
+        remarks: remarks(r, images, noise.as_ref()),
     })
 }
 
@@ -695,14 +818,14 @@ fn diagnose(r: &Reference, observed: &Observed, fail: &[bool]) -> Result<Diagnos
         Some(c) => format!(
             "the failing blocks look like {}: photonscope with that mistake planted predicts block ratios within {:.1}% (median) of the images', against {:.1}% for no mistake; observed ratio over the failing blocks {}, predicted {}",
             c.name,
-            100.0 * (c.misfit.exp() - 1.0),
-            100.0 * (none.exp() - 1.0),
+            report::misfit_percent(c.misfit),
+            report::misfit_percent(none),
             r6(failing_mean(&observed)),
             c.predicted_ratio
         ),
         None => format!(
             "no classic mistake explains the failing blocks better than half the misfit of no mistake ({:.1}%): look at the failing surfaces with `photonscope explain`",
-            100.0 * (none.exp() - 1.0)
+            report::misfit_percent(none)
         ),
     };
     Ok(Diagnosis {
@@ -719,11 +842,10 @@ fn diagnose(r: &Reference, observed: &Observed, fail: &[bool]) -> Result<Diagnos
 /// α / 2B for each side of B blocks (the level a block that alone differs must reach);
 /// the median block's and the most sensitive block's. The shift λ is computed once per
 /// class of degrees of freedom, rounded down ([`df_class`]: fewer degrees, a larger λ).
-fn detectable(r: &Reference, observed: &Observed) -> Detectable {
+fn detectable(r: &Reference, observed: &Observed, scales: &[f64]) -> Detectable {
     let opts = r.options;
     let level = opts.significance / (2.0 * r.blocks.len().max(1) as f64);
-    let y: Vec<f64> = r.means.iter().map(|m| welch::mean_var(m).0).collect();
-    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
+    let lit = lit_blocks(r);
     let mut shifts: Vec<(f64, f64)> = Vec::new();
     let mut shift = |df: f64| {
         let df = df_class(df);
@@ -740,9 +862,12 @@ fn detectable(r: &Reference, observed: &Observed) -> Detectable {
         .means
         .iter()
         .zip(&r.means)
-        .zip(&y)
-        .filter(|(_, &ym)| ym > 0.01 * mean)
-        .filter_map(|((x, ys), _)| welch::detectable(x, ys, opts.tolerance, &mut shift))
+        .zip(&lit)
+        .zip(scales)
+        .filter(|((_, &l), _)| l)
+        .filter_map(|(((x, ys), _), &c)| {
+            welch::detectable_scaled(x, ys, opts.tolerance, c, &mut shift)
+        })
         .collect();
     d.sort_by(f64::total_cmp);
     let median = match d.len() {
