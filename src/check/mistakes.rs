@@ -6,6 +6,9 @@
 //! the image shows. The mistake whose pattern fits best, and clearly better than no
 //! mistake at all, is named.
 
+use super::report::{r6, Candidate, Diagnosis};
+use super::{Observed, Reference};
+use photonscope_core::error::Result;
 use photonscope_core::method;
 use photonscope_core::render::Eye;
 use photonscope_core::scene::Scene;
@@ -144,6 +147,83 @@ pub fn misfit(observed: &[f64], predicted: &[f64], reference: &[f64]) -> f64 {
 
 /// The share of the no-mistake misfit a mistake must stay below to be named.
 pub const MATCH_SHARE: f64 = 0.5;
+
+/// Tries each applicable mistake against the observed block ratios.
+pub fn diagnose(r: &Reference, observed: &Observed, fail: &[bool]) -> Result<Diagnosis> {
+    let y: Vec<f64> = r
+        .means
+        .iter()
+        .map(|m| m.iter().sum::<f64>() / m.len() as f64)
+        .collect();
+    let observed: Vec<f64> = observed
+        .means
+        .iter()
+        .zip(&y)
+        .map(|(x, &ym)| {
+            let xm = x.iter().sum::<f64>() / x.len() as f64;
+            if ym > 0.0 {
+                xm / ym
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let failing_mean = |v: &[f64]| {
+        let (s, n) = v
+            .iter()
+            .zip(fail)
+            .filter(|(_, &f)| f)
+            .fold((0.0, 0), |(s, n), (v, _)| (s + v, n + 1));
+        s / n.max(1) as f64
+    };
+    let estimator = r.settings.photons.estimator;
+    let mut candidates = vec![Candidate {
+        key: "none".into(),
+        name: "no mistake (photonscope's own estimator)".into(),
+        misfit: r6(misfit(&observed, &vec![1.0; y.len()], &y)),
+        predicted_ratio: 1.0,
+    }];
+    for (m, means) in r.mistake_means()? {
+        let pred: Vec<f64> = means
+            .iter()
+            .zip(&y)
+            .map(|(&c, &ym)| if ym > 0.0 { c / ym } else { 1.0 })
+            .collect();
+        candidates.push(Candidate {
+            key: m.key().into(),
+            name: m.name(estimator).into(),
+            misfit: r6(misfit(&observed, &pred, &y)),
+            predicted_ratio: r6(failing_mean(&pred)),
+        });
+    }
+    let none = candidates[0].misfit;
+    candidates.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
+    let best = candidates
+        .iter()
+        .find(|c| c.key != "none")
+        .filter(|c| c.misfit < MATCH_SHARE * none)
+        .cloned();
+    let sentence = match &best {
+        Some(c) => format!(
+            "the failing blocks look like {}: photonscope with that mistake planted predicts block ratios within {:.1}% (median) of the images', against {:.1}% for no mistake; observed ratio over the failing blocks {}, predicted {}",
+            c.name,
+            100.0 * (c.misfit.exp() - 1.0),
+            100.0 * (none.exp() - 1.0),
+            r6(failing_mean(&observed)),
+            c.predicted_ratio
+        ),
+        None => format!(
+            "no classic mistake explains the failing blocks better than half the misfit of no mistake ({:.1}%): look at the failing surfaces with `photonscope explain`",
+            100.0 * (none.exp() - 1.0)
+        ),
+    };
+    Ok(Diagnosis {
+        mistake: best.as_ref().map(|c| c.name.clone()),
+        key: best.map(|c| c.key),
+        sentence,
+        candidates,
+    })
+}
 
 #[cfg(test)]
 mod tests {
