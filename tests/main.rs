@@ -4,6 +4,7 @@ mod browser;
 mod cache;
 mod check;
 mod check_maps;
+mod check_mistakes;
 mod common;
 mod debugger;
 mod determinism;

@@ -12,7 +12,7 @@ use photonscope_core::error::Result;
 use photonscope_core::method;
 use photonscope_core::render::Eye;
 use photonscope_core::scene::Scene;
-use photonscope_core::settings::{Estimator, Planted, Settings};
+use photonscope_core::settings::{Estimator, Planted, Settings, SppmDirect, SURVIVAL_SCALE_UNIT};
 
 /// A classic mistake check can diagnose.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,29 +76,87 @@ impl Mistake {
         }
     }
 
-    /// Whether the mistake can happen with this method and scene.
-    pub fn applies(self, scene: &Scene, settings: &Settings) -> bool {
-        // The mistakes are planted in a photon mapper that makes none of its own: one
-        // that reads the global map (Jensen's split or the seed's direct read).
+    /// Whether photonscope offers the mistake for this method and scene: `Ok` when it
+    /// plants it in every place the method evaluates it (see the module
+    /// documentation), otherwise the sentence that says why not.
+    pub fn offered(self, scene: &Scene, settings: &Settings) -> std::result::Result<(), String> {
         let m = method::get(settings.render.method);
+        let name = m.name();
+        if m.planted() != Planted::default() {
+            return Err(format!(
+                "not offered for {name}: the method plants the seed's mistakes itself"
+            ));
+        }
         let eye = m.shading(scene).eye;
-        let photons = m.reads_global_map() && m.planted() == Planted::default();
+        if eye == Eye::PathTrace || !(m.reads_global_map() || eye == Eye::SppmVisible) {
+            return Err(format!(
+                "not offered for {name}: it reads no photon map, so no photon-mapping mistake can happen in it"
+            ));
+        }
+        let sppm = eye == Eye::SppmVisible;
         match self {
-            Mistake::TwoPiR2 | Mistake::KdCos | Mistake::NoSurvivalDivision => photons,
-            Mistake::NMinusOne => photons,
+            Mistake::TwoPiR2 | Mistake::KdCos | Mistake::NoSurvivalDivision => Ok(()),
+            Mistake::NMinusOne if sppm => Err(format!(
+                "not offered for {name}: its estimate counts every photon within the pixel's radius, which no n-th photon sets"
+            )),
+            Mistake::NMinusOne => Ok(()),
             Mistake::CubeDirections => {
-                photons
-                    && scene
-                        .lights
-                        .iter()
-                        .any(|l| matches!(l, photonscope_core::light::Light::Point { .. }))
+                if scene
+                    .lights
+                    .iter()
+                    .any(|l| matches!(l, photonscope_core::light::Light::Point { .. }))
+                {
+                    Ok(())
+                } else {
+                    Err("not offered: the scene has no point light, and an area light's photons leave its surface by the cosine, not from a cube".to_string())
+                }
             }
-            Mistake::DirectTwice => photons && eye == Eye::Jensen,
-            Mistake::SeedAsWritten => photons && eye == Eye::GlobalMapAndAmbient,
+            Mistake::DirectTwice => match eye {
+                Eye::Jensen => Ok(()),
+                Eye::SppmVisible if settings.sppm.direct == SppmDirect::ShadowRays => Ok(()),
+                Eye::SppmVisible => Err(format!(
+                    "not offered for {name} --sppm-direct photons: direct light comes from the photons alone, with no shadow rays to count it again"
+                )),
+                _ => Err(format!(
+                    "not offered for {name}: it reads direct light from the photons alone, with no shadow rays to count it again"
+                )),
+            },
+            Mistake::SeedAsWritten if eye == Eye::GlobalMapAndAmbient => Ok(()),
+            Mistake::SeedAsWritten => Err(format!(
+                "not offered for {name}: the seed's pseudo-code is the seed method's"
+            )),
         }
     }
 
-    /// The scene and settings that make this mistake.
+    /// Whether the mistake is offered ([`Mistake::offered`]).
+    pub fn applies(self, scene: &Scene, settings: &Settings) -> bool {
+        self.offered(scene, settings).is_ok()
+    }
+
+    /// The renders that predict this mistake, each with the scene and settings that
+    /// make it: one for a mistake of a fixed size; for a mistake with a free scale
+    /// ([`Mistake::NoSurvivalDivision`]: the student's survival probability q), one at
+    /// each of [`SURVIVAL_NODES`], with its q (q = 1 is the correct render).
+    pub fn plants(self, scene: &Scene, settings: &Settings) -> Vec<(Option<f64>, Scene, Settings)> {
+        if self == Mistake::NoSurvivalDivision {
+            return SURVIVAL_NODES
+                .iter()
+                .map(|&q| {
+                    let mut sc = scene.clone();
+                    if q < 1.0 {
+                        sc.planted.survival_scale =
+                            Some((q * SURVIVAL_SCALE_UNIT as f64).round() as u16);
+                    }
+                    (Some(q), sc, settings.clone())
+                })
+                .collect();
+        }
+        let (sc, st) = self.plant(scene, settings);
+        vec![(None, sc, st)]
+    }
+
+    /// The scene and settings that make this mistake (for the survival division,
+    /// photonscope's own survival probability not divided by).
     pub fn plant(self, scene: &Scene, settings: &Settings) -> (Scene, Settings) {
         let mut sc = scene.clone();
         let mut st = settings.clone();
@@ -119,6 +177,52 @@ impl Mistake {
         }
         (sc, st)
     }
+}
+
+/// What photonscope rendered for one mistake: each render set's scale (`None` for a
+/// mistake of a fixed size) and block means.
+pub struct Prediction {
+    /// The mistake.
+    pub mistake: Mistake,
+    /// Its render sets, in the order of [`Mistake::plants`].
+    pub renders: Vec<(Option<f64>, Vec<f64>)>,
+}
+
+/// The student's survival probabilities q at which the survival division's renders are
+/// made: the image is a polynomial in q (a photon of depth d carries q^d of its power,
+/// and every estimate is linear in the powers), so its cubic through these four
+/// renders (made with the same seeds, so their noise is shared) predicts any q between.
+pub const SURVIVAL_NODES: [f64; 4] = [0.1, 0.4, 0.7, 1.0];
+
+/// The values of q tried in the fit: 0.05 to 1 in steps of 0.01.
+pub fn survival_grid() -> impl Iterator<Item = f64> {
+    (5..=100).map(|k| k as f64 / 100.0)
+}
+
+/// A mistake with a fitted scale is named over one of a fixed size only when its misfit
+/// is below this share of the fixed one's: with its free parameter it can always fit the
+/// noise a little better. Under final gathering without caustics the two are close
+/// (docs/check.md, "The diagnosis"): 2π r² halves every photon's light, a survival
+/// probability q scales a photon of depth d by q^d, and the eye sees photons only at the
+/// ends of gather rays, where most have depth 1. Measured on the Cornell box at 48×48
+/// under jensen's defaults (tests/check_mistakes.rs): a 2π r² student's misfit 0.008
+/// against 0.007 for the survival division at q = 0.67; a student at q = 0.5 or 0.8,
+/// 0.006–0.007 against 0.039–0.043 for 2π r².
+pub const FREE_SCALE_MARGIN: f64 = 0.75;
+
+/// Lagrange's polynomial through `nodes` (q, value) at `q`.
+pub fn interpolate(nodes: &[(f64, f64)], q: f64) -> f64 {
+    let mut sum = 0.0;
+    for (i, &(qi, vi)) in nodes.iter().enumerate() {
+        let mut l = 1.0;
+        for (j, &(qj, _)) in nodes.iter().enumerate() {
+            if i != j {
+                l *= (q - qj) / (qi - qj);
+            }
+        }
+        sum += l * vi;
+    }
+    sum
 }
 
 /// How far the observed block ratios are from a mistake's predicted ones: the median
@@ -182,47 +286,134 @@ pub fn diagnose(r: &Reference, observed: &Observed, fail: &[bool]) -> Result<Dia
         name: "no mistake (photonscope's own estimator)".into(),
         misfit: r6(misfit(&observed, &vec![1.0; y.len()], &y)),
         predicted_ratio: 1.0,
+        scale: None,
     }];
-    for (m, means) in r.mistake_means()? {
-        let pred: Vec<f64> = means
-            .iter()
-            .zip(&y)
-            .map(|(&c, &ym)| if ym > 0.0 { c / ym } else { 1.0 })
-            .collect();
+    for p in r.mistake_means()? {
+        let m = p.mistake;
+        let ratio = |means: &[f64], base: &[f64]| -> Vec<f64> {
+            means
+                .iter()
+                .zip(base)
+                .map(|(&c, &b)| if b > 0.0 { c / b } else { 1.0 })
+                .collect()
+        };
+        let (pred, scale) = match p.renders.as_slice() {
+            [(None, means)] => (ratio(means, &y), None),
+            nodes => {
+                // The free scale: each block's ratio to the q = 1 render of the same
+                // seeds, interpolated in q, and the q whose ratios fit best.
+                let one = &nodes.last().expect("the q = 1 render").1;
+                let at = |q: f64| -> Vec<f64> {
+                    let means: Vec<f64> = (0..y.len())
+                        .map(|b| {
+                            let pts: Vec<(f64, f64)> = nodes
+                                .iter()
+                                .map(|(s, v)| (s.unwrap_or(1.0), v[b]))
+                                .collect();
+                            interpolate(&pts, q)
+                        })
+                        .collect();
+                    ratio(&means, one)
+                };
+                let (q, _) = survival_grid()
+                    .map(|q| (q, misfit(&observed, &at(q), &y)))
+                    .fold(
+                        (1.0, f64::INFINITY),
+                        |best, c| if c.1 < best.1 { c } else { best },
+                    );
+                (at(q), Some(q))
+            }
+        };
         candidates.push(Candidate {
             key: m.key().into(),
             name: m.name(estimator).into(),
             misfit: r6(misfit(&observed, &pred, &y)),
             predicted_ratio: r6(failing_mean(&pred)),
+            scale,
         });
     }
     let none = candidates[0].misfit;
     candidates.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
-    let best = candidates
-        .iter()
-        .find(|c| c.key != "none")
-        .filter(|c| c.misfit < MATCH_SHARE * none)
-        .cloned();
+    let best = choose(&candidates, none).cloned();
+    let named = |c: &Candidate| match c.scale {
+        Some(q) => format!(
+            "{} (the student's survival probability fitted as q = {} at every bounce)",
+            c.name,
+            r6(q)
+        ),
+        None => c.name.clone(),
+    };
     let sentence = match &best {
         Some(c) => format!(
-            "the failing blocks look like {}: photonscope with that mistake planted predicts block ratios within {:.1}% (median) of the images', against {:.1}% for no mistake; observed ratio over the failing blocks {}, predicted {}",
-            c.name,
+            "the failing blocks look like {}: photonscope with that mistake planted predicts block ratios within {:.1}% (median) of the images', against {:.1}% for no mistake; observed ratio over the failing blocks {}, predicted {}{}",
+            named(c),
             100.0 * (c.misfit.exp() - 1.0),
             100.0 * (none.exp() - 1.0),
             r6(failing_mean(&observed)),
-            c.predicted_ratio
+            c.predicted_ratio,
+            rival(&candidates, c, none)
         ),
         None => format!(
             "no classic mistake explains the failing blocks better than half the misfit of no mistake ({:.1}%): look at the failing surfaces with `photonscope explain`",
             100.0 * (none.exp() - 1.0)
         ),
     };
+    let not_offered = Mistake::ALL
+        .iter()
+        .filter_map(|m| {
+            m.offered(r.scene, r.settings)
+                .err()
+                .map(|reason| super::report::NotOffered {
+                    key: m.key().into(),
+                    name: m.name(estimator).into(),
+                    reason,
+                })
+        })
+        .collect();
     Ok(Diagnosis {
-        mistake: best.as_ref().map(|c| c.name.clone()),
+        mistake: best.as_ref().map(named),
         key: best.map(|c| c.key),
         sentence,
         candidates,
+        not_offered,
     })
+}
+
+/// The candidate named, from `candidates` sorted by misfit: the best fit among the
+/// mistakes, a fitted one counted at its misfit over [`FREE_SCALE_MARGIN`] against the
+/// fixed ones, when it is below [`MATCH_SHARE`] of the misfit `none` of no mistake.
+fn choose(candidates: &[Candidate], none: f64) -> Option<&Candidate> {
+    let rank = |c: &Candidate| match c.scale {
+        Some(_) => c.misfit / FREE_SCALE_MARGIN,
+        None => c.misfit,
+    };
+    candidates
+        .iter()
+        .filter(|c| c.key != "none")
+        .min_by(|a, b| rank(a).total_cmp(&rank(b)))
+        .filter(|c| c.misfit < MATCH_SHARE * none)
+}
+
+/// The sentence's last clause when another mistake fits about as well as the one named
+/// (within [`FREE_SCALE_MARGIN`]): images alone hardly tell the two apart.
+fn rival(candidates: &[Candidate], named: &Candidate, none: f64) -> String {
+    let close = candidates.iter().find(|c| {
+        c.key != "none"
+            && c.key != named.key
+            && c.misfit < MATCH_SHARE * none
+            && c.misfit * FREE_SCALE_MARGIN <= named.misfit
+    });
+    match close {
+        Some(c) => format!(
+            "; {} fits about as well (misfit {}), and images alone hardly tell them apart: `photonscope check --photon-map` compares the photons' powers",
+            match c.scale {
+                Some(q) => format!("{} with q = {}", c.name, r6(q)),
+                None => c.name.clone(),
+            },
+            c.misfit
+        ),
+        None => String::new(),
+    }
 }
 
 #[cfg(test)]

@@ -11,6 +11,7 @@
 //! compares photon maps instead (src/check/photons.rs).
 
 pub mod blocks;
+pub mod cache;
 pub mod figure;
 pub mod image;
 pub mod mistakes;

@@ -3,8 +3,9 @@
 //! classic mistake the diagnosis compares with.
 
 use super::blocks::{block_mean, grid, surfaces_seen, Block};
+use super::cache::FrameCache;
 use super::image::{quantised, Encoding, InputImage};
-use super::mistakes::Mistake;
+use super::mistakes::{Mistake, Prediction};
 use super::report::CheckReport;
 use super::{analyse, CheckOptions, Observed, MISTAKE_RENDERS, MISTAKE_SEED};
 use photonscope_core::budget::Budget;
@@ -89,7 +90,29 @@ pub struct Reference<'a> {
     pub mean_frame: Frame,
     /// What each pixel centre sees.
     pub seen: Vec<Option<(u32, u32)>>,
-    mistakes: OnceLock<Vec<(Mistake, Vec<f64>)>>,
+    /// Where the renders are read from and kept, when they are.
+    pub cache: Option<&'a FrameCache>,
+    mistakes: OnceLock<Vec<Prediction>>,
+}
+
+/// The frame of `scene` at `settings` with `seed`, within the options' budget: read
+/// from `cache` when it holds it, otherwise rendered (and then kept there).
+fn cached_render(
+    scene: &Scene,
+    settings: &Settings,
+    seed: u64,
+    options: &CheckOptions,
+    cache: Option<&FrameCache>,
+) -> Result<Frame> {
+    let render = || render_seed_within(scene, settings, seed, options.budget, options.held);
+    match cache {
+        Some(c) => {
+            let key = FrameCache::key(super::cache::scene_hash(scene), settings, seed);
+            let (w, h) = (settings.render.width, settings.render.height);
+            c.get_or_render(key, w, h, render)
+        }
+        None => render(),
+    }
 }
 
 impl<'a> Reference<'a> {
@@ -104,6 +127,19 @@ impl<'a> Reference<'a> {
         encoding: Encoding,
         progress: &dyn Progress,
     ) -> Result<Reference<'a>> {
+        Self::with_cache(scene, settings, options, encoding, None, progress)
+    }
+
+    /// [`Reference::new`] reading each frame (the seeds', and the diagnosis's later)
+    /// from `cache` when it holds it, and keeping there each frame rendered.
+    pub fn with_cache(
+        scene: &'a Scene,
+        settings: &'a Settings,
+        options: CheckOptions,
+        encoding: Encoding,
+        cache: Option<&'a FrameCache>,
+        progress: &dyn Progress,
+    ) -> Result<Reference<'a>> {
         let (w, h) = (settings.render.width, settings.render.height);
         let exposure = settings.render.exposure;
         let blocks = grid(w, h, options.block);
@@ -115,7 +151,7 @@ impl<'a> Reference<'a> {
         for k in 0..options.seeds {
             photonscope_core::interrupt::pause_at("check-seed");
             let seed = options.first_seed + k as u64;
-            let f = render_seed_within(scene, settings, seed, options.budget, options.held)?;
+            let f = cached_render(scene, settings, seed, &options, cache)?;
             let f = match encoding {
                 Encoding::Linear => f,
                 Encoding::Srgb8 => quantised(&f, exposure),
@@ -143,13 +179,15 @@ impl<'a> Reference<'a> {
             means,
             mean_frame: sum,
             seen,
+            cache,
             mistakes: OnceLock::new(),
         })
     }
 
-    /// Each applicable mistake's block means (rendered on first use, within the budget
-    /// and stopped by Ctrl-C as the reference's renders are).
-    pub(crate) fn mistake_means(&self) -> Result<&[(Mistake, Vec<f64>)]> {
+    /// Each offered mistake's block means, one list per render set of
+    /// [`Mistake::plants`] (rendered on first use, within the budget and stopped by
+    /// Ctrl-C as the reference's renders are).
+    pub(crate) fn mistake_means(&self) -> Result<&[Prediction]> {
         if let Some(m) = self.mistakes.get() {
             return Ok(m);
         }
@@ -158,22 +196,27 @@ impl<'a> Reference<'a> {
             .iter()
             .filter(|m| m.applies(self.scene, self.settings))
         {
-            let (sc, st) = m.plant(self.scene, self.settings);
-            let mut acc = vec![0.0; self.blocks.len()];
-            for j in 0..MISTAKE_RENDERS {
-                photonscope_core::interrupt::pause_at("check-diagnosis");
-                let seed = MISTAKE_SEED + j as u64;
-                let (budget, held) = (self.options.budget, self.options.held);
-                let f = render_seed_within(&sc, &st, seed, budget, held)?;
-                let f = match self.encoding {
-                    Encoding::Linear => f,
-                    Encoding::Srgb8 => quantised(&f, self.exposure),
-                };
-                for (a, b) in acc.iter_mut().zip(&self.blocks) {
-                    *a += block_mean(&f, b) / MISTAKE_RENDERS as f64;
+            let mut renders = Vec::new();
+            for (scale, sc, st) in m.plants(self.scene, self.settings) {
+                let mut acc = vec![0.0; self.blocks.len()];
+                for j in 0..MISTAKE_RENDERS {
+                    photonscope_core::interrupt::pause_at("check-diagnosis");
+                    let seed = MISTAKE_SEED + j as u64;
+                    let f = cached_render(&sc, &st, seed, &self.options, self.cache)?;
+                    let f = match self.encoding {
+                        Encoding::Linear => f,
+                        Encoding::Srgb8 => quantised(&f, self.exposure),
+                    };
+                    for (a, b) in acc.iter_mut().zip(&self.blocks) {
+                        *a += block_mean(&f, b) / MISTAKE_RENDERS as f64;
+                    }
                 }
+                renders.push((scale, acc));
             }
-            out.push((m, acc));
+            out.push(Prediction {
+                mistake: m,
+                renders,
+            });
         }
         Ok(self.mistakes.get_or_init(|| out))
     }

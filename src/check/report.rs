@@ -172,6 +172,19 @@ pub struct Diagnosis {
     pub sentence: String,
     /// Every mistake tried, best fit first.
     pub candidates: Vec<Candidate>,
+    /// The classic mistakes not tried with this method and scene, each with the reason.
+    pub not_offered: Vec<NotOffered>,
+}
+
+/// A classic mistake check does not try, and why.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct NotOffered {
+    /// Key.
+    pub key: String,
+    /// Name.
+    pub name: String,
+    /// Why it is not tried ("not offered for sppm: ...").
+    pub reason: String,
 }
 
 /// One mistake tried: photonscope rendered it and compared its block ratios with the
@@ -186,6 +199,11 @@ pub struct Candidate {
     pub misfit: f64,
     /// The mistake's mean ratio over the failing blocks.
     pub predicted_ratio: f64,
+    /// The fitted scale of a mistake whose size depends on the student's choices (the
+    /// survival division: the survival probability q per bounce that fits best);
+    /// absent for a mistake of a fixed size.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
 }
 
 /// Rounds to 6 significant digits (every float of the report); NaN reads as 0 and an
@@ -284,9 +302,16 @@ pub fn to_text(r: &CheckReport) -> String {
         for c in &d.candidates {
             let _ = writeln!(
                 s,
-                "  {:<58} misfit {:>7.3}, ratio {}",
-                c.name, c.misfit, c.predicted_ratio
+                "  {:<58} misfit {:>7.3}, ratio {}{}",
+                c.name,
+                c.misfit,
+                c.predicted_ratio,
+                c.scale
+                    .map_or(String::new(), |q| format!(", fitted q = {q}"))
             );
+        }
+        for n in &d.not_offered {
+            let _ = writeln!(s, "  {}: {}", n.name, n.reason);
         }
     }
     s

@@ -57,6 +57,14 @@ pub struct CheckArgs {
     /// Do not try the classic mistakes when blocks fail (saves a few renders).
     #[arg(long)]
     pub no_diagnosis: bool,
+    /// Keep photonscope's renders (the reference seeds and the diagnosis's) in this
+    /// folder and read them from it when the same scene and settings come again
+    /// [default: .photonscope-cache beside the --out folder; none without --out].
+    #[arg(long, value_name = "DIR", conflicts_with = "no_cache")]
+    pub cache: Option<PathBuf>,
+    /// Render everything afresh and keep nothing (no cache folder).
+    #[arg(long)]
+    pub no_cache: bool,
     /// Print the report as JSON (schema: docs/schema/check.schema.json).
     #[arg(long)]
     pub json: bool,

@@ -1,6 +1,7 @@
 //! `photonscope check`: another renderer's images (or photon map) against photonscope.
 
 use super::Bars;
+use crate::check::cache::{FrameCache, DEFAULT_NAME};
 use crate::check::figure::{check_figure, zscore_figure};
 use crate::check::image::read_image;
 use crate::check::report::{to_text, CheckReport};
@@ -73,9 +74,25 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     let encoding = encoding.ok_or_else(|| Error::input("check needs an image"))?;
     let bars = Bars::new(a.scene.quiet || a.json);
     let flags = a.scene.to_flags();
+    let cache = match cache_dir(a) {
+        Some(dir) => Some(FrameCache::open(&dir)?),
+        None => None,
+    };
+    let quiet = a.scene.quiet;
     let (report, files) = a.scene.with_threads(|| -> Result<(CheckReport, Vec<_>)> {
-        let reference = Reference::new(&scene, &settings, opts, encoding, &bars)?;
+        let reference =
+            Reference::with_cache(&scene, &settings, opts, encoding, cache.as_ref(), &bars)?;
+        if let (Some(c), false) = (&cache, quiet) {
+            eprintln!("{}", cache_note(c, "reference seeds"));
+        }
+        let before = cache.as_ref().map(counts);
         let report = reference.check_observed(&observed, &flags)?;
+        if let (Some(c), Some(b), false) = (&cache, before, quiet) {
+            if counts(c) != b {
+                let (r, n) = (counts(c).0 - b.0, counts(c).1 - b.1);
+                eprintln!("{}", note(r, n, "diagnosis renders", c));
+            }
+        }
         photonscope_core::interrupt::check()?;
         let files = match &observed.first {
             Some(first) if a.out.is_some() => vec![
@@ -118,5 +135,53 @@ pub fn check(a: &CheckArgs) -> Result<()> {
             "check failed: {} blocks differ from photonscope by more than the tolerance",
             report.failing.len()
         )))
+    }
+}
+
+/// The cache folder: `--cache`, else `.photonscope-cache` beside the `--out` folder (its
+/// parent's, so that checks of several students written to sibling folders share it,
+/// and not inside it, since an output folder is replaced whole); none without either,
+/// or with `--no-cache`.
+fn cache_dir(a: &CheckArgs) -> Option<std::path::PathBuf> {
+    if a.no_cache {
+        return None;
+    }
+    if let Some(d) = &a.cache {
+        return Some(d.clone());
+    }
+    let out = a.out.as_ref()?;
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    Some(parent.join(DEFAULT_NAME))
+}
+
+fn counts(c: &FrameCache) -> (u32, u32) {
+    use std::sync::atomic::Ordering::Relaxed;
+    (c.read.load(Relaxed), c.rendered.load(Relaxed))
+}
+
+/// The line that says where the reference seeds came from.
+fn cache_note(c: &FrameCache, what: &str) -> String {
+    let (read, rendered) = counts(c);
+    note(read, rendered, what, c)
+}
+
+/// "16 reference seeds read from the cache DIR", or how many were rendered (and kept).
+fn note(read: u32, rendered: u32, what: &str, c: &FrameCache) -> String {
+    let dir = c.dir().display();
+    let damaged = c.damaged.load(std::sync::atomic::Ordering::Relaxed);
+    let damaged = match damaged {
+        0 => String::new(),
+        1 => "; 1 damaged entry was rendered again".to_string(),
+        n => format!("; {n} damaged entries were rendered again"),
+    };
+    match (read, rendered) {
+        (r, 0) => format!("{r} {what} read from the cache {dir}"),
+        (0, n) => format!("{n} {what} rendered and kept in the cache {dir}{damaged}"),
+        (r, n) => {
+            format!("{r} {what} read from the cache {dir}, {n} rendered and kept there{damaged}")
+        }
     }
 }

@@ -215,6 +215,45 @@ pub fn irradiance_estimate_excluding(
     )
 }
 
+/// [`irradiance_estimate_excluding`] as a photon mapper with the planted mistakes of
+/// `planted` computes it: the sum divided by 2π r² for the planted 2π r², and for the
+/// planted f_r = k_d (N·L) each photon weighted by π (N·ω_p), so that the radiance
+/// ρ/π E read from it is the student's Σ k_d (N·ω_p) Φ_p / (π r²) (a student whose
+/// radiance estimate has the mistake and who precomputes radiance with it). Without a
+/// mistake it is [`irradiance_estimate_excluding`] bit for bit.
+pub fn planted_irradiance_estimate(
+    map: &PhotonMap,
+    x: Vec3,
+    n: Vec3,
+    params: &GatherParams,
+    exclude: bool,
+    planted: crate::settings::Planted,
+    heap: &mut NearestHeap,
+) -> Rgb {
+    if !(planted.two_pi_r2 || planted.kd_cos) {
+        return irradiance_estimate_excluding(map, x, n, params, exclude, heap);
+    }
+    let disc = if planted.two_pi_r2 { 2.0 } else { 1.0 };
+    gather(
+        map,
+        MapKind::Global,
+        x,
+        n,
+        params,
+        exclude,
+        disc,
+        heap,
+        &mut crate::record::NoRecord,
+        |wi| {
+            if planted.kd_cos {
+                Rgb::splat(PI * wi.dot(n).max(0.0))
+            } else {
+                Rgb::ONE
+            }
+        },
+    )
+}
+
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn gather<R: Recorder>(

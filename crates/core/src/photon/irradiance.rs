@@ -36,7 +36,7 @@
 //! (a bias of 1/n upwards), and with `gather = 1` the disc would have radius 0 and the
 //! irradiance would be infinite.
 
-use super::estimate::{irradiance_estimate_excluding, GatherParams, Use, NORMAL_COS_MIN};
+use super::estimate::{planted_irradiance_estimate, GatherParams, Use, NORMAL_COS_MIN};
 use super::kdtree::{NearestHeap, NoSearchRecord, PhotonMap, Reject};
 use super::point_grid::{GridPoint, PointGrid};
 use super::stored::Photon;
@@ -46,6 +46,7 @@ use crate::material::Rgb;
 use crate::progress::Progress;
 use crate::record::PhotonFlags;
 use crate::sampling::Frame;
+use crate::settings::Planted;
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -139,6 +140,7 @@ fn estimates_at(
     tree: &PhotonMap,
     geometry: Option<&Geometry>,
     params: &GatherParams,
+    planted: crate::settings::Planted,
     progress: &dyn Progress,
 ) -> Vec<(Rgb, f32)> {
     progress.begin("precomputing irradiance", sources.len() as u64);
@@ -154,12 +156,13 @@ fn estimates_at(
                 .iter()
                 .map(|&i| {
                     let ph = global.get(i);
-                    let e = irradiance_estimate_excluding(
+                    let e = planted_irradiance_estimate(
                         tree,
                         ph.position(),
                         ph.normal(),
                         params,
                         true,
+                        planted,
                         heap,
                     );
                     // The estimate's disc: the n-th nearest photon left in the heap,
@@ -236,6 +239,19 @@ impl IrradianceMap {
         params: &GatherParams,
         progress: &dyn Progress,
     ) -> Self {
+        Self::precompute_planted(global, geometry, params, Planted::default(), progress)
+    }
+
+    /// [`IrradianceMap::precompute`] with the estimate's planted mistakes of `planted`
+    /// (2π r², k_d (N·L): [`planted_irradiance_estimate`]), as a photon mapper with
+    /// those mistakes precomputes it.
+    pub fn precompute_planted(
+        global: &PhotonMap,
+        geometry: Option<&Geometry>,
+        params: &GatherParams,
+        planted: Planted,
+        progress: &dyn Progress,
+    ) -> Self {
         let sources: Vec<u32> = (0..global.len() as u32)
             .step_by(IRRADIANCE_STRIDE)
             .collect();
@@ -262,7 +278,7 @@ impl IrradianceMap {
             use_photons: Use::All,
             ..*params
         };
-        let estimates = estimates_at(global, &sources, &tree, geometry, params, progress);
+        let estimates = estimates_at(global, &sources, &tree, geometry, params, planted, progress);
         let (irradiance, radius): (Vec<Rgb>, Vec<f32>) = estimates.into_iter().unzip();
         let first_radius = {
             let mut r = radius.clone();

@@ -13,8 +13,8 @@ mod trace;
 pub use crate::record::{Bound, MapKind, PhotonFlags};
 pub use emitter::{CausticEmitter, GlobalEmitter};
 pub use estimate::{
-    admit, irradiance_estimate, radiance_estimate, radiance_estimate_with, GatherParams, Use,
-    NORMAL_COS_MIN,
+    admit, irradiance_estimate, planted_irradiance_estimate, radiance_estimate,
+    radiance_estimate_with, GatherParams, Use, NORMAL_COS_MIN,
 };
 pub use irradiance::{disc_coverage, disc_is_whole, IrradianceMap};
 pub use kdtree::{
@@ -284,7 +284,7 @@ pub fn build_maps_for(
         && !progress.cancelled()
     {
         let t = Instant::now();
-        maps.irradiance = IrradianceMap::precompute(
+        maps.irradiance = IrradianceMap::precompute_planted(
             &maps.global.map,
             Some(&scene.geometry),
             &global_params(
@@ -295,6 +295,7 @@ pub fn build_maps_for(
                     Use::AllButDirect
                 },
             ),
+            scene.planted,
             progress,
         );
         maps.irradiance_time = t.elapsed();

@@ -375,6 +375,10 @@ pub fn trace_photon<R: Recorder>(
         specular_only: true,
         bounce: 0,
         keep_survival: scene.planted.no_survival_division,
+        survival_scale: scene
+            .planted
+            .survival_scale
+            .map(|k| k as f32 / crate::settings::SURVIVAL_SCALE_UNIT),
     };
     loop {
         if path.bounce >= MAX_BOUNCES {
@@ -519,6 +523,9 @@ struct PhotonPath {
     bounce: u32,
     /// Planted mistake: the survivor's power is not divided by its survival probability.
     keep_survival: bool,
+    /// Planted mistake with a free scale q: the survivor's power is Φ ρ/P times q (a
+    /// student's survival probability q, not divided by).
+    survival_scale: Option<f32>,
 }
 
 /// Whether a photon path goes on after a diffuse hit.
@@ -610,10 +617,14 @@ impl PhotonPath {
         let n = nn.ng;
         let (pd, ps) = material.roulette(self.power);
         // The planted mistake keeps Φ ρ: a survivor's power is then ρ/P times too small.
-        let (div_d, div_s) = if self.keep_survival {
-            (1.0, 1.0)
-        } else {
-            (pd, ps)
+        let (div_d, div_s) = match (self.keep_survival, self.survival_scale) {
+            (true, _) => (1.0, 1.0),
+            // Φ ρ / (P / q) = q Φ ρ / P: the expected power of a survivor of a student's
+            // diffuse roulette with probability q, not divided by it. A specular survivor
+            // keeps Φ ρ_s, as every roulette by albedo has it (P = 1 for clear glass and
+            // a perfect mirror, which then lose nothing).
+            (false, Some(q)) => (pd / q, 1.0),
+            (false, None) => (pd, ps),
         };
         let xi = s.next_f32();
         let before = self.power;

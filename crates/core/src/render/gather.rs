@@ -7,7 +7,7 @@ use super::jensen::refracted_radiance_scale;
 use super::{direct_light, Context, Scratch, ShadowRays};
 use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{Material, Rgb};
-use crate::photon::{radiance_estimate, MapKind, Use};
+use crate::photon::{MapKind, Use};
 use crate::record::{Event, GatherOutcome, NoRecord, Recorder, SpecularKind};
 use crate::rng::Sampler;
 use crate::sampling::{cosine_hemisphere, Frame};
@@ -272,7 +272,7 @@ fn gather_ray_levels(
                     use_photons: Use::All,
                     ..ctx.global
                 };
-                let l = radiance_estimate(
+                let l = super::jensen::estimate(
                     &ctx.maps.global.map,
                     MapKind::Global,
                     hit.p,
@@ -280,7 +280,8 @@ fn gather_ray_levels(
                     wo,
                     material,
                     &params,
-                    &mut scratch.heap,
+                    ctx.shading.planted,
+                    scratch,
                     &mut NoRecord,
                 );
                 out.end = Some(hit.p);
@@ -350,7 +351,15 @@ fn secondary_bounce(
     let e_caustic = if caustic.is_empty() {
         Rgb::ZERO
     } else {
-        crate::photon::irradiance_estimate(caustic, y, n, &ctx.caustic, &mut scratch.heap)
+        crate::photon::planted_irradiance_estimate(
+            caustic,
+            y,
+            n,
+            &ctx.caustic,
+            false,
+            ctx.shading.planted,
+            &mut scratch.heap,
+        )
     };
     l + e_caustic * std::f32::consts::FRAC_1_PI
 }

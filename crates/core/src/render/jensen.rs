@@ -308,10 +308,11 @@ fn global_estimate<R: Recorder>(
     )
 }
 
-/// One photon-map estimate, with the planted mistakes of `planted` applied.
+/// One photon-map estimate, with the planted mistakes of `planted` applied (the eye
+/// pass's estimates, and a final-gather ray's end on a rough glossy surface).
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn estimate<R: Recorder>(
+pub(super) fn estimate<R: Recorder>(
     map: &PhotonMap,
     kind: MapKind,
     x: Vec3,

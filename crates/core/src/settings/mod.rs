@@ -236,6 +236,9 @@ pub struct SppmSettings {
     pub initial_radius: Option<f32>,
 }
 
+/// [`Planted::survival_scale`]'s k of q = k/1000.
+pub const SURVIVAL_SCALE_UNIT: f32 = 1000.0;
+
 /// Everything a render needs besides the scene itself.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
@@ -263,8 +266,19 @@ pub struct Planted {
     /// the survival probability).
     pub no_survival_division: bool,
     /// Count direct light twice: the global map's direct photons in the estimate as
-    /// well as the shadow rays (jensen method).
+    /// well as the shadow rays (jensen method; at a final-gather ray's end, the
+    /// precomputed irradiance of every photon and a shadow ray; SPPM's first hits and
+    /// its shadow rays).
     pub direct_twice: bool,
+    /// `Some(k)`: not dividing by a survival probability of q = k/1000 at every diffuse
+    /// Russian-roulette survival: each diffuse survivor's power is photonscope's Φ ρ/P
+    /// times q, the expected power of the photon of a student whose roulette keeps a
+    /// photon with probability q and who keeps Φ ρ (a photon after d diffuse bounces
+    /// then carries q^d of its power); a specular survivor keeps Φ ρ_s, as with
+    /// [`Planted::no_survival_division`]. photonscope's decisions are unchanged, so only
+    /// the powers differ. `check` fits q ([`Planted::no_survival_division`] is the same
+    /// mistake with photonscope's own P at each bounce).
+    pub survival_scale: Option<u16>,
 }
 
 impl Planted {
@@ -276,6 +290,7 @@ impl Planted {
             cube_directions: true,
             no_survival_division: false,
             direct_twice: false,
+            survival_scale: None,
         }
     }
 
@@ -287,6 +302,7 @@ impl Planted {
             cube_directions: self.cube_directions || o.cube_directions,
             no_survival_division: self.no_survival_division || o.no_survival_division,
             direct_twice: self.direct_twice || o.direct_twice,
+            survival_scale: self.survival_scale.or(o.survival_scale),
         }
     }
 }

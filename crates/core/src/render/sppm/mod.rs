@@ -168,10 +168,17 @@ pub fn iteration_photons(scene: &Scene, settings: &Settings, i: u32) -> Vec<Trac
         seed,
         &|_| {},
     );
-    if settings.sppm.direct == SppmDirect::ShadowRays {
+    if drops_first_hits(scene, settings) {
         pass.photons.retain(|p| !p.flags.direct);
     }
     pass.photons
+}
+
+/// Whether the pixels leave the photons' first hits out: when direct light comes from
+/// shadow rays, unless the planted "direct light counted twice" (photonscope check's
+/// mistakes) counts them as well as the shadow rays.
+fn drops_first_hits(scene: &Scene, settings: &Settings) -> bool {
+    settings.sppm.direct == SppmDirect::ShadowRays && !scene.planted.direct_twice
 }
 
 /// [`iteration_photons`] storing at most `max_stored` photons, stopping with
@@ -200,7 +207,7 @@ pub fn iteration_photons_within(
     if let Some((b, _)) = budget {
         b.check_pass(&pass, "--photons-per-iteration")?;
     }
-    if settings.sppm.direct == SppmDirect::ShadowRays {
+    if drops_first_hits(scene, settings) {
         pass.photons.retain(|p| !p.flags.direct);
     }
     Ok(pass.photons)
@@ -421,14 +428,24 @@ pub fn gather_observed(
     }
     found.sort_unstable();
     let mut phi = DVec3::ZERO;
+    let planted = scene.planted;
     for &i in &found {
         let ph = &photons[i as usize];
-        phi += (material.brdf(ph.wi, vp.wo, vp.n) * ph.power).as_dvec3();
+        // Planted f_r = k_d (N·L) (photonscope check's mistakes): the student's BRDF
+        // per photon.
+        let f = if planted.kd_cos {
+            material.diffuse_albedo() * ph.wi.dot(vp.n).max(0.0)
+        } else {
+            material.brdf(ph.wi, vp.wo, vp.n)
+        };
+        phi += (f * ph.power).as_dvec3();
     }
     let coverage = coverage(scene, vp, r, whole);
+    // Planted 2π r²: τ / (2π R²) is τ/2 over π R², the same for every iteration.
+    let disc = if planted.two_pi_r2 { 2.0 } else { 1.0 };
     IterationGather {
         m: found.len() as u32,
-        phi: phi * vp.beta.as_dvec3() / coverage as f64,
+        phi: phi * vp.beta.as_dvec3() / (disc * coverage as f64),
         coverage,
     }
 }
