@@ -137,6 +137,7 @@ pub use photonscope_inspect::sppm::{
 pub use photonscope_inspect::trace::figure::trace_figures;
 
 // Checking another renderer, and exporting for one.
+pub use check::cache::FrameCache;
 pub use check::figure::{check_figure, zscore_figure};
 pub use check::image::{quantised, read_image, Encoding, InputImage};
 pub use check::report::{to_text as check_text, CheckReport};

@@ -3,6 +3,7 @@
 mod browser;
 mod cache;
 mod check;
+mod check_cache;
 mod check_maps;
 mod check_mistakes;
 mod common;

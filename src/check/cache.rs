@@ -139,13 +139,17 @@ pub struct FrameCache {
 impl FrameCache {
     /// The cache in folder `dir`, created if missing.
     pub fn open(dir: &Path) -> Result<FrameCache> {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the cache folder", e))?;
-        if !dir.is_dir() {
+        let shown = photonscope_core::input::shown_path(dir);
+        if std::fs::symlink_metadata(dir).is_ok_and(|m| !m.is_dir()) {
             return Err(Error::input(format!(
-                "{}: the cache must be a folder",
-                dir.display()
+                "{shown}: the cache must be a folder, and this is not one; give --cache a folder (or --no-cache)"
             )));
         }
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Error::input(format!(
+                "{shown}: cannot create the cache folder ({e}); give --cache another folder (or --no-cache)"
+            ))
+        })?;
         Ok(FrameCache {
             dir: dir.to_path_buf(),
             read: AtomicU32::new(0),
