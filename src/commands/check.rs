@@ -177,11 +177,20 @@ fn note(read: u32, rendered: u32, what: &str, c: &FrameCache) -> String {
         1 => "; 1 damaged entry was rendered again".to_string(),
         n => format!("; {n} damaged entries were rendered again"),
     };
+    // "1 reference seed", "2 reference seeds".
+    let what = |n: u32| match n {
+        1 => what.strip_suffix('s').unwrap_or(what).to_string(),
+        _ => what.to_string(),
+    };
     match (read, rendered) {
-        (r, 0) => format!("{r} {what} read from the cache {dir}"),
-        (0, n) => format!("{n} {what} rendered and kept in the cache {dir}{damaged}"),
-        (r, n) => {
-            format!("{r} {what} read from the cache {dir}, {n} rendered and kept there{damaged}")
-        }
+        (r, 0) => format!("{r} {} read from the cache {dir}", what(r)),
+        (0, n) => format!(
+            "{n} {} rendered and kept in the cache {dir}{damaged}",
+            what(n)
+        ),
+        (r, n) => format!(
+            "{r} {} read from the cache {dir}, {n} rendered and kept there{damaged}",
+            what(r)
+        ),
     }
 }
