@@ -117,7 +117,15 @@ fn a_survival_division_of_another_roulette_is_named_with_its_fitted_probability(
 #[test]
 fn the_seed_method_names_the_survival_division_and_says_what_it_does_not_offer() {
     let (scene, s) = crate::check::seed_scene();
-    let r = reference(&scene, &s);
+    // Blocks of 16 px, as tests/check.rs checks this scene.
+    let r = Reference::new(
+        &scene,
+        &s,
+        CheckOptions::default(),
+        Encoding::Linear,
+        &photonscope::Silent,
+    )
+    .unwrap();
     let sc = with(&scene, |p| p.no_survival_division = true);
     let rep = named(&r, render_seed(&sc, &s, 11), "no-survival-division");
     let d = rep.diagnosis.unwrap();
