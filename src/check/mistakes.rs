@@ -420,6 +420,23 @@ fn rival(candidates: &[Candidate], named: &Candidate, none: f64) -> String {
 mod tests {
     use super::*;
 
+    /// A block's value is a polynomial in q (q^d for a photon of depth d): the cubic
+    /// through the four survival nodes is exact up to depth 3.
+    #[test]
+    fn the_cubic_through_the_survival_nodes_is_exact_to_depth_three() {
+        let block = |q: f64| 0.6 + 0.25 * q + 0.1 * q * q + 0.05 * q * q * q;
+        let nodes: Vec<(f64, f64)> = SURVIVAL_NODES.iter().map(|&q| (q, block(q))).collect();
+        for q in survival_grid() {
+            assert!((interpolate(&nodes, q) - block(q)).abs() < 1e-12, "{q}");
+        }
+        // Depth 4 is no longer exact, but close: 0.025 q⁴ off by at most 0.2%.
+        let deep = |q: f64| block(q) + 0.025 * q.powi(4);
+        let nodes: Vec<(f64, f64)> = SURVIVAL_NODES.iter().map(|&q| (q, deep(q))).collect();
+        for q in survival_grid() {
+            assert!((interpolate(&nodes, q) / deep(q) - 1.0).abs() < 2e-3, "{q}");
+        }
+    }
+
     #[test]
     fn the_misfit_is_the_median_log_distance_over_lit_blocks() {
         let o = [0.5, 0.5, 0.55, 0.45, 9.0];
