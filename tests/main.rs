@@ -3,8 +3,10 @@
 mod browser;
 mod cache;
 mod check;
+mod check_cache;
 mod check_images;
 mod check_maps;
+mod check_mistakes;
 mod common;
 mod debugger;
 mod determinism;

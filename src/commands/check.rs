@@ -1,6 +1,7 @@
 //! `photonscope check`: another renderer's images (or photon map) against photonscope.
 
 use super::Bars;
+use crate::check::cache::{FrameCache, DEFAULT_NAME};
 use crate::check::figure::{check_figure, zscore_figure};
 use crate::check::image::read_image_as;
 use crate::check::report::{sanity_text, to_text, CheckReport, SanityReport};
@@ -86,24 +87,47 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     if let Some(stop) = &light.stop {
         return sanity_stop(a, &scene, &settings, &observed, encoding, &flags, stop, 0);
     }
+    let cache = match cache_dir(a) {
+        Some(dir) => Some(FrameCache::open(&dir)?),
+        None => None,
+    };
+    let quiet = a.scene.quiet;
     let outcome = a.scene.with_threads(
         || -> Result<std::result::Result<(CheckReport, Vec<_>), sanity::Sanity>> {
-            // Mirror, scale and encoding against the reference's first seed, which the
-            // reference then takes instead of rendering it again.
-            let seed = crate::check::render_seed_within(
+            // Mirror, scale and encoding against the reference's first seed (from the
+            // cache when it holds it), which the reference then takes instead of
+            // rendering it again.
+            let seed = crate::check::reference::cached_render(
                 &scene,
                 &settings,
                 opts.first_seed,
-                opts.budget,
-                opts.held,
+                &opts,
+                cache.as_ref(),
             )?;
             let compared = sanity::compare(&first, &seed, encoding, exposure, a.block, &light);
             if compared.stop.is_some() {
                 return Ok(Err(compared));
             }
-            let reference =
-                Reference::new_reusing(&scene, &settings, opts, encoding, &bars, Some(seed))?;
+            let reference = Reference::with_cache(
+                &scene,
+                &settings,
+                opts,
+                encoding,
+                cache.as_ref(),
+                &bars,
+                Some(seed),
+            )?;
+            if let (Some(c), false) = (&cache, quiet) {
+                eprintln!("{}", cache_note(c, "reference seeds"));
+            }
+            let before = cache.as_ref().map(counts);
             let mut report = reference.check_observed(&observed, &flags)?;
+            if let (Some(c), Some(b), false) = (&cache, before, quiet) {
+                if counts(c) != b {
+                    let (r, n) = (counts(c).0 - b.0, counts(c).1 - b.1);
+                    eprintln!("{}", note(r, n, "diagnosis renders", c));
+                }
+            }
             report.remarks.extend(light.remarks.iter().cloned());
             report.remarks.extend(compared.remarks);
             photonscope_core::interrupt::check()?;
@@ -198,4 +222,61 @@ fn sanity_stop(
     Err(Error::CheckFailed(format!(
         "check failed before the test: the {check} check (the report says what and how to fix it)"
     )))
+}
+
+/// The cache folder: `--cache`, else `.photonscope-cache` beside the `--out` folder (its
+/// parent's, so that checks of several students written to sibling folders share it,
+/// and not inside it, since an output folder is replaced whole); none without either,
+/// or with `--no-cache`.
+fn cache_dir(a: &CheckArgs) -> Option<std::path::PathBuf> {
+    if a.no_cache {
+        return None;
+    }
+    if let Some(d) = &a.cache {
+        return Some(d.clone());
+    }
+    let out = a.out.as_ref()?;
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    Some(parent.join(DEFAULT_NAME))
+}
+
+fn counts(c: &FrameCache) -> (u32, u32) {
+    use std::sync::atomic::Ordering::Relaxed;
+    (c.read.load(Relaxed), c.rendered.load(Relaxed))
+}
+
+/// The line that says where the reference seeds came from.
+fn cache_note(c: &FrameCache, what: &str) -> String {
+    let (read, rendered) = counts(c);
+    note(read, rendered, what, c)
+}
+
+/// "16 reference seeds read from the cache DIR", or how many were rendered (and kept).
+fn note(read: u32, rendered: u32, what: &str, c: &FrameCache) -> String {
+    let dir = c.dir().display();
+    let damaged = c.damaged.load(std::sync::atomic::Ordering::Relaxed);
+    let damaged = match damaged {
+        0 => String::new(),
+        1 => "; 1 damaged entry was rendered again".to_string(),
+        n => format!("; {n} damaged entries were rendered again"),
+    };
+    // "1 reference seed", "2 reference seeds".
+    let what = |n: u32| match n {
+        1 => what.strip_suffix('s').unwrap_or(what).to_string(),
+        _ => what.to_string(),
+    };
+    match (read, rendered) {
+        (r, 0) => format!("{r} {} read from the cache {dir}", what(r)),
+        (0, n) => format!(
+            "{n} {} rendered and kept in the cache {dir}{damaged}",
+            what(n)
+        ),
+        (r, n) => format!(
+            "{r} {} read from the cache {dir}, {n} rendered and kept there{damaged}",
+            what(r)
+        ),
+    }
 }
