@@ -286,6 +286,11 @@ pub struct QueryArgs {
     /// The order to walk the tree in: the renderer's search, or Jensen's as the book writes it.
     #[arg(long, value_name = "ORDER", default_value = "renderer", value_parser = order())]
     pub order: SearchOrder,
+    /// Search another renderer's photon map (CSV, JSON Lines or photonscope's
+    /// photons.json, docs/your-photon-map.md) in place of photonscope's, balanced by
+    /// photonscope's kd-tree.
+    #[arg(long, value_name = "FILE")]
+    pub photon_map: Option<PathBuf>,
 }
 
 /// A stage of `photonscope dump`.
@@ -342,6 +347,16 @@ pub struct DumpArgs {
     /// sheet, kdtree-steps-sheet.png); best with a small map (--photons 500).
     #[arg(long)]
     pub steps: bool,
+    /// Dump another renderer's photon map (CSV, JSON Lines or photonscope's photons.json,
+    /// docs/your-photon-map.md) in place of photonscope's: every stage over its photons,
+    /// in photonscope's kd-tree.
+    #[arg(long, value_name = "FILE")]
+    pub photon_map: Option<PathBuf>,
+    /// With --photon-map: also photonscope's own map, and per stage both on one shared
+    /// scale with their difference (compare-*.png); the manifest names the surfaces where
+    /// the two disagree most.
+    #[arg(long, requires = "photon_map")]
+    pub compare: bool,
 }
 
 /// The maps `photonscope dump` draws.

@@ -38,6 +38,9 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
     photonscope_core::output::check_folder_target(&a.out)?;
     let budget = a.scene.budget();
     let bars = Bars::new(a.scene.quiet);
+    if a.photon_map.is_some() {
+        super::photon_map::refuse_without_a_map(settings.render.method, "has nothing to dump")?;
+    }
     if photonscope_core::method::get(settings.render.method).renders_whole_frames() {
         return dump_sppm(a, &scene, &settings, budget, &bars);
     }
@@ -51,15 +54,54 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
             frame_bytes,
             "lower --width and --height",
         )?;
-        budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Dump)?;
-        let run = Run::with_limit(
-            &scene,
-            &settings,
-            budget.photon_limit_kept(frame_bytes),
-            &bars,
-        );
-        photonscope_core::interrupt::check()?;
-        budget.check_maps(&run.maps)?;
+        let run = match &a.photon_map {
+            // Another renderer's photons in photonscope's kd-trees, rendered as its own
+            // maps are; with --compare, photonscope's own run beside them.
+            Some(f) => {
+                let own = if a.compare {
+                    budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Dump)?;
+                    let own = Run::with_limit(
+                        &scene,
+                        &settings,
+                        budget.photon_limit_kept(frame_bytes),
+                        &bars,
+                    );
+                    photonscope_core::interrupt::check()?;
+                    budget.check_maps(&own.maps)?;
+                    Some(Box::new(own))
+                } else {
+                    None
+                };
+                let held = own.as_ref().map_or(0, |o| {
+                    photonscope_core::budget::BYTES_PER_KEPT_PHOTON
+                        .saturating_mul((o.maps.global.stored + o.maps.caustic.stored) as u64)
+                });
+                let maps = super::photon_map::maps_within(
+                    f,
+                    &scene,
+                    budget,
+                    frame_bytes
+                        .saturating_mul(1 + a.compare as u64)
+                        .saturating_add(held),
+                )?;
+                let mut run = Run::with_maps(&scene, &settings, maps, &bars);
+                photonscope_core::interrupt::check()?;
+                run.own = own;
+                run
+            }
+            None => {
+                budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Dump)?;
+                let run = Run::with_limit(
+                    &scene,
+                    &settings,
+                    budget.photon_limit_kept(frame_bytes),
+                    &bars,
+                );
+                photonscope_core::interrupt::check()?;
+                budget.check_maps(&run.maps)?;
+                run
+            }
+        };
         let mut out = OutputDir::create(&a.out)?;
         let files = write_dump(&run, &opts, &mut out)?;
         out.commit()?;

@@ -59,21 +59,15 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         photonscope_core::output::check_folder_target(dir)?;
     }
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
-        let mut from_file = None;
         let maps = match &a.photon_map {
             // Another renderer's photons, in photonscope's kd-trees, in place of its own:
             // held as a debugging run's maps are, with their traced photons kept.
-            Some(f) => {
-                let file = super::photon_map::read_within(
-                    f,
-                    &scene,
-                    a.scene.budget(),
-                    photonscope_core::render::memory::frame_bytes(&settings),
-                    photonscope_core::budget::BYTES_PER_KEPT_PHOTON,
-                )?;
-                from_file = Some(super::photon_map::replaced(&file, settings.render.method));
-                photonscope_core::photon::file::maps_from_file(file)?
-            }
+            Some(f) => super::photon_map::maps_within(
+                f,
+                &scene,
+                a.scene.budget(),
+                photonscope_core::render::memory::frame_bytes(&settings),
+            )?,
             None => maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::DEBUG)?,
         };
         let ctx = Context::new(&scene, &settings, &maps);
@@ -103,8 +97,8 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             r.height,
             plural(r.spp, "sample")
         );
-        let header = match from_file {
-            Some(line) => format!("{header}\n{line}"),
+        let header = match &model.photon_map {
+            Some(m) => format!("{header}\n{}", m.replaces),
             None => header,
         };
         Ok((explain_text(&model, &names, &header, a.rows), files))
@@ -312,6 +306,9 @@ pub fn query(a: &QueryArgs) -> Result<()> {
     if let Some(dir) = &a.out {
         photonscope_core::output::check_folder_target(dir)?;
     }
+    if a.photon_map.is_some() {
+        super::photon_map::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
+    }
     let k = kind(a.map);
     let at = query_at(a)?;
     let order = a.order;
@@ -320,7 +317,11 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         // build neither. The pixel's diffuse point is found by its first sample's
         // camera path, which reaches it before any final-gather ray is drawn, so the
         // point is the one the full render searches at.
-        let maps = maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?;
+        let maps = match &a.photon_map {
+            // Another renderer's photons, searched in photonscope's kd-tree over them.
+            Some(f) => super::photon_map::maps_within(f, &scene, a.scene.budget(), 0)?,
+            None => maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?,
+        };
         let ctx = Context::without_cache(&scene, &settings, &maps);
         let (model, q) = query_answer(&ctx, k, at, order)?;
         let files = match (&a.out, &q) {

@@ -1,5 +1,5 @@
-//! `--photon-map FILE` of check and explain: the method must read a photon map, and the
-//! file is read within the memory budget.
+//! `--photon-map FILE` of check, explain, query, dump and serve: the method must read a
+//! photon map, and the file is read within the memory budget.
 
 use photonscope_core::budget::{human, Budget};
 use photonscope_core::error::{Error, Result};
@@ -64,56 +64,22 @@ pub fn read_within(
     reader.read(scene, max)
 }
 
-/// explain's line about the file it read: which file, how many photons, which of
-/// photonscope's maps they replace under `method`.
-pub fn replaced(file: &PhotonFile, method: MethodName) -> String {
-    let i = get(method);
-    let (g, c) = (file.global.photons.len(), file.caustic.photons.len());
-    let emitted = |e: Option<u64>| e.map_or(String::new(), |n| format!(", {n} emitted"));
-    let mut parts = Vec::new();
-    if i.reads_global_map() {
-        parts.push(format!(
-            "{g} photons in place of photonscope's global map{}",
-            emitted(file.global.emitted)
-        ));
-    }
-    if i.reads_caustic_map() {
-        parts.push(format!(
-            "{c} in place of its caustic map{}",
-            emitted(file.caustic.emitted)
-        ));
-    } else if c > 0 {
-        parts.push(format!(
-            "its {c} caustic photons unused (--method {} reads no caustic map)",
-            method.name()
-        ));
-    }
-    let n = (g + c) as u64;
-    let k = file.carries;
-    let carried: Vec<String> = [
-        (k.normals, "normals"),
-        (k.depth, "depths"),
-        (k.maps, "map names"),
-    ]
-    .into_iter()
-    .filter(|&(m, _)| m > 0)
-    .map(|(m, what)| {
-        if m == n {
-            what.to_string()
-        } else {
-            format!("{what} for {m}")
-        }
-    })
-    .collect();
-    let with = if carried.is_empty() {
-        String::new()
-    } else {
-        format!(", with {}", carried.join(", "))
-    };
-    format!(
-        "photon map {} ({}{with}): {}",
-        shown_path(&file.path),
-        file.format.name(),
-        parts.join("; ")
-    )
+/// Another program's photon maps from the file at `path`, balanced by photonscope's
+/// kd-tree, read within `budget` with `reserved` bytes set aside (the frame's), each
+/// photon held as a debugging run's ([`photonscope_core::budget::BYTES_PER_KEPT_PHOTON`]).
+/// The maps keep the file's provenance (`PhotonMaps::origin`).
+pub fn maps_within(
+    path: &Path,
+    scene: &Scene,
+    budget: Budget,
+    reserved: u64,
+) -> Result<photonscope_core::photon::PhotonMaps> {
+    let file = read_within(
+        path,
+        scene,
+        budget,
+        reserved,
+        photonscope_core::budget::BYTES_PER_KEPT_PHOTON,
+    )?;
+    photonscope_core::photon::file::maps_from_file(file)
 }

@@ -253,6 +253,11 @@ pub fn query_answer(
     if let Some(sentence) = final_gather_note(ctx, k, at) {
         a.header.insert(1.min(a.header.len()), sentence);
     }
+    if let Some(o) = &ctx.maps.origin {
+        let m = crate::origin::OtherMap::of(o, ctx.scene, ctx.settings);
+        a.header.insert(0, m.replaces.clone());
+        a.photon_map = Some(m);
+    }
     Ok((a, Some(q)))
 }
 
@@ -261,7 +266,8 @@ pub fn query_answer(
 /// search shown is the one the map's direct estimate makes there (`--final-gather 0`).
 fn final_gather_note(ctx: &Context, k: MapKind, at: QueryAt) -> Option<String> {
     let p = &ctx.settings.photons;
-    let gathers = ctx.shading.final_gathers && p.final_gather > 0;
+    // Another program's map has no precomputed irradiance: the pixel reads it directly.
+    let gathers = ctx.shading.final_gathers && p.final_gather > 0 && ctx.maps.origin.is_none();
     if !(gathers && k == MapKind::Global && matches!(at, QueryAt::Pixel(..))) {
         return None;
     }

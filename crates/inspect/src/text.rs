@@ -74,14 +74,42 @@ impl<'a> Names<'a> {
         Self::new(scene, maps, &flags)
     }
 
-    /// The flags that pick the photon of emission index `emission` in `map`'s pass.
+    /// Whether the maps' photons are photonscope's own, which `photonscope trace` follows
+    /// again; another program's photons (`--photon-map`) are not.
+    pub fn traceable(&self) -> bool {
+        self.maps.origin.is_none()
+    }
+
+    /// The flags that pick the photon of emission index `emission` in `map`'s pass;
+    /// empty for another program's photons.
     pub fn trace_flags(&self, map: MapKind, emission: u32) -> String {
+        if !self.traceable() {
+            return String::new();
+        }
         format!("--map {} --photon {emission}", map.name())
     }
 
-    /// The whole command that traces that photon again.
+    /// The whole command that traces that photon again; empty for another program's
+    /// photons, which photonscope cannot trace.
     pub fn trace_command(&self, map: MapKind, emission: u32) -> String {
+        if !self.traceable() {
+            return String::new();
+        }
         format!("{} {}", self.trace, self.trace_flags(map, emission))
+    }
+
+    /// The line above a table of photons: how to trace them, or why they cannot be.
+    pub fn trace_note(&self) -> String {
+        match &self.maps.origin {
+            None => format!(
+                "(each photon's trace command: `{}` followed by its trace flags)",
+                self.trace
+            ),
+            Some(o) => format!(
+                "(the photons are {}'s: `photon` and `emission` are a photon's place among the file's photons; photonscope cannot trace them)",
+                o.file_name()
+            ),
+        }
     }
 
     /// "object 3 (quad, material white)" or "light 0 (area light)".

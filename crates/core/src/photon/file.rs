@@ -137,6 +137,83 @@ impl PhotonFile {
             MapKind::Caustic => &self.caustic,
         }
     }
+
+    /// Where its photons came from: the provenance every map built from it keeps.
+    pub fn origin(&self) -> MapOrigin {
+        let counts = |m: &FileMap| OriginCounts {
+            photons: m.photons.len() as u64,
+            emitted: m.emitted,
+            depths: m.photons.iter().fold([0u64; 4], |mut d, p| {
+                d[(p.depth as usize).min(3)] += 1;
+                d
+            }),
+        };
+        MapOrigin {
+            path: self.path.clone(),
+            format: self.format,
+            carries: self.carries,
+            global: counts(&self.global),
+            caustic: counts(&self.caustic),
+        }
+    }
+}
+
+/// A photon map from elsewhere: the one notion of it. Photon maps built from another
+/// program's file ([`maps_from_file`]) carry it in [`crate::photon::PhotonMaps::origin`];
+/// photonscope's own maps carry none. Every view that shows such a map (text headers,
+/// figure subtitles, manifests, the page) renders its provenance from this.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MapOrigin {
+    /// The file read.
+    pub path: PathBuf,
+    /// Its format.
+    pub format: PhotonFormat,
+    /// What its photons carry besides position, power and direction.
+    pub carries: Carries,
+    /// The global map's counts.
+    pub global: OriginCounts,
+    /// The caustic map's counts.
+    pub caustic: OriginCounts,
+}
+
+impl MapOrigin {
+    /// The counts of `kind`.
+    pub fn map(&self, kind: MapKind) -> &OriginCounts {
+        match kind {
+            MapKind::Global => &self.global,
+            MapKind::Caustic => &self.caustic,
+        }
+    }
+
+    /// Photons in the file, both maps.
+    pub fn photons(&self) -> u64 {
+        self.global.photons + self.caustic.photons
+    }
+
+    /// The file as messages show it (escaped, cut).
+    pub fn shown(&self) -> String {
+        crate::input::shown_path(&self.path)
+    }
+
+    /// The file's name (its last component), for titles and subtitles.
+    pub fn file_name(&self) -> String {
+        let name = self
+            .path
+            .file_name()
+            .map_or_else(|| self.path.as_os_str(), |n| n);
+        crate::input::shown_path(Path::new(name))
+    }
+}
+
+/// One map's counts in a photon file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OriginCounts {
+    /// Photons of the map in the file.
+    pub photons: u64,
+    /// Photons emitted for it, when the file says.
+    pub emitted: Option<u64>,
+    /// Its photons by depth: 0 (direct), 1, 2, 3 and more.
+    pub depths: [u64; 4],
 }
 
 /// What a photon file will take before it is read: its size and about how many photons
@@ -1029,8 +1106,9 @@ fn find_surfaces(scene: &Scene, m: &mut FileMap) -> Result<()> {
         })
 }
 
-/// photonscope's photon maps built from a file's photons (explain reads these in place
-/// of its own): each map balanced by photonscope's kd-tree, with the photons kept.
+/// photonscope's photon maps built from a file's photons (dump, explain, query and the
+/// page read these in place of its own): each map balanced by photonscope's kd-tree,
+/// with the photons kept and the file's provenance in `origin`.
 /// Ctrl-C stops the build ([`Error::Interrupted`]).
 pub fn maps_from_file(file: PhotonFile) -> Result<crate::photon::PhotonMaps> {
     use crate::photon::{MapStage, PhotonMap, PhotonPass};
@@ -1061,6 +1139,7 @@ pub fn maps_from_file(file: PhotonFile) -> Result<crate::photon::PhotonMaps> {
             ..MapStage::default()
         })
     };
+    let origin = file.origin();
     let PhotonFile {
         global, caustic, ..
     } = file;
@@ -1068,6 +1147,7 @@ pub fn maps_from_file(file: PhotonFile) -> Result<crate::photon::PhotonMaps> {
     Ok(crate::photon::PhotonMaps {
         global: stage(MapKind::Global, global)?,
         caustic: stage(MapKind::Caustic, caustic)?,
+        origin: Some(origin),
         ..Default::default()
     })
 }

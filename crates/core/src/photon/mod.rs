@@ -66,6 +66,9 @@ pub struct PhotonMaps {
     pub irradiance: IrradianceMap,
     /// Time spent precomputing irradiance.
     pub irradiance_time: Duration,
+    /// Where the maps' photons came from when they are another program's
+    /// ([`file::maps_from_file`]); `None` for photonscope's own passes.
+    pub origin: Option<file::MapOrigin>,
 }
 
 impl PhotonMaps {

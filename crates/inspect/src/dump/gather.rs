@@ -18,7 +18,7 @@ use photonscope_figure::{
 
 /// Each pixel's gather of `map`, read from the run's records as the picture needs them
 /// (never copied into a list of its own: a picture holds its canvases, not the data).
-fn pick<'a>(
+pub(crate) fn pick<'a>(
     run: &'a Run<'_>,
     map: MapKind,
 ) -> impl Iterator<Item = Option<GatherSummary>> + Clone + 'a {
@@ -60,7 +60,7 @@ impl Quantity {
         }
     }
 
-    fn value(self, s: &GatherSummary) -> f64 {
+    pub(crate) fn value(self, s: &GatherSummary) -> f64 {
         match self {
             Quantity::Radius => s.r as f64,
             Quantity::Count => s.found as f64,
@@ -74,7 +74,7 @@ impl Quantity {
 }
 
 /// The gathers' settings for a map's subtitle: n, the maximum radius and the photon count.
-fn gather_subtitle(run: &Run, map: MapKind) -> String {
+pub(crate) fn gather_subtitle(run: &Run, map: MapKind) -> String {
     let p = &run.settings.photons;
     let (n, r, flag) = match map {
         MapKind::Global => (p.gather, p.max_radius, "--gather, --radius"),
@@ -100,7 +100,7 @@ fn gather_subtitle(run: &Run, map: MapKind) -> String {
 }
 
 /// Paints one colour per render pixel onto `c` (each pixel a `scale` × `scale` block).
-fn paint(
+pub(crate) fn paint(
     c: &mut Canvas,
     what: &str,
     width: usize,
@@ -120,11 +120,49 @@ fn paint(
 /// quantity per pixel of the camera view, with a colour bar (log when it spans more
 /// than two decades).
 pub fn heatmap_figure(run: &Run, view: &View, map: MapKind, q: Quantity) -> Result<Figure> {
+    heatmap_in(run, view, map, q, None)
+}
+
+/// A heatmap's range: its values' lowest, highest and lowest positive (infinite when
+/// there is none).
+pub(crate) fn heatmap_range(run: &Run, map: MapKind, q: Quantity) -> (f64, f64, f64) {
+    let finite = || {
+        pick(run, map)
+            .flatten()
+            .map(|s| q.value(&s))
+            .filter(|v| v.is_finite())
+    };
+    (
+        finite().fold(f64::INFINITY, f64::min),
+        finite().fold(f64::NEG_INFINITY, f64::max),
+        finite().filter(|&v| v > 0.0).fold(f64::INFINITY, f64::min),
+    )
+}
+
+/// A heatmap drawn for a comparison: its file name, the words added to its title, and
+/// the range shared with the map it is compared with.
+pub(crate) struct Shared {
+    /// The file's name.
+    pub file: String,
+    /// Added to the title: "photonscope's map" or "map.csv's map".
+    pub whose: String,
+    /// (lowest, highest, lowest positive) of both maps' values together.
+    pub range: (f64, f64, f64),
+}
+
+/// [`heatmap_figure`], on its own range or on one `shared` with another map's.
+pub(crate) fn heatmap_in(
+    run: &Run,
+    view: &View,
+    map: MapKind,
+    q: Quantity,
+    shared: Option<&Shared>,
+) -> Result<Figure> {
     let vals = || pick(run, map).map(|s| s.as_ref().map(|s| q.value(s)));
-    let finite = || vals().flatten().filter(|v| v.is_finite());
-    let hi = finite().fold(f64::NEG_INFINITY, f64::max);
-    let lo = finite().fold(f64::INFINITY, f64::min);
-    let lo_pos = finite().filter(|&v| v > 0.0).fold(f64::INFINITY, f64::min);
+    let (lo, hi, lo_pos) = match shared {
+        Some(s) => s.range,
+        None => heatmap_range(run, map, q),
+    };
     let (lo, hi) = if hi.is_finite() { (lo, hi) } else { (0.0, 0.0) };
     // A log bar starts at the smallest positive value; zeros take its bottom colour.
     let zeros = lo <= 0.0 && lo_pos.is_finite() && hi / lo_pos > 100.0;
@@ -153,18 +191,17 @@ pub fn heatmap_figure(run: &Run, view: &View, map: MapKind, q: Quantity) -> Resu
         Quantity::Count => format!("Photons found by each pixel's gather, {} map", map.name()),
         Quantity::Estimate => format!("The {} map's radiance estimate at each pixel", map.name()),
     };
-    let mut d = FigureDescription::new(
-        &format!("{}{}.png", prefix(map), q.stem()),
-        "gather",
-        title,
-        gather_subtitle(run, map),
-    )
-    .map(map.name())
-    .entry(
-        format!("no {}-map gather at this pixel", map.name()),
-        GREY,
-        Mark::Area,
-    );
+    let (file, title) = match shared {
+        Some(s) => (s.file.clone(), format!("{title} · {}", s.whose)),
+        None => (format!("{}{}.png", prefix(map), q.stem()), title),
+    };
+    let mut d = FigureDescription::new(&file, "gather", title, gather_subtitle(run, map))
+        .map(map.name())
+        .entry(
+            format!("no {}-map gather at this pixel", map.name()),
+            GREY,
+            Mark::Area,
+        );
     d.colour_bar = Some(bar);
     if zeros {
         d = d.note("Pixels whose value is 0 take the bar's bottom colour (a log scale has no 0).");

@@ -53,6 +53,8 @@ pub fn model(run: &Run, opts: &DumpOptions, files: &[ManifestFile]) -> DumpManif
                 stored: run.maps.caustic.stored,
             },
         },
+        photon_map: run.origin.clone(),
+        compare: run.own.as_ref().map(|own| super::compare::model(own, run)),
         files: files.to_vec(),
     }
 }

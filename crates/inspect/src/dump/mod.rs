@@ -6,6 +6,7 @@
 //! complete or not at all, so a failure leaves nothing half-written.
 
 mod cache;
+pub mod compare;
 mod gather;
 mod kdtree;
 mod manifest;
@@ -159,6 +160,12 @@ pub struct Run<'a> {
     /// Under SPPM, every pixel's R, N and τ after the last iteration, as the render left
     /// them (the server's SPPM layers draw them); `None` for the other methods.
     pub sppm: Option<photonscope_core::render::sppm::Snapshot>,
+    /// The maps' provenance when they are another program's (`--photon-map`), made
+    /// once from [`PhotonMaps::origin`]; `None` for photonscope's own.
+    pub origin: Option<crate::origin::OtherMap>,
+    /// photonscope's own run of the same scene and settings, beside another program's
+    /// map (`dump --photon-map FILE --compare`); `None` otherwise.
+    pub own: Option<Box<Run<'a>>>,
 }
 
 impl<'a> Run<'a> {
@@ -167,12 +174,18 @@ impl<'a> Run<'a> {
         self.maps.stage(map)
     }
 
-    /// The scene file's name, for titles.
+    /// The scene file's name, for titles; with another program's photons, also whose
+    /// they are (`cornell.json · photons of map.csv (csv)`), so that every subtitle says.
     pub fn scene_name(&self) -> String {
-        self.scene
+        let name = self
+            .scene
             .path
             .file_name()
-            .map_or_else(|| "scene".to_string(), |n| n.to_string_lossy().into_owned())
+            .map_or_else(|| "scene".to_string(), |n| n.to_string_lossy().into_owned());
+        match &self.origin {
+            Some(o) => format!("{name} · {}", o.subtitle),
+            None => name,
+        }
     }
 
     /// Runs the pipeline once, keeping what the dumps need.
@@ -193,6 +206,24 @@ impl<'a> Run<'a> {
             ..BuildOptions::DEBUG
         };
         let maps = build_maps(scene, settings, opts, progress);
+        Self::with_maps(scene, settings, maps, progress)
+    }
+
+    /// The run of the eye pass over `maps` as they are given: photonscope's own from
+    /// [`build_maps`], or another program's from
+    /// [`photonscope_core::photon::file::maps_from_file`] (whose provenance the run keeps
+    /// in `origin`). Maps over the memory limit are kept unrendered, for the caller to
+    /// report.
+    pub fn with_maps(
+        scene: &'a Scene,
+        settings: &'a Settings,
+        maps: PhotonMaps,
+        progress: &dyn Progress,
+    ) -> Self {
+        let origin = maps
+            .origin
+            .as_ref()
+            .map(|o| crate::origin::OtherMap::of(o, scene, settings));
         if maps.global.pass.over_limit.is_some() || maps.caustic.pass.over_limit.is_some() {
             // The caller reports the limit; rendering from partial maps would be wrong.
             return Run {
@@ -204,6 +235,8 @@ impl<'a> Run<'a> {
                 cache: None,
                 global_read_directly: false,
                 sppm: None,
+                origin,
+                own: None,
             };
         }
         let mut ctx = Context::with_progress(scene, settings, &maps, progress);
@@ -211,9 +244,12 @@ impl<'a> Run<'a> {
         let (frame, mut pixels, sppm) =
             render_frame_map_keeping(&ctx, PixelGatherRecorder::default, |r| r.best, progress);
         let cache = ctx.cache.take().map(std::borrow::Cow::into_owned);
+        // Another program's map has no precomputed irradiance: the eye pass read it
+        // directly already.
         let final_gathers = ctx.shading.final_gathers
             && settings.photons.final_gather > 0
-            && !maps.global.map.is_empty();
+            && !maps.global.map.is_empty()
+            && !maps.irradiance.is_empty();
         drop(ctx);
         if final_gathers {
             // The same eye pass reading the global map directly; only each pixel's
@@ -252,6 +288,8 @@ impl<'a> Run<'a> {
             cache,
             global_read_directly: final_gathers,
             sppm,
+            origin,
+            own: None,
         }
     }
 }
@@ -389,6 +427,11 @@ fn jobs<'j>(run: &'j Run, opts: &'j DumpOptions, view: &'j View) -> Vec<Job<'j>>
             jobs.push(data("cache.json", move || cache::json(run, cache)));
             jobs.push(figures(move || Ok(vec![cache::figure(run, view, cache)?])));
         }
+    }
+    if let Some(own) = &run.own {
+        jobs.push(figures(move || {
+            compare::figures(own, &View::new(own), run, view, opts)
+        }));
     }
     jobs.push(Job::Files(Box::new(move || {
         Ok(vec![(

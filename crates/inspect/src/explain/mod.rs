@@ -206,6 +206,11 @@ pub fn answer(ctx: &Context, e: &Explained, sample: usize, names: &Names) -> Exp
         cache_records_made: records,
         cache_records_used: used,
         sppm,
+        photon_map: ctx
+            .maps
+            .origin
+            .as_ref()
+            .map(|o| crate::origin::OtherMap::of(o, ctx.scene, ctx.settings)),
         summary: Vec::new(),
     };
     a.summary = summary(&a, e);

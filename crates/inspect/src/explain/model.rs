@@ -366,6 +366,10 @@ pub struct ExplainAnswer {
     /// SPPM: this pixel over the iterations (absent under other methods).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sppm: Option<SppmPixelView>,
+    /// Another program's photon map read in place of photonscope's (`--photon-map`):
+    /// its provenance and what it replaces; absent for photonscope's own maps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub photon_map: Option<crate::origin::OtherMap>,
     /// The closing sentences: the pixel's radiance, its 8-bit value and any notes.
     pub summary: Vec<String>,
 }

@@ -258,10 +258,7 @@ impl GatherView {
             return Vec::new();
         }
         let mut out = vec![
-            format!(
-                "  (each photon's trace command: `{}` followed by its trace flags)",
-                names.trace
-            ),
+            format!("  {}", names.trace_note()),
             format!(
                 "  {:>4} {:>8} {:>9} {:>9}  {:<26} {:<26} {:<26} {:>6}  {:<28} {:>6}  trace flags",
                 "rank",

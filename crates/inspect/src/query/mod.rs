@@ -58,6 +58,7 @@ pub fn answer(q: &Query, stage: &MapStage, names: &Names, method: &str) -> Query
         steps,
         result: Vec::new(),
         photons,
+        photon_map: None,
     };
     a.evicted = a.counts.evicted;
     a.header = header(&a, len, q.order);
@@ -385,10 +386,7 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
         ));
     }
     if !a.photons.is_empty() {
-        out.push(format!(
-            "(each photon's trace command: `{}` followed by its trace flags)",
-            names.trace
-        ));
+        out.push(names.trace_note());
     }
     out
 }

@@ -177,4 +177,8 @@ pub struct QueryAnswer {
     pub result: Vec<String>,
     /// The photons found, nearest first.
     pub photons: Vec<FoundPhoton>,
+    /// Another program's photon map searched in place of photonscope's (`--photon-map`):
+    /// its provenance; absent for photonscope's own map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub photon_map: Option<crate::origin::OtherMap>,
 }

@@ -57,6 +57,7 @@ pub fn sppm_answer(ctx: &Context, fs: &FrameSearch) -> QueryAnswer {
         steps,
         result,
         photons: found,
+        photon_map: None,
     }
 }
 

@@ -27,6 +27,14 @@ pub struct DumpManifest {
     pub settings: SettingsEcho,
     /// Each map's photon counts.
     pub maps: MapsBooks,
+    /// Another program's photon map, when the dump is of one (`--photon-map`): its
+    /// provenance; absent for photonscope's own maps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub photon_map: Option<crate::origin::OtherMap>,
+    /// With `--compare`: per stage, photonscope's map against the other one, and the
+    /// surfaces where the two disagree most; absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compare: Option<crate::dump::compare::CompareModel>,
     /// Every other file of the dump, in the order written.
     pub files: Vec<ManifestFile>,
 }
