@@ -98,6 +98,16 @@ impl<'a> Names<'a> {
         format!("{} {}", self.trace, self.trace_flags(map, emission))
     }
 
+    /// The heading of a photon table's last column: "trace flags", or nothing for
+    /// another program's photons.
+    pub fn trace_column(&self) -> &'static str {
+        if self.traceable() {
+            "trace flags"
+        } else {
+            ""
+        }
+    }
+
     /// The line above a table of photons: how to trace them, or why they cannot be.
     pub fn trace_note(&self) -> String {
         match &self.maps.origin {

@@ -398,6 +398,13 @@ fn jobs<'j>(run: &'j Run, opts: &'j DumpOptions, view: &'j View) -> Vec<Job<'j>>
             photons::json(run, opts, w)
         }));
         jobs.push(figures(move || Ok(vec![photons_figure(run, view, opts)?])));
+        if photons::draws_depth(run, opts) {
+            jobs.push(figures(move || {
+                photons::photons_depth_figure(run, view, opts)
+                    .into_iter()
+                    .collect()
+            }));
+        }
     }
     if opts.stages.kdtree {
         jobs.push(streamed("kdtree.json", move |w| kdtree::json(run, opts, w)));

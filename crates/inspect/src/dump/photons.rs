@@ -138,19 +138,95 @@ fn density_shading(c: &mut Canvas, classes: &[(&Class, Vec<(i32, i32)>)]) -> u32
 /// over the dimmed render; one Okabe–Ito colour per class, dots for the global map and
 /// crosses for the caustic map, or a density shading when there are many.
 pub fn photons_figure(run: &Run, view: &View, opts: &DumpOptions) -> Result<Figure> {
-    let mut c = view.canvas()?;
-    let (w, h) = (c.width() as f32, c.height() as f32);
-    let mark_r = 2;
-    let mut d = FigureDescription::new(
+    let d = FigureDescription::new(
         "photons.png",
         "photons",
         "Stored photons seen from the camera",
         format!("{} · {}", run.scene_name(), map_counts(run, opts.maps)),
     )
     .map(opts.maps.name());
+    classes_figure(run, view, opts, d, &CLASSES)
+}
+
+/// The classes of photons-depth.png: the global map's photons by depth.
+const DEPTHS: [Class; 4] = [
+    Class {
+        label: "depth 0: direct light",
+        colour: okabe_ito::SKY_BLUE,
+        kind: MarkKind::Dot,
+        map: MapKind::Global,
+        test: |p| p.depth == 0,
+    },
+    Class {
+        label: "depth 1: one bounce",
+        colour: okabe_ito::ORANGE,
+        kind: MarkKind::Dot,
+        map: MapKind::Global,
+        test: |p| p.depth == 1,
+    },
+    Class {
+        label: "depth 2",
+        colour: okabe_ito::BLUISH_GREEN,
+        kind: MarkKind::Dot,
+        map: MapKind::Global,
+        test: |p| p.depth == 2,
+    },
+    Class {
+        label: "depth 3 and more",
+        colour: okabe_ito::REDDISH_PURPLE,
+        kind: MarkKind::Dot,
+        map: MapKind::Global,
+        test: |p| p.depth >= 3,
+    },
+];
+
+/// photons-depth.png: another program's global-map photons by depth (the bounces
+/// before each hit), when its file gives every photon's depth; `None` otherwise
+/// (photonscope's own dumps draw the classes of photons.png).
+pub fn photons_depth_figure(run: &Run, view: &View, opts: &DumpOptions) -> Option<Result<Figure>> {
+    if !draws_depth(run, opts) {
+        return None;
+    }
+    let o = run.origin.as_ref()?;
+    let d = FigureDescription::new(
+        "photons-depth.png",
+        "photons",
+        "Stored photons seen from the camera, by depth",
+        format!(
+            "{} · {}",
+            run.scene_name(),
+            map_counts(run, super::MapChoice::Global)
+        ),
+    )
+    .map("global")
+    .note(format!(
+        "Depth as {} gives it: the bounces before the photon's hit (0 = direct light).",
+        o.name
+    ));
+    Some(classes_figure(run, view, opts, d, &DEPTHS))
+}
+
+/// Whether the dump draws photons-depth.png: another program's map whose file gives
+/// every photon's depth, with the global map shown.
+pub fn draws_depth(run: &Run, opts: &DumpOptions) -> bool {
+    run.origin.as_ref().is_some_and(|o| o.has_depth) && opts.maps.has(MapKind::Global)
+}
+
+/// The photons of `classes` over the view, described by `d`.
+fn classes_figure(
+    run: &Run,
+    view: &View,
+    opts: &DumpOptions,
+    d: FigureDescription,
+    classes_drawn: &[Class],
+) -> Result<Figure> {
+    let mut c = view.canvas()?;
+    let (w, h) = (c.width() as f32, c.height() as f32);
+    let mark_r = 2;
+    let mut d = d;
     let mut hidden = 0;
     let mut classes: Vec<(&Class, Vec<(i32, i32)>)> = Vec::new();
-    for class in CLASSES.iter().filter(|k| opts.maps.has(k.map)) {
+    for class in classes_drawn.iter().filter(|k| opts.maps.has(k.map)) {
         let mut pts = Vec::new();
         for p in run
             .stage(class.map)

@@ -260,7 +260,7 @@ impl GatherView {
         let mut out = vec![
             format!("  {}", names.trace_note()),
             format!(
-                "  {:>4} {:>8} {:>9} {:>9}  {:<26} {:<26} {:<26} {:>6}  {:<28} {:>6}  trace flags",
+                "  {:>4} {:>8} {:>9} {:>9}  {:<26} {:<26} {:<26} {:>6}  {:<28} {:>6}  {}",
                 "rank",
                 "photon",
                 "emission",
@@ -270,26 +270,33 @@ impl GatherView {
                 "f_r",
                 "weight",
                 "contribution",
-                "share"
-            ),
+                "share",
+                names.trace_column()
+            )
+            .trim_end()
+            .to_string(),
         ];
         let map = self.kind;
         for (i, p) in self.photons.iter().take(rows).enumerate() {
-            out.push(format!(
-                "  {:>4} {:>8} {:>9} {:>9}  {:<26} {:<26} {:<26} {:>6}  {:<28} {:>5.1}%  {}",
-                i + 1,
-                p.photon,
-                p.emission,
-                // Rounded numbers print their digits whole: pad the text.
-                p.distance.to_string(),
-                t3(&p.wi),
-                t3(&p.power),
-                t3(&p.brdf),
-                p.weight.to_string(),
-                t3(&p.contribution),
-                p.share.get(),
-                names.trace_flags(map, p.emission)
-            ));
+            out.push(
+                format!(
+                    "  {:>4} {:>8} {:>9} {:>9}  {:<26} {:<26} {:<26} {:>6}  {:<28} {:>5.1}%  {}",
+                    i + 1,
+                    p.photon,
+                    p.emission,
+                    // Rounded numbers print their digits whole: pad the text.
+                    p.distance.to_string(),
+                    t3(&p.wi),
+                    t3(&p.power),
+                    t3(&p.brdf),
+                    p.weight.to_string(),
+                    t3(&p.contribution),
+                    p.share.get(),
+                    names.trace_flags(map, p.emission)
+                )
+                .trim_end()
+                .to_string(),
+            );
         }
         if self.photons.len() > rows {
             out.push(format!(

@@ -367,23 +367,37 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
             }
         ),
     ];
-    out.push(format!(
-        "  {:>4} {:>8} {:>8} {:>9} {:>10}  {:<34}  trace flags",
-        "rank", "node", "photon", "emission", "distance", "position"
-    ));
-    for (i, p) in a.photons.iter().enumerate() {
-        out.push(format!(
+    out.push(
+        format!(
             "  {:>4} {:>8} {:>8} {:>9} {:>10}  {:<34}  {}",
-            i + 1,
-            p.node,
-            p.photon,
-            p.emission,
-            p.distance.to_string(),
-            t3(&p.position),
-            p.trace
-                .strip_prefix(names.trace.as_str())
-                .map_or(p.trace.as_str(), str::trim)
-        ));
+            "rank",
+            "node",
+            "photon",
+            "emission",
+            "distance",
+            "position",
+            names.trace_column()
+        )
+        .trim_end()
+        .to_string(),
+    );
+    for (i, p) in a.photons.iter().enumerate() {
+        out.push(
+            format!(
+                "  {:>4} {:>8} {:>8} {:>9} {:>10}  {:<34}  {}",
+                i + 1,
+                p.node,
+                p.photon,
+                p.emission,
+                p.distance.to_string(),
+                t3(&p.position),
+                p.trace
+                    .strip_prefix(names.trace.as_str())
+                    .map_or(p.trace.as_str(), str::trim)
+            )
+            .trim_end()
+            .to_string(),
+        );
     }
     if !a.photons.is_empty() {
         out.push(names.trace_note());
