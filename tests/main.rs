@@ -24,6 +24,7 @@ mod http;
 mod kdtree;
 mod legibility;
 mod methods;
+mod other_map;
 mod other_mapper;
 mod physics;
 mod schema;

@@ -19,6 +19,52 @@ pub struct Job {
 
 /// Every picture of docs/.
 pub const JOBS: &[Job] = &[
+    // docs/your-photon-map.md's worked example: another program's map of the Cornell box
+    // without the division by the survival probability, dumped beside photonscope's.
+    Job {
+        args: &[
+            "dump",
+            "scenes/cornell.json",
+            "--photon-map",
+            "{dir}/theirs.csv",
+            "--compare",
+            "--photons",
+            "20000",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--spp",
+            "4",
+            "--quiet",
+            "--out",
+            "{dir}/dump",
+        ],
+        before: &[&[OTHER_MAPPER, "no-survival", "{dir}/theirs.csv"]],
+        copies: &[
+            (
+                "dump/photons-depth.png",
+                "your-photon-map/photons-depth.png",
+            ),
+            (
+                "dump/compare-cells.png",
+                "your-photon-map/compare-cells.png",
+            ),
+            (
+                "dump/compare-estimate-own.png",
+                "your-photon-map/compare-estimate-own.png",
+            ),
+            (
+                "dump/compare-estimate-other.png",
+                "your-photon-map/compare-estimate-other.png",
+            ),
+            (
+                "dump/compare-estimate-difference.png",
+                "your-photon-map/compare-estimate-difference.png",
+            ),
+        ],
+        slow: false,
+    },
     // docs/check.md's worked example: the seed as its pseudo-code reads, checked against
     // the seed's method.
     Job {
@@ -492,6 +538,35 @@ pub fn all() -> impl Iterator<Item = &'static Job> {
     JOBS.iter().chain(DEBUGGER_JOBS)
 }
 
+/// A `before` step that is not photonscope's: `[OTHER_MAPPER, "no-survival",
+/// "{dir}/theirs.csv"]` writes the Cornell box's photon map as the independent photon
+/// tracer of tests/other_mapper.rs makes it, with the planted mistake named (docs/your-photon-map.md).
+pub const OTHER_MAPPER: &str = "other-mapper";
+
+/// Runs the independent photon tracer: `what` is the mistake planted and the file.
+fn other_map(repo: &Path, what: &[&str], dir: &str) -> Result<(), String> {
+    use crate::other_mapper as om;
+    let [mistake, file] = what else {
+        return Err(format!(
+            "{OTHER_MAPPER}: expected a mistake and a file, got {what:?}"
+        ));
+    };
+    let options = om::PhotonOptions {
+        emitted: 20_000,
+        seed: 7,
+        roulette: om::Roulette::Luminance,
+        emission: om::Emission::Uniform,
+        max_depth: u32::MAX,
+        divide_by_survival: *mistake != "no-survival",
+        power_scale: 1.0,
+    };
+    let scene = om::load(&repo.join("scenes/cornell.json"));
+    let photons = om::trace_photons(&scene, &options);
+    let file = file.replace("{dir}", dir);
+    std::fs::write(&file, om::photons_csv(&photons, options.emitted))
+        .map_err(|e| format!("{file}: {e}"))
+}
+
 /// Runs `job` from the repository root `repo` with its scratch files in `scratch`, and
 /// copies what docs/ keeps to `docs` (created as needed).
 pub fn run(job: &Job, repo: &Path, scratch: &Path, docs: &Path) -> Result<(), String> {
@@ -500,6 +575,10 @@ pub fn run(job: &Job, repo: &Path, scratch: &Path, docs: &Path) -> Result<(), St
     let dir = scratch.to_string_lossy().to_string();
     let out = scratch.join("out.png").to_string_lossy().to_string();
     for command in job.before.iter().chain([&job.args]) {
+        if command.first() == Some(&OTHER_MAPPER) {
+            other_map(repo, &command[1..], &dir)?;
+            continue;
+        }
         let mut args = vec!["photonscope".to_string()];
         for a in command.iter() {
             let a = a.replace("{dir}", &dir).replace("{out}", &out);

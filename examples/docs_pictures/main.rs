@@ -10,6 +10,8 @@
 //! docs/ differs from what they make.
 
 mod jobs;
+#[path = "../../tests/other_mapper.rs"]
+mod other_mapper;
 
 use std::path::Path;
 

@@ -122,6 +122,15 @@ pub struct ServeArgs {
     /// Open the page in the system's browser (xdg-open or open), where there is one.
     #[arg(long)]
     pub open: bool,
+    /// Serve another renderer's photon map (CSV, JSON Lines or photonscope's
+    /// photons.json, docs/your-photon-map.md) beside photonscope's run: every layer and
+    /// the clicked pixel for either, and after every re-render.
+    #[arg(long, value_name = "FILE")]
+    pub photon_map: Option<PathBuf>,
+    /// With --photon-map: the other renderer's image of the scene (.pfm or .exr linear,
+    /// .ppm or .png 8-bit sRGB), for the difference layer against photonscope's render.
+    #[arg(long, value_name = "IMAGE", requires = "photon_map")]
+    pub image: Option<PathBuf>,
 }
 
 fn pair(s: &str) -> std::result::Result<(u32, u32), String> {

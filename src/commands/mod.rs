@@ -17,6 +17,7 @@ pub use dump::dump;
 pub use entry::{main, run_cli};
 pub use explain::{explain, query, trace};
 pub use export::export;
+pub use photon_map::{read_photon_map, refuse_without_a_map};
 pub use render::render;
 pub use summary::{energy_report, maps_report, radius_warnings};
 

@@ -83,3 +83,22 @@ pub fn maps_within(
     )?;
     photonscope_core::photon::file::maps_from_file(file)
 }
+
+/// Another program's photon file at `path` for `scene`, read within `budget` with
+/// `reserved` bytes set aside: the server keeps the file's photons and balances them
+/// anew for every run, so each photon is counted twice a debugging run's
+/// ([`photonscope_core::budget::BYTES_PER_KEPT_PHOTON`]).
+pub fn read_photon_map(
+    path: &Path,
+    scene: &Scene,
+    budget: Budget,
+    reserved: u64,
+) -> Result<PhotonFile> {
+    read_within(
+        path,
+        scene,
+        budget,
+        reserved,
+        photonscope_core::budget::BYTES_PER_KEPT_PHOTON.saturating_mul(2),
+    )
+}

@@ -61,11 +61,29 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
             "photonscope: warning: serving on {ip}: other machines that reach this address can use the debugger (it has no login)"
         );
     }
-    let session = Arc::new(Session::new(scene, file_settings, a.scene.clone())?);
+    let mut session = Session::new(scene, file_settings, a.scene.clone())?;
     // The first run's settings and memory, checked exactly as `render` checks them:
     // refused here, before the server starts, with exit code 2.
     let settings = session.settings_for(&a.scene)?;
     memory::check(session.scene, &settings, a.scene.budget(), 0)?;
+    if let Some(f) = &a.photon_map {
+        crate::commands::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
+        session.other_map = Some(crate::commands::read_photon_map(
+            f,
+            session.scene,
+            a.scene.budget(),
+            memory::reserved(&settings),
+        )?);
+    }
+    if let Some(i) = &a.image {
+        let image = crate::check::image::read_image(i, settings.render.exposure)?;
+        let name = i.file_name().map_or_else(
+            || i.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        session.image = Some((name, image.frame));
+    }
+    let session = Arc::new(session);
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .max_blocking_threads(BLOCKING_THREADS)

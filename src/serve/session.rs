@@ -47,6 +47,9 @@ pub struct Finished {
     pub render_png: Vec<u8>,
     /// Overlays drawn so far, by name and kd-tree depth.
     pub overlays: OverlayCache,
+    /// With `serve --photon-map`: the other program's map run with this run's settings,
+    /// as `dump --photon-map` makes it (its `run.origin` says whose).
+    pub other: Option<Arc<Finished>>,
 }
 
 impl Finished {
@@ -135,6 +138,11 @@ pub struct Session {
     interned: Mutex<Vec<&'static Settings>>,
     /// The one thread that runs the pipeline, started with the first run.
     worker: OnceLock<Arc<Worker<Queued>>>,
+    /// With `serve --photon-map`: the other program's photons, read once; every run
+    /// balances them into its own maps beside photonscope's.
+    pub other_map: Option<photonscope_core::photon::file::PhotonFile>,
+    /// With `serve --image`: the other program's image, by its file's name.
+    pub image: Option<(String, photonscope_core::render::Frame)>,
 }
 
 impl Session {
@@ -153,6 +161,8 @@ impl Session {
             next_id: AtomicU64::new(1),
             interned: Mutex::new(Vec::new()),
             worker: OnceLock::new(),
+            other_map: None,
+            image: None,
         })
     }
 
@@ -271,6 +281,20 @@ impl Session {
             let run = Run::with_limit(scene, settings, limit, job.as_ref());
             (run, Instant::now())
         });
+        // The other program's map, in kd-trees of its own, rendered with the same settings.
+        let other = self.other_map.as_ref().map(|file| {
+            self.pool.install(|| {
+                photonscope_core::photon::file::maps_from_file(file.clone())
+                    .map(|maps| Run::with_maps(scene, settings, maps, job.as_ref()))
+            })
+        });
+        let other = match other.transpose() {
+            Ok(o) => o,
+            Err(e) => {
+                *job.outcome.lock().unwrap() = Some(Err(e.to_string()));
+                return;
+            }
+        };
         if job.cancelled() {
             *job.outcome.lock().unwrap() = Some(Err("cancelled by a newer run".into()));
             return;
@@ -299,6 +323,14 @@ impl Session {
                 return;
             }
         };
+        let other = match other.map(|o| self.other_finished(job.id, &flags, o, &timings)) {
+            None => None,
+            Some(Ok(o)) => Some(Arc::new(o)),
+            Some(Err(e)) => {
+                *job.outcome.lock().unwrap() = Some(Err(e.to_string()));
+                return;
+            }
+        };
         let done = Arc::new(Finished {
             id: job.id,
             flags,
@@ -307,6 +339,7 @@ impl Session {
             timings,
             render_png,
             overlays: Mutex::new(Vec::new()),
+            other,
         });
         {
             let mut runs = self.runs.lock().unwrap();
@@ -314,6 +347,32 @@ impl Session {
             runs.1 = old;
         }
         *job.outcome.lock().unwrap() = Some(Ok(()));
+    }
+
+    /// The other program's side of run `id`: its run, view and render.png.
+    fn other_finished(
+        &self,
+        id: u64,
+        flags: &SceneArgs,
+        run: Run<'static>,
+        timings: &Timings,
+    ) -> Result<Finished> {
+        let view = View::new(&run);
+        let render_png = photonscope_core::output::encode_png_rgb8(
+            &run.frame.to_srgb8(run.settings.render.exposure),
+            run.frame.width,
+            run.frame.height,
+        )?;
+        Ok(Finished {
+            id,
+            flags: flags.clone(),
+            run,
+            view,
+            timings: timings.clone(),
+            render_png,
+            overlays: Mutex::new(Vec::new()),
+            other: None,
+        })
     }
 
     /// Stops the run in progress and the worker (at shut-down).
