@@ -760,3 +760,147 @@ fn the_defaults_page_explains_a_pixel() {
     }
     p.d.screenshot("web-defaults.png");
 }
+
+/// Issue 30 part 4: `serve --photon-map FILE --image IMAGE` on maps and an image made by
+/// the independent photon mapper of tests/other_mapper.rs (luminance roulette, uniform
+/// emission, no division by the survival probability): the title bar names the map,
+/// the run switch shows its layers, the difference layer compares the render with the
+/// image, and a clicked pixel shows both maps' gathers side by side.
+#[test]
+#[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
+fn another_programs_map_and_image_beside_photonscopes() {
+    use crate::other_mapper::{self as om, Emission, ImageOptions, PhotonOptions, Roulette};
+    let dir = crate::common::temp_dir("browser-other-map");
+    let scene = om::load(&crate::common::repo().join("scenes/cornell.json"));
+    let o = PhotonOptions {
+        emitted: 20_000,
+        seed: 7,
+        roulette: Roulette::Luminance,
+        emission: Emission::Uniform,
+        max_depth: u32::MAX,
+        divide_by_survival: false,
+        power_scale: 1.0,
+    };
+    let map = dir.join("theirs.csv");
+    std::fs::write(
+        &map,
+        om::photons_csv(&om::trace_photons(&scene, &o), o.emitted),
+    )
+    .unwrap();
+    let image = dir.join("theirs.pfm");
+    let (w, h) = (160, 120);
+    let img = om::path_trace(
+        &scene,
+        &ImageOptions {
+            width: w,
+            height: h,
+            spp: 8,
+            seed: 3,
+            max_depth: u32::MAX,
+        },
+    );
+    om::write_pfm(&image, w, h, &img);
+    let p = open(&[
+        "--photons",
+        "20000",
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--spp",
+        "4",
+        "--photon-map",
+        map.to_str().unwrap(),
+        "--image",
+        image.to_str().unwrap(),
+    ]);
+    let d = &p.d;
+    let title = d.wait(
+        "the other map's title",
+        "const t = document.getElementById('other-title'); return !t.hidden && t.textContent;",
+    );
+    assert!(
+        title.as_str().unwrap().starts_with("theirs.csv (csv, "),
+        "{title}"
+    );
+    // The switch: the other map's photons, drawn by the server for run=other.
+    d.wait(
+        "the other map's switch",
+        "return !document.getElementById('run-other').disabled",
+    );
+    d.click("#run-other");
+    d.click("#layer-photons");
+    let src = d.wait(
+        "the other map's photons layer",
+        "const o = document.getElementById('overlay'); return !o.hidden && o.complete && o.naturalWidth > 0 && o.src;",
+    );
+    assert!(src.as_str().unwrap().contains("run=other"), "{src}");
+    let legend = d.wait(
+        "the other photons' legend",
+        "const l = document.getElementById('legend'); return l.textContent.includes('photons of theirs.csv') && l.textContent;",
+    );
+    assert!(
+        legend.as_str().unwrap().contains("by depth")
+            || legend.as_str().unwrap().contains("Stored photons")
+    );
+    // A click: both maps' gathers side by side, in the same columns.
+    let (cx, cy) = point_of(d, 80.0, 40.0);
+    d.click_at(cx, cy);
+    let sides = d.wait(
+        "the side-by-side card",
+        "const s = document.getElementById('side-by-side'); return s && s.querySelectorAll('.side table').length >= 2 && [...s.querySelectorAll('.side')].map((c) => c.querySelector('tr').textContent);",
+    );
+    let heads = sides.as_array().unwrap();
+    assert_eq!(heads.len(), 2);
+    assert_eq!(heads[0], heads[1], "the two columns differ: {sides}");
+    let card =
+        d.script("return document.getElementById('side-by-side').closest('.card').textContent");
+    assert!(
+        card.as_str()
+            .unwrap()
+            .contains("in place of photonscope's global map"),
+        "{card}"
+    );
+    // The other map's radiance there is explain --photon-map's.
+    let other: Value = serde_json::from_slice(&cli(&[
+        "explain",
+        "scenes/cornell.json",
+        "--photons",
+        "20000",
+        "--width",
+        "160",
+        "--height",
+        "120",
+        "--spp",
+        "4",
+        "--pixel",
+        "80,40",
+        "--photon-map",
+        map.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    let found = global_gather(&other)["found"].clone();
+    let column = d.script("return document.getElementById('side-other').textContent");
+    assert!(
+        column
+            .as_str()
+            .unwrap()
+            .contains(&format!("global map: n = {}", global_gather(&other)["n"]))
+            && column
+                .as_str()
+                .unwrap()
+                .contains(&format!("found {found} (")),
+        "{column} against explain --photon-map's {found} photons"
+    );
+    d.screenshot("web-other-map.png");
+    // The difference layer: photonscope's render minus the other program's image.
+    d.click("#run-current-radio");
+    d.click("#layer-diff-image");
+    let t = d.wait(
+        "the image difference",
+        "const t = document.getElementById('diff-image-title'); return t && t.textContent;",
+    );
+    assert!(t.as_str().unwrap().contains("theirs.pfm"), "{t}");
+    d.screenshot("web-other-diff.png");
+}

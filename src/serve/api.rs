@@ -95,6 +95,28 @@ pub struct InfoAnswer {
     pub overlays: Vec<String>,
     /// The deepest kd-tree level the overlays draw.
     pub max_depth: u32,
+    /// With `serve --photon-map`: the other program's map, run with the current run's
+    /// settings (`run=other`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub other: Option<RunView>,
+    /// With `serve --photon-map`: whose map it is and what it replaces, as every other
+    /// view of it says (the page's title bar shows `title`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub other_map: Option<photonscope_inspect::origin::OtherMap>,
+    /// With `serve --image`: the other program's image (`/api/radiance?run=image`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub image: Option<ImageView>,
+}
+
+/// The other program's image.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct ImageView {
+    /// Its file's name.
+    pub name: String,
+    /// Its width.
+    pub width: u32,
+    /// Its height.
+    pub height: u32,
 }
 
 impl InfoAnswer {
@@ -126,6 +148,19 @@ impl InfoAnswer {
                 .map(|n| n.to_string())
                 .collect(),
             max_depth: photonscope_inspect::dump::kdtree_levels_drawn(),
+            other: s
+                .current()
+                .and_then(|f| f.other.clone())
+                .as_deref()
+                .map(RunView::of),
+            other_map: s
+                .current()
+                .and_then(|f| f.other.as_ref().and_then(|o| o.run.origin.clone())),
+            image: s.image.as_ref().map(|(name, f)| ImageView {
+                name: name.clone(),
+                width: f.width,
+                height: f.height,
+            }),
         }
     }
 }

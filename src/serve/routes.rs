@@ -152,15 +152,24 @@ fn map_param(p: &Params) -> Result<MapKind, Refusal> {
     }
 }
 
-/// The run a request is about: `run=previous` for the one before, else the current.
+/// The run a request is about: `run=previous` for the one before, `run=other` for
+/// the other program's map run with the current run's settings (`serve --photon-map`),
+/// else the current.
 fn finished(s: &Session, p: &Params) -> Result<Arc<Finished>, Refusal> {
     let which = p.get("run").map(|s| s.as_str()).unwrap_or("current");
     let f = match which {
         "current" => s.current(),
         "previous" => s.previous(),
+        "other" if s.other_map.is_none() => {
+            return Err(Refusal(
+                StatusCode::NOT_FOUND,
+                "there is no other map: start the server with --photon-map FILE".into(),
+            ))
+        }
+        "other" => s.current().and_then(|f| f.other.clone()),
         other => {
             return Err(bad(format!(
-                "`run={other}`: the run is `current` or `previous`"
+                "`run={other}`: the run is `current`, `previous` or `other`"
             )))
         }
     };
@@ -198,10 +207,24 @@ async fn render_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
 
 /// The frame's radiance as little-endian f32 triples, row-major from the top-left:
 /// what `render` writes to a float image, for the page's cursor readout.
+/// `run=image`: the other program's image (`serve --image`), as read.
 async fn radiance(State(s): State<Arc<Session>>, p: Params) -> Answer {
-    let f = finished(&s, &p)?;
-    let mut bytes = Vec::with_capacity(f.run.frame.pixels.len() * 12);
-    for px in &f.run.frame.pixels {
+    let f;
+    let frame =
+        match (p.get("run").map(String::as_str), &s.image) {
+            (Some("image"), Some((_, image))) => image,
+            (Some("image"), None) => return Err(Refusal(
+                StatusCode::NOT_FOUND,
+                "there is no other image: start the server with --photon-map FILE --image IMAGE"
+                    .into(),
+            )),
+            _ => {
+                f = finished(&s, &p)?;
+                &f.run.frame
+            }
+        };
+    let mut bytes = Vec::with_capacity(frame.pixels.len() * 12);
+    for px in &frame.pixels {
         for c in px.to_array() {
             bytes.extend_from_slice(&c.to_le_bytes());
         }
@@ -252,7 +275,7 @@ async fn explain(State(s): State<Arc<Session>>, p: Params) -> Answer {
 
 /// `photonscope trace SCENE --photon I --map M --json` with the run's flags.
 async fn trace(State(s): State<Arc<Session>>, p: Params) -> Answer {
-    let f = finished(&s, &p)?;
+    let f = traceable(finished(&s, &p)?)?;
     let id: u32 = param(&p, "photon", None)?;
     let map = map_param(&p)?;
     let text = blocking(&s, move |_| {
@@ -316,8 +339,23 @@ async fn gather_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
     )))
 }
 
+/// A run whose photons photonscope traced itself: `run=other` is refused, since
+/// another program's photons cannot be traced again.
+fn traceable(f: Arc<Finished>) -> Result<Arc<Finished>, Refusal> {
+    match &f.run.origin {
+        None => Ok(f),
+        Some(o) => Err(Refusal(
+            StatusCode::NOT_FOUND,
+            format!(
+                "the photons of {} are another program's: photonscope traces only its own photons",
+                o.name
+            ),
+        )),
+    }
+}
+
 async fn path_marks(s: &Arc<Session>, p: &Params) -> Result<overlay::Marks, Refusal> {
-    let f = finished(s, p)?;
+    let f = traceable(finished(s, p)?)?;
     let id: u32 = param(p, "photon", None)?;
     let map = map_param(p)?;
     photonscope_inspect::answers::check_trace(&f.run.maps, map, TraceWhat::Photon(id))?;

@@ -153,12 +153,22 @@ async function refresh() {
   $("scene").textContent = state.info.scene;
   $("run-previous").disabled = !state.info.previous;
   $("layer-diff").disabled = !state.info.previous;
+  // serve --photon-map: the other program's map beside every run, and its image.
+  const om = state.info.other_map;
+  $("run-other-label").hidden = !om;
+  $("run-other").disabled = !state.info.other;
+  $("other-title").hidden = !om;
+  if (om) { $("other-title").textContent = om.title; $("run-other-name").textContent = `${om.name}'s map`; }
+  $("layer-diff-image-label").hidden = !state.info.image;
+  $("layer-diff-image").disabled = !state.info.image;
+  if (!state.info.other && state.run === "other") setRun("current");
   // R, N and τ after the last iteration exist for an SPPM run only.
   const sppm = cur.settings.method === "sppm";
   for (const i of document.querySelectorAll(".sppm-layer")) i.disabled = !sppm;
   if (!sppm && state.layer.startsWith("sppm-")) { state.layer = "render"; $("layer-render").checked = true; }
   if (!state.info.previous && state.run === "previous") setRun("current");
-  await Promise.all([loadRadiance("current"), state.info.previous ? loadRadiance("previous") : null]);
+  await Promise.all([loadRadiance("current"), state.info.previous ? loadRadiance("previous") : null,
+    state.info.other ? loadRadiance("other") : null, state.info.image ? loadRadiance("image") : null]);
   await drawBase();
   showRun();
   $("cursor").textContent = "move over the image";
@@ -182,6 +192,7 @@ async function drawBase() {
   canvas.height = r.height;
   const ctx = canvas.getContext("2d");
   if (state.layer === "diff") drawDifference(ctx, r);
+  else if (state.layer === "diff-image") drawImageDifference(ctx, r);
   else {
     const img = await loadImage(`/api/render.png?${runQuery()}&id=${r.id}`);
     ctx.drawImage(img, 0, 0);
@@ -195,6 +206,7 @@ async function drawBase() {
 const PALETTES = {
   viridis: [[68, 1, 84], [71, 44, 122], [59, 81, 139], [44, 113, 142], [33, 144, 141], [39, 173, 129], [92, 200, 99], [170, 220, 50], [253, 231, 37]],
   cividis: [[0, 32, 77], [65, 77, 107], [124, 123, 120], [188, 175, 111], [255, 234, 70]],
+  coolwarm: [[59, 76, 192], [141, 176, 254], [221, 221, 221], [244, 154, 123], [180, 4, 38]],
 };
 function ramp(stops, t) {
   const x = Math.min(Math.max(t, 0), 1) * (stops.length - 1);
@@ -255,6 +267,33 @@ function drawDifference(ctx, r) {
     colourBar("viridis", 0, max, [0, max], "|luminance A − luminance B|, W/(m² sr)"));
 }
 
+// serve --image: photonscope's render of the run shown (its own map, or the other
+// program's map in photonscope's eye pass) minus the other program's image, in luminance,
+// on a diverging scale symmetric about 0 (red: the render brighter).
+function drawImageDifference(ctx, r) {
+  const a = state.radiance[state.run], b = state.radiance.image;
+  const im = state.info.image;
+  const img = ctx.createImageData(r.width, r.height);
+  if (!a || !b || im.width !== r.width || im.height !== r.height) {
+    $("legend").textContent = `The difference needs the image (${im.width}×${im.height}) and the run to be of the same size.`;
+    ctx.putImageData(img, 0, 0);
+    return;
+  }
+  const lum = (v, i) => 0.2126 * v[i] + 0.7152 * v[i + 1] + 0.0722 * v[i + 2];
+  const d = new Float32Array(r.width * r.height);
+  let max = 0;
+  for (let p = 0; p < d.length; p++) { d[p] = lum(a, 3 * p) - lum(b, 3 * p); max = Math.max(max, Math.abs(d[p])); }
+  for (let p = 0; p < d.length; p++) {
+    const c = ramp(PALETTES.coolwarm, max > 0 ? 0.5 + d[p] / (2 * max) : 0.5);
+    img.data.set([c[0], c[1], c[2], 255], 4 * p);
+  }
+  ctx.putImageData(img, 0, 0);
+  const whose = state.run === "other" ? `the render from ${state.info.other_map.name}'s map` : `photonscope's render (run ${r.id})`;
+  $("legend").replaceChildren(
+    el("div", { class: "title", id: "diff-image-title" }, `Difference of ${whose} and ${im.name}`),
+    colourBar("coolwarm", -max, max, [-max, 0, max], `luminance render − luminance ${im.name}, W/(m² sr)`));
+}
+
 // The layer's file: the caustic map's pictures are prefixed `caustic-`.
 function layerFile() {
   const perMap = ["kdtree.png", "radius.png", "count.png", "estimate.png", "bound.png"];
@@ -307,7 +346,7 @@ async function showLegend(query) {
 async function drawOverlay() {
   const r = runInfo();
   const ov = $("overlay");
-  if (state.layer === "render" || state.layer === "diff" || !r) {
+  if (state.layer === "render" || state.layer === "diff" || state.layer === "diff-image" || !r) {
     ov.hidden = true;
     if (state.layer === "render") $("legend").textContent = "The render of the run shown, nearest-neighbour zoom; the cursor reads its radiance.";
   } else {
@@ -408,7 +447,9 @@ function lines(text) { return el("div", { class: "mono lines" }, (text || []).ma
 
 function gatherCard(e) {
   const photons = e.photons || [];
-  const rows = photons.slice(0, 10).map((p) => el("tr", { class: "click", title: "follow this photon", onclick: () => followPhoton(e.map, p.emission) },
+  const traceable = state.run !== "other";
+  const rowAttrs = (p) => (traceable ? { class: "click", title: "follow this photon", onclick: () => followPhoton(e.map, p.emission) } : {});
+  const rows = photons.slice(0, 10).map((p) => el("tr", rowAttrs(p),
     el("td", {}, p.photon), el("td", {}, p.emission), el("td", {}, short(p.distance)), el("td", {}, svec(p.power)), el("td", {}, svec(p.contribution)), el("td", {}, `${short(p.share)}%`)));
   const rej = e.rejected;
   return card(`${e.map} map estimate`,
@@ -417,7 +458,25 @@ function gatherCard(e) {
     el("div", { class: "formula", id: `gather-formula-${e.map}` }, (e.formula.lines || []).join("\n")),
     el("div", { class: "muted mono" }, e.formula.text),
     photons.length ? el("table", { class: "data nowrap" }, el("tr", {}, el("th", {}, "photon"), el("th", {}, "emission"), el("th", {}, "d"), el("th", {}, "Φ_p (rgb)"), el("th", {}, "term (rgb)"), el("th", {}, "share")), ...rows) : "",
-    photons.length > 10 ? el("div", { class: "muted" }, `nearest 10 of ${photons.length} photons used (all are in the JSON); click a row to follow the photon`) : "");
+    photons.length > 10 ? el("div", { class: "muted" }, `nearest 10 of ${photons.length} photons used (all are in the JSON)${traceable ? "; click a row to follow the photon" : ""}`) : "");
+}
+
+// serve --photon-map: the clicked pixel's gathers in photonscope's map and in the other
+// program's, side by side, with the same columns (both from explain --json).
+function sideBySideCard(own, other, name) {
+  const gathers = (e) => e.events.filter((s) => s.event === "gather");
+  const column = (title, e, id) => el("div", { class: "side", id },
+    el("h4", {}, title),
+    el("div", { class: "mono" }, `L = ${svec(e.radiance)}`),
+    ...gathers(e).map((g) => el("div", {},
+      el("div", { class: "muted" }, `${g.map} map: n = ${g.n}, r = ${short(g.r)}, found ${g.found} (${g.bound}), L = ${svec(g.estimate)}`),
+      el("table", { class: "data nowrap" },
+        el("tr", {}, el("th", {}, "photon"), el("th", {}, "d"), el("th", {}, "Φ_p (rgb)"), el("th", {}, "term (rgb)"), el("th", {}, "share")),
+        ...(g.photons || []).slice(0, 8).map((p) => el("tr", {}, el("td", {}, p.photon), el("td", {}, short(p.distance)), el("td", {}, svec(p.power)), el("td", {}, svec(p.contribution)), el("td", {}, `${short(p.share)}%`)))))));
+  return card(`this pixel in both maps: photonscope's and ${name}'s`,
+    el("div", { class: "muted" }, other.photon_map ? other.photon_map.replaces : ""),
+    el("div", { class: "sides", id: "side-by-side" },
+      column("photonscope's map", own, "side-own"), column(`${name}'s map`, other, "side-other")));
 }
 
 function lookupCard(e) {
@@ -477,8 +536,15 @@ async function selectPixel(x, y) {
     panel.replaceChildren(el("h2", {}, `Pixel ${x},${y} · run ${r.id}`),
       el("div", {}, "radiance L = ", el("span", { class: "big", id: "pixel-radiance", "data-radiance": JSON.stringify(e.radiance) }, e.radiance.map(fmt).join(" "))),
       el("div", { class: "muted" }, `sRGB ${e.srgb8.join(", ")} at exposure ${fmt(e.exposure)}; ${e.samples} sample(s), showing sample ${e.sample}`),
-      el("div", { class: "muted mono" }, `photonscope explain ${state.info.scene} --pixel ${x},${y} ${r.flags} --json`));
-    const cards = e.events.map(eventCard).filter(Boolean);
+      el("div", { class: "muted mono" }, `photonscope explain ${state.info.scene} --pixel ${x},${y} ${r.flags}${state.run === "other" ? ` --photon-map ${state.info.other_map.file}` : ""} --json`));
+    const cards = [];
+    if (state.info.other && state.run !== "previous") {
+      const [own, other] = state.run === "other"
+        ? [await api(`/api/explain?x=${x}&y=${y}&run=current`), e]
+        : [e, await api(`/api/explain?x=${x}&y=${y}&run=other`)];
+      cards.push(sideBySideCard(own, other, state.info.other_map.name));
+    }
+    cards.push(...e.events.map(eventCard).filter(Boolean));
     cards.push(...finalGatherCards(e, x, y));
     if (e.sppm) cards.push(sppmCard(e.sppm));
     cards.push(card("the pixel", lines(e.summary)));
