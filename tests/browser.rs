@@ -893,6 +893,7 @@ fn another_programs_map_and_image_beside_photonscopes() {
                 .contains(&format!("found {found} (")),
         "{column} against explain --photon-map's {found} photons"
     );
+    d.script("document.getElementById('side-by-side').scrollIntoView()");
     d.screenshot("web-other-map.png");
     // The difference layer: photonscope's render minus the other program's image.
     d.click("#run-current-radio");
@@ -902,5 +903,9 @@ fn another_programs_map_and_image_beside_photonscopes() {
         "const t = document.getElementById('diff-image-title'); return t && t.textContent;",
     );
     assert!(t.as_str().unwrap().contains("theirs.pfm"), "{t}");
+    d.wait(
+        "photonscope's search picture again",
+        "const i = document.getElementById('step-img'); return i.complete && i.naturalWidth > 0 && i.src.includes('run=current');",
+    );
     d.screenshot("web-other-diff.png");
 }

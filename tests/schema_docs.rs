@@ -43,6 +43,8 @@ const SHARED_DEFS: &[&str] = &[
     "Scale",
     "Palette",
     "Rounded",
+    "OtherMap",
+    "OtherMapCounts",
 ];
 
 /// `schema` without the definitions named `defs`.

@@ -281,8 +281,11 @@ function drawImageDifference(ctx, r) {
   }
   const lum = (v, i) => 0.2126 * v[i] + 0.7152 * v[i + 1] + 0.0722 * v[i + 2];
   const d = new Float32Array(r.width * r.height);
-  let max = 0;
-  for (let p = 0; p < d.length; p++) { d[p] = lum(a, 3 * p) - lum(b, 3 * p); max = Math.max(max, Math.abs(d[p])); }
+  for (let p = 0; p < d.length; p++) d[p] = lum(a, 3 * p) - lum(b, 3 * p);
+  // The bar ends at the 99th percentile of |difference|: a path tracer's few fireflies
+  // would otherwise leave every other pixel grey. Beyond it the colour stays at the end.
+  const sorted = Float32Array.from(d, Math.abs).sort();
+  const max = sorted.length ? sorted[Math.min(sorted.length - 1, Math.floor(0.99 * sorted.length))] : 0;
   for (let p = 0; p < d.length; p++) {
     const c = ramp(PALETTES.coolwarm, max > 0 ? 0.5 + d[p] / (2 * max) : 0.5);
     img.data.set([c[0], c[1], c[2], 255], 4 * p);
@@ -291,7 +294,8 @@ function drawImageDifference(ctx, r) {
   const whose = state.run === "other" ? `the render from ${state.info.other_map.name}'s map` : `photonscope's render (run ${r.id})`;
   $("legend").replaceChildren(
     el("div", { class: "title", id: "diff-image-title" }, `Difference of ${whose} and ${im.name}`),
-    colourBar("coolwarm", -max, max, [-max, 0, max], `luminance render − luminance ${im.name}, W/(m² sr)`));
+    colourBar("coolwarm", -max, max, [-max, 0, max], `luminance render − luminance ${im.name}, W/(m² sr)`),
+    el("div", { class: "note" }, "The bar ends at the 99th percentile of the difference's size; larger differences take its end colours."));
 }
 
 // The layer's file: the caustic map's pictures are prefixed `caustic-`.
