@@ -200,7 +200,7 @@ impl MapOrigin {
         let name = self
             .path
             .file_name()
-            .map_or_else(|| self.path.as_os_str(), |n| n);
+            .unwrap_or_else(|| self.path.as_os_str());
         crate::input::shown_path(Path::new(name))
     }
 }

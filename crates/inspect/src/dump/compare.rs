@@ -272,7 +272,21 @@ pub fn figures(
         for &m in &maps {
             for q in Quantity::ALL {
                 let (a, b) = (heatmap_range(own, m, q), heatmap_range(other, m, q));
-                let range = (a.0.min(b.0), a.1.max(b.1), a.2.min(b.2));
+                // A log bar's low end at the decade below the smallest positive value,
+                // so that its end label does not crowd the tick next to it.
+                let lo_pos = a.2.min(b.2);
+                let lo_pos = if lo_pos.is_finite() && lo_pos > 0.0 {
+                    10f64.powf(lo_pos.log10().floor())
+                } else {
+                    lo_pos
+                };
+                let (lo, hi) = (a.0.min(b.0), a.1.max(b.1));
+                let lo = if lo > 0.0 && hi / lo > 100.0 {
+                    10f64.powf(lo.log10().floor())
+                } else {
+                    lo
+                };
+                let range = (lo, hi, lo_pos);
                 let own_fig = Shared {
                     file: file(m, q.stem(), "own"),
                     whose: "photonscope's map, on the scale shared with the other map".into(),
