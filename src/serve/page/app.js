@@ -469,14 +469,17 @@ function gatherCard(e) {
 // program's, side by side, with the same columns (both from explain --json).
 function sideBySideCard(own, other, name) {
   const gathers = (e) => e.events.filter((s) => s.event === "gather");
+  const noGlobal = (e) => (gathers(e).some((g) => g.map === "global") ? ""
+    : el("div", { class: "note" }, "no global-map search at this pixel in this run (final gathering reads the precomputed irradiance instead)"));
   const column = (title, e, id) => el("div", { class: "side", id },
     el("h4", {}, title),
     el("div", { class: "mono" }, `L = ${svec(e.radiance)}`),
-    ...gathers(e).map((g) => el("div", {},
+    noGlobal(e),
+    ...gathers(e).filter((g) => g.found > 0 || g.map === "global").map((g) => el("div", {},
       el("div", { class: "muted" }, `${g.map} map: n = ${g.n}, r = ${short(g.r)}, found ${g.found} (${g.bound}), L = ${svec(g.estimate)}`),
       el("table", { class: "data nowrap" },
-        el("tr", {}, el("th", {}, "photon"), el("th", {}, "d"), el("th", {}, "Φ_p (rgb)"), el("th", {}, "term (rgb)"), el("th", {}, "share")),
-        ...(g.photons || []).slice(0, 8).map((p) => el("tr", {}, el("td", {}, p.photon), el("td", {}, short(p.distance)), el("td", {}, svec(p.power)), el("td", {}, svec(p.contribution)), el("td", {}, `${short(p.share)}%`)))))));
+        el("tr", {}, el("th", {}, "photon"), el("th", {}, "d"), el("th", {}, "Φ_p (rgb)"), el("th", {}, "share")),
+        ...(g.photons || []).slice(0, 8).map((p) => el("tr", {}, el("td", {}, p.photon), el("td", {}, short(p.distance)), el("td", {}, svec(p.power)), el("td", {}, `${short(p.share)}%`)))))));
   return card(`this pixel in both maps: photonscope's and ${name}'s`,
     el("div", { class: "muted" }, other.photon_map ? other.photon_map.replaces : ""),
     el("div", { class: "sides", id: "side-by-side" },
