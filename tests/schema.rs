@@ -344,6 +344,9 @@ const SCRIPT_OWN: &[&str] = &[
     "png",
     "array",
     "viridis",
+    "coolwarm",
+    // `Float32Array.from`.
+    "from",
     // CSS: `.field` is a class selector, `style.background` a style property.
     "field",
     "background",
