@@ -39,6 +39,7 @@ mod check;
 mod cli;
 mod commands;
 mod export;
+mod photon_map;
 mod schema;
 mod serve;
 

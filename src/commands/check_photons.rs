@@ -18,7 +18,7 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
     if let Some(dir) = &a.out {
         photonscope_core::output::check_folder_target(dir)?;
     }
-    super::photon_map::refuse_without_a_map(
+    crate::photon_map::refuse_without_a_map(
         settings.render.method,
         "has no map of photonscope's to be compared with",
     )?;
@@ -29,7 +29,7 @@ pub fn check_photons(a: &CheckArgs, file: &Path) -> Result<()> {
     let report = a.scene.with_threads(|| -> Result<_> {
         // check holds the file's photons and builds photonscope's maps of the same photon
         // counts, which store about as many, their traced photons kept.
-        let photons = super::photon_map::read_within(
+        let photons = crate::photon_map::read_within(
             file,
             &scene,
             budget,

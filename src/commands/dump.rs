@@ -39,7 +39,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
     let budget = a.scene.budget();
     let bars = Bars::new(a.scene.quiet);
     if a.photon_map.is_some() {
-        super::photon_map::refuse_without_a_map(settings.render.method, "has nothing to dump")?;
+        crate::photon_map::refuse_without_a_map(settings.render.method, "has nothing to dump")?;
     }
     if photonscope_core::method::get(settings.render.method).renders_whole_frames() {
         return dump_sppm(a, &scene, &settings, budget, &bars);
@@ -76,7 +76,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
                     photonscope_core::budget::BYTES_PER_KEPT_PHOTON
                         .saturating_mul((o.maps.global.stored + o.maps.caustic.stored) as u64)
                 });
-                let maps = super::photon_map::maps_within(
+                let maps = crate::photon_map::maps_within(
                     f,
                     &scene,
                     budget,

@@ -53,7 +53,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
     let (scene, settings) = a.scene.load()?;
     check_explain(&settings, a.pixel, a.sample)?;
     if a.photon_map.is_some() {
-        super::photon_map::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
+        crate::photon_map::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
     }
     if let Some(dir) = &a.out {
         photonscope_core::output::check_folder_target(dir)?;
@@ -62,7 +62,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         let maps = match &a.photon_map {
             // Another renderer's photons, in photonscope's kd-trees, in place of its own:
             // held as a debugging run's maps are, with their traced photons kept.
-            Some(f) => super::photon_map::maps_within(
+            Some(f) => crate::photon_map::maps_within(
                 f,
                 &scene,
                 a.scene.budget(),
@@ -314,7 +314,7 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         photonscope_core::output::check_folder_target(dir)?;
     }
     if a.photon_map.is_some() {
-        super::photon_map::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
+        crate::photon_map::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
     }
     let k = kind(a.map);
     let at = query_at(a)?;
@@ -326,7 +326,7 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         // point is the one the full render searches at.
         let maps = match &a.photon_map {
             // Another renderer's photons, searched in photonscope's kd-tree over them.
-            Some(f) => super::photon_map::maps_within(f, &scene, a.scene.budget(), 0)?,
+            Some(f) => crate::photon_map::maps_within(f, &scene, a.scene.budget(), 0)?,
             None => maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?,
         };
         let ctx = Context::without_cache(&scene, &settings, &maps);

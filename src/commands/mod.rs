@@ -7,7 +7,6 @@ mod dump;
 mod entry;
 mod explain;
 mod export;
-mod photon_map;
 mod render;
 mod summary;
 
@@ -17,7 +16,6 @@ pub use dump::dump;
 pub use entry::{main, run_cli};
 pub use explain::{explain, query, trace};
 pub use export::export;
-pub use photon_map::{read_photon_map, refuse_without_a_map};
 pub use render::render;
 pub use summary::{energy_report, maps_report, radius_warnings};
 

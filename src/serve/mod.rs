@@ -67,8 +67,8 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
     let settings = session.settings_for(&a.scene)?;
     memory::check(session.scene, &settings, a.scene.budget(), 0)?;
     if let Some(f) = &a.photon_map {
-        crate::commands::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
-        session.other_map = Some(crate::commands::read_photon_map(
+        crate::photon_map::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
+        session.other_map = Some(crate::photon_map::read_photon_map(
             f,
             session.scene,
             a.scene.budget(),
