@@ -220,6 +220,9 @@ fn draw_panel(c: &mut Canvas, g: &Geometry, p: &Panel, series: &[Series], last: 
         .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
         .filter(|&t| t >= xlo * 0.999 && t <= xhi * 1.001)
         .collect();
+    // The seconds axis spans what the run measured, so its 1-2-5 ticks can crowd: a
+    // label that would touch the one before it is left out (its tick mark stays).
+    let mut right = i32::MIN;
     for t in ticks {
         let x = px(t);
         c.polyline(
@@ -230,6 +233,10 @@ fn draw_panel(c: &mut Canvas, g: &Geometry, p: &Panel, series: &[Series], last: 
         );
         let t = tick_label(t);
         let lx = x as i32 - width(&t) / 2;
+        if lx < right + (6.0 * g.k).round() as i32 {
+            continue;
+        }
+        right = lx + width(&t);
         c.label(&t, lx, y0 + ph + g.tick_dy.round() as i32, 1, WHITE);
     }
     let name = format!("{xname} (LOG SCALE)");
