@@ -98,7 +98,9 @@ fn every_kind() -> Vec<Figure> {
         trace_answer(&sc, &s, &run.maps, MapKind::Global, TraceWhat::Photon(7)).unwrap()
     {
         let view = View::new(&run);
-        figs.extend(photonscope::trace_figures(&l, &view, sc.bounds(), &name).unwrap());
+        figs.extend(
+            photonscope::trace_figures(&l, &view, &photonscope::Plan::of(&sc), &name).unwrap(),
+        );
     }
     // The caustic scene's dump (both maps' views).
     let (csc, cs) = shipped("caustic.json");

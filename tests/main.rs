@@ -17,6 +17,7 @@ mod docs_transcripts;
 mod errors;
 mod export;
 mod faults;
+mod figure_fixes;
 mod figures;
 mod fuzz;
 mod glass;

@@ -236,12 +236,9 @@ fn trace_files(
     map: MapKind,
 ) -> Result<Files> {
     let view = photonscope_inspect::dump::View::new(run);
-    let figs = photonscope_inspect::trace::figure::trace_figures(
-        l,
-        &view,
-        run.scene.bounds(),
-        &run.scene_name(),
-    )?;
+    let plan = photonscope_inspect::plan::Plan::of(run.scene);
+    let figs =
+        photonscope_inspect::trace::figure::trace_figures(l, &view, &plan, &run.scene_name())?;
     use photonscope_inspect::set_manifest::{version, TraceCommand, TraceSet};
     let about = TraceSet {
         photonscope_version: version(),

@@ -57,7 +57,7 @@ pub use describe::{Axes, Axis, ColourBar, FigureDescription, Mark};
 pub use display::{DisplayList, MarkKind, Prim};
 pub use error::{FigureError, Result};
 pub use model::FigureJson;
-pub use palette::{depth_colour, okabe_ito, Palette, NEUTRAL};
+pub use palette::{depth_colour, okabe_ito, Palette, DEPTH_COLOURS, NEUTRAL};
 pub use style::{with_style, FigureStyle};
 
 /// A finished picture: its description and the framed canvas drawn from it.

@@ -111,10 +111,18 @@ pub mod okabe_ito {
     pub const REDDISH_PURPLE: Color = Color::rgb(204, 121, 167);
 }
 
-/// A distinct Okabe–Ito colour for each kd-tree depth (black left out: the plots are dark).
+/// Most kd-tree levels a picture draws (`dump --depth` goes up to 16); each has its own
+/// colour in [`depth_colour`].
+pub const DEPTH_COLOURS: usize = 16;
+
+/// A distinct colour for each kd-tree depth, 0 to 15 (black left out: the plots are dark).
+/// The first seven are Okabe–Ito's, which the default pictures (six levels) use; the
+/// deeper levels take nine further colours chosen to stay apart from those on a dark
+/// plot, so that no two levels a picture draws share a colour (before, level 7 came back
+/// to the root's orange). Depths past 15 are not drawn; they take the last colour.
 pub fn depth_colour(depth: u32) -> Color {
     use okabe_ito::*;
-    const ORDER: [Color; 7] = [
+    const ORDER: [Color; DEPTH_COLOURS] = [
         ORANGE,
         SKY_BLUE,
         BLUISH_GREEN,
@@ -122,8 +130,17 @@ pub fn depth_colour(depth: u32) -> Color {
         VERMILLION,
         REDDISH_PURPLE,
         BLUE,
+        Color::rgb(250, 250, 250), // white
+        Color::rgb(153, 153, 51),  // olive
+        Color::rgb(255, 170, 187), // pink
+        Color::rgb(170, 238, 255), // pale cyan
+        Color::rgb(140, 90, 50),   // brown
+        Color::rgb(187, 255, 153), // pale green
+        Color::rgb(170, 130, 255), // lilac
+        Color::rgb(200, 200, 120), // sand
+        Color::rgb(110, 110, 200), // slate blue
     ];
-    ORDER[depth as usize % ORDER.len()]
+    ORDER[(depth as usize).min(DEPTH_COLOURS - 1)]
 }
 
 /// Neutral grey for the photons of a kd-tree view, so that the planes' colours read.
@@ -140,6 +157,29 @@ mod tests {
         assert_eq!(cividis(0.0), Color::rgb(0, 32, 77));
         assert_eq!(cividis(f32::NAN), cividis(0.0));
         assert_eq!(depth_colour(0), okabe_ito::ORANGE);
-        assert_eq!(depth_colour(7), depth_colour(0));
+    }
+
+    /// Every level a kd-tree picture can draw has a colour of its own, apart from the
+    /// others and from the plots' black.
+    #[test]
+    fn depth_colours_never_repeat() {
+        let rgb = |c: Color| [c.0 as f32, c.1 as f32, c.2 as f32];
+        for i in 0..DEPTH_COLOURS as u32 {
+            let a = rgb(depth_colour(i));
+            assert!(
+                a.iter().sum::<f32>() > 200.0,
+                "level {i} is too dark for a black plot"
+            );
+            for j in 0..i {
+                let b = rgb(depth_colour(j));
+                let d = a
+                    .iter()
+                    .zip(b)
+                    .map(|(x, y)| (x - y).powi(2))
+                    .sum::<f32>()
+                    .sqrt();
+                assert!(d > 60.0, "levels {j} and {i} are {d:.0} apart in RGB");
+            }
+        }
     }
 }

@@ -11,6 +11,9 @@ pub enum Scale {
     Log,
 }
 
+/// The ratio of highest to lowest value beyond which a colour bar is logarithmic.
+pub const LOG_SPAN: f64 = 10.0;
+
 impl Scale {
     /// Its name in the figure descriptions.
     pub fn name(self) -> &'static str {
@@ -20,10 +23,12 @@ impl Scale {
         }
     }
 
-    /// The scale a colour bar from `lo` to `hi` should use: log when the values are
-    /// positive and span more than two decades.
+    /// The scale a colour bar from `lo` to `hi` should use (see [`LOG_SPAN`]): log when the values are
+    /// positive and span more than a decade (a linear bar over a wider span paints all
+    /// but the extreme tenth of the values in one colour: a caustic map's radius, small
+    /// at the focus and at its maximum everywhere else, read as one flat yellow).
     pub fn for_range(lo: f64, hi: f64) -> Scale {
-        if lo > 0.0 && hi / lo > 100.0 {
+        if lo > 0.0 && hi / lo > LOG_SPAN {
             Scale::Log
         } else {
             Scale::Linear

@@ -18,6 +18,7 @@ pub mod gather_figure;
 pub mod json;
 pub mod origin;
 pub mod ortho;
+pub mod plan;
 pub mod pool;
 pub mod query;
 pub mod set_manifest;

@@ -250,6 +250,12 @@ impl Geometry {
         self.bvh.bounds()
     }
 
+    /// The finite primitives with their tags (in the BVH's order), for pictures that
+    /// draw the scene's outline.
+    pub fn shapes(&self) -> impl Iterator<Item = (&Shape, Tag)> + '_ {
+        self.shapes.iter().zip(self.tags.iter().copied())
+    }
+
     /// Number of finite primitives in the BVH.
     pub fn primitive_count(&self) -> usize {
         self.shapes.len()

@@ -165,7 +165,8 @@ pub(crate) fn heatmap_in(
     };
     let (lo, hi) = if hi.is_finite() { (lo, hi) } else { (0.0, 0.0) };
     // A log bar starts at the smallest positive value; zeros take its bottom colour.
-    let zeros = lo <= 0.0 && lo_pos.is_finite() && hi / lo_pos > 100.0;
+    let zeros =
+        lo <= 0.0 && lo_pos.is_finite() && hi / lo_pos > photonscope_figure::ticks::LOG_SPAN;
     let bar_lo = if zeros { lo_pos } else { lo };
     let (label, unit, palette) = match q {
         Quantity::Radius => ("gather radius r", SCENE_UNIT, Palette::Viridis),
@@ -186,6 +187,12 @@ pub(crate) fn heatmap_in(
         view.scale() as i32,
         colours,
     );
+    // A count map is one colour wherever n photons were found: the edges show the room.
+    let outlined = q == Quantity::Count;
+    if outlined {
+        let e = super::outline::edges(run);
+        super::outline::draw(&mut c, &e, run.frame.width as usize, view.scale() as i32);
+    }
     let title = match q {
         Quantity::Radius => format!("Gather radius r at each pixel, {} map", map.name()),
         Quantity::Count => format!("Photons found by each pixel's gather, {} map", map.name()),
@@ -202,6 +209,9 @@ pub(crate) fn heatmap_in(
             GREY,
             Mark::Area,
         );
+    if outlined {
+        d = d.entry(super::outline::EDGE_LABEL, super::outline::EDGE, Mark::Line);
+    }
     d.colour_bar = Some(bar);
     if zeros {
         d = d.note("Pixels whose value is 0 take the bar's bottom colour (a log scale has no 0).");
@@ -230,6 +240,8 @@ pub fn bound_figure(run: &Run, view: &View, map: MapKind) -> Result<Figure> {
         view.scale() as i32,
         colours,
     );
+    let e = super::outline::edges(run);
+    super::outline::draw(&mut c, &e, run.frame.width as usize, view.scale() as i32);
     let searched = g.clone().flatten().count();
     let by_n = g.flatten().filter(|s| s.bound == Bound::Count).count();
     let share = |k: usize| {
@@ -258,6 +270,7 @@ pub fn bound_figure(run: &Run, view: &View, map: MapKind) -> Result<Figure> {
         Mark::Area,
     )
     .entry(format!("no {}-map gather", map.name()), GREY, Mark::Area)
+    .entry(super::outline::EDGE_LABEL, super::outline::EDGE, Mark::Line)
     .note("Where the maximum radius stops the search, fewer than n photons were found: the estimate is noisier there.");
     Figure::new(d, &c).or_input()
 }

@@ -11,6 +11,7 @@ mod gather;
 mod kdtree;
 mod manifest;
 pub mod model;
+mod outline;
 mod photons;
 pub mod sppm_layer;
 mod view;

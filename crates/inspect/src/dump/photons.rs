@@ -116,11 +116,26 @@ fn density_shading(c: &mut Canvas, classes: &[(&Class, Vec<(i32, i32)>)]) -> u32
                 if n == 0 {
                     continue;
                 }
-                // The rarest class with a photon here (fewest photons in the whole
-                // view), so that a minority class is not hidden under a common one.
+                // The caustic map where its photons outnumber the global map's here (a
+                // focus): it is the map a caustic is read from, and the global map's
+                // caustic-path photons there are the same light (before, the rarer
+                // global class painted the focus in its own colour). Elsewhere the
+                // rarest class of the global map with a photon here (fewest in the
+                // whole view), so that a minority class is not hidden under a common
+                // one; the caustic map where the global map has none.
+                let caustic = |k: usize| classes[k].0.map == MapKind::Caustic;
+                let (mut in_caustic, mut in_global) = (0, 0);
+                for (k, c) in count.iter().enumerate() {
+                    if caustic(k) {
+                        in_caustic += c[i];
+                    } else {
+                        in_global += c[i];
+                    }
+                }
+                let focus = in_caustic > in_global;
                 let k = (0..classes.len())
                     .filter(|&k| count[k][i] > 0)
-                    .min_by_key(|&k| (classes[k].1.len(), std::cmp::Reverse(k)))
+                    .min_by_key(|&k| (caustic(k) != focus, classes[k].1.len(), std::cmp::Reverse(k)))
                     .unwrap_or(0);
                 // Brightness from 0.3 for one photon to 1 at the densest pixel, on a log
                 // scale, so that a focus a hundred times denser than its rim keeps its shape.
@@ -267,8 +282,15 @@ fn classes_figure(
     let shown: usize = classes.iter().map(|(_, p)| p.len()).sum();
     if shown > MARK_LIMIT {
         let max = density_shading(&mut c, &classes);
+        let both = classes.iter().any(|(k, _)| k.map == MapKind::Caustic)
+            && classes.iter().any(|(k, _)| k.map == MapKind::Global);
+        let rule = if both {
+            "the caustic map's colour where its photons within one pixel outnumber the global map's (a focus: the map a caustic is read from), elsewhere the colour of the rarest global-map class there (so that minority classes stay visible)"
+        } else {
+            "the colour of the rarest class with a photon within one pixel (so that minority classes stay visible)"
+        };
         d = d.note(format!(
-            "{} photons are too many to mark one by one: each pixel takes the colour of the rarest class with a photon within one pixel (so that minority classes stay visible), brighter where more land (log scale, brightest: {max} photons in 3×3 pixels).",
+            "{} photons are too many to mark one by one: each pixel takes {rule}, brighter where more land (log scale, brightest: {max} photons in 3×3 pixels).",
             thousands(shown as u64)
         ));
     } else {

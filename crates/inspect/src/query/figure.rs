@@ -172,8 +172,9 @@ fn draw(o: &mut Ortho, q: &Query, stage: &MapStage, nodes: &[NodeInfo], state: &
         Color::rgb(160, 160, 170),
     );
     circle(o, x, y, o.scale(state.r2.sqrt()), 2.0, WHITE);
-    let edge = (o.canvas.width().min(o.canvas.height()) as f32) / 2.0;
-    if o.scale(q.max_radius) > edge {
+    // The words need about 300 pixels: a contact sheet's small tile leaves them out
+    // (they were cut to "aximum radius 40.00 reache") and its note says it instead.
+    if radius_beyond_view(o, q) && o.canvas.width() >= LABEL_WIDTH {
         o.canvas.label(
             &format!(
                 "maximum radius {} reaches beyond this view",
@@ -192,6 +193,15 @@ fn draw(o: &mut Ortho, q: &Query, stage: &MapStage, nodes: &[NodeInfo], state: &
         6,
         QUERY,
     );
+}
+
+/// Narrowest plot that the "maximum radius … reaches beyond this view" label fits.
+const LABEL_WIDTH: u32 = 360;
+
+/// Whether the maximum radius's circle reaches past the plot's edges.
+fn radius_beyond_view(o: &Ortho, q: &Query) -> bool {
+    let edge = (o.canvas.width().min(o.canvas.height()) as f32) / 2.0;
+    o.scale(q.max_radius) > edge
 }
 
 fn circle(o: &mut Ortho, x: f32, y: f32, r: f32, width: f32, c: Color) {
@@ -433,6 +443,7 @@ fn step_figures(
     let layout = TreeLayout::of(q);
     let mut figs = Vec::new();
     let mut tiles = Vec::new();
+    let mut beyond = false;
     for (k, &(from, to)) in groups.iter().enumerate() {
         let state = State::replay(q, from, to);
         let file = if groups.len() >= 100 {
@@ -445,6 +456,7 @@ fn step_figures(
         let (plot, axes) = with_tree(&o, q, &layout, from, to)?;
         let mut tile = Ortho::with_size(region(q), a, b, 200)?;
         draw(&mut tile, q, stage, nodes, &state);
+        beyond |= radius_beyond_view(&tile, q);
         tiles.push(tile.canvas);
         let title = if to == from + 1 {
             format!(
@@ -472,7 +484,7 @@ fn step_figures(
         }
         figs.push(Figure::new(d, &plot).or_input()?);
     }
-    figs.push(sheet(q, stage, tiles, scene_name)?);
+    figs.push(sheet(q, stage, tiles, beyond, scene_name)?);
     Ok(figs)
 }
 
@@ -518,7 +530,13 @@ pub fn step_figure(
 }
 
 /// All step pictures in one grid.
-fn sheet(q: &Query, stage: &MapStage, tiles: Vec<Canvas>, scene_name: &str) -> Result<Figure> {
+fn sheet(
+    q: &Query,
+    stage: &MapStage,
+    tiles: Vec<Canvas>,
+    beyond: bool,
+    scene_name: &str,
+) -> Result<Figure> {
     let n = tiles.len().max(1) as u32;
     let cols = n.min(6);
     let rows = n.div_ceil(cols);
@@ -546,6 +564,14 @@ fn sheet(q: &Query, stage: &MapStage, tiles: Vec<Canvas>, scene_name: &str) -> R
         scene_name,
     )
     .note("Each tile is one query-step-NN.png: the search after that picture's steps, its own steps drawn thick.");
+    let d = if beyond {
+        d.note(format!(
+            "The maximum radius {} reaches beyond the tiles' view: its grey circle is out of the picture.",
+            sig(q.max_radius as f64)
+        ))
+    } else {
+        d
+    };
     Figure::new(d, &c).or_input()
 }
 

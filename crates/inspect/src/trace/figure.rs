@@ -7,6 +7,7 @@
 use super::model::{LifeEvent, TraceAnswer};
 use crate::dump::View;
 use crate::ortho::{Ortho, AXIS_NAMES};
+use crate::plan::Plan;
 use crate::values::Num3;
 use crate::OrInput;
 use glam::Vec3;
@@ -224,20 +225,32 @@ fn over_render(a: &TraceAnswer, vs: &[Vertex], view: &View, scene: &str) -> Resu
     Figure::new(d, &c).or_input()
 }
 
-/// trace-top.png: the path seen from above (looking down y), over the scene's bounds.
-fn top_view(
-    a: &TraceAnswer,
-    vs: &[Vertex],
-    bounds: photonscope_core::geometry::Aabb,
-    scene: &str,
-) -> Result<Figure> {
-    let mut all = bounds;
+/// The colour of the scene's outline under a top view.
+const PLAN: Color = Color::rgb(120, 120, 130);
+
+/// trace-top.png: the path seen from above (looking down y), over the scene's outline.
+fn top_view(a: &TraceAnswer, vs: &[Vertex], plan: &Plan, scene: &str) -> Result<Figure> {
+    let mut all = plan.bounds;
     for v in vs {
         all.min = all.min.min(v.p);
         all.max = all.max.max(v.p);
     }
     let mut o = Ortho::with_size(all, 0, 2, 640)?;
-    o.cell(&bounds, 1.0, Color::rgb(120, 120, 130));
+    for &(p, q) in &plan.edges {
+        let pts = [o.to(p), o.to(q)];
+        o.canvas.polyline(&pts, false, 1.0, PLAN);
+    }
+    for &(c, r) in &plan.spheres {
+        let (x, y) = o.to(c);
+        let r = o.scale(r);
+        let pts: Vec<(f32, f32)> = (0..72)
+            .map(|i| {
+                let t = i as f32 / 72.0 * std::f32::consts::TAU;
+                (x + r * t.cos(), y + r * t.sin())
+            })
+            .collect();
+        o.canvas.polyline(&pts, true, 1.0, PLAN);
+    }
     let pts: Vec<_> = vs.iter().map(|v| Some(o.to(v.p))).collect();
     draw_path(&mut o.canvas, vs, &pts);
     let mut d = describe(
@@ -250,7 +263,7 @@ fn top_view(
         ),
         scene,
     )
-    .note("The grey outline is the scene's bounding box.");
+    .note("Grey lines: the scene's surfaces seen from above (their edges and the spheres' outlines); walls seen edge-on are lines, the floor and ceiling the outer square.");
     d.axes = Some(o.axes());
     Figure::new(d, &o.canvas).or_input()
 }
@@ -259,12 +272,12 @@ fn top_view(
 pub fn trace_figures(
     a: &TraceAnswer,
     view: &View,
-    bounds: photonscope_core::geometry::Aabb,
+    plan: &Plan,
     scene: &str,
 ) -> Result<Vec<Figure>> {
     let vs = vertices(a);
     Ok(vec![
         over_render(a, &vs, view, scene)?,
-        top_view(a, &vs, bounds, scene)?,
+        top_view(a, &vs, plan, scene)?,
     ])
 }
