@@ -331,7 +331,7 @@ fn explain_reads_a_photon_file_with_photonscopes_kd_tree() {
 }
 
 // ---------------------------------------------------------------------------------------
-// Maps made by another program (tests/other_mapper.rs): its own scene reading,
+// Maps made by another program (tests/other_mapper/): its own scene reading,
 // intersection and random numbers, and the sampling choices real photon mappers differ in.
 
 use crate::other_mapper::{self as om, Emission, PhotonOptions, Roulette};
@@ -667,7 +667,7 @@ fn the_files_variance_from_its_own_photons_matches_the_paths() {
 const EXAMPLE: &str = "<!-- check_maps: the other program's map, depth limit 5 -->";
 
 /// docs/check.md's worked example is what check prints today for the other program's
-/// map of the Cornell box with paths cut after 5 bounces (tests/other_mapper.rs, seed 5,
+/// map of the Cornell box with paths cut after 5 bounces (tests/other_mapper/, seed 5,
 /// luminance roulette, uniform emission from the light).
 #[test]
 fn the_docs_worked_example_is_what_check_prints() {

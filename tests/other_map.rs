@@ -1,6 +1,6 @@
 //! Issue 30: another program's photon map through dump, query and explain (and dump
 //! --compare against photonscope's own), on maps made by the independent photon tracer
-//! of tests/other_mapper.rs: another roulette policy, another emission pdf, and the
+//! of tests/other_mapper/: another roulette policy, another emission pdf, and the
 //! planted mistake of no division by the survival probability.
 
 use crate::common::{cli, repo, temp_dir};

@@ -540,7 +540,7 @@ pub fn all() -> impl Iterator<Item = &'static Job> {
 
 /// A `before` step that is not photonscope's: `[OTHER_MAPPER, "no-survival",
 /// "{dir}/theirs.csv"]` writes the Cornell box's photon map as the independent photon
-/// tracer of tests/other_mapper.rs makes it, with the planted mistake named (docs/your-photon-map.md).
+/// tracer of tests/other_mapper/ makes it, with the planted mistake named (docs/your-photon-map.md).
 pub const OTHER_MAPPER: &str = "other-mapper";
 
 /// Runs the independent photon tracer: `what` is the mistake planted and the file.

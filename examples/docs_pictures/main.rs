@@ -10,7 +10,7 @@
 //! docs/ differs from what they make.
 
 mod jobs;
-#[path = "../../tests/other_mapper.rs"]
+#[path = "../../tests/other_mapper/mod.rs"]
 mod other_mapper;
 
 use std::path::Path;
