@@ -40,6 +40,7 @@ mod cli;
 mod commands;
 mod export;
 mod photon_map;
+pub mod run_cache;
 mod schema;
 mod serve;
 

@@ -18,7 +18,7 @@ use photonscope_inspect::set_manifest::{
     CheckManifest, ExplainManifest, QueryManifest, TraceManifest,
 };
 use photonscope_inspect::sppm::model::{SppmFile, SppmManifest, SppmSnapshotFile};
-use photonscope_inspect::trace::{RangeAnswer, TraceAnswer};
+use photonscope_inspect::trace::{RangeAnswer, TraceAnswer, TraceBatch};
 use schemars::generate::SchemaSettings;
 use schemars::JsonSchema;
 
@@ -46,11 +46,12 @@ type SchemaRow = (&'static str, &'static str, fn() -> String);
 
 /// Every schema, in a fixed order: its file name under docs/schema/, what it
 /// describes and the function that makes its text.
-const SCHEMAS: [SchemaRow; 27] = [
+const SCHEMAS: [SchemaRow; 28] = [
     ("explain.schema.json", "explain --json and /api/explain", schema_of::<ExplainAnswer>),
     ("query.schema.json", "query --json and /api/query", schema_of::<QueryAnswer>),
     ("trace.schema.json", "trace --json and /api/trace", schema_of::<TraceAnswer>),
     ("trace-range.schema.json", "trace --range A..B --json", schema_of::<RangeAnswer>),
+    ("trace-batch.schema.json", "trace --stored 3,17,40..60 --json", schema_of::<TraceBatch>),
     ("check.schema.json", "check --json", schema_of::<CheckReport>),
     (
         "check-sanity.schema.json",

@@ -110,7 +110,7 @@ pub fn cached_render(
     let render = || render_seed_within(scene, settings, seed, options.budget, options.held);
     match cache {
         Some(c) => {
-            let key = FrameCache::key(super::cache::scene_hash(scene), settings, seed);
+            let key = FrameCache::key(crate::run_cache::hash::scene_hash(scene), settings, seed);
             let (w, h) = (settings.render.width, settings.render.height);
             c.get_or_render(key, w, h, render)
         }

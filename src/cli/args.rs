@@ -195,6 +195,45 @@ fn range(s: &str) -> std::result::Result<(u32, u32), String> {
     Ok((a, b))
 }
 
+/// Most photons one `trace --stored` answers.
+pub const STORED_MAX: usize = 10_000;
+
+/// `trace --stored`'s photons: one index (`5`), or a list of indices and ranges
+/// (`3,17,40..60`), in the order given.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StoredList {
+    /// The stored indices.
+    pub indices: Vec<u32>,
+    /// Whether more than a single index was given (a list or a range): the answer is a
+    /// batch even when it names one photon.
+    pub batch: bool,
+}
+
+fn stored_list(s: &str) -> std::result::Result<StoredList, String> {
+    let mut indices = Vec::new();
+    let index = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{}` is not a photon index", t.trim()))
+    };
+    for part in s.split(',') {
+        if part.contains("..") {
+            let (a, b) = range(part)?;
+            if indices.len() + (b - a) as usize > STORED_MAX {
+                return Err(format!("at most {STORED_MAX} photons in one call"));
+            }
+            indices.extend(a..b);
+        } else {
+            indices.push(index(part)?);
+        }
+        if indices.len() > STORED_MAX {
+            return Err(format!("at most {STORED_MAX} photons in one call"));
+        }
+    }
+    let batch = s.contains(',') || s.contains("..");
+    Ok(StoredList { indices, batch })
+}
+
 /// Which photon map.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MapArg {
@@ -210,6 +249,9 @@ pub struct ExplainArgs {
     /// Flags shared by every command that renders.
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Where the run is kept (the run cache).
+    #[command(flatten)]
+    pub run_cache: super::CacheArgs,
     /// The pixel, X,Y with 0,0 the top-left pixel as in the PNG.
     #[arg(long, value_name = "X,Y", value_parser = pair)]
     pub pixel: (u32, u32),
@@ -242,12 +284,15 @@ pub struct TraceArgs {
     /// Flags shared by every command that renders.
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Where the run is kept (the run cache).
+    #[command(flatten)]
+    pub run_cache: super::CacheArgs,
     /// Emission index of the photon.
     #[arg(long, value_name = "I", required_unless_present_any = ["range", "stored", "node"], conflicts_with_all = ["stored", "node"])]
     pub photon: Option<u32>,
-    /// Stored index of the photon in the map (the "photon" column of explain and query, the index in photons.json).
-    #[arg(long, value_name = "I", conflicts_with_all = ["node", "range"])]
-    pub stored: Option<u32>,
+    /// Stored index of the photon in the map (the "photon" column of explain and query, the index in photons.json); several from one run: a list of indices and ranges, e.g. 3,17,40..60 (40 to 59).
+    #[arg(long, value_name = "I", value_parser = stored_list, conflicts_with_all = ["node", "range"])]
+    pub stored: Option<StoredList>,
     /// Heap index of the photon in the map's kd-tree (the "node" column of query).
     #[arg(long, value_name = "I", conflicts_with = "range")]
     pub node: Option<u32>,
@@ -279,6 +324,9 @@ pub struct QueryArgs {
     /// those of a caustic-map search).
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Where the run is kept (the run cache).
+    #[command(flatten)]
+    pub run_cache: super::CacheArgs,
     /// The query point X,Y,Z.
     #[arg(long, value_name = "X,Y,Z", value_parser = triple, required_unless_present = "pixel", conflicts_with = "pixel")]
     pub at: Option<[f32; 3]>,
@@ -338,6 +386,9 @@ pub struct DumpArgs {
     /// Flags shared by every command that renders.
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Where the run is kept (the run cache).
+    #[command(flatten)]
+    pub run_cache: super::CacheArgs,
     /// Folder to write into (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -404,6 +455,9 @@ pub struct RenderArgs {
     /// Flags shared by every command that renders.
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Where the run is kept (the run cache).
+    #[command(flatten)]
+    pub run_cache: super::CacheArgs,
     /// Output image; the extension picks the format: .png and .ppm (8-bit sRGB after
     /// exposure), .pfm and .exr (linear float radiance).
     #[arg(short, long, value_name = "FILE")]

@@ -4,10 +4,12 @@
 //! ([`photonscope_core::settings_table::SETTINGS`]).
 
 mod args;
+mod cache_args;
 mod overrides;
 mod scene_args;
 
 pub use args::*;
+pub use cache_args::CacheArgs;
 pub use overrides::{ExportOverrides, Overrides};
 pub use scene_args::SceneArgs;
 

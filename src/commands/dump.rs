@@ -44,6 +44,7 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
     if photonscope_core::method::get(settings.render.method).renders_whole_frames() {
         return dump_sppm(a, &scene, &settings, budget, &bars);
     }
+    let store = crate::run_cache::open(&a.run_cache.to_where(), a.scene.quiet)?;
     let (files, caustic_note, caustic_stored) = a.scene.with_threads(|| -> Result<_> {
         let frame_bytes = photonscope_core::estimate::dump_bytes(&settings);
         budget.check(
@@ -60,7 +61,8 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
             Some(f) => {
                 let own = if a.compare {
                     budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Dump)?;
-                    let own = Run::with_limit(
+                    let own = crate::run_cache::dump_run(
+                        store.as_ref(),
                         &scene,
                         &settings,
                         budget.photon_limit_kept(frame_bytes),
@@ -91,7 +93,8 @@ pub fn dump(a: &DumpArgs) -> Result<()> {
             }
             None => {
                 budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Dump)?;
-                let run = Run::with_limit(
+                let run = crate::run_cache::dump_run(
+                    store.as_ref(),
                     &scene,
                     &settings,
                     budget.photon_limit_kept(frame_bytes),

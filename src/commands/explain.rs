@@ -1,16 +1,16 @@
 //! `photonscope explain`, `trace` and `query`: the step-by-step debugger.
 
 use crate::cli::{ExplainArgs, MapArg, QueryArgs, TraceArgs};
+use crate::run_cache::Runs;
 use glam::Vec3;
 use photonscope_core::error::{Error, Result};
-use photonscope_core::method::build_maps;
 use photonscope_core::photon::{BuildOptions, MapKind, PhotonMaps};
 use photonscope_core::progress::Silent;
 use photonscope_core::render::Context;
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
 use photonscope_inspect::answers::{
-    check_explain, query_answer, trace_answer, QueryAt, TraceReply, TraceWhat,
+    check_explain, query_answer, trace_answer, trace_batch, QueryAt, TraceReply, TraceWhat,
 };
 use photonscope_inspect::explain::text::to_text as explain_text;
 use photonscope_inspect::explain::{answer, explain_pixel_keeping};
@@ -29,12 +29,14 @@ type Files = Vec<(String, Vec<u8>)>;
 /// Both maps with their traced photons, within the memory budget; `base` says what
 /// else to build ([`BuildOptions::DEBUG`] for explain, [`BuildOptions::MAPS_ONLY`] for
 /// what reads only the maps).
+/// Read from the run cache when it holds them, built (and kept there) otherwise.
 fn maps_for_debugging(
+    runs: &Runs,
     scene: &Scene,
     settings: &Settings,
     budget: photonscope_core::budget::Budget,
     base: BuildOptions,
-) -> Result<PhotonMaps> {
+) -> Result<(PhotonMaps, BuildOptions)> {
     budget.check_run(scene, settings, photonscope_core::estimate::Holds::Debug)?;
     let opts = BuildOptions {
         max_stored: Some(
@@ -42,10 +44,10 @@ fn maps_for_debugging(
         ),
         ..base
     };
-    let maps = build_maps(scene, settings, opts, &Silent);
+    let maps = runs.maps(opts, &Silent).value;
     photonscope_core::interrupt::check()?;
     budget.check_maps(&maps)?;
-    Ok(maps)
+    Ok((maps, opts))
 }
 
 /// Runs `photonscope explain`.
@@ -58,19 +60,43 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
     if let Some(dir) = &a.out {
         photonscope_core::output::check_folder_target(dir)?;
     }
+    // Another renderer's photons are read from their file, never kept.
+    let store = match &a.photon_map {
+        Some(_) => None,
+        None => crate::run_cache::open(&a.run_cache.to_where(), a.scene.quiet)?,
+    };
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
-        let maps = match &a.photon_map {
+        let runs = crate::run_cache::runs(store.as_ref(), &scene, &settings);
+        let (maps, opts) = match &a.photon_map {
             // Another renderer's photons, in photonscope's kd-trees, in place of its own:
             // held as a debugging run's maps are, with their traced photons kept.
-            Some(f) => crate::photon_map::maps_within(
-                f,
+            Some(f) => (
+                crate::photon_map::maps_within(
+                    f,
+                    &scene,
+                    a.scene.budget(),
+                    photonscope_core::render::memory::frame_bytes(&settings),
+                )?,
+                BuildOptions::DEBUG,
+            ),
+            None => maps_for_debugging(
+                &runs,
                 &scene,
+                &settings,
                 a.scene.budget(),
-                photonscope_core::render::memory::frame_bytes(&settings),
+                BuildOptions::DEBUG,
             )?,
-            None => maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::DEBUG)?,
         };
-        let ctx = Context::new(&scene, &settings, &maps);
+        // The irradiance cache the frame's render places, read from the run cache when
+        // it holds it: the pixel is explained with the very records the render uses.
+        let placed = runs.irradiance_cache(&maps, opts, &Silent);
+        photonscope_core::interrupt::check()?;
+        let ctx = Context::with_cache(
+            &scene,
+            &settings,
+            &maps,
+            placed.as_ref().map(|p| &p.value.cache),
+        );
         photonscope_core::interrupt::check()?;
         let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
         photonscope_core::interrupt::check()?;
@@ -176,19 +202,27 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         photonscope_core::output::check_folder_target(dir)?;
     }
     let k = kind(a.map.unwrap_or(MapArg::Global));
-    let what = match (a.range, a.stored, a.node) {
+    let batch = a.stored.as_ref().filter(|s| s.batch);
+    if batch.is_some() && a.out.is_some() {
+        return Err(Error::input(
+            "trace --out draws one photon's path: give --stored a single index with --out, or leave --out out for many",
+        ));
+    }
+    let what = match (a.range, &a.stored, a.node) {
         (Some((lo, hi)), _, _) => TraceWhat::Range(lo, hi),
-        (None, Some(i), _) => TraceWhat::Stored(i),
+        (None, Some(s), _) => TraceWhat::Stored(s.indices.first().copied().unwrap_or(0)),
         (None, None, Some(i)) => TraceWhat::Node(i),
         _ => TraceWhat::Photon(a.photon.unwrap_or(0)),
     };
+    let store = crate::run_cache::open(&a.run_cache.to_where(), a.scene.quiet)?;
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
+        let runs = crate::run_cache::runs(store.as_ref(), &scene, &settings);
         if a.out.is_some() {
             // The pictures draw the path over the render: the whole run, as dump makes it.
             let budget = a.scene.budget();
             budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Dump)?;
             let limit = budget.photon_limit_kept(photonscope_core::estimate::dump_bytes(&settings));
-            let run = photonscope_inspect::dump::Run::with_limit(&scene, &settings, limit, &Silent);
+            let run = crate::run_cache::dump_run(runs.store(), &scene, &settings, limit, &Silent);
             photonscope_core::interrupt::check()?;
             budget.check_maps(&run.maps)?;
             let reply = trace_answer(&scene, &settings, &run.maps, k, what)?;
@@ -199,8 +233,17 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
             return Ok((trace_text(a, reply, &run.maps, k), files));
         }
         // A photon's life reads the pass and the maps, no precomputed irradiance.
-        let maps =
-            maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?;
+        let (maps, _) = maps_for_debugging(
+            &runs,
+            &scene,
+            &settings,
+            a.scene.budget(),
+            BuildOptions::MAPS_ONLY,
+        )?;
+        if let Some(list) = batch {
+            let b = trace_batch(&scene, &settings, &maps, k, &list.indices)?;
+            return Ok((batch_text(a, &b, &maps), Vec::new()));
+        }
         let reply = trace_answer(&scene, &settings, &maps, k, what)?;
         Ok((trace_text(a, reply, &maps, k), Vec::new()))
     })??;
@@ -227,6 +270,32 @@ fn trace_text(a: &TraceArgs, reply: TraceReply, maps: &PhotonMaps, k: MapKind) -
             out
         }
     }
+}
+
+/// `trace --stored 3,17,40..60` as the command prints it: each life as `--stored I`
+/// prints it, one after another (a blank line between), or the batch as JSON.
+fn batch_text(
+    a: &TraceArgs,
+    b: &photonscope_inspect::trace::TraceBatch,
+    maps: &PhotonMaps,
+) -> String {
+    if a.json {
+        return to_text(b);
+    }
+    let mut out = String::new();
+    if a.map.is_none() && !maps.caustic.map.is_empty() {
+        out.push_str(
+            "(the global map's pass: --map caustic traces the caustic map's photons instead)\n",
+        );
+    }
+    for (k, l) in b.lives.iter().enumerate() {
+        if k > 0 {
+            out.push('\n');
+        }
+        out.push_str(&format!("stored photon {}:\n", b.stored[k]));
+        out.push_str(&life_text(l));
+    }
+    out
 }
 
 /// trace-render.png, trace-top.png and their manifest.json.
@@ -319,7 +388,12 @@ pub fn query(a: &QueryArgs) -> Result<()> {
     let k = kind(a.map);
     let at = query_at(a)?;
     let order = a.order;
+    let store = match &a.photon_map {
+        Some(_) => None,
+        None => crate::run_cache::open(&a.run_cache.to_where(), a.scene.quiet)?,
+    };
     let (text, files) = a.scene.with_threads(|| -> Result<(String, Files)> {
+        let runs = crate::run_cache::runs(store.as_ref(), &scene, &settings);
         // The search reads neither the precomputed irradiance nor an irradiance cache:
         // build neither. The pixel's diffuse point is found by its first sample's
         // camera path, which reaches it before any final-gather ray is drawn, so the
@@ -327,7 +401,9 @@ pub fn query(a: &QueryArgs) -> Result<()> {
         let maps = match &a.photon_map {
             // Another renderer's photons, searched in photonscope's kd-tree over them.
             Some(f) => crate::photon_map::maps_within(f, &scene, a.scene.budget(), 0)?,
-            None => maps_for_debugging(&scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?,
+            None => {
+                maps_for_debugging(&runs, &scene, &settings, a.scene.budget(), BuildOptions::MAPS_ONLY)?.0
+            }
         };
         let ctx = Context::without_cache(&scene, &settings, &maps);
         let (model, q) = query_answer(&ctx, k, at, order)?;

@@ -2,9 +2,9 @@
 
 use super::{energy_report, maps_report, radius_warnings, Bars};
 use crate::cli::RenderArgs;
+use crate::run_cache::{RenderedFrame, Runs};
 use photonscope_core::budget::Budget;
 use photonscope_core::error::Result;
-use photonscope_core::method::build_maps;
 use photonscope_core::method::{render_frame_rows, RenderOptions, Rendered as MethodRender};
 use photonscope_core::output::{check_output, write_image_as};
 use photonscope_core::photon::{BuildOptions, PhotonMaps};
@@ -22,7 +22,16 @@ struct CacheSummary {
     points: u64,
     rays: u32,
     mean_rounds: f64,
-    time: Duration,
+    /// The time placing the records took when they were placed.
+    built: Duration,
+}
+
+/// Which parts of the run were read from the run cache, and the time reading took.
+#[derive(Default)]
+struct FromCache {
+    maps: Option<Duration>,
+    cache: Option<Duration>,
+    frame: Option<Duration>,
 }
 
 /// What the pipeline made.
@@ -32,8 +41,12 @@ struct Rendered {
     /// What the method said of its own passes (times, summary lines).
     own: MethodRender,
     counts: GatherCounts,
+    /// The eye pass's time when it ran (now, or when the cached frame was rendered).
     render_time: Duration,
     cache: Option<CacheSummary>,
+    from_cache: FromCache,
+    /// The run cache's folder, when there is one.
+    store: Option<std::path::PathBuf>,
 }
 
 /// Runs `photonscope render`.
@@ -54,9 +67,11 @@ pub fn render(a: &RenderArgs) -> Result<()> {
     )?;
     budget.check_run(&scene, &settings, photonscope_core::estimate::Holds::Render)?;
     let bars = Bars::new(a.scene.quiet);
-    let r = a
-        .scene
-        .with_threads(|| pipeline(&scene, &settings, budget, frame_bytes, &bars))??;
+    let store = crate::run_cache::open(&a.run_cache.to_where(), a.scene.quiet)?;
+    let r = a.scene.with_threads(|| {
+        let runs = crate::run_cache::runs(store.as_ref(), &scene, &settings);
+        pipeline(&runs, &scene, &settings, budget, frame_bytes, &bars)
+    })??;
     let t = Instant::now();
     write_image_as(&a.out, &r.frame, format, settings.render.exposure)?;
     let write_time = t.elapsed();
@@ -74,6 +89,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
 
 /// The photon passes, the cache and the eye pass (or SPPM's iterations).
 fn pipeline(
+    runs: &Runs,
     scene: &Scene,
     settings: &Settings,
     budget: Budget,
@@ -84,13 +100,27 @@ fn pipeline(
         max_stored: Some(budget.photon_limit(frame_bytes)),
         ..BuildOptions::default()
     };
-    let maps = build_maps(scene, settings, opts, bars as &dyn Progress);
+    let mut from_cache = FromCache::default();
+    let got = runs.maps(opts, bars as &dyn Progress);
+    from_cache.maps = got.from_cache.then_some(got.time);
+    let maps = got.value;
     photonscope_core::interrupt::check()?;
     budget.check_maps(&maps)?;
-    let ctx = Context::with_progress(scene, settings, &maps, bars);
+    let placed = runs.irradiance_cache(&maps, opts, bars);
     photonscope_core::interrupt::check()?;
+    if let Some(p) = placed.as_ref().filter(|p| p.from_cache) {
+        from_cache.cache = Some(p.time);
+    }
+    let mut ctx = Context::with_cache(
+        scene,
+        settings,
+        &maps,
+        placed.as_ref().map(|p| &p.value.cache),
+    );
+    ctx.cache_time = placed.as_ref().map_or(Duration::ZERO, |p| p.value.built);
     let t = Instant::now();
     let method = photonscope_core::method::get(settings.render.method);
+    let mut render_time = None;
     let (frame, own, counts) = if method.renders_whole_frames() {
         // A pixel's value is not its own eye paths' mean: no recorder sees the render.
         let opts = RenderOptions {
@@ -103,21 +133,34 @@ fn pipeline(
     } else {
         // The counting recorder adds one increment per gather and changes no pixel;
         // each row sums its pixels' counts, so nothing but the frame grows with them.
-        use rayon::prelude::*;
-        let mut rows = vec![GatherCounts::default(); settings.render.height as usize];
-        let frame = render_frame_rows(
-            &ctx,
-            rows.par_iter_mut(),
-            GatherCounts::default,
-            |row: &mut &mut GatherCounts, _, r| **row = row.plus(r),
-            bars,
-        );
-        let counts = rows
-            .into_iter()
-            .fold(GatherCounts::default(), GatherCounts::plus);
-        (frame, MethodRender::frame(Frame::new(0, 0)), counts)
+        let got = runs.frame(opts, || {
+            use rayon::prelude::*;
+            let t = Instant::now();
+            let mut rows = vec![GatherCounts::default(); settings.render.height as usize];
+            let frame = render_frame_rows(
+                &ctx,
+                rows.par_iter_mut(),
+                GatherCounts::default,
+                |row: &mut &mut GatherCounts, _, r| **row = row.plus(r),
+                bars,
+            );
+            // A frame cut short by Ctrl-C is not kept.
+            photonscope_core::interrupt::check()?;
+            let counts = rows
+                .into_iter()
+                .fold(GatherCounts::default(), GatherCounts::plus);
+            Ok(RenderedFrame {
+                frame,
+                counts,
+                eye_time: t.elapsed(),
+            })
+        })?;
+        from_cache.frame = got.from_cache.then_some(got.time);
+        let f = got.value;
+        render_time = Some(f.eye_time);
+        (f.frame, MethodRender::frame(Frame::new(0, 0)), f.counts)
     };
-    let render_time = t.elapsed();
+    let render_time = render_time.unwrap_or_else(|| t.elapsed());
     photonscope_core::interrupt::check()?;
     let cache = ctx.cache.as_ref().map(|c| CacheSummary {
         records: c.records.len(),
@@ -125,7 +168,7 @@ fn pipeline(
         rays: c.strata.rays(),
         mean_rounds: c.records.iter().map(|r| r.rounds as f64).sum::<f64>()
             / c.records.len().max(1) as f64,
-        time: ctx.cache_time,
+        built: ctx.cache_time,
     });
     drop(ctx);
     Ok(Rendered {
@@ -135,19 +178,32 @@ fn pipeline(
         counts,
         render_time,
         cache,
+        from_cache,
+        store: runs.store().map(|s| s.dir().to_path_buf()),
     })
 }
 
 /// `--timings`' table.
+/// A part read from the run cache takes the time reading it took, under its own name:
+/// the times it took to build are not claimed as this run's.
 fn timings(r: &Rendered, load_time: Duration, write_time: Duration) -> Timings {
     let mut t = Timings::new();
-    t.push("scene load + BVH", load_time)
-        .photon_stages(&r.maps)
-        .push(
+    t.push("scene load + BVH", load_time);
+    match r.from_cache.maps {
+        Some(read) => t.push("photon maps read from the run cache", read),
+        None => t.photon_stages(&r.maps),
+    };
+    match r.from_cache.cache {
+        Some(read) => t.push("irradiance cache read from the run cache", read),
+        None => t.push(
             "irradiance-cache records",
-            r.cache.as_ref().map_or(Duration::ZERO, |c| c.time),
-        )
-        .push("eye pass", r.render_time);
+            r.cache.as_ref().map_or(Duration::ZERO, |c| c.built),
+        ),
+    };
+    match r.from_cache.frame {
+        Some(read) => t.push("frame read from the run cache", read),
+        None => t.push("eye pass", r.render_time),
+    };
     for (name, time) in &r.own.passes {
         t.push(name, *time);
     }
@@ -183,14 +239,21 @@ fn summary(
     print!("{}", maps_report(maps));
     print!("{}", energy_report(scene, maps));
     if let Some(c) = &r.cache {
+        let when = match r.from_cache.cache {
+            Some(_) => " when the run was built",
+            None => "",
+        };
         println!(
-            "irradiance cache: {} records ({} gather rays per round, {:.2} rounds on average) for {} diffuse points seen from the pixel centres, placed in {:.3} s",
+            "irradiance cache: {} records ({} gather rays per round, {:.2} rounds on average) for {} diffuse points seen from the pixel centres, placed in {:.3} s{when}",
             c.records,
             c.rays,
             c.mean_rounds,
             c.points,
-            c.time.as_secs_f64()
+            c.built.as_secs_f64()
         );
+    }
+    if let Some(line) = run_cache_line(r) {
+        println!("{line}");
     }
     for w in radius_warnings(&r.counts, settings, maps) {
         println!("{w}");
@@ -199,6 +262,36 @@ fn summary(
     println!("{}", stages.to_line(total));
     anomaly_warnings(a, r);
     println!("wrote {}", a.out.display());
+}
+
+/// What the run cache gave: which parts were read from it and what they took to build
+/// then, or that the run was kept there.
+fn run_cache_line(r: &Rendered) -> Option<String> {
+    let dir = r.store.as_ref()?.display();
+    let f = &r.from_cache;
+    let mut read = Vec::new();
+    let mut built = Duration::ZERO;
+    if f.maps.is_some() {
+        read.push("photon maps");
+        built += Timings::photon_time(&r.maps);
+    }
+    if f.cache.is_some() {
+        read.push("irradiance cache");
+        built += r.cache.as_ref().map_or(Duration::ZERO, |c| c.built);
+    }
+    if f.frame.is_some() {
+        read.push("frame");
+        built += r.render_time;
+    }
+    Some(if read.is_empty() {
+        format!("run cache: built now and kept in {dir}")
+    } else {
+        format!(
+            "run cache: {} read from {dir} (built in {:.3} s when the run was first made)",
+            read.join(", "),
+            built.as_secs_f64()
+        )
+    })
 }
 
 /// The warnings for invalid photon powers and samples, each with the command that

@@ -9,7 +9,7 @@
 //! read what it records). Its modules, from the ground up:
 //!
 //! ```text
-//! error, interrupt, input, progress, timings, rng, sampling
+//! error, interrupt, input, progress, timings, rng, sampling, persist
 //!                                                       the run's vocabulary, input files
 //! geometry/, camera, material, light                    what rays meet
 //! settings/, scene/                                     the settings' values, the scene
@@ -40,6 +40,7 @@ pub mod load;
 pub mod material;
 pub mod method;
 pub mod output;
+pub mod persist;
 pub mod photon;
 pub mod progress;
 pub mod record;

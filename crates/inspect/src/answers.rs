@@ -153,6 +153,34 @@ pub fn trace_answer(
     })
 }
 
+/// `photonscope trace --stored 3,17,40..60`: the life of each photon of map `k` named by
+/// its stored index in `stored`, from one run, in the order asked; each as
+/// [`trace_answer`] gives it for that photon alone.
+pub fn trace_batch(
+    scene: &Scene,
+    settings: &Settings,
+    maps: &PhotonMaps,
+    k: MapKind,
+    stored: &[u32],
+) -> Result<crate::trace::TraceBatch> {
+    let st = maps.stage(k);
+    let names = Names::for_run(scene, maps, settings);
+    let lives = stored
+        .iter()
+        .map(|&i| {
+            let (id, how) = resolve_photon(st, PhotonRef::Stored(i)).map_err(Error::input)?;
+            let life = trace_one(scene, &st.pass, id, settings.photons.seed);
+            Ok(life_answer(&life, scene, &names, how))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(crate::trace::TraceBatch {
+        schema_version: crate::SCHEMA_VERSION,
+        map: k.name().to_string(),
+        stored: stored.to_vec(),
+        lives,
+    })
+}
+
 /// `photonscope trace --json` of map `k`'s pass, as JSON text.
 pub fn trace_json(ctx: &Context, k: MapKind, what: TraceWhat) -> Result<String> {
     Ok(

@@ -106,3 +106,13 @@ impl Aabb {
         (near <= far).then_some(near)
     }
 }
+
+impl crate::persist::Persist for Aabb {
+    fn put(&self, w: &mut crate::persist::Writer) {
+        [self.min, self.max].put(w);
+    }
+    fn take(r: &mut crate::persist::Reader) -> Option<Self> {
+        let [min, max] = <[Vec3; 2]>::take(r)?;
+        Some(Aabb { min, max })
+    }
+}

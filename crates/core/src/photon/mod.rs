@@ -6,6 +6,7 @@ mod estimate;
 pub mod file;
 mod irradiance;
 mod kdtree;
+mod persist;
 mod point_grid;
 mod stored;
 mod trace;

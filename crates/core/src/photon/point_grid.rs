@@ -15,6 +15,7 @@
 //! search finds (the distance is summed the same way, x, then y, then z); only between
 //! points at exactly the same distance could the two pick differently.
 
+use crate::persist::{Persist, Reader, Writer};
 use glam::Vec3;
 
 /// Largest number of cells per point (plus [`CELLS_MIN`]): a scene much larger than its
@@ -297,6 +298,43 @@ impl PointGrid {
 struct Best {
     d2: f32,
     index: Option<usize>,
+}
+
+/// The grid as it is (the run cache keeps the precomputed irradiance so).
+impl Persist for PointGrid {
+    fn put(&self, w: &mut Writer) {
+        self.origin.put(w);
+        self.cell.put(w);
+        self.inv_cell.put(w);
+        self.dims.put(w);
+        self.starts.put(w);
+        self.entries.put(w);
+    }
+    fn take(r: &mut Reader) -> Option<Self> {
+        Some(PointGrid {
+            origin: Vec3::take(r)?,
+            cell: f32::take(r)?,
+            inv_cell: f32::take(r)?,
+            dims: <[i32; 3]>::take(r)?,
+            starts: Vec::take(r)?,
+            entries: Vec::take(r)?,
+        })
+    }
+}
+
+impl Persist for Entry {
+    fn put(&self, w: &mut Writer) {
+        self.p.put(w);
+        self.n.put(w);
+        self.tag.put(w);
+    }
+    fn take(r: &mut Reader) -> Option<Self> {
+        Some(Entry {
+            p: <[f32; 3]>::take(r)?,
+            n: Vec3::take(r)?,
+            tag: u32::take(r)?,
+        })
+    }
 }
 
 #[cfg(test)]

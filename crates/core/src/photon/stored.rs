@@ -246,6 +246,36 @@ impl Photon {
     }
 }
 
+/// The 20-byte record as it is, field by field (the run cache keeps maps so).
+impl crate::persist::Persist for Photon {
+    fn put(&self, w: &mut crate::persist::Writer) {
+        let Photon {
+            pos,
+            rgbe,
+            theta,
+            phi,
+            bits,
+        } = self;
+        pos.put(w);
+        w.bytes(rgbe);
+        w.bytes(&[*theta, *phi]);
+        bits.put(w);
+    }
+    fn take(r: &mut crate::persist::Reader) -> Option<Self> {
+        let pos = <[f32; 3]>::take(r)?;
+        let rgbe = r.array()?;
+        let [theta, phi] = r.array()?;
+        let bits = u16::take(r)?;
+        Some(Photon {
+            pos,
+            rgbe,
+            theta,
+            phi,
+            bits,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

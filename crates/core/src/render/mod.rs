@@ -17,6 +17,7 @@ mod gather;
 pub(crate) mod jensen;
 pub mod memory;
 pub(crate) mod pathtrace;
+mod persist;
 pub mod pixel_gather;
 mod sample;
 mod shading;

@@ -220,6 +220,18 @@ impl<'a> Run<'a> {
         maps: PhotonMaps,
         progress: &dyn Progress,
     ) -> Self {
+        Self::with_maps_and_cache(scene, settings, maps, None, progress)
+    }
+
+    /// [`Run::with_maps`] with the irradiance cache already placed over `maps` (the run
+    /// cache's, which a fresh placement would make bit for bit), or placed here (`None`).
+    pub fn with_maps_and_cache(
+        scene: &'a Scene,
+        settings: &'a Settings,
+        maps: PhotonMaps,
+        placed: Option<photonscope_core::render::IrradianceCache>,
+        progress: &dyn Progress,
+    ) -> Self {
         let origin = maps
             .origin
             .as_ref()
@@ -239,7 +251,10 @@ impl<'a> Run<'a> {
                 own: None,
             };
         }
-        let mut ctx = Context::with_progress(scene, settings, &maps, progress);
+        let mut ctx = match &placed {
+            Some(c) => Context::with_cache(scene, settings, &maps, Some(c)),
+            None => Context::with_progress(scene, settings, &maps, progress),
+        };
         // Only each pixel's best gather is kept, as soon as the pixel is done.
         let (frame, mut pixels, sppm) =
             render_frame_map_keeping(&ctx, PixelGatherRecorder::default, |r| r.best, progress);

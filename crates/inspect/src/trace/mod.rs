@@ -4,7 +4,7 @@
 pub mod figure;
 pub mod model;
 
-pub use model::{LifeEvent, LifeStep, RangeAnswer, TraceAnswer};
+pub use model::{LifeEvent, LifeStep, RangeAnswer, TraceAnswer, TraceBatch};
 
 use super::text::{plural, sig, Names};
 use super::values::{c3, d3, t3, v3, Num};

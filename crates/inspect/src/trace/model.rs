@@ -162,3 +162,17 @@ pub struct RangeAnswer {
     /// Per light.
     pub lights: Vec<LightAccount>,
 }
+
+/// Many photons' lives from one run (`photonscope trace --stored 3,17,40..60`): each
+/// one as `trace --stored I --json` gives it, in the order asked.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct TraceBatch {
+    /// The JSON's schema version.
+    pub schema_version: u32,
+    /// The map's pass.
+    pub map: String,
+    /// The stored indices asked for, in order.
+    pub stored: Vec<u32>,
+    /// Each photon's life, in the same order.
+    pub lives: Vec<TraceAnswer>,
+}

@@ -203,3 +203,17 @@ impl PhotonMap {
         out
     }
 }
+
+/// The balanced heap as it is (the run cache keeps maps so: nothing is balanced again).
+impl crate::persist::Persist for PhotonMap {
+    fn put(&self, w: &mut crate::persist::Writer) {
+        self.photons.put(w);
+        self.bounds.put(w);
+    }
+    fn take(r: &mut crate::persist::Reader) -> Option<Self> {
+        Some(PhotonMap {
+            photons: Vec::take(r)?,
+            bounds: Aabb::take(r)?,
+        })
+    }
+}

@@ -7,6 +7,7 @@
 //! each cell lists its records in the order they were made, so a lookup sums them in
 //! an order that does not depend on threads.
 
+use crate::persist::{Persist, Reader, Writer};
 use glam::Vec3;
 
 /// Most cells along one axis (the cell grows beyond it).
@@ -70,6 +71,24 @@ impl Grid {
         let i =
             (self.coord(x, 2) * self.dims[1] + self.coord(x, 1)) * self.dims[0] + self.coord(x, 0);
         &self.cells[i]
+    }
+}
+
+/// The grid as it is (the run cache keeps the irradiance cache so).
+impl Persist for Grid {
+    fn put(&self, w: &mut Writer) {
+        self.min.put(w);
+        self.cell.put(w);
+        self.dims.put(w);
+        self.cells.put(w);
+    }
+    fn take(r: &mut Reader) -> Option<Self> {
+        Some(Grid {
+            min: Vec3::take(r)?,
+            cell: f32::take(r)?,
+            dims: <[usize; 3]>::take(r)?,
+            cells: Vec::take(r)?,
+        })
     }
 }
 

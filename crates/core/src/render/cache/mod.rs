@@ -29,6 +29,7 @@
 mod build;
 mod grid;
 mod hemisphere;
+mod persist;
 mod record;
 
 pub use build::build_cache;

@@ -1,0 +1,229 @@
+//! The run cache's folder: one file per entry, named by its key and kind
+//! (`<key>.maps`, `.cache`, `.render`, `.frame`), written whole or not at all.
+//!
+//! An entry is written to a temporary file in the folder and renamed into place, so a
+//! reader sees a whole entry or none, and two runs that write the same key at once both
+//! succeed (the last rename wins; both files hold the same bytes). Each entry carries
+//! its format, key and length and a checksum of everything before it; an entry that
+//! does not read back whole and right (truncated, corrupted, another format or key) is
+//! reported as damaged, and the caller computes it again and replaces it: it is never
+//! trusted. After each write the least recently used entries (by modification time,
+//! which a read renews) are removed until the folder is within its size limit.
+
+use super::hash::fnv128;
+use photonscope_core::error::{Error, Result};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// The entries' format: raised by a change to the layout below, to what a key hashes,
+/// or to what an entry's body holds, so that no entry of an older layout is read.
+pub const FORMAT: u32 = 2;
+
+/// An entry's first bytes.
+pub const MAGIC: &[u8; 8] = b"PSCACHE\0";
+
+/// Bytes before an entry's body: magic, format, key, body length.
+const HEADER: usize = 8 + 4 + 16 + 8;
+
+/// Bytes of the checksum after the body.
+const CHECKSUM: usize = 16;
+
+/// The kinds of entry (the files' extensions), for the size limit's accounting.
+pub const KINDS: [&str; 4] = ["maps", "cache", "render", "frame"];
+
+/// The size limit when none is given: 2 GiB.
+pub const DEFAULT_LIMIT: u64 = 2 << 30;
+
+/// What a lookup found.
+pub enum Lookup {
+    /// A whole and right entry: its body.
+    Hit(Vec<u8>),
+    /// No entry.
+    Miss,
+    /// An entry that does not read back whole and right.
+    Damaged,
+}
+
+/// A cache folder with its size limit.
+pub struct Store {
+    dir: PathBuf,
+    limit: u64,
+    /// Entries found damaged (then computed again).
+    pub damaged: AtomicU32,
+}
+
+impl Store {
+    /// The cache in folder `dir` (created if missing), keeping at most `limit` bytes.
+    pub fn open(dir: &Path, limit: u64) -> Result<Store> {
+        let shown = photonscope_core::input::shown_path(dir);
+        if std::fs::symlink_metadata(dir).is_ok_and(|m| !m.is_dir()) {
+            return Err(Error::input(format!(
+                "{shown}: the cache must be a folder, and this is not one; give --cache a folder (or --no-cache)"
+            )));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Error::input(format!(
+                "{shown}: cannot create the cache folder ({e}); give --cache another folder (or --no-cache)"
+            ))
+        })?;
+        Ok(Store {
+            dir: dir.to_path_buf(),
+            limit,
+            damaged: AtomicU32::new(0),
+        })
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The file of entry `key` of `kind`.
+    pub fn path(&self, kind: &str, key: u128) -> PathBuf {
+        self.dir.join(format!("{key:032x}.{kind}"))
+    }
+
+    /// The body of entry `key` of `kind`. A hit renews the entry's modification time,
+    /// so the size limit removes the least recently used entries first.
+    pub fn get(&self, kind: &str, key: u128) -> Lookup {
+        let path = self.path(kind, key);
+        let Ok(meta) = std::fs::symlink_metadata(&path) else {
+            return Lookup::Miss;
+        };
+        let damaged = || {
+            self.damaged.fetch_add(1, Ordering::Relaxed);
+            Lookup::Damaged
+        };
+        if !meta.is_file() || meta.len() < (HEADER + CHECKSUM) as u64 {
+            return damaged();
+        }
+        let Ok(bytes) = std::fs::read(&path) else {
+            return damaged();
+        };
+        match decode(bytes, key) {
+            Some(body) => {
+                // Best effort: a read-only folder still answers.
+                if let Ok(f) = std::fs::File::options().append(true).open(&path) {
+                    let _ = f.set_modified(std::time::SystemTime::now());
+                }
+                Lookup::Hit(body)
+            }
+            None => damaged(),
+        }
+    }
+
+    /// Stores `body` as entry `key` of `kind` (an entry larger than the whole limit is
+    /// not kept), then removes the least recently used entries beyond the limit.
+    pub fn put(&self, kind: &str, key: u128, body: &[u8]) -> Result<()> {
+        if (HEADER + body.len() + CHECKSUM) as u64 > self.limit {
+            return Ok(());
+        }
+        let bytes = encode(key, body);
+        let mut tmp = tempfile::Builder::new()
+            .prefix(".tmp-")
+            .tempfile_in(&self.dir)
+            .map_err(|e| Error::io(&self.dir, "create a file in the cache folder", e))?;
+        tmp.write_all(&bytes)
+            .and_then(|_| tmp.as_file().sync_all())
+            .map_err(|e| Error::io(tmp.path(), "write the cache entry", e))?;
+        let path = self.path(kind, key);
+        tmp.persist(&path)
+            .map_err(|e| Error::io(&path, "rename the cache entry into place", e.error))?;
+        self.evict();
+        Ok(())
+    }
+
+    /// Removes the least recently used entries until the folder's entries fit the limit.
+    fn evict(&self) {
+        let Ok(rd) = std::fs::read_dir(&self.dir) else {
+            return;
+        };
+        let mut entries: Vec<(std::time::SystemTime, u64, PathBuf)> = rd
+            .flatten()
+            .filter_map(|e| {
+                let p = e.path();
+                let ext = p.extension()?.to_str()?;
+                if !KINDS.contains(&ext) {
+                    return None;
+                }
+                let m = e.metadata().ok()?;
+                Some((m.modified().ok()?, m.len(), p))
+            })
+            .collect();
+        let mut total: u64 = entries.iter().map(|e| e.1).sum();
+        if total <= self.limit {
+            return;
+        }
+        entries.sort();
+        for (_, len, p) in entries {
+            if total <= self.limit {
+                break;
+            }
+            // Another run may have removed or replaced it already: either is fine.
+            if std::fs::remove_file(&p).is_ok() {
+                total -= len;
+            }
+        }
+    }
+}
+
+/// An entry's bytes: magic, format, key, body length (little-endian), the body, and the
+/// checksum of all that.
+pub fn encode(key: u128, body: &[u8]) -> Vec<u8> {
+    let mut b = Vec::with_capacity(HEADER + body.len() + CHECKSUM);
+    b.extend_from_slice(MAGIC);
+    b.extend_from_slice(&FORMAT.to_le_bytes());
+    b.extend_from_slice(&key.to_le_bytes());
+    b.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    b.extend_from_slice(body);
+    let sum = fnv128(&b);
+    b.extend_from_slice(&sum.to_le_bytes());
+    b
+}
+
+/// The body of an entry's `bytes`, when they are whole, right and the entry of `key`.
+pub fn decode(mut bytes: Vec<u8>, key: u128) -> Option<Vec<u8>> {
+    if bytes.len() < HEADER + CHECKSUM {
+        return None;
+    }
+    let (head, _) = bytes.split_at(HEADER);
+    let format = u32::from_le_bytes(head[8..12].try_into().ok()?);
+    let stored_key = u128::from_le_bytes(head[12..28].try_into().ok()?);
+    let len = u64::from_le_bytes(head[28..36].try_into().ok()?);
+    if &head[..8] != MAGIC
+        || format != FORMAT
+        || stored_key != key
+        || len != (bytes.len() - HEADER - CHECKSUM) as u64
+    {
+        return None;
+    }
+    let (all, sum) = bytes.split_at(bytes.len() - CHECKSUM);
+    if fnv128(all).to_le_bytes() != sum {
+        return None;
+    }
+    bytes.truncate(bytes.len() - CHECKSUM);
+    bytes.drain(..HEADER);
+    Some(bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An entry reads back exactly; any flipped byte, a truncation or another key is
+    /// refused.
+    #[test]
+    fn entries_read_back_exactly_and_damage_is_refused() {
+        let body: Vec<u8> = (0..40u8).collect();
+        let b = encode(7, &body);
+        assert_eq!(decode(b.clone(), 7).unwrap(), body);
+        for i in 0..b.len() {
+            let mut c = b.clone();
+            c[i] ^= 0x10;
+            assert!(decode(c, 7).is_none(), "byte {i} flipped was read");
+        }
+        assert!(decode(b[..b.len() - 1].to_vec(), 7).is_none());
+        assert!(decode(b, 8).is_none());
+    }
+}
