@@ -47,3 +47,20 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T 
         .unwrap()
         .install(f)
 }
+
+/// The run cache of every photonscope the tests start, and of the commands they run in
+/// this process: a folder of this test run's own under the target folder, emptied as
+/// the test binary starts, so that no test reads or writes the user's cache (tests that
+/// mean to use a cache give `--cache DIR`). Set before `main`, while the process has one
+/// thread, from the ELF constructors (`.init_array`), since the harness has no hook
+/// that runs before the tests' threads; children inherit it.
+#[used]
+#[link_section = ".init_array"]
+static HERMETIC_RUN_CACHE: extern "C" fn() = hermetic_run_cache;
+
+extern "C" fn hermetic_run_cache() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("run-cache");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::env::set_var("PHOTONSCOPE_CACHE", &dir);
+    std::env::set_var("PHOTONSCOPE_CACHE_LIMIT", "1G");
+}

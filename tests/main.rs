@@ -31,6 +31,7 @@ mod methods;
 mod other_map;
 mod other_mapper;
 mod physics;
+mod run_cache;
 mod schema;
 mod schema_docs;
 mod serve;

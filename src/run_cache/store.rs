@@ -124,8 +124,9 @@ impl Store {
             .prefix(".tmp-")
             .tempfile_in(&self.dir)
             .map_err(|e| Error::io(&self.dir, "create a file in the cache folder", e))?;
+        // Not synced to disk: an entry that a crash leaves torn fails its checksum and
+        // is computed again, so the wait for the disk buys nothing.
         tmp.write_all(&bytes)
-            .and_then(|_| tmp.as_file().sync_all())
             .map_err(|e| Error::io(tmp.path(), "write the cache entry", e))?;
         let path = self.path(kind, key);
         tmp.persist(&path)
@@ -225,5 +226,54 @@ mod tests {
         }
         assert!(decode(b[..b.len() - 1].to_vec(), 7).is_none());
         assert!(decode(b, 8).is_none());
+    }
+
+    fn set_age(store: &Store, kind: &str, key: u128, seconds_ago: u64) {
+        let t = std::time::SystemTime::now() - std::time::Duration::from_secs(seconds_ago);
+        let f = std::fs::File::options()
+            .append(true)
+            .open(store.path(kind, key))
+            .unwrap();
+        f.set_modified(t).unwrap();
+    }
+
+    /// Beyond the limit the least recently used entries go first, a read counting as a
+    /// use; an entry larger than the whole limit is not kept; other files stay.
+    #[test]
+    fn the_least_recently_used_entries_are_removed_beyond_the_limit() {
+        let dir = tempfile::tempdir().unwrap();
+        let body = vec![7u8; 100];
+        let entry = (HEADER + body.len() + CHECKSUM) as u64;
+        let store = Store::open(dir.path(), 2 * entry + entry / 2).unwrap();
+        std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
+        store.put("maps", 1, &body).unwrap();
+        store.put("cache", 2, &body).unwrap();
+        set_age(&store, "maps", 1, 30);
+        set_age(&store, "cache", 2, 20);
+        // Entry 1 is the older, but reading it makes entry 2 the least recently used.
+        assert!(matches!(store.get("maps", 1), Lookup::Hit(b) if b == body));
+        store.put("render", 3, &body).unwrap();
+        assert!(matches!(store.get("cache", 2), Lookup::Miss));
+        assert!(matches!(store.get("maps", 1), Lookup::Hit(_)));
+        assert!(matches!(store.get("render", 3), Lookup::Hit(_)));
+        assert!(dir.path().join("notes.txt").exists());
+        store.put("frame", 4, &vec![0u8; 3 * body.len()]).unwrap();
+        assert!(matches!(store.get("frame", 4), Lookup::Miss));
+        assert!(matches!(store.get("maps", 1), Lookup::Hit(_)));
+    }
+
+    /// Two threads writing the same key at once both succeed, and the entry reads back.
+    #[test]
+    fn two_writers_of_one_key_both_succeed() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(dir.path(), DEFAULT_LIMIT).unwrap();
+        let body: Vec<u8> = (0..200_000u32).map(|i| (i % 251) as u8).collect();
+        std::thread::scope(|s| {
+            let a = s.spawn(|| (0..20).try_for_each(|_| store.put("maps", 9, &body)));
+            let b = s.spawn(|| (0..20).try_for_each(|_| store.put("maps", 9, &body)));
+            a.join().unwrap().unwrap();
+            b.join().unwrap().unwrap();
+        });
+        assert!(matches!(store.get("maps", 9), Lookup::Hit(b) if b == body));
     }
 }
