@@ -61,7 +61,7 @@ fn without_defs(mut schema: Value, defs: &[&str]) -> Value {
 fn dumps_md_documents_every_schema_key_and_no_other() {
     // Each answer's section of docs/dumps.md against its schema: every property is
     // named there, and every key-like name there is a property or a value of one.
-    let sections: [(&[&str], &str, &str); 12] = [
+    let sections: [(&[&str], &str, &str); 13] = [
         (
             &["dump-manifest.schema.json", "figure.schema.json"],
             "## manifest.json",
@@ -109,6 +109,11 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
         (
             &["trace-range.schema.json"],
             "## `trace --range",
+            "## `trace --stored",
+        ),
+        (
+            &["trace-batch.schema.json"],
+            "## `trace --stored",
             "## `query --json`",
         ),
         (
@@ -196,7 +201,14 @@ fn dumps_md_documents_every_schema_key_and_no_other() {
             // The settings echo and the figure description are documented once, in
             // the manifest.json section; elsewhere a section names the key only.
             let own = files.contains(&"dump-manifest.schema.json");
-            let s = if own {
+            let s = if *file == "trace-batch.schema.json" {
+                // Its lives are `trace --photon`'s answers, documented in that section.
+                let mut s = schema(file);
+                if let Some(o) = s.as_object_mut() {
+                    o.remove("$defs");
+                }
+                s
+            } else if own {
                 schema(file)
             } else {
                 without_defs(schema(file), SHARED_DEFS)
