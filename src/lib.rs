@@ -42,6 +42,7 @@ mod export;
 mod photon_map;
 mod schema;
 mod serve;
+mod snapshot;
 
 // The command line.
 pub use commands::{main, run_cli};

@@ -37,5 +37,6 @@ mod serve;
 mod serve_schema;
 mod siege;
 mod smooth;
+mod snapshot_cmd;
 mod snapshots;
 mod sppm;

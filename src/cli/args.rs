@@ -387,6 +387,29 @@ pub struct DumpArgs {
     pub compare: bool,
 }
 
+/// `photonscope snapshot`.
+#[derive(Debug, Args)]
+pub struct SnapshotArgs {
+    /// Flags shared by every command that renders. With --check they override the
+    /// flags the snapshot was recorded with.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// The snapshot folder: written whole by a recording (replacing an earlier
+    /// snapshot), read by --check.
+    #[arg(long, value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Compare a new run of SCENE with the snapshot in DIR instead of recording one:
+    /// a report per field and a diff picture for every changed picture.
+    #[arg(long)]
+    pub check: bool,
+    /// With --check: the folder for report.txt and the diff pictures [default: DIR/diff].
+    #[arg(long, value_name = "DIR", requires = "check")]
+    pub out: Option<PathBuf>,
+    /// With --check: print the report as JSON (docs/schema/snapshot-report.schema.json).
+    #[arg(long, requires = "check")]
+    pub json: bool,
+}
+
 /// The maps `photonscope dump` draws.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum DumpMapArg {

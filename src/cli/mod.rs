@@ -46,6 +46,10 @@ pub enum Command {
     Check(CheckArgs),
     /// Write the scene for another renderer: pbrt-v4 or Mitsuba 3 (docs/check.md).
     Export(ExportArgs),
+    /// Record a scene's stages (JSON and pictures) into a folder, or with --check compare
+    /// a new run with them field by field within the estimator's noise (docs/dumps.md);
+    /// exit 0 within tolerance, 3 when something differs, 2 bad input.
+    Snapshot(SnapshotArgs),
 }
 
 #[cfg(test)]

@@ -43,6 +43,19 @@ impl Overrides {
         self.values.iter().map(|(i, v)| (&SETTINGS[*i], *v))
     }
 
+    /// These overrides and the setting whose flag is `flag` (without `--`) set to `text`
+    /// as the command line would read it, with the table's own check of its range: a
+    /// snapshot's recorded flags. The error says what is wrong with the flag or value.
+    pub fn with_text(mut self, flag: &str, text: &str) -> std::result::Result<Self, String> {
+        let i = SETTINGS
+            .iter()
+            .position(|s| s.flag == flag)
+            .ok_or_else(|| format!("photonscope has no setting with the flag --{flag}"))?;
+        let v = SETTINGS[i].parse(text)?;
+        self.values.insert(i, v);
+        Ok(self)
+    }
+
     /// `over`'s values where it has one, these elsewhere.
     pub fn merged(&self, over: &Overrides) -> Overrides {
         let mut values = self.values.clone();

@@ -8,6 +8,7 @@ mod entry;
 mod explain;
 mod export;
 mod render;
+mod snapshot;
 mod summary;
 
 pub use bars::Bars;
@@ -17,6 +18,7 @@ pub use entry::{main, run_cli};
 pub use explain::{explain, query, trace};
 pub use export::export;
 pub use render::render;
+pub use snapshot::snapshot;
 pub use summary::{energy_report, maps_report, radius_warnings};
 
 use crate::cli::{Cli, Command};
@@ -35,5 +37,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Serve(a) => crate::serve::serve(&a),
         Command::Check(a) => with_style(a.style, || check(&a)),
         Command::Export(a) => export(&a),
+        Command::Snapshot(a) => snapshot(&a),
     }
 }
