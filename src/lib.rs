@@ -44,6 +44,11 @@ mod schema;
 mod serve;
 mod snapshot;
 
+// Snapshots of a scene (`photonscope snapshot`): the visual diff of a changed picture,
+// which photonscope's own picture snapshots draw too.
+pub use snapshot::diff_picture::{diff_figure, DiffPictures};
+pub use snapshot::pictures::{diff_unjudged as picture_diff, PixelDiff};
+
 // The command line.
 pub use commands::{main, run_cli};
 

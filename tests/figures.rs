@@ -5,7 +5,7 @@
 //! determinism.rs and against docs/ in docs_pictures.rs.
 
 use crate::common::shipped;
-use crate::snapshots::snap;
+use crate::snapshots::Snaps;
 use photonscope::Figure;
 use photonscope::Silent;
 use photonscope::{dump_figure_list, DumpOptions, MapChoice, Run};
@@ -75,6 +75,7 @@ fn caustic_figures_describe_themselves() {
     let figs = dump_figure_list(&run, &DumpOptions::default()).unwrap();
     let files: Vec<&str> = figs.iter().map(|f| f.file()).collect();
     assert_eq!(files, CAUSTIC);
+    let mut snaps = Snaps::default();
     for f in &figs {
         let d = &f.description;
         // Every picture says what it shows and what its colours mean.
@@ -85,8 +86,9 @@ fn caustic_figures_describe_themselves() {
         );
         assert!(!d.legend.is_empty() || d.colour_bar.is_some(), "{}", d.file);
         assert!(d.map.is_some(), "{}", d.file);
-        snap(&name("caustic", f.file()), &text(f, true));
+        snaps.snap(&name("caustic", f.file()), &text(f, true));
     }
+    snaps.finish();
 }
 
 #[test]
@@ -106,6 +108,7 @@ fn kdtree_steps_add_one_level_per_picture() {
         .iter()
         .filter(|f| f.file().starts_with("kdtree-steps-level-"))
         .collect();
+    let mut snaps = Snaps::default();
     // One picture per level the tree has, and no more.
     let n = run.maps.global.map.len();
     let levels = (usize::BITS - n.leading_zeros()) as usize;
@@ -127,14 +130,15 @@ fn kdtree_steps_add_one_level_per_picture() {
             "{listed:?}"
         );
         if l < STEPS.len() {
-            snap(&name("cornell", f.file()), &text(f, true));
+            snaps.snap(&name("cornell", f.file()), &text(f, true));
         }
     }
     let sheet = figs
         .iter()
         .find(|f| f.file() == "kdtree-steps-sheet.png")
         .unwrap();
-    snap(&name("cornell", sheet.file()), &text(sheet, false));
+    snaps.snap(&name("cornell", sheet.file()), &text(sheet, false));
+    snaps.finish();
 }
 
 /// Under final gathering the eye pass searches no global map at the eye hits; a dump

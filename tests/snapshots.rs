@@ -2,8 +2,15 @@
 //! 3, part 4). Snapshots live in the top-level snapshots/ folder; pictures are
 //! compared by a hash of their decoded pixels, not by their PNG bytes.
 //!
-//! Review a change with `cargo insta review` (or accept all with
-//! `INSTA_UPDATE=always cargo test --release`), then commit the .snap files.
+//! Every picture a run hashes is kept under target/snapshot-pictures/ by its hash; when
+//! a hash differs from the snapshot's, the picture of the recorded hash (kept by an
+//! earlier run in this checkout) and the new one are drawn side by side with their
+//! difference into target/snapshot-diffs/, as `photonscope snapshot --check` draws them,
+//! and the failure names the files.
+//!
+//! See every pending snapshot at once with `cargo insta test --release --review` (or
+//! accept all with `INSTA_UPDATE=always cargo test --release`), then commit the .snap
+//! files. A test with several snapshots checks all of them before it fails ([`Snaps`]).
 
 use crate::common::{repo, seed_method, shipped};
 use photonscope::Silent;
@@ -41,6 +48,104 @@ pub fn snap(name: &str, text: &str) {
     settings.bind(|| insta::assert_snapshot!(name, text));
 }
 
+/// The snapshots of one test, each checked even when one before it differs: insta's
+/// assertion panics at the first difference, which would leave the later snapshots of
+/// the test unchecked and their `.snap.new` files unwritten.
+#[derive(Default)]
+pub struct Snaps {
+    failed: Vec<String>,
+    notes: Vec<String>,
+}
+
+impl Snaps {
+    /// Asserts `text` against snapshot `name`, as [`snap`], recording a difference.
+    pub fn snap(&mut self, name: &str, text: &str) {
+        let checked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| snap(name, text)));
+        if checked.is_err() {
+            self.failed.push(name.to_string());
+        }
+    }
+
+    /// A line for the failure message (where a diff picture is).
+    pub fn note(&mut self, line: String) {
+        self.notes.push(line);
+    }
+
+    /// Fails when a snapshot differed, naming each (their diffs are printed above).
+    pub fn finish(self) {
+        assert!(
+            self.failed.is_empty(),
+            "these snapshots differ (each diff is printed above; `cargo insta test --release --review` shows and reviews every pending one): {:?}\n{}",
+            self.failed,
+            self.notes.join("\n")
+        );
+    }
+}
+
+/// Where the pictures hashed by the snapshots are kept, by name and hash.
+fn kept_pictures() -> std::path::PathBuf {
+    repo().join("target").join("snapshot-pictures")
+}
+
+/// The recorded hash of each picture in snapshot `name`'s committed .snap file.
+fn recorded_hashes(name: &str) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(repo().join("snapshots").join(format!("{name}.snap")))
+        .unwrap_or_default();
+    text.lines()
+        .filter_map(|l| {
+            let (file, rest) = l.split_once(": ")?;
+            let hash = rest.rsplit(' ').next()?;
+            Some((file.to_string(), hash.to_string()))
+        })
+        .collect()
+}
+
+/// Keeps `img` (picture `file` of snapshot `name`) under its hash, and when the
+/// snapshot recorded another hash, draws the visual diff against the picture kept for
+/// it, returning a line saying where it is.
+fn keep_and_diff(name: &str, file: &str, img: &image::RgbImage, hash: &str) -> Option<String> {
+    let kept = kept_pictures().join(name);
+    std::fs::create_dir_all(&kept).ok()?;
+    let stem = file.trim_end_matches(".png");
+    let path = kept.join(format!("{stem}-{hash}.png"));
+    if !path.exists() {
+        img.save(&path).ok()?;
+    }
+    let recorded = recorded_hashes(name);
+    let old_hash = recorded.iter().find(|(f, _)| f == file).map(|(_, h)| h)?;
+    if old_hash == hash {
+        return None;
+    }
+    let old_path = kept.join(format!("{stem}-{old_hash}.png"));
+    let Ok(old) = image::open(&old_path).map(|i| i.to_rgb8()) else {
+        return Some(format!(
+            "{name}: {file} changed (hash {old_hash} → {hash}); no picture of the recorded hash is kept in {} (kept only by runs in this checkout): the new one is {}",
+            kept.display(),
+            path.display()
+        ));
+    };
+    let diff = photonscope::picture_diff(&old, img);
+    let out = repo().join("target").join("snapshot-diffs").join(name);
+    std::fs::create_dir_all(&out).ok()?;
+    let fig = photonscope::diff_figure(&photonscope::DiffPictures {
+        file,
+        picture: file,
+        recorded: &old,
+        new: img,
+        diff: &diff,
+        subtitle: format!("snapshot {name}: hash {old_hash} recorded, {hash} new"),
+        note: None,
+    })
+    .ok()?;
+    let diff_path = out.join(file);
+    std::fs::write(&diff_path, fig.png().ok()?).ok()?;
+    Some(format!(
+        "{name}: {file} changed (hash {old_hash} → {hash}): {} pixels differ; the visual diff is {}",
+        diff.changed,
+        diff_path.display()
+    ))
+}
+
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
@@ -72,12 +177,13 @@ fn dump_scene(scene: &str) {
     let files = dump_files(&run, &DumpOptions::default()).unwrap();
     let get = |name: &str| -> &[u8] { &files.iter().find(|(n, _)| n == name).unwrap().1 };
     let json = |name: &str| -> Value { serde_json::from_slice(get(name)).unwrap() };
+    let mut snaps = Snaps::default();
 
-    snap(
+    snaps.snap(
         &format!("dump-{scene}-photons"),
         &pretty(&first(json("photons.json"), "photons", 6)),
     );
-    snap(
+    snaps.snap(
         &format!("dump-{scene}-kdtree"),
         &pretty(&first(json("kdtree.json"), "heap", 7)),
     );
@@ -107,25 +213,29 @@ fn dump_scene(scene: &str) {
         };
         small.insert(k.clone(), v);
     }
-    snap(
+    snaps.snap(
         &format!("dump-{scene}-gather"),
         &pretty(&Value::Object(small)),
     );
     let mut m = json("manifest.json");
     // The scene path is machine-specific; keep its file name.
     m["scene"] = Value::from(format!("scenes/{scene}.json"));
-    snap(&format!("dump-{scene}-manifest"), &pretty(&m));
+    snaps.snap(&format!("dump-{scene}-manifest"), &pretty(&m));
     let mut pics = String::new();
     for (name, bytes) in files.iter().filter(|(n, _)| n.ends_with(".png")) {
         let img = image::load_from_memory(bytes).unwrap().to_rgb8();
+        let hash = format!("{:016x}", fnv1a(img.as_raw()));
         pics.push_str(&format!(
-            "{name}: {}x{} rgb8 fnv1a64 {:016x}\n",
+            "{name}: {}x{} rgb8 fnv1a64 {hash}\n",
             img.width(),
             img.height(),
-            fnv1a(img.as_raw())
         ));
+        if let Some(line) = keep_and_diff(&format!("dump-{scene}-pictures"), name, &img, &hash) {
+            snaps.note(line);
+        }
     }
-    snap(&format!("dump-{scene}-pictures"), &pics);
+    snaps.snap(&format!("dump-{scene}-pictures"), &pics);
+    snaps.finish();
 }
 
 #[test]

@@ -19,6 +19,41 @@ pub struct Job {
 
 /// Every picture of docs/.
 pub const JOBS: &[Job] = &[
+    // docs/dumps.md's worked example of `photonscope snapshot`: the Cornell box recorded
+    // small, its red wall turned blue in the scene file, checked.
+    Job {
+        args: &["snapshot", "{dir}/box.json", "--dir", "{dir}/snap", "--check", "--quiet"],
+        before: &[
+            &[EDIT_SCENE, "scenes/cornell.json", "{dir}/box.json", "", ""],
+            &[
+                "snapshot",
+                "{dir}/box.json",
+                "--dir",
+                "{dir}/snap",
+                "--width",
+                "48",
+                "--height",
+                "48",
+                "--photons",
+                "4000",
+                "--final-gather",
+                "0",
+                "--quiet",
+            ],
+            &[
+                EDIT_SCENE,
+                "scenes/cornell.json",
+                "{dir}/box.json",
+                "[0.63, 0.065, 0.05]",
+                "[0.05, 0.065, 0.63]",
+            ],
+        ],
+        copies: &[
+            ("snap/diff/render.png", "snapshot/render-diff.png"),
+            ("snap/diff/estimate.png", "snapshot/estimate-diff.png"),
+        ],
+        slow: false,
+    },
     // docs/your-photon-map.md's worked example: another program's map of the Cornell box
     // without the division by the survival probability, dumped beside photonscope's.
     Job {
@@ -543,6 +578,25 @@ pub fn all() -> impl Iterator<Item = &'static Job> {
 /// tracer of tests/other_mapper.rs makes it, with the planted mistake named (docs/your-photon-map.md).
 pub const OTHER_MAPPER: &str = "other-mapper";
 
+/// A `before` step that is not photonscope's: `[EDIT_SCENE, "scenes/cornell.json",
+/// "{dir}/box.json", FROM, TO]` writes the scene with the text FROM replaced by TO
+/// (which must occur; an empty FROM copies it as it is).
+pub const EDIT_SCENE: &str = "edit-scene";
+
+/// Writes an edited copy of a scene file (`what`: source, target, from, to).
+fn edit_scene(repo: &Path, what: &[&str], dir: &str) -> Result<(), String> {
+    let [from_file, to_file, from, to] = what else {
+        return Err(format!("{EDIT_SCENE}: expected a scene, a file, and a text to replace with another, got {what:?}"));
+    };
+    let text = std::fs::read_to_string(repo.join(from_file)).map_err(|e| format!("{from_file}: {e}"))?;
+    if !from.is_empty() && !text.contains(from) {
+        return Err(format!("{EDIT_SCENE}: {from_file} holds no {from:?}"));
+    }
+    let text = if from.is_empty() { text } else { text.replace(from, to) };
+    let file = to_file.replace("{dir}", dir);
+    std::fs::write(&file, text).map_err(|e| format!("{file}: {e}"))
+}
+
 /// Runs the independent photon tracer: `what` is the mistake planted and the file.
 fn other_map(repo: &Path, what: &[&str], dir: &str) -> Result<(), String> {
     use crate::other_mapper as om;
@@ -577,6 +631,10 @@ pub fn run(job: &Job, repo: &Path, scratch: &Path, docs: &Path) -> Result<(), St
     for command in job.before.iter().chain([&job.args]) {
         if command.first() == Some(&OTHER_MAPPER) {
             other_map(repo, &command[1..], &dir)?;
+            continue;
+        }
+        if command.first() == Some(&EDIT_SCENE) {
+            edit_scene(repo, &command[1..], &dir)?;
             continue;
         }
         let mut args = vec!["photonscope".to_string()];

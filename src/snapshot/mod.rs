@@ -222,6 +222,14 @@ pub fn check(
         }
     }
 
+    // N_e: the photons emitted by the new run (render.png's mean is judged as a total
+    // over them).
+    let emitted = photons(1).flatten().map_or(0.0, |p| {
+        ["global", "caustic"]
+            .iter()
+            .filter_map(|m| p.get(m).and_then(|m| m.get("emitted")).and_then(Value::as_f64))
+            .sum()
+    });
     let gather = stages.iter().find(|(n, _, _)| n == "gather.json");
     let render_rule = pictures::RenderRule {
         k,
@@ -250,6 +258,9 @@ pub fn check(
             continue;
         }
         let same_size = old.dimensions() == new.dimensions();
+        if name == "render.png" {
+            fields.extend(image_mean(&old, &new, emitted, k));
+        }
         let verdict = d.verdict(same_size);
         let rule = match judged {
             Some(r) => r.text(),
@@ -257,8 +268,8 @@ pub fn check(
         };
         let note = d.beyond_count().map(|b| {
             format!(
-                "{b} pixels lie beyond the check's tolerance ({} with k = {k:.2}).",
-                render_rule.text()
+                "{b} of {} pixels lie beyond the check's tolerance: k = {k:.2} standard deviations in linear light, σ = max/√n with n the fewest photons a map's estimate found at the pixel, plus half an 8-bit step.",
+                d.pixels
             )
         });
         let fig = diff_picture::diff_figure(&diff_picture::DiffPictures {
@@ -267,9 +278,11 @@ pub fn check(
             recorded: &old,
             new: &new,
             diff: &d,
+            // The folder's own name, not its path: the picture is the same wherever the
+            // snapshot lies.
             subtitle: format!(
-                "snapshot {} (scene {}) · against a new run of {}",
-                shown_path(dir),
+                "snapshot {} of {} · left as recorded, middle the new run of {}",
+                dir.file_name().map_or_else(|| ".".into(), |n| n.to_string_lossy()),
                 m.scene.file,
                 run.facts.scene_file
             ),
@@ -355,6 +368,48 @@ fn photons_per_pixel(old: &Value, new: &Value) -> Vec<f64> {
             } else {
                 1.0
             }
+        })
+        .collect()
+}
+
+/// render.png's mean per channel in linear light, judged as a total over the N_e
+/// emitted photons: σ = max(a, b)/√N_e, as photons.json's stored power. The pixels'
+/// own tests bound each pixel by its noisiest estimate; the mean over the image sees a
+/// change that is small in every pixel but shared by many (a wall's colour). Without
+/// photons (another method) it is not judged.
+fn image_mean(old: &image::RgbImage, new: &image::RgbImage, emitted: f64, k: f64) -> Vec<FieldReport> {
+    let mean = |img: &image::RgbImage, c: usize| {
+        let n = (img.width() * img.height()).max(1) as f64;
+        img.pixels().map(|p| pictures::linear(p.0[c] as f64)).sum::<f64>() / n
+    };
+    (0..3)
+        .filter_map(|c| {
+            let (a, b) = (mean(old, c), mean(new, c));
+            let (a, b) = (rounding::rounded(&Value::from(a)), rounding::rounded(&Value::from(b)));
+            if a == b {
+                return None;
+            }
+            let (x, y) = (a.as_f64().unwrap_or(0.0), b.as_f64().unwrap_or(0.0));
+            let (tolerance, verdict, rule) = if emitted > 0.0 {
+                let t = k * x.abs().max(y.abs()) / emitted.sqrt() + rounding::last_digit(x, y);
+                let v = if (x - y).abs() <= t { Verdict::Within } else { Verdict::Beyond };
+                (Some(t), v, format!("k·σ, σ = max/√N_e, N_e = {emitted} emitted photons: the image's light is a total over them"))
+            } else {
+                (None, Verdict::Unjudged, "not judged: the run emitted no photon".to_string())
+            };
+            Some(FieldReport {
+                file: "render.png".to_string(),
+                path: format!("mean_linear[{c}]"),
+                column: None,
+                recorded: a,
+                new: b,
+                tolerance,
+                rule,
+                compared: 1,
+                differing: 1,
+                beyond: (verdict == Verdict::Beyond) as usize,
+                verdict,
+            })
         })
         .collect()
 }

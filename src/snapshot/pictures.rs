@@ -23,7 +23,7 @@ pub struct PixelDiff {
 }
 
 /// The sRGB code `c` in linear light (IEC 61966-2-1).
-fn linear(c: f64) -> f64 {
+pub fn linear(c: f64) -> f64 {
     let v = c / 255.0;
     if v <= 0.04045 {
         v / 12.92
@@ -104,6 +104,11 @@ impl PixelDiff {
             Some(_) => Verdict::Beyond,
         }
     }
+}
+
+/// [`diff`] without a rule: the pixels compared, not judged.
+pub fn diff_unjudged(old: &RgbImage, new: &RgbImage) -> PixelDiff {
+    diff(old, new, None)
 }
 
 #[cfg(test)]

@@ -161,6 +161,27 @@ fn tol(t: f64) -> String {
     format!("{}", (t * p).round() / p)
 }
 
+/// One field's line of the text report.
+fn field_line(f: &FieldReport) -> String {
+    let what = match &f.column {
+        Some(c) => format!(
+            "{} {}: {} of {} differ, {} beyond; the furthest, {}:",
+            f.file, c, f.differing, f.compared, f.beyond, f.path
+        ),
+        None => format!("{} {}:", f.file, f.path),
+    };
+    let t = f
+        .tolerance
+        .map_or(String::new(), |t| format!(", tolerance ±{}", tol(t)));
+    format!(
+        "{:<11} {what} recorded {}, new {}{t} ({})\n",
+        f.verdict.word(),
+        value(&f.recorded),
+        value(&f.new),
+        f.rule
+    )
+}
+
 impl SnapshotReport {
     /// Fields and pictures beyond their tolerance.
     pub fn failures(&self) -> usize {
@@ -199,24 +220,33 @@ impl SnapshotReport {
             "tolerances: k σ with k = {:.2} (Bonferroni over {} numbers, α = {}), plus one unit of the 6th digit\n",
             self.k, self.numbers, self.alpha
         ));
-        for f in &self.fields {
-            let what = match &f.column {
-                Some(c) => format!(
-                    "{} {}: {} of {} differ, {} beyond; the furthest, {}:",
-                    f.file, c, f.differing, f.compared, f.beyond, f.path
-                ),
-                None => format!("{} {}:", f.file, f.path),
-            };
-            let t = f
-                .tolerance
-                .map_or(String::new(), |t| format!(", tolerance ±{}", tol(t)));
-            s.push_str(&format!(
-                "{:<11} {what} recorded {}, new {}{t} ({})\n",
-                f.verdict.word(),
-                value(&f.recorded),
-                value(&f.new),
-                f.rule
-            ));
+        let mut i = 0;
+        while i < self.fields.len() {
+            let f = &self.fields[i];
+            // The fields of one file not judged for one reason share a line.
+            let run = self.fields[i..]
+                .iter()
+                .take_while(|g| {
+                    g.verdict == Verdict::Unjudged && f.verdict == Verdict::Unjudged && g.file == f.file && g.rule == f.rule
+                })
+                .count();
+            if run > 2 {
+                let names: Vec<&str> = self.fields[i..i + run]
+                    .iter()
+                    .map(|g| g.column.as_deref().unwrap_or(&g.path))
+                    .collect();
+                s.push_str(&format!(
+                    "{:<11} {}: {run} fields differ ({}) ({})\n",
+                    f.verdict.word(),
+                    f.file,
+                    names.join(", "),
+                    f.rule
+                ));
+                i += run;
+                continue;
+            }
+            s.push_str(&field_line(f));
+            i += 1;
         }
         for p in &self.pictures {
             let size = if p.recorded_size == p.new_size {
