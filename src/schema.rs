@@ -8,6 +8,8 @@ use crate::check::report::{CheckReport, SanityReport};
 use crate::serve::api::{
     ErrorAnswer, InfoAnswer, LegendAnswer, PhotonAt, RefusedFields, Started, StatusAnswer,
 };
+use crate::snapshot::manifest::SnapshotManifest;
+use crate::snapshot::report::SnapshotReport;
 use photonscope_figure::FigureJson;
 use photonscope_inspect::dump::model::{
     CacheFile, DumpManifest, GatherFile, KdtreeFile, PhotonsFile,
@@ -46,7 +48,7 @@ type SchemaRow = (&'static str, &'static str, fn() -> String);
 
 /// Every schema, in a fixed order: its file name under docs/schema/, what it
 /// describes and the function that makes its text.
-const SCHEMAS: [SchemaRow; 27] = [
+const SCHEMAS: [SchemaRow; 29] = [
     ("explain.schema.json", "explain --json and /api/explain", schema_of::<ExplainAnswer>),
     ("query.schema.json", "query --json and /api/query", schema_of::<QueryAnswer>),
     ("trace.schema.json", "trace --json and /api/trace", schema_of::<TraceAnswer>),
@@ -102,6 +104,16 @@ const SCHEMAS: [SchemaRow; 27] = [
     ("api-legend.schema.json", "/api/gather.json and /api/path.json", schema_of::<LegendAnswer>),
     ("api-photon-at.schema.json", "/api/photon-at", schema_of::<PhotonAt>),
     ("api-error.schema.json", "every refused /api request (4xx, 5xx)", schema_of::<ErrorAnswer>),
+    (
+        "snapshot-manifest.schema.json",
+        "a snapshot folder's manifest.json (photonscope snapshot)",
+        schema_of::<SnapshotManifest>,
+    ),
+    (
+        "snapshot-report.schema.json",
+        "photonscope snapshot --check --json",
+        schema_of::<SnapshotReport>,
+    ),
 ];
 
 /// Every schema, in a fixed order.

@@ -62,8 +62,9 @@ fn an_unchanged_scene_passes_with_any_thread_count_and_another_seed() {
     let s = scene(&tmp, "box.json", None);
     let snap = tmp.join("snap");
     record(&s, &snap);
-    let manifest: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(snap.join("manifest.json")).unwrap()).unwrap();
+    let manifest_text = std::fs::read_to_string(snap.join("manifest.json")).unwrap();
+    crate::schema::assert_valid_text("snapshot-manifest.schema.json", &manifest_text);
+    let manifest: serde_json::Value = serde_json::from_str(&manifest_text).unwrap();
     assert_eq!(manifest["scene"]["file"], "box.json");
     assert_eq!(manifest["flags"]["width"], "48");
     assert_eq!(manifest["settings"]["photons"]["global"], 4000);
@@ -98,6 +99,9 @@ fn an_unchanged_scene_passes_with_any_thread_count_and_another_seed() {
             .collect();
         assert_eq!(written, ["report.txt"]);
     }
+    let (code, json, err) = check(&s, &snap, &["--json"]);
+    assert_eq!(code, 0, "{err}");
+    crate::schema::assert_valid_text("snapshot-report.schema.json", &json);
     // Another seed draws other photons: every number moves, within the noise.
     for seed in ["2", "3"] {
         let (code, out, err) = check(&s, &snap, &["--seed", seed]);
@@ -127,6 +131,9 @@ fn edited(tag: &str, edit: (&str, &str)) -> (String, PathBuf, PathBuf) {
     assert!(err.contains("differs from the snapshot"), "{err}");
     assert!(out.contains("scene box.json: its bytes changed"), "{out}");
     assert!(out.ends_with(": FAIL\n"), "{out}");
+    let (code, json, _) = check(&s, &snap, &["--json"]);
+    assert_eq!(code, 3);
+    crate::schema::assert_valid_text("snapshot-report.schema.json", &json);
     (out, snap, tmp)
 }
 
@@ -234,9 +241,8 @@ fn a_broken_snapshot_is_bad_input_naming_the_file_and_field() {
     );
     assert!(
         err.contains("files[")
-            && err.contains(
-                "].kind: must be one of stage, picture, pictures-manifest, got \"pictur\""
-            ),
+            && err
+                .contains("].kind: must be one of stage, picture, pictures-manifest, got `pictur`"),
         "{err}"
     );
     assert_eq!(err.lines().count(), 1, "{err}");

@@ -22,7 +22,14 @@ pub const JOBS: &[Job] = &[
     // docs/dumps.md's worked example of `photonscope snapshot`: the Cornell box recorded
     // small, its red wall turned blue in the scene file, checked.
     Job {
-        args: &["snapshot", "{dir}/box.json", "--dir", "{dir}/snap", "--check", "--quiet"],
+        args: &[
+            "snapshot",
+            "{dir}/box.json",
+            "--dir",
+            "{dir}/snap",
+            "--check",
+            "--quiet",
+        ],
         before: &[
             &[EDIT_SCENE, "scenes/cornell.json", "{dir}/box.json", "", ""],
             &[
@@ -588,11 +595,16 @@ fn edit_scene(repo: &Path, what: &[&str], dir: &str) -> Result<(), String> {
     let [from_file, to_file, from, to] = what else {
         return Err(format!("{EDIT_SCENE}: expected a scene, a file, and a text to replace with another, got {what:?}"));
     };
-    let text = std::fs::read_to_string(repo.join(from_file)).map_err(|e| format!("{from_file}: {e}"))?;
+    let text =
+        std::fs::read_to_string(repo.join(from_file)).map_err(|e| format!("{from_file}: {e}"))?;
     if !from.is_empty() && !text.contains(from) {
         return Err(format!("{EDIT_SCENE}: {from_file} holds no {from:?}"));
     }
-    let text = if from.is_empty() { text } else { text.replace(from, to) };
+    let text = if from.is_empty() {
+        text
+    } else {
+        text.replace(from, to)
+    };
     let file = to_file.replace("{dir}", dir);
     std::fs::write(&file, text).map_err(|e| format!("{file}: {e}"))
 }

@@ -67,7 +67,7 @@ pub fn diff_figure(p: &DiffPictures) -> Result<Figure> {
     let s = PANEL_MIN.div_ceil(big).clamp(1, 8);
     let (pw, ph) = (ow.max(nw) * s, oh.max(nh) * s);
     let bar = ColourBar::new(
-        "|recorded − new|",
+        "difference",
         "8-bit levels",
         Palette::Viridis,
         0.0,

@@ -227,7 +227,11 @@ pub fn check(
     let emitted = photons(1).flatten().map_or(0.0, |p| {
         ["global", "caustic"]
             .iter()
-            .filter_map(|m| p.get(m).and_then(|m| m.get("emitted")).and_then(Value::as_f64))
+            .filter_map(|m| {
+                p.get(m)
+                    .and_then(|m| m.get("emitted"))
+                    .and_then(Value::as_f64)
+            })
             .sum()
     });
     let gather = stages.iter().find(|(n, _, _)| n == "gather.json");
@@ -282,7 +286,8 @@ pub fn check(
             // snapshot lies.
             subtitle: format!(
                 "snapshot {} of {} · left as recorded, middle the new run of {}",
-                dir.file_name().map_or_else(|| ".".into(), |n| n.to_string_lossy()),
+                dir.file_name()
+                    .map_or_else(|| ".".into(), |n| n.to_string_lossy()),
                 m.scene.file,
                 run.facts.scene_file
             ),
@@ -377,10 +382,18 @@ fn photons_per_pixel(old: &Value, new: &Value) -> Vec<f64> {
 /// own tests bound each pixel by its noisiest estimate; the mean over the image sees a
 /// change that is small in every pixel but shared by many (a wall's colour). Without
 /// photons (another method) it is not judged.
-fn image_mean(old: &image::RgbImage, new: &image::RgbImage, emitted: f64, k: f64) -> Vec<FieldReport> {
+fn image_mean(
+    old: &image::RgbImage,
+    new: &image::RgbImage,
+    emitted: f64,
+    k: f64,
+) -> Vec<FieldReport> {
     let mean = |img: &image::RgbImage, c: usize| {
         let n = (img.width() * img.height()).max(1) as f64;
-        img.pixels().map(|p| pictures::linear(p.0[c] as f64)).sum::<f64>() / n
+        img.pixels()
+            .map(|p| pictures::linear(p.0[c] as f64))
+            .sum::<f64>()
+            / n
     };
     (0..3)
         .filter_map(|c| {

@@ -227,7 +227,10 @@ impl SnapshotReport {
             let run = self.fields[i..]
                 .iter()
                 .take_while(|g| {
-                    g.verdict == Verdict::Unjudged && f.verdict == Verdict::Unjudged && g.file == f.file && g.rule == f.rule
+                    g.verdict == Verdict::Unjudged
+                        && f.verdict == Verdict::Unjudged
+                        && g.file == f.file
+                        && g.rule == f.rule
                 })
                 .count();
             if run > 2 {
