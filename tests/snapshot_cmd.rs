@@ -284,6 +284,11 @@ fn a_broken_snapshot_is_bad_input_naming_the_file_and_field() {
     let (code, _, err) = check(&s, &snap, &[]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("kdtree.json: missing"), "{err}");
+    // A report folder that would replace the snapshot.
+    let (code, _, err) = check(&s, &snap, &["--out", snap.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("would replace the snapshot"), "{err}");
+    assert!(snap.join("manifest.json").is_file());
     // No snapshot there at all; a folder that is not one.
     let (code, _, err) = check(&s, &tmp.join("nothing"), &[]);
     assert_eq!(code, 2, "{err}");

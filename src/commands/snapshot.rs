@@ -130,6 +130,21 @@ fn check(a: &SnapshotArgs) -> Result<()> {
     let (scene, settings) = args.load()?;
     let bytes = scene_bytes(&args)?;
     let out: PathBuf = a.out.clone().unwrap_or_else(|| a.dir.join("diff"));
+    // The report's folder replaces what is at its name: never the snapshot itself.
+    let within = |inner: &std::path::Path, outer: &std::path::Path| match (
+        inner.canonicalize(),
+        outer.canonicalize(),
+    ) {
+        (Ok(i), Ok(o)) => i.starts_with(o),
+        _ => false,
+    };
+    if within(&a.dir, &out) {
+        return Err(Error::input(format!(
+            "--out {}: the report's folder would replace the snapshot {} it reports on; choose another folder",
+            shown_path(&out),
+            shown_path(&a.dir)
+        )));
+    }
     check_folder_target(&out)?;
     let files = run_files(&args, &scene, &settings)?;
     let run = NewRun {
