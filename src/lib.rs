@@ -129,7 +129,9 @@ pub use photonscope_inspect::dump::sppm_layer::layer_figure;
 pub use photonscope_inspect::dump::{
     dump_figure_list, dump_files, DumpOptions, MapChoice, Run, View,
 };
-pub use photonscope_inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
+pub use photonscope_inspect::final_gather_figure::{
+    cache_lookup_figure, final_gather_figure, Backdrop,
+};
 pub use photonscope_inspect::sppm::disc_figure::sppm_disc_figure;
 pub use photonscope_inspect::sppm::dump_files as sppm_dump_files;
 pub use photonscope_inspect::sppm::{

@@ -78,8 +78,12 @@ fn every_kind() -> Vec<Figure> {
     let ctx = Context::with_cache(&sc, &s, &run.maps, run.cache.as_ref());
     let a = explain_answer(&ctx, (30, 80), 0).unwrap();
     let name = run.scene_name();
-    figs.extend(photonscope::final_gather_figure(&ctx, &a, &name).unwrap());
-    figs.extend(photonscope::cache_lookup_figure(&ctx, &a, &name).unwrap());
+    figs.extend(
+        photonscope::final_gather_figure(&ctx, &a, &name, photonscope::Backdrop::Rendered).unwrap(),
+    );
+    figs.extend(
+        photonscope::cache_lookup_figure(&ctx, &a, &name, photonscope::Backdrop::Rendered).unwrap(),
+    );
     // The global map read directly: the gather pictures and the search's steps.
     let mut direct = s.clone();
     direct.photons.final_gather = 0;

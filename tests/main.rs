@@ -1,6 +1,8 @@
 //! photonscope's integration tests: one binary, one module per area.
 
 mod browser;
+mod browser_driver;
+mod browser_page;
 mod cache;
 mod check;
 mod check_cache;

@@ -150,8 +150,10 @@ fn explain_files(
             );
         }
     }
-    figures.extend(final_gather_figure(ctx, model, &name)?);
-    figures.extend(cache_lookup_figure(ctx, model, &name)?);
+    // explain renders no frame: the pictures render the pixels they show.
+    let backdrop = photonscope_inspect::backdrop::Backdrop::Rendered;
+    figures.extend(final_gather_figure(ctx, model, &name, backdrop)?);
+    figures.extend(cache_lookup_figure(ctx, model, &name, backdrop)?);
     if let Some(s) = &model.sppm {
         figures.extend(photonscope_inspect::sppm::disc_figure::sppm_disc_figure(
             s,

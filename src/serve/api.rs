@@ -11,6 +11,13 @@ use serde::Serialize;
 /// form (a row of the one table of settings) with its value.
 pub type RunSettings = serde_json::Map<String, serde_json::Value>;
 
+/// The panel's fields with their values in `st`.
+fn run_settings(st: &photonscope_core::settings::Settings) -> RunSettings {
+    super::form::fields()
+        .map(|spec| (spec.id(), super::form::field_value(spec, st)))
+        .collect()
+}
+
 /// One stage's time.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct Timing {
@@ -57,9 +64,7 @@ impl RunView {
             overlay_scale: f.view.scale(),
             exposure: Num::new(r.exposure),
             flags: f.flags.to_flags(),
-            settings: super::form::fields()
-                .map(|spec| (spec.id(), super::form::field_value(spec, st)))
-                .collect(),
+            settings: run_settings(st),
             timings: f
                 .timings
                 .rows
@@ -84,6 +89,9 @@ pub struct InfoAnswer {
     pub current: Option<RunView>,
     /// The one before it (the A/B comparison).
     pub previous: Option<RunView>,
+    /// The settings of the run in progress, if one is: the panel shows them while the
+    /// first run is made.
+    pub running: Option<RunSettings>,
     /// The settings the form may change, in its order.
     pub fields: Vec<String>,
     /// Each field's label.
@@ -126,6 +134,16 @@ impl InfoAnswer {
             scene: s.base.scene.display().to_string(),
             current: s.current().as_deref().map(RunView::of),
             previous: s.previous().as_deref().map(RunView::of),
+            running: s
+                .job()
+                .filter(|j| {
+                    j.outcome
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .is_none()
+                })
+                .and_then(|j| j.settings.clone())
+                .map(|st| run_settings(&st)),
             fields: super::form::fields().map(|spec| spec.id()).collect(),
             labels: super::form::fields()
                 .map(|spec| (spec.id(), spec.form_label.unwrap_or(spec.flag).to_string()))

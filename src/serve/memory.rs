@@ -12,9 +12,10 @@ use photonscope_core::settings::Settings;
 
 /// Bytes a run of the browser debugger holds besides its photons
 /// ([`photonscope_core::estimate::serve_bytes`]: what `dump` holds per pixel, render.png, the
-/// overlays kept drawn and, under SPPM, its per-pixel state and last iteration).
+/// overlays kept drawn and, under SPPM, its per-pixel state and last iteration), and the
+/// clicks' pictures it keeps ([`super::kept::KEPT_BYTES`]).
 pub fn reserved(settings: &Settings) -> u64 {
-    serve_bytes(settings)
+    serve_bytes(settings).saturating_add(super::kept::KEPT_BYTES)
 }
 
 /// Refuses `settings` when its run would not fit in `budget`: the pixels and the view,

@@ -14,8 +14,10 @@
 //! before it starts.
 
 pub mod api;
+mod difference;
 mod form;
 mod guard;
+mod kept;
 mod memory;
 mod overlay;
 mod page;

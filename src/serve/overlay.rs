@@ -85,8 +85,7 @@ pub fn view_overlay(f: &Finished, name: &str, depth: u32) -> Result<Arc<Overlay>
 }
 
 /// The canvas for marks: the dimmed render for a picture that stands alone (with its
-/// legend), plain black for the page, which lays the marks over its own picture with
-/// the CSS blend `lighten` (black never shows).
+/// legend), plain black for the page, where [`marks_png`] makes the black transparent.
 fn marks_canvas(f: &Finished, legend: bool) -> Result<Canvas> {
     if legend {
         return f.view.canvas();
@@ -100,6 +99,34 @@ fn marks_canvas(f: &Finished, legend: bool) -> Result<Canvas> {
             h * s
         ))
     })
+}
+
+/// The marks as PNG: for the page (`legend` false) with the black background made
+/// transparent and every mark opaque, so that the page lays them over any layer with no
+/// blending (a blend would change the marks' colours: orange over blue turned pink).
+fn marks_png(c: &Canvas, legend: bool) -> Result<Vec<u8>> {
+    if legend {
+        return c.to_png().or_input();
+    }
+    use image::ImageEncoder;
+    let rgba: Vec<u8> = c
+        .rgb8()
+        .chunks_exact(3)
+        .flat_map(|p| {
+            let a = if p == [0, 0, 0] { 0 } else { 255 };
+            [p[0], p[1], p[2], a]
+        })
+        .collect();
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(
+            &rgba,
+            c.width(),
+            c.height(),
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| Error::input(format!("cannot encode the marks' PNG: {e}")))?;
+    Ok(out)
 }
 
 /// Colour of the global map's gathered photons.
@@ -186,12 +213,7 @@ pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Marks>
         let map = &run.maps.stage(g.map).map;
         for ph in &g.photons {
             if let Some((px, py, _)) = f.view.project(map.get(ph.index).position()) {
-                c.dot(
-                    px as i32,
-                    py as i32,
-                    (s / 3.0).max(1.0) as i32,
-                    col.alpha(230),
-                );
+                c.dot(px as i32, py as i32, (s / 3.0).max(1.0) as i32, col);
             }
         }
         counts[k] += g.photons.len();
@@ -222,7 +244,7 @@ pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Marks>
         about.draw(&mut c, 28);
     }
     Ok(Marks {
-        png: c.to_png().or_input()?,
+        png: marks_png(&c, legend)?,
         legend: about,
     })
 }
@@ -271,7 +293,7 @@ pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<
         .collect();
     for w in proj.windows(2) {
         if let (Some(a), Some(b)) = (w[0], w[1]) {
-            c.polyline(&[a, b], false, 1.5, WHITE.alpha(200));
+            c.polyline(&[a, b], false, 1.5, WHITE);
         }
     }
     for (k, (q, (_, d))) in proj.iter().zip(&points).enumerate() {
@@ -310,7 +332,7 @@ pub fn photon_path(f: &Finished, map: MapKind, id: u32, legend: bool) -> Result<
         about.draw(&mut c, 76);
     }
     Ok(Marks {
-        png: c.to_png().or_input()?,
+        png: marks_png(&c, legend)?,
         legend: about,
     })
 }

@@ -82,6 +82,8 @@ pub fn router(session: Arc<Session>) -> Router {
         .route("/api/radiance", get(radiance))
         .route("/api/overlay.png", get(overlay_png))
         .route("/api/overlay.json", get(overlay_json))
+        .route("/api/difference.png", get(difference_png))
+        .route("/api/difference.json", get(difference_json))
         .route("/api/explain", get(explain))
         .route("/api/trace", get(trace))
         .route("/api/query", get(query))
@@ -260,6 +262,45 @@ async fn overlay_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
     Ok(json_text(overlay(&s, &p).await?.description.clone()))
 }
 
+/// The difference layer of the latest and the previous run, drawn once per pair.
+async fn difference(s: &Arc<Session>, png: bool) -> Result<Vec<u8>, Refusal> {
+    let (a, b) = match (s.current(), s.previous()) {
+        (Some(a), Some(b)) => (a, b),
+        _ => {
+            return Err(Refusal(
+                StatusCode::NOT_FOUND,
+                "the difference needs two runs: there is no previous run yet".into(),
+            ))
+        }
+    };
+    let key = format!("difference {} {png}", b.id);
+    let bytes = blocking(s, move |_| {
+        a.kept.get_or(key, || {
+            super::difference::difference(&a, &b).map(|o| {
+                Some(if png {
+                    o.png
+                } else {
+                    o.description.into_bytes()
+                })
+            })
+        })
+    })
+    .await??;
+    Ok(bytes.as_ref().clone().unwrap_or_default())
+}
+
+/// `|luminance A − luminance B|` per pixel, at the view's size.
+async fn difference_png(State(s): State<Arc<Session>>) -> Answer {
+    Ok(png(difference(&s, true).await?))
+}
+
+/// Its description (title, colour bar, notes).
+async fn difference_json(State(s): State<Arc<Session>>) -> Answer {
+    Ok(json_text(
+        String::from_utf8_lossy(&difference(&s, false).await?).into_owned(),
+    ))
+}
+
 fn pixel(p: &Params) -> Result<(u32, u32), Refusal> {
     Ok((param(p, "x", None)?, param(p, "y", None)?))
 }
@@ -414,10 +455,18 @@ async fn step_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
         )));
     }
     let legend = param(&p, "legend", Some(1u8))? != 0;
-    Ok(png(blocking(&s, move |_| {
-        overlay::search_step(&f, map, xy, k, &plane, order, legend)
+    let key = format!(
+        "step.png {xy:?} {} {} {k} {plane} {legend}",
+        map.name(),
+        order.name()
+    );
+    let bytes = blocking(&s, move |_| {
+        f.kept.get_or(key, || {
+            overlay::search_step(&f, map, xy, k, &plane, order, legend).map(Some)
+        })
     })
-    .await??))
+    .await??;
+    Ok(png(bytes.as_ref().clone().unwrap_or_default()))
 }
 
 /// explain --out's final-gather.png (`which=gather`, the default) or cache-lookup.png
@@ -434,11 +483,17 @@ async fn final_gather_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
             )))
         }
     };
+    // Drawn over the run's own frame (nothing is rendered again), once per run, pixel
+    // and picture.
+    let key = format!("final-gather.png {xy:?} {lookup}");
     let bytes = blocking(&s, move |_| {
-        photonscope_inspect::final_gather_figure::figure_png(&f.context(), xy, lookup)
+        f.kept.get_or(key, || {
+            let backdrop = photonscope_inspect::backdrop::Backdrop::Frame(&f.run.frame);
+            photonscope_inspect::final_gather_figure::figure_png(&f.context(), xy, lookup, backdrop)
+        })
     })
     .await??;
-    bytes.map(png).ok_or_else(|| {
+    bytes.as_ref().clone().map(png).ok_or_else(|| {
         Refusal(
             StatusCode::NOT_FOUND,
             format!(
@@ -462,12 +517,15 @@ async fn step_json(State(s): State<Arc<Session>>, p: Params) -> Answer {
     let map = map_param(&p)?;
     let order = order_param(&p)?;
     let k: usize = param(&p, "step", Some(0))?;
-    Ok(json_text(
-        blocking(&s, move |_| {
-            overlay::search_step_description(&f, map, xy, k, order)
+    let key = format!("step.json {xy:?} {} {} {k}", map.name(), order.name());
+    let bytes = blocking(&s, move |_| {
+        f.kept.get_or(key, || {
+            overlay::search_step_description(&f, map, xy, k, order).map(|t| Some(t.into_bytes()))
         })
-        .await??,
-    ))
+    })
+    .await??;
+    let text = String::from_utf8_lossy(bytes.as_ref().as_deref().unwrap_or_default()).into_owned();
+    Ok(json_text(text))
 }
 
 /// Starts a run with the settings panel's fields (a JSON object of strings), checked as

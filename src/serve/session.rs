@@ -47,6 +47,8 @@ pub struct Finished {
     pub render_png: Vec<u8>,
     /// Overlays drawn so far, by name and kd-tree depth.
     pub overlays: OverlayCache,
+    /// The clicks' pictures drawn so far (the most recent, within a bound).
+    pub kept: super::kept::Kept,
     /// With `serve --photon-map`: the other program's map run with this run's settings,
     /// as `dump --photon-map` makes it (its `run.origin` says whose).
     pub other: Option<Arc<Finished>>,
@@ -70,6 +72,8 @@ impl Finished {
 pub struct Job {
     /// The run's id.
     pub id: u64,
+    /// The settings it runs with: the page's panel shows them before the first run ends.
+    pub settings: Option<Settings>,
     cancel: AtomicBool,
     stage: Mutex<&'static str>,
     done: AtomicU64,
@@ -233,6 +237,7 @@ impl Session {
         };
         let job = Arc::new(Job {
             id: self.next_id.fetch_add(1, Ordering::Relaxed),
+            settings: Some(settings.clone()),
             ..Job::default()
         });
         // Held while the run is queued, so that concurrent requests queue in the
@@ -339,6 +344,7 @@ impl Session {
             timings,
             render_png,
             overlays: Mutex::new(Vec::new()),
+            kept: Default::default(),
             other,
         });
         {
@@ -371,6 +377,7 @@ impl Session {
             timings: timings.clone(),
             render_png,
             overlays: Mutex::new(Vec::new()),
+            kept: Default::default(),
             other: None,
         })
     }

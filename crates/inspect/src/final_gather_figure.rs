@@ -10,6 +10,7 @@
 //! Both draw the explain model's numbers (rays, outcomes, records, weights): nothing is
 //! gathered or weighed again here.
 
+pub use super::backdrop::Backdrop;
 use super::explain::model::{EventView, ExplainAnswer, GatherRayView, RecordUse};
 use super::gather_figure::{crop, tangent_frame};
 use super::values::Num3;
@@ -17,7 +18,7 @@ use crate::OrInput;
 use glam::Vec3;
 use photonscope_core::error::{Error, Result};
 use photonscope_core::record::GatherOutcome;
-use photonscope_core::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
+use photonscope_core::render::{linear_to_srgb8, Context};
 use photonscope_figure::disc_outline;
 use photonscope_figure::{
     okabe_ito, Canvas, Color, ColourBar, Figure, FigureDescription, Mark, MarkKind, Palette, BLACK,
@@ -146,21 +147,14 @@ pub fn outcome_style(outcome: &str) -> (Color, MarkKind, &'static str) {
 
 /// The whole render at a stride of `s` pixels (each rendered pixel shown s × s), dimmed
 /// so that marks read over it.
-fn whole_view(ctx: &Context, s: u32) -> Result<Canvas> {
+fn whole_view(ctx: &Context, backdrop: Backdrop, s: u32) -> Result<Canvas> {
     let r = &ctx.settings.render;
     let (w, h) = (r.width.div_ceil(s), r.height.div_ceil(s));
     let pixels: Vec<[u8; 3]> = (0..w * h)
         .into_par_iter()
         .map(|i| {
             let (x, y) = ((i % w) * s, (i / w) * s);
-            let l = photonscope_core::render::render_pixel(
-                ctx,
-                x.min(r.width - 1),
-                y.min(r.height - 1),
-                &mut Scratch::default(),
-                &mut PixelAnomalies::default(),
-                &mut photonscope_core::record::NoRecord,
-            );
+            let l = backdrop.radiance(ctx, x.min(r.width - 1), y.min(r.height - 1));
             (l * r.exposure * 0.5).to_array().map(linear_to_srgb8)
         })
         .collect();
@@ -186,13 +180,14 @@ pub fn final_gather_figure(
     ctx: &Context,
     a: &ExplainAnswer,
     scene: &str,
+    backdrop: Backdrop,
 ) -> Result<Option<Figure>> {
     let Some(g) = shown(a) else {
         return Ok(None);
     };
     let r = &ctx.settings.render;
     let s = (r.width.max(r.height)).div_ceil(VIEW).max(1);
-    let mut left = whole_view(ctx, s)?;
+    let mut left = whole_view(ctx, backdrop, s)?;
     let cam = &ctx.scene.camera;
     let to = |p: Vec3| {
         cam.project(p, r.width, r.height)
@@ -335,6 +330,7 @@ pub fn cache_lookup_figure(
     ctx: &Context,
     a: &ExplainAnswer,
     scene: &str,
+    backdrop: Backdrop,
 ) -> Result<Option<Figure>> {
     let Some(cache) = &ctx.cache else {
         return Ok(None);
@@ -377,7 +373,7 @@ pub fn cache_lookup_figure(
         let (lo, hi) = (half, size as i64 - half);
         (p.floor() as i64).clamp(lo.min(hi), hi.max(lo))
     };
-    let mut c = crop(ctx, keep(px, r.width), keep(py, r.height), half)?;
+    let mut c = crop(ctx, backdrop, keep(px, r.width), keep(py, r.height), half)?;
     let (x0, y0, z) = (c.x0, c.y0, c.zoom);
     let to = |q: Vec3| project(q).map(|(x, y)| ((x - x0) * z, (y - y0) * z));
     let (cw, ch) = (c.canvas.width() as f32, c.canvas.height() as f32);
@@ -460,14 +456,20 @@ fn mark_others(
 }
 
 /// final-gather.png (or, with `lookup`, cache-lookup.png) of pixel `pixel`'s sample 0 as
-/// PNG bytes, or `None` when the pixel has no such picture: the page's view of them.
-pub fn figure_png(ctx: &Context, pixel: (u32, u32), lookup: bool) -> Result<Option<Vec<u8>>> {
+/// PNG bytes, or `None` when the pixel has no such picture: the page's view of them,
+/// drawn over `backdrop` (the server's run frame).
+pub fn figure_png(
+    ctx: &Context,
+    pixel: (u32, u32),
+    lookup: bool,
+    backdrop: Backdrop,
+) -> Result<Option<Vec<u8>>> {
     let a = super::answers::explain_answer(ctx, pixel, 0)?;
     let name = super::gather_figure::scene_name(ctx);
     let figure = if lookup {
-        cache_lookup_figure(ctx, &a, &name)?
+        cache_lookup_figure(ctx, &a, &name, backdrop)?
     } else {
-        final_gather_figure(ctx, &a, &name)?
+        final_gather_figure(ctx, &a, &name, backdrop)?
     };
     figure.map(|f| f.png()).transpose().or_input()
 }

@@ -24,8 +24,7 @@ use photonscope_core::photon::{
     admit, GatherParams, MapKind, NearestHeap, NoSearchRecord, PhotonMap, Reject,
 };
 use photonscope_core::record::{Bound, Event, GatherRecord};
-use photonscope_core::render::render_pixel;
-use photonscope_core::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
+use photonscope_core::render::{linear_to_srgb8, Context};
 use photonscope_figure::{
     okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, BLACK, WHITE,
 };
@@ -244,8 +243,14 @@ pub(super) struct Crop {
 }
 
 /// Renders the pixels around (`cx`, `cy`), `half` on each side, with the renderer's own
-/// `render_pixel`, and enlarges them to CROP pixels (nearest neighbour).
-pub(super) fn crop(ctx: &Context, cx: i64, cy: i64, half: i64) -> Result<Crop> {
+/// `render_pixel` (or read from the run's frame: `backdrop`), and enlarges them to CROP pixels (nearest neighbour).
+pub(super) fn crop(
+    ctx: &Context,
+    backdrop: super::backdrop::Backdrop,
+    cx: i64,
+    cy: i64,
+    half: i64,
+) -> Result<Crop> {
     let r = &ctx.settings.render;
     let side = 2 * half;
     let zoom = (CROP as i64 / side).max(1);
@@ -256,14 +261,7 @@ pub(super) fn crop(ctx: &Context, cx: i64, cy: i64, half: i64) -> Result<Crop> {
             if x < 0 || y < 0 || x >= r.width as i64 || y >= r.height as i64 {
                 return [0, 0, 0];
             }
-            let l = render_pixel(
-                ctx,
-                x as u32,
-                y as u32,
-                &mut Scratch::default(),
-                &mut PixelAnomalies::default(),
-                &mut photonscope_core::record::NoRecord,
-            );
+            let l = backdrop.radiance(ctx, x as u32, y as u32);
             // Dimmed, so that the marks read over it.
             (l * r.exposure * 0.6).to_array().map(linear_to_srgb8)
         })
@@ -307,7 +305,13 @@ fn render_panel(
         .map(|(x, y)| ((x - px).powi(2) + (y - py).powi(2)).sqrt())
         .fold(0.0f32, f32::max);
     let half = ((disc_px * SHOW * 1.2).ceil() as i64).clamp(8, 64);
-    let mut c = crop(ctx, px.floor() as i64, py.floor() as i64, half)?;
+    let mut c = crop(
+        ctx,
+        super::backdrop::Backdrop::Rendered,
+        px.floor() as i64,
+        py.floor() as i64,
+        half,
+    )?;
     let to = |q: Vec3| project(q).map(|(x, y)| ((x - c.x0) * c.zoom, (y - c.y0) * c.zoom));
     let outline: Vec<(f32, f32)> = ring.iter().filter_map(|&q| to(q)).collect();
     c.canvas.polyline(&outline, true, 2.0, WHITE);

@@ -9,6 +9,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod answers;
+pub mod backdrop;
 pub mod dump;
 pub mod explain;
 pub mod figures;

@@ -34,6 +34,29 @@ const el = (tag, attrs = {}, ...children) => {
   return e;
 };
 const runInfo = () => state.info && state.info[state.run];
+
+// ---- loading signs ------------------------------------------------------------------
+// Every card and layer shows one while its answer is on the way: nothing of an older
+// answer stays under a newer title.
+const loadingSign = (what) => el("div", { class: "loading" }, `loading ${what}…`);
+
+// A picture of a card: fitted to the card (CSS), with a loading sign until it arrives;
+// a click opens it at full size in the large view.
+function picture(src, id, alt) {
+  const img = el("img", { id, alt, src });
+  const box = el("a", { class: "pic loading", href: src, title: "click for the picture at full size" }, img);
+  img.addEventListener("load", () => box.classList.remove("loading"));
+  img.addEventListener("error", () => { box.classList.remove("loading"); box.classList.add("failed"); });
+  box.addEventListener("click", (ev) => { ev.preventDefault(); showLarge(src); });
+  return box;
+}
+
+// The large view: one picture at its own size, in a dialog over the page.
+function showLarge(src) {
+  $("large-img").src = src;
+  $("large-link").href = src;
+  if (!$("large").open) $("large").showModal();
+}
 const runQuery = () => `run=${state.run}`;
 
 // ---- the settings panel -------------------------------------------------------------
@@ -110,6 +133,7 @@ async function poll() {
         const pct = j.total ? (100 * j.done) / j.total : 0;
         $("bar").style.width = `${pct}%`;
         $("progress-text").textContent = `${j.stage} ${j.done}/${j.total} · ${fmt(j.seconds)} s`;
+        if (s.current === null) drawFirstRunProgress(j, pct);
       } else {
         $("progress").hidden = true;
         // The last job started is the one shown: a run replaced by a newer one is
@@ -124,6 +148,29 @@ async function poll() {
   } finally {
     state.polling = false;
   }
+}
+
+// Until the first run is done there is no render: the canvas shows the run's progress,
+// the stage and its units as /api/status gives them.
+function drawFirstRunProgress(j, pct) {
+  const st = (state.info && state.info.running) || {};
+  const canvas = $("picture");
+  const w = Number(st.width) || 512, h = Number(st.height) || 512;
+  if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
+  const g = canvas.getContext("2d");
+  g.fillStyle = "#101116";
+  g.fillRect(0, 0, w, h);
+  g.fillStyle = "#e6e6ea";
+  g.font = `${Math.max(12, Math.round(w / 28))}px system-ui, sans-serif`;
+  g.textAlign = "center";
+  g.fillText(`run ${j.id} in progress: ${j.stage}`, w / 2, h / 2 - 24);
+  g.fillText(`${j.done} / ${j.total} · ${fmt(j.seconds)} s`, w / 2, h / 2 + 44);
+  const bw = Math.round(w * 0.7), bx = Math.round((w - bw) / 2);
+  g.fillStyle = "#30333d";
+  g.fillRect(bx, h / 2 - 8, bw, 20);
+  g.fillStyle = "#3c82dc";
+  g.fillRect(bx, h / 2 - 8, Math.round((bw * pct) / 100), 20);
+  $("cursor").textContent = "the first run is being made";
 }
 
 // ---- the picture ----------------------------------------------------------------------
@@ -141,16 +188,27 @@ async function loadRadiance(which) {
   state.radiance[which] = res.ok ? new Float32Array(await res.arrayBuffer()) : null;
 }
 
-async function refresh() {
+// The settings panel and the scene's name, from /api/info: before the first run is
+// done they show the settings it runs with.
+async function loadInfo() {
   state.info = await api("/api/info");
-  const cur = state.info.current;
-  if (!cur) return;
   if (!$("fields").children.length) {
     buildForm(state.info.fields);
     $("depth").max = String(state.info.max_depth);
+    fillForm(state.info.current ? state.info.current.settings : state.info.running || {});
   }
-  fillForm(cur.settings);
   $("scene").textContent = state.info.scene;
+}
+
+async function refresh() {
+  const shown = state.info && state.info.current ? state.info.current.id : null;
+  await loadInfo();
+  const cur = state.info.current;
+  if (!cur) return;
+  fillForm(cur.settings);
+  // A new run: every answer about the old one goes at once, each card showing its
+  // loading sign until the new run's answer is in.
+  if (cur.id !== shown) clearRunViews();
   $("run-previous").disabled = !state.info.previous;
   $("layer-diff").disabled = !state.info.previous;
   // serve --photon-map: the other program's map beside every run, and its image.
@@ -173,6 +231,26 @@ async function refresh() {
   showRun();
   $("cursor").textContent = "move over the image";
   if (state.pixel) await selectPixel(...state.pixel);
+  if (state.photon) await followPhoton(state.photon.map, state.photon.id);
+}
+
+// Clears the views that belong to one run (the pixel's cards, its search, the photon)
+// and shows the loading signs of those that will be asked again.
+function clearRunViews() {
+  state.explain = null; state.query = null; state.stepLegend = null; state.marksLegend = null;
+  $("explain-body").replaceChildren();
+  $("explain-panel").hidden = true;
+  $("step-text").textContent = "";
+  $("step-img").hidden = true;
+  $("step-legend").replaceChildren();
+  $("step-out").textContent = "";
+  $("photon-body").replaceChildren(state.photon ? loadingSign("the photon's life") : "");
+  $("photon-panel").hidden = !state.photon;
+  if (state.pixel) {
+    $("pixel-panel").replaceChildren(el("h2", {}, `Pixel ${state.pixel[0]},${state.pixel[1]}`), loadingSign("the new run's answers"));
+    $("search-panel").hidden = false;
+    $("step-text").replaceChildren(loadingSign("the search"));
+  } else $("search-panel").hidden = true;
 }
 
 function showRun() {
@@ -191,8 +269,7 @@ async function drawBase() {
   canvas.width = r.width;
   canvas.height = r.height;
   const ctx = canvas.getContext("2d");
-  if (state.layer === "diff") drawDifference(ctx, r);
-  else if (state.layer === "diff-image") drawImageDifference(ctx, r);
+  if (state.layer === "diff-image") drawImageDifference(ctx, r);
   else {
     const img = await loadImage(`/api/render.png?${runQuery()}&id=${r.id}`);
     ctx.drawImage(img, 0, 0);
@@ -201,7 +278,6 @@ async function drawBase() {
   setZoom(state.zoom);
 }
 
-// The difference view: |L_A − L_B| per pixel (luminance), on the viridis scale.
 // The colour maps' stops, the same as the server's (crates/inspect/src/figure/palette.rs).
 const PALETTES = {
   viridis: [[68, 1, 84], [71, 44, 122], [59, 81, 139], [44, 113, 142], [33, 144, 141], [39, 173, 129], [92, 200, 99], [170, 220, 50], [253, 231, 37]],
@@ -213,10 +289,9 @@ function ramp(stops, t) {
   const i = Math.min(Math.floor(x), stops.length - 2), f = x - i;
   return stops[i].map((a, k) => Math.round(a + f * (stops[i + 1][k] - a)));
 }
-const viridis = (t) => ramp(PALETTES.viridis, t);
 
 // A colour bar: a strip of the palette with the ends and ticks labelled.
-function colourBar(palette, lo, hi, ticks, caption) {
+function colourBar(palette, lo, hi, ticks, caption, scale) {
   const c = el("canvas", { width: "240", height: "12", class: "bar" });
   const g = c.getContext("2d");
   for (let x = 0; x < 240; x++) {
@@ -228,7 +303,9 @@ function colourBar(palette, lo, hi, ticks, caption) {
   // Each tick at its place along the bar; the ends' labels stay inside the bar, and a
   // tick within 15% of the bar of one already labelled (an end first) is left out, so
   // that no two labels overlap.
-  const at = (t) => (hi > lo ? (100 * (t - lo)) / (hi - lo) : 0);
+  // On a log bar a value sits at its logarithm's place, as the server's bar draws it.
+  const f = scale === "log" && lo > 0 ? Math.log10 : (v) => v;
+  const at = (t) => (hi > lo ? (100 * (f(Math.max(t, lo)) - f(lo))) / (f(hi) - f(lo)) : 0);
   const ends = ticks.filter((t) => t === lo || t === hi);
   const kept = [...ends];
   for (const t of ticks) {
@@ -242,29 +319,6 @@ function colourBar(palette, lo, hi, ticks, caption) {
     marks.append(span);
   }
   return el("div", { class: "colourbar" }, el("div", {}, caption), c, marks);
-}
-
-function drawDifference(ctx, r) {
-  const a = state.radiance.current, b = state.radiance.previous;
-  const prev = state.info.previous;
-  const img = ctx.createImageData(r.width, r.height);
-  if (!a || !b || prev.width !== r.width || prev.height !== r.height) {
-    $("legend").textContent = "The difference needs two runs of the same size.";
-    ctx.putImageData(img, 0, 0);
-    return;
-  }
-  const lum = (v, i) => 0.2126 * v[i] + 0.7152 * v[i + 1] + 0.0722 * v[i + 2];
-  const d = new Float32Array(r.width * r.height);
-  let max = 0;
-  for (let p = 0; p < d.length; p++) { d[p] = Math.abs(lum(a, 3 * p) - lum(b, 3 * p)); max = Math.max(max, d[p]); }
-  for (let p = 0; p < d.length; p++) {
-    const c = viridis(max > 0 ? d[p] / max : 0);
-    img.data.set([c[0], c[1], c[2], 255], 4 * p);
-  }
-  ctx.putImageData(img, 0, 0);
-  $("legend").replaceChildren(
-    el("div", { class: "title" }, `Difference of run ${state.info.current.id} (A) and run ${prev.id} (B)`),
-    colourBar("viridis", 0, max, [0, max], "|luminance A − luminance B|, W/(m² sr)"));
 }
 
 // serve --image: photonscope's render of the run shown (its own map, or the other
@@ -311,6 +365,7 @@ async function showMarksLegend(urls) {
   const key = urls.join(" ");
   if (state.marksLegend === key) return;
   state.marksLegend = key;
+  if (urls.length) box.replaceChildren(loadingSign("the marks' legend")); else box.replaceChildren();
   try {
     const ds = await Promise.all(urls.map((u) => api(u)));
     if (state.marksLegend !== key) return;
@@ -330,16 +385,16 @@ function legendItems(d) {
 }
 
 // The figure's own description (title, legend, colour bar, notes), beside the picture.
-async function showLegend(query) {
+async function showLegend(url) {
   const box = $("legend");
   // Only the latest layer's legend is shown, whichever answer comes back first.
   const token = (state.legendToken = (state.legendToken || 0) + 1);
   try {
-    const d = await api(`/api/overlay.json?${query}`);
+    const d = await api(url);
     if (token !== state.legendToken) return;
     const items = [el("div", { class: "title" }, d.title), el("div", {}, d.subtitle), ...legendItems(d)];
     const b = d.colour_bar;
-    if (b) items.push(colourBar(b.palette, b.min, b.max, b.ticks || [b.min, b.max], `${b.label} (${b.unit}${b.scale === "log" ? ", log scale" : ""})`));
+    if (b) items.push(colourBar(b.palette, b.min, b.max, b.ticks || [b.min, b.max], `${b.label} (${b.unit}${b.scale === "log" ? ", log scale" : ""})`, b.scale));
     for (const n of d.notes) items.push(el("div", { class: "note" }, n));
     box.replaceChildren(...items);
   } catch (err) {
@@ -350,14 +405,24 @@ async function showLegend(query) {
 async function drawOverlay() {
   const r = runInfo();
   const ov = $("overlay");
-  if (state.layer === "render" || state.layer === "diff" || state.layer === "diff-image" || !r) {
+  if (state.layer === "render" || state.layer === "diff-image" || !r) {
     ov.hidden = true;
+    $("layer-loading").hidden = true;
     if (state.layer === "render") $("legend").textContent = "The render of the run shown, nearest-neighbour zoom; the cursor reads its radiance.";
   } else {
+    // The difference of A and B is the server's picture too, of the two latest runs.
     const query = `name=${layerFile()}&depth=${state.depth}&${runQuery()}&id=${r.id}`;
-    ov.src = `/api/overlay.png?${query}`;
-    ov.hidden = false;
-    showLegend(query);
+    const [src, about] = state.layer === "diff"
+      ? [`/api/difference.png?id=${state.info.current.id}`, `/api/difference.json?id=${state.info.current.id}`]
+      : [`/api/overlay.png?${query}`, `/api/overlay.json?${query}`];
+    if (ov.getAttribute("src") !== src) {
+      // The old layer goes at once; the sign stays until the new one is drawn.
+      ov.hidden = true;
+      $("layer-loading").hidden = false;
+      $("legend").replaceChildren(loadingSign("the layer's legend"));
+      ov.src = src;
+    } else ov.hidden = !ov.complete;
+    showLegend(about);
   }
   drawMarks();
 }
@@ -455,10 +520,10 @@ function gatherCard(e) {
   const rowAttrs = (p) => (traceable ? { class: "click", title: "follow this photon", onclick: () => followPhoton(e.map, p.emission) } : {});
   const rows = photons.slice(0, 10).map((p) => el("tr", rowAttrs(p),
     el("td", {}, p.photon), el("td", {}, p.emission), el("td", {}, short(p.distance)), el("td", {}, svec(p.power)), el("td", {}, svec(p.contribution)), el("td", {}, `${short(p.share)}%`)));
-  const rej = e.rejected;
   return card(`${e.map} map estimate`,
     lines(e.search),
-    el("div", { class: "muted", id: `gather-refused-${e.map}` }, `refused within r: ${rej.behind} from behind, ${rej.normal} other surface, ${rej.excluded} not used by this estimate; ${e.evicted} pushed out by nearer ones`),
+    // The search's lines say what was refused within r; this adds the evictions.
+    el("div", { class: "muted", id: `gather-refused-${e.map}` }, `${e.evicted} pushed out by nearer ones`),
     el("div", { class: "formula", id: `gather-formula-${e.map}` }, (e.formula.lines || []).join("\n")),
     el("div", { class: "muted mono" }, e.formula.text),
     photons.length ? el("table", { class: "data nowrap" }, el("tr", {}, el("th", {}, "photon"), el("th", {}, "emission"), el("th", {}, "d"), el("th", {}, "Φ_p (rgb)"), el("th", {}, "term (rgb)"), el("th", {}, "share")), ...rows) : "",
@@ -505,7 +570,9 @@ function eventCard(e) {
   switch (e.event) {
     case "camera_ray": return card("camera ray", lines(e.text));
     case "hit": return card(`hit ${e.depth}: ${e.object_name}`, lines(e.text));
-    case "gather": return gatherCard(e);
+    // A search that found nothing (the Cornell box's caustic map has no photons) has
+    // no card: the model's own two lines say what it looked for and found.
+    case "gather": return e.found > 0 ? gatherCard(e) : el("div", { class: "muted mono lines empty-gather" }, (e.search || []).slice(0, 2).map((l) => l.trim()).join("\n"));
     case "cache_lookup": return lookupCard(e);
     case "shadow_ray": case "final_gather_ray": return null;
     default: return (e.text && e.text.some((l) => l.trim())) ? card(e.event.replace(/_/g, " "), lines(e.text)) : null;
@@ -524,8 +591,7 @@ function finalGatherCards(e, x, y) {
   const gathered = records.length > 0 || e.events.some((s) => s.event === "final_gather");
   const run = runInfo() ? runInfo().id : 0;
   const url = (which) => `/api/final-gather.png?x=${x}&y=${y}&which=${which}&${runQuery()}&id=${run}`;
-  const pic = (which, id, alt) => el("a", { href: url(which), target: "_blank", title: "open the picture at full size" },
-    el("img", { id, alt, style: "width: 100%", src: url(which) }));
+  const pic = (which, id, alt) => picture(url(which), id, alt);
   const pics = [];
   if (gathered) pics.push(pic("gather", "final-gather-img", "one gather's rays by outcome"));
   if (looked) pics.push(pic("lookup", "cache-lookup-img", "the cache records around the pixel"));
@@ -537,8 +603,14 @@ async function selectPixel(x, y) {
   state.pixel = [x, y];
   const r = runInfo();
   const panel = $("pixel-panel");
+  // The latest click wins: an answer to an earlier one is dropped.
+  const token = (state.pixelToken = (state.pixelToken || 0) + 1);
+  panel.replaceChildren(el("h2", {}, `Pixel ${x},${y} · run ${r.id}`), loadingSign("the explanation"));
+  $("explain-body").replaceChildren(loadingSign("the cards"));
+  const search = loadSearch();
   try {
     const e = await api(`/api/explain?x=${x}&y=${y}&${runQuery()}`);
+    if (token !== state.pixelToken) return;
     state.explain = e;
     panel.replaceChildren(el("h2", {}, `Pixel ${x},${y} · run ${r.id}`),
       el("div", {}, "radiance L = ", el("span", { class: "big", id: "pixel-radiance", "data-radiance": JSON.stringify(e.radiance) }, e.radiance.map(fmt).join(" "))),
@@ -558,20 +630,32 @@ async function selectPixel(x, y) {
     $("explain-body").replaceChildren(...cards);
     $("explain-panel").hidden = false;
   } catch (err) {
+    if (token !== state.pixelToken) return;
     panel.replaceChildren(el("h2", {}, `Pixel ${x},${y}`), el("p", { class: "error" }, err.message));
     $("explain-panel").hidden = true;
   }
   drawMarks();
-  await loadSearch();
+  await search;
 }
 
 // ---- stepping the search ---------------------------------------------------------------
 async function loadSearch() {
   const map = $("search-map").value;
   const [x, y] = state.pixel;
+  const token = (state.searchToken = (state.searchToken || 0) + 1);
+  state.query = null;
+  $("search-panel").hidden = false;
+  $("step-text").replaceChildren(loadingSign("the search"));
+  $("step-out").textContent = "";
+  $("step-img").hidden = true;
+  $("step-legend").replaceChildren();
+  state.stepLegend = null;
   try {
-    state.query = await api(`/api/query?x=${x}&y=${y}&map=${map}&order=${$("search-order").value}&${runQuery()}`);
+    const q = await api(`/api/query?x=${x}&y=${y}&map=${map}&order=${$("search-order").value}&${runQuery()}`);
+    if (token !== state.searchToken) return;
+    state.query = q;
   } catch (err) {
+    if (token !== state.searchToken) return;
     state.query = null;
     $("search-panel").hidden = false;
     $("step-text").textContent = err.message;
@@ -610,7 +694,10 @@ function setStep(k) {
   const src = `/api/step.png?x=${x}&y=${y}&map=${q.map}&order=${$("search-order").value}&step=${state.step}&plane=${$("search-plane").value}&${runQuery()}&id=${id}`;
   // The page shows the legend beside the picture (from step.json), so the picture
   // comes without it; the link opens the picture as query --steps draws it, legend and all.
-  $("step-img").src = `${src}&legend=0`;
+  if ($("step-img").getAttribute("src") !== `${src}&legend=0`) {
+    $("step-link").classList.add("loading");
+    $("step-img").src = `${src}&legend=0`;
+  }
   $("step-link").href = src;
   showStepLegend(src.replace("/api/step.png", "/api/step.json"));
 }
@@ -634,6 +721,7 @@ async function followPhoton(map, id) {
   const panel = $("photon-panel");
   panel.hidden = false;
   const body = $("photon-body");
+  body.replaceChildren(loadingSign("the photon's life"));
   try {
     const t = await api(`/api/trace?photon=${id}&map=${map}&${runQuery()}`);
     const rows = t.events.map((e) => el("tr", {}, el("td", {}, e.event), el("td", { class: "mono lines" }, e.text.map((l) => l.trim()).join("\n"))));
@@ -654,6 +742,16 @@ function setRun(which) {
 }
 
 function wire() {
+  $("overlay").addEventListener("load", () => {
+    $("layer-loading").hidden = true;
+    // Shown unless the layer has changed to one the page draws itself meanwhile.
+    $("overlay").hidden = ["render", "diff-image"].includes(state.layer);
+  });
+  $("overlay").addEventListener("error", () => { $("layer-loading").hidden = true; });
+  $("large-close").addEventListener("click", () => $("large").close());
+  $("large").addEventListener("click", (ev) => { if (ev.target === $("large")) $("large").close(); });
+  $("step-img").addEventListener("load", () => $("step-link").classList.remove("loading"));
+  $("step-link").addEventListener("click", (ev) => { ev.preventDefault(); showLarge($("step-link").href); });
   for (const i of document.querySelectorAll("input[name=layer]")) i.addEventListener("change", async () => { state.layer = i.value; await drawBase(); });
   for (const i of document.querySelectorAll("input[name=run]")) i.addEventListener("change", async () => {
     setRun(i.value); showRun(); await drawBase(); if (state.pixel) await selectPixel(...state.pixel);
@@ -686,4 +784,4 @@ function wire() {
 }
 
 wire();
-poll().then(fitZoom);
+loadInfo().catch((e) => { $("form-error").textContent = e.message; }).then(poll).then(fitZoom);
