@@ -21,6 +21,7 @@ mod kept;
 mod memory;
 mod overlay;
 mod page;
+mod png;
 mod routes;
 mod session;
 mod worker;

@@ -108,7 +108,6 @@ fn marks_png(c: &Canvas, legend: bool) -> Result<Vec<u8>> {
     if legend {
         return c.to_png().or_input();
     }
-    use image::ImageEncoder;
     let rgba: Vec<u8> = c
         .rgb8()
         .chunks_exact(3)
@@ -117,16 +116,7 @@ fn marks_png(c: &Canvas, legend: bool) -> Result<Vec<u8>> {
             [p[0], p[1], p[2], a]
         })
         .collect();
-    let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(
-            &rgba,
-            c.width(),
-            c.height(),
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| Error::input(format!("cannot encode the marks' PNG: {e}")))?;
-    Ok(out)
+    super::png::encode(&rgba, c.width(), c.height(), true)
 }
 
 /// Colour of the global map's gathered photons.
@@ -380,16 +370,17 @@ pub fn search_step(
     };
     let fig = search_step_figure(f, map, (x, y), k, axes, order)?;
     if legend {
-        return fig.png().or_input();
+        return super::png::canvas(&fig.canvas);
     }
     // For the page, which shows the legend beside the picture from step.json: the
     // same picture framed without its legend entries.
     let mut d = fig.description.clone();
     d.legend.clear();
-    photonscope_figure::Figure::new(d, &fig.plot)
-        .or_input()?
-        .png()
-        .or_input()
+    super::png::canvas(
+        &photonscope_figure::Figure::new(d, &fig.plot)
+            .or_input()?
+            .canvas,
+    )
 }
 
 /// The description of that picture (title, legend with its colours, notes), as the

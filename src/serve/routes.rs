@@ -489,7 +489,13 @@ async fn final_gather_png(State(s): State<Arc<Session>>, p: Params) -> Answer {
     let bytes = blocking(&s, move |_| {
         f.kept.get_or(key, || {
             let backdrop = photonscope_inspect::backdrop::Backdrop::Frame(&f.run.frame);
-            photonscope_inspect::final_gather_figure::figure_png(&f.context(), xy, lookup, backdrop)
+            let fig = photonscope_inspect::final_gather_figure::pixel_figure(
+                &f.context(),
+                xy,
+                lookup,
+                backdrop,
+            )?;
+            fig.map(|f| super::png::canvas(&f.canvas)).transpose()
         })
     })
     .await??;

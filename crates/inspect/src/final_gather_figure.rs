@@ -455,15 +455,15 @@ fn mark_others(
     others
 }
 
-/// final-gather.png (or, with `lookup`, cache-lookup.png) of pixel `pixel`'s sample 0 as
-/// PNG bytes, or `None` when the pixel has no such picture: the page's view of them,
-/// drawn over `backdrop` (the server's run frame).
-pub fn figure_png(
+/// final-gather.png (or, with `lookup`, cache-lookup.png) of pixel `pixel`'s sample 0,
+/// or `None` when the pixel has no such picture: the page's view of them, drawn over
+/// `backdrop` (the server's run frame).
+pub fn pixel_figure(
     ctx: &Context,
     pixel: (u32, u32),
     lookup: bool,
     backdrop: Backdrop,
-) -> Result<Option<Vec<u8>>> {
+) -> Result<Option<Figure>> {
     let a = super::answers::explain_answer(ctx, pixel, 0)?;
     let name = super::gather_figure::scene_name(ctx);
     let figure = if lookup {
@@ -471,7 +471,7 @@ pub fn figure_png(
     } else {
         final_gather_figure(ctx, &a, &name, backdrop)?
     };
-    figure.map(|f| f.png()).transpose().or_input()
+    Ok(figure)
 }
 
 /// cache-lookup.png's words: the legend, each record used with its numbers, and the
