@@ -101,7 +101,7 @@ fn the_defaults_page_keeps_up() {
         shown >= 0.4,
         "the step picture is shown at {shown} of its size: {step}"
     );
-    d.script("document.getElementById('explain-panel').scrollIntoView()");
+    d.script("document.getElementById('final-gather-img').closest('.card').scrollIntoView()");
     d.screenshot("web-defaults-cards.png");
     // A click on a card's picture opens it at its own size.
     d.click("#final-gather-img");

@@ -6,7 +6,7 @@ const $ = (id) => document.getElementById(id);
 const state = {
   info: null, run: "current", layer: "render", depth: 4, zoom: 1,
   radiance: {}, pixel: null, explain: null, query: null, step: 0,
-  photon: null, polling: false,
+  photon: null, polling: false, drawn: null,
 };
 
 async function api(path, options) {
@@ -123,7 +123,6 @@ async function submitSettings(ev) {
 async function poll() {
   if (state.polling) return;
   state.polling = true;
-  const known = state.info && state.info.current ? state.info.current.id : null;
   try {
     for (;;) {
       const s = await api("/api/status");
@@ -140,7 +139,7 @@ async function poll() {
         // not reported, and a finished run clears the message of one before it.
         if (j && j.state === "stopped") $("form-error").textContent = j.error;
         if (j && j.state === "done") $("form-error").textContent = "";
-        if (s.current !== known) await refresh();
+        if (s.current !== state.drawn) await refresh();
         if (!j || j.state !== "running") break;
       }
       await new Promise((r) => setTimeout(r, 250));
@@ -201,14 +200,14 @@ async function loadInfo() {
 }
 
 async function refresh() {
-  const shown = state.info && state.info.current ? state.info.current.id : null;
   await loadInfo();
   const cur = state.info.current;
   if (!cur) return;
   fillForm(cur.settings);
   // A new run: every answer about the old one goes at once, each card showing its
   // loading sign until the new run's answer is in.
-  if (cur.id !== shown) clearRunViews();
+  if (cur.id !== state.drawn) clearRunViews();
+  state.drawn = cur.id;
   $("run-previous").disabled = !state.info.previous;
   $("layer-diff").disabled = !state.info.previous;
   // serve --photon-map: the other program's map beside every run, and its image.
