@@ -131,17 +131,19 @@ fn a_rerender_clears_the_old_cards() {
     );
     // Mark run 1's cards and search text; watch every change of the page from now on.
     d.script(
-        "for (const c of document.querySelectorAll('#explain-body > *, #step-text')) c.dataset.old = '1'; \
+        "for (const c of document.querySelectorAll('#explain-body > *')) c.dataset.old = '1'; \
+         window.__oldStep = document.getElementById('step-text').textContent; \
          window.__stale = []; window.__loading = 0; \
          const check = () => { const h = document.querySelector('#pixel-panel h2'); \
-           if (h && h.textContent.includes('run 2') && document.querySelector('#explain-body [data-old], #explain-body[data-old]')) window.__stale.push(h.textContent); \
+           const step = document.getElementById('step-text').textContent; \
+           if (h && h.textContent.includes('run 2') && (document.querySelector('#explain-body [data-old]') || step === window.__oldStep)) window.__stale.push(h.textContent); \
            if (document.querySelector('#pixel-panel .loading, #explain-body .loading, #step-text .loading')) window.__loading++; }; \
          new MutationObserver(check).observe(document.body, { subtree: true, childList: true, characterData: true, attributes: true });",
     );
     d.type_into("#f-gather", "30");
     d.click("#render-button");
     crate::browser_driver::panel_radiance(d, 2);
-    d.wait("run 2's search", "const t = document.getElementById('step-text'); return !t.dataset.old && document.getElementById('step-out').textContent.includes('/')");
+    d.wait("run 2's search", "const t = document.getElementById('step-text'); return t.textContent !== window.__oldStep && document.getElementById('step-out').textContent.includes('/')");
     let stale = d.script("return window.__stale");
     assert_eq!(stale, json!([]), "run 1's cards under run 2's title");
     let loading = d.script("return window.__loading");
@@ -152,7 +154,6 @@ fn a_rerender_clears_the_old_cards() {
     d.click("#layer-diff");
     let legend = d.wait("the difference's legend", "const l = document.getElementById('legend'); return l.textContent.includes('run 1') && l.querySelector('canvas.bar') ? l.textContent : null");
     assert!(legend.as_str().unwrap().contains("log scale"), "{legend}");
-    d.screenshot("web-diff.png");
 }
 
 /// Under SPPM the panel holds its iterations and photons per iteration, with the run's
