@@ -351,6 +351,16 @@ const SCRIPT_OWN: &[&str] = &[
     "field",
     "background",
     "transform",
+    // The page's own state and the browser's: the run drawn, a promise's `.catch`, an
+    // image's `.complete`, the large view's dialog (`.open`, `.close()`), the canvas's
+    // `.font` for the first run's progress, `Math.log10` for a log colour bar's ticks.
+    "drawn",
+    "catch",
+    "complete",
+    "open",
+    "close",
+    "font",
+    "log10",
 ];
 
 #[test]
