@@ -129,6 +129,10 @@ pub struct ServeArgs {
     /// Flags shared by every command that renders: the first run's settings.
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Where the runs are kept (the run cache): a run the commands already made is read
+    /// from it, and each run the page starts is kept for them.
+    #[command(flatten)]
+    pub run_cache: super::CacheArgs,
     /// TCP port; 0 picks a free one.
     #[arg(long, value_name = "P", default_value_t = 7878)]
     pub port: u16,

@@ -14,11 +14,14 @@
 //! before it starts.
 
 pub mod api;
+mod difference;
 mod form;
 mod guard;
+mod kept;
 mod memory;
 mod overlay;
 mod page;
+mod png;
 mod routes;
 mod session;
 mod worker;
@@ -62,6 +65,7 @@ pub fn serve(a: &ServeArgs) -> Result<()> {
         );
     }
     let mut session = Session::new(scene, file_settings, a.scene.clone())?;
+    session.run_cache = crate::run_cache::open(&a.run_cache.to_where(), a.scene.quiet)?;
     // The first run's settings and memory, checked exactly as `render` checks them:
     // refused here, before the server starts, with exit code 2.
     let settings = session.settings_for(&a.scene)?;

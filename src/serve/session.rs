@@ -47,6 +47,8 @@ pub struct Finished {
     pub render_png: Vec<u8>,
     /// Overlays drawn so far, by name and kd-tree depth.
     pub overlays: OverlayCache,
+    /// The clicks' pictures drawn so far (the most recent, within a bound).
+    pub kept: super::kept::Kept,
     /// With `serve --photon-map`: the other program's map run with this run's settings,
     /// as `dump --photon-map` makes it (its `run.origin` says whose).
     pub other: Option<Arc<Finished>>,
@@ -70,6 +72,8 @@ impl Finished {
 pub struct Job {
     /// The run's id.
     pub id: u64,
+    /// The settings it runs with: the page's panel shows them before the first run ends.
+    pub settings: Option<Settings>,
     cancel: AtomicBool,
     stage: Mutex<&'static str>,
     done: AtomicU64,
@@ -143,6 +147,10 @@ pub struct Session {
     pub other_map: Option<photonscope_core::photon::file::PhotonFile>,
     /// With `serve --image`: the other program's image, by its file's name.
     pub image: Option<(String, photonscope_core::render::Frame)>,
+    /// The run cache (`--cache`, `--no-cache`): a run the commands made with the same
+    /// scene and settings is read from it rather than made again, and each run the
+    /// page starts is kept for them.
+    pub run_cache: Option<crate::run_cache::Store>,
 }
 
 impl Session {
@@ -163,6 +171,7 @@ impl Session {
             worker: OnceLock::new(),
             other_map: None,
             image: None,
+            run_cache: None,
         })
     }
 
@@ -233,6 +242,7 @@ impl Session {
         };
         let job = Arc::new(Job {
             id: self.next_id.fetch_add(1, Ordering::Relaxed),
+            settings: Some(settings.clone()),
             ..Job::default()
         });
         // Held while the run is queued, so that concurrent requests queue in the
@@ -278,7 +288,13 @@ impl Session {
         let budget = flags.budget();
         let (run, eye) = self.pool.install(|| {
             let limit = budget.photon_limit_kept(memory::reserved(settings));
-            let run = Run::with_limit(scene, settings, limit, job.as_ref());
+            let run = crate::run_cache::dump_run(
+                self.run_cache.as_ref(),
+                scene,
+                settings,
+                limit,
+                job.as_ref(),
+            );
             (run, Instant::now())
         });
         // The other program's map, in kd-trees of its own, rendered with the same settings.
@@ -339,6 +355,7 @@ impl Session {
             timings,
             render_png,
             overlays: Mutex::new(Vec::new()),
+            kept: Default::default(),
             other,
         });
         {
@@ -371,6 +388,7 @@ impl Session {
             timings: timings.clone(),
             render_png,
             overlays: Mutex::new(Vec::new()),
+            kept: Default::default(),
             other: None,
         })
     }
