@@ -93,15 +93,23 @@ pub fn disc_coverage(geometry: &Geometry, x: Vec3, n: Vec3, r: f32) -> f32 {
     if disc_is_whole(geometry, x, n, r) {
         return 1.0;
     }
+    disc_fraction(geometry, x, n, r, COVERAGE_PROBES).max(COVERAGE_MIN)
+}
+
+/// The fraction of `probes` points spread evenly over the disc (Vogel's spiral) that
+/// [`disc_coverage`]'s probe finds on the surface, without its shortcut for a whole rim
+/// and without its floor: the measured share of the disc that can hold photons (explain
+/// shows it beside the global map's estimate).
+pub fn disc_fraction(geometry: &Geometry, x: Vec3, n: Vec3, r: f32, probes: u32) -> f32 {
     let covered = probe(geometry, x, n, r);
     let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
-    let inside = (0..COVERAGE_PROBES)
+    let inside = (0..probes)
         .filter(|&i| {
-            let rho = r * ((i as f32 + 0.5) / COVERAGE_PROBES as f32).sqrt();
+            let rho = r * ((i as f32 + 0.5) / probes as f32).sqrt();
             covered(rho, i as f32 * golden)
         })
         .count();
-    (inside as f32 / COVERAGE_PROBES as f32).max(COVERAGE_MIN)
+    inside as f32 / probes.max(1) as f32
 }
 
 /// Whether [`disc_coverage`] takes the disc as whole: its `RIM_PROBES` points on the

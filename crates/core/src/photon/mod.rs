@@ -16,7 +16,7 @@ pub use estimate::{
     admit, irradiance_estimate, planted_irradiance_estimate, radiance_estimate,
     radiance_estimate_with, GatherParams, Use, NORMAL_COS_MIN,
 };
-pub use irradiance::{disc_coverage, disc_is_whole, IrradianceMap};
+pub use irradiance::{disc_coverage, disc_fraction, disc_is_whole, IrradianceMap};
 pub use kdtree::{
     depth_of, left_subtree_size, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo,
     PhotonMap, Reject, SearchRecorder,

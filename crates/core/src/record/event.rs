@@ -193,6 +193,38 @@ impl GatherOutcome {
     }
 }
 
+/// The mirrors and glass a gather ray passed through before it ended, in order: the
+/// first [`SpecularPasses::KEPT`] of them, and how many there were.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SpecularPasses {
+    objects: [u32; SpecularPasses::KEPT],
+    count: u32,
+}
+
+impl SpecularPasses {
+    /// Passes kept (a ray that passes more is rare: glass has two faces per object).
+    pub const KEPT: usize = 8;
+
+    /// Adds a pass through `object`.
+    #[inline]
+    pub fn push(&mut self, object: u32) {
+        if let Some(slot) = self.objects.get_mut(self.count as usize) {
+            *slot = object;
+        }
+        self.count += 1;
+    }
+
+    /// The objects passed through, in order (at most [`SpecularPasses::KEPT`]).
+    pub fn objects(&self) -> &[u32] {
+        &self.objects[..(self.count as usize).min(Self::KEPT)]
+    }
+
+    /// How many passes there were.
+    pub fn count(&self) -> u32 {
+        self.count
+    }
+}
+
 /// Something the renderer or photon tracer did.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Event {
@@ -290,6 +322,10 @@ pub enum Event {
     },
     /// A photon-map radiance estimate.
     Gather(Box<GatherRecord>),
+    /// The global map's estimate at a diffuse point whose indirect light final
+    /// gathering answers: what `--final-gather 0` would read there, made for the
+    /// debugger only (recorders that ask for detail) and not part of the radiance.
+    JensenGather(Box<GatherRecord>),
     /// One final-gather ray.
     FinalGatherRay {
         /// Ray number.
@@ -300,6 +336,11 @@ pub enum Event {
         end: Option<Vec3>,
         /// Heap index of the photon whose precomputed irradiance was used.
         photon: Option<u32>,
+        /// The object the ray ended on (the diffuse or glossy surface, a light, or the
+        /// mirror or glass that ended it); none when it escaped or was not traced.
+        surface: Option<u32>,
+        /// The mirrors and glass it passed through before it ended, in order.
+        through: SpecularPasses,
         /// How the ray ended.
         outcome: GatherOutcome,
         /// Radiance brought back.
@@ -475,6 +516,7 @@ impl Event {
             Event::ShadowRay { .. } => "shadow_ray",
             Event::DirectLight { .. } => "direct_light",
             Event::Gather(_) => "gather",
+            Event::JensenGather(_) => "jensen_gather",
             Event::FinalGatherRay { .. } => "final_gather_ray",
             Event::FinalGather { .. } => "final_gather",
             Event::CacheLookup { .. } => "cache_lookup",

@@ -11,6 +11,7 @@ mod recorder;
 
 pub use event::{
     CacheWeight, Decision, Event, GatherOutcome, GatherRecord, GatheredPhoton, SpecularKind,
+    SpecularPasses,
 };
 pub use labels::{Bound, MapKind, PhotonFlags};
 pub use recorder::{EventLog, GatherCounts, NoRecord, Recorder};

@@ -8,7 +8,7 @@ use super::{direct_light, Context, Scratch, ShadowRays};
 use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{Material, Rgb};
 use crate::photon::{MapKind, Use};
-use crate::record::{Event, GatherOutcome, NoRecord, Recorder, SpecularKind};
+use crate::record::{Event, GatherOutcome, NoRecord, Recorder, SpecularKind, SpecularPasses};
 use crate::rng::Sampler;
 use crate::sampling::{cosine_hemisphere, Frame};
 use glam::Vec3;
@@ -55,12 +55,12 @@ pub(super) fn final_gather<R: Recorder>(
                 (dir, if smooth && !nn.above(dir) { 0.0 } else { 1.0 })
             }
         };
-        let (l, end, photon, outcome) = if w > 0.0 {
-            let g = gather_ray(ctx, &Ray::new(origin, dir), Some(nn.ns), s, scratch);
-            (g.radiance, g.end, g.photon, g.outcome)
+        let g = if w > 0.0 {
+            gather_ray(ctx, &Ray::new(origin, dir), Some(nn.ns), s, scratch)
         } else {
-            (Rgb::ZERO, None, None, GatherOutcome::Below)
+            GatherHit::below()
         };
+        let (l, end, photon, outcome) = (g.radiance, g.end, g.photon, g.outcome);
         let l = l * w;
         sum += l;
         if R::ENABLED {
@@ -69,6 +69,8 @@ pub(super) fn final_gather<R: Recorder>(
                 dir,
                 end,
                 photon,
+                surface: g.surface,
+                through: g.through,
                 outcome,
                 radiance: l,
             });
@@ -97,6 +99,26 @@ pub struct GatherHit {
     /// How it ended (too close to the gathering point's tangent plane for the
     /// precomputed irradiance: one more diffuse bounce was traced instead).
     pub outcome: GatherOutcome,
+    /// The object it ended on (diffuse or glossy surface, light, or the mirror or glass
+    /// that ended it); none when it escaped.
+    pub surface: Option<u32>,
+    /// The mirrors and glass it passed through on the way, in order.
+    pub through: SpecularPasses,
+}
+
+impl GatherHit {
+    /// A ray that pointed below the geometric surface and was not traced.
+    pub fn below() -> Self {
+        GatherHit {
+            radiance: Rgb::ZERO,
+            end: None,
+            photon: None,
+            first_t: f32::INFINITY,
+            outcome: GatherOutcome::Below,
+            surface: None,
+            through: SpecularPasses::default(),
+        }
+    }
 }
 
 /// Follows a gather ray through mirrors and glass to a diffuse surface and returns the
@@ -231,6 +253,8 @@ fn gather_ray_levels(
         photon: None,
         first_t: f32::INFINITY,
         outcome: GatherOutcome::Escaped,
+        surface: None,
+        through: SpecularPasses::default(),
     };
     for bounce in 0..ctx.settings.render.max_depth {
         let Some(hit) = scene.geometry.intersect(&ray, f32::INFINITY) else {
@@ -243,6 +267,7 @@ fn gather_ray_levels(
         let nn = hit.normals(wo);
         let n = nn.ns;
         let material = scene.material(hit.tag);
+        out.surface = Some(hit.tag.object);
         match material {
             Material::Diffuse { albedo, .. } => {
                 out.end = Some(hit.p);
@@ -305,6 +330,7 @@ fn gather_ray_levels(
                     out.outcome = GatherOutcome::Lost;
                     return out;
                 }
+                out.through.push(hit.tag.object);
                 let ng = nn.ng;
                 let side = if dir.dot(ng) > 0.0 { ng } else { -ng };
                 ray = Ray::new(offset_origin(hit.p, side), dir);

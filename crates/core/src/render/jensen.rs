@@ -267,17 +267,42 @@ fn indirect_light<R: Recorder>(
             (Some(c), Material::Diffuse { .. }) => c.interpolate(x, n, rec),
             _ => None,
         };
-        match cached {
+        let indirect = match cached {
             Some(e) => material.diffuse_albedo() * std::f32::consts::FRAC_1_PI * e,
             // An edge pixel's sub-sample looks up, it does not gather
             // (crates/core/src/render/edges.rs): out of the cache's reach, the global map.
             None if scratch.lookup_only() && ctx.cache.is_some() => {
-                global_estimate(ctx, x, n, wo, material, scratch, rec)
+                return global_estimate(ctx, x, n, wo, material, scratch, rec);
             }
             None => final_gather(ctx, x, nn, wo, material, s, scratch, rec),
+        };
+        if R::ENABLED && R::DETAIL {
+            jensen_gather_aside(ctx, x, n, wo, material, scratch, rec);
         }
+        indirect
     } else {
         global_estimate(ctx, x, n, wo, material, scratch, rec)
+    }
+}
+
+/// For the debugger, beside final gathering: the global map's estimate at `x` that
+/// `--final-gather 0` would read, recorded as [`Event::JensenGather`]. It draws no
+/// random numbers and changes nothing the pixel computes.
+fn jensen_gather_aside<R: Recorder>(
+    ctx: &Context,
+    x: Vec3,
+    n: Vec3,
+    wo: Vec3,
+    material: &Material,
+    scratch: &mut Scratch,
+    rec: &mut R,
+) {
+    let mut aside = crate::record::EventLog::default();
+    global_estimate(ctx, x, n, wo, material, scratch, &mut aside);
+    for e in aside.events {
+        if let Event::Gather(g) = e {
+            rec.record(Event::JensenGather(g));
+        }
     }
 }
 

@@ -3,8 +3,11 @@
 //! turns the log into the [`ExplainAnswer`] model once (`steps`), and every view
 //! renders that model: the text ([`text`]), the JSON (the model serialised), the page.
 
+pub mod jensen;
 pub mod model;
 mod outcomes;
+mod photon_origins;
+pub mod ray_origins;
 mod records;
 mod steps;
 pub mod text;
@@ -169,13 +172,18 @@ impl Recorder for SampleLog {
 /// The model of the explanation of `e`'s sample `sample`.
 pub fn answer(ctx: &Context, e: &Explained, sample: usize, names: &Names) -> ExplainAnswer {
     let events = e.samples.get(sample).map(Vec::as_slice).unwrap_or(&[]);
-    let steps = steps::steps(events, names, e.cache_error);
+    let mut steps = steps::steps(events, names, e.cache_error);
+    for s in &mut steps {
+        if let EventView::Gather(g) = &mut s.data {
+            photon_origins::attach(g, names, ctx.settings.photons.seed);
+        }
+    }
     let here = [e.x, e.y];
     let made = records::Shown::MadeHere;
     let records = e
         .records_made
         .iter()
-        .filter_map(|evs| records::record_made(evs, e.cache_error, here, e.rays_asked, made))
+        .filter_map(|evs| records::record_made(evs, e.cache_error, here, e.rays_asked, made, names))
         .collect();
     // Only the records of the sample shown.
     let shown = heaviest_records(events);
@@ -184,7 +192,8 @@ pub fn answer(ctx: &Context, e: &Explained, sample: usize, names: &Names) -> Exp
         .iter()
         .filter(|(i, _, _)| shown.contains(i))
         .filter_map(|(_, px, evs)| {
-            records::record_made(evs, e.cache_error, *px, e.rays_asked, records::Shown::Used)
+            let used = records::Shown::Used;
+            records::record_made(evs, e.cache_error, *px, e.rays_asked, used, names)
         })
         .collect();
     let sppm = match &e.story {
@@ -203,6 +212,7 @@ pub fn answer(ctx: &Context, e: &Explained, sample: usize, names: &Names) -> Exp
         exposure: super::values::Num::new(e.exposure),
         settings: settings_json(ctx.settings),
         events: steps,
+        jensen_gathers: jensen::jensen_gathers(ctx, events, names),
         cache_records_made: records,
         cache_records_used: used,
         sppm,

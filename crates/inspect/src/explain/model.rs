@@ -81,6 +81,14 @@ pub struct GatherRayView {
     pub secondary_bounce: bool,
     /// How it ended (docs/dumps.md).
     pub outcome: photonscope_core::record::GatherOutcome,
+    /// The object it ended on (−1: none, it escaped or was not traced).
+    pub surface: i64,
+    /// The mirrors and glass it passed through before it ended, in order (object
+    /// names; empty when it went straight).
+    pub through: Vec<String>,
+    /// Where it went, in words: "object 0 (quad, material white)", "through object 5
+    /// (sphere, material glass) ×2, then object 0 (quad, material white)", "escaped".
+    pub reached: String,
     /// The radiance it brings back.
     pub radiance: Num3,
 }
@@ -229,6 +237,8 @@ pub enum EventView {
         secondary: u32,
         /// The rays by how they ended, and their sum Σ L.
         outcomes: GatherOutcomes,
+        /// The rays by the surface they reached, with their shares of Σ L.
+        origins: Box<super::ray_origins::RayOrigins>,
         /// ρ × the mean of the rays' radiance, ρ Σ L / rays.
         radiance: Num3,
     },
@@ -326,6 +336,8 @@ pub struct RecordMade {
     pub rays: Vec<GatherRayView>,
     /// Its rays by how they ended, and their sum Σ L.
     pub outcomes: GatherOutcomes,
+    /// Its rays by the surface they reached, with their shares of Σ L.
+    pub origins: super::ray_origins::RayOrigins,
     /// Its sentences: the heading and the pilot, before the rays.
     pub text: Vec<String>,
     /// Its sentence after the rays: E, R_i and the reach.
@@ -358,6 +370,10 @@ pub struct ExplainAnswer {
     pub settings: photonscope_core::settings_table::SettingsEcho,
     /// The steps of the sample, in order.
     pub events: Vec<Step>,
+    /// At each diffuse hit of the sample whose indirect light final gathering answers,
+    /// the global map's own estimate there (what `--final-gather 0` reads), beside
+    /// final gathering's, with the reason they differ. The pixel does not use it.
+    pub jensen_gathers: Vec<super::jensen::JensenGather>,
     /// The cache records made at this pixel's diffuse points.
     pub cache_records_made: Vec<RecordMade>,
     /// For each cache lookup of the sample, the record with the largest weight, made

@@ -69,6 +69,8 @@ mod tests {
             dir: Vec3::Y,
             end: None,
             photon: None,
+            surface: None,
+            through: Default::default(),
             outcome,
             radiance: Rgb::splat(l),
         }

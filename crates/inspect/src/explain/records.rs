@@ -27,6 +27,7 @@ pub fn record_made(
     pixel: [u32; 2],
     rays_asked: u32,
     shown: Shown,
+    names: &crate::text::Names,
 ) -> Option<RecordMade> {
     let Some(Event::CacheRecordMade {
         record,
@@ -45,9 +46,10 @@ pub fn record_made(
     };
     // The rounds of one cell are cast one after another, so the events come in the
     // order 0, MN, 2MN, …, 1, MN + 1, …: listed by index instead.
-    let mut rays: Vec<_> = events.iter().filter_map(gather_ray).collect();
+    let mut rays: Vec<_> = events.iter().filter_map(|e| gather_ray(e, names)).collect();
     rays.sort_by_key(|r| r.index);
     let outcomes = super::outcomes::outcomes(events);
+    let origins = super::ray_origins::origins(events, names);
     let mn = strata.0 * strata.1;
     let (point, normal, e, ri) = (v3(*p), v3(*n), c3(*irradiance), Num::new(*r));
     let hd = harmonic_distance
@@ -112,6 +114,7 @@ pub fn record_made(
         r: ri,
         rays,
         outcomes,
+        origins,
         text,
         result,
     })

@@ -32,19 +32,22 @@ pub(crate) fn glossy_text(g: &GlossyView) -> String {
     )
 }
 
-/// A final-gather ray as the model holds it.
-pub(super) fn gather_ray(e: &Event) -> Option<GatherRayView> {
+/// A final-gather ray as the model holds it; `names` names the surfaces it met.
+pub(super) fn gather_ray(e: &Event, names: &Names) -> Option<GatherRayView> {
     let Event::FinalGatherRay {
         index,
         dir,
         end,
         photon,
+        surface,
+        through,
         outcome,
         radiance,
     } = e
     else {
         return None;
     };
+    let way = super::ray_origins::Way::of(*outcome, *surface, through);
     Some(GatherRayView {
         index: *index,
         direction: v3(*dir),
@@ -53,6 +56,9 @@ pub(super) fn gather_ray(e: &Event) -> Option<GatherRayView> {
         photon_heap_index: photon.map_or(-1, |p| p as i64),
         secondary_bounce: *outcome == GatherOutcome::Further,
         outcome: *outcome,
+        surface: surface.map_or(-1, |o| o as i64),
+        through: way.through_names(names),
+        reached: way.words(names),
         radiance: c3(*radiance),
     })
 }
@@ -278,9 +284,11 @@ fn shading_step(ev: &Event, at: &Shading, names: &Names) -> Option<Step> {
             let v = GatherView::of(g, names);
             step(EventView::Gather(v), pad + 2, Vec::new())
         }
-        Event::FinalGatherRay { .. } => {
-            step(EventView::FinalGatherRay(gather_ray(ev)?), pad, Vec::new())
-        }
+        Event::FinalGatherRay { .. } => step(
+            EventView::FinalGatherRay(gather_ray(ev, names)?),
+            pad,
+            Vec::new(),
+        ),
         Event::FinalGather { rays, radiance } => {
             // Its rays are the final-gather rays recorded just before it.
             let k = at
@@ -290,7 +298,7 @@ fn shading_step(ev: &Event, at: &Shading, names: &Names) -> Option<Step> {
                 .take_while(|e| matches!(e, Event::FinalGatherRay { .. }))
                 .count();
             let own = &at.before[at.before.len() - k..];
-            final_gather_step(own, *rays, *radiance, pad)
+            final_gather_step(own, *rays, *radiance, pad, names)
         }
         Event::CacheLookup {
             p,
@@ -354,8 +362,10 @@ fn final_gather_step(
     rays: u32,
     radiance: photonscope_core::material::Rgb,
     pad: usize,
+    names: &Names,
 ) -> Step {
     let outcomes = super::outcomes::outcomes(rays_of);
+    let origins = super::ray_origins::origins(rays_of, names);
     let count = |o: GatherOutcome| {
         outcomes
             .outcomes
@@ -375,12 +385,14 @@ fn final_gather_step(
         "    indirect = ρ Σ L / {rays} (f_r cos θ / pdf = ρ for cosine-distributed rays) = {}",
         t3(&l)
     ));
+    text.extend(origins.lines().iter().map(|o| format!("    {o}")));
     step(
         EventView::FinalGather {
             rays,
             diffuse,
             secondary,
             outcomes,
+            origins: Box::new(origins),
             radiance: l,
         },
         pad,

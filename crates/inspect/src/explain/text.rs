@@ -46,6 +46,16 @@ pub fn to_text(a: &ExplainAnswer, names: &Names, header: &str, rows: usize) -> S
         let _ = writeln!(out);
         record_text(&mut out, r, rows);
     }
+    for j in &a.jensen_gathers {
+        let _ = writeln!(out);
+        let _ = writeln!(out, "{}", j.text[0]);
+        for l in j.gather.lines(names, rows) {
+            let _ = writeln!(out, "  {l}");
+        }
+        for l in &j.text[1..] {
+            let _ = writeln!(out, "{l}");
+        }
+    }
     let _ = writeln!(out);
     for l in &a.summary {
         let _ = writeln!(out, "{l}");
@@ -63,13 +73,20 @@ fn record_text(out: &mut String, r: &RecordMade, rows: usize) {
     }
     for ray in r.rays.iter().take(rows) {
         let end = if ray.reached_diffuse {
-            format!(", ends at {}", t3(&ray.end))
+            format!(" at {}", t3(&ray.end))
         } else {
             String::new()
         };
+        // An escaped or untraced ray that passed nothing has nothing more to say.
+        let plain = ray.through.is_empty() && ray.surface < 0;
+        let way = if plain {
+            String::new()
+        } else {
+            format!(": {}{end}", ray.reached)
+        };
         let _ = writeln!(
             out,
-            "    ray {}: direction {}, {}{end}, brings back {}",
+            "    ray {}: direction {}, {}{way}, brings back {}",
             ray.index,
             t3(&ray.direction),
             ray.outcome.name(),
@@ -84,4 +101,7 @@ fn record_text(out: &mut String, r: &RecordMade, rows: usize) {
         );
     }
     let _ = writeln!(out, "{}", r.result);
+    for l in r.origins.lines() {
+        let _ = writeln!(out, "  {l}");
+    }
 }

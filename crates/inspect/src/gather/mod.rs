@@ -3,6 +3,10 @@
 //! numbers. explain's text and JSON, the gather figures' captions and the page all
 //! render this one model; the formula is worded here and nowhere else.
 
+mod origins;
+
+pub use origins::{PhotonOrigin, PhotonOrigins, PhotonSource};
+
 use super::text::{count_of, ordinal, plural, Names};
 use super::values::{c3, sum3, t3, v3, Num, Num3};
 use photonscope_core::photon::{Bound, MapKind};
@@ -47,6 +51,12 @@ pub struct UsedPhoton {
     pub share: Num,
     /// The command that traces this photon again.
     pub trace: String,
+    /// The surface of the bounce that sent it here, or the light (empty: not traced).
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub sent_by: String,
+    /// Its path class, L D D, L S D, ... (empty: not traced).
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub path: String,
 }
 
 /// The estimate's formula (Jensen, equation 7.6): its symbols, every factor, and the
@@ -147,6 +157,10 @@ pub struct GatherView {
     pub search: Vec<String>,
     /// The photons used, nearest first.
     pub photons: Vec<UsedPhoton>,
+    /// The photons by where they came from (absent for another program's photons,
+    /// which photonscope cannot trace, and for an estimate that used none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub origins: Option<Box<PhotonOrigins>>,
 }
 
 impl GatherView {
@@ -170,6 +184,8 @@ impl GatherView {
                     contribution: c3(p.contribution),
                     share: Num::new(p.contribution.element_sum() / total * 100.0),
                     trace: names.trace_command(g.map, emission),
+                    sent_by: String::new(),
+                    path: String::new(),
                 }
             })
             .collect();
@@ -198,6 +214,7 @@ impl GatherView {
             formula: Formula::of(g),
             search: Vec::new(),
             photons,
+            origins: None,
         };
         v.search = v.search_text(g.map, g.bound);
         v
@@ -317,6 +334,9 @@ impl GatherView {
         if self.found > 0 {
             out.extend(self.table_text(names, rows));
             out.push(format!("  {}", self.formula.text));
+        }
+        if let Some(o) = &self.origins {
+            out.extend(o.lines().iter().map(|l| format!("  {l}")));
         }
         out
     }

@@ -119,6 +119,8 @@ pub fn make_record<R: Recorder>(
                 dir,
                 end: g.end,
                 photon: g.photon,
+                surface: g.surface,
+                through: g.through,
                 outcome: g.outcome,
                 radiance: g.radiance,
             });
@@ -172,13 +174,7 @@ fn site_ray(
     if smooth && dir.dot(site.ng) <= 0.0 {
         // Drawn about the shading normal but below the geometric surface: a leak,
         // so it brings nothing (and, seeing no surface, counts as far away).
-        GatherHit {
-            radiance: crate::material::Rgb::ZERO,
-            end: None,
-            photon: None,
-            first_t: f32::INFINITY,
-            outcome: crate::record::GatherOutcome::Below,
-        }
+        GatherHit::below()
     } else {
         gather_ray(ctx, &Ray::new(origin, dir), Some(site.n), s, scratch)
     }

@@ -1,0 +1,172 @@
+//! Jensen's gather beside final gathering: at a diffuse hit whose indirect light final
+//! gathering answers, the global map's own n-nearest estimate at the same point (what
+//! `--final-gather 0` reads there, recorded by the core's estimate as a
+//! `JensenGather` event), the two values, their ratio, and the measured share of the
+//! estimate's disc that lies on the surface, which says why they differ.
+
+use super::photon_origins;
+use crate::gather::GatherView;
+use crate::text::{sig, Names};
+use crate::values::{c3, t3, v3, Num, Num3};
+use photonscope_core::photon::disc_fraction;
+use photonscope_core::record::{Event, GatherRecord};
+use photonscope_core::render::Context;
+use schemars::JsonSchema;
+use serde::Serialize;
+
+/// Points of the disc probed for its coverage (Vogel's spiral, a fixed pattern).
+pub const COVERAGE_PROBES: u32 = 256;
+
+/// Below this coverage the disc's missing part is the main reason the estimates differ.
+const EDGE_COVERAGE: f64 = 0.9;
+
+/// The global map's estimate at a point final gathering answers, beside it.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct JensenGather {
+    /// Specular bounces before the hit.
+    pub depth: u32,
+    /// The object hit.
+    pub object: u32,
+    /// Its name.
+    pub object_name: String,
+    /// The point.
+    pub point: Num3,
+    /// The normal the estimate filtered photons by.
+    pub normal: Num3,
+    /// The global map's n-nearest search at the hit, exactly as `--final-gather 0`
+    /// makes it: its photons, formula and the photons' origins.
+    pub gather: GatherView,
+    /// The indirect radiance the global map gives here (the search's estimate L).
+    pub global_map: Num3,
+    /// The indirect radiance final gathering gives here: what the pixel uses.
+    pub final_gather: Num3,
+    /// global_map / final_gather per channel (null where final gathering gives 0).
+    pub ratio: Vec<Option<Num>>,
+    /// The measured fraction of the estimate's disc (radius r, in the tangent plane)
+    /// that lies on a surface the point sees along its tangent plane: where photons
+    /// could land.
+    pub coverage: Num,
+    /// Points of the disc probed for `coverage`.
+    pub coverage_probes: u32,
+    /// The global map's estimate divided by `coverage`: what it would read if the
+    /// missing part of the disc held photons as the rest does.
+    pub per_covered_area: Num3,
+    /// Why the two differ, with the numbers.
+    pub reason: String,
+    /// The comparison in sentences (the search's own lines are in `gather`).
+    pub text: Vec<String>,
+}
+
+/// A share as a percentage.
+fn percent(x: f64) -> String {
+    format!("{}%", sig(100.0 * x))
+}
+
+/// The Jensen gathers among one sample's events, each paired with the hit before it and
+/// the final-gathering indirect light of the `Diffuse` event after it.
+pub fn jensen_gathers(ctx: &Context, events: &[Event], names: &Names) -> Vec<JensenGather> {
+    let mut out = Vec::new();
+    let mut hit = (0u32, 0u32);
+    let mut pending: Option<&GatherRecord> = None;
+    for e in events {
+        match e {
+            Event::Hit { depth, object, .. } => {
+                hit = (*depth, *object);
+                pending = None;
+            }
+            Event::JensenGather(g) => pending = Some(g),
+            Event::Diffuse { indirect, .. } => {
+                if let Some(g) = pending.take() {
+                    out.push(one(ctx, g, c3(*indirect), hit, names));
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// One Jensen gather, with `final_gather` the pixel's indirect light at the same hit.
+fn one(
+    ctx: &Context,
+    g: &GatherRecord,
+    final_gather: Num3,
+    (depth, object): (u32, u32),
+    names: &Names,
+) -> JensenGather {
+    let mut gather = GatherView::of(g, names);
+    photon_origins::attach(&mut gather, names, ctx.settings.photons.seed);
+    let object_name = names.object(object);
+    let global_map = gather.estimate;
+    let ratio: Vec<Option<Num>> = (0..3)
+        .map(|c| {
+            let f = final_gather[c].get();
+            (f > 0.0).then(|| Num::new(global_map[c].get() / f))
+        })
+        .collect();
+    let coverage = if g.r > 0.0 {
+        disc_fraction(&ctx.scene.geometry, g.p, g.n, g.r, COVERAGE_PROBES)
+    } else {
+        1.0
+    };
+    let per_covered_area = c3(g.estimate / coverage.max(1.0 / COVERAGE_PROBES as f32));
+    let cov = Num::new(coverage);
+    let r = gather.r;
+    let ratio_text = ratio
+        .iter()
+        .map(|x| x.map_or("–".to_string(), |x| x.to_string()))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let reason = if gather.found == 0 {
+        format!(
+            "the global map holds no photon it may use within the maximum radius {r} here, so it reads 0; final gathering reads {} from the precomputed irradiance where its rays end",
+            t3(&final_gather)
+        )
+    } else if cov.get() < EDGE_COVERAGE {
+        format!(
+            "the disc of r = {r} lies {} on {object_name}: the estimate divides its sum by the whole π r², but only {} of that area can hold photons (the rest lies across an edge of the surface), so it reads low (boundary bias); divided by {} it would read {}, against final gathering's {}. Final gathering reads the precomputed irradiance where its rays end, each estimate there divided by its own disc's coverage, so the edge does not darken it",
+            percent(cov.get()),
+            percent(cov.get()),
+            percent(cov.get()),
+            t3(&per_covered_area),
+            t3(&final_gather)
+        )
+    } else {
+        format!(
+            "the disc of r = {r} lies {} on {object_name}, so boundary bias is small here; the two differ by the global map's noise and blur: {} photons over a disc of r = {r}, where final gathering averages the precomputed irradiance over many rays one bounce away",
+            percent(cov.get()),
+            gather.found
+        )
+    };
+    let text = vec![
+        format!(
+            "Jensen's gather at the same point, hit {depth} on {object_name}: the global map read directly, what --final-gather 0 reads (this pixel uses final gathering instead):"
+        ),
+        format!(
+            "  indirect from the global map {} · from final gathering (what the pixel uses) {} · ratio global / final ({ratio_text})",
+            t3(&global_map),
+            t3(&final_gather)
+        ),
+        format!(
+            "  the estimate's disc (r = {r}, in the tangent plane) lies {} on the surface: measured at {COVERAGE_PROBES} points spread evenly over it, each seen from the centre and with the surface just below it",
+            percent(cov.get())
+        ),
+        format!("  why they differ: {reason}"),
+    ];
+    JensenGather {
+        depth,
+        object,
+        object_name,
+        point: v3(g.p),
+        gather,
+        global_map,
+        final_gather,
+        ratio,
+        coverage: cov,
+        coverage_probes: COVERAGE_PROBES,
+        per_covered_area,
+        reason,
+        text,
+        normal: v3(g.n),
+    }
+}
