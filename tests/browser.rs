@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 /// The key under which WebDriver returns an element reference.
 const ELEMENT: &str = "element-6066-11e4-a52e-4f735466cecf";
 
-struct Driver {
+pub(crate) struct Driver {
     child: Child,
     addr: String,
     session: String,
@@ -105,7 +105,7 @@ impl Driver {
         v["value"].clone()
     }
 
-    fn script(&self, js: &str) -> Value {
+    pub(crate) fn script(&self, js: &str) -> Value {
         self.call(
             "POST",
             "/execute/sync",
@@ -114,7 +114,7 @@ impl Driver {
     }
 
     /// Waits until `js` returns something truthy, and returns it.
-    fn wait(&self, what: &str, js: &str) -> Value {
+    pub(crate) fn wait(&self, what: &str, js: &str) -> Value {
         let t = Instant::now();
         loop {
             let v = self.script(js);
@@ -157,7 +157,7 @@ impl Driver {
     }
 
     /// A real mouse click at viewport point (x, y).
-    fn click_at(&self, x: i64, y: i64) {
+    pub(crate) fn click_at(&self, x: i64, y: i64) {
         self.call(
             "POST",
             "/actions",
@@ -216,7 +216,7 @@ fn radiance_of(json: &[u8]) -> Vec<f64> {
 }
 
 /// The panel's radiance, once it shows run `run`.
-fn panel_radiance(d: &Driver, run: u64) -> Vec<f64> {
+pub(crate) fn panel_radiance(d: &Driver, run: u64) -> Vec<f64> {
     let text = d.wait(
         "the pixel panel",
         &format!(
@@ -233,8 +233,8 @@ static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// A server on the Cornell box with `flags` (besides the scene), its first run shown
 /// in a browser, and the lock that keeps the other tests waiting.
-struct Page {
-    d: Driver,
+pub(crate) struct Page {
+    pub(crate) d: Driver,
     server: Server,
     _turn: std::sync::MutexGuard<'static, ()>,
 }
@@ -243,7 +243,7 @@ struct Page {
 /// so the panel has a photon table and a gather disc.
 const FG0: [&str; 2] = ["--final-gather", "0"];
 
-fn open(flags: &[&str]) -> Page {
+pub(crate) fn open(flags: &[&str]) -> Page {
     let turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let mut args = vec!["scenes/cornell.json"];
     args.extend_from_slice(flags);
@@ -279,7 +279,7 @@ fn open(flags: &[&str]) -> Page {
 }
 
 /// The viewport point at the centre of image pixel (x, y).
-fn point_of(d: &Driver, x: f64, y: f64) -> (i64, i64) {
+pub(crate) fn point_of(d: &Driver, x: f64, y: f64) -> (i64, i64) {
     let rect = d.script("const p = document.getElementById('picture'); const r = p.getBoundingClientRect(); return [r.left, r.top, r.width / p.width];");
     let (left, top, zoom) = (
         rect[0].as_f64().unwrap(),

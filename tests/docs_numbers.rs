@@ -131,6 +131,32 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
         ],
         Json::Stdout,
     ),
+    // docs/stages.md's floor pixel beside the red wall, at the defaults (the Jensen
+    // gather beside final gathering, the origins) and with the global map read directly.
+    (
+        "corner-fg",
+        &[
+            "explain",
+            "scenes/cornell.json",
+            "--pixel",
+            "64,450",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
+    (
+        "corner-fg0",
+        &[
+            "explain",
+            "scenes/cornell.json",
+            "--pixel",
+            "64,450",
+            "--final-gather",
+            "0",
+            "--json",
+        ],
+        Json::Stdout,
+    ),
     (
         "photon-119603",
         &[
@@ -279,7 +305,7 @@ const SOURCES: &[(&str, &[&str], Json)] = &[
 /// The floor of marked numbers per doc: removing markers from a doc fails the test.
 const FLOORS: [(&str, usize); 5] = [
     ("README.md", 4),
-    ("docs/stages.md", 141),
+    ("docs/stages.md", 161),
     ("docs/figures.md", 10),
     ("docs/tutorial.md", 88),
     ("docs/web.md", 1),

@@ -1,6 +1,7 @@
 //! photonscope's integration tests: one binary, one module per area.
 
 mod browser;
+mod browser_gather;
 mod cache;
 mod check;
 mod check_cache;

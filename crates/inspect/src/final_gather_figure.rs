@@ -16,7 +16,6 @@ use super::values::Num3;
 use crate::OrInput;
 use glam::Vec3;
 use photonscope_core::error::{Error, Result};
-use photonscope_core::record::GatherOutcome;
 use photonscope_core::render::{linear_to_srgb8, Context, PixelAnomalies, Scratch};
 use photonscope_figure::disc_outline;
 use photonscope_figure::{
@@ -25,6 +24,9 @@ use photonscope_figure::{
 };
 use rayon::prelude::*;
 use std::f32::consts::PI;
+
+/// The colour of a hemisphere mark whose ray brings nothing.
+const NOTHING: Color = NEUTRAL;
 
 /// Side of the render view and of the hemisphere inset, in pixels.
 const VIEW: u32 = 512;
@@ -276,14 +278,16 @@ fn dome_panel(
         })
         .collect();
     c.polyline(&horizon, true, 2.0, WHITE);
+    // Every mark is a dot coloured by the ray's radiance, as the colour bar reads; a ray
+    // that brings nothing is a grey cross (the legend says so): the outcome colours are
+    // the left panel's lines only.
     for ray in &g.rays {
         let d = v(&ray.direction);
         let (x, y) = (mid + d.dot(t) * rad, mid - d.dot(b) * rad);
-        let (_, kind, _) = outcome_style(ray.outcome.name());
-        let colour = if ray.outcome == GatherOutcome::Escaped || brightness(ray) <= 0.0 {
-            outcome_style(ray.outcome.name()).0
+        let (kind, colour) = if brightness(ray) <= 0.0 {
+            (MarkKind::Cross, NOTHING)
         } else {
-            bar.colour(brightness(ray))
+            (MarkKind::Dot, bar.colour(brightness(ray)))
         };
         c.mark(kind, x.round() as i32, y.round() as i32, 3, colour);
     }
@@ -318,15 +322,23 @@ fn describe(a: &ExplainAnswer, g: &Shown, scene: &str, bar: ColourBar) -> Figure
     ] {
         let n = g.rays.iter().filter(|r| r.outcome.name() == name).count();
         if n > 0 {
-            let (colour, kind, label) = outcome_style(name);
-            d = d.entry(format!("{label} ({n})"), colour, Mark::Marker(kind));
+            let (colour, _, label) = outcome_style(name);
+            d = d.entry(format!("ray line: {label} ({n})"), colour, Mark::Line);
         }
+    }
+    let none = g.rays.iter().filter(|r| brightness(r) <= 0.0).count();
+    if none > 0 {
+        d = d.entry(
+            format!("hemisphere: a ray that brings nothing ({none})"),
+            NOTHING,
+            Mark::Marker(MarkKind::Cross),
+        );
     }
     d.colour_bar = Some(bar);
     for n in &g.notes {
         d = d.note(n.clone());
     }
-    d.note("Left: the render (dimmed), each ray a line from the point coloured by how it ended, its end a dot coloured by the radiance it brings back; rays that reach no surface are drawn as short stubs. Right: the same rays on the hemisphere, marked by outcome and coloured by radiance.")
+    d.note("Left: the render (dimmed), each ray a line from the point coloured by how it ended (the legend's lines), its end a dot coloured by the radiance it brings back (the colour bar); rays that reach no surface are drawn as short stubs. Right: the same rays on the hemisphere, each a dot coloured by the radiance it brings back (the colour bar), or a grey cross when it brings nothing.")
 }
 
 /// cache-lookup.png: the records around the pixel's first cache lookup, or `None` when

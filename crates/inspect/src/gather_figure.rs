@@ -88,10 +88,13 @@ struct Near {
 struct DiffuseHit<'e> {
     /// Number of specular bounces before it.
     depth: u32,
-    gathers: Vec<&'e GatherRecord>,
+    /// Each gather, and whether it is the global map's estimate that final gathering
+    /// replaces (`JensenGather`: what `--final-gather 0` reads; the pixel does not use it).
+    gathers: Vec<(&'e GatherRecord, bool)>,
 }
 
-/// The diffuse hits of `events` that searched a non-empty map, in path order.
+/// The diffuse hits of `events` that searched a non-empty map (or recorded the global
+/// map's estimate beside final gathering), in path order.
 fn diffuse_hits(events: &[Event]) -> Vec<DiffuseHit<'_>> {
     let mut hits: Vec<DiffuseHit> = Vec::new();
     let mut depth = 0;
@@ -102,7 +105,8 @@ fn diffuse_hits(events: &[Event]) -> Vec<DiffuseHit<'_>> {
                 depth = *d;
                 open = false;
             }
-            Event::Gather(g) if g.map_photons > 0 => {
+            Event::Gather(g) | Event::JensenGather(g) if g.map_photons > 0 => {
+                let aside = matches!(ev, Event::JensenGather(_));
                 if !open {
                     hits.push(DiffuseHit {
                         depth,
@@ -111,7 +115,7 @@ fn diffuse_hits(events: &[Event]) -> Vec<DiffuseHit<'_>> {
                     open = true;
                 }
                 if let Some(h) = hits.last_mut() {
-                    h.gathers.push(g);
+                    h.gathers.push((g, aside));
                 }
             }
             _ => {}
@@ -132,13 +136,17 @@ pub fn gather_figures(
     let hits = diffuse_hits(events);
     let mut figures = Vec::new();
     for (k, hit) in hits.iter().enumerate() {
-        for g in &hit.gathers {
+        for &(g, aside) in &hit.gathers {
             let file = if hits.len() == 1 {
                 format!("gather-{}.png", g.map.name())
             } else {
                 format!("gather-{}-{}.png", k + 1, g.map.name())
             };
-            figures.push(gather_figure(ctx, e, g, hit.depth, &file, scene_name)?);
+            let at = Drawn {
+                depth: hit.depth,
+                aside,
+            };
+            figures.push(gather_figure(ctx, e, g, at, &file, scene_name)?);
         }
     }
     Ok(figures)
@@ -403,15 +411,26 @@ fn tangent_panel(g: &GatherRecord, near: &[Near], t: Vec3, b: Vec3) -> Result<Ca
     Ok(c)
 }
 
+/// Where a drawn gather stands in the eye path.
+#[derive(Clone, Copy)]
+struct Drawn {
+    /// Specular bounces before its hit.
+    depth: u32,
+    /// Whether it is the global map's estimate beside final gathering, which the pixel
+    /// does not use.
+    aside: bool,
+}
+
 /// One gather's figure.
 fn gather_figure(
     ctx: &Context,
     e: &Explained,
     g: &GatherRecord,
-    depth: u32,
+    at: Drawn,
     file: &str,
     scene_name: &str,
 ) -> Result<Figure> {
+    let depth = at.depth;
     let (stage, params) = match g.map {
         MapKind::Global => (&ctx.maps.global, &ctx.global),
         MapKind::Caustic => (&ctx.maps.caustic, &ctx.caustic),
@@ -446,19 +465,25 @@ fn gather_figure(
             WHITE,
         );
     }
-    Figure::new(describe(e, g, depth, file, scene_name, &near), &plot).or_input()
+    Figure::new(describe(e, g, at, file, scene_name, &near), &plot).or_input()
 }
 
 /// The figure's words: title, subtitle, legend with counts, the formula with its numbers.
 fn describe(
     e: &Explained,
     g: &GatherRecord,
-    depth: u32,
+    at: Drawn,
     file: &str,
     scene_name: &str,
     near: &[Near],
 ) -> FigureDescription {
+    let depth = at.depth;
     let map = g.map.name();
+    let what = if at.aside {
+        "the global map read directly, what --final-gather 0 reads".to_string()
+    } else {
+        format!("{map} map")
+    };
     let via = if depth == 0 {
         String::new()
     } else {
@@ -479,7 +504,7 @@ fn describe(
     let mut d = FigureDescription::new(
         file,
         "gather",
-        format!("One gather: {map} map, pixel ({}, {}){via}", e.x, e.y),
+        format!("One gather: {what}, pixel ({}, {}){via}", e.x, e.y),
         format!(
             "{scene_name} · {map} map of {} · n = {} nearest within {} · {stop}",
             plural(g.map_photons as u64, "photon"),
@@ -514,6 +539,9 @@ fn describe(
             _ => format!("{within} within r, {all} shown"),
         };
         d = d.entry(format!("{label} ({counts})"), colour, Mark::Marker(kind));
+    }
+    if at.aside {
+        d = d.note("This pixel's indirect light comes from final gathering (final-gather.png); this is the global map's own estimate at the same point, which the pixel does not use. explain's text and JSON give both values, their ratio and the share of this disc that lies on the surface.");
     }
     if depth > 0 {
         d = d.note("The pixel sees this point through mirrors or glass; the crop shows the point where it lies, as the camera would see it straight on.");

@@ -512,14 +512,42 @@ function eventCard(e) {
   }
 }
 
+// Where a gather's light came from: one row per origin with the model's shares
+// (final-gather rays by the surface reached, or photons by the bounce that sent them).
+function originsTable(o, id, photons) {
+  if (!o || !o.rows || !o.rows.length) return "";
+  const head = photons ? ["sent by", "path", "photons"] : ["reached", "rays", "Σ L (rgb)"];
+  const cells = (r) => (photons ? [r.sent_by, r.path, r.photons] : [r.reached, r.rays, svec(r.sum)]);
+  return el("div", { class: "origins" },
+    el("div", { class: "muted" }, o.text),
+    el("table", { class: "data origins-table", id },
+      el("tr", {}, ...head.map((h) => el("th", {}, h)), el("th", {}, "share of the red, green, blue")),
+      ...o.rows.map((r) => el("tr", {}, ...cells(r).map((c) => el("td", {}, c)), el("td", { class: "nowrap" }, svec(r.share))))));
+}
+
+// Jensen's gather beside final gathering: the global map read directly at the same
+// point (what --final-gather 0 would read), its photons by origin and why it differs.
+function jensenGatherCard(j, k) {
+  const g = j.gather;
+  return card("the global map read directly here: what --final-gather 0 would read (this pixel uses final gathering)",
+    el("div", { class: "jensen-gather", id: `jensen-gather-${k}` },
+      lines(j.text),
+      lines(g.search),
+      el("div", { class: "formula" }, (g.formula.lines || []).join("\n")),
+      originsTable(g.origins, `jensen-origins-${k}`, true)));
+}
+
 // Final gathering: each cache record whose gather explain made again (the lookup's
-// heaviest, or one made at this pixel), its rays by outcome, and explain --out's two
-// pictures of it, drawn by the server.
+// heaviest, or one made at this pixel), its rays by outcome and by origin; then the
+// global map's gather at the same point, which the pixel does not use; and explain
+// --out's two pictures of the gather, drawn by the server.
 function finalGatherCards(e, x, y) {
   const records = [...(e.cache_records_used || []), ...(e.cache_records_made || [])];
-  const cards = records.map((r) => card(`cache record ${r.record}'s gather`,
+  const cards = records.map((r) => card(`cache record ${r.record}'s gather: what this pixel uses`,
     el("div", { class: "mono lines gather-outcomes", "data-rays": r.outcomes.rays, "data-counts": JSON.stringify(r.outcomes.outcomes.map((o) => o.rays)) },
-      [...r.text, r.result].map((l) => l.trim()).join("\n"))));
+      [...r.text, r.result].map((l) => l.trim()).join("\n")),
+    originsTable(r.origins, `fg-origins-${r.record}`, false)));
+  cards.push(...(e.jensen_gathers || []).map(jensenGatherCard));
   const looked = e.events.some((s) => s.event === "cache_lookup" && s.records.length > 0);
   const gathered = records.length > 0 || e.events.some((s) => s.event === "final_gather");
   const run = runInfo() ? runInfo().id : 0;
