@@ -906,8 +906,9 @@ fn jensen_gather_beside_final_gathering_is_what_final_gather_0_reads() {
     direct.photons.final_gather = 0;
     let dctx = Context::new(&sc, &direct, &maps);
     let (mut gathers, mut tables) = (0, 0);
-    // A floor pixel near the red wall, the middle of the back wall, a red-wall pixel.
-    for (x, y) in [(8, 42), (32, 20), (3, 24)] {
+    // A floor pixel near the red wall (its disc 73% on the floor), one in the floor's
+    // open middle, a red-wall pixel and an edge pixel of the tall block (16 sub-samples).
+    for (x, y) in [(12, 44), (14, 45), (10, 40), (32, 30)] {
         let a = serde_json::to_value(explain_answer(&ctx, (x, y), 0).unwrap()).unwrap();
         let d = serde_json::to_value(explain_answer(&dctx, (x, y), 0).unwrap()).unwrap();
         assert_eq!(a["samples"], d["samples"], "pixel {x},{y}");

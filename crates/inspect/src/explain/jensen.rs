@@ -6,8 +6,8 @@
 
 use super::photon_origins;
 use crate::gather::GatherView;
-use crate::text::{sig, Names};
-use crate::values::{c3, t3, v3, Num, Num3};
+use crate::text::{plural, sig, Names};
+use crate::values::{c3, sum3, t3, v3, Num, Num3};
 use photonscope_core::photon::disc_fraction;
 use photonscope_core::record::{Event, GatherRecord};
 use photonscope_core::render::Context;
@@ -122,6 +122,14 @@ fn one(
             "the global map holds no photon it may use within the maximum radius {r} here, so it reads 0; final gathering reads {} from the precomputed irradiance where its rays end",
             t3(&final_gather)
         )
+    } else if cov.get() < EDGE_COVERAGE && sum3(&global_map) >= sum3(&final_gather) {
+        // The missing part alone would make it read low; it reads high: noise wins.
+        format!(
+            "the disc of r = {r} lies {} on {object_name}, which alone makes the estimate read low (it divides its sum by the whole π r², where only {} can hold photons); it reads higher all the same, because {} are too few for a steady estimate: the global map's noise",
+            percent(cov.get()),
+            percent(cov.get()),
+            plural(gather.found as u64, "photon")
+        )
     } else if cov.get() < EDGE_COVERAGE {
         format!(
             "the disc of r = {r} lies {} on {object_name}: the estimate divides its sum by the whole π r², but only {} of that area can hold photons (the rest lies across an edge of the surface), so it reads low (boundary bias); divided by {} it would read {}, against final gathering's {}. Final gathering reads the precomputed irradiance where its rays end, each estimate there divided by its own disc's coverage, so the edge does not darken it",
@@ -133,9 +141,9 @@ fn one(
         )
     } else {
         format!(
-            "the disc of r = {r} lies {} on {object_name}, so boundary bias is small here; the two differ by the global map's noise and blur: {} photons over a disc of r = {r}, where final gathering averages the precomputed irradiance over many rays one bounce away",
+            "the disc of r = {r} lies {} on {object_name}, so boundary bias is small here; the two differ by the global map's noise and blur: {} over a disc of r = {r}, where final gathering averages the precomputed irradiance over many rays one bounce away",
             percent(cov.get()),
-            gather.found
+            plural(gather.found as u64, "photon")
         )
     };
     let text = vec![
@@ -168,5 +176,43 @@ fn one(
         reason,
         text,
         normal: v3(g.n),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::COVERAGE_PROBES;
+    use glam::Vec3;
+    use photonscope_core::photon::disc_fraction;
+
+    /// The share of a disc of radius r whose centre lies d from a straight edge, on the
+    /// centre's side: 1 − (θ − sin θ)/2π with θ = 2 arccos(d/r).
+    fn analytic(d: f32, r: f32) -> f32 {
+        let theta = 2.0 * (d / r).clamp(-1.0, 1.0).acos();
+        1.0 - (theta - theta.sin()) / (2.0 * std::f32::consts::PI)
+    }
+
+    /// The measured coverage on the Cornell box's floor: whole in the open middle, half
+    /// on the edge where the floor meets the back wall, and the analytic share between.
+    #[test]
+    fn the_discs_coverage_is_the_share_on_the_floor() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell.json");
+        let (scene, _) = photonscope_core::load::load_scene(&path).unwrap();
+        let g = &scene.geometry;
+        let (n, r) = (Vec3::Y, 30.0);
+        // Between the two blocks and the red wall, over 100 mm from each.
+        let middle = disc_fraction(g, Vec3::new(420.0, 0.0, 120.0), n, r, COVERAGE_PROBES);
+        assert!(middle > 0.99, "the middle of the floor: {middle}");
+        // The back wall is the plane z = 559.2; the floor ends there.
+        for d in [0.01f32, 0.5 * r, 0.8 * r] {
+            let x = Vec3::new(278.0, 0.0, 559.2 - d);
+            let f = disc_fraction(g, x, n, r, COVERAGE_PROBES);
+            let want = analytic(d, r);
+            assert!(
+                (f - want).abs() < 0.03,
+                "d = {d}: measured {f}, analytic {want}"
+            );
+        }
     }
 }

@@ -84,7 +84,8 @@ pub struct GatherRayView {
     /// The object it ended on (−1: none, it escaped or was not traced).
     pub surface: i64,
     /// The mirrors and glass it passed through before it ended, in order (object
-    /// names; empty when it went straight).
+    /// names; absent when it went straight).
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub through: Vec<String>,
     /// Where it went, in words: "object 0 (quad, material white)", "through object 5
     /// (sphere, material glass) ×2, then object 0 (quad, material white)", "escaped".
