@@ -2,6 +2,7 @@
 
 mod browser;
 mod browser_driver;
+mod browser_gather;
 mod browser_page;
 mod cache;
 mod check;
