@@ -187,8 +187,13 @@ pub(crate) fn heatmap_in(
         view.scale() as i32,
         colours,
     );
-    // A count map is one colour wherever n photons were found: the edges show the room.
-    let outlined = q == Quantity::Count;
+    // A map whose pixels mostly share their highest value is one flat colour (a count
+    // map wherever n photons were found, a radius map wherever the search reached the
+    // maximum radius): the scene's edges show the room.
+    let gathered = vals().flatten().count();
+    let at_top = vals().flatten().filter(|&v| v == hi).count();
+    let mostly_top = gathered > 0 && 2 * at_top > gathered;
+    let outlined = q == Quantity::Count || mostly_top;
     if outlined {
         let e = super::outline::edges(run);
         super::outline::draw(&mut c, &e, run.frame.width as usize, view.scale() as i32);
@@ -215,6 +220,18 @@ pub(crate) fn heatmap_in(
     d.colour_bar = Some(bar);
     if zeros {
         d = d.note("Pixels whose value is 0 take the bar's bottom colour (a log scale has no 0).");
+    }
+    if mostly_top && q == Quantity::Radius {
+        let p = &run.settings.photons;
+        let n = match map {
+            MapKind::Global => p.gather,
+            MapKind::Caustic => p.caustic_gather,
+        };
+        d = d.note(format!(
+            "At {:.0} % of the pixels the search reached the maximum radius {} (the bar's top colour): fewer than n = {n} photons lie that near, so the map holds little light there.",
+            100.0 * at_top as f64 / gathered as f64,
+            photonscope_figure::ticks::label(hi)
+        ));
     }
     if q == Quantity::Estimate {
         d = d.note("The estimate Σ f_r Φ / (π r²) at the eye ray's main diffuse hit, before direct light and other terms.");

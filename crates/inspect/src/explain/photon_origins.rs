@@ -61,11 +61,15 @@ fn source(
             Event::PhotonStored { .. } if seen == k => {
                 // The storing hit is the last; the one before it sent the photon here.
                 let before = &hits[..hits.len().saturating_sub(1)];
+                let bounces: Vec<&str> = before
+                    .iter()
+                    .map(|h| match h.1 {
+                        Some(Decision::Specular) => "S",
+                        _ => "D",
+                    })
+                    .collect();
                 let mut path = vec!["L"];
-                path.extend(before.iter().map(|h| match h.1 {
-                    Some(Decision::Specular) => "S",
-                    _ => "D",
-                }));
+                path.extend(path_class(&bounces));
                 path.push("D");
                 let (sent_by, object) = match before.last() {
                     Some(&(o, _)) => (names.object(o), o as i64),
@@ -82,4 +86,39 @@ fn source(
         }
     }
     None
+}
+
+/// The bounces between the light and the storing hit in Heckbert's notation, a run of
+/// two or more alike written once with `+` (D D D → D+): the classes a student reads
+/// (L D D: one bounce; L D+ D: more; L S+ D: a caustic) rather than one row per depth.
+/// The photon's own trace gives its exact path.
+fn path_class<'a>(bounces: &[&'a str]) -> Vec<&'a str> {
+    let mut out: Vec<&'a str> = Vec::new();
+    let mut i = 0;
+    while i < bounces.len() {
+        let run = bounces[i..]
+            .iter()
+            .take_while(|b| **b == bounces[i])
+            .count();
+        out.push(match (bounces[i], run) {
+            (b, 1) => b,
+            ("S", _) => "S+",
+            _ => "D+",
+        });
+        i += run;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::path_class;
+
+    #[test]
+    fn runs_of_one_bounce_kind_are_written_once() {
+        assert_eq!(path_class(&[]), Vec::<&str>::new());
+        assert_eq!(path_class(&["D"]), ["D"]);
+        assert_eq!(path_class(&["D", "D", "D"]), ["D+"]);
+        assert_eq!(path_class(&["S", "S", "D", "S"]), ["S+", "D", "S"]);
+    }
 }

@@ -54,7 +54,8 @@ pub struct UsedPhoton {
     /// The surface of the bounce that sent it here, or the light (empty: not traced).
     #[serde(skip_serializing_if = "String::is_empty")]
     pub sent_by: String,
-    /// Its path class, L D D, L S D, ... (empty: not traced).
+    /// Its path class, L D D, L D+ D, L S+ D, ... (runs of one kind written once with
+    /// `+`; empty: not traced).
     #[serde(skip_serializing_if = "String::is_empty")]
     pub path: String,
 }

@@ -20,7 +20,8 @@ pub struct PhotonSource {
     pub sent_by: String,
     /// The object of that bounce (−1: the light).
     pub object: i64,
-    /// Its path class: L, then D or S for each bounce, then the D that stored it.
+    /// Its path class: L, then D or S for each bounce (a run of two or more alike written
+    /// once with `+`: L D+ D), then the D that stored it.
     pub path: String,
 }
 
