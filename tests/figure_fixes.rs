@@ -85,9 +85,15 @@ fn count_and_bound_maps_draw_the_scenes_edges() {
             "{file}: the edges are not drawn"
         );
     }
-    // The radius map shows the room by itself and stays as it was.
+    // A radius map gets the edges exactly when most of its pixels sit at the maximum
+    // radius (one flat colour), and then says how many do.
     let r = figs.iter().find(|f| f.file() == "radius.png").unwrap();
-    assert!(!r.display_text().contains("scene edges"));
+    let flat = r
+        .description
+        .notes
+        .iter()
+        .any(|n| n.contains("the search reached the maximum radius"));
+    assert_eq!(r.display_text().contains("scene edges"), flat);
 }
 
 #[test]

@@ -142,7 +142,12 @@ impl<'a> Runs<'a> {
         if photonscope_core::interrupt::check().is_err() {
             return;
         }
-        if let Err(e) = s.put(kind, key, &photonscope_core::persist::to_bytes(value)) {
+        // Streamed to the entry's file: a frame or a map is never held twice.
+        let len = photonscope_core::persist::byte_len(value);
+        let mut body = |sink: &mut dyn FnMut(&[u8])| {
+            photonscope_core::persist::stream(value, sink);
+        };
+        if let Err(e) = s.put_with(kind, key, len, &mut body) {
             eprintln!("photonscope: note: the run was not kept in the cache: {e}");
         }
     }

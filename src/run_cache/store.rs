@@ -10,7 +10,7 @@
 //! trusted. After each write the least recently used entries (by modification time,
 //! which a read renews) are removed until the folder is within its size limit.
 
-use super::hash::fnv128;
+use super::hash::{fnv128, Fnv128};
 use photonscope_core::error::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -116,18 +116,54 @@ impl Store {
     /// Stores `body` as entry `key` of `kind` (an entry larger than the whole limit is
     /// not kept), then removes the least recently used entries beyond the limit.
     pub fn put(&self, kind: &str, key: u128, body: &[u8]) -> Result<()> {
-        if (HEADER + body.len() + CHECKSUM) as u64 > self.limit {
+        self.put_with(kind, key, body.len() as u64, &mut |sink| sink(body))
+    }
+
+    /// [`Store::put`] of a body of `len` bytes that `body` hands to the sink it is given,
+    /// in order: written to the entry's file as it comes, its checksum taken on the way,
+    /// so that a large run is kept without a second copy of it in memory.
+    pub fn put_with(
+        &self,
+        kind: &str,
+        key: u128,
+        len: u64,
+        body: &mut dyn FnMut(&mut dyn FnMut(&[u8])),
+    ) -> Result<()> {
+        if HEADER as u64 + len + CHECKSUM as u64 > self.limit {
             return Ok(());
         }
-        let bytes = encode(key, body);
-        let mut tmp = tempfile::Builder::new()
+        let tmp = tempfile::Builder::new()
             .prefix(".tmp-")
             .tempfile_in(&self.dir)
             .map_err(|e| Error::io(&self.dir, "create a file in the cache folder", e))?;
+        let mut out = std::io::BufWriter::new(tmp);
+        let mut sum = Fnv128::new();
+        let mut failed: Option<std::io::Error> = None;
+        let mut emit = |b: &[u8]| {
+            sum.bytes(b);
+            if failed.is_none() {
+                if let Err(e) = out.write_all(b) {
+                    failed = Some(e);
+                }
+            }
+        };
+        let mut header = Vec::with_capacity(HEADER);
+        header.extend_from_slice(MAGIC);
+        header.extend_from_slice(&FORMAT.to_le_bytes());
+        header.extend_from_slice(&key.to_le_bytes());
+        header.extend_from_slice(&len.to_le_bytes());
+        emit(&header);
+        body(&mut emit);
+        let sum = sum.finish();
         // Not synced to disk: an entry that a crash leaves torn fails its checksum and
         // is computed again, so the wait for the disk buys nothing.
-        tmp.write_all(&bytes)
-            .map_err(|e| Error::io(tmp.path(), "write the cache entry", e))?;
+        let written = match failed {
+            Some(e) => Err(e),
+            None => out
+                .write_all(&sum.to_le_bytes())
+                .and_then(|_| out.into_inner().map_err(|e| e.into_error())),
+        };
+        let tmp = written.map_err(|e| Error::io(&self.dir, "write the cache entry", e))?;
         let path = self.path(kind, key);
         tmp.persist(&path)
             .map_err(|e| Error::io(&path, "rename the cache entry into place", e.error))?;

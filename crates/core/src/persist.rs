@@ -17,24 +17,70 @@ use std::time::Duration;
 /// run cache keys its entries by it as well as by the version.
 pub const SOURCE_HASH: &str = env!("PHOTONSCOPE_CORE_SOURCE");
 
-/// Bytes being written.
-#[derive(Default)]
-pub struct Writer(Vec<u8>);
+/// Bytes being written: into memory ([`Writer::new`]), or on to a sink in chunks
+/// ([`Writer::streaming`]), so that a large value is written out without a second
+/// copy of it in memory.
+pub struct Writer<'s> {
+    buf: Vec<u8>,
+    sink: Option<&'s mut dyn FnMut(&[u8])>,
+    len: u64,
+}
 
-impl Writer {
-    /// An empty writer.
+/// Bytes a streaming writer gathers before it hands them on.
+const CHUNK: usize = 1 << 16;
+
+impl Default for Writer<'static> {
+    fn default() -> Self {
+        Writer {
+            buf: Vec::new(),
+            sink: None,
+            len: 0,
+        }
+    }
+}
+
+impl Writer<'static> {
+    /// An empty writer into memory.
     pub fn new() -> Self {
-        Writer(Vec::new())
+        Self::default()
+    }
+}
+
+impl<'s> Writer<'s> {
+    /// A writer that hands its bytes to `sink`, in order, in chunks.
+    pub fn streaming(sink: &'s mut dyn FnMut(&[u8])) -> Self {
+        Writer {
+            buf: Vec::with_capacity(CHUNK),
+            sink: Some(sink),
+            len: 0,
+        }
     }
 
     /// Appends raw bytes.
     pub fn bytes(&mut self, b: &[u8]) {
-        self.0.extend_from_slice(b);
+        self.len += b.len() as u64;
+        self.buf.extend_from_slice(b);
+        if self.sink.is_some() && self.buf.len() >= CHUNK {
+            self.flush();
+        }
     }
 
-    /// The bytes written.
+    fn flush(&mut self) {
+        if let Some(s) = self.sink.as_mut() {
+            s(&self.buf);
+            self.buf.clear();
+        }
+    }
+
+    /// Hands on what is left and says how many bytes were written in all.
+    pub fn finish(mut self) -> u64 {
+        self.flush();
+        self.len
+    }
+
+    /// The bytes written (all of them for a writer into memory).
     pub fn into_bytes(self) -> Vec<u8> {
-        self.0
+        self.buf
     }
 }
 
@@ -82,6 +128,18 @@ pub fn to_bytes<T: Persist>(v: &T) -> Vec<u8> {
     let mut w = Writer::new();
     v.put(&mut w);
     w.into_bytes()
+}
+
+/// Writes `v` to `sink` in chunks, and returns its length in bytes.
+pub fn stream<T: Persist>(v: &T, sink: &mut dyn FnMut(&[u8])) -> u64 {
+    let mut w = Writer::streaming(sink);
+    v.put(&mut w);
+    w.finish()
+}
+
+/// The length of `v`'s bytes, counted without keeping them.
+pub fn byte_len<T: Persist>(v: &T) -> u64 {
+    stream(v, &mut |_| {})
 }
 
 /// The value of `bytes`, when they hold exactly one `T`.
