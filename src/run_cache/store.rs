@@ -16,6 +16,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
+/// A body that writes itself, in order, to the sink it is given.
+pub type Body<'b> = &'b mut dyn FnMut(&mut dyn FnMut(&[u8]));
+
 /// The entries' format: raised by a change to the layout below, to what a key hashes,
 /// or to what an entry's body holds, so that no entry of an older layout is read.
 pub const FORMAT: u32 = 2;
@@ -122,13 +125,7 @@ impl Store {
     /// [`Store::put`] of a body of `len` bytes that `body` hands to the sink it is given,
     /// in order: written to the entry's file as it comes, its checksum taken on the way,
     /// so that a large run is kept without a second copy of it in memory.
-    pub fn put_with(
-        &self,
-        kind: &str,
-        key: u128,
-        len: u64,
-        body: &mut dyn FnMut(&mut dyn FnMut(&[u8])),
-    ) -> Result<()> {
+    pub fn put_with(&self, kind: &str, key: u128, len: u64, body: Body<'_>) -> Result<()> {
         if HEADER as u64 + len + CHECKSUM as u64 > self.limit {
             return Ok(());
         }

@@ -20,24 +20,18 @@ pub const SOURCE_HASH: &str = env!("PHOTONSCOPE_CORE_SOURCE");
 /// Bytes being written: into memory ([`Writer::new`]), or on to a sink in chunks
 /// ([`Writer::streaming`]), so that a large value is written out without a second
 /// copy of it in memory.
+#[derive(Default)]
 pub struct Writer<'s> {
     buf: Vec<u8>,
-    sink: Option<&'s mut dyn FnMut(&[u8])>,
+    sink: Option<Sink<'s>>,
     len: u64,
 }
 
+/// Where a streaming writer hands its bytes.
+type Sink<'s> = &'s mut dyn FnMut(&[u8]);
+
 /// Bytes a streaming writer gathers before it hands them on.
 const CHUNK: usize = 1 << 16;
-
-impl Default for Writer<'static> {
-    fn default() -> Self {
-        Writer {
-            buf: Vec::new(),
-            sink: None,
-            len: 0,
-        }
-    }
-}
 
 impl Writer<'static> {
     /// An empty writer into memory.
