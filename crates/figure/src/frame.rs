@@ -346,18 +346,31 @@ fn colour_bar(c: &mut Canvas, l: &Layout, b: &ColourBar) {
         1.0,
         INK,
     );
+    let at = |t: f64| bottom as f32 - 0.5 - b.scale.t(t, b.min, b.max) * span as f32;
+    let xr = (x0 + bw) as f32;
     for &t in &b.ticks {
-        let u = b.scale.t(t, b.min, b.max);
-        let yy = bottom as f32 - 0.5 - u * span as f32;
-        let xr = (x0 + bw) as f32;
+        let yy = at(t);
         c.polyline(&[(xr, yy), (xr + 5.0, yy)], false, 1.0, INK);
-        c.text(
-            &label(t),
-            xr + 8.0,
-            yy - line_height(st.small) / 2.0,
-            st.small,
-            INK,
-        );
+    }
+    // Labels: the bar's two ends always, then each tick whose label would not touch one
+    // already drawn (its mark stays). A range's end can sit just past a round tick
+    // (100 beside a top of 109), and two labels a few pixels apart read as one number.
+    let gap = line_height(st.small);
+    let n = b.ticks.len();
+    let order = (0..n).filter(|&i| i == 0 || i + 1 == n).chain(1..n.saturating_sub(1));
+    let mut kept = vec![false; n];
+    let mut drawn: Vec<f32> = Vec::new();
+    for i in order {
+        let yy = at(b.ticks[i]);
+        if drawn.iter().all(|&d| (d - yy).abs() >= gap) {
+            kept[i] = true;
+            drawn.push(yy);
+        }
+    }
+    // Drawn bottom to top as before, so that a display list changes only where a label
+    // is left out.
+    for (i, &t) in b.ticks.iter().enumerate().filter(|&(i, _)| kept[i]) {
+        c.text(&label(t), xr + 8.0, at(t) - gap / 2.0, st.small, INK);
     }
 }
 
