@@ -33,7 +33,7 @@ pub fn snapshot_names() -> Vec<String> {
     v.push("figure-explain-cornell-32-40".into());
     v.push("figure-query-cornell-32-40".into());
     v.push("query-caustic-point".into());
-    for (name, _) in TEXT_CASES {
+    for (name, _) in texts::TEXT_CASES {
         v.push(format!("explain-text-{name}"));
         v.push(format!("query-text-{name}"));
     }
@@ -41,11 +41,11 @@ pub fn snapshot_names() -> Vec<String> {
     v
 }
 
-mod texts;
 mod agreement;
+mod final_gather;
 mod pictures;
 mod search;
-mod final_gather;
+mod texts;
 
 const EXPLAINED: [(&str, (u32, u32)); 4] = [
     ("cornell", (10, 30)),

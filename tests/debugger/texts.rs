@@ -22,9 +22,9 @@ fn steps_in_text(text: &str, q: &photonscope::QueryAnswer) -> usize {
 /// The teaching product's text, snapshot-tested: one Cornell pixel at the defaults
 /// (final gathering through the cache), with `--final-gather 0`, and under SPPM.
 /// A named change to the settings.
-type Case = (&'static str, fn(&mut Settings));
+pub(super) type Case = (&'static str, fn(&mut Settings));
 
-const TEXT_CASES: [Case; 3] = [
+pub(super) const TEXT_CASES: [Case; 3] = [
     ("cornell-defaults", |_| {}),
     ("cornell-final-gather-0", |s| s.photons.final_gather = 0),
     ("cornell-sppm", |s| {

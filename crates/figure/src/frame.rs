@@ -357,7 +357,9 @@ fn colour_bar(c: &mut Canvas, l: &Layout, b: &ColourBar) {
     // (100 beside a top of 109), and two labels a few pixels apart read as one number.
     let gap = line_height(st.small);
     let n = b.ticks.len();
-    let order = (0..n).filter(|&i| i == 0 || i + 1 == n).chain(1..n.saturating_sub(1));
+    let order = (0..n)
+        .filter(|&i| i == 0 || i + 1 == n)
+        .chain(1..n.saturating_sub(1));
     let mut kept = vec![false; n];
     let mut drawn: Vec<f32> = Vec::new();
     for i in order {
@@ -369,7 +371,7 @@ fn colour_bar(c: &mut Canvas, l: &Layout, b: &ColourBar) {
     }
     // Drawn bottom to top as before, so that a display list changes only where a label
     // is left out.
-    for (i, &t) in b.ticks.iter().enumerate().filter(|&(i, _)| kept[i]) {
+    for (&t, _) in b.ticks.iter().zip(&kept).filter(|(_, k)| **k) {
         c.text(&label(t), xr + 8.0, at(t) - gap / 2.0, st.small, INK);
     }
 }

@@ -163,8 +163,9 @@ mod tests {
     }
 
     #[test]
-    fn log_scale_for_more_than_two_decades() {
-        assert_eq!(Scale::for_range(1.0, 50.0), Scale::Linear);
+    fn log_scale_for_more_than_a_decade() {
+        assert_eq!(Scale::for_range(1.0, 10.0), Scale::Linear);
+        assert_eq!(Scale::for_range(1.0, 50.0), Scale::Log);
         assert_eq!(Scale::for_range(0.0, 5000.0), Scale::Linear);
         assert_eq!(Scale::for_range(0.5, 5000.0), Scale::Log);
         assert_eq!(
