@@ -16,6 +16,7 @@ pub mod figures;
 pub mod final_gather_figure;
 pub mod gather;
 pub mod gather_figure;
+pub mod glossy;
 pub mod json;
 pub mod origin;
 pub mod ortho;

@@ -13,7 +13,6 @@ mod steps;
 pub mod text;
 
 pub use model::{EventView, ExplainAnswer};
-pub(crate) use steps::{glossy as glossy_view, glossy_text as glossy_sentence};
 
 use super::dump::settings_json;
 use super::text::{plural, sig, Names};

@@ -5,21 +5,9 @@
 use super::super::gather::GatherView;
 use super::super::values::{Num, Num3};
 use crate::sppm::SppmPixelView;
+pub use crate::glossy::GlossyView;
 use schemars::JsonSchema;
 use serde::Serialize;
-
-/// A glossy lobe's sample.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
-pub struct GlossyView {
-    /// The Phong exponent e.
-    pub exponent: Num,
-    /// cos α between the sample and the mirror direction.
-    pub cos_alpha: Num,
-    /// The sample's density per steradian.
-    pub pdf: Num,
-    /// f_r cos θ / pdf without the albedo.
-    pub weight: Num,
-}
 
 /// What blocked some of one light's shadow rays.
 #[derive(Clone, Debug, Serialize, JsonSchema)]

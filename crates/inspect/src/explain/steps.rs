@@ -1,7 +1,8 @@
 //! The recorded events of one sample turned into the model's steps: each step's
 //! numbers (rounded once) and its sentences, worded here and nowhere else.
 
-use super::model::{Blocker, EventView, GatherRayView, GlossyView, RecordUse, Step};
+use super::model::{Blocker, EventView, GatherRayView, RecordUse, Step};
+use crate::glossy::{glossy, glossy_text};
 use crate::gather::GatherView;
 use crate::text::{count_of, plural, Names};
 use crate::values::{c3, t3, v3, Num};
@@ -12,24 +13,6 @@ use photonscope_core::record::{CacheWeight, Event, GatherOutcome};
 /// specular branch indents its subtree, so the two branches of a glass surface line up.
 fn indent(depth: u32) -> usize {
     2 + 4 * depth as usize
-}
-
-/// A glossy sample as the model holds it.
-pub(crate) fn glossy(g: &GlossySample) -> GlossyView {
-    GlossyView {
-        exponent: Num::new(g.exponent),
-        cos_alpha: Num::new(g.cos_alpha),
-        pdf: Num::new(g.pdf),
-        weight: Num::new(g.weight),
-    }
-}
-
-/// A glossy sample's sentence: the lobe, the sample and its pdf.
-pub(crate) fn glossy_text(g: &GlossyView) -> String {
-    format!(
-        "glossy lobe: Phong exponent e = {}, sample at cos α = {} from the mirror direction, pdf (e+1)/(2π) cos^e α = {} /sr, weight (e+2)/(e+1) cos θ = {}",
-        g.exponent, g.cos_alpha, g.pdf, g.weight
-    )
 }
 
 /// A final-gather ray as the model holds it; `names` names the surfaces it met.

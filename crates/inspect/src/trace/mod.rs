@@ -330,7 +330,7 @@ fn roulette_step(e: &Event) -> Option<(LifeEvent, Vec<String>)> {
     };
     let (xi, pd, ps) = (Num::new(*xi), Num::new(*p_diffuse), Num::new(*p_specular));
     let (before, after) = (c3(*power_before), c3(*power_after));
-    let g = glossy.as_ref().map(crate::explain::glossy_view);
+    let g = glossy.as_ref().map(crate::glossy::glossy);
     let mut text = vec![format!(
         "    Russian roulette: ξ = {xi} against P_diffuse = {pd} and P_specular = {ps} (absorb above {}) → {}",
         Num::new(pd.get() + ps.get()),
@@ -349,7 +349,7 @@ fn roulette_step(e: &Event) -> Option<(LifeEvent, Vec<String>)> {
         ));
     }
     if let Some(g) = &g {
-        text.push(format!("    {}", crate::explain::glossy_sentence(g)));
+        text.push(format!("    {}", crate::glossy::glossy_text(g)));
     }
     text.push(format!("    power {} → {}", t3(&before), t3(&after)));
     let data = LifeEvent::Roulette {

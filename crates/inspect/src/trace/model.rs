@@ -1,7 +1,7 @@
 //! The model of one photon's life and of a range of photons' energy accounting
 //! (`photonscope trace`): the text, `trace --json`, `/api/trace` and the page render it.
 
-use crate::explain::model::GlossyView;
+use crate::glossy::GlossyView;
 use crate::values::{Num, Num3};
 use schemars::JsonSchema;
 use serde::Serialize;
