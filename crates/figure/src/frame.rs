@@ -348,31 +348,31 @@ fn colour_bar(c: &mut Canvas, l: &Layout, b: &ColourBar) {
     );
     let at = |t: f64| bottom as f32 - 0.5 - b.scale.t(t, b.min, b.max) * span as f32;
     let xr = (x0 + bw) as f32;
-    for &t in &b.ticks {
-        let yy = at(t);
-        c.polyline(&[(xr, yy), (xr + 5.0, yy)], false, 1.0, INK);
-    }
     // Labels: the bar's two ends always, then each tick whose label would not touch one
-    // already drawn (its mark stays). A range's end can sit just past a round tick
-    // (100 beside a top of 109), and two labels a few pixels apart read as one number.
+    // already kept (its mark stays). A range's end can sit just past a round tick (100
+    // beside a top of 109), and two labels a few pixels apart read as one number.
     let gap = line_height(st.small);
     let n = b.ticks.len();
     let order = (0..n)
         .filter(|&i| i == 0 || i + 1 == n)
         .chain(1..n.saturating_sub(1));
     let mut kept = vec![false; n];
-    let mut drawn: Vec<f32> = Vec::new();
+    let mut placed: Vec<f32> = Vec::new();
     for i in order {
         let yy = at(b.ticks[i]);
-        if drawn.iter().all(|&d| (d - yy).abs() >= gap) {
+        if placed.iter().all(|&d| (d - yy).abs() >= gap) {
             kept[i] = true;
-            drawn.push(yy);
+            placed.push(yy);
         }
     }
-    // Drawn bottom to top as before, so that a display list changes only where a label
-    // is left out.
-    for (&t, _) in b.ticks.iter().zip(&kept).filter(|(_, k)| **k) {
-        c.text(&label(t), xr + 8.0, at(t) - gap / 2.0, st.small, INK);
+    // Mark and label tick by tick, bottom to top, as before: a display list changes
+    // only where a label is left out.
+    for (&t, &keep) in b.ticks.iter().zip(&kept) {
+        let yy = at(t);
+        c.polyline(&[(xr, yy), (xr + 5.0, yy)], false, 1.0, INK);
+        if keep {
+            c.text(&label(t), xr + 8.0, yy - gap / 2.0, st.small, INK);
+        }
     }
 }
 

@@ -37,4 +37,3 @@ pub fn glossy_text(g: &GlossyView) -> String {
         g.exponent, g.cos_alpha, g.pdf, g.weight
     )
 }
-

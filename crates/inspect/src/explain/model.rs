@@ -4,8 +4,8 @@
 
 use super::super::gather::GatherView;
 use super::super::values::{Num, Num3};
-use crate::sppm::SppmPixelView;
 pub use crate::glossy::GlossyView;
+use crate::sppm::SppmPixelView;
 use schemars::JsonSchema;
 use serde::Serialize;
 

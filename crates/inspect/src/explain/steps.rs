@@ -2,11 +2,10 @@
 //! numbers (rounded once) and its sentences, worded here and nowhere else.
 
 use super::model::{Blocker, EventView, GatherRayView, RecordUse, Step};
-use crate::glossy::{glossy, glossy_text};
 use crate::gather::GatherView;
+use crate::glossy::{glossy, glossy_text};
 use crate::text::{count_of, plural, Names};
 use crate::values::{c3, t3, v3, Num};
-use photonscope_core::material::GlossySample;
 use photonscope_core::record::{CacheWeight, Event, GatherOutcome};
 
 /// Spaces before the lines of an eye-path vertex at `depth` specular bounces: each
