@@ -208,12 +208,18 @@ fn draw_panel(c: &mut Canvas, g: &Geometry, p: &Panel, series: &[Series], last: 
         WHITE,
     );
     let mut d = ly0.round() as i32;
+    // The lowest decade label, when it sits low enough to reach the seconds axis's
+    // labels: the first of them must start right of it.
+    let mut low_label_right = i32::MIN;
     while d as f64 <= ly1 + 1e-9 {
         let y = py(10f64.powi(d));
         c.polyline(&[(x0 as f32, y), ((x0 + pw) as f32, y)], false, 1.0, GREY);
         let t = tick_label(10f64.powi(d));
         let lx = x0 - 8 - width(&t);
         c.label(&t, lx, (y - 3.0 * g.k).round() as i32, 1, WHITE);
+        if y - 3.0 * g.k + 15.0 * g.k > (y0 + ph) as f32 + g.tick_dy {
+            low_label_right = low_label_right.max(x0 - 8);
+        }
         d += 1;
     }
     let ticks: Vec<f64> = (-4..7)
@@ -221,8 +227,9 @@ fn draw_panel(c: &mut Canvas, g: &Geometry, p: &Panel, series: &[Series], last: 
         .filter(|&t| t >= xlo * 0.999 && t <= xhi * 1.001)
         .collect();
     // The seconds axis spans what the run measured, so its 1-2-5 ticks can crowd: a
-    // label that would touch the one before it is left out (its tick mark stays).
-    let mut right = i32::MIN;
+    // label that would touch the one before it, or the lowest decade label beside the
+    // axis, is left out (its tick mark stays).
+    let mut right = low_label_right;
     for t in ticks {
         let x = px(t);
         c.polyline(
