@@ -3,7 +3,8 @@
 //! group's share of the gather's Σ L. Escaped rays, rays that hit a light and rays that
 //! were not traced are their own rows. The shares of a channel add up to 1.
 
-use crate::text::{plural, sig, Names};
+use crate::gather::percent;
+use crate::text::{plural, Names};
 use crate::values::{c3, t3, Num3};
 use photonscope_core::material::Rgb;
 use photonscope_core::record::{Event, GatherOutcome, SpecularPasses};
@@ -135,11 +136,6 @@ impl RayOrigins {
         out.extend(self.rows.iter().map(|r| format!("  {}", r.text)));
         out
     }
-}
-
-/// A share as a percentage with three significant digits.
-fn percent(x: f64) -> String {
-    format!("{}%", sig(100.0 * x))
 }
 
 /// The final-gather rays among `events`, grouped by where they went.

@@ -4,6 +4,7 @@
 //! render this one model; the formula is worded here and nowhere else.
 
 mod origins;
+pub(crate) use origins::percent;
 
 pub use origins::{PhotonOrigin, PhotonOrigins, PhotonSource};
 

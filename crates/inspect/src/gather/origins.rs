@@ -63,8 +63,8 @@ impl PhotonOrigins {
     }
 }
 
-/// A share as a percentage.
-fn percent(x: f64) -> String {
+/// A share as a percentage with three significant digits (both origin tables').
+pub(crate) fn percent(x: f64) -> String {
     format!("{}%", sig(100.0 * x))
 }
 
