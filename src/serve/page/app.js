@@ -456,6 +456,7 @@ function fitZoom() {
   if (!r) return;
   const v = $("viewport");
   const z = Math.min((v.clientWidth - 24) / r.width, (v.clientHeight - 24) / r.height);
+  setSlack(0, 0, 0, 0);
   setZoom(z);
 }
 
@@ -465,16 +466,50 @@ function zoomStep(dir) {
   return 2 ** (dir > 0 ? Math.floor(k + 1e-9) + 1 : Math.ceil(k - 1e-9) - 1);
 }
 
+// Room added around the picture (beyond its 10 px margin) so that the wheel can keep a
+// pixel near the picture's edge under the cursor: a scroll cannot go past the content.
+const slack = { top: 0, left: 0, bottom: 0, right: 0 };
+
+function setSlack(top, left, bottom, right) {
+  Object.assign(slack, { top, left, bottom, right });
+  const s = $("stage").style;
+  s.marginTop = `${10 + top}px`;
+  s.marginLeft = `${10 + left}px`;
+  s.marginBottom = `${10 + bottom}px`;
+  s.marginRight = `${10 + right}px`;
+}
+
+// Scrolls the viewport so that the point `f` pixels into the picture (x or y) sits at
+// the cursor's `client` coordinate, growing the slack on the side the scroll would pass.
+function keepUnder(axis, client, f) {
+  const v = $("viewport"), vr = v.getBoundingClientRect();
+  const x = axis === "x";
+  const start = x ? "left" : "top", end = x ? "right" : "bottom";
+  const pr = $("picture").getBoundingClientRect();
+  const scroll0 = x ? v.scrollLeft : v.scrollTop;
+  const inner = x ? vr.left + v.clientLeft : vr.top + v.clientTop;
+  // The point's place in the viewport's content, and the scroll that puts it at `client`.
+  const content = (x ? pr.left : pr.top) - inner + scroll0 + f * state.zoom;
+  let scroll = content - (client - inner);
+  const grow = { ...slack };
+  if (scroll < 0) { grow[start] += -scroll; scroll = 0; }
+  const max = (x ? v.scrollWidth - v.clientWidth : v.scrollHeight - v.clientHeight) + grow[start] - slack[start];
+  if (scroll > max) grow[end] += scroll - max;
+  setSlack(grow.top, grow.left, grow.bottom, grow.right);
+  if (x) v.scrollLeft = scroll; else v.scrollTop = scroll;
+}
+
 // The wheel doubles or halves the zoom, keeping the pixel under the cursor in place.
 function onWheel(ev) {
   ev.preventDefault();
   const [fx, fy] = pixelOf(ev);
-  const v = $("viewport");
-  const before = $("picture").getBoundingClientRect();
-  setZoom(zoomStep(ev.deltaY < 0 ? 1 : -1));
-  const after = $("picture").getBoundingClientRect();
-  v.scrollLeft += after.left - before.left + fx * (state.zoom - before.width / runInfo().width);
-  v.scrollTop += after.top - before.top + fy * (state.zoom - before.height / runInfo().height);
+  const zoom = zoomStep(ev.deltaY < 0 ? 1 : -1);
+  // Zoomed out until the picture fits, nothing needs the slack any more.
+  const r = runInfo(), v = $("viewport");
+  if (r && r.width * zoom <= v.clientWidth && r.height * zoom <= v.clientHeight) setSlack(0, 0, 0, 0);
+  setZoom(zoom);
+  keepUnder("x", ev.clientX, fx);
+  keepUnder("y", ev.clientY, fy);
 }
 
 function pixelOf(ev) {
