@@ -90,24 +90,45 @@ fn a_click_shows_explains_numbers() {
 #[ignore = "needs Chromium and chromedriver (packages chromium, chromium-driver); .ci/run runs it"]
 fn the_wheel_zooms_to_a_pixel() {
     let p = open(&FG0);
-    let (cx, cy) = point_of(&p.d, 100.0, 470.0);
+    wheel_in_at(&p.d, 100.0, 470.0);
+    p.d.screenshot("web-zoom.png");
+    // Near the picture's bottom right corner too, after fitting the picture again: the
+    // scroll there would pass the content without the room the page adds around it.
+    p.d.click("#zoom-fit");
+    wheel_in_at(&p.d, 508.0, 505.0);
+}
+
+/// Three wheel steps in (to 8× from the fitted zoom) at pixel (x, y), then the cursor
+/// moved a point away and back (a move fires the readout): it must still name that
+/// pixel.
+fn wheel_in_at(d: &Driver, x: f64, y: f64) {
+    let (cx, cy) = point_of(d, x, y);
     let scroll = json!({"type": "scroll", "x": cx, "y": cy, "deltaX": 0, "deltaY": -100, "duration": 0, "origin": "viewport"});
     let pause = json!({"type": "pause", "duration": 100});
-    p.d.call(
+    d.call(
         "POST",
         "/actions",
         Some(json!({"actions": [{
         "type": "wheel", "id": "wheel", "actions": [scroll, pause, scroll, pause, scroll]}]})),
     );
-    p.d.call("POST", "/actions", Some(json!({"actions": [{
+    d.call(
+        "POST",
+        "/actions",
+        Some(json!({"actions": [{
         "type": "pointer", "id": "mouse", "parameters": {"pointerType": "mouse"},
-        "actions": [{"type": "pointerMove", "duration": 0, "origin": "viewport", "x": cx + 1, "y": cy + 1}]}]})));
-    let readout = p.d.wait("the cursor readout", "const t = document.getElementById('cursor').textContent; return t.startsWith('pixel') ? t : null");
-    assert!(
-        readout.as_str().unwrap().starts_with("pixel 100,470 "),
-        "{readout}"
+        "actions": [
+            {"type": "pointerMove", "duration": 0, "origin": "viewport", "x": cx + 1, "y": cy + 1},
+            {"type": "pointerMove", "duration": 0, "origin": "viewport", "x": cx, "y": cy}]}]})),
     );
-    p.d.screenshot("web-zoom.png");
+    let want = format!("pixel {x},{y} ");
+    let readout = d.wait(
+        "the cursor readout after the zoom",
+        "const t = document.getElementById('cursor').textContent; return document.getElementById('zoom-text').textContent.startsWith('8') && t.startsWith('pixel') ? t : null",
+    );
+    assert!(
+        readout.as_str().unwrap().starts_with(&want),
+        "{want}: {readout}"
+    );
 }
 
 #[test]
