@@ -101,4 +101,22 @@ fn the_global_gather_is_shown_second_with_the_origins() {
         Some(record["origins"]["rows"].as_array().unwrap().len() as u64),
         "the rays' origins table"
     );
+    // The gather marks over the picture name Jensen's gather as not in the pixel, with
+    // explain's photon count, and list no empty kind of mark.
+    let photons = jensen["gather"]["found"].as_u64().unwrap();
+    let legend = d.wait(
+        "the marks' legend",
+        "const t = document.getElementById('marks-legend').textContent; return t.includes('photons of') ? t : null",
+    );
+    let legend = legend.as_str().unwrap();
+    assert!(
+        legend.contains(&format!("{photons} photons of Jensen's gather"))
+            && legend.contains("not in the pixel"),
+        "{legend}"
+    );
+    // Final gathering answers this pixel: no map gather of its own, so no line for one.
+    assert!(
+        !legend.contains("photons used"),
+        "an empty kind of mark is listed: {legend}"
+    );
 }

@@ -123,6 +123,10 @@ fn marks_png(c: &Canvas, legend: bool) -> Result<Vec<u8>> {
 const GLOBAL_MARK: Color = Color::rgb(255, 220, 60);
 /// Colour of the caustic map's gathered photons.
 const CAUSTIC_MARK: Color = Color::rgb(90, 200, 255);
+/// Colour of the photons of Jensen's gather beside final gathering (not in the pixel).
+const JENSEN_ASIDE_MARK: Color = Color::rgb(235, 120, 255);
+/// The marks' colours by kind: global, caustic, Jensen's gather beside final gathering.
+const MARK_KINDS: [Color; 3] = [GLOBAL_MARK, CAUSTIC_MARK, JENSEN_ASIDE_MARK];
 
 fn circle(f: &Finished, p: Vec3, n: Vec3, r: f32) -> Option<Vec<(f32, f32)>> {
     // Two tangents of the surface at p: the gather disc lies in the surface's plane.
@@ -186,20 +190,28 @@ impl MarksLegend {
 
 /// The gathers of pixel (`x`, `y`)'s first sample: each gather disc of radius r in its
 /// surface's plane, and the photons it used; over the dimmed render with its legend, or
-/// on black for the page, which shows the legend beside the picture.
+/// on black for the page, which shows the legend beside the picture. Where final
+/// gathering answers the pixel's indirect light, the global map's gather at the same
+/// point (what `--final-gather 0` would read, `Event::JensenGather`) is drawn in its own
+/// colour and named as not part of the pixel. A kind of mark the pixel has none of gets
+/// no legend line.
 pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Marks> {
     let run = &f.run;
     let ctx = f.context();
     let e = explain_pixel_keeping(&ctx, x, y, Some(0));
     let mut c = marks_canvas(f, legend)?;
     let s = f.view.scale() as f32;
-    let mut counts = [0usize; 2];
+    // Photons drawn of each kind: the global map's, the caustic map's, Jensen's gather
+    // beside final gathering.
+    let mut counts = [0usize; 3];
     for ev in e.samples.first().into_iter().flatten() {
-        let Event::Gather(g) = ev else { continue };
-        let (col, k) = match g.map {
-            MapKind::Global => (GLOBAL_MARK, 0),
-            MapKind::Caustic => (CAUSTIC_MARK, 1),
+        let (g, k) = match ev {
+            Event::Gather(g) if g.map == MapKind::Global => (g, 0),
+            Event::Gather(g) => (g, 1),
+            Event::JensenGather(g) => (g, 2),
+            _ => continue,
         };
+        let col = MARK_KINDS[k];
         let map = &run.maps.stage(g.map).map;
         for ph in &g.photons {
             if let Some((px, py, _)) = f.view.project(map.get(ph.index).position()) {
@@ -213,22 +225,30 @@ pub fn gather_marks(f: &Finished, x: u32, y: u32, legend: bool) -> Result<Marks>
     }
     let (px, py) = ((x as f32 + 0.5) * s, (y as f32 + 0.5) * s);
     c.cross(px as i32, py as i32, (2.0 * s).max(5.0) as i32, WHITE);
-    let about = MarksLegend {
-        title: format!("pixel {x},{y}: the gathers of sample 0 (cross: the pixel)"),
-        entries: vec![
-            (
-                format!(
-                    "{} global photons used, and the gather disc of radius r",
-                    counts[0]
-                ),
-                GLOBAL_MARK,
-            ),
-            (
-                format!("{} caustic photons used, and their disc", counts[1]),
-                CAUSTIC_MARK,
-            ),
-        ],
+    let words = [
+        format!(
+            "{} global photons used, and the gather disc of radius r",
+            counts[0]
+        ),
+        format!("{} caustic photons used, and their disc", counts[1]),
+        format!(
+            "{} photons of Jensen's gather, and its disc (--final-gather 0; not in the pixel)",
+            counts[2]
+        ),
+    ];
+    let entries = words
+        .into_iter()
+        .zip(MARK_KINDS)
+        .zip(counts)
+        .filter(|(_, n)| *n > 0)
+        .map(|(entry, _)| entry)
+        .collect::<Vec<_>>();
+    let title = if entries.is_empty() {
+        format!("pixel {x},{y}: sample 0 gathers no photons (cross: the pixel)")
+    } else {
+        format!("pixel {x},{y}: the gathers of sample 0 (cross: the pixel)")
     };
+    let about = MarksLegend { title, entries };
     if legend {
         // At the bottom, clear of the stage pictures' own legend at the top.
         about.draw(&mut c, 28);
