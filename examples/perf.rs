@@ -32,10 +32,10 @@ use photonscope::{
     build_maps, load_scene, BuildOptions, MapKind, NoRecord, PhotonMap, Scene, Silent,
 };
 use photonscope::{
-    compact, radiance_estimate, trace_pass, Bound, Found, GatherParams, NearestHeap,
+    compact, radiance_estimate, trace_pass, Bound, Found, GatherParams, Lookup, NearestHeap,
     NoSearchRecord, Photon, TracedPhoton, Use, NORMAL_COS_MIN,
 };
-use photonscope::{direct_light, Context};
+use photonscope::{direct_light, Context, ShadingPoint};
 use photonscope::{encode_image, ImageFormat};
 use photonscope::{Material, Rgb};
 use photonscope::{Sampler, Stream};
@@ -755,23 +755,22 @@ fn recompute_pixel(ctx: &Context, x: u32, y: u32, heap: &mut NearestHeap) -> Opt
     let mut sampler = Sampler::new(s.photons.seed, Stream::Pixel, pixel, 0);
     let direct = direct_light(
         ctx.scene,
-        hit.p,
-        n,
-        wo,
-        material,
+        &ShadingPoint::new(hit.p, n, wo, material),
         photonscope::ShadowRays::of(&s.render),
         &mut sampler,
         &mut NoRecord,
     );
     let global = &ctx.maps.global;
     let indirect = radiance_estimate(
-        &global.map,
-        MapKind::Global,
-        hit.p,
-        n,
+        &Lookup {
+            map: &global.map,
+            kind: MapKind::Global,
+            x: hit.p,
+            n,
+            params: &ctx.global,
+        },
         wo,
         material,
-        &ctx.global,
         heap,
         &mut NoRecord,
     );

@@ -76,8 +76,8 @@ pub use photonscope_core::sampling::{cosine_hemisphere, Frame as Basis};
 // Photon maps: tracing, the kd-tree and its searches, the density estimate.
 pub use photonscope_core::photon::{
     admit, compact, radiance_estimate, trace_pass, Bound, BuildOptions, Consider, Found,
-    GatherParams, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap, PhotonMaps,
-    SearchRecorder, TracedPhoton, Use, NORMAL_COS_MIN,
+    GatherParams, Lookup, MapKind, NearestHeap, NoSearchRecord, Photon, PhotonFlags, PhotonMap,
+    PhotonMaps, SearchRecorder, TracedPhoton, Use, NORMAL_COS_MIN,
 };
 pub use photonscope_core::photon::{GridPoint, PointGrid};
 
@@ -92,8 +92,8 @@ pub use photonscope_core::render::sppm::{
     initial_radius, render_sppm, watch_pixel, IterationStats, SppmOptions, SppmRun,
 };
 pub use photonscope_core::render::{
-    direct_light, gather_ray, light_mask, linear_to_srgb8, Context, Frame, Scratch, ShadowRays,
-    LIGHT_MARGIN, PILOT_SHADOW_RAYS,
+    direct_light, gather_ray, light_mask, linear_to_srgb8, Context, Frame, Scratch, ShadingPoint,
+    ShadowRays, LIGHT_MARGIN, PILOT_SHADOW_RAYS,
 };
 pub use photonscope_core::render::{render_pixel, render_sample};
 

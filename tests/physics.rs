@@ -8,9 +8,9 @@ use crate::common::scene_from;
 use glam::Vec3;
 use photonscope::Material;
 use photonscope::{
-    build_maps, radiance_estimate, BuildOptions, GatherParams, MapKind, NearestHeap, Use,
+    build_maps, radiance_estimate, BuildOptions, GatherParams, Lookup, MapKind, NearestHeap, Use,
 };
-use photonscope::{direct_light, ShadowRays, PILOT_SHADOW_RAYS};
+use photonscope::{direct_light, ShadingPoint, ShadowRays, PILOT_SHADOW_RAYS};
 use photonscope::{method_name, Estimator, Filter, Silent};
 use photonscope::{Event, EventLog, NoRecord};
 use photonscope::{Sampler, Stream};
@@ -55,10 +55,7 @@ fn point_light_over_plane_direct_term_is_exact() {
     for x in grid(5.0, 5) {
         let got = direct_light(
             &scene,
-            x,
-            Vec3::Y,
-            Vec3::Y,
-            m,
+            &ShadingPoint::new(x, Vec3::Y, Vec3::Y, m),
             ShadowRays::of(&settings.render),
             &mut s,
             &mut NoRecord,
@@ -90,13 +87,15 @@ fn point_light_over_plane_photon_estimate() {
     let mut heap = NearestHeap::new();
     let estimate = |x: Vec3, params: &GatherParams, heap: &mut NearestHeap| {
         radiance_estimate(
-            &maps.global.map,
-            MapKind::Global,
-            x,
-            Vec3::Y,
+            &Lookup {
+                map: &maps.global.map,
+                kind: MapKind::Global,
+                x,
+                n: Vec3::Y,
+                params,
+            },
             Vec3::Y,
             m,
-            params,
             heap,
             &mut NoRecord,
         )
@@ -215,13 +214,15 @@ fn closed_sphere_indirect_radiance_is_uniform() {
         let x = d * r;
         let n = -d;
         let got = radiance_estimate(
-            &maps.global.map,
-            MapKind::Global,
-            x,
-            n,
+            &Lookup {
+                map: &maps.global.map,
+                kind: MapKind::Global,
+                x,
+                n,
+                params: &params,
+            },
             n,
             m,
-            &params,
             &mut heap,
             &mut NoRecord,
         );
@@ -263,10 +264,7 @@ fn area_light_direct_term_matches_the_form_factor() {
     let want = 0.5 / std::f64::consts::PI * std::f64::consts::PI * 3.0 * f;
     let got = direct_light(
         &scene,
-        Vec3::ZERO,
-        Vec3::Y,
-        Vec3::Y,
-        m,
+        &ShadingPoint::new(Vec3::ZERO, Vec3::Y, Vec3::Y, m),
         ShadowRays::of(&settings.render),
         &mut s,
         &mut NoRecord,
@@ -277,10 +275,7 @@ fn area_light_direct_term_matches_the_form_factor() {
     // Behind the light (above it) nothing arrives: the light is one-sided.
     let above = direct_light(
         &scene,
-        Vec3::new(0.0, 2.0, 0.0),
-        Vec3::NEG_Y,
-        Vec3::NEG_Y,
-        m,
+        &ShadingPoint::new(Vec3::new(0.0, 2.0, 0.0), Vec3::NEG_Y, Vec3::NEG_Y, m),
         ShadowRays::fixed(64),
         &mut s,
         &mut NoRecord,
@@ -312,10 +307,7 @@ fn shadow_rays_at(
     let mut s = Sampler::new(3, Stream::Pixel, 0, 0);
     direct_light(
         scene,
-        x,
-        Vec3::Y,
-        Vec3::Y,
-        &scene.materials[0],
+        &ShadingPoint::new(x, Vec3::Y, Vec3::Y, &scene.materials[0]),
         rays,
         &mut s,
         &mut log,
@@ -365,10 +357,7 @@ fn adaptive_shadow_rays_find_the_penumbra_and_stay_unbiased() {
             let mut s = Sampler::new(4, Stream::Pixel, i, 0);
             let l = direct_light(
                 &scene,
-                Vec3::ZERO,
-                Vec3::Y,
-                Vec3::Y,
-                &scene.materials[0],
+                &ShadingPoint::new(Vec3::ZERO, Vec3::Y, Vec3::Y, &scene.materials[0]),
                 rays,
                 &mut s,
                 &mut NoRecord,

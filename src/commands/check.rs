@@ -85,7 +85,14 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     let light = sanity::light_check(&scene, &first, encoding, exposure);
     photonscope_core::interrupt::check()?;
     if let Some(stop) = &light.stop {
-        return sanity_stop(a, &scene, &settings, &observed, encoding, &flags, stop, 0);
+        let checked = Checked {
+            scene: &scene,
+            settings: &settings,
+            observed: &observed,
+            encoding,
+            flags: &flags,
+        };
+        return sanity_stop(a, &checked, stop, 0);
     }
     let cache = match cache_dir(a) {
         Some(dir) => Some(FrameCache::open(&dir)?),
@@ -145,7 +152,14 @@ pub fn check(a: &CheckArgs) -> Result<()> {
         Ok(done) => done,
         Err(found) => {
             let stop = found.stop.unwrap_or_default();
-            return sanity_stop(a, &scene, &settings, &observed, encoding, &flags, &stop, 1);
+            let checked = Checked {
+                scene: &scene,
+                settings: &settings,
+                observed: &observed,
+                encoding,
+                flags: &flags,
+            };
+            return sanity_stop(a, &checked, &stop, 1);
         }
     };
     photonscope_core::interrupt::check()?;
@@ -186,19 +200,32 @@ pub fn check(a: &CheckArgs) -> Result<()> {
     }
 }
 
-/// Ends the check with a sanity check's sentence (`stop`: its kind and sentence), after
-/// `renders` of photonscope's renders: the report as text or JSON, exit code 3.
-#[allow(clippy::too_many_arguments)]
+/// What a check compares: the scene and settings photonscope renders, the images given
+/// and how they are encoded, and the settings' flags as typed.
+struct Checked<'a> {
+    scene: &'a photonscope_core::scene::Scene,
+    settings: &'a photonscope_core::settings::Settings,
+    observed: &'a Observed,
+    encoding: crate::check::encoding::Encoding,
+    flags: &'a str,
+}
+
+/// Ends the check of `checked` with a sanity check's sentence (`stop`: its kind and
+/// sentence), after `renders` of photonscope's renders: the report as text or JSON,
+/// exit code 3.
 fn sanity_stop(
     a: &CheckArgs,
-    scene: &photonscope_core::scene::Scene,
-    settings: &photonscope_core::settings::Settings,
-    observed: &Observed,
-    encoding: crate::check::encoding::Encoding,
-    flags: &str,
+    checked: &Checked,
     (check, sentence): &(String, String),
     renders: u32,
 ) -> Result<()> {
+    let Checked {
+        scene,
+        settings,
+        observed,
+        encoding,
+        flags,
+    } = *checked;
     let report = SanityReport {
         schema: crate::check::report::SANITY_SCHEMA.to_string(),
         scene: scene.path.display().to_string(),

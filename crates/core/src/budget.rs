@@ -158,7 +158,9 @@ pub fn stores_per_photon(
     emitted: u64,
     seed: u64,
 ) -> f64 {
-    use crate::photon::{trace_photon, Emitters, LightLedger, MapKind, PhotonAnomalies};
+    use crate::photon::{
+        trace_photon, Emitters, LightLedger, MapKind, PassSource, PhotonAnomalies,
+    };
     if emitted == 0 || (kind == MapKind::Caustic && scene.specular_targets.is_empty()) {
         return 0.0;
     }
@@ -171,11 +173,13 @@ pub fn stores_per_photon(
     for k in 0..n {
         let id = (k as u128 * emitted as u128 / n as u128) as u32;
         trace_photon(
-            scene,
-            &emitters,
-            kind,
+            &PassSource {
+                scene,
+                emitters: &emitters,
+                kind,
+                seed,
+            },
             id,
-            seed,
             &mut out,
             &mut ledger,
             &mut anomalies,

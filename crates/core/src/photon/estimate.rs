@@ -9,6 +9,7 @@
 use super::kdtree::{
     Consider, Found, NearestHeap, NoSearchRecord, PhotonMap, Reject, SearchRecorder,
 };
+use super::lookup::Lookup;
 use super::stored::Photon;
 use crate::material::{Material, Rgb};
 use crate::record::{Bound, MapKind};
@@ -139,43 +140,32 @@ pub fn admit(ph: &Photon, n: Vec3, use_photons: Use) -> Option<Reject> {
     None
 }
 
-/// Reflected radiance at `x` (unit normal `n` on the viewer's side, viewer direction
-/// `wo`) from map `map`, for a diffuse `material`.
-#[allow(clippy::too_many_arguments)]
+/// Reflected radiance at `q.x` (unit normal `q.n` on the viewer's side, viewer
+/// direction `wo`) from the map `q.map`, for a diffuse `material`.
 #[inline]
 pub fn radiance_estimate<R: Recorder>(
-    map: &PhotonMap,
-    kind: MapKind,
-    x: Vec3,
-    n: Vec3,
+    q: &Lookup,
     wo: Vec3,
     material: &Material,
-    params: &GatherParams,
     heap: &mut NearestHeap,
     rec: &mut R,
 ) -> Rgb {
-    gather(map, kind, x, n, params, false, 1.0, heap, rec, |wi| {
-        material.brdf(wi, wo, n)
-    })
+    let n = q.n;
+    gather(q, false, 1.0, heap, rec, |wi| material.brdf(wi, wo, n))
 }
 
 /// [`radiance_estimate`] with the BRDF given per photon by `brdf(ω_i)` instead of the
 /// material's (the planted f_r = k_d (N·L) mistake of `--method seed-as-written`), and
 /// the sum divided by `disc` π r² instead of π r² (`disc` = 2: the planted 2π r²). The
 /// recorded estimate carries `disc`, so explain shows the area really divided by.
-#[allow(clippy::too_many_arguments)]
 pub fn radiance_estimate_with<R: Recorder>(
-    map: &PhotonMap,
-    kind: MapKind,
-    x: Vec3,
-    n: Vec3,
-    params: &GatherParams,
+    q: &Lookup,
     disc: f32,
     heap: &mut NearestHeap,
     rec: &mut R,
     brdf: impl Fn(Vec3) -> Rgb,
 ) -> Rgb {
-    gather(map, kind, x, n, params, false, disc, heap, rec, brdf)
+    gather(q, false, disc, heap, rec, brdf)
 }
 
 /// Irradiance at `x` with unit normal `n`: the same estimate with f_r = 1 (used to
@@ -201,18 +191,16 @@ pub fn irradiance_estimate_excluding(
     exclude: bool,
     heap: &mut NearestHeap,
 ) -> Rgb {
-    gather(
+    let q = Lookup {
         map,
-        MapKind::Global,
+        kind: MapKind::Global,
         x,
         n,
         params,
-        exclude,
-        1.0,
-        heap,
-        &mut crate::record::NoRecord,
-        |_| Rgb::ONE,
-    )
+    };
+    gather(&q, exclude, 1.0, heap, &mut crate::record::NoRecord, |_| {
+        Rgb::ONE
+    })
 }
 
 /// [`irradiance_estimate_excluding`] as a photon mapper with the planted mistakes of
@@ -234,12 +222,15 @@ pub fn planted_irradiance_estimate(
         return irradiance_estimate_excluding(map, x, n, params, exclude, heap);
     }
     let disc = if planted.two_pi_r2 { 2.0 } else { 1.0 };
-    gather(
+    let q = Lookup {
         map,
-        MapKind::Global,
+        kind: MapKind::Global,
         x,
         n,
         params,
+    };
+    gather(
+        &q,
         exclude,
         disc,
         heap,
@@ -254,34 +245,25 @@ pub fn planted_irradiance_estimate(
     )
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The estimate of `q`, the sum divided by `disc` π r², each photon weighted by
+/// `brdf(ω_i)`; a photon exactly at x is left out when `exclude` is set.
 #[inline]
 fn gather<R: Recorder>(
-    map: &PhotonMap,
-    kind: MapKind,
-    x: Vec3,
-    n: Vec3,
-    params: &GatherParams,
+    q: &Lookup,
     exclude: bool,
     disc: f32,
     heap: &mut NearestHeap,
     rec: &mut R,
     brdf: impl Fn(Vec3) -> Rgb,
 ) -> Rgb {
+    let Lookup {
+        map, kind, params, ..
+    } = *q;
     let mut rejected: Vec<(f32, Reject)> = Vec::new();
     // Rejections are counted for explain's table only (DETAIL), not for the dump's
     // per-pixel record, which must stay cheap.
     let mut evictions = Evictions(0);
-    let found = search::<R>(
-        map,
-        x,
-        n,
-        params,
-        exclude,
-        heap,
-        &mut rejected,
-        &mut evictions,
-    );
+    let found = search::<R>(q, exclude, heap, &mut rejected, &mut evictions);
     if R::COUNTS {
         rec.gather_bound(kind, found.bound);
     }
@@ -319,14 +301,7 @@ fn gather<R: Recorder>(
     }
     let estimate = sum * scale;
     if R::ENABLED {
-        let at = GatherSite {
-            map,
-            kind,
-            x,
-            n,
-            params,
-            disc,
-        };
+        let at = GatherSite { q: *q, disc };
         let record =
             gather_record::<R>(&at, &found, sum, estimate, photons, &rejected, evictions.0);
         rec.record(Event::Gather(Box::new(record)));
@@ -334,14 +309,10 @@ fn gather<R: Recorder>(
     estimate
 }
 
-/// Where one estimate was made: the map, the point and its normal, the parameters and
-/// the part of the disc on the surface.
+/// Where one estimate was made (the map, the point and its normal, the parameters),
+/// and the factor of π r² it divided by.
 struct GatherSite<'a> {
-    map: &'a PhotonMap,
-    kind: MapKind,
-    x: Vec3,
-    n: Vec3,
-    params: &'a GatherParams,
+    q: Lookup<'a>,
     disc: f32,
 }
 
@@ -357,7 +328,13 @@ fn gather_record<R: Recorder>(
     rejected: &[(f32, Reject)],
     evicted: u32,
 ) -> GatherRecord {
-    let (map, params) = (at.map, at.params);
+    let Lookup {
+        map,
+        kind,
+        x,
+        n,
+        params,
+    } = at.q;
     let r2 = found.r2;
     let count = |w: Reject| {
         rejected
@@ -366,7 +343,7 @@ fn gather_record<R: Recorder>(
             .count() as u32
     };
     let beyond_r = if R::DETAIL {
-        count_beyond_r(map, at.x, params, at.n, found.count)
+        count_beyond_r(map, x, params, n, found.count)
     } else {
         0
     };
@@ -377,9 +354,9 @@ fn gather_record<R: Recorder>(
             .then(a.index.cmp(&b.index))
     });
     GatherRecord {
-        map: at.kind,
-        p: at.x,
-        n: at.n,
+        map: kind,
+        p: x,
+        n,
         map_photons: map.len(),
         n_wanted: params.n,
         max_radius: params.max_radius,
@@ -403,17 +380,16 @@ fn gather_record<R: Recorder>(
 /// The n-nearest search of one estimate. When the recorder asks for detail it also
 /// keeps each refused photon's squared distance and reason, and counts the evictions.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn search<R: Recorder>(
-    map: &PhotonMap,
-    x: Vec3,
-    n: Vec3,
-    params: &GatherParams,
+    q: &Lookup,
     exclude: bool,
     heap: &mut NearestHeap,
     rejected: &mut Vec<(f32, Reject)>,
     evictions: &mut Evictions,
 ) -> Found {
+    let Lookup {
+        map, x, n, params, ..
+    } = *q;
     let max_r2 = params.max_radius * params.max_radius;
     // The excluded photon is the one at exactly the query point (a photon's own
     // precomputed irradiance does not count the photon itself).

@@ -6,6 +6,7 @@ mod estimate;
 pub mod file;
 mod irradiance;
 mod kdtree;
+mod lookup;
 mod persist;
 mod point_grid;
 mod stored;
@@ -22,11 +23,12 @@ pub use kdtree::{
     depth_of, left_subtree_size, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo,
     PhotonMap, Reject, SearchRecorder,
 };
+pub use lookup::Lookup;
 pub use point_grid::{GridPoint, PointGrid};
 pub use stored::Photon;
 pub use trace::{
-    trace_pass, trace_pass_in, trace_photon, Emitters, LightLedger, PhotonAnomalies, PhotonPass,
-    TracedPhoton, CHUNK,
+    trace_pass, trace_pass_in, trace_photon, Emitters, LightLedger, PassSource, PhotonAnomalies,
+    PhotonPass, TracedPhoton, CHUNK,
 };
 
 use crate::progress::Progress;

@@ -202,6 +202,7 @@ impl PointGrid {
         // A cell's box is widened by this much: a point's cell is computed with rounding,
         // so the point may lie a hair outside the box of its cell.
         let eps = 1e-3 * self.cell;
+        let probe = Probe { q, n, cos_min, eps };
         let mut best = Best {
             d2: max_r2,
             index: None,
@@ -218,7 +219,7 @@ impl PointGrid {
             if s > 0 && (0..3).all(|a| centre[a] - s < reach_lo[a] && centre[a] + s > reach_hi[a]) {
                 break;
             }
-            self.search_shell(q, n, cos_min, centre, s, lo, hi, eps, &mut best);
+            self.search_shell(&probe, centre, s, (lo, hi), &mut best);
         }
         best.index.map(|j| {
             let e = &self.entries[j];
@@ -228,18 +229,13 @@ impl PointGrid {
 
     /// Reads the cells of shell `s` around `centre` (the cells whose largest coordinate
     /// offset from it is s) that lie within `lo ..= hi`.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn search_shell(
         &self,
-        q: Vec3,
-        n: Vec3,
-        cos_min: f32,
+        probe: &Probe,
         centre: [i32; 3],
         s: i32,
-        lo: [i32; 3],
-        hi: [i32; 3],
-        eps: f32,
+        (lo, hi): ([i32; 3], [i32; 3]),
         best: &mut Best,
     ) {
         for cz in lo[2]..=hi[2] {
@@ -248,13 +244,13 @@ impl PointGrid {
                 let on_y = on_z || (cy - centre[1]).abs() == s;
                 if on_y {
                     for cx in lo[0]..=hi[0] {
-                        self.search_cell(q, n, cos_min, [cx, cy, cz], eps, best);
+                        self.search_cell(probe, [cx, cy, cz], best);
                     }
                 } else {
                     // Inside the shell along y and z: only its two x faces.
                     for cx in [centre[0] - s, centre[0] + s] {
                         if cx >= lo[0] && cx <= hi[0] {
-                            self.search_cell(q, n, cos_min, [cx, cy, cz], eps, best);
+                            self.search_cell(probe, [cx, cy, cz], best);
                         }
                     }
                 }
@@ -264,7 +260,8 @@ impl PointGrid {
 
     /// Reads cell `c` unless its (widened) box is no nearer than the best point so far.
     #[inline(always)]
-    fn search_cell(&self, q: Vec3, n: Vec3, cos_min: f32, c: [i32; 3], eps: f32, best: &mut Best) {
+    fn search_cell(&self, probe: &Probe, c: [i32; 3], best: &mut Best) {
+        let Probe { q, n, cos_min, eps } = *probe;
         let qa = q.to_array();
         let mut box_d2 = 0.0f32;
         for a in 0..3 {
@@ -291,6 +288,17 @@ impl PointGrid {
             }
         }
     }
+}
+
+/// What a nearest-point search looks for: the point nearest to `q` whose normal makes
+/// a cosine of at least `cos_min` with `n`, reading cells whose boxes are widened by
+/// `eps`.
+#[derive(Clone, Copy)]
+struct Probe {
+    q: Vec3,
+    n: Vec3,
+    cos_min: f32,
+    eps: f32,
 }
 
 /// The nearest point found so far and its squared distance (the search radius until

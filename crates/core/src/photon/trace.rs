@@ -276,11 +276,13 @@ pub fn trace_pass_in(
                     }
                 }
                 trace_photon(
-                    scene,
-                    &emitters,
-                    kind,
+                    &PassSource {
+                        scene,
+                        emitters: &emitters,
+                        kind,
+                        seed,
+                    },
                     i as u32,
-                    seed,
                     &mut out,
                     &mut ledger,
                     &mut anomalies,
@@ -334,19 +336,36 @@ fn merge_chunks(
     pass
 }
 
-/// Traces photon `id` of a pass, appending what it stores to `out`.
-#[allow(clippy::too_many_arguments)]
+/// Where a pass's photons come from: the scene and its emitters, which map's pass it
+/// is (each has its own random stream), and the seed.
+#[derive(Clone, Copy)]
+pub struct PassSource<'a> {
+    /// The scene traced.
+    pub scene: &'a Scene,
+    /// Its lights' emitters for this pass.
+    pub emitters: &'a Emitters,
+    /// The map the pass fills.
+    pub kind: MapKind,
+    /// The run's seed.
+    pub seed: u64,
+}
+
+/// Traces photon `id` of the pass `src`, appending what it stores to `out`, its light's
+/// energy book to `ledger` and what went wrong to `anomalies`.
 pub fn trace_photon<R: Recorder>(
-    scene: &Scene,
-    emitters: &Emitters,
-    kind: MapKind,
+    src: &PassSource,
     id: u32,
-    seed: u64,
     out: &mut Vec<TracedPhoton>,
     ledger: &mut [LightLedger],
     anomalies: &mut PhotonAnomalies,
     rec: &mut R,
 ) {
+    let PassSource {
+        scene,
+        emitters,
+        kind,
+        seed,
+    } = *src;
     let stream = match kind {
         MapKind::Global => Stream::GlobalPhoton,
         MapKind::Caustic => Stream::CausticPhoton,

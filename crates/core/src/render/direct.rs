@@ -2,9 +2,10 @@
 //! shadow ray, each area light `shadow_rays` rays stratified over its surface, or
 //! `penumbra_rays` where a pilot finds a penumbra.
 
+use super::ShadingPoint;
 use crate::geometry::{offset_origin, Normals, Ray};
 use crate::light::{Light, LightSample};
-use crate::material::{Material, Rgb};
+use crate::material::Rgb;
 use crate::record::{Event, Recorder};
 use crate::rng::Sampler;
 use crate::scene::Scene;
@@ -123,9 +124,8 @@ fn jittered(j: u32, (cols, rows): (u32, u32), s: &mut Sampler) -> (f32, f32) {
     )
 }
 
-/// Reflected radiance at `x` (normals `n` on the viewer's side, a plain unit normal for
-/// a flat surface; viewer direction `wo`) due to light arriving straight from the
-/// lights: one shadow ray per point light, and per area light `rays.rays` rays
+/// Reflected radiance at the point `at` (x, its normals on the viewer's side, viewer
+/// direction ω_o, material) due to light arriving straight from the lights: one shadow ray per point light, and per area light `rays.rays` rays
 /// stratified over it.
 ///
 /// Adaptive shadow rays (a departure from Jensen's fixed count per area light): when
@@ -141,18 +141,19 @@ fn jittered(j: u32, (cols, rows): (u32, u32), s: &mut Sampler) -> (f32, f32) {
 /// The cosine and the BRDF use the shading normal; the shadow ray starts off the
 /// geometric surface, and a light behind the geometric surface gives nothing even where
 /// the shading normal would see it (that light would leak through the surface).
-#[allow(clippy::too_many_arguments)]
 pub fn direct_light<R: Recorder>(
     scene: &Scene,
-    x: Vec3,
-    n: impl Into<Normals>,
-    wo: Vec3,
-    material: &Material,
+    at: &ShadingPoint,
     rays: ShadowRays,
     s: &mut Sampler,
     rec: &mut R,
 ) -> Rgb {
-    let nn: Normals = n.into();
+    let ShadingPoint {
+        x,
+        nn,
+        wo,
+        material,
+    } = *at;
     let origin = offset_origin(x, nn.ng);
     let mut total = Rgb::ZERO;
     for (k, light) in scene.lights.iter().enumerate() {

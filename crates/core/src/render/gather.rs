@@ -4,32 +4,34 @@
 //! short).
 
 use super::jensen::refracted_radiance_scale;
-use super::{direct_light, Context, Scratch, ShadowRays};
+use super::{direct_light, Context, Scratch, ShadingPoint, ShadowRays};
 use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{Material, Rgb};
-use crate::photon::{MapKind, Use};
+use crate::photon::{Lookup, MapKind, Use};
 use crate::record::{Event, GatherOutcome, NoRecord, Recorder, SpecularKind, SpecularPasses};
 use crate::rng::Sampler;
 use crate::sampling::{cosine_hemisphere, Frame};
 use glam::Vec3;
 
-/// Indirect light at `x` by final gathering (Jensen, section 9.3.2): cosine-distributed
+/// Indirect light at the point `at` by final gathering (Jensen, section 9.3.2): cosine-distributed
 /// rays, stratified over the hemisphere, each bringing back the radiance of the diffuse
 /// surface it ends on, read from the precomputed irradiance. At a glossy surface the
 /// rays are drawn from its lobe instead (not stratified). The rays are drawn about the
 /// shading normal and start off the geometric surface; one that points below the
 /// geometric surface is not traced and brings nothing (it would leak).
-#[allow(clippy::too_many_arguments)]
 pub(super) fn final_gather<R: Recorder>(
     ctx: &Context,
-    x: Vec3,
-    nn: Normals,
-    wo: Vec3,
-    material: &Material,
+    at: &ShadingPoint,
     s: &mut Sampler,
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
+    let ShadingPoint {
+        x,
+        nn,
+        wo,
+        material,
+    } = *at;
     let m = ctx.settings.photons.final_gather;
     let (cols, rows) = super::direct::strata(m);
     let frame = Frame::from_normal(nn.ns);
@@ -201,10 +203,7 @@ fn diffuse_end(
     let material = ctx.scene.material(hit.tag);
     let mut l = direct_light(
         ctx.scene,
-        hit.p,
-        nn,
-        wo,
-        material,
+        &ShadingPoint::new(hit.p, nn, wo, material),
         ShadowRays::fixed(1),
         s,
         &mut NoRecord,
@@ -297,14 +296,17 @@ fn gather_ray_levels(
                     use_photons: Use::All,
                     ..ctx.global
                 };
-                let l = super::jensen::estimate(
-                    &ctx.maps.global.map,
-                    MapKind::Global,
-                    hit.p,
+                let q = Lookup {
+                    map: &ctx.maps.global.map,
+                    kind: MapKind::Global,
+                    x: hit.p,
                     n,
+                    params: &params,
+                };
+                let l = super::jensen::estimate(
+                    &q,
                     wo,
                     material,
-                    &params,
                     ctx.shading.planted,
                     scratch,
                     &mut NoRecord,

@@ -6,10 +6,10 @@
 //! gathering); the seed method reads the whole global map and adds the ambient term.
 
 use super::gather::final_gather;
-use super::{direct_light, record_hit, Context, Scratch, ShadowRays};
-use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
+use super::{direct_light, record_hit, Context, Scratch, ShadingPoint, ShadowRays};
+use crate::geometry::{offset_origin, Ray, SurfaceHit};
 use crate::material::{GlossySample, Material, Rgb};
-use crate::photon::{radiance_estimate, radiance_estimate_with, MapKind, PhotonMap};
+use crate::photon::{radiance_estimate, radiance_estimate_with, Lookup, MapKind};
 use crate::record::{Event, Recorder, SpecularKind};
 use crate::rng::Sampler;
 use crate::settings::Planted;
@@ -51,23 +51,30 @@ pub(crate) fn eye_radiance<R: Recorder>(
             radiance
         }
         // Diffuse surfaces and rough glossy ones hold photons: shade them from the maps.
-        m if m.stores_photons() => shade_diffuse(ctx, hit.p, n, wo, material, s, scratch, rec),
+        m if m.stores_photons() => shade_diffuse(
+            ctx,
+            &ShadingPoint::new(hit.p, n, wo, material),
+            s,
+            scratch,
+            rec,
+        ),
         // Mirrors, glass and sharp glossy lobes: follow the lobe.
-        _ => specular(ctx, &hit, wo, depth, material, s, scratch, rec),
+        _ => specular(ctx, &hit, wo, depth, s, scratch, rec),
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The radiance the eye ray arriving along `-wo` at the specular `hit` (a mirror, glass,
+/// a sharp glossy lobe) after `depth` bounces brings back, by following its lobes.
 fn specular<R: Recorder>(
     ctx: &Context,
     hit: &SurfaceHit,
     wo: Vec3,
     depth: u32,
-    material: &Material,
     s: &mut Sampler,
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
+    let material = ctx.scene.material(hit.tag);
     if depth + 1 >= ctx.settings.render.max_depth {
         if R::ENABLED {
             rec.record(Event::DepthLimit { depth: depth + 1 });
@@ -176,28 +183,22 @@ pub fn refracted_radiance_scale(material: &Material, exiting: bool) -> f32 {
     }
 }
 
-/// The radiance leaving diffuse point `x` towards `wo`: direct light, the caustic
+/// The radiance leaving the diffuse point `at` towards ω_o: direct light, the caustic
 /// map's estimate and the indirect light (or, for the seed methods, the global
 /// estimate and the material's ambient term), recorded as one `Diffuse` event.
-#[allow(clippy::too_many_arguments)]
 fn shade_diffuse<R: Recorder>(
     ctx: &Context,
-    x: Vec3,
-    nn: Normals,
-    wo: Vec3,
-    material: &Material,
+    at: &ShadingPoint,
     s: &mut Sampler,
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
     let maps = ctx.maps;
-    // The photon estimates filter photons by, and evaluate the BRDF with, the shading
-    // normal (crates/core/src/photon/estimate.rs), as do the cache's weights.
-    let n = nn.ns;
+    let material = at.material;
     let planted = ctx.shading.planted;
     let (direct, caustic, indirect, ambient) = match ctx.shading.eye {
         super::Eye::GlobalMapAndAmbient => {
-            let indirect = global_estimate(ctx, x, n, wo, material, scratch, rec);
+            let indirect = global_estimate(ctx, at, scratch, rec);
             let ambient = match material {
                 Material::Diffuse { ambient, .. } => *ambient,
                 _ => Rgb::ZERO,
@@ -205,29 +206,19 @@ fn shade_diffuse<R: Recorder>(
             (Rgb::ZERO, Rgb::ZERO, indirect, ambient)
         }
         _ => {
-            let direct = direct_light(
-                ctx.scene,
-                x,
-                nn,
-                wo,
-                material,
-                ShadowRays::of(&ctx.settings.render),
-                s,
-                rec,
-            );
-            let caustic = estimate(
-                &maps.caustic.map,
-                MapKind::Caustic,
-                x,
-                n,
-                wo,
-                material,
-                &ctx.caustic,
-                planted,
-                scratch,
-                rec,
-            );
-            let indirect = indirect_light(ctx, x, nn, wo, material, s, scratch, rec);
+            let direct = direct_light(ctx.scene, at, ShadowRays::of(&ctx.settings.render), s, rec);
+            // The photon estimates filter photons by, and evaluate the BRDF with, the
+            // shading normal (crates/core/src/photon/estimate.rs), as do the cache's
+            // weights.
+            let q = Lookup {
+                map: &maps.caustic.map,
+                kind: MapKind::Caustic,
+                x: at.x,
+                n: at.n(),
+                params: &ctx.caustic,
+            };
+            let caustic = estimate(&q, at.wo, material, planted, scratch, rec);
+            let indirect = indirect_light(ctx, at, s, scratch, rec);
             (direct, caustic, indirect, Rgb::ZERO)
         }
     };
@@ -244,21 +235,17 @@ fn shade_diffuse<R: Recorder>(
     total
 }
 
-/// The indirect light at a diffuse point `x` (shading and geometric normals `nn`): final
-/// gathering through the irradiance cache (or uncached) when the settings ask for it,
-/// otherwise the global map's estimate.
-#[allow(clippy::too_many_arguments)]
+/// The indirect light at the diffuse point `at`: final gathering through the
+/// irradiance cache (or uncached) when the settings ask for it, otherwise the global
+/// map's estimate.
 fn indirect_light<R: Recorder>(
     ctx: &Context,
-    x: Vec3,
-    nn: Normals,
-    wo: Vec3,
-    material: &Material,
+    at: &ShadingPoint,
     s: &mut Sampler,
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
-    let n = nn.ns;
+    let (x, n, material) = (at.x, at.n(), at.material);
     if ctx.settings.photons.final_gather > 0 && !ctx.maps.irradiance.is_empty() {
         // Through the irradiance cache at a Lambertian surface when there is a
         // cache; where no record is in reach (a point no placement pass saw) and
@@ -272,16 +259,16 @@ fn indirect_light<R: Recorder>(
             // An edge pixel's sub-sample looks up, it does not gather
             // (crates/core/src/render/edges.rs): out of the cache's reach, the global map.
             None if scratch.lookup_only() && ctx.cache.is_some() => {
-                return global_estimate(ctx, x, n, wo, material, scratch, rec);
+                return global_estimate(ctx, at, scratch, rec);
             }
-            None => final_gather(ctx, x, nn, wo, material, s, scratch, rec),
+            None => final_gather(ctx, at, s, scratch, rec),
         };
         if R::ENABLED && R::DETAIL {
-            jensen_gather_aside(ctx, x, n, wo, material, scratch, rec);
+            jensen_gather_aside(ctx, at, scratch, rec);
         }
         indirect
     } else {
-        global_estimate(ctx, x, n, wo, material, scratch, rec)
+        global_estimate(ctx, at, scratch, rec)
     }
 }
 
@@ -290,15 +277,12 @@ fn indirect_light<R: Recorder>(
 /// random numbers and changes nothing the pixel computes.
 fn jensen_gather_aside<R: Recorder>(
     ctx: &Context,
-    x: Vec3,
-    n: Vec3,
-    wo: Vec3,
-    material: &Material,
+    at: &ShadingPoint,
     scratch: &mut Scratch,
     rec: &mut R,
 ) {
     let mut aside = crate::record::EventLog::default();
-    global_estimate(ctx, x, n, wo, material, scratch, &mut aside);
+    global_estimate(ctx, at, scratch, &mut aside);
     for e in aside.events {
         if let Event::Gather(g) = e {
             rec.record(Event::JensenGather(g));
@@ -306,51 +290,39 @@ fn jensen_gather_aside<R: Recorder>(
     }
 }
 
-/// The global map's estimate at `x` with the context's settings and planted mistakes.
+/// The global map's estimate at `at` with the context's settings and planted mistakes.
 #[inline]
 fn global_estimate<R: Recorder>(
     ctx: &Context,
-    x: Vec3,
-    n: Vec3,
-    wo: Vec3,
-    material: &Material,
+    at: &ShadingPoint,
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
-    let planted = ctx.shading.planted;
-    let map = &ctx.maps.global.map;
-    estimate(
-        map,
-        MapKind::Global,
-        x,
-        n,
-        wo,
-        material,
-        &ctx.global,
-        planted,
-        scratch,
-        rec,
-    )
+    let q = Lookup {
+        map: &ctx.maps.global.map,
+        kind: MapKind::Global,
+        x: at.x,
+        n: at.n(),
+        params: &ctx.global,
+    };
+    estimate(&q, at.wo, at.material, ctx.shading.planted, scratch, rec)
 }
 
-/// One photon-map estimate, with the planted mistakes of `planted` applied (the eye
-/// pass's estimates, and a final-gather ray's end on a rough glossy surface).
-#[allow(clippy::too_many_arguments)]
+/// One photon-map estimate of `q` towards `wo` off `material`, with the planted mistakes
+/// of `planted` applied (the eye pass's estimates, and a final-gather ray's end on a
+/// rough glossy surface).
 #[inline]
 pub(super) fn estimate<R: Recorder>(
-    map: &PhotonMap,
-    kind: MapKind,
-    x: Vec3,
-    n: Vec3,
+    q: &Lookup,
     wo: Vec3,
     material: &Material,
-    params: &crate::photon::GatherParams,
     planted: Planted,
     scratch: &mut Scratch,
     rec: &mut R,
 ) -> Rgb {
+    let n = q.n;
     // An empty map estimates nothing; a recorder still hears that it was asked.
-    if map.is_empty() && !R::ENABLED {
+    if q.map.is_empty() && !R::ENABLED {
         return Rgb::ZERO;
     }
     if planted.two_pi_r2 || planted.kd_cos {
@@ -358,33 +330,13 @@ pub(super) fn estimate<R: Recorder>(
         // division by 2π r², twice the disc's area π r².
         let kd = material.diffuse_albedo();
         let disc = if planted.two_pi_r2 { 2.0 } else { 1.0 };
-        return radiance_estimate_with(
-            map,
-            kind,
-            x,
-            n,
-            params,
-            disc,
-            &mut scratch.heap,
-            rec,
-            |wi| {
-                if planted.kd_cos {
-                    kd * wi.dot(n).max(0.0)
-                } else {
-                    material.brdf(wi, wo, n)
-                }
-            },
-        );
+        return radiance_estimate_with(q, disc, &mut scratch.heap, rec, |wi| {
+            if planted.kd_cos {
+                kd * wi.dot(n).max(0.0)
+            } else {
+                material.brdf(wi, wo, n)
+            }
+        });
     }
-    radiance_estimate(
-        map,
-        kind,
-        x,
-        n,
-        wo,
-        material,
-        params,
-        &mut scratch.heap,
-        rec,
-    )
+    radiance_estimate(q, wo, material, &mut scratch.heap, rec)
 }

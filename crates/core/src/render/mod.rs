@@ -21,6 +21,7 @@ mod persist;
 pub mod pixel_gather;
 mod sample;
 mod shading;
+mod shading_point;
 pub mod sppm;
 
 pub use cache::IrradianceCache;
@@ -30,6 +31,7 @@ pub use film::{linear_to_srgb8, view_scale, Frame, PixelAnomalies, MIN_VIEW_SIDE
 pub use gather::{gather_ray, GatherHit};
 pub use sample::{render_pixel, render_sample};
 pub use shading::{Eye, Shading};
+pub use shading_point::ShadingPoint;
 
 use crate::geometry::{Normals, SurfaceHit};
 use crate::material::Rgb;

@@ -8,7 +8,7 @@
 //! through mirrors and glass, since every other path to them was already counted by
 //! the shadow rays. Russian roulette ends paths after three bounces.
 
-use super::{direct_light, record_hit, Context, ShadowRays};
+use super::{direct_light, record_hit, Context, ShadingPoint, ShadowRays};
 use crate::geometry::{offset_origin, Ray};
 use crate::material::{Material, Rgb};
 use crate::record::{Event, Recorder};
@@ -57,7 +57,13 @@ pub(crate) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, r
             Material::Diffuse { albedo, .. } => {
                 // Next-event estimation.
                 l += beta
-                    * direct_light(scene, hit.p, nn, wo, material, ShadowRays::fixed(1), s, rec);
+                    * direct_light(
+                        scene,
+                        &ShadingPoint::new(hit.p, nn, wo, material),
+                        ShadowRays::fixed(1),
+                        s,
+                        rec,
+                    );
                 let (u1, u2) = s.next_2d();
                 // f_r cos θ / pdf = (ρ/π) cos θ / (cos θ / π) = ρ.
                 beta *= *albedo;
@@ -75,7 +81,13 @@ pub(crate) fn radiance<R: Recorder>(ctx: &Context, ray: &Ray, s: &mut Sampler, r
                 // lobe, β ← β ρ (e + 2)/(e + 1) cos θ. Light surfaces reached next are
                 // not counted, since the shadow rays did. Unbiased for any roughness.
                 l += beta
-                    * direct_light(scene, hit.p, nn, wo, material, ShadowRays::fixed(1), s, rec);
+                    * direct_light(
+                        scene,
+                        &ShadingPoint::new(hit.p, nn, wo, material),
+                        ShadowRays::fixed(1),
+                        s,
+                        rec,
+                    );
                 let lobes = material.specular(wo, nn, true).expect("glossy lobe");
                 let chosen = lobes.choose(s);
                 beta *= *albedo * chosen.weight;

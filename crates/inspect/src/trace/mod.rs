@@ -12,8 +12,8 @@ use crate::dump::PhotonRecord;
 use model::LightAccount;
 use photonscope_core::light::Light;
 use photonscope_core::photon::{
-    trace_photon, Emitters, LightLedger, MapKind, MapStage, PhotonAnomalies, PhotonPass,
-    TracedPhoton,
+    trace_photon, Emitters, LightLedger, MapKind, MapStage, PassSource, PhotonAnomalies,
+    PhotonPass, TracedPhoton,
 };
 use photonscope_core::record::{Event, EventLog, NoRecord, PhotonFlags, Recorder, SpecularKind};
 use photonscope_core::scene::Scene;
@@ -112,12 +112,15 @@ impl<'a> Retrace<'a> {
     }
 
     fn photon<R: Recorder>(&mut self, id: u32, rec: &mut R) {
+        let src = PassSource {
+            scene: self.scene,
+            emitters: &self.emitters,
+            kind: self.pass.kind,
+            seed: self.seed,
+        };
         trace_photon(
-            self.scene,
-            &self.emitters,
-            self.pass.kind,
+            &src,
             id,
-            self.seed,
             &mut self.out,
             &mut self.ledger,
             &mut self.anomalies,

@@ -7,7 +7,7 @@
 use crate::geometry::{offset_origin, Normals, Ray, SurfaceHit};
 use crate::material::{Material, Rgb};
 use crate::record::{Event, Recorder};
-use crate::render::{direct_light, record_hit, ShadowRays};
+use crate::render::{direct_light, record_hit, ShadingPoint, ShadowRays};
 use crate::rng::{Sampler, Stream};
 use crate::scene::Scene;
 use crate::settings::{Settings, SppmDirect};
@@ -92,10 +92,7 @@ pub fn trace_visible<R: Recorder>(
                 l += beta
                     * direct_light(
                         scene,
-                        hit.p,
-                        nn,
-                        wo,
-                        material,
+                        &ShadingPoint::new(hit.p, nn, wo, material),
                         ShadowRays::of(r),
                         &mut s,
                         rec,
