@@ -24,6 +24,7 @@ mod figure_fixes;
 mod figures;
 mod fuzz;
 mod glass;
+mod help;
 mod hostile_check;
 mod hostile_export;
 mod hostile_input;

@@ -118,9 +118,9 @@ pub struct ExportArgs {
     #[arg(long)]
     pub strict: bool,
     /// The image size and depth to write, over the scene file's (the flags `render` and
-    /// `check` take).
+    /// `check` take, from the same table).
     #[command(flatten)]
-    pub overrides: super::ExportOverrides,
+    pub overrides: super::Overrides,
 }
 
 /// `photonscope serve`.

@@ -5,12 +5,13 @@
 
 mod args;
 mod cache_args;
+pub mod command_settings;
 mod overrides;
 mod scene_args;
 
 pub use args::*;
 pub use cache_args::CacheArgs;
-pub use overrides::{ExportOverrides, Overrides};
+pub use overrides::Overrides;
 pub use scene_args::SceneArgs;
 
 use clap::{Parser, Subcommand};

@@ -1,6 +1,7 @@
 //! The settings' flags, made from the one table of settings: each row of
 //! [`SETTINGS`] becomes a clap argument with the row's flag, value name, help, range and
-//! choices, and a parsed command line becomes the rows it gave a value for.
+//! choices, and a parsed command line becomes the rows it gave a value for. A
+//! subcommand gets the flags of the stages it runs ([`command_settings`]).
 
 use clap::builder::{
     PossibleValue, PossibleValuesParser, RangedI64ValueParser, RangedU64ValueParser,
@@ -9,6 +10,7 @@ use clap::builder::{
 use clap::{Arg, ArgMatches, Command};
 use photonscope_core::settings::Settings;
 use photonscope_core::settings_table::{Kind, SettingSpec, SettingValue, SETTINGS};
+use super::command_settings;
 use std::collections::BTreeMap;
 
 /// The settings given on the command line, by their row of [`SETTINGS`].
@@ -79,17 +81,13 @@ impl Overrides {
     }
 }
 
-/// The help's heading over the settings' flags, so that a subcommand's own options
-/// stand apart from the run's settings every subcommand shares.
-pub const HEADING: &str = "Settings of the run (each overrides the scene key it names)";
-
-/// clap's argument for one setting.
-fn arg(spec: &'static SettingSpec) -> Arg {
+/// clap's argument for one setting, listed under `heading` in `--help`.
+fn arg(spec: &'static SettingSpec, heading: &'static str) -> Arg {
     let a = Arg::new(spec.flag)
         .long(spec.flag)
         .value_name(spec.value_name)
         .help(spec.help_text())
-        .help_heading(HEADING)
+        .help_heading(heading)
         .value_parser(parser(spec));
     match spec.kind {
         Kind::Flag => a.action(clap::ArgAction::Set),
@@ -134,32 +132,6 @@ fn parser(spec: &'static SettingSpec) -> ValueParser {
     }
 }
 
-impl Overrides {
-    /// The values `m` gives for the settings that `keep` picks.
-    fn update_kept(&mut self, m: &ArgMatches, keep: fn(&SettingSpec) -> bool) {
-        for (i, spec) in SETTINGS.iter().enumerate() {
-            if !keep(spec) {
-                continue;
-            }
-            if let Some(v) = m.get_one::<SettingValue>(spec.flag) {
-                self.values.insert(i, *v);
-            }
-        }
-    }
-}
-
-/// `cmd` with a flag for each setting that `keep` picks.
-fn augment_kept(cmd: Command, keep: fn(&SettingSpec) -> bool) -> Command {
-    SETTINGS
-        .iter()
-        .filter(|s| keep(s))
-        .fold(cmd, |c, spec| c.arg(arg(spec)))
-}
-
-fn every(_: &SettingSpec) -> bool {
-    true
-}
-
 impl clap::FromArgMatches for Overrides {
     fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
         let mut o = Overrides::default();
@@ -167,51 +139,30 @@ impl clap::FromArgMatches for Overrides {
         Ok(o)
     }
 
+    /// The values `m` gives for the settings its command takes (a setting the command
+    /// does not take has no argument in `m`, and is left alone).
     fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
-        self.update_kept(m, every);
+        for (i, spec) in SETTINGS.iter().enumerate() {
+            if let Ok(Some(v)) = m.try_get_one::<SettingValue>(spec.flag) {
+                self.values.insert(i, *v);
+            }
+        }
         Ok(())
     }
 }
 
 impl clap::Args for Overrides {
+    /// `cmd` with a flag for each setting of the stages the subcommand runs
+    /// ([`command_settings`]: clap builds each subcommand's arguments on a command
+    /// already named after it), each under its group's heading.
     fn augment_args(cmd: Command) -> Command {
-        augment_kept(cmd, every)
-    }
-
-    fn augment_args_for_update(cmd: Command) -> Command {
-        Self::augment_args(cmd)
-    }
-}
-
-/// The settings that `photonscope export` writes into the exported scene, so that the
-/// other renderer's image has the size (and depth) that `check` is given.
-pub const EXPORT_SETTINGS: &[&str] = &["width", "height", "max-depth"];
-
-fn exported(spec: &SettingSpec) -> bool {
-    EXPORT_SETTINGS.contains(&spec.flag)
-}
-
-/// The flags of [`EXPORT_SETTINGS`], made from the table as every command's settings
-/// flags are (same names, ranges and help).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct ExportOverrides(pub Overrides);
-
-impl clap::FromArgMatches for ExportOverrides {
-    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
-        let mut o = ExportOverrides::default();
-        o.update_from_arg_matches(m)?;
-        Ok(o)
-    }
-
-    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
-        self.0.update_kept(m, exported);
-        Ok(())
-    }
-}
-
-impl clap::Args for ExportOverrides {
-    fn augment_args(cmd: Command) -> Command {
-        augment_kept(cmd, exported)
+        let name = cmd.get_name().to_string();
+        SETTINGS.iter().fold(cmd, |c, spec| {
+            match command_settings::heading(&name, spec) {
+                Some(heading) => c.arg(arg(spec, heading)),
+                None => c,
+            }
+        })
     }
 
     fn augment_args_for_update(cmd: Command) -> Command {

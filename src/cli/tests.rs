@@ -187,3 +187,29 @@ fn the_scene_format_lists_every_flag_with_its_scene_key() {
         );
     }
 }
+
+/// The table of each subcommand's settings names every subcommand, and each of them
+/// takes the flags of the stages its groups name and no other.
+#[test]
+fn every_subcommand_has_its_settings_groups() {
+    use super::command_settings::{heading, COMMANDS};
+    let cmd = <Cli as clap::CommandFactory>::command();
+    let names: Vec<&str> = cmd.get_subcommands().map(|c| c.get_name()).collect();
+    let listed: Vec<&str> = COMMANDS.iter().map(|(n, _)| *n).collect();
+    assert_eq!(names, listed);
+    for sub in cmd.get_subcommands() {
+        for spec in SETTINGS {
+            let arg = sub
+                .get_arguments()
+                .find(|a| a.get_long() == Some(spec.flag));
+            let want = heading(sub.get_name(), spec);
+            assert_eq!(
+                arg.and_then(|a| a.get_help_heading()),
+                want,
+                "{} --{}",
+                sub.get_name(),
+                spec.flag
+            );
+        }
+    }
+}

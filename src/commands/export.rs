@@ -10,7 +10,7 @@ pub fn export(a: &ExportArgs) -> Result<()> {
     // skipped), and the objects are taken from that same text.
     let source = photonscope_core::load::read_scene_source(&a.scene)?;
     let (scene, mut settings) = photonscope_core::load::parse_scene(&a.scene, &source)?;
-    a.overrides.0.apply(&mut settings);
+    a.overrides.apply(&mut settings);
     let opts = Options {
         format: match a.to {
             ExportTarget::PbrtV4 => Format::PbrtV4,

@@ -7,10 +7,12 @@
 mod echo;
 mod reads;
 mod rows;
+mod stages;
 
 pub use echo::SettingsEcho;
 pub use reads::reads;
 pub use rows::SETTINGS;
+pub use stages::Stage;
 
 use crate::settings::{
     CacheSettings, Estimator, Filter, PhotonSettings, RenderSettings, Settings, SppmDirect,
@@ -141,6 +143,8 @@ pub enum Default {
 pub struct SettingSpec {
     /// The command-line flag, without `--`.
     pub flag: &'static str,
+    /// The stage of the pipeline it feeds: which commands take its flag.
+    pub stage: Stage,
     /// The scene file's section ("camera", "photons", "render" or "sppm").
     pub section: &'static str,
     /// The key in that section.
@@ -175,12 +179,12 @@ impl SettingSpec {
         format!("{}.{}", self.section, self.key)
     }
 
-    /// The flag's help: what it is, its scene key and the value a scene without the
-    /// key gets. (That value is not called "the default": without the flag, a run takes
-    /// the scene's value, and the docs call that the default of that scene.)
+    /// The flag's help: what it is, its scene key, and the value a run gets without the
+    /// flag: the scene file's, or the table's default when the file does not set it
+    /// (docs/scene-format.md says "default" in the same sense).
     pub fn help_text(&self) -> String {
         format!(
-            "{} [scene: {}; {} if the scene does not set it].",
+            "{} (scene key {}) [default: the scene file's, else {}]",
             self.help,
             self.scene_key(),
             self.default_text

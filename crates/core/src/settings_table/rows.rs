@@ -1,7 +1,7 @@
 //! The rows of the one table of settings ([`SettingSpec`]): one per setting, in the order
 //! of `--help`.
 
-use super::{Default, Kind, SettingSpec, SettingValue};
+use super::{Default, Kind, SettingSpec, SettingValue, Stage};
 use crate::method::registry;
 use crate::settings::{Estimator, Filter, SppmDirect};
 use SettingValue::{Count, Flag, Name, Real};
@@ -53,6 +53,7 @@ fn sppm_directs() -> Vec<(&'static str, &'static str)> {
 pub static SETTINGS: &[SettingSpec] = &[
     SettingSpec {
         flag: "photons",
+        stage: Stage::Photons,
         section: "photons",
         key: "global",
         value_name: "N",
@@ -66,6 +67,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "caustic-photons",
+        stage: Stage::Photons,
         section: "photons",
         key: "caustic",
         value_name: "N",
@@ -79,6 +81,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "gather",
+        stage: Stage::Gather,
         section: "photons",
         key: "gather",
         value_name: "N",
@@ -92,6 +95,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "caustic-gather",
+        stage: Stage::Gather,
         section: "photons",
         key: "caustic_gather",
         value_name: "N",
@@ -105,6 +109,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "radius",
+        stage: Stage::Gather,
         section: "photons",
         key: "max_radius",
         value_name: "R",
@@ -118,6 +123,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "caustic-radius",
+        stage: Stage::Gather,
         section: "photons",
         key: "caustic_max_radius",
         value_name: "R",
@@ -131,6 +137,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "final-gather",
+        stage: Stage::FinalGather,
         section: "photons",
         key: "final_gather",
         value_name: "N",
@@ -144,6 +151,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "irradiance-cache",
+        stage: Stage::Cache,
         section: "photons",
         key: "irradiance_cache",
         value_name: "BOOL",
@@ -157,6 +165,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "cache-error",
+        stage: Stage::Cache,
         section: "photons",
         key: "cache_error",
         value_name: "A",
@@ -170,6 +179,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "cache-min-spacing",
+        stage: Stage::Cache,
         section: "photons",
         key: "cache_min_spacing",
         value_name: "R",
@@ -183,6 +193,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "cache-max-spacing",
+        stage: Stage::Cache,
         section: "photons",
         key: "cache_max_spacing",
         value_name: "R",
@@ -196,6 +207,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "method",
+        stage: Stage::Photons,
         section: "render",
         key: "method",
         value_name: "METHOD",
@@ -212,6 +224,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "estimator",
+        stage: Stage::Gather,
         section: "photons",
         key: "estimator",
         value_name: "ESTIMATOR",
@@ -230,6 +243,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "filter",
+        stage: Stage::Gather,
         section: "photons",
         key: "filter",
         value_name: "FILTER",
@@ -246,6 +260,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "width",
+        stage: Stage::Image,
         section: "camera",
         key: "width",
         value_name: "PX",
@@ -259,6 +274,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "height",
+        stage: Stage::Image,
         section: "camera",
         key: "height",
         value_name: "PX",
@@ -272,6 +288,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "spp",
+        stage: Stage::Samples,
         section: "camera",
         key: "spp",
         value_name: "N",
@@ -285,6 +302,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "seed",
+        stage: Stage::Photons,
         section: "photons",
         key: "seed",
         value_name: "N",
@@ -298,6 +316,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "exposure",
+        stage: Stage::Output,
         section: "render",
         key: "exposure",
         value_name: "X",
@@ -311,6 +330,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "max-depth",
+        stage: Stage::Depth,
         section: "render",
         key: "max_depth",
         value_name: "N",
@@ -324,6 +344,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "shadow-rays",
+        stage: Stage::Direct,
         section: "render",
         key: "shadow_rays",
         value_name: "N",
@@ -337,6 +358,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "penumbra-rays",
+        stage: Stage::Direct,
         section: "render",
         key: "penumbra_rays",
         value_name: "N",
@@ -350,6 +372,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "edge-samples",
+        stage: Stage::Samples,
         section: "render",
         key: "edge_samples",
         value_name: "N",
@@ -363,6 +386,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "iterations",
+        stage: Stage::Sppm,
         section: "sppm",
         key: "iterations",
         value_name: "N",
@@ -376,6 +400,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "photons-per-iteration",
+        stage: Stage::Sppm,
         section: "sppm",
         key: "photons_per_iteration",
         value_name: "M",
@@ -389,6 +414,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "alpha",
+        stage: Stage::Sppm,
         section: "sppm",
         key: "alpha",
         value_name: "A",
@@ -402,6 +428,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "sppm-radius",
+        stage: Stage::Sppm,
         section: "sppm",
         key: "initial_radius",
         value_name: "R",
@@ -415,6 +442,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "sppm-direct",
+        stage: Stage::Sppm,
         section: "sppm",
         key: "direct",
         value_name: "FROM",
