@@ -19,12 +19,21 @@ fn help(command: &str) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
-/// The settings' flags `help` lists, in the table's order.
+/// The heading's end of every group of settings' flags.
+const SETTINGS_HEADING: &str = "settings (each overrides the scene file):";
+
+/// The settings' flags `help` lists under the settings' headings (after the command's
+/// own options, such as export's own `--spp`), in the table's order.
 fn taken(help: &str) -> Vec<&'static str> {
+    let settings = &help[help.find(SETTINGS_HEADING).unwrap_or(help.len())..];
     SETTINGS
         .iter()
         .map(|s| s.flag)
-        .filter(|f| help.lines().any(|l| l.trim_start().starts_with(&format!("--{f} <"))))
+        .filter(|f| {
+            settings
+                .lines()
+                .any(|l| l.trim_start().starts_with(&format!("--{f} <")))
+        })
         .collect()
 }
 
@@ -37,11 +46,10 @@ fn all_but(except: &[&str]) -> Vec<&'static str> {
         .collect()
 }
 
-/// What query never reads: direct light, the irradiance cache, the exposure.
-const QUERY_NEVER: [&str; 7] = [
+/// What query never reads: direct light, the irradiance cache's records, the exposure.
+const QUERY_NEVER: [&str; 6] = [
     "shadow-rays",
     "penumbra-rays",
-    "irradiance-cache",
     "cache-error",
     "cache-min-spacing",
     "cache-max-spacing",
@@ -83,16 +91,19 @@ fn each_command_lists_the_settings_it_takes_under_their_own_heading() {
         // own that says what they do.
         let options = h.find("\nOptions:").expect("an Options heading");
         let settings = h
-            .find("settings (each overrides the scene file):")
+            .find(SETTINGS_HEADING)
             .unwrap_or_else(|| panic!("{command}: no settings heading:\n{h}"));
         assert!(options < settings, "{command}:\n{h}");
         // One meaning of "default": the value a run gets without the flag, said once.
         for l in h.lines() {
             assert!(l.matches("[default:").count() <= 1, "{command}: {l}");
         }
-        for spec in SETTINGS.iter().filter(|s| h.contains(&format!("--{} <", s.flag))) {
+        for spec in SETTINGS.iter().filter(|s| taken(&h).contains(&s.flag)) {
             assert!(
-                h.contains(&format!("[default: the scene file's, else {}]", spec.default_text)),
+                h.contains(&format!(
+                    "[default: the scene file's, else {}]",
+                    spec.default_text
+                )),
                 "{command} --{}",
                 spec.flag
             );
@@ -101,12 +112,18 @@ fn each_command_lists_the_settings_it_takes_under_their_own_heading() {
     let trace = help("trace");
     let render_heading = trace.find("Render settings, read with --out").unwrap();
     for f in TRACE_PHOTONS {
-        assert!(trace.find(&format!("--{f} <")).unwrap() < render_heading, "--{f}");
+        assert!(
+            trace.find(&format!("--{f} <")).unwrap() < render_heading,
+            "--{f}"
+        );
     }
     let query = help("query");
     let pixel_heading = query.find("Pixel settings, read with --pixel").unwrap();
     for f in QUERY_SEARCH {
-        assert!(query.find(&format!("--{f} <")).unwrap() < pixel_heading, "--{f}");
+        assert!(
+            query.find(&format!("--{f} <")).unwrap() < pixel_heading,
+            "--{f}"
+        );
     }
 }
 
@@ -114,7 +131,11 @@ fn each_command_lists_the_settings_it_takes_under_their_own_heading() {
 fn other(spec: &SettingSpec, v: Option<SettingValue>) -> SettingValue {
     match (spec.kind, v) {
         (Kind::Count { min, max, .. }, Some(SettingValue::Count(n))) => {
-            SettingValue::Count(if n.saturating_mul(2) <= max { (n * 2).max(min + 1) } else { min })
+            SettingValue::Count(if n.saturating_mul(2) <= max {
+                (n * 2).max(min + 1)
+            } else {
+                min
+            })
         }
         (_, Some(SettingValue::Real(x))) => SettingValue::Real(x * 0.5),
         (_, Some(SettingValue::Flag(b))) => SettingValue::Flag(!b),
@@ -160,28 +181,66 @@ fn answer(dir: &Path, args: &[&str], written: Option<&str>) -> (Vec<u8>, Vec<u8>
 
 /// Each case: a command line (the scene is `scene.json`), the file it writes, and the
 /// settings it must not read.
-fn cases() -> Vec<(&'static str, Vec<&'static str>, Option<&'static str>, Vec<&'static str>)> {
-    let small = ["--photons", "3000", "--caustic-photons", "500", "--no-cache", "-q"];
+fn cases() -> Vec<(
+    &'static str,
+    Vec<&'static str>,
+    Option<&'static str>,
+    Vec<&'static str>,
+)> {
+    let small = [
+        "--photons",
+        "3000",
+        "--caustic-photons",
+        "500",
+        "--no-cache",
+        "-q",
+    ];
     let mut trace = vec!["trace", "scene.json", "--photon", "3", "--json"];
     trace.extend(small);
     let mut at = vec!["query", "scene.json", "--at", "278,0,280", "--json"];
     at.extend(small);
     let mut pixel = vec![
-        "query", "scene.json", "--pixel", "16,20", "--width", "32", "--height", "32",
-        "--final-gather", "16", "--json",
+        "query",
+        "scene.json",
+        "--pixel",
+        "16,20",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--final-gather",
+        "16",
+        "--json",
     ];
     pixel.extend(small);
     let mut sppm = pixel.clone();
     sppm.extend([
-        "--method", "sppm", "--iterations", "3", "--photons-per-iteration", "2000",
+        "--method",
+        "sppm",
+        "--iterations",
+        "3",
+        "--photons-per-iteration",
+        "2000",
     ]);
-    let export = vec!["export", "scene.json", "--to", "pbrt-v4", "--out", "out.pbrt"];
+    let export = vec![
+        "export",
+        "scene.json",
+        "--to",
+        "pbrt-v4",
+        "--out",
+        "out.pbrt",
+    ];
     vec![
         ("trace without --out", trace, None, all_but(&TRACE_PHOTONS)),
         ("query --at", at, None, all_but(&QUERY_SEARCH)),
         ("query --pixel", pixel, None, QUERY_NEVER.to_vec()),
         ("query --pixel under sppm", sppm, None, QUERY_NEVER.to_vec()),
-        ("export", export, Some("out.pbrt"), all_but(&expected("export"))),
+        (
+            "export",
+            export,
+            Some("out.pbrt"),
+            all_but(&expected("export")),
+        ),
     ]
 }
 
@@ -228,7 +287,13 @@ fn a_flag_a_command_does_not_take_is_refused_by_name() {
     let scene = scene.to_str().unwrap();
     for command in COMMANDS {
         let takes = expected(command);
-        for spec in SETTINGS.iter().filter(|s| !takes.contains(&s.flag)) {
+        let h = help(command);
+        // Not export's own --spp, the samples the exported scene asks for.
+        let own = |f: &str| h.contains(&format!("--{f} <"));
+        for spec in SETTINGS
+            .iter()
+            .filter(|s| !takes.contains(&s.flag) && !own(s.flag))
+        {
             let flag = format!("--{}", spec.flag);
             let out = cli().args([command, scene, &flag, "1"]).output().unwrap();
             let err = String::from_utf8_lossy(&out.stderr);

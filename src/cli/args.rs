@@ -110,7 +110,8 @@ pub struct ExportArgs {
     /// OBJ for Mitsuba), all files at once or none.
     #[arg(short, long, value_name = "FILE")]
     pub out: PathBuf,
-    /// Samples per pixel the exported scene asks for.
+    /// Samples per pixel the exported scene asks for (not the scene file's camera.spp:
+    /// the other renderer's image is a reference, with many samples).
     #[arg(long, value_name = "N", default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub spp: u32,
     /// Refuse (exit 2, nothing written) when something does not translate exactly;

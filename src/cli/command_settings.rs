@@ -11,9 +11,10 @@
 //!   scene for trace-render.png, as `dump` does, which reads every other stage.
 //! - `query` searches the maps (the passes' and the searches' settings). With
 //!   `--pixel` it follows the pixel's first camera sample to its diffuse hit, which
-//!   reads the image, samples, depth and final-gather settings (and, under
-//!   `--method sppm`, SPPM's, whose search it shows); it never reads direct light, the
-//!   irradiance cache (it searches without one) or the exposure.
+//!   reads the image, samples, depth and final-gather settings (whether final
+//!   gathering goes through the irradiance cache is said in its header) and, under
+//!   `--method sppm`, SPPM's, whose search it shows; it never reads direct light, the
+//!   cache's records (it searches without a cache) or the exposure.
 //! - `export` writes the image's size and the depth into the other renderer's scene.
 
 use photonscope_core::settings_table::{SettingSpec, Stage};

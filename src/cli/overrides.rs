@@ -3,6 +3,7 @@
 //! choices, and a parsed command line becomes the rows it gave a value for. A
 //! subcommand gets the flags of the stages it runs ([`command_settings`]).
 
+use super::command_settings;
 use clap::builder::{
     PossibleValue, PossibleValuesParser, RangedI64ValueParser, RangedU64ValueParser,
     TypedValueParser, ValueParser,
@@ -10,7 +11,6 @@ use clap::builder::{
 use clap::{Arg, ArgMatches, Command};
 use photonscope_core::settings::Settings;
 use photonscope_core::settings_table::{Kind, SettingSpec, SettingValue, SETTINGS};
-use super::command_settings;
 use std::collections::BTreeMap;
 
 /// The settings given on the command line, by their row of [`SETTINGS`].

@@ -151,7 +151,7 @@ pub static SETTINGS: &[SettingSpec] = &[
     },
     SettingSpec {
         flag: "irradiance-cache",
-        stage: Stage::Cache,
+        stage: Stage::FinalGather,
         section: "photons",
         key: "irradiance_cache",
         value_name: "BOOL",

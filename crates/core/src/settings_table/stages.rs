@@ -19,9 +19,10 @@ pub enum Stage {
     Depth,
     /// Direct light from area lights: shadow and penumbra rays.
     Direct,
-    /// Final gathering: its rays per diffuse hit.
+    /// Final gathering: its rays per diffuse hit, and whether they go through the
+    /// irradiance cache.
     FinalGather,
-    /// The irradiance cache that final gathering goes through.
+    /// The irradiance cache's records: its error bound and spacings.
     Cache,
     /// Stochastic progressive photon mapping's iterations, radii and direct light.
     Sppm,
