@@ -179,14 +179,20 @@ fn answer(dir: &Path, args: &[&str], written: Option<&str>) -> (Vec<u8>, Vec<u8>
     (out.stdout, file)
 }
 
-/// Each case: a command line (the scene is `scene.json`), the file it writes, and the
-/// settings it must not read.
-fn cases() -> Vec<(
-    &'static str,
-    Vec<&'static str>,
-    Option<&'static str>,
-    Vec<&'static str>,
-)> {
+/// A command line whose answer must not depend on some settings.
+struct Case {
+    /// What it is, in messages.
+    what: &'static str,
+    /// The arguments (the scene is `scene.json` in the folder it runs in).
+    args: Vec<&'static str>,
+    /// The file it writes, compared too.
+    written: Option<&'static str>,
+    /// The settings it must not read.
+    unread: Vec<&'static str>,
+}
+
+/// Each command line that takes fewer settings than the whole table.
+fn cases() -> Vec<Case> {
     let small = [
         "--photons",
         "3000",
@@ -230,12 +236,18 @@ fn cases() -> Vec<(
         "--out",
         "out.pbrt",
     ];
+    let case = |what, args, written, unread| Case {
+        what,
+        args,
+        written,
+        unread,
+    };
     vec![
-        ("trace without --out", trace, None, all_but(&TRACE_PHOTONS)),
-        ("query --at", at, None, all_but(&QUERY_SEARCH)),
-        ("query --pixel", pixel, None, QUERY_NEVER.to_vec()),
-        ("query --pixel under sppm", sppm, None, QUERY_NEVER.to_vec()),
-        (
+        case("trace without --out", trace, None, all_but(&TRACE_PHOTONS)),
+        case("query --at", at, None, all_but(&QUERY_SEARCH)),
+        case("query --pixel", pixel, None, QUERY_NEVER.to_vec()),
+        case("query --pixel under sppm", sppm, None, QUERY_NEVER.to_vec()),
+        case(
             "export",
             export,
             Some("out.pbrt"),
@@ -248,7 +260,13 @@ fn cases() -> Vec<(
 fn a_command_reads_no_setting_it_does_not_take() {
     let scene = repo().join("scenes/cornell.json");
     let dir = temp_dir("help-reads");
-    for (what, args, written, unread) in cases() {
+    for Case {
+        what,
+        args,
+        written,
+        unread,
+    } in cases()
+    {
         let base_dir = dir.join(what.replace(' ', "-")).join("as-shipped");
         write_changed(&scene, None, &base_dir);
         let base = answer(&base_dir, &args, written);
@@ -271,7 +289,7 @@ fn a_command_reads_no_setting_it_does_not_take() {
 fn the_reading_check_sees_a_setting_that_is_read() {
     let scene = repo().join("scenes/cornell.json");
     let dir = temp_dir("help-reads-seen");
-    let (_, args, written, _) = cases().swap_remove(1);
+    let Case { args, written, .. } = cases().swap_remove(1);
     let base_dir = dir.join("as-shipped");
     write_changed(&scene, None, &base_dir);
     let base = answer(&base_dir, &args, written);

@@ -311,8 +311,9 @@ pub struct TraceArgs {
     #[arg(long)]
     pub json: bool,
     /// Also draw the photon's path into DIR: over the render (trace-render.png, which
-    /// renders the scene first) and seen from above (trace-top.png), each bounce with
-    /// its Russian-roulette decision and power; written all at once or not at all.
+    /// renders the scene first, at the render settings below) and seen from above
+    /// (trace-top.png), each bounce with its Russian-roulette decision and power;
+    /// written all at once or not at all.
     #[arg(long, value_name = "DIR", conflicts_with = "range")]
     pub out: Option<PathBuf>,
     /// The figures' type: `slide` sets every text at least 22 px, so that it is still
@@ -338,7 +339,8 @@ pub struct QueryArgs {
     /// Surface normal at the point: photons from behind it or from other surfaces are refused.
     #[arg(long, value_name = "NX,NY,NZ", value_parser = triple)]
     pub normal: Option<[f32; 3]>,
-    /// Query at this pixel's diffuse hit, exactly as the renderer's gather there.
+    /// Query at this pixel's diffuse hit, exactly as the renderer's gather there (found
+    /// at the pixel settings below).
     #[arg(long, value_name = "X,Y", value_parser = pair)]
     pub pixel: Option<(u32, u32)>,
     /// The map to search.

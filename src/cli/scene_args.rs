@@ -1,5 +1,6 @@
 //! The flags every command that renders shares: the scene file, the settings' flags
-//! (from the one table) and the run's own (threads, quiet, memory).
+//! (from the one table: those of the stages the command runs, src/cli/
+//! command_settings.rs) and the run's own (threads, quiet, memory).
 
 use super::Overrides;
 use clap::Args;
@@ -10,9 +11,9 @@ use photonscope_core::settings::Settings;
 use photonscope_core::settings_table::SettingValue;
 use std::path::PathBuf;
 
-/// The scene file and every flag that overrides its settings. Each flag's default is
-/// the scene file's value, or, when the scene file does not give one, the default
-/// documented in docs/scene-format.md (shown in brackets).
+/// The scene file and the flags that override its settings (those the command
+/// reads). Each flag's default is the scene file's value, or, when the scene file does
+/// not give one, the default documented in docs/scene-format.md (`--help` shows both).
 #[derive(Debug, Args, Clone, Default)]
 pub struct SceneArgs {
     /// Scene file (JSON, see docs/scene-format.md).
