@@ -110,7 +110,8 @@ pub struct ExportArgs {
     /// OBJ for Mitsuba), all files at once or none.
     #[arg(short, long, value_name = "FILE")]
     pub out: PathBuf,
-    /// Samples per pixel the exported scene asks for.
+    /// Samples per pixel the exported scene asks for (not the scene file's camera.spp:
+    /// the other renderer's image is a reference, with many samples).
     #[arg(long, value_name = "N", default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub spp: u32,
     /// Refuse (exit 2, nothing written) when something does not translate exactly;
@@ -118,9 +119,9 @@ pub struct ExportArgs {
     #[arg(long)]
     pub strict: bool,
     /// The image size and depth to write, over the scene file's (the flags `render` and
-    /// `check` take).
+    /// `check` take, from the same table).
     #[command(flatten)]
-    pub overrides: super::ExportOverrides,
+    pub overrides: super::Overrides,
 }
 
 /// `photonscope serve`.
@@ -310,8 +311,9 @@ pub struct TraceArgs {
     #[arg(long)]
     pub json: bool,
     /// Also draw the photon's path into DIR: over the render (trace-render.png, which
-    /// renders the scene first) and seen from above (trace-top.png), each bounce with
-    /// its Russian-roulette decision and power; written all at once or not at all.
+    /// renders the scene first, at the render settings below) and seen from above
+    /// (trace-top.png), each bounce with its Russian-roulette decision and power;
+    /// written all at once or not at all.
     #[arg(long, value_name = "DIR", conflicts_with = "range")]
     pub out: Option<PathBuf>,
     /// The figures' type: `slide` sets every text at least 22 px, so that it is still
@@ -337,7 +339,8 @@ pub struct QueryArgs {
     /// Surface normal at the point: photons from behind it or from other surfaces are refused.
     #[arg(long, value_name = "NX,NY,NZ", value_parser = triple)]
     pub normal: Option<[f32; 3]>,
-    /// Query at this pixel's diffuse hit, exactly as the renderer's gather there.
+    /// Query at this pixel's diffuse hit, exactly as the renderer's gather there (found
+    /// at the pixel settings below).
     #[arg(long, value_name = "X,Y", value_parser = pair)]
     pub pixel: Option<(u32, u32)>,
     /// The map to search.
