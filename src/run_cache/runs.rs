@@ -99,17 +99,65 @@ impl Persist for MapsEntry {
 }
 
 /// The run cache over `store` for `scene` at `settings`.
+///
+/// Under SPPM it also names the run's recorded passes (`<key>.sppm`, see
+/// [`Runs::sppm_passes`]): a render records them there, and explain, query and the
+/// server's clicks read them.
 pub fn runs<'a>(store: Option<&'a Store>, scene: &'a Scene, settings: &'a Settings) -> Runs<'a> {
-    Runs {
+    let runs = Runs {
         store,
         scene,
         settings,
         // Hashing the scene costs a little: only when there is a store to key.
         scene_hash: store.map_or(0, |_| scene_hash(scene)),
-    }
+    };
+    runs.sppm_passes();
+    runs
 }
 
 impl<'a> Runs<'a> {
+    /// The key of the run's SPPM passes: the scene and every setting, not the maps
+    /// (SPPM traces its own photons).
+    pub fn sppm_key(&self) -> u128 {
+        key(self.scene_hash, self.settings, "sppm passes")
+    }
+
+    /// Under SPPM with a store: the passes kept for this run answer its pixels' stories
+    /// when the store holds them whole (their use renews them, as a read renews an
+    /// entry); otherwise (none, or damaged: removed and counted) the next render of
+    /// this run records them there. Without a store, or under another method, nothing.
+    fn sppm_passes(&self) {
+        let Some(s) = self.store else { return };
+        if self.settings.render.method.name() != "sppm" {
+            return;
+        }
+        let k = self.sppm_key();
+        let path = s.path("sppm", k);
+        if path.exists() {
+            let expect = photonscope_core::render::sppm::recorded::Expect { key: k };
+            match photonscope_core::render::sppm::recorded::use_recorded(
+                self.scene,
+                self.settings,
+                &path,
+                expect,
+            ) {
+                Ok(()) => {
+                    if let Ok(f) = std::fs::File::options().append(true).open(&path) {
+                        let _ = f.set_modified(std::time::SystemTime::now());
+                    }
+                    // The last render's record may have taken the folder past its limit.
+                    s.evict();
+                    return;
+                }
+                Err(_) => {
+                    s.damaged.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let _ = std::fs::remove_file(&path);
+                }
+            }
+        }
+        photonscope_core::render::sppm::recorded::record_into(self.scene, self.settings, &path, k);
+    }
+
     /// The store.
     pub fn store(&self) -> Option<&'a Store> {
         self.store
@@ -312,5 +360,10 @@ pub fn dump_run<'a>(
     let cache = runs
         .irradiance_cache(&maps, opts, progress)
         .map(|c| c.value.cache);
-    Run::with_maps_and_cache(scene, settings, maps, cache, progress)
+    let run = Run::with_maps_and_cache(scene, settings, maps, cache, progress);
+    // Under SPPM the render may just have recorded its passes beside the entries.
+    if let Some(s) = store {
+        s.evict();
+    }
+    run
 }

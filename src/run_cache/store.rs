@@ -1,5 +1,8 @@
 //! The run cache's folder: one file per entry, named by its key and kind
-//! (`<key>.maps`, `.cache`, `.render`, `.frame`), written whole or not at all.
+//! (`<key>.maps`, `.cache`, `.render`, `.frame`), written whole or not at all; and
+//! SPPM's recorded passes (`<key>.sppm`), a file of the core's own format that is read
+//! in place rather than whole (`photonscope_core::render::sppm::recorded`), counted
+//! in the same size limit.
 //!
 //! An entry is written to a temporary file in the folder and renamed into place, so a
 //! reader sees a whole entry or none, and two runs that write the same key at once both
@@ -33,7 +36,7 @@ const HEADER: usize = 8 + 4 + 16 + 8;
 const CHECKSUM: usize = 16;
 
 /// The kinds of entry (the files' extensions), for the size limit's accounting.
-pub const KINDS: [&str; 4] = ["maps", "cache", "render", "frame"];
+pub const KINDS: [&str; 5] = ["maps", "cache", "render", "frame", "sppm"];
 
 /// The size limit when none is given: 2 GiB.
 pub const DEFAULT_LIMIT: u64 = 2 << 30;
@@ -168,8 +171,14 @@ impl Store {
         Ok(())
     }
 
-    /// Removes the least recently used entries until the folder's entries fit the limit.
-    fn evict(&self) {
+    /// The size limit.
+    pub fn limit(&self) -> u64 {
+        self.limit
+    }
+
+    /// Removes the least recently used entries until the folder's entries fit the limit
+    /// (after each write, and once a render has recorded its SPPM passes).
+    pub fn evict(&self) {
         let Ok(rd) = std::fs::read_dir(&self.dir) else {
             return;
         };

@@ -151,6 +151,11 @@ pub struct Session {
     /// scene and settings is read from it rather than made again, and each run the
     /// page starts is kept for them.
     pub run_cache: Option<crate::run_cache::Store>,
+    /// Without a run cache (`--no-cache`), the folder the session records its SPPM runs'
+    /// passes in (`run-<id>.sppm`, a file per run kept for the A/B toggle; removed with
+    /// the session): a click under SPPM reads the photons near the pixel from it
+    /// instead of tracing every pass again. Made with the first SPPM run.
+    sppm_dir: OnceLock<Option<tempfile::TempDir>>,
 }
 
 impl Session {
@@ -172,6 +177,7 @@ impl Session {
             other_map: None,
             image: None,
             run_cache: None,
+            sppm_dir: OnceLock::new(),
         })
     }
 
@@ -286,6 +292,7 @@ impl Session {
         let t0 = Instant::now();
         let scene = self.scene;
         let budget = flags.budget();
+        self.record_sppm_passes(job.id, settings);
         let (run, eye) = self.pool.install(|| {
             let limit = budget.photon_limit_kept(memory::reserved(settings));
             let run = crate::run_cache::dump_run(
@@ -362,8 +369,59 @@ impl Session {
             let mut runs = self.runs.lock().unwrap();
             let old = runs.0.replace(done);
             runs.1 = old;
+            let kept: Vec<u64> = [&runs.0, &runs.1]
+                .iter()
+                .filter_map(|r| r.as_ref().map(|f| f.id))
+                .collect();
+            self.forget_sppm_passes(&kept);
         }
         *job.outcome.lock().unwrap() = Some(Ok(()));
+    }
+
+    /// Without a run cache, under SPPM: run `id`'s render records its passes in the
+    /// session's folder (with a run cache, the cache names the file:
+    /// `run_cache::Runs`). A folder that cannot be made leaves the clicks to compute
+    /// their stories afresh.
+    fn record_sppm_passes(&self, id: u64, settings: &Settings) {
+        use photonscope_core::render::sppm::recorded;
+        if self.run_cache.is_some() || settings.render.method.name() != "sppm" {
+            return;
+        }
+        // A run at the same settings recorded the same passes already.
+        if recorded::recorded(self.scene, settings).is_some() {
+            return;
+        }
+        let dir = self.sppm_dir.get_or_init(|| {
+            tempfile::Builder::new()
+                .prefix("photonscope-sppm-")
+                .tempdir()
+                .ok()
+        });
+        if let Some(d) = dir {
+            let path = d.path().join(format!("run-{id}.sppm"));
+            recorded::record_into(self.scene, settings, &path, 0);
+        }
+    }
+
+    /// Removes the recorded passes of the runs no longer kept (`kept`: the ids of the
+    /// current and previous runs). A story that has the file open still reads it.
+    fn forget_sppm_passes(&self, kept: &[u64]) {
+        let Some(Some(d)) = self.sppm_dir.get() else {
+            return;
+        };
+        let Ok(rd) = std::fs::read_dir(d.path()) else {
+            return;
+        };
+        for e in rd.flatten() {
+            let name = e.file_name().to_string_lossy().to_string();
+            let id = name
+                .strip_prefix("run-")
+                .and_then(|n| n.strip_suffix(".sppm"))
+                .and_then(|n| n.parse::<u64>().ok());
+            if id.is_some_and(|id| !kept.contains(&id)) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
     }
 
     /// The other program's side of run `id`: its run, view and render.png.

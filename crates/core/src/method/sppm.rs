@@ -8,7 +8,7 @@ use crate::error::Result;
 use crate::photon::Use;
 use crate::progress::Progress;
 use crate::record::NoRecord;
-use crate::render::sppm::{self, watch_pixel};
+use crate::render::sppm::{self, pixel_steps};
 use crate::render::{Context, Eye, Shading};
 use crate::scene::Scene;
 use crate::settings::{MethodName, Settings};
@@ -64,7 +64,11 @@ impl Method for Sppm {
             budget: opts.budget,
             ..sppm::SppmOptions::default()
         };
-        let mut run = sppm::render_sppm(ctx.scene, ctx.settings, &sppm_opts, progress)?;
+        // The passes are recorded when the caller named a file for them (the run
+        // cache, the server's session): a pixel's story then reads them.
+        let record = sppm::recorded::registry::recording(ctx.scene, ctx.settings);
+        let mut run =
+            sppm::render_sppm_recording(ctx.scene, ctx.settings, &sppm_opts, record, progress)?;
         let s = &ctx.settings.sppm;
         let summary = run.stats.last().map(|last| {
             format!(
@@ -96,10 +100,12 @@ impl Method for Sppm {
 
     /// The pixel's statistics over every iteration, computed for that pixel alone with
     /// the render's own functions, so its last radiance is the render's value bit for
-    /// bit. Interrupted, the story is cut short: the commands check the interrupt
-    /// before they print, so it is never shown as complete.
+    /// bit: from the run's recorded passes when it has them (a few photons read per
+    /// iteration), else by tracing every pass again ([`pixel_steps`]). Interrupted, the
+    /// story is cut short: the commands check the interrupt before they print, so it is
+    /// never shown as complete.
     fn pixel_story(&self, ctx: &Context, x: u32, y: u32) -> PixelStory {
-        PixelStory::Sppm(watch_pixel(ctx.scene, ctx.settings, x, y, None).unwrap_or_default())
+        PixelStory::Sppm(pixel_steps(ctx.scene, ctx.settings, x, y, None).unwrap_or_default())
     }
 
     /// Its last iteration with a visible point at the pixel, with the radius it

@@ -31,12 +31,14 @@ pub struct PhotonGrid {
     pos: Vec<Vec3>,
 }
 
-fn cell_of(p: Vec3, cell: f32) -> [i32; 3] {
+/// The cell of `p` in a grid of cells of edge `cell`.
+pub(crate) fn cell_of(p: Vec3, cell: f32) -> [i32; 3] {
     let c = (p / cell).floor();
     [c.x as i32, c.y as i32, c.z as i32]
 }
 
-fn hash(c: [i32; 3], buckets: usize) -> usize {
+/// The bucket of cell `c` among `buckets`.
+pub(crate) fn hash(c: [i32; 3], buckets: usize) -> usize {
     // The three large primes of Teschner et al. (2003), as pbrt-v3's SPPM uses.
     let h = (c[0] as u32).wrapping_mul(73_856_093)
         ^ (c[1] as u32).wrapping_mul(19_349_663)

@@ -24,12 +24,14 @@
 pub mod grid;
 pub mod memory;
 pub mod pixel;
+pub mod recorded;
 mod run;
 pub mod visible;
 
 pub use grid::PhotonGrid;
 pub use pixel::{IterationGather, SppmPixel};
-pub use run::render_sppm;
+pub use recorded::pixel_steps;
+pub use run::{render_sppm, render_sppm_recording};
 pub use visible::{trace_visible, VisiblePoint};
 
 use crate::error::{Error, Result};
@@ -158,8 +160,22 @@ pub struct SppmRun {
     pub initial_radius: f32,
 }
 
-/// Iteration `i`'s photons, first hits dropped when direct light comes from shadow rays.
+/// Iteration `i`'s photons, first hits dropped when direct light comes from shadow rays:
+/// read from the passes recorded for `scene` at `settings` when there are
+/// ([`recorded::recorded`]; query's search under SPPM reads one iteration so), else
+/// traced.
 pub fn iteration_photons(scene: &Scene, settings: &Settings, i: u32) -> Vec<TracedPhoton> {
+    if let Some(file) = recorded::recorded(scene, settings) {
+        match file.iteration(i) {
+            Ok(photons) => return photons,
+            Err(_) => recorded::registry::forget(scene, settings),
+        }
+    }
+    traced_photons(scene, settings, i)
+}
+
+/// Iteration `i`'s photons as traced.
+fn traced_photons(scene: &Scene, settings: &Settings, i: u32) -> Vec<TracedPhoton> {
     let seed = sub_seed(settings.photons.seed, Stream::SppmPhotons, i as u64);
     let mut pass = trace_pass(
         scene,
@@ -253,7 +269,7 @@ pub fn initial_radius(scene: &Scene, settings: &Settings) -> f32 {
         return r;
     }
     let fallback = settings.photons.max_radius;
-    let photons = iteration_photons(scene, settings, 0);
+    let photons = traced_photons(scene, settings, 0);
     if photons.len() <= INITIAL_NEIGHBOURS {
         return fallback;
     }

@@ -17,6 +17,25 @@ pub fn render_sppm(
     opts: &SppmOptions,
     progress: &dyn Progress,
 ) -> Result<SppmRun> {
+    render_sppm_recording(scene, settings, opts, None, progress)
+}
+
+/// Where a render writes its passes: the file and the key it carries.
+pub type Recording = (std::path::PathBuf, u128);
+
+/// [`render_sppm`], writing every iteration's photons to `record` as it goes
+/// ([`recorded`]: the file a pixel's story then reads); when the whole run is in, the
+/// file answers this scene at these settings ([`recorded::registry::ready`]). The image
+/// and statistics are the same with and without: the record only reads the photons.
+/// A record that cannot be written is given up (its temporary file removed) and the
+/// render goes on; stories are then computed afresh.
+pub fn render_sppm_recording(
+    scene: &Scene,
+    settings: &Settings,
+    opts: &SppmOptions,
+    record: Option<Recording>,
+    progress: &dyn Progress,
+) -> Result<SppmRun> {
     let (w, h) = (settings.render.width, settings.render.height);
     let budget = check_budget(settings, opts)?;
     let sp = &settings.sppm;
@@ -32,6 +51,15 @@ pub fn render_sppm(
         times: [Duration::ZERO; 3],
         initial_radius: r0,
     };
+    let mut writer = record.as_ref().and_then(|(path, key)| {
+        let header = recorded::write::RunHeader {
+            iterations: sp.iterations,
+            photons_per_iteration: sp.photons_per_iteration,
+            key: *key,
+            r0,
+        };
+        recorded::PassWriter::create(path, header).ok()
+    });
     let mut prev = Frame::new(w, h);
     // The error leaves out the pixels that see a light (crates/core/src/render/error.rs).
     let mask = match opts.reference {
@@ -60,7 +88,7 @@ pub fn render_sppm(
         run.times[1] += t.elapsed();
         // 3. Each pixel gathers within its own radius and updates R, N, τ.
         let t = Instant::now();
-        let gathers = gather_pass(scene, &eye, &pixels, &mut wholes, &photons);
+        let (gathers, cell) = gather_pass(scene, &eye, &pixels, &mut wholes, &photons);
         let watched = opts
             .watch
             .filter(|&(x, y)| x < w && y < h)
@@ -68,6 +96,11 @@ pub fn render_sppm(
         let r_before = watched.map(|k| pixels[k].r);
         update_pixels(&mut pixels, &eye, &gathers, alpha);
         run.times[2] += t.elapsed();
+        if let Some(wr) = writer.as_mut() {
+            if wr.iteration(&photons, cell).is_err() {
+                writer = None;
+            }
+        }
         let k = i + 1;
         let frame = image(&pixels, k, w, h);
         if let (Some(j), Some(r)) = (watched, r_before) {
@@ -102,6 +135,12 @@ pub fn render_sppm(
     }
     progress.end();
     run.frame = prev;
+    // A run stopped early is not every iteration: `finish` refuses it.
+    if let Some(path) = writer.and_then(|wr| wr.finish().ok()) {
+        if let Ok(file) = recorded::PassFile::open(&path) {
+            recorded::registry::ready(scene, settings, file);
+        }
+    }
     Ok(run)
 }
 
@@ -161,14 +200,15 @@ fn eye_pass(
 }
 
 /// Step 3 of an iteration: each pixel with a visible point gathers this iteration's
-/// `photons` within its own radius (through a grid of the photons).
+/// `photons` within its own radius (through a grid of the photons); with the grid's
+/// cell edge, which the recorded passes bucket by too.
 fn gather_pass(
     scene: &Scene,
     eye: &[(Rgb, Option<VisiblePoint>)],
     pixels: &[SppmPixel],
     wholes: &mut [WholeDisc],
     photons: &[TracedPhoton],
-) -> Vec<IterationGather> {
+) -> (Vec<IterationGather>, f32) {
     // Cells as large as the median radius: a typical search reads 3 × 3 × 3 cells,
     // a pixel with a larger radius more. (Cells as large as the largest radius,
     // which a few dark pixels keep near R0, made every search read a box of (3
@@ -186,15 +226,18 @@ fn gather_pass(
         let mid = radii.len() / 2;
         *radii.select_nth_unstable_by(mid, f32::total_cmp).1
     };
-    let grid = PhotonGrid::build(photons, cell.max(f32::MIN_POSITIVE));
-    eye.par_iter()
+    let cell = cell.max(f32::MIN_POSITIVE);
+    let grid = PhotonGrid::build(photons, cell);
+    let gathers = eye
+        .par_iter()
         .zip(pixels.par_iter().zip(wholes.par_iter_mut()))
         .with_min_len(64)
         .map(|((_, vp), (px, whole))| match vp {
             Some(vp) => gather(scene, vp, px.r, Some(&grid), photons, whole),
             None => IterationGather::default(),
         })
-        .collect()
+        .collect();
+    (gathers, cell)
 }
 
 /// The statistics of iteration `k` (1-based), `seconds` into the run, whose image
