@@ -45,3 +45,4 @@ mod smooth;
 mod snapshot_cmd;
 mod snapshots;
 mod sppm;
+mod sppm_story;

@@ -27,7 +27,8 @@
 //!                      id u32, p, Φ, ω_i, n (3 × f32 each), depth u8,
 //!                      flags u8 (1 direct, 2 caustic), light u16
 //!          (B+1) × 8   per bucket: its first photon u32 and the FNV-1a (32 bits) of
-//!                      its photons' bytes u32; the last entry is (M, 0)
+//!                      its photons' bytes u32 (FNV-1a's step over 32-bit
+//!                      words); the last entry is (M, 0)
 //! index    iterations × 24 bytes: block offset u64, cell f32, B u32, M u32, 0u32
 //! footer   (24 bytes)  index offset u64, FNV-1a (64 bits) of header and index u64,
 //!                      magic "SPPMEND\0"
@@ -75,11 +76,13 @@ pub const INDEX_ENTRY: usize = 24;
 /// Bytes of the footer.
 pub const FOOTER: usize = 24;
 
-/// FNV-1a over 32 bits (a bucket's checksum).
+/// A bucket's checksum: FNV-1a's step taken over little-endian 32-bit words rather
+/// than bytes (a photon is 15 words), four times fewer steps than byte by byte: query
+/// under SPPM reads and checks one iteration's 6 MB whole. `bytes` is whole words.
 pub fn fnv32(h: u32, bytes: &[u8]) -> u32 {
-    bytes
-        .iter()
-        .fold(h, |h, &b| (h ^ b as u32).wrapping_mul(0x0100_0193))
+    bytes.chunks_exact(4).fold(h, |h, w| {
+        (h ^ u32::from_le_bytes([w[0], w[1], w[2], w[3]])).wrapping_mul(0x0100_0193)
+    })
 }
 
 /// FNV-1a's 32-bit offset basis.
