@@ -129,8 +129,8 @@ impl PassWriter {
             sums[k] = fnv32(sums[k], &bytes);
             out.write_all(&bytes)?;
         }
-        for k in 0..=b {
-            out.write_all(&start[k].to_le_bytes())?;
+        for (k, s) in start.iter().enumerate() {
+            out.write_all(&s.to_le_bytes())?;
             out.write_all(&sums.get(k).copied().unwrap_or(0).to_le_bytes())?;
         }
         self.at += super::block_len(b as u32, m);
