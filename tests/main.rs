@@ -48,3 +48,4 @@ mod smooth;
 mod snapshot_cmd;
 mod snapshots;
 mod sppm;
+mod sppm_story;
