@@ -282,7 +282,7 @@ pub struct LegendLine {
 #[serde(deny_unknown_fields)]
 pub struct PhotonAt {
     /// The map it is stored in.
-    pub map: photonscope_inspect::set_manifest::MapName,
+    pub map: photonscope_core::photon::MapKind,
     /// Its emission index (`/api/trace?photon=`).
     pub photon: u32,
 }

@@ -112,7 +112,10 @@ pub struct GlossySample {
 }
 
 /// Which specular lobe a ray or photon followed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum SpecularKind {
     /// Mirror reflection.
     Reflect,
@@ -130,6 +133,13 @@ impl SpecularKind {
             SpecularKind::Refract => "refract",
             SpecularKind::Glossy => "glossy",
         }
+    }
+}
+
+impl std::fmt::Display for SpecularKind {
+    /// The name, as the JSON and the text write it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

@@ -175,7 +175,7 @@ pub fn trace_batch(
         .collect::<Result<Vec<_>>>()?;
     Ok(crate::trace::TraceBatch {
         schema_version: crate::SCHEMA_VERSION,
-        map: k.name().to_string(),
+        map: k,
         stored: stored.to_vec(),
         lives,
     })

@@ -4,6 +4,7 @@
 
 use crate::figures::FigureSetManifest;
 use crate::values::Num3;
+use photonscope_core::photon::MapKind;
 use photonscope_core::settings_table::SettingsEcho;
 use schemars::JsonSchema;
 use serde::Serialize;
@@ -11,25 +12,6 @@ use serde::Serialize;
 /// The crate version, as every manifest records it.
 pub fn version() -> String {
     env!("CARGO_PKG_VERSION").to_string()
-}
-
-/// A photon map, by name.
-#[derive(Serialize, JsonSchema, Clone, Copy, Debug, PartialEq, Eq)]
-#[serde(rename_all = "lowercase")]
-pub enum MapName {
-    /// The global map.
-    Global,
-    /// The caustic map.
-    Caustic,
-}
-
-impl From<photonscope_core::photon::MapKind> for MapName {
-    fn from(m: photonscope_core::photon::MapKind) -> Self {
-        match m {
-            photonscope_core::photon::MapKind::Global => MapName::Global,
-            photonscope_core::photon::MapKind::Caustic => MapName::Caustic,
-        }
-    }
 }
 
 /// `explain`, the command that wrote an explain set.
@@ -95,7 +77,7 @@ pub struct TraceSet {
     /// The scene path as given on the command line.
     pub scene: String,
     /// The map whose pass traced the photon.
-    pub map: MapName,
+    pub map: MapKind,
     /// The photon's emission index.
     pub photon: u32,
     /// Every setting after the command line's overrides.
@@ -113,9 +95,9 @@ pub struct QuerySet {
     /// The scene path as given on the command line.
     pub scene: String,
     /// The map searched.
-    pub map: MapName,
+    pub map: MapKind,
     /// The order walked: `renderer`, `book` or `sppm-grid`.
-    pub order: String,
+    pub order: crate::query::SearchOrder,
     /// The query point.
     pub point: Num3,
     /// Steps of the search.

@@ -5,6 +5,7 @@
 use super::diagnose::depth_label;
 use super::{MapComparison, PhotonReport, Quantity};
 use photonscope_core::error::Result;
+use photonscope_core::photon::MapKind;
 use photonscope_figure::ticks::{label, ticks, Scale};
 use photonscope_figure::{
     font, okabe_ito, Canvas, Figure, FigureDescription, Mark, BLACK, GREY, NEUTRAL, WHITE,
@@ -30,7 +31,7 @@ fn bound(q: &Quantity) -> Option<f64> {
 
 /// The file name of map `m`'s figure.
 pub fn file_name(m: &MapComparison) -> String {
-    if m.map == "global" {
+    if m.map == MapKind::Global {
         "photons.png".into()
     } else {
         format!("photons-{}.png", m.map)
@@ -216,7 +217,7 @@ pub fn power_figure(r: &PhotonReport, m: &MapComparison) -> Result<Figure> {
             m.emitted, m.file_photons, m.photonscope_photons, r.significance, r.tests
         ),
     )
-    .map(&m.map)
+    .map(m.map.name())
     .entry("photonscope (ratio 1)", WHITE, Mark::Line)
     .entry(
         format!("photonscope ± {BOUND_SIGMAS}σ of the difference: the noise of both maps"),
@@ -230,7 +231,7 @@ pub fn power_figure(r: &PhotonReport, m: &MapComparison) -> Result<Figure> {
         "Power W, the channels summed. σ: photonscope's from its per-path sums, the file's from its own photons' powers. A power fails where |z| is significant at α = {} after Holm's correction (yellow numbers); a dot outside the band is |z| > {BOUND_SIGMAS}, which alone is not a failure.",
         r.significance
     ));
-    let caustic = m.map != "global";
+    let caustic = m.map == MapKind::Caustic;
     for dg in r
         .diagnosis
         .iter()

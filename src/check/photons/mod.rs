@@ -73,7 +73,7 @@ pub struct PhotonReport {
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct MapComparison {
     /// `global` or `caustic`.
-    pub map: String,
+    pub map: MapKind,
     /// Photons emitted for this map, N (`--photons`, `--caustic-photons`; the file's
     /// `# emitted:` must agree).
     pub emitted: u64,
@@ -433,7 +433,7 @@ fn map_comparison(scene: &Scene, m: &MapSums, rejected: &[bool], adj: &[f64]) ->
         }
     }
     MapComparison {
-        map: m.kind.name().to_string(),
+        map: m.kind,
         emitted: m.emitted,
         file_photons: m.file_photons,
         photonscope_photons: m.ours_photons,

@@ -53,13 +53,18 @@ pub const BYTES_PER_FILE_PHOTON: u64 =
     (std::mem::size_of::<TracedPhoton>() + std::mem::size_of::<Option<u32>>()) as u64 * 5 / 4;
 
 /// A photon file's format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub enum PhotonFormat {
     /// `.csv`.
+    #[serde(rename = "csv")]
     Csv,
     /// `.jsonl` or `.ndjson`.
+    #[serde(rename = "jsonl")]
     JsonLines,
     /// photonscope's photons.json (`.json`), from `photonscope dump`.
+    #[serde(rename = "photons.json")]
     PhotonsJson,
 }
 

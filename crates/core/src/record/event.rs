@@ -7,7 +7,10 @@ pub use crate::material::{GlossySample, SpecularKind};
 use glam::Vec3;
 
 /// What Russian roulette decided for a photon.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum Decision {
     /// Diffusely reflected.
     Diffuse,
@@ -25,6 +28,13 @@ impl Decision {
             Decision::Specular => "specular",
             Decision::Absorb => "absorb",
         }
+    }
+}
+
+impl std::fmt::Display for Decision {
+    /// The name, as the JSON and the text write it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -124,7 +134,17 @@ pub struct CacheWeight {
 /// How one final-gather ray ended: every ray has exactly one outcome, so the counts of
 /// a gather add up to its rays.
 #[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, schemars::JsonSchema,
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
 )]
 #[serde(rename_all = "lowercase")]
 pub enum GatherOutcome {

@@ -3,7 +3,19 @@
 //! module, so that the recorded events need nothing from the stages that record them.
 
 /// Which of Jensen's two photon maps.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum MapKind {
     /// Every diffuse hit of photons emitted in all directions.
     #[default]
@@ -22,12 +34,31 @@ impl MapKind {
     }
 }
 
+impl std::fmt::Display for MapKind {
+    /// The name, as the JSON and the text write it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Which limit ended a search.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
 pub enum Bound {
     /// n photons were found; r is the distance to the farthest of them.
+    #[serde(rename = "n")]
     Count,
     /// Fewer than n photons lie within the maximum radius; r is the maximum radius.
+    #[serde(rename = "radius")]
     Radius,
 }
 
@@ -38,6 +69,13 @@ impl Bound {
             Bound::Count => "n",
             Bound::Radius => "radius",
         }
+    }
+}
+
+impl std::fmt::Display for Bound {
+    /// The name, as the JSON and the text write it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

@@ -31,7 +31,18 @@ impl std::fmt::Display for MethodName {
 }
 
 /// How the n-nearest density estimate is normalised.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum Estimator {
     /// Jensen's Σ f_r Φ / (π r²) with r the distance to the n-th photon.
     Jensen,

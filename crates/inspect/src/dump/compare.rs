@@ -42,7 +42,7 @@ pub struct CompareModel {
 #[serde(deny_unknown_fields)]
 pub struct MapCompare {
     /// `global` or `caustic`.
-    pub map: String,
+    pub map: MapKind,
     /// Photons in photonscope's map.
     pub own_stored: usize,
     /// Photons in the other map.
@@ -162,7 +162,7 @@ fn map_compare(own: &Run, other: &Run, map: MapKind, names: &Names) -> MapCompar
     // Largest |z| first; ties by object, so the order is the same on every run.
     surfaces.sort_by(|p, q| key(q).total_cmp(&key(p)).then(p.object.cmp(&q.object)));
     MapCompare {
-        map: map.name().to_string(),
+        map,
         own_stored: a.stored,
         other_stored: b.stored,
         surfaces,

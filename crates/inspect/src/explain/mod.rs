@@ -253,10 +253,7 @@ fn summary(a: &ExplainAnswer, e: &Explained) -> Vec<String> {
                 _ => None,
             })
             .collect();
-        let at_max = gathers
-            .iter()
-            .filter(|g| g.bound == Bound::Radius.name())
-            .count();
+        let at_max = gathers.iter().filter(|g| g.bound == Bound::Radius).count();
         if 2 * at_max > gathers.len() {
             // Every photon of the map lay within the maximum radius: the map itself
             // holds fewer admissible photons than n, and a larger radius cannot help.

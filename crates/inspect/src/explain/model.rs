@@ -6,6 +6,7 @@ use super::super::gather::GatherView;
 use super::super::values::{Num, Num3};
 pub use crate::glossy::GlossyView;
 use crate::sppm::SppmPixelView;
+use photonscope_core::material::SpecularKind;
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -160,7 +161,7 @@ pub enum EventView {
         /// The hit's depth.
         depth: u32,
         /// `reflect` or `refract` (or `glossy`).
-        kind: String,
+        kind: SpecularKind,
         /// Fresnel reflectance F.
         fresnel: Num,
         /// The branch's weight.

@@ -214,7 +214,7 @@ fn specular_step(ev: &Event) -> Option<Step> {
     step(
         EventView::Specular {
             depth: *d,
-            kind: kind.name().to_string(),
+            kind: *kind,
             fresnel: f,
             weight: w,
             origin: o,

@@ -118,11 +118,9 @@ impl Formula {
 /// One photon-map estimate (explain's `gather` event).
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct GatherView {
-    /// The map searched.
-    #[serde(skip)]
+    /// The map searched: `global` or `caustic`.
+    #[serde(rename = "map")]
     pub kind: MapKind,
-    /// `global` or `caustic`.
-    pub map: String,
     /// Photons in the map.
     pub map_photons: usize,
     /// The gather point.
@@ -138,7 +136,7 @@ pub struct GatherView {
     /// Photons used.
     pub found: usize,
     /// What ended the search: `n` (n reached) or `radius` (maximum radius).
-    pub bound: String,
+    pub bound: Bound,
     /// Photons within r refused, by reason.
     pub rejected: Refused,
     /// Admissible photons the search held for a while and pushed out for nearer ones.
@@ -193,7 +191,6 @@ impl GatherView {
             .collect();
         let mut v = GatherView {
             kind: g.map,
-            map: g.map.name().to_string(),
             map_photons: g.map_photons,
             point: v3(g.p),
             normal: v3(g.n),
@@ -201,7 +198,7 @@ impl GatherView {
             max_radius: Num::new(g.max_radius),
             r: Num::new(g.r),
             found: g.found,
-            bound: g.bound.name().to_string(),
+            bound: g.bound,
             rejected: Refused {
                 behind: g.rejected_behind,
                 normal: g.rejected_normal,

@@ -637,7 +637,7 @@ pub fn query_files(
         command: QueryCommand::Query,
         scene: scene.display().to_string(),
         map: q.map.into(),
-        order: q.order.name().to_string(),
+        order: q.order,
         point: num3(q.p),
         steps: model.steps.len(),
         step_pictures: match steps {

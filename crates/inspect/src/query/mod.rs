@@ -41,8 +41,8 @@ pub fn answer(q: &Query, stage: &MapStage, names: &Names, method: &str) -> Query
     let mut a = QueryAnswer {
         schema_version: crate::SCHEMA_VERSION,
         method: method.to_string(),
-        map: q.map.name().to_string(),
-        order: q.order.name().to_string(),
+        map: q.map,
+        order: q.order,
         point: v3(q.p),
         has_normal: q.normal.is_some(),
         normal: v3(q.normal.unwrap_or_default()),
@@ -51,7 +51,7 @@ pub fn answer(q: &Query, stage: &MapStage, names: &Names, method: &str) -> Query
         uses: uses_name(q.use_photons).to_string(),
         r: Num::new(q.found.r2.sqrt()),
         found: q.found.count,
-        bound: q.found.bound.name().to_string(),
+        bound: q.found.bound,
         evicted: 0,
         counts: counts(&steps, len),
         header: Vec::new(),
@@ -147,8 +147,8 @@ fn header(a: &QueryAnswer, len: usize, order: SearchOrder) -> Vec<String> {
             "order: {} (--order {} shows the other; both find the same photons)",
             order.describe(),
             match order {
-                SearchOrder::Renderer => "book",
                 SearchOrder::Book => "renderer",
+                SearchOrder::Renderer | SearchOrder::SppmGrid => "book",
             }
         ),
         format!(
@@ -156,7 +156,7 @@ fn header(a: &QueryAnswer, len: usize, order: SearchOrder) -> Vec<String> {
             Num::new(a.max_radius.get() * a.max_radius.get()),
             match order {
                 SearchOrder::Book => " (the book's d²)",
-                SearchOrder::Renderer => "",
+                SearchOrder::Renderer | SearchOrder::SppmGrid => "",
             }
         ),
     ]
@@ -165,12 +165,12 @@ fn header(a: &QueryAnswer, len: usize, order: SearchOrder) -> Vec<String> {
 /// One step's data and sentence; `held` counts the photons held so far.
 fn step_view(q: &Query, s: &Step, len: usize, held: &mut usize) -> StepView {
     let bound = match q.order {
-        SearchOrder::Renderer => "cell distance²",
+        SearchOrder::Renderer | SearchOrder::SppmGrid => "cell distance²",
         SearchOrder::Book => "plane distance²",
     };
     // The book calls the squared search radius d².
     let radius2 = match q.order {
-        SearchOrder::Renderer => "r²",
+        SearchOrder::Renderer | SearchOrder::SppmGrid => "r²",
         SearchOrder::Book => "d²",
     };
     let with_parent = |node: u32| match q.order {
@@ -348,7 +348,7 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
             c.evicted,
             plural(c.pruned as u64, "subtree"),
             c.deferred,
-            if a.order == SearchOrder::Book.name() {
+            if a.order == SearchOrder::Book {
                 format!(" ({} searched after all)", c.resumed)
             } else {
                 String::new()
@@ -360,7 +360,7 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
             "result: {}, r = {} ({})",
             plural(a.found as u64, "photon"),
             a.r,
-            if a.bound == Bound::Count.name() {
+            if a.bound == Bound::Count {
                 "n reached"
             } else {
                 "maximum radius reached"
@@ -419,7 +419,7 @@ pub fn to_text(a: &QueryAnswer) -> String {
         let s = &a.steps[i];
         // In the book's order the indentation is the recursion (a node's photon is
         // tested after its children), so a folded run keeps to one depth there.
-        let any_depth = a.order != SearchOrder::Book.name();
+        let any_depth = a.order != SearchOrder::Book;
         let run = a.steps[i..]
             .iter()
             .take_while(|t| outside(t) && (any_depth || t.indent == s.indent))

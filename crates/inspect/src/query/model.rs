@@ -2,7 +2,9 @@
 //! sentence, the counts, and the photons found. The text, `query --json`, `/api/query`,
 //! the step pictures' notes and the page's stepper all render this model.
 
+use super::search::SearchOrder;
 use crate::values::{Num, Num3};
+use photonscope_core::photon::{Bound, MapKind};
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -143,9 +145,9 @@ pub struct QueryAnswer {
     /// The render method of the run.
     pub method: String,
     /// The map searched.
-    pub map: String,
+    pub map: MapKind,
     /// The order walked: `renderer`, `book`, or `sppm-grid`.
-    pub order: String,
+    pub order: SearchOrder,
     /// The query point.
     pub point: Num3,
     /// Whether photons are tested against a surface normal.
@@ -163,7 +165,7 @@ pub struct QueryAnswer {
     /// Photons found.
     pub found: usize,
     /// What ended the search (`n` or `radius`).
-    pub bound: String,
+    pub bound: Bound,
     /// Photons pushed out of the heap for nearer ones.
     pub evicted: usize,
     /// The counts of the steps.

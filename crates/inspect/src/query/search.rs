@@ -7,8 +7,13 @@ use photonscope_core::photon::{
     admit, Consider, Found, MapKind, MapStage, NearestHeap, Neighbor, Photon, SearchRecorder, Use,
 };
 
-/// Which order a recorded search walks the tree in (both find the same photons).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which order a recorded search walks the photons in (all find the same photons):
+/// the two kd-tree orders `--order` chooses between, and SPPM's grid, whose search
+/// `query` records under `--method sppm`.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum SearchOrder {
     /// The renderer's own search: cell distances, nearest deferred cell first, the
     /// last levels read in runs (see `PhotonMap::locate`).
@@ -16,10 +21,12 @@ pub enum SearchOrder {
     /// Jensen's `locate_photons` as the book writes it: near child, then the far
     /// child if its plane distance² is below d², then the node's own photon.
     Book,
+    /// SPPM's search of an iteration's photons through its hash grid (no kd-tree).
+    SppmGrid,
 }
 
 impl SearchOrder {
-    /// Both orders, in the order `--help` and the page list them.
+    /// The kd-tree's orders, in the order `--help` and the page list them.
     pub const ALL: [SearchOrder; 2] = [SearchOrder::Renderer, SearchOrder::Book];
 
     /// The order named `s` (`renderer`, `book`).
@@ -27,11 +34,12 @@ impl SearchOrder {
         Self::ALL.into_iter().find(|o| o.name() == s)
     }
 
-    /// Short name (`renderer`, `book`).
+    /// Short name (`renderer`, `book`, `sppm-grid`).
     pub fn name(self) -> &'static str {
         match self {
             SearchOrder::Renderer => "renderer",
             SearchOrder::Book => "book",
+            SearchOrder::SppmGrid => "sppm-grid",
         }
     }
 
@@ -44,7 +52,17 @@ impl SearchOrder {
             SearchOrder::Book => {
                 "Jensen's locate_photons: near child, far child if δ² < d², then the node's photon"
             }
+            SearchOrder::SppmGrid => {
+                "SPPM's hash grid: the cells the visible point's disc overlaps"
+            }
         }
+    }
+}
+
+impl std::fmt::Display for SearchOrder {
+    /// The name, as the JSON and the text write it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -214,7 +232,8 @@ pub fn run_query_in_order(
     let accept = |ph: &Photon| normal.and_then(|nn| admit(ph, nn, use_photons));
     let r2 = max_radius * max_radius;
     let (found, steps) = match order {
-        SearchOrder::Renderer => {
+        // A kd-tree has no grid order: asked for one, it walks the renderer's.
+        SearchOrder::Renderer | SearchOrder::SppmGrid => {
             let mut log = SearchLog::<false>::default();
             let f = stage.map.locate(p, n, r2, accept, &mut heap, &mut log);
             (f, log.steps)

@@ -3,11 +3,12 @@
 //! found through the hash grid SPPM gathers with — recorded photon by photon.
 
 use super::model::{Counts, FoundPhoton, QueryAnswer, StepData, StepView};
+use super::search::SearchOrder;
 use super::uses_name;
 use crate::text::plural;
 use crate::values::{c3, t3, v3, Num, Num3};
 use photonscope_core::method::FrameSearch;
-use photonscope_core::photon::TracedPhoton;
+use photonscope_core::photon::{Bound, MapKind, TracedPhoton};
 use photonscope_core::photon::{Use, NORMAL_COS_MIN};
 use photonscope_core::render::sppm::{
     gather_observed, iteration_photons, PhotonGrid, Refusal, WholeDisc,
@@ -40,8 +41,8 @@ pub fn sppm_answer(ctx: &Context, fs: &FrameSearch) -> QueryAnswer {
     QueryAnswer {
         schema_version: crate::SCHEMA_VERSION,
         method: ctx.settings.render.method.name().to_string(),
-        map: "global".to_string(),
-        order: "sppm-grid".to_string(),
+        map: MapKind::Global,
+        order: SearchOrder::SppmGrid,
         point: v3(fs.vp.p),
         has_normal: true,
         normal: v3(fs.vp.n),
@@ -50,7 +51,7 @@ pub fn sppm_answer(ctx: &Context, fs: &FrameSearch) -> QueryAnswer {
         uses: uses_name(Use::All).to_string(),
         r,
         found: g.m as usize,
-        bound: "radius".to_string(),
+        bound: Bound::Radius,
         evicted: 0,
         counts,
         header,

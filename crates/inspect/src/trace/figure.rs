@@ -12,6 +12,7 @@ use crate::values::Num3;
 use crate::OrInput;
 use glam::Vec3;
 use photonscope_core::error::Result;
+use photonscope_core::record::Decision;
 use photonscope_figure::{
     okabe_ito, Canvas, Color, Figure, FigureDescription, Mark, MarkKind, WHITE,
 };
@@ -32,7 +33,7 @@ struct Vertex {
     emitted: bool,
     /// The hit's bounce number (the first hit is bounce 0, as the text numbers it).
     bounce: u32,
-    decision: Option<String>,
+    decision: Option<Decision>,
     /// The label beside the vertex: the decision and the ξ drawn for it.
     label: String,
     /// The model's sentences of the roulette there (ξ against the probabilities, the
@@ -75,7 +76,7 @@ fn vertices(a: &TraceAnswer) -> Vec<Vertex> {
             }
             LifeEvent::Roulette { xi, decision, .. } => {
                 if let Some(v) = out.last_mut() {
-                    v.decision = Some(decision.clone());
+                    v.decision = Some(*decision);
                     v.label = format!("{}: ξ {xi} → {decision}", v.bounce);
                     v.roulette = step.text.iter().map(|t| t.trim().to_string()).collect();
                 }
@@ -87,12 +88,12 @@ fn vertices(a: &TraceAnswer) -> Vec<Vertex> {
 }
 
 fn colour(v: &Vertex) -> Color {
-    match (v.emitted, v.decision.as_deref()) {
+    match (v.emitted, v.decision) {
         (true, _) => EMITTED,
-        (_, Some("diffuse")) => DIFFUSE,
-        (_, Some("specular")) => SPECULAR,
-        (_, Some("absorb")) => ABSORBED,
-        _ => UNDECIDED,
+        (_, Some(Decision::Diffuse)) => DIFFUSE,
+        (_, Some(Decision::Specular)) => SPECULAR,
+        (_, Some(Decision::Absorb)) => ABSORBED,
+        (_, None) => UNDECIDED,
     }
 }
 
@@ -162,7 +163,7 @@ fn describe(
             vs.iter().filter(|v| !v.emitted).count()
         ),
     )
-    .map(&a.map)
+    .map(a.map.name())
     .entry("emitted at the light", EMITTED, Mark::Marker(MarkKind::Dot))
     .entry(
         "bounce: roulette chose diffuse",

@@ -172,7 +172,7 @@ pub fn life_answer(
         .collect();
     TraceAnswer {
         schema_version: crate::SCHEMA_VERSION,
-        map: l.map.name().to_string(),
+        map: l.map,
         emission: l.id,
         emitted: l.emitted,
         header,
@@ -267,7 +267,7 @@ fn life_step<'a>(
                 t3(&p)
             )];
             let data = LifeEvent::Stored {
-                map: map.name().to_string(),
+                map: *map,
                 stored_index: idx,
                 direct: flags.direct,
                 caustic: flags.caustic,
@@ -356,7 +356,7 @@ fn roulette_step(e: &Event) -> Option<(LifeEvent, Vec<String>)> {
         xi,
         p_diffuse: pd,
         p_specular: ps,
-        decision: decision.name().to_string(),
+        decision: *decision,
         fresnel: Num::new(fresnel.map_or(0.0, |f| f.0)),
         fresnel_xi: Num::new(fresnel.map_or(0.0, |f| f.1)),
         lobe: lobe.map_or("none", |k| k.name()).to_string(),

@@ -3,6 +3,8 @@
 
 use crate::glossy::GlossyView;
 use crate::values::{Num, Num3};
+use photonscope_core::photon::MapKind;
+use photonscope_core::record::Decision;
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -46,7 +48,7 @@ pub enum LifeEvent {
     /// Stored in a map.
     Stored {
         /// The map.
-        map: String,
+        map: MapKind,
         /// Its index among the map's stored photons.
         stored_index: usize,
         /// Whether it is a direct photon.
@@ -65,7 +67,7 @@ pub enum LifeEvent {
         /// P_specular.
         p_specular: Num,
         /// `diffuse`, `specular` or `absorb`.
-        decision: String,
+        decision: Decision,
         /// Fresnel F at glass (0 elsewhere).
         fresnel: Num,
         /// The second number drawn against F (0 elsewhere).
@@ -110,7 +112,7 @@ pub struct TraceAnswer {
     /// The JSON's schema version.
     pub schema_version: u32,
     /// The map's pass.
-    pub map: String,
+    pub map: MapKind,
     /// Emission index.
     pub emission: u32,
     /// Photons emitted in the pass.
@@ -170,7 +172,7 @@ pub struct TraceBatch {
     /// The JSON's schema version.
     pub schema_version: u32,
     /// The map's pass.
-    pub map: String,
+    pub map: MapKind,
     /// The stored indices asked for, in order.
     pub stored: Vec<u32>,
     /// Each photon's life, in the same order.

@@ -6,7 +6,18 @@ use crate::geometry::Aabb;
 use crate::record::Bound;
 
 /// Why a photon within reach was not taken.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum Reject {
     /// It arrived from behind the query surface (ω_i · n ≤ 0).
     Behind,
