@@ -15,6 +15,7 @@ pub mod cache;
 pub mod encoding;
 pub mod figure;
 pub mod image;
+pub mod labels;
 pub mod mistakes;
 pub mod noise;
 pub mod photons;
@@ -32,6 +33,7 @@ use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
 
 use blocks::{block_mean, block_surfaces, grid, Block};
+use labels::{Correction, Sign, VarianceFrom};
 use report::{r6, BlockResult, CheckReport, Detectable, SurfaceResult};
 
 /// K, photonscope's seeds, by default: with 16 seeds a single image's test has 15
@@ -241,8 +243,8 @@ impl Observed {
     }
 }
 
-fn sign(z: f64) -> String {
-    if z >= 0.0 { "too bright" } else { "too dark" }.to_string()
+fn sign(z: f64) -> Sign {
+    Sign::of(z)
 }
 
 /// The name of object `o` ("sphere 3"; "light N" for a light's surface).
@@ -398,7 +400,7 @@ pub fn estimator_settings(scene: &Scene, s: &Settings, flags: &str) -> report::E
         gather: read("gather").then_some(p.gather as u64),
         radius: read("radius").then_some(r6(p.max_radius as f64)),
         final_gather: read("final-gather").then_some(p.final_gather),
-        estimator: read("estimator").then(|| p.estimator.name().to_string()),
+        estimator: read("estimator").then_some(p.estimator),
         width: s.render.width,
         height: s.render.height,
         spp: s.render.spp,
@@ -478,14 +480,13 @@ pub(crate) fn analyse(r: &Reference, observed: &Observed, flags: &str) -> Result
             rows: r.rows,
             significance: opts.significance,
             tolerance: opts.tolerance,
-            correction: "holm".to_string(),
+            correction: Correction::Holm,
             variance_from: match images {
-                n if n >= welch::MIN_WELCH_IMAGES => "images",
-                1 if noise.as_ref().is_some_and(|n| n.noisier()) => "image-noise",
-                1 => "photonscope",
-                _ => "pooled",
-            }
-            .to_string(),
+                n if n >= welch::MIN_WELCH_IMAGES => VarianceFrom::Images,
+                1 if noise.as_ref().is_some_and(|n| n.noisier()) => VarianceFrom::ImageNoise,
+                1 => VarianceFrom::Photonscope,
+                _ => VarianceFrom::Pooled,
+            },
         },
         pass: failing.is_empty(),
         detectable,

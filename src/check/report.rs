@@ -2,6 +2,8 @@
 //! docs/schema/check.schema.json, generated from these types) and the figures render.
 
 use super::image::Encoding;
+use super::labels::{Correction, SanityCheck, Sign, VarianceFrom};
+use photonscope_core::settings::Estimator;
 use schemars::JsonSchema;
 use serde::Serialize;
 use std::fmt::Write;
@@ -69,7 +71,7 @@ pub struct SanityReport {
     /// Always false.
     pub pass: bool,
     /// Which check ended it: "black", "light", "encoding", "mirror" or "scale".
-    pub check: String,
+    pub check: SanityCheck,
     /// What it found and the fix, in one sentence.
     pub sentence: String,
     /// The reference renders made before it ended: 0 (the light's pixels need none) or
@@ -122,7 +124,7 @@ pub struct EstimatorSettings {
     /// Final-gather rays (0 = off; null: the method never final-gathers).
     pub final_gather: Option<u32>,
     /// Density estimator ("jensen" or "unbiased").
-    pub estimator: Option<String>,
+    pub estimator: Option<Estimator>,
     /// Image width.
     pub width: u32,
     /// Image height.
@@ -163,12 +165,12 @@ pub struct TestSettings {
     /// Relative tolerance T: a block fails only where |x̄ − ȳ| > T ȳ significantly.
     pub tolerance: f64,
     /// The multiple-test correction ("holm").
-    pub correction: String,
+    pub correction: Correction,
     /// Where the images' variance comes from: "images" (8 or more: Welch's test),
     /// "pooled" (2 to 7, pooled with photonscope's), "photonscope" (one image, as noisy
     /// as photonscope's) or "image-noise" (one image clearly noisier: photonscope's
     /// variance scaled by the image's measured noise, `noise`).
-    pub variance_from: String,
+    pub variance_from: VarianceFrom,
 }
 
 /// The smallest relative difference between the images and photonscope that the test
@@ -206,7 +208,7 @@ pub struct BlockResult {
     /// (x̄ − ȳ)/se.
     pub z: f64,
     /// "too bright" or "too dark".
-    pub sign: String,
+    pub sign: Sign,
     /// x̄ / ȳ.
     pub ratio: f64,
     /// The images' block mean x̄ (mean of the channels).
@@ -233,7 +235,7 @@ pub struct SurfaceResult {
     /// The images' mean over photonscope's mean on its pixels.
     pub ratio: f64,
     /// "too bright" or "too dark".
-    pub sign: String,
+    pub sign: Sign,
 }
 
 /// The classic mistakes tried against the failing blocks.

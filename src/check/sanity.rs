@@ -17,6 +17,7 @@
 
 use super::blocks::{block_rgb, grid, Block};
 use super::encoding::Encoding;
+use super::labels::SanityCheck;
 use photonscope_core::material::Rgb;
 use photonscope_core::render::Frame;
 use photonscope_core::scene::Scene;
@@ -47,7 +48,7 @@ pub const SCALE_REMARK: f64 = 0.1;
 pub struct Sanity {
     /// The sentence that ends the check (exit 3) with its kind ("black", "light",
     /// "encoding", "mirror", "scale"), when one does.
-    pub stop: Option<(String, String)>,
+    pub stop: Option<(SanityCheck, String)>,
     /// Sentences for the report's remarks.
     pub remarks: Vec<String>,
     /// What the light's own pixels read over L_e, per channel (`None`: no pixel sees a
@@ -133,7 +134,7 @@ pub fn light_check(scene: &Scene, image: &Frame, encoding: Encoding, exposure: f
             ),
             None => "the image is black: every pixel reads 0; the renderer wrote no light (check that it saved its image, and its exposure)".to_string(),
         };
-        out.stop = Some(("black".into(), sentence));
+        out.stop = Some((SanityCheck::Black, sentence));
         return out;
     }
     if lights.len() < 4 {
@@ -167,7 +168,7 @@ pub fn light_check(scene: &Scene, image: &Frame, encoding: Encoding, exposure: f
     });
     if dark {
         out.stop = Some((
-            "light".into(),
+            SanityCheck::Light,
             format!(
                 "the light's own pixels read 0.0 where L_e = {}: the renderer adds no emitted radiance where a camera ray meets the light (add L_e at the first hit of an emitter)",
                 triple(le)
@@ -203,7 +204,7 @@ pub fn light_check(scene: &Scene, image: &Frame, encoding: Encoding, exposure: f
             .min_by(|a, b| a.1.ln().abs().total_cmp(&b.1.ln().abs()));
         if let Some((e, rb)) = best.filter(|(_, rb)| rb.ln().abs() <= (1.0 + LIGHT_REMARK).ln()) {
             out.stop = Some((
-                "encoding".into(),
+                SanityCheck::Encoding,
                 format!(
                     "{words}: read as {} they read {}×L_e, so the image is {}, not {}: try --encoding {}",
                     e.describe(),
@@ -218,7 +219,7 @@ pub fn light_check(scene: &Scene, image: &Frame, encoding: Encoding, exposure: f
     }
     if off > (1.0 + LIGHT_STOP).ln() {
         out.stop = Some((
-            "light".into(),
+            SanityCheck::Light,
             format!(
                 "{words}: the image is {} by a factor {}: an exposure, units or encoding error (check the light's radiance and the scene's units, the exposure{})",
                 if r < 1.0 { "darker" } else { "brighter" },
@@ -317,7 +318,7 @@ pub fn compare(
         if let Some((e, m, se)) = best {
             if m < MISFIT_NOISE && m < 0.5 * misfit && se.ln().abs() < SCALE_REMARK {
                 out.stop = Some((
-                    "encoding".into(),
+                    SanityCheck::Encoding,
                     format!(
                         "read as {} your image's blocks differ from photonscope's by {:.1}% (median), read as {} by {:.1}%: the image is {}: try --encoding {}",
                         encoding.describe(),
@@ -360,7 +361,7 @@ pub fn compare(
     if let Some((m, what, fix)) = best {
         if misfit > MISFIT_NOISE && m < MISFIT_NOISE && m < 0.5 * misfit {
             out.stop = Some((
-                "mirror".into(),
+                SanityCheck::Mirror,
                 format!(
                     "your image matches photonscope's when mirrored {what} (blocks within {:.1}% against {:.1}% as it is): {fix}",
                     100.0 * (m.exp() - 1.0),
@@ -383,7 +384,7 @@ pub fn compare(
         );
         if s.ln().abs() > SCALE_STOP.ln() || light_shares {
             out.stop = Some((
-                "scale".into(),
+                SanityCheck::Scale,
                 format!(
                     "{words}{}: an exposure or units factor; scale the image by {} or fix the units, the light's radiance or the exposure",
                     if light_shares { ", the light's own pixels too" } else { "" },
@@ -430,7 +431,7 @@ mod tests {
         }
         let s = compare(&m, &f, Encoding::Linear, 1.0, 16, &none);
         let (kind, sentence) = s.stop.unwrap();
-        assert_eq!(kind, "mirror");
+        assert_eq!(kind, SanityCheck::Mirror);
         assert!(sentence.contains("mirrored left-right"), "{sentence}");
         let mut half = f.clone();
         for p in &mut half.pixels {
@@ -447,6 +448,6 @@ mod tests {
             *p *= 0.01;
         }
         let s = compare(&tiny, &f, Encoding::Linear, 1.0, 16, &none);
-        assert_eq!(s.stop.unwrap().0, "scale");
+        assert_eq!(s.stop.unwrap().0, SanityCheck::Scale);
     }
 }

@@ -196,7 +196,7 @@ fn sanity_stop(
     observed: &Observed,
     encoding: crate::check::encoding::Encoding,
     flags: &str,
-    (check, sentence): &(String, String),
+    (check, sentence): &(crate::check::labels::SanityCheck, String),
     renders: u32,
 ) -> Result<()> {
     let report = SanityReport {
@@ -206,7 +206,7 @@ fn sanity_stop(
         encoding,
         estimator: crate::check::estimator_settings(scene, settings, flags),
         pass: false,
-        check: check.clone(),
+        check: *check,
         sentence: sentence.clone(),
         renders,
     };

@@ -183,13 +183,25 @@ impl InfoAnswer {
     }
 }
 
+/// Where a job is: running, or ended well or not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum JobState {
+    /// Still running.
+    Running,
+    /// Finished: its run is kept.
+    Done,
+    /// Ended by an error or a newer job (`error` says which).
+    Stopped,
+}
+
 /// A run in progress, or the last one started.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct JobView {
     /// Its id.
     pub id: u64,
     /// `running`, `done` or `stopped`.
-    pub state: String,
+    pub state: JobState,
     /// The stage it is in.
     pub stage: String,
     /// Work done in the stage.
@@ -219,13 +231,13 @@ impl StatusAnswer {
         let job = s.job().map(|j| {
             let (stage, done, total, secs) = j.status();
             let (state, error) = match &*j.outcome.lock().unwrap_or_else(|e| e.into_inner()) {
-                None => ("running", String::new()),
-                Some(Ok(())) => ("done", String::new()),
-                Some(Err(e)) => ("stopped", e.clone()),
+                None => (JobState::Running, String::new()),
+                Some(Ok(())) => (JobState::Done, String::new()),
+                Some(Err(e)) => (JobState::Stopped, e.clone()),
             };
             JobView {
                 id: j.id,
-                state: state.to_string(),
+                state,
                 stage: stage.to_string(),
                 done,
                 total,

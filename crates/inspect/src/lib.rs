@@ -18,6 +18,7 @@ pub mod gather;
 pub mod gather_figure;
 pub mod glossy;
 pub mod json;
+pub mod or_none;
 pub mod origin;
 pub mod ortho;
 pub mod plan;

@@ -3,7 +3,7 @@
 //! headers, the figure subtitles, the manifests and the page's title bar.
 
 use photonscope_core::method::get;
-use photonscope_core::photon::file::{MapOrigin, OriginCounts};
+use photonscope_core::photon::file::{MapOrigin, OriginCounts, PhotonFormat};
 use photonscope_core::photon::MapKind;
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
@@ -20,7 +20,7 @@ pub struct OtherMap {
     /// Its name, for titles.
     pub name: String,
     /// `csv`, `jsonl` or `photons.json`.
-    pub format: String,
+    pub format: PhotonFormat,
     /// Photons in the file, both maps.
     pub photons: u64,
     /// The global map's photons.
@@ -86,7 +86,7 @@ impl OtherMap {
         })
         .collect();
         let name = origin.file_name();
-        let format = origin.format.name().to_string();
+        let format = origin.format;
         OtherMap {
             file: origin.shown(),
             replaces: replaces(origin, &carries, scene, settings),

@@ -21,7 +21,7 @@ mod text;
 use super::report::r6;
 use super::welch::holm;
 use photonscope_core::method::build_maps;
-use photonscope_core::photon::file::{surface_under, PhotonFile};
+use photonscope_core::photon::file::{surface_under, PhotonFile, PhotonFormat};
 use photonscope_core::photon::{BuildOptions, MapKind, TracedPhoton};
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
@@ -49,7 +49,7 @@ pub struct PhotonReport {
     /// The photon file.
     pub file: String,
     /// Its format ("csv", "jsonl", "photons.json").
-    pub format: String,
+    pub format: PhotonFormat,
     /// photonscope's seed.
     pub seed: u64,
     /// Family-wise significance (Holm's correction runs over the tests of every map).
@@ -531,7 +531,7 @@ pub fn compare(
         schema: "photonscope-check-photons/3".into(),
         scene: scene.path.display().to_string(),
         file: file_name.to_string(),
-        format: file.format.name().to_string(),
+        format: file.format,
         seed,
         significance,
         tests: all.len() as u32,

@@ -96,6 +96,13 @@ impl PhotonFormat {
     }
 }
 
+impl std::fmt::Display for PhotonFormat {
+    /// The name, as the JSON and the text write it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// One map's photons as a file gives them.
 #[derive(Clone, Debug, Default)]
 pub struct FileMap {

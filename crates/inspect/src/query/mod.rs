@@ -5,6 +5,7 @@
 
 pub mod figure;
 pub mod model;
+pub mod outcome;
 pub mod search;
 mod sppm;
 pub mod tree;
@@ -13,9 +14,10 @@ pub use model::{Counts, FoundPhoton, QueryAnswer, StepData, StepView};
 pub use search::{run_query, run_query_in_order, subtree_size, Query, SearchOrder, Step};
 pub use sppm::sppm_answer;
 
-use crate::dump::axis_name;
+use crate::dump::model::Axis;
 use crate::text::{count_of, plural, Names};
 use crate::values::{t3, v3, Num};
+use outcome::TestOutcome;
 use photonscope_core::photon::{depth_of, Bound, Consider, MapStage, Use};
 use std::fmt::Write;
 
@@ -108,14 +110,16 @@ pub(crate) fn counts(steps: &[StepView], len: usize) -> Counts {
             StepData::Scan { .. } => c.scanned += 1,
             StepData::Consider { outcome, .. } => {
                 c.tested += 1;
-                match outcome.as_str() {
-                    "outside" => c.outside += 1,
-                    "inserted" => c.inserted += 1,
-                    "inserted_evicting" => {
+                match outcome {
+                    TestOutcome::Outside => c.outside += 1,
+                    TestOutcome::Inserted => c.inserted += 1,
+                    TestOutcome::InsertedEvicting => {
                         c.inserted += 1;
                         c.evicted += 1;
                     }
-                    _ => c.refused += 1,
+                    TestOutcome::RejectedBehind
+                    | TestOutcome::RejectedNormal
+                    | TestOutcome::RejectedExcluded => c.refused += 1,
                 }
             }
         }
@@ -268,14 +272,14 @@ fn visit_view(
     } else {
         2 * node + 2
     };
-    let (axis, split, delta) = (axis_name(Some(axis)), Num::new(split), Num::new(delta));
+    let (axis, split, delta) = (Axis::of(Some(axis)), Num::new(split), Num::new(delta));
     let text = format!(
         "node {node} (depth {depth}): splits {axis} at {split}; query {axis} − split = {delta} → node {first} first"
     );
     let data = StepData::Visit {
         node,
         depth,
-        axis: axis.to_string(),
+        axis,
         split,
         delta,
         first,
@@ -293,17 +297,9 @@ pub(crate) fn consider_view(
     held: &mut usize,
 ) -> (StepData, String) {
     let (d2, r2) = (Num::new(d2), Num::new(r2));
-    let (name, evicted, what) = match outcome {
-        Consider::Outside => (
-            "outside".to_string(),
-            -1,
-            format!("not closer than r (r² = {r2})"),
-        ),
-        Consider::Rejected(why) => (
-            format!("rejected_{}", why.name()),
-            -1,
-            format!("refused ({})", why.name()),
-        ),
+    let (evicted, what) = match outcome {
+        Consider::Outside => (-1, format!("not closer than r (r² = {r2})")),
+        Consider::Rejected(why) => (-1, format!("refused ({})", why.name())),
         Consider::Inserted => {
             *held += 1;
             let what = if *held == n {
@@ -311,10 +307,9 @@ pub(crate) fn consider_view(
             } else {
                 format!("inserted ({held} held)")
             };
-            ("inserted".to_string(), -1, what)
+            (-1, what)
         }
         Consider::Evicting(e) => (
-            "inserted_evicting".to_string(),
             e.index as i64,
             format!(
                 "inserted, evicting photon at node {} (d² {}); r² is now {r2}",
@@ -327,7 +322,7 @@ pub(crate) fn consider_view(
     let data = StepData::Consider {
         node,
         d2,
-        outcome: name,
+        outcome: TestOutcome::of(outcome),
         evicted,
         r2,
     };
@@ -413,7 +408,7 @@ pub fn to_text(a: &QueryAnswer) -> String {
     for l in &a.header {
         let _ = writeln!(out, "{l}");
     }
-    let outside = |s: &StepView| matches!(&s.data, StepData::Consider { outcome, .. } if outcome == "outside");
+    let outside = |s: &StepView| matches!(&s.data, StepData::Consider { outcome, .. } if *outcome == TestOutcome::Outside);
     let mut i = 0;
     while i < a.steps.len() {
         let s = &a.steps[i];

@@ -2,7 +2,9 @@
 //! sentence, the counts, and the photons found. The text, `query --json`, `/api/query`,
 //! the step pictures' notes and the page's stepper all render this model.
 
+use super::outcome::TestOutcome;
 use super::search::SearchOrder;
+use crate::dump::model::Axis;
 use crate::values::{Num, Num3};
 use photonscope_core::photon::{Bound, MapKind};
 use schemars::JsonSchema;
@@ -19,7 +21,7 @@ pub enum StepData {
         /// Depth.
         depth: u32,
         /// Split axis (`x`, `y`, `z`).
-        axis: String,
+        axis: Axis,
         /// Split coordinate.
         split: Num,
         /// δ = query coordinate − split.
@@ -72,7 +74,7 @@ pub enum StepData {
         /// Squared distance.
         d2: Num,
         /// `outside`, `inserted`, `inserted_evicting` or `rejected_` + the reason.
-        outcome: String,
+        outcome: TestOutcome,
         /// The photon pushed out (−1: none).
         evicted: i64,
         /// Squared radius after the test.

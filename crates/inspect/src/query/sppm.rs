@@ -3,6 +3,7 @@
 //! found through the hash grid SPPM gathers with — recorded photon by photon.
 
 use super::model::{Counts, FoundPhoton, QueryAnswer, StepData, StepView};
+use super::outcome::TestOutcome;
 use super::search::SearchOrder;
 use super::uses_name;
 use crate::text::plural;
@@ -75,19 +76,13 @@ fn consider_step(
         Ok(()) => {
             used.push((i, d2));
             (
-                "inserted".to_string(),
+                TestOutcome::Inserted,
                 format!("within R_i: used ({} so far)", used.len()),
             )
         }
-        Err(Refusal::Outside) => ("outside".to_string(), "not within R_i".to_string()),
-        Err(Refusal::Behind) => (
-            "rejected_behind".to_string(),
-            "refused (behind)".to_string(),
-        ),
-        Err(Refusal::Normal) => (
-            "rejected_normal".to_string(),
-            "refused (normal)".to_string(),
-        ),
+        Err(Refusal::Outside) => (TestOutcome::Outside, "not within R_i".to_string()),
+        Err(Refusal::Behind) => (TestOutcome::RejectedBehind, "refused (behind)".to_string()),
+        Err(Refusal::Normal) => (TestOutcome::RejectedNormal, "refused (normal)".to_string()),
     };
     let d2 = Num::new(d2);
     StepView {

@@ -359,7 +359,7 @@ fn roulette_step(e: &Event) -> Option<(LifeEvent, Vec<String>)> {
         decision: *decision,
         fresnel: Num::new(fresnel.map_or(0.0, |f| f.0)),
         fresnel_xi: Num::new(fresnel.map_or(0.0, |f| f.1)),
-        lobe: lobe.map_or("none", |k| k.name()).to_string(),
+        lobe: crate::or_none::OrNone(*lobe),
         power_before: before,
         power_after: after,
         glossy: g,

@@ -2,7 +2,9 @@
 //! (`photonscope trace`): the text, `trace --json`, `/api/trace` and the page render it.
 
 use crate::glossy::GlossyView;
+use crate::or_none::OrNone;
 use crate::values::{Num, Num3};
+use photonscope_core::material::SpecularKind;
 use photonscope_core::photon::MapKind;
 use photonscope_core::record::Decision;
 use schemars::JsonSchema;
@@ -73,7 +75,7 @@ pub enum LifeEvent {
         /// The second number drawn against F (0 elsewhere).
         fresnel_xi: Num,
         /// The specular lobe (`none` elsewhere).
-        lobe: String,
+        lobe: OrNone<SpecularKind>,
         /// Power before.
         power_before: Num3,
         /// Power after.

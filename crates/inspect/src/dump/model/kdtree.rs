@@ -98,7 +98,7 @@ pub struct Cell {
 }
 
 /// A node's split axis.
-#[derive(Serialize, JsonSchema, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Serialize, serde::Deserialize, JsonSchema, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum Axis {
     /// Split by a plane x = split.
@@ -170,6 +170,13 @@ impl Axis {
             Axis::Z => "z",
             Axis::Leaf => "leaf",
         }
+    }
+}
+
+impl std::fmt::Display for Axis {
+    /// Its name, as the JSON and the text write it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
