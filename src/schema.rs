@@ -1,7 +1,10 @@
 //! The JSON Schema of every debugger answer and of the server's API, generated from
 //! its model type (schemars).
 //! docs/schema/ holds them, written by `photonscope schema --out docs/schema`; a test
-//! fails when the committed files and the types differ.
+//! fails when the committed files and the types differ. Each is closed on the way out
+//! ([`close`]): no object schema admits a key its type does not write.
+
+mod close;
 
 use crate::check::photons::PhotonReport;
 use crate::check::report::{CheckReport, SanityReport};
@@ -34,10 +37,14 @@ pub struct SchemaFile {
     pub text: String,
 }
 
-/// The schema of `T` as JSON text (draft 2020-12), as docs/schema/ holds it.
+/// The schema of `T` as JSON text (draft 2020-12), as docs/schema/ holds it: closed,
+/// its sets of names `enum`s.
 pub fn schema_of<T: JsonSchema>() -> String {
     let mut g = SchemaSettings::draft2020_12().into_generator();
     let s = g.root_schema_for::<T>();
+    // Back into a schema, so that its keywords print in schemars' order.
+    let closed = close::closed(s.clone().to_value());
+    let s = schemars::Schema::try_from(closed).unwrap_or(s);
     let mut text = serde_json::to_string_pretty(&s).unwrap_or_default();
     text.push('\n');
     text

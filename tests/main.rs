@@ -37,6 +37,7 @@ mod other_mapper;
 mod physics;
 mod run_cache;
 mod schema;
+mod schema_closed;
 mod schema_docs;
 mod serve;
 mod serve_schema;

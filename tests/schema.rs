@@ -500,7 +500,7 @@ fn a_dump_schema_rejects_a_key_its_model_lacks() {
         "every": 1, "listed": 0, "listing": "", "photons": []
     });
     let good = serde_json::json!({
-        "schema_version": 2, "float_digits": 6, "global": map, "caustic": map
+        "schema_version": 3, "float_digits": 6, "global": map, "caustic": map
     });
     assert!(v.is_valid(&good));
     let mut bad = good.clone();

@@ -43,6 +43,7 @@ pub struct RunView {
     /// The command-line flags that reproduce it.
     pub flags: String,
     /// Its settings.
+    #[schemars(schema_with = "super::field_schemas::run_settings")]
     pub settings: RunSettings,
     /// Seconds per stage.
     pub timings: Vec<Timing>,
@@ -91,13 +92,16 @@ pub struct InfoAnswer {
     pub previous: Option<RunView>,
     /// The settings of the run in progress, if one is: the panel shows them while the
     /// first run is made.
+    #[schemars(schema_with = "super::field_schemas::running")]
     pub running: Option<RunSettings>,
     /// The settings the form may change, in its order.
     pub fields: Vec<String>,
     /// Each field's label.
+    #[schemars(schema_with = "super::field_schemas::labels")]
     pub labels: std::collections::BTreeMap<String, String>,
     /// The choices of the fields that take one of a few names (method, estimator,
     /// filter), from their enums, and of the search's `order`.
+    #[schemars(schema_with = "super::field_schemas::choices")]
     pub choices: std::collections::BTreeMap<String, Vec<String>>,
     /// The overlays, by dump file name.
     pub overlays: Vec<String>,

@@ -15,6 +15,7 @@
 
 pub mod api;
 mod difference;
+mod field_schemas;
 mod form;
 mod guard;
 mod kept;

@@ -32,9 +32,10 @@ pub struct SnapshotManifest {
     pub scene: SceneRecord,
     /// The settings' flags given when recording, without `--`, each with its value as
     /// typed: `--check` gives them again (its own flags override them).
+    #[schemars(schema_with = "flags_schema")]
     pub flags: BTreeMap<String, String>,
     /// Every setting of the run, by the scene file's sections and keys.
-    #[schemars(with = "BTreeMap<String, Value>")]
+    #[schemars(with = "photonscope_core::settings_table::SettingsEcho")]
     pub settings: Value,
     /// Significant digits of every float in the snapshot's JSON files (6).
     pub float_digits: u32,
@@ -308,4 +309,19 @@ impl<'a> Reader<'a> {
             .as_array()
             .ok_or_else(|| self.at(path, "must be a list"))
     }
+}
+
+/// The schema of `flags`: each setting's flag (without `--`) may appear, with its value
+/// as typed; no other key.
+fn flags_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+    let props: serde_json::Map<String, Value> = photonscope_core::settings_table::SETTINGS
+        .iter()
+        .map(|s| (s.flag.to_string(), serde_json::json!({"type": "string"})))
+        .collect();
+    schemars::json_schema!({
+        "description": "The settings' flags given, without `--`, each with its value as typed",
+        "type": "object",
+        "properties": props,
+        "additionalProperties": false
+    })
 }

@@ -33,7 +33,7 @@ pub mod values;
 /// The version of every JSON the debugger writes (dumps, explain, trace, query, the
 /// server's API). It goes up with every incompatible change; docs/schema/ holds the
 /// schema of each.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// The figure kit's errors as photonscope's: a figure that cannot be made is bad input
 /// (exit code 2). The kit knows nothing of photonscope's error type, so the conversion
