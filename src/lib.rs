@@ -151,6 +151,7 @@ pub use photonscope_inspect::trace::figure::trace_figures;
 pub use check::cache::FrameCache;
 pub use check::figure::{check_figure, zscore_figure};
 pub use check::image::{quantised, read_image, Encoding, InputImage};
+pub use check::labels::{Correction, SanityCheck, Sign, VarianceFrom};
 pub use check::report::{to_text as check_text, CheckReport};
 pub use check::welch::t_upper_tail;
 pub use check::{render_seed, CheckOptions, Reference, FIRST_SEED};

@@ -4,11 +4,11 @@
 //! with the mistake planted); small scenes keep each check to a few seconds.
 
 use crate::common::{repo, shipped, temp_dir, with_threads};
-use photonscope::CheckReport;
 use photonscope::Frame;
 use photonscope::{method_name, Estimator};
 use photonscope::{quantised, Encoding, InputImage};
 use photonscope::{render_seed, CheckOptions, Reference};
+use photonscope::{CheckReport, VarianceFrom};
 use photonscope::{Scene, Settings};
 
 /// seed.json at 64×48 with 100 000 photons and n = 100, the seed's method.
@@ -69,7 +69,7 @@ fn another_seed_and_another_thread_count_pass() {
     assert_eq!(one.pixels, two.pixels, "the thread count changed the frame");
     let rep = check(&r, vec![one]);
     assert!(rep.pass, "{}", photonscope::check_text(&rep));
-    assert_eq!(rep.test.variance_from, "photonscope");
+    assert_eq!(rep.test.variance_from, VarianceFrom::Photonscope);
     for c in rep.mean_ratio {
         assert!((c - 1.0).abs() < 0.02, "{:?}", rep.mean_ratio);
     }
@@ -77,7 +77,7 @@ fn another_seed_and_another_thread_count_pass() {
     let imgs = (20..23).map(|k| render_seed(&scene, &s, k)).collect();
     let rep = check(&r, imgs);
     assert!(rep.pass, "{}", photonscope::check_text(&rep));
-    assert_eq!(rep.test.variance_from, "pooled");
+    assert_eq!(rep.test.variance_from, VarianceFrom::Pooled);
 }
 
 #[test]
@@ -443,7 +443,7 @@ fn a_noisier_single_image_is_tested_with_its_own_noise() {
     let rep = check(&r, vec![noisy]);
     let text = photonscope::check_text(&rep);
     assert!(rep.pass, "{text}");
-    assert_eq!(rep.test.variance_from, "image-noise", "{text}");
+    assert_eq!(rep.test.variance_from, VarianceFrom::ImageNoise, "{text}");
     let n = rep.noise.as_ref().unwrap();
     let ratio = n.ratio.unwrap();
     // Sixteen times the variance per pixel, within the estimate's noise.
@@ -454,7 +454,7 @@ fn a_noisier_single_image_is_tested_with_its_own_noise() {
     let same = check(&r, vec![render_seed(&scene, &s, 6)]);
     let sn = same.noise.as_ref().unwrap();
     assert!(!sn.used, "{:?}", sn);
-    assert_eq!(same.test.variance_from, "photonscope");
+    assert_eq!(same.test.variance_from, VarianceFrom::Photonscope);
     assert!((0.75..1.25).contains(&sn.ratio.unwrap()), "{sn:?}");
     let (d1, d16) = (
         rep.detectable.difference.unwrap(),

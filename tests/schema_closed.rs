@@ -160,7 +160,7 @@ fn real_answers_validate_and_a_stray_key_does_not() {
     assert_valid("trace.schema.json", &trace);
     assert_eq!(trace["map"], "global");
     refuses_stray_key("trace.schema.json", &trace, "");
-    refuses_stray_key("trace.schema.json", &trace, "/steps/0");
+    refuses_stray_key("trace.schema.json", &trace, "/events/0");
     // A value outside a closed set is refused too.
     let mut bad = trace.clone();
     bad["map"] = Value::from("both");

@@ -7,7 +7,9 @@
 //! (or `anyOf`, `allOf`) of the variants' objects: closing either part alone would
 //! refuse the other's properties, so each branch gets the outer properties too and the
 //! outer object lists every branch's property names (as `true`: the branch checks the
-//! value), and then both are closed.
+//! value), and then both are closed. A newtype variant of an internally tagged enum is
+//! its tag's property beside a `$ref` to the inner struct: the struct's properties are
+//! copied in beside the tag first, since a closed struct would refuse the tag.
 
 use serde_json::{Map, Value};
 
@@ -17,8 +19,67 @@ const COMPOSITIONS: [&str; 3] = ["oneOf", "anyOf", "allOf"];
 /// `schema` with every object schema closed and every `oneOf` of string constants an
 /// `enum`.
 pub fn closed(mut schema: Value) -> Value {
+    if let Some(defs) = schema.get("$defs").cloned() {
+        inline_beside_properties(&mut schema, &defs);
+    }
     close(&mut schema);
     schema
+}
+
+/// Every `$ref` that sits beside `properties` (a tag beside the struct it tags)
+/// replaced by the referenced struct's properties and required keys, in `v` and below.
+fn inline_beside_properties(v: &mut Value, defs: &Value) {
+    match v {
+        Value::Array(a) => a.iter_mut().for_each(|x| inline_beside_properties(x, defs)),
+        Value::Object(m) => {
+            m.values_mut()
+                .for_each(|x| inline_beside_properties(x, defs));
+            inline_ref(m, defs);
+        }
+        _ => {}
+    }
+}
+
+/// `m`'s `$ref` inlined when `m` has properties of its own and the target is a plain
+/// object schema (properties, no compositions).
+fn inline_ref(m: &mut Map<String, Value>, defs: &Value) {
+    if !m.contains_key("properties") {
+        return;
+    }
+    let Some(name) = m
+        .get("$ref")
+        .and_then(Value::as_str)
+        .and_then(|r| r.strip_prefix("#/$defs/"))
+    else {
+        return;
+    };
+    let Some(target) = defs.get(name).and_then(Value::as_object) else {
+        return;
+    };
+    if COMPOSITIONS.iter().any(|k| target.contains_key(*k)) {
+        return;
+    }
+    let Some(Value::Object(their)) = target.get("properties") else {
+        return;
+    };
+    if let Some(Value::Object(props)) = m.get_mut("properties") {
+        for (k, s) in their {
+            props.entry(k.clone()).or_insert_with(|| s.clone());
+        }
+    }
+    if let Some(Value::Array(their)) = target.get("required") {
+        let required = m
+            .entry("required")
+            .or_insert_with(|| Value::Array(Vec::new()));
+        if let Value::Array(required) = required {
+            for k in their {
+                if !required.contains(k) {
+                    required.push(k.clone());
+                }
+            }
+        }
+    }
+    m.shift_remove("$ref");
 }
 
 /// Closes `v` and everything below it, the parts first.
@@ -161,6 +222,20 @@ mod tests {
         assert!(v.is_valid(&json!({"text": "a", "step": "scan"})));
         assert!(!v.is_valid(&json!({"text": "a", "step": "scan", "node": 1})));
         assert!(!v.is_valid(&json!({"text": "a", "step": "scan", "other": 1})));
+    }
+
+    #[test]
+    fn a_tagged_newtype_variant_takes_its_structs_properties() {
+        let s = closed(json!({
+            "$defs": {"View": {"type": "object", "properties": {"n": {"type": "integer"}}, "required": ["n"]}},
+            "oneOf": [{"type": "object", "properties": {"event": {"const": "gather"}}, "$ref": "#/$defs/View"}]
+        }));
+        assert!(s["oneOf"][0].get("$ref").is_none());
+        assert_eq!(s["oneOf"][0]["required"], json!(["n"]));
+        let v = jsonschema::validator_for(&s).unwrap();
+        assert!(v.is_valid(&json!({"event": "gather", "n": 1})));
+        assert!(!v.is_valid(&json!({"event": "gather"})));
+        assert!(!v.is_valid(&json!({"event": "gather", "n": 1, "m": 2})));
     }
 
     #[test]

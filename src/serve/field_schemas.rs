@@ -5,13 +5,14 @@
 use schemars::{json_schema, Schema, SchemaGenerator};
 use serde_json::{Map, Value};
 
-/// An object with one property per form field, each of schema `value` (and `extra`
-/// keys beside them); every field required when `required`.
-fn by_field(description: &str, value: Value, extra: &[&str], required: bool) -> Schema {
-    let ids: Vec<String> = super::form::fields()
-        .map(|s| s.id())
-        .chain(extra.iter().map(|e| e.to_string()))
-        .collect();
+/// Every form field's id, in the form's order.
+fn every_field() -> Vec<String> {
+    super::form::fields().map(|s| s.id()).collect()
+}
+
+/// An object with one property per id of `ids`, each of schema `value`; every one
+/// required when `required`.
+fn by_field(description: &str, value: Value, ids: Vec<String>, required: bool) -> Schema {
     let props: Map<String, Value> = ids.iter().map(|id| (id.clone(), value.clone())).collect();
     let required: Vec<String> = if required { ids } else { Vec::new() };
     json_schema!({
@@ -28,7 +29,7 @@ fn by_field(description: &str, value: Value, extra: &[&str], required: bool) -> 
 /// setting.
 pub fn run_settings(_: &mut SchemaGenerator) -> Schema {
     let value = serde_json::json!({"type": ["number", "boolean", "string", "null"]});
-    by_field("Each form field's value", value, &[], true)
+    by_field("Each form field's value", value, every_field(), true)
 }
 
 /// The settings of a run in progress, or null.
@@ -40,21 +41,22 @@ pub fn running(g: &mut SchemaGenerator) -> Schema {
 
 /// Each field's label.
 pub fn labels(_: &mut SchemaGenerator) -> Schema {
-    by_field(
-        "Each field's label",
-        serde_json::json!({"type": "string"}),
-        &[],
-        true,
-    )
+    let value = serde_json::json!({"type": "string"});
+    by_field("Each field's label", value, every_field(), true)
 }
 
 /// The choices of the fields that take one of a few names, and of the search's `order`.
 pub fn choices(_: &mut SchemaGenerator) -> Schema {
     let value = serde_json::json!({"type": "array", "items": {"type": "string"}});
+    let ids = super::form::fields()
+        .filter(|s| s.choices().is_some())
+        .map(|s| s.id())
+        .chain(std::iter::once("order".to_string()))
+        .collect();
     by_field(
         "The names each field of a few names may take",
         value,
-        &["order"],
-        false,
+        ids,
+        true,
     )
 }

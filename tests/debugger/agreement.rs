@@ -37,7 +37,7 @@ fn sppm_explain_is_the_render_and_its_query_is_the_last_gather() {
             )
             .unwrap();
             assert!(none.is_none(), "sppm's search is not a kd-tree's");
-            assert_eq!(q.order, "sppm-grid");
+            assert_eq!(q.order, SearchOrder::SppmGrid);
             assert_eq!(
                 q.found as u32, last.m,
                 "pixel {x},{y}: the query finds the photons the last gather used"
