@@ -315,7 +315,7 @@ fn trace_files(
         photonscope_version: version(),
         command: TraceCommand::Trace,
         scene: run.scene.path.display().to_string(),
-        map: map.into(),
+        map,
         photon: l.emission,
         settings: photonscope_inspect::dump::settings_json(run.settings),
     };

@@ -431,10 +431,7 @@ async fn photon_at(State(s): State<Arc<Session>>, p: Params) -> Answer {
     })
     .await?;
     match found {
-        Some(photon) => Ok(json_text(to_text(&PhotonAt {
-            map: map.into(),
-            photon,
-        }))),
+        Some(photon) => Ok(json_text(to_text(&PhotonAt { map, photon }))),
         None => Err(Refusal(
             StatusCode::NOT_FOUND,
             format!("no visible {} photon is drawn near {x},{y}", map.name()),

@@ -636,7 +636,7 @@ pub fn query_files(
         photonscope_version: version(),
         command: QueryCommand::Query,
         scene: scene.display().to_string(),
-        map: q.map.into(),
+        map: q.map,
         order: q.order,
         point: num3(q.p),
         steps: model.steps.len(),
