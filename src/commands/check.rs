@@ -216,7 +216,7 @@ struct Checked<'a> {
 fn sanity_stop(
     a: &CheckArgs,
     checked: &Checked,
-    (check, sentence): &(String, String),
+    (check, sentence): &(crate::check::labels::SanityCheck, String),
     renders: u32,
 ) -> Result<()> {
     let Checked {
@@ -233,7 +233,7 @@ fn sanity_stop(
         encoding,
         estimator: crate::check::estimator_settings(scene, settings, flags),
         pass: false,
-        check: check.clone(),
+        check: *check,
         sentence: sentence.clone(),
         renders,
     };

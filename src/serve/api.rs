@@ -43,6 +43,7 @@ pub struct RunView {
     /// The command-line flags that reproduce it.
     pub flags: String,
     /// Its settings.
+    #[schemars(schema_with = "super::field_schemas::run_settings")]
     pub settings: RunSettings,
     /// Seconds per stage.
     pub timings: Vec<Timing>,
@@ -91,13 +92,16 @@ pub struct InfoAnswer {
     pub previous: Option<RunView>,
     /// The settings of the run in progress, if one is: the panel shows them while the
     /// first run is made.
+    #[schemars(schema_with = "super::field_schemas::running")]
     pub running: Option<RunSettings>,
     /// The settings the form may change, in its order.
     pub fields: Vec<String>,
     /// Each field's label.
+    #[schemars(schema_with = "super::field_schemas::labels")]
     pub labels: std::collections::BTreeMap<String, String>,
     /// The choices of the fields that take one of a few names (method, estimator,
     /// filter), from their enums, and of the search's `order`.
+    #[schemars(schema_with = "super::field_schemas::choices")]
     pub choices: std::collections::BTreeMap<String, Vec<String>>,
     /// The overlays, by dump file name.
     pub overlays: Vec<String>,
@@ -183,13 +187,25 @@ impl InfoAnswer {
     }
 }
 
+/// Where a job is: running, or ended well or not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum JobState {
+    /// Still running.
+    Running,
+    /// Finished: its run is kept.
+    Done,
+    /// Ended by an error or a newer job (`error` says which).
+    Stopped,
+}
+
 /// A run in progress, or the last one started.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
 pub struct JobView {
     /// Its id.
     pub id: u64,
     /// `running`, `done` or `stopped`.
-    pub state: String,
+    pub state: JobState,
     /// The stage it is in.
     pub stage: String,
     /// Work done in the stage.
@@ -219,13 +235,13 @@ impl StatusAnswer {
         let job = s.job().map(|j| {
             let (stage, done, total, secs) = j.status();
             let (state, error) = match &*j.outcome.lock().unwrap_or_else(|e| e.into_inner()) {
-                None => ("running", String::new()),
-                Some(Ok(())) => ("done", String::new()),
-                Some(Err(e)) => ("stopped", e.clone()),
+                None => (JobState::Running, String::new()),
+                Some(Ok(())) => (JobState::Done, String::new()),
+                Some(Err(e)) => (JobState::Stopped, e.clone()),
             };
             JobView {
                 id: j.id,
-                state: state.to_string(),
+                state,
                 stage: stage.to_string(),
                 done,
                 total,
@@ -282,7 +298,7 @@ pub struct LegendLine {
 #[serde(deny_unknown_fields)]
 pub struct PhotonAt {
     /// The map it is stored in.
-    pub map: photonscope_inspect::set_manifest::MapName,
+    pub map: photonscope_core::photon::MapKind,
     /// Its emission index (`/api/trace?photon=`).
     pub photon: u32,
 }

@@ -636,8 +636,8 @@ pub fn query_files(
         photonscope_version: version(),
         command: QueryCommand::Query,
         scene: scene.display().to_string(),
-        map: q.map.into(),
-        order: q.order.name().to_string(),
+        map: q.map,
+        order: q.order,
         point: num3(q.p),
         steps: model.steps.len(),
         step_pictures: match steps {

@@ -5,6 +5,7 @@
 
 pub mod figure;
 pub mod model;
+pub mod outcome;
 pub mod search;
 mod sppm;
 pub mod tree;
@@ -13,9 +14,10 @@ pub use model::{Counts, FoundPhoton, QueryAnswer, StepData, StepView};
 pub use search::{run_query, run_query_in_order, subtree_size, Query, SearchOrder, Step};
 pub use sppm::sppm_answer;
 
-use crate::dump::axis_name;
+use crate::dump::model::Axis;
 use crate::text::{count_of, plural, Names};
 use crate::values::{t3, v3, Num};
+use outcome::TestOutcome;
 use photonscope_core::photon::{depth_of, Bound, Consider, MapStage, Use};
 use std::fmt::Write;
 
@@ -41,8 +43,8 @@ pub fn answer(q: &Query, stage: &MapStage, names: &Names, method: &str) -> Query
     let mut a = QueryAnswer {
         schema_version: crate::SCHEMA_VERSION,
         method: method.to_string(),
-        map: q.map.name().to_string(),
-        order: q.order.name().to_string(),
+        map: q.map,
+        order: q.order,
         point: v3(q.p),
         has_normal: q.normal.is_some(),
         normal: v3(q.normal.unwrap_or_default()),
@@ -51,7 +53,7 @@ pub fn answer(q: &Query, stage: &MapStage, names: &Names, method: &str) -> Query
         uses: uses_name(q.use_photons).to_string(),
         r: Num::new(q.found.r2.sqrt()),
         found: q.found.count,
-        bound: q.found.bound.name().to_string(),
+        bound: q.found.bound,
         evicted: 0,
         counts: counts(&steps, len),
         header: Vec::new(),
@@ -108,14 +110,16 @@ pub(crate) fn counts(steps: &[StepView], len: usize) -> Counts {
             StepData::Scan { .. } => c.scanned += 1,
             StepData::Consider { outcome, .. } => {
                 c.tested += 1;
-                match outcome.as_str() {
-                    "outside" => c.outside += 1,
-                    "inserted" => c.inserted += 1,
-                    "inserted_evicting" => {
+                match outcome {
+                    TestOutcome::Outside => c.outside += 1,
+                    TestOutcome::Inserted => c.inserted += 1,
+                    TestOutcome::InsertedEvicting => {
                         c.inserted += 1;
                         c.evicted += 1;
                     }
-                    _ => c.refused += 1,
+                    TestOutcome::RejectedBehind
+                    | TestOutcome::RejectedNormal
+                    | TestOutcome::RejectedExcluded => c.refused += 1,
                 }
             }
         }
@@ -147,8 +151,8 @@ fn header(a: &QueryAnswer, len: usize, order: SearchOrder) -> Vec<String> {
             "order: {} (--order {} shows the other; both find the same photons)",
             order.describe(),
             match order {
-                SearchOrder::Renderer => "book",
                 SearchOrder::Book => "renderer",
+                SearchOrder::Renderer | SearchOrder::SppmGrid => "book",
             }
         ),
         format!(
@@ -156,7 +160,7 @@ fn header(a: &QueryAnswer, len: usize, order: SearchOrder) -> Vec<String> {
             Num::new(a.max_radius.get() * a.max_radius.get()),
             match order {
                 SearchOrder::Book => " (the book's d²)",
-                SearchOrder::Renderer => "",
+                SearchOrder::Renderer | SearchOrder::SppmGrid => "",
             }
         ),
     ]
@@ -165,12 +169,12 @@ fn header(a: &QueryAnswer, len: usize, order: SearchOrder) -> Vec<String> {
 /// One step's data and sentence; `held` counts the photons held so far.
 fn step_view(q: &Query, s: &Step, len: usize, held: &mut usize) -> StepView {
     let bound = match q.order {
-        SearchOrder::Renderer => "cell distance²",
+        SearchOrder::Renderer | SearchOrder::SppmGrid => "cell distance²",
         SearchOrder::Book => "plane distance²",
     };
     // The book calls the squared search radius d².
     let radius2 = match q.order {
-        SearchOrder::Renderer => "r²",
+        SearchOrder::Renderer | SearchOrder::SppmGrid => "r²",
         SearchOrder::Book => "d²",
     };
     let with_parent = |node: u32| match q.order {
@@ -268,14 +272,14 @@ fn visit_view(
     } else {
         2 * node + 2
     };
-    let (axis, split, delta) = (axis_name(Some(axis)), Num::new(split), Num::new(delta));
+    let (axis, split, delta) = (Axis::of(Some(axis)), Num::new(split), Num::new(delta));
     let text = format!(
         "node {node} (depth {depth}): splits {axis} at {split}; query {axis} − split = {delta} → node {first} first"
     );
     let data = StepData::Visit {
         node,
         depth,
-        axis: axis.to_string(),
+        axis,
         split,
         delta,
         first,
@@ -293,17 +297,9 @@ pub(crate) fn consider_view(
     held: &mut usize,
 ) -> (StepData, String) {
     let (d2, r2) = (Num::new(d2), Num::new(r2));
-    let (name, evicted, what) = match outcome {
-        Consider::Outside => (
-            "outside".to_string(),
-            -1,
-            format!("not closer than r (r² = {r2})"),
-        ),
-        Consider::Rejected(why) => (
-            format!("rejected_{}", why.name()),
-            -1,
-            format!("refused ({})", why.name()),
-        ),
+    let (evicted, what) = match outcome {
+        Consider::Outside => (-1, format!("not closer than r (r² = {r2})")),
+        Consider::Rejected(why) => (-1, format!("refused ({})", why.name())),
         Consider::Inserted => {
             *held += 1;
             let what = if *held == n {
@@ -311,10 +307,9 @@ pub(crate) fn consider_view(
             } else {
                 format!("inserted ({held} held)")
             };
-            ("inserted".to_string(), -1, what)
+            (-1, what)
         }
         Consider::Evicting(e) => (
-            "inserted_evicting".to_string(),
             e.index as i64,
             format!(
                 "inserted, evicting photon at node {} (d² {}); r² is now {r2}",
@@ -327,7 +322,7 @@ pub(crate) fn consider_view(
     let data = StepData::Consider {
         node,
         d2,
-        outcome: name,
+        outcome: TestOutcome::of(outcome),
         evicted,
         r2,
     };
@@ -348,7 +343,7 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
             c.evicted,
             plural(c.pruned as u64, "subtree"),
             c.deferred,
-            if a.order == SearchOrder::Book.name() {
+            if a.order == SearchOrder::Book {
                 format!(" ({} searched after all)", c.resumed)
             } else {
                 String::new()
@@ -360,7 +355,7 @@ fn result(a: &QueryAnswer, len: usize, names: &Names) -> Vec<String> {
             "result: {}, r = {} ({})",
             plural(a.found as u64, "photon"),
             a.r,
-            if a.bound == Bound::Count.name() {
+            if a.bound == Bound::Count {
                 "n reached"
             } else {
                 "maximum radius reached"
@@ -413,13 +408,13 @@ pub fn to_text(a: &QueryAnswer) -> String {
     for l in &a.header {
         let _ = writeln!(out, "{l}");
     }
-    let outside = |s: &StepView| matches!(&s.data, StepData::Consider { outcome, .. } if outcome == "outside");
+    let outside = |s: &StepView| matches!(&s.data, StepData::Consider { outcome, .. } if *outcome == TestOutcome::Outside);
     let mut i = 0;
     while i < a.steps.len() {
         let s = &a.steps[i];
         // In the book's order the indentation is the recursion (a node's photon is
         // tested after its children), so a folded run keeps to one depth there.
-        let any_depth = a.order != SearchOrder::Book.name();
+        let any_depth = a.order != SearchOrder::Book;
         let run = a.steps[i..]
             .iter()
             .take_while(|t| outside(t) && (any_depth || t.indent == s.indent))

@@ -2,7 +2,11 @@
 //! sentence, the counts, and the photons found. The text, `query --json`, `/api/query`,
 //! the step pictures' notes and the page's stepper all render this model.
 
+use super::outcome::TestOutcome;
+use super::search::SearchOrder;
+use crate::dump::model::Axis;
 use crate::values::{Num, Num3};
+use photonscope_core::photon::{Bound, MapKind};
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -17,7 +21,7 @@ pub enum StepData {
         /// Depth.
         depth: u32,
         /// Split axis (`x`, `y`, `z`).
-        axis: String,
+        axis: Axis,
         /// Split coordinate.
         split: Num,
         /// δ = query coordinate − split.
@@ -70,7 +74,7 @@ pub enum StepData {
         /// Squared distance.
         d2: Num,
         /// `outside`, `inserted`, `inserted_evicting` or `rejected_` + the reason.
-        outcome: String,
+        outcome: TestOutcome,
         /// The photon pushed out (−1: none).
         evicted: i64,
         /// Squared radius after the test.
@@ -143,9 +147,9 @@ pub struct QueryAnswer {
     /// The render method of the run.
     pub method: String,
     /// The map searched.
-    pub map: String,
+    pub map: MapKind,
     /// The order walked: `renderer`, `book`, or `sppm-grid`.
-    pub order: String,
+    pub order: SearchOrder,
     /// The query point.
     pub point: Num3,
     /// Whether photons are tested against a surface normal.
@@ -163,7 +167,7 @@ pub struct QueryAnswer {
     /// Photons found.
     pub found: usize,
     /// What ended the search (`n` or `radius`).
-    pub bound: String,
+    pub bound: Bound,
     /// Photons pushed out of the heap for nearer ones.
     pub evicted: usize,
     /// The counts of the steps.

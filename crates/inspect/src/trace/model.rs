@@ -2,7 +2,11 @@
 //! (`photonscope trace`): the text, `trace --json`, `/api/trace` and the page render it.
 
 use crate::glossy::GlossyView;
+use crate::or_none::OrNone;
 use crate::values::{Num, Num3};
+use photonscope_core::material::SpecularKind;
+use photonscope_core::photon::MapKind;
+use photonscope_core::record::Decision;
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -46,7 +50,7 @@ pub enum LifeEvent {
     /// Stored in a map.
     Stored {
         /// The map.
-        map: String,
+        map: MapKind,
         /// Its index among the map's stored photons.
         stored_index: usize,
         /// Whether it is a direct photon.
@@ -65,13 +69,13 @@ pub enum LifeEvent {
         /// P_specular.
         p_specular: Num,
         /// `diffuse`, `specular` or `absorb`.
-        decision: String,
+        decision: Decision,
         /// Fresnel F at glass (0 elsewhere).
         fresnel: Num,
         /// The second number drawn against F (0 elsewhere).
         fresnel_xi: Num,
         /// The specular lobe (`none` elsewhere).
-        lobe: String,
+        lobe: OrNone<SpecularKind>,
         /// Power before.
         power_before: Num3,
         /// Power after.
@@ -110,7 +114,7 @@ pub struct TraceAnswer {
     /// The JSON's schema version.
     pub schema_version: u32,
     /// The map's pass.
-    pub map: String,
+    pub map: MapKind,
     /// Emission index.
     pub emission: u32,
     /// Photons emitted in the pass.
@@ -170,7 +174,7 @@ pub struct TraceBatch {
     /// The JSON's schema version.
     pub schema_version: u32,
     /// The map's pass.
-    pub map: String,
+    pub map: MapKind,
     /// The stored indices asked for, in order.
     pub stored: Vec<u32>,
     /// Each photon's life, in the same order.
