@@ -256,9 +256,10 @@ pub struct ExplainArgs {
     /// Where the run is kept (the run cache).
     #[command(flatten)]
     pub run_cache: super::CacheArgs,
-    /// The pixel, X,Y with 0,0 the top-left pixel as in the PNG.
-    #[arg(long, value_name = "X,Y", value_parser = pair)]
-    pub pixel: (u32, u32),
+    /// The pixel, X,Y with 0,0 the top-left pixel as in the PNG (with --from-json: the
+    /// pixel the saved answer must be of).
+    #[arg(long, value_name = "X,Y", value_parser = pair, required_unless_present = "from_json")]
+    pub pixel: Option<(u32, u32)>,
     /// With several samples per pixel, the one to show (the summary gives the mean).
     #[arg(long, value_name = "K", default_value_t = 0)]
     pub sample: u32,
@@ -280,6 +281,10 @@ pub struct ExplainArgs {
     /// kd-tree.
     #[arg(long, value_name = "FILE")]
     pub photon_map: Option<PathBuf>,
+    /// Read the answer saved by `--json` in FILE (made from this SCENE) and print it
+    /// again, as text or with --json, without tracing a photon or reading the run cache.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["out", "photon_map"])]
+    pub from_json: Option<PathBuf>,
 }
 
 /// `photonscope trace`.
@@ -292,7 +297,7 @@ pub struct TraceArgs {
     #[command(flatten)]
     pub run_cache: super::CacheArgs,
     /// Emission index of the photon.
-    #[arg(long, value_name = "I", required_unless_present_any = ["range", "stored", "node"], conflicts_with_all = ["stored", "node"])]
+    #[arg(long, value_name = "I", required_unless_present_any = ["range", "stored", "node", "from_json"], conflicts_with_all = ["stored", "node"])]
     pub photon: Option<u32>,
     /// Stored index of the photon in the map (the "photon" column of explain and query, the index in photons.json); several from one run: a list of indices and ranges, e.g. 3,17,40..60 (40 to 59).
     #[arg(long, value_name = "I", value_parser = stored_list, conflicts_with_all = ["node", "range"])]
@@ -318,6 +323,10 @@ pub struct TraceArgs {
     /// 11 px when a picture is shown at half its size.
     #[arg(long, value_name = "STYLE", default_value = "screen", value_parser = style())]
     pub style: FigureStyle,
+    /// Read the answer saved by `--json` in FILE (made from this SCENE) and print it
+    /// again, as text or with --json, without tracing a photon or reading the run cache.
+    #[arg(long, value_name = "FILE", conflicts_with = "out")]
+    pub from_json: Option<PathBuf>,
 }
 
 /// `photonscope query`.
@@ -332,7 +341,7 @@ pub struct QueryArgs {
     #[command(flatten)]
     pub run_cache: super::CacheArgs,
     /// The query point X,Y,Z.
-    #[arg(long, value_name = "X,Y,Z", value_parser = triple, required_unless_present = "pixel", conflicts_with = "pixel")]
+    #[arg(long, value_name = "X,Y,Z", value_parser = triple, required_unless_present_any = ["pixel", "from_json"], conflicts_with = "pixel")]
     pub at: Option<[f32; 3]>,
     /// Surface normal at the point: photons from behind it or from other surfaces are refused.
     #[arg(long, value_name = "NX,NY,NZ", value_parser = triple)]
@@ -369,6 +378,10 @@ pub struct QueryArgs {
     /// photonscope's kd-tree.
     #[arg(long, value_name = "FILE")]
     pub photon_map: Option<PathBuf>,
+    /// Read the answer saved by `--json` in FILE (made from this SCENE) and print it
+    /// again, as text or with --json, without tracing a photon or reading the run cache.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["out", "photon_map"])]
+    pub from_json: Option<PathBuf>,
 }
 
 /// A stage of `photonscope dump`.

@@ -12,15 +12,16 @@ use photonscope_core::settings::Settings;
 use photonscope_inspect::answers::{
     check_explain, query_answer, trace_answer, trace_batch, QueryAt, TraceReply, TraceWhat,
 };
-use photonscope_inspect::explain::text::to_text as explain_text;
+use photonscope_inspect::explain::text::answer_text as explain_text;
 use photonscope_inspect::explain::{answer, explain_pixel_keeping};
 use photonscope_inspect::figures::write_files;
 use photonscope_inspect::final_gather_figure::{cache_lookup_figure, final_gather_figure};
 use photonscope_inspect::gather_figure::{gather_figures, gather_files, scene_name};
 use photonscope_inspect::query::figure::query_files;
 use photonscope_inspect::query::to_text as query_text;
-use photonscope_inspect::text::{plural, Names};
-use photonscope_inspect::trace::life_text;
+use photonscope_inspect::saved::{self, Question, Saved};
+use photonscope_inspect::text::Names;
+use photonscope_inspect::trace::{life_text, range_text, RangeAnswer, TraceAnswer, TraceBatch};
 use photonscope_inspect::values::to_text;
 
 /// Named files to write.
@@ -50,10 +51,39 @@ fn maps_for_debugging(
     Ok((maps, opts))
 }
 
+/// Prints a saved answer's text (or, with --json, its JSON again): no photon is traced
+/// and the run cache is not read.
+fn print_saved(text: String) -> Result<()> {
+    photonscope_core::interrupt::check()?;
+    print!("{text}");
+    Ok(())
+}
+
+/// `X,Y` as the flag is written.
+fn pixel_flag((x, y): (u32, u32)) -> String {
+    format!("{x},{y}")
+}
+
 /// Runs `photonscope explain`.
 pub fn explain(a: &ExplainArgs) -> Result<()> {
+    if let Some(file) = &a.from_json {
+        let saved = saved::read(file, Question::Explain)?;
+        saved::check_scene(file, &saved, &a.scene.scene)?;
+        let Saved::Explain(m) = saved else {
+            unreachable!("saved::read returns the question asked")
+        };
+        let made = pixel_flag((m.pixel[0], m.pixel[1]));
+        saved::check_field(file, "pixel", &made, "--pixel", a.pixel.map(pixel_flag))?;
+        return print_saved(if a.json {
+            to_text(&*m)
+        } else {
+            explain_text(&m, a.rows)
+        });
+    }
+    // clap requires --pixel without --from-json.
+    let pixel = a.pixel.unwrap_or_default();
     let (scene, settings) = a.scene.load()?;
-    check_explain(&settings, a.pixel, a.sample)?;
+    check_explain(&settings, pixel, a.sample)?;
     if a.photon_map.is_some() {
         crate::photon_map::refuse_without_a_map(settings.render.method, "has nothing to replace")?;
     }
@@ -98,7 +128,7 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
             placed.as_ref().map(|p| &p.value.cache),
         );
         photonscope_core::interrupt::check()?;
-        let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(a.sample as usize));
+        let e = explain_pixel_keeping(&ctx, pixel.0, pixel.1, Some(a.sample as usize));
         photonscope_core::interrupt::check()?;
         photonscope_inspect::answers::check_sample_of(&e, a.sample)?;
         let names = Names::for_run(&scene, &maps, &settings);
@@ -109,32 +139,12 @@ pub fn explain(a: &ExplainArgs) -> Result<()> {
         };
         // An explanation cut short by Ctrl-C is not printed as if it were complete.
         photonscope_core::interrupt::check()?;
-        if a.json {
-            return Ok((to_text(&model), files));
-        }
-        let r = &settings.render;
-        // An edge pixel takes more samples than --spp: the header says how many the
-        // pixel's value is the mean of, as the answer counts them.
-        let edge = if model.samples as u64 != r.spp as u64 {
-            format!(" (this edge pixel: {} sub-samples)", model.samples)
+        let text = if a.json {
+            to_text(&model)
         } else {
-            String::new()
+            explain_text(&model, a.rows)
         };
-        let header = format!(
-            "photonscope explain {} --pixel {},{}: method {}, {}x{} pixels, {} per pixel{edge}",
-            scene.path.display(),
-            a.pixel.0,
-            a.pixel.1,
-            r.method.name(),
-            r.width,
-            r.height,
-            plural(r.spp, "sample")
-        );
-        let header = match &model.photon_map {
-            Some(m) => format!("{header}\n{}", m.replaces),
-            None => header,
-        };
-        Ok((explain_text(&model, &names, &header, a.rows), files))
+        Ok((text, files))
     })??;
     photonscope_core::interrupt::check()?;
     if let Some(dir) = &a.out {
@@ -160,19 +170,19 @@ fn explain_files(
 ) -> Result<Files> {
     let name = scene_name(ctx);
     let sample = a.sample as usize;
+    let [x, y] = model.pixel;
     let mut figures = gather_figures(ctx, e, sample, &name)?;
     if figures.is_empty() && settings.photons.final_gather > 0 {
         let mut direct = settings.clone();
         direct.photons.final_gather = 0;
         let ctx = Context::new(scene, &direct, maps);
-        let e = explain_pixel_keeping(&ctx, a.pixel.0, a.pixel.1, Some(sample));
+        let e = explain_pixel_keeping(&ctx, x, y, Some(sample));
         figures = gather_figures(&ctx, &e, sample, &name)?;
         if !figures.is_empty() && !a.scene.quiet {
             eprintln!(
-                "photonscope: note: pixel {},{} takes its indirect light from final gathering; \
+                "photonscope: note: pixel {x},{y} takes its indirect light from final gathering; \
                  the gather pictures show the global map's estimate at its diffuse hits as \
-                 --final-gather 0 computes it (final-gather.png shows the gather itself)",
-                a.pixel.0, a.pixel.1
+                 --final-gather 0 computes it (final-gather.png shows the gather itself)"
             );
         }
     }
@@ -197,8 +207,37 @@ fn kind(m: MapArg) -> MapKind {
     }
 }
 
+/// `trace --from-json FILE`: the saved answer's text, checked against the scene, the
+/// map and the photon asked for.
+fn trace_saved(a: &TraceArgs, file: &std::path::Path) -> Result<()> {
+    let saved = saved::read(file, Question::Trace)?;
+    saved::check_scene(file, &saved, &a.scene.scene)?;
+    let map = a.map.map(|m| kind(m).name().to_string());
+    let text = match &saved {
+        Saved::Life(l) => {
+            saved::check_field(file, "map", &l.map, "--map", map)?;
+            let photon = a.photon.map(|p| p.to_string());
+            saved::check_field(file, "emission", &l.emission.to_string(), "--photon", photon)?;
+            life_json_or_text(a, l)
+        }
+        Saved::Batch(b) => {
+            saved::check_field(file, "map", &b.map, "--map", map)?;
+            batch_text(a, b)
+        }
+        Saved::Range(r) => {
+            saved::check_field(file, "map", &r.map, "--map", map)?;
+            range_json_or_text(a, r)
+        }
+        _ => unreachable!("saved::read returns the question asked"),
+    };
+    print_saved(text)
+}
+
 /// Runs `photonscope trace`.
 pub fn trace(a: &TraceArgs) -> Result<()> {
+    if let Some(file) = &a.from_json {
+        return trace_saved(a, file);
+    }
     let (scene, settings) = a.scene.load()?;
     if let Some(dir) = &a.out {
         photonscope_core::output::check_folder_target(dir)?;
@@ -232,7 +271,7 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
                 TraceReply::Life(l) => trace_files(l, &run, k)?,
                 TraceReply::Range(_) => Vec::new(),
             };
-            return Ok((trace_text(a, reply, &run.maps, k), files));
+            return Ok((trace_text(a, &reply), files));
         }
         // A photon's life reads the pass and the maps, no precomputed irradiance.
         let (maps, _) = maps_for_debugging(
@@ -244,10 +283,10 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
         )?;
         if let Some(list) = batch {
             let b = trace_batch(&scene, &settings, &maps, k, &list.indices)?;
-            return Ok((batch_text(a, &b, &maps), Vec::new()));
+            return Ok((batch_text(a, &b), Vec::new()));
         }
         let reply = trace_answer(&scene, &settings, &maps, k, what)?;
-        Ok((trace_text(a, reply, &maps, k), Vec::new()))
+        Ok((trace_text(a, &reply), Vec::new()))
     })??;
     photonscope_core::interrupt::check()?;
     if let Some(dir) = &a.out {
@@ -258,34 +297,44 @@ pub fn trace(a: &TraceArgs) -> Result<()> {
 }
 
 /// `trace`'s answer as the command prints it.
-fn trace_text(a: &TraceArgs, reply: TraceReply, maps: &PhotonMaps, k: MapKind) -> String {
+fn trace_text(a: &TraceArgs, reply: &TraceReply) -> String {
     match reply {
-        TraceReply::Range(r) if a.json => to_text(&r),
-        TraceReply::Life(l) if a.json => to_text(&l),
-        TraceReply::Range(r) => range_text(&r, k),
-        TraceReply::Life(l) => {
-            let mut out = String::new();
-            if a.map.is_none() && !maps.caustic.map.is_empty() {
-                out.push_str("(the global map's pass: --map caustic traces the caustic map's photon instead)\n");
-            }
-            out.push_str(&life_text(&l));
-            out
-        }
+        TraceReply::Range(r) => range_json_or_text(a, r),
+        TraceReply::Life(l) => life_json_or_text(a, l),
     }
+}
+
+/// A range's accounting as JSON or as text.
+fn range_json_or_text(a: &TraceArgs, r: &RangeAnswer) -> String {
+    if a.json {
+        to_text(r)
+    } else {
+        range_text(r)
+    }
+}
+
+/// One photon's life as JSON or as text: under the defaults, a line first says that
+/// the caustic map's pass is traced with `--map caustic` when the run has that map.
+fn life_json_or_text(a: &TraceArgs, l: &TraceAnswer) -> String {
+    if a.json {
+        return to_text(l);
+    }
+    let mut out = String::new();
+    if a.map.is_none() && l.caustic_map_photons > 0 {
+        out.push_str("(the global map's pass: --map caustic traces the caustic map's photon instead)\n");
+    }
+    out.push_str(&life_text(l));
+    out
 }
 
 /// `trace --stored 3,17,40..60` as the command prints it: each life as `--stored I`
 /// prints it, one after another (a blank line between), or the batch as JSON.
-fn batch_text(
-    a: &TraceArgs,
-    b: &photonscope_inspect::trace::TraceBatch,
-    maps: &PhotonMaps,
-) -> String {
+fn batch_text(a: &TraceArgs, b: &TraceBatch) -> String {
     if a.json {
         return to_text(b);
     }
     let mut out = String::new();
-    if a.map.is_none() && !maps.caustic.map.is_empty() {
+    if a.map.is_none() && b.caustic_map_photons > 0 {
         out.push_str(
             "(the global map's pass: --map caustic traces the caustic map's photons instead)\n",
         );
@@ -322,27 +371,6 @@ fn trace_files(
     photonscope_inspect::figures::encode_set(&figs, about)
 }
 
-/// `trace --range A..B` as text: the energy accounting of a run of photons.
-fn range_text(r: &photonscope_inspect::trace::RangeAnswer, k: MapKind) -> String {
-    let [lo, hi] = r.range;
-    let mut out = format!(
-        "photons {lo}..{hi} of the {} pass ({}): {} stored\n",
-        k.name(),
-        plural(hi - lo, "photon"),
-        r.stored
-    );
-    if k == MapKind::Caustic {
-        out.push_str(
-            "  (energy accounting covers the global pass, whose photons leave in every direction)\n",
-        );
-    }
-    for l in r.lights.iter().flat_map(|l| &l.text) {
-        out.push_str(l);
-        out.push('\n');
-    }
-    out
-}
-
 /// Where `query` searches, from its flags.
 fn query_at(a: &QueryArgs) -> Result<QueryAt> {
     Ok(match a.pixel {
@@ -374,6 +402,19 @@ fn step_pictures(a: &QueryArgs) -> photonscope_inspect::query::figure::StepPictu
 
 /// Runs `photonscope query`.
 pub fn query(a: &QueryArgs) -> Result<()> {
+    if let Some(file) = &a.from_json {
+        let saved = saved::read(file, Question::Query)?;
+        saved::check_scene(file, &saved, &a.scene.scene)?;
+        let Saved::Query(m) = saved else {
+            unreachable!("saved::read returns the question asked")
+        };
+        let made = match m.pixel {
+            Some([x, y]) => pixel_flag((x, y)),
+            None => "absent (a search at a point)".to_string(),
+        };
+        saved::check_field(file, "pixel", &made, "--pixel", a.pixel.map(pixel_flag))?;
+        return print_saved(if a.json { to_text(&*m) } else { query_text(&m) });
+    }
     let (scene, settings) = a.scene.load()?;
     if let Some(p) = a.pixel {
         photonscope_inspect::answers::check_pixel(&settings, p)?;

@@ -141,7 +141,11 @@ pub fn trace_answer(
     let seed = settings.photons.seed;
     Ok(match what {
         TraceWhat::Range(lo, hi) => {
-            TraceReply::Range(range_answer(&trace_range(scene, &st.pass, lo, hi, seed)))
+            TraceReply::Range(range_answer(
+                &trace_range(scene, &st.pass, lo, hi, seed),
+                scene,
+                k,
+            ))
         }
         w => {
             let r = w.photon_ref().unwrap_or(PhotonRef::Emission(0));
@@ -175,6 +179,8 @@ pub fn trace_batch(
         .collect::<Result<Vec<_>>>()?;
     Ok(crate::trace::TraceBatch {
         schema_version: crate::SCHEMA_VERSION,
+        scene: scene.path.display().to_string(),
+        caustic_map_photons: maps.caustic.map.len(),
         map: k.name().to_string(),
         stored: stored.to_vec(),
         lives,
@@ -273,11 +279,16 @@ pub fn query_answer(
                 "pixel {x},{y}: no SPPM iteration left a visible point there, so SPPM makes no search at it"
             ))
         })?;
-        return Ok((sppm_answer(ctx, &fs), None));
+        let mut a = sppm_answer(ctx, &fs);
+        a.pixel = Some([x, y]);
+        return Ok((a, None));
     }
     let q = search_in_order(ctx, k, at, order)?;
     let names = Names::for_run(ctx.scene, ctx.maps, ctx.settings);
     let mut a = query_model(&q, ctx.maps.stage(k), &names, method.name());
+    if let QueryAt::Pixel(x, y) = at {
+        a.pixel = Some([x, y]);
+    }
     if let Some(sentence) = final_gather_note(ctx, k, at) {
         a.header.insert(1.min(a.header.len()), sentence);
     }

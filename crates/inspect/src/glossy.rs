@@ -5,10 +5,11 @@
 use crate::values::Num;
 use photonscope_core::material::GlossySample;
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A glossy lobe's sample.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct GlossyView {
     /// The Phong exponent e.
     pub exponent: Num,

@@ -8,11 +8,11 @@ use photonscope_core::photon::MapKind;
 use photonscope_core::scene::Scene;
 use photonscope_core::settings::Settings;
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A photon map from elsewhere: which file, what it holds and carries, and what it
 /// replaces in the run that reads it.
-#[derive(Serialize, JsonSchema, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, JsonSchema, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OtherMap {
     /// The file as given (escaped).
@@ -43,7 +43,7 @@ pub struct OtherMap {
 }
 
 /// One map's photons in the file.
-#[derive(Serialize, JsonSchema, Clone, Debug, PartialEq)]
+#[derive(Serialize, Deserialize, JsonSchema, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OtherMapCounts {
     /// Photons of the map in the file.

@@ -6,7 +6,7 @@ use super::json::{num, SIGNIFICANT_DIGITS};
 use glam::Vec3;
 use photonscope_core::material::Rgb;
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::borrow::Cow;
 
 /// A float as the debugger shows it: rounded to [`SIGNIFICANT_DIGITS`] significant
@@ -41,6 +41,31 @@ impl std::fmt::Display for Num {
 impl Serialize for Num {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         num(self.0).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Num {
+    /// A number as [`Serialize`] writes it: a JSON number, or `"NaN"`, `"inf"` or
+    /// `"-inf"`. It was rounded when it was made, so it is taken as it is.
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        /// The two forms a number is written in.
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Written {
+            Number(f64),
+            Word(String),
+        }
+        match Written::deserialize(d)? {
+            Written::Number(x) => Ok(Num(x)),
+            Written::Word(w) => match w.as_str() {
+                "NaN" => Ok(Num(f64::NAN)),
+                "inf" => Ok(Num(f64::INFINITY)),
+                "-inf" => Ok(Num(f64::NEG_INFINITY)),
+                _ => Err(serde::de::Error::custom(format!(
+                    "expected a number, \"NaN\", \"inf\" or \"-inf\", found \"{w}\""
+                ))),
+            },
+        }
     }
 }
 

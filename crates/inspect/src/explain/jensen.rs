@@ -12,7 +12,7 @@ use photonscope_core::photon::disc_fraction;
 use photonscope_core::record::{Event, GatherRecord};
 use photonscope_core::render::Context;
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Points of the disc probed for its coverage (Vogel's spiral, a fixed pattern).
 pub const COVERAGE_PROBES: u32 = 256;
@@ -21,7 +21,8 @@ pub const COVERAGE_PROBES: u32 = 256;
 const EDGE_COVERAGE: f64 = 0.9;
 
 /// The global map's estimate at a point final gathering answers, beside it.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct JensenGather {
     /// Specular bounces before the hit.
     pub depth: u32,

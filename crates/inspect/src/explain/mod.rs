@@ -199,31 +199,63 @@ pub fn answer(ctx: &Context, e: &Explained, sample: usize, names: &Names) -> Exp
         PixelStory::Sppm(steps) => Some(super::sppm::SppmPixelView::of(steps)),
         PixelStory::EyePath => None,
     };
+    let samples = e.sample_radiance.len();
+    let photon_map = ctx
+        .maps
+        .origin
+        .as_ref()
+        .map(|o| crate::origin::OtherMap::of(o, ctx.scene, ctx.settings));
     let mut a = ExplainAnswer {
         schema_version: super::SCHEMA_VERSION,
+        scene: ctx.scene.path.display().to_string(),
         method: ctx.settings.render.method.name().to_string(),
         pixel: [e.x, e.y],
         sample,
-        samples: e.sample_radiance.len(),
+        samples,
         sample_radiance: e.sample_radiance.iter().map(|r| c3(*r)).collect(),
         radiance: e.radiance.to_array().map(|c| c as f64),
         srgb8: e.srgb8,
         exposure: super::values::Num::new(e.exposure),
         settings: settings_json(ctx.settings),
+        header: header(ctx, [e.x, e.y], samples, photon_map.as_ref()),
+        photon_table_note: names.trace_note(),
         events: steps,
         jensen_gathers: jensen::jensen_gathers(ctx, events, names),
         cache_records_made: records,
         cache_records_used: used,
         sppm,
-        photon_map: ctx
-            .maps
-            .origin
-            .as_ref()
-            .map(|o| crate::origin::OtherMap::of(o, ctx.scene, ctx.settings)),
+        photon_map,
         summary: Vec::new(),
     };
     a.summary = summary(&a, e);
     a
+}
+
+/// The text's first lines: the command, the method, the image's size and its samples
+/// per pixel (an edge pixel takes more than --spp: then how many its value is the mean
+/// of), and what another program's map replaces.
+fn header(
+    ctx: &Context,
+    [x, y]: [u32; 2],
+    samples: usize,
+    other: Option<&crate::origin::OtherMap>,
+) -> Vec<String> {
+    let r = &ctx.settings.render;
+    let edge = if samples as u64 != r.spp as u64 {
+        format!(" (this edge pixel: {samples} sub-samples)")
+    } else {
+        String::new()
+    };
+    let mut lines = vec![format!(
+        "photonscope explain {} --pixel {x},{y}: method {}, {}x{} pixels, {} per pixel{edge}",
+        ctx.scene.path.display(),
+        r.method.name(),
+        r.width,
+        r.height,
+        plural(r.spp, "sample")
+    )];
+    lines.extend(other.map(|m| m.replaces.clone()));
+    lines
 }
 
 /// The closing sentences: the pixel's radiance, its 8-bit value, and a note when most
@@ -249,7 +281,7 @@ fn summary(a: &ExplainAnswer, e: &Explained) -> Vec<String> {
             .events
             .iter()
             .filter_map(|s| match &s.data {
-                EventView::Gather(g) if g.kind == map && g.map_photons > 0 => Some(g),
+                EventView::Gather(g) if g.kind() == map && g.map_photons > 0 => Some(g),
                 _ => None,
             })
             .collect();

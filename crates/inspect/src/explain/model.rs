@@ -7,10 +7,11 @@ use super::super::values::{Num, Num3};
 pub use crate::glossy::GlossyView;
 use crate::sppm::SppmPixelView;
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What blocked some of one light's shadow rays.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct Blocker {
     /// The blocking object.
     pub object: u32,
@@ -21,7 +22,8 @@ pub struct Blocker {
 }
 
 /// One irradiance-cache record used by a lookup, with its weight.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct RecordUse {
     /// The record's index (cache.json).
     pub record: u32,
@@ -52,7 +54,8 @@ pub struct RecordUse {
 }
 
 /// One gather ray of final gathering.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct GatherRayView {
     /// The ray's index in the gather.
     pub index: u32,
@@ -83,7 +86,8 @@ pub struct GatherRayView {
 }
 
 /// The rays of one gather that ended one way.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct OutcomeCount {
     /// How they ended (as a ray's `outcome`).
     pub outcome: photonscope_core::record::GatherOutcome,
@@ -96,7 +100,8 @@ pub struct OutcomeCount {
 }
 
 /// One gather's rays by how they ended: the counts add up to the rays.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct GatherOutcomes {
     /// Rays cast.
     pub rays: u32,
@@ -109,7 +114,8 @@ pub struct GatherOutcomes {
 }
 
 /// The data of one step of the eye path; `event` names its kind.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum EventView {
     /// The camera ray of a sample.
@@ -297,7 +303,8 @@ pub struct Step {
 }
 
 /// An irradiance-cache record made at this pixel, with its gather.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct RecordMade {
     /// The record's index.
     pub record: u32,
@@ -334,10 +341,13 @@ pub struct RecordMade {
 }
 
 /// How one pixel was computed (`photonscope explain`).
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct ExplainAnswer {
     /// The JSON's schema version (docs/schema/).
     pub schema_version: u32,
+    /// The scene file, as given on the command line.
+    pub scene: String,
     /// The render method.
     pub method: String,
     /// Pixel column and row.
@@ -357,6 +367,12 @@ pub struct ExplainAnswer {
     pub exposure: Num,
     /// The settings of the run.
     pub settings: photonscope_core::settings_table::SettingsEcho,
+    /// The text's first lines: the command with the render's size and samples (how many
+    /// sub-samples an edge pixel takes), and what another program's map replaces.
+    pub header: Vec<String>,
+    /// The line above each table of photons in the text: how to trace them again, or
+    /// why photonscope cannot.
+    pub photon_table_note: String,
     /// The steps of the sample, in order.
     pub events: Vec<Step>,
     /// At each diffuse hit of the sample whose indirect light final gathering answers,
@@ -377,4 +393,20 @@ pub struct ExplainAnswer {
     pub photon_map: Option<crate::origin::OtherMap>,
     /// The closing sentences: the pixel's radiance, its 8-bit value and any notes.
     pub summary: Vec<String>,
+}
+
+impl<'de> Deserialize<'de> for Step {
+    /// Its own fields and its flattened data, each refusing a field it does not know
+    /// (`crate::flat`).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        /// The fields beside the flattened data.
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Own {
+            indent: usize,
+            text: Vec<String>,
+        }
+        let (Own { indent, text }, data): (Own, EventView) = crate::flat::read_flat(d, &["indent", "text"])?;
+        Ok(Step { data, indent, text })
+    }
 }

@@ -16,7 +16,7 @@ pub fn attach(v: &mut GatherView, names: &Names, seed: u64) {
     if !names.traceable() || v.photons.is_empty() {
         return;
     }
-    let stage = names.maps.stage(v.kind);
+    let stage = names.maps.stage(v.kind());
     let sources: Option<Vec<(PhotonSource, Rgb)>> = v
         .photons
         .iter()

@@ -9,7 +9,7 @@ use crate::values::{c3, t3, Num3};
 use photonscope_core::material::Rgb;
 use photonscope_core::record::{Event, GatherOutcome, SpecularPasses};
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How a gather ray ended, as the origins table groups rays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -99,7 +99,8 @@ impl Way {
 }
 
 /// One group of a gather's rays: those that went the same way.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct RayOrigin {
     /// Where they went, in words (as a ray's `reached`).
     pub reached: String,
@@ -119,7 +120,8 @@ pub struct RayOrigin {
 }
 
 /// A gather's rays by where they went, largest share of Σ L first.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct RayOrigins {
     /// Rays in the gather.
     pub rays: u32,

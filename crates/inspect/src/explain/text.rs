@@ -1,14 +1,31 @@
 //! explain's text: the model's sentences in order, its tables cut to `rows` rows.
 
 use super::model::{EventView, ExplainAnswer, RecordMade};
+use crate::gather::PhotonTableNames;
 use crate::text::Names;
 use crate::values::t3;
 use std::fmt::Write;
 
-/// The explanation as text for a person: `header` (the command and the render
-/// settings), then every step, the cache records made here, the SPPM history and the
-/// summary. Lists longer than `rows` are cut, with a count of the rest.
+/// The explanation as `photonscope explain` prints it, from the model alone: its
+/// header, then every step, the cache records made here, the SPPM history and the
+/// summary. Lists longer than `rows` are cut, with a count of the rest. A saved
+/// `--json` answer read back prints the very same text.
+pub fn answer_text(a: &ExplainAnswer, rows: usize) -> String {
+    let names = PhotonTableNames {
+        traceable: a.photon_map.is_none(),
+        note: a.photon_table_note.clone(),
+    };
+    text(a, &names, &a.header.join("\n"), rows)
+}
+
+/// The explanation as text under another `header` (the command and the render
+/// settings), its photons named by `names`: as [`answer_text`] otherwise.
 pub fn to_text(a: &ExplainAnswer, names: &Names, header: &str, rows: usize) -> String {
+    text(a, &PhotonTableNames::of(names), header, rows)
+}
+
+/// The text under `header`, its photon tables named by `names`.
+fn text(a: &ExplainAnswer, names: &PhotonTableNames, header: &str, rows: usize) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{header}");
     for s in &a.events {

@@ -13,11 +13,12 @@ use super::values::{c3, sum3, t3, v3, Num, Num3};
 use photonscope_core::photon::{Bound, MapKind};
 use photonscope_core::record::GatherRecord;
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f32::consts::PI;
 
 /// The photons a search refused within r, by reason.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct Refused {
     /// Arriving from behind the surface (ω_i · n ≤ 0).
     pub behind: u32,
@@ -28,7 +29,8 @@ pub struct Refused {
 }
 
 /// One photon of the estimate, with its share of the sum.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct UsedPhoton {
     /// Its index among the map's stored photons (photons.json).
     pub photon: u32,
@@ -64,7 +66,8 @@ pub struct UsedPhoton {
 /// The estimate's formula (Jensen, equation 7.6): its symbols, every factor, and the
 /// result. The sum is divided by π r² (2π r² under the seed's planted mistake) and
 /// multiplied by (n−1)/n (the unbiased estimator) and by the filter's normalisation.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct Formula {
     /// π r² (or 2π r²), the area the sum is divided by.
     pub area: Num,
@@ -115,12 +118,48 @@ impl Formula {
     }
 }
 
+/// What a table of photons needs of [`Names`]: whether its photons can be traced again
+/// (they are photonscope's own) and the line above it; the explain model carries both,
+/// so a saved answer prints its tables as the run did.
+#[derive(Clone, Debug)]
+pub struct PhotonTableNames {
+    /// Whether `photonscope trace` follows the photons again (not another program's).
+    pub traceable: bool,
+    /// The line above the table: how to trace them, or why they cannot be.
+    pub note: String,
+}
+
+impl PhotonTableNames {
+    /// The table's names for a run's `names`.
+    pub fn of(names: &Names) -> Self {
+        PhotonTableNames {
+            traceable: names.traceable(),
+            note: names.trace_note(),
+        }
+    }
+
+    /// The heading of the table's last column ([`Names::trace_column`]).
+    fn column(&self) -> &'static str {
+        if self.traceable {
+            "trace flags"
+        } else {
+            ""
+        }
+    }
+
+    /// The flags that pick a photon ([`Names::trace_flags`]).
+    fn flags(&self, map: MapKind, emission: u32) -> String {
+        if !self.traceable {
+            return String::new();
+        }
+        format!("--map {} --photon {emission}", map.name())
+    }
+}
+
 /// One photon-map estimate (explain's `gather` event).
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct GatherView {
-    /// The map searched.
-    #[serde(skip)]
-    pub kind: MapKind,
     /// `global` or `caustic`.
     pub map: String,
     /// Photons in the map.
@@ -192,7 +231,6 @@ impl GatherView {
             })
             .collect();
         let mut v = GatherView {
-            kind: g.map,
             map: g.map.name().to_string(),
             map_photons: g.map_photons,
             point: v3(g.p),
@@ -220,6 +258,14 @@ impl GatherView {
         };
         v.search = v.search_text(g.map, g.bound);
         v
+    }
+
+    /// The map searched, by its name `map`.
+    pub fn kind(&self) -> MapKind {
+        match self.map.as_str() {
+            "caustic" => MapKind::Caustic,
+            _ => MapKind::Global,
+        }
     }
 
     /// The map's name as a phrase ("global map").
@@ -272,12 +318,12 @@ impl GatherView {
     }
 
     /// The photons' table as text lines: at most `rows` rows, then a count of the rest.
-    pub fn table_text(&self, names: &Names, rows: usize) -> Vec<String> {
+    pub fn table_text(&self, names: &PhotonTableNames, rows: usize) -> Vec<String> {
         if self.found == 0 {
             return Vec::new();
         }
         let mut out = vec![
-            format!("  {}", names.trace_note()),
+            format!("  {}", names.note),
             format!(
                 "  {:>4} {:>8} {:>9} {:>9}  {:<26} {:<26} {:<26} {:>6}  {:<28} {:>6}  {}",
                 "rank",
@@ -290,12 +336,12 @@ impl GatherView {
                 "weight",
                 "contribution",
                 "share",
-                names.trace_column()
+                names.column()
             )
             .trim_end()
             .to_string(),
         ];
-        let map = self.kind;
+        let map = self.kind();
         for (i, p) in self.photons.iter().take(rows).enumerate() {
             out.push(
                 format!(
@@ -311,7 +357,7 @@ impl GatherView {
                     p.weight.to_string(),
                     t3(&p.contribution),
                     p.share.get(),
-                    names.trace_flags(map, p.emission)
+                    names.flags(map, p.emission)
                 )
                 .trim_end()
                 .to_string(),
@@ -331,7 +377,7 @@ impl GatherView {
     }
 
     /// The whole estimate as text lines: search, table, formula.
-    pub fn lines(&self, names: &Names, rows: usize) -> Vec<String> {
+    pub fn lines(&self, names: &PhotonTableNames, rows: usize) -> Vec<String> {
         let mut out = self.search.clone();
         if self.found > 0 {
             out.extend(self.table_text(names, rows));

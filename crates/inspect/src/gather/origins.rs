@@ -10,7 +10,7 @@ use crate::text::{plural, sig};
 use crate::values::{c3, t3, Num3};
 use photonscope_core::material::Rgb;
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Where one photon of an estimate came from.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -26,7 +26,8 @@ pub struct PhotonSource {
 }
 
 /// One group of an estimate's photons: those sent by one surface along one path class.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct PhotonOrigin {
     /// The surface of the bounce that sent them here (or the light).
     pub sent_by: String,
@@ -46,7 +47,8 @@ pub struct PhotonOrigin {
 }
 
 /// An estimate's photons by where they came from, largest share first.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct PhotonOrigins {
     /// The groups; their photons add up to the photons used.
     pub rows: Vec<PhotonOrigin>,

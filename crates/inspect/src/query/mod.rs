@@ -40,6 +40,8 @@ pub fn answer(q: &Query, stage: &MapStage, names: &Names, method: &str) -> Query
         .collect();
     let mut a = QueryAnswer {
         schema_version: crate::SCHEMA_VERSION,
+        scene: names.scene.path.display().to_string(),
+        pixel: None,
         method: method.to_string(),
         map: q.map.name().to_string(),
         order: q.order.name().to_string(),

@@ -4,10 +4,11 @@
 
 use crate::values::{Num, Num3};
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The data of one step; `step` names its kind.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 #[serde(tag = "step", rename_all = "snake_case")]
 pub enum StepData {
     /// An interior node entered.
@@ -91,7 +92,8 @@ pub struct StepView {
 }
 
 /// How often each thing happened.
-#[derive(Clone, Debug, Default, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct Counts {
     /// Interior nodes entered.
     pub visits: usize,
@@ -118,7 +120,8 @@ pub struct Counts {
 }
 
 /// One photon found.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct FoundPhoton {
     /// Its kd-tree node (SPPM: its index among the iteration's photons).
     pub node: u32,
@@ -136,10 +139,16 @@ pub struct FoundPhoton {
 }
 
 /// One recorded search (`photonscope query`).
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct QueryAnswer {
     /// The JSON's schema version.
     pub schema_version: u32,
+    /// The scene file, as given on the command line.
+    pub scene: String,
+    /// The pixel whose diffuse hit was searched at (absent for a search at a point).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub pixel: Option<[u32; 2]>,
     /// The render method of the run.
     pub method: String,
     /// The map searched.
@@ -181,4 +190,20 @@ pub struct QueryAnswer {
     /// its provenance; absent for photonscope's own map.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub photon_map: Option<crate::origin::OtherMap>,
+}
+
+impl<'de> Deserialize<'de> for StepView {
+    /// Its own fields and its flattened data, each refusing a field it does not know
+    /// (`crate::flat`).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        /// The fields beside the flattened data.
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Own {
+            indent: u32,
+            text: String,
+        }
+        let (Own { indent, text }, data): (Own, StepData) = crate::flat::read_flat(d, &["indent", "text"])?;
+        Ok(StepView { data, indent, text })
+    }
 }

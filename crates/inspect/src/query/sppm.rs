@@ -39,6 +39,8 @@ pub fn sppm_answer(ctx: &Context, fs: &FrameSearch) -> QueryAnswer {
     let result = result_lines(&counts, g.m, phi, photons.len());
     QueryAnswer {
         schema_version: crate::SCHEMA_VERSION,
+        scene: ctx.scene.path.display().to_string(),
+        pixel: None,
         method: ctx.settings.render.method.name().to_string(),
         map: "global".to_string(),
         order: "sppm-grid".to_string(),

@@ -89,7 +89,8 @@ fn model_text<T: serde::Serialize>(m: &T) -> String {
 
 /// One iteration of one SPPM pixel: what it gathered and its statistics after the
 /// update (Hachisuka and Jensen 2009).
-#[derive(Clone, Debug, serde::Serialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct SppmIterationView {
     /// Iterations done (1-based).
     pub iteration: u32,
@@ -112,7 +113,8 @@ pub struct SppmIterationView {
 }
 
 /// One SPPM pixel over its iterations (explain under `--method sppm`).
-#[derive(Clone, Debug, serde::Serialize, schemars::JsonSchema)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct SppmPixelView {
     /// The update rules, in one line.
     pub formula: String,

@@ -172,9 +172,11 @@ pub fn life_answer(
         .collect();
     TraceAnswer {
         schema_version: crate::SCHEMA_VERSION,
+        scene: scene.path.display().to_string(),
         map: l.map.name().to_string(),
         emission: l.id,
         emitted: l.emitted,
+        caustic_map_photons: names.maps.caustic.map.len(),
         header,
         events,
         stored: l
@@ -390,9 +392,9 @@ pub fn trace_range(scene: &Scene, pass: &PhotonPass, a: u32, b: u32, seed: u64) 
     }
 }
 
-/// The model of a range summary: per light, where the power went, in numbers and
-/// sentences.
-pub fn range_answer(r: &RangeSummary) -> RangeAnswer {
+/// The model of a range summary of map `map`'s pass in `scene`: per light, where the
+/// power went, in numbers and sentences.
+pub fn range_answer(r: &RangeSummary, scene: &Scene, map: MapKind) -> RangeAnswer {
     let lights = r
         .ledger
         .iter()
@@ -417,10 +419,34 @@ pub fn range_answer(r: &RangeSummary) -> RangeAnswer {
         .collect();
     RangeAnswer {
         schema_version: crate::SCHEMA_VERSION,
+        scene: scene.path.display().to_string(),
+        map: map.name().to_string(),
         range: [r.range.0, r.range.1],
         stored: r.stored,
         lights,
     }
+}
+
+/// `trace --range A..B` as text, from its model alone: the energy accounting of a run of
+/// photons.
+pub fn range_text(r: &RangeAnswer) -> String {
+    let [lo, hi] = r.range;
+    let mut out = format!(
+        "photons {lo}..{hi} of the {} pass ({}): {} stored\n",
+        r.map,
+        plural(hi - lo, "photon"),
+        r.stored
+    );
+    if r.map == MapKind::Caustic.name() {
+        out.push_str(
+            "  (energy accounting covers the global pass, whose photons leave in every direction)\n",
+        );
+    }
+    for l in r.lights.iter().flat_map(|l| &l.text) {
+        out.push_str(l);
+        out.push('\n');
+    }
+    out
 }
 
 /// Energy accounting of one light's photons, in sentences (none for a light without

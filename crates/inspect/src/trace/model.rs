@@ -4,10 +4,11 @@
 use crate::glossy::GlossyView;
 use crate::values::{Num, Num3};
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The data of one step of a photon's life; `event` names its kind.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum LifeEvent {
     /// Leaving its light.
@@ -105,16 +106,22 @@ pub struct LifeStep {
 }
 
 /// One photon's life (`photonscope trace --photon`).
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct TraceAnswer {
     /// The JSON's schema version.
     pub schema_version: u32,
+    /// The scene file, as given on the command line.
+    pub scene: String,
     /// The map's pass.
     pub map: String,
     /// Emission index.
     pub emission: u32,
     /// Photons emitted in the pass.
     pub emitted: u64,
+    /// Photons the run's caustic map holds: when it holds some, the text says that
+    /// `--map caustic` traces that map's pass instead.
+    pub caustic_map_photons: usize,
     /// The sentences before the steps.
     pub header: Vec<String>,
     /// The steps.
@@ -124,7 +131,8 @@ pub struct TraceAnswer {
 }
 
 /// One light's energy accounting over a range of photons.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct LightAccount {
     /// The light.
     pub light: usize,
@@ -151,10 +159,15 @@ pub struct LightAccount {
 }
 
 /// A range of photons' fates and energy (`photonscope trace --range`).
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct RangeAnswer {
     /// The JSON's schema version.
     pub schema_version: u32,
+    /// The scene file, as given on the command line.
+    pub scene: String,
+    /// The map whose pass was traced: `global` or `caustic`.
+    pub map: String,
     /// First and one-past-last emission index.
     pub range: [u32; 2],
     /// Photons stored.
@@ -165,14 +178,35 @@ pub struct RangeAnswer {
 
 /// Many photons' lives from one run (`photonscope trace --stored 3,17,40..60`): each
 /// one as `trace --stored I --json` gives it, in the order asked.
-#[derive(Clone, Debug, Serialize, JsonSchema)]
+#[derive(Clone, Debug, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
 pub struct TraceBatch {
     /// The JSON's schema version.
     pub schema_version: u32,
+    /// The scene file, as given on the command line.
+    pub scene: String,
+    /// Photons the run's caustic map holds: when it holds some, the text says that
+    /// `--map caustic` traces that map's pass instead.
+    pub caustic_map_photons: usize,
     /// The map's pass.
     pub map: String,
     /// The stored indices asked for, in order.
     pub stored: Vec<u32>,
     /// Each photon's life, in the same order.
     pub lives: Vec<TraceAnswer>,
+}
+
+impl<'de> Deserialize<'de> for LifeStep {
+    /// Its own fields and its flattened data, each refusing a field it does not know
+    /// (`crate::flat`).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        /// The fields beside the flattened data.
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Own {
+            text: Vec<String>,
+        }
+        let (Own { text }, data): (Own, LifeEvent) = crate::flat::read_flat(d, &["text"])?;
+        Ok(LifeStep { data, text })
+    }
 }

@@ -51,7 +51,7 @@ pub struct MapPhotons<'a> {
 }
 
 /// One stored photon.
-#[derive(Serialize, JsonSchema, Clone, Debug, PartialEq)]
+#[derive(Serialize, serde::Deserialize, JsonSchema, Clone, Debug, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PhotonRecord {
     /// Its index among the map's stored photons (emission order).
@@ -75,7 +75,7 @@ pub struct PhotonRecord {
 }
 
 /// A class a stored photon belongs to.
-#[derive(Serialize, JsonSchema, Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Serialize, serde::Deserialize, JsonSchema, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum PhotonFlag {
     /// It came straight from a light.

@@ -1,0 +1,178 @@
+//! A saved answer read back (`explain|query|trace --from-json FILE`): the `--json`
+//! text of a model, checked before any view is rendered from it. A file that is not
+//! JSON, that another question (or another schema version) wrote, that carries a field
+//! the model does not know, or that answers another scene or pixel than the one asked
+//! about is refused with one message naming the file and the field.
+
+use crate::explain::ExplainAnswer;
+use crate::query::QueryAnswer;
+use crate::trace::{RangeAnswer, TraceAnswer, TraceBatch};
+use photonscope_core::error::{Error, Result};
+use photonscope_core::input::{shown_path, InputFile};
+use serde::de::DeserializeOwned;
+use serde_json::Value;
+use std::path::Path;
+
+/// The largest saved answer read (an explanation with many cache records is a few
+/// megabytes).
+const MAX_SAVED_BYTES: u64 = 1 << 30;
+
+/// The questions whose `--json` answers can be read back.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Question {
+    /// `photonscope explain --json`.
+    Explain,
+    /// `photonscope query --json`.
+    Query,
+    /// `photonscope trace --json`, any of its three answers.
+    Trace,
+}
+
+impl Question {
+    /// The command that saves it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Question::Explain => "explain",
+            Question::Query => "query",
+            Question::Trace => "trace",
+        }
+    }
+}
+
+/// A saved answer, as read.
+#[derive(Clone, Debug)]
+pub enum Saved {
+    /// How one pixel was computed.
+    Explain(Box<ExplainAnswer>),
+    /// One search.
+    Query(Box<QueryAnswer>),
+    /// One photon's life.
+    Life(Box<TraceAnswer>),
+    /// A range of photons' energy accounting.
+    Range(Box<RangeAnswer>),
+    /// Several photons' lives (`trace --stored 3,17,40..60`).
+    Batch(Box<TraceBatch>),
+}
+
+impl Saved {
+    /// The question it answers.
+    pub fn question(&self) -> Question {
+        match self {
+            Saved::Explain(_) => Question::Explain,
+            Saved::Query(_) => Question::Query,
+            Saved::Life(_) | Saved::Range(_) | Saved::Batch(_) => Question::Trace,
+        }
+    }
+
+    /// The scene file it was made from (its field `scene`).
+    pub fn scene(&self) -> &str {
+        match self {
+            Saved::Explain(a) => &a.scene,
+            Saved::Query(a) => &a.scene,
+            Saved::Life(a) => &a.scene,
+            Saved::Range(a) => &a.scene,
+            Saved::Batch(a) => &a.scene,
+        }
+    }
+}
+
+/// The model in `bytes` read as one kind of answer, refusing unknown fields.
+fn read_as<T: DeserializeOwned>(bytes: &[u8], wrap: fn(Box<T>) -> Saved) -> serde_json::Result<Saved> {
+    serde_json::from_slice::<T>(bytes).map(|a| wrap(Box::new(a)))
+}
+
+/// Each model `question`'s answer can be, the one whose keys `v` has first (its
+/// error is the one shown when none reads the file).
+fn readers(question: Question, v: &Value) -> Vec<fn(&[u8]) -> serde_json::Result<Saved>> {
+    let explain: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Explain);
+    let query: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Query);
+    let life: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Life);
+    let range: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Range);
+    let batch: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Batch);
+    match question {
+        Question::Explain => vec![explain],
+        Question::Query => vec![query],
+        Question::Trace if v.get("lives").is_some() => vec![batch, life, range],
+        Question::Trace if v.get("range").is_some() => vec![range, life, batch],
+        Question::Trace => vec![life, range, batch],
+    }
+}
+
+/// Reads the answer to `question` saved in `file` by `--json`, or says in one
+/// sentence why it cannot be read back: not JSON, another schema version, another
+/// question's answer, or a field missing, unknown or of the wrong type (named, with
+/// its line and column).
+pub fn read(file: &Path, question: Question) -> Result<Saved> {
+    let shown = shown_path(file);
+    let bytes = InputFile::open(file, "saved answer")?.read_all(MAX_SAVED_BYTES, "")?;
+    let refuse = |why: String| Error::input(format!("{shown}: {why}"));
+    let v: Value = serde_json::from_slice(&bytes)
+        .map_err(|e| refuse(format!("not valid JSON: {e}")))?;
+    let asked = question.name();
+    match v.get("schema_version") {
+        None => {
+            return Err(refuse(format!(
+                "field `schema_version` is missing: this is not an answer saved by `photonscope {asked} --json`"
+            )))
+        }
+        Some(n) if n.as_u64() != Some(crate::SCHEMA_VERSION as u64) => {
+            return Err(refuse(format!(
+                "field `schema_version` is {n}, but this photonscope reads version {} (save the answer again with `photonscope {asked} --json`)",
+                crate::SCHEMA_VERSION
+            )))
+        }
+        Some(_) => {}
+    }
+    let mut first_error = None;
+    for r in readers(question, &v) {
+        match r(&bytes) {
+            Ok(saved) => return Ok(saved),
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    // Another question's answer is named as such rather than by its first odd field.
+    for other in [Question::Explain, Question::Query, Question::Trace] {
+        if other != question && readers(other, &v).iter().any(|r| r(&bytes).is_ok()) {
+            return Err(refuse(format!(
+                "this is an answer of `photonscope {} --json`, not of `photonscope {asked}`",
+                other.name()
+            )));
+        }
+    }
+    let e = first_error.map(|e| e.to_string()).unwrap_or_default();
+    Err(refuse(format!("not an answer of `photonscope {asked} --json`: {e}")))
+}
+
+/// Checks that `saved` was made from the scene file `scene` (the same path as given,
+/// or the same file).
+pub fn check_scene(file: &Path, saved: &Saved, scene: &Path) -> Result<()> {
+    let made = Path::new(saved.scene());
+    let same = made == scene
+        || matches!(
+            (made.canonicalize(), scene.canonicalize()),
+            (Ok(a), Ok(b)) if a == b
+        );
+    if same {
+        return Ok(());
+    }
+    Err(Error::input(format!(
+        "{}: field `scene` is {}: the answer was made from another scene than {}",
+        shown_path(file),
+        shown_path(made),
+        shown_path(scene)
+    )))
+}
+
+/// Checks a field of a saved answer against the value asked on the command line
+/// (`flag`), when one was given: `saved` and `asked` as the message shows them.
+pub fn check_field(file: &Path, field: &str, saved: &str, flag: &str, asked: Option<String>) -> Result<()> {
+    match asked {
+        Some(a) if a != saved => Err(Error::input(format!(
+            "{}: field `{field}` is {saved}: the answer is not of {flag} {a}",
+            shown_path(file)
+        ))),
+        _ => Ok(()),
+    }
+}
