@@ -22,6 +22,7 @@ mod export;
 mod faults;
 mod figure_fixes;
 mod figures;
+mod from_json;
 mod fuzz;
 mod glass;
 mod hostile_check;

@@ -217,7 +217,13 @@ fn trace_saved(a: &TraceArgs, file: &std::path::Path) -> Result<()> {
         Saved::Life(l) => {
             saved::check_field(file, "map", &l.map, "--map", map)?;
             let photon = a.photon.map(|p| p.to_string());
-            saved::check_field(file, "emission", &l.emission.to_string(), "--photon", photon)?;
+            saved::check_field(
+                file,
+                "emission",
+                &l.emission.to_string(),
+                "--photon",
+                photon,
+            )?;
             life_json_or_text(a, l)
         }
         Saved::Batch(b) => {
@@ -321,7 +327,9 @@ fn life_json_or_text(a: &TraceArgs, l: &TraceAnswer) -> String {
     }
     let mut out = String::new();
     if a.map.is_none() && l.caustic_map_photons > 0 {
-        out.push_str("(the global map's pass: --map caustic traces the caustic map's photon instead)\n");
+        out.push_str(
+            "(the global map's pass: --map caustic traces the caustic map's photon instead)\n",
+        );
     }
     out.push_str(&life_text(l));
     out

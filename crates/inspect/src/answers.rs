@@ -140,13 +140,11 @@ pub fn trace_answer(
     let st = maps.stage(k);
     let seed = settings.photons.seed;
     Ok(match what {
-        TraceWhat::Range(lo, hi) => {
-            TraceReply::Range(range_answer(
-                &trace_range(scene, &st.pass, lo, hi, seed),
-                scene,
-                k,
-            ))
-        }
+        TraceWhat::Range(lo, hi) => TraceReply::Range(range_answer(
+            &trace_range(scene, &st.pass, lo, hi, seed),
+            scene,
+            k,
+        )),
         w => {
             let r = w.photon_ref().unwrap_or(PhotonRef::Emission(0));
             let (id, how) = resolve_photon(st, r).map_err(Error::input)?;

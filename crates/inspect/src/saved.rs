@@ -77,7 +77,10 @@ impl Saved {
 }
 
 /// The model in `bytes` read as one kind of answer, refusing unknown fields.
-fn read_as<T: DeserializeOwned>(bytes: &[u8], wrap: fn(Box<T>) -> Saved) -> serde_json::Result<Saved> {
+fn read_as<T: DeserializeOwned>(
+    bytes: &[u8],
+    wrap: fn(Box<T>) -> Saved,
+) -> serde_json::Result<Saved> {
     serde_json::from_slice::<T>(bytes).map(|a| wrap(Box::new(a)))
 }
 
@@ -106,8 +109,8 @@ pub fn read(file: &Path, question: Question) -> Result<Saved> {
     let shown = shown_path(file);
     let bytes = InputFile::open(file, "saved answer")?.read_all(MAX_SAVED_BYTES, "")?;
     let refuse = |why: String| Error::input(format!("{shown}: {why}"));
-    let v: Value = serde_json::from_slice(&bytes)
-        .map_err(|e| refuse(format!("not valid JSON: {e}")))?;
+    let v: Value =
+        serde_json::from_slice(&bytes).map_err(|e| refuse(format!("not valid JSON: {e}")))?;
     let asked = question.name();
     match v.get("schema_version") {
         None => {
@@ -142,7 +145,9 @@ pub fn read(file: &Path, question: Question) -> Result<Saved> {
         }
     }
     let e = first_error.map(|e| e.to_string()).unwrap_or_default();
-    Err(refuse(format!("not an answer of `photonscope {asked} --json`: {e}")))
+    Err(refuse(format!(
+        "not an answer of `photonscope {asked} --json`: {e}"
+    )))
 }
 
 /// Checks that `saved` was made from the scene file `scene` (the same path as given,
@@ -167,7 +172,13 @@ pub fn check_scene(file: &Path, saved: &Saved, scene: &Path) -> Result<()> {
 
 /// Checks a field of a saved answer against the value asked on the command line
 /// (`flag`), when one was given: `saved` and `asked` as the message shows them.
-pub fn check_field(file: &Path, field: &str, saved: &str, flag: &str, asked: Option<String>) -> Result<()> {
+pub fn check_field(
+    file: &Path,
+    field: &str,
+    saved: &str,
+    flag: &str,
+    asked: Option<String>,
+) -> Result<()> {
     match asked {
         Some(a) if a != saved => Err(Error::input(format!(
             "{}: field `{field}` is {saved}: the answer is not of {flag} {a}",

@@ -406,7 +406,8 @@ impl<'de> Deserialize<'de> for Step {
             indent: usize,
             text: Vec<String>,
         }
-        let (Own { indent, text }, data): (Own, EventView) = crate::flat::read_flat(d, &["indent", "text"])?;
+        let (Own { indent, text }, data): (Own, EventView) =
+            crate::flat::read_flat(d, &["indent", "text"])?;
         Ok(Step { data, indent, text })
     }
 }

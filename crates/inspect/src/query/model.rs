@@ -203,7 +203,8 @@ impl<'de> Deserialize<'de> for StepView {
             indent: u32,
             text: String,
         }
-        let (Own { indent, text }, data): (Own, StepData) = crate::flat::read_flat(d, &["indent", "text"])?;
+        let (Own { indent, text }, data): (Own, StepData) =
+            crate::flat::read_flat(d, &["indent", "text"])?;
         Ok(StepView { data, indent, text })
     }
 }
