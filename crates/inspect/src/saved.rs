@@ -84,14 +84,17 @@ fn read_as<T: DeserializeOwned>(
     serde_json::from_slice::<T>(bytes).map(|a| wrap(Box::new(a)))
 }
 
+/// Reads the bytes of a saved answer as one of the models.
+type Reader = fn(&[u8]) -> serde_json::Result<Saved>;
+
 /// Each model `question`'s answer can be, the one whose keys `v` has first (its
 /// error is the one shown when none reads the file).
-fn readers(question: Question, v: &Value) -> Vec<fn(&[u8]) -> serde_json::Result<Saved>> {
-    let explain: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Explain);
-    let query: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Query);
-    let life: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Life);
-    let range: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Range);
-    let batch: fn(&[u8]) -> serde_json::Result<Saved> = |b| read_as(b, Saved::Batch);
+fn readers(question: Question, v: &Value) -> Vec<Reader> {
+    let explain: Reader = |b| read_as(b, Saved::Explain);
+    let query: Reader = |b| read_as(b, Saved::Query);
+    let life: Reader = |b| read_as(b, Saved::Life);
+    let range: Reader = |b| read_as(b, Saved::Range);
+    let batch: Reader = |b| read_as(b, Saved::Batch);
     match question {
         Question::Explain => vec![explain],
         Question::Query => vec![query],
