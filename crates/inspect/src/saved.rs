@@ -190,3 +190,120 @@ pub fn check_field(
         _ => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::answers::{
+        explain_answer, query_answer, trace_answer, trace_batch, QueryAt, TraceReply, TraceWhat,
+    };
+    use crate::query::SearchOrder;
+    use crate::values::to_text;
+    use photonscope_core::photon::{BuildOptions, MapKind};
+    use photonscope_core::progress::Silent;
+    use photonscope_core::render::Context;
+
+    /// The first photon of a gather's table anywhere in `v` (it has a `heap_index`).
+    fn first_used_photon(v: &mut Value) -> Option<&mut Value> {
+        if v.get("heap_index").is_some() {
+            return Some(v);
+        }
+        match v {
+            Value::Object(m) => m.values_mut().find_map(first_used_photon),
+            Value::Array(a) => a.iter_mut().find_map(first_used_photon),
+            _ => None,
+        }
+    }
+
+    /// Writes `text` to a fresh file of the test's own folder.
+    fn saved_file(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("photonscope-saved-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join(name);
+        std::fs::write(&f, text).unwrap();
+        f
+    }
+
+    /// Every answer of a small Cornell run, written as `--json` writes it, read back
+    /// as its own question and written again: the same bytes, and a stray field deep
+    /// inside (a photon of a gather's table) refused by name.
+    #[test]
+    fn every_answer_reads_back_to_the_same_bytes() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell.json");
+        let (scene, mut settings) = photonscope_core::load::load_scene(&path).unwrap();
+        settings.render.width = 64;
+        settings.render.height = 48;
+        settings.photons.global = 4000;
+        settings.photons.caustic = 400;
+        settings.photons.final_gather = 0;
+        let maps =
+            photonscope_core::method::build_maps(&scene, &settings, BuildOptions::DEBUG, &Silent);
+        let ctx = Context::new(&scene, &settings, &maps);
+        let explain = to_text(&explain_answer(&ctx, (32, 40), 0).unwrap());
+        let (q, _) = query_answer(
+            &ctx,
+            MapKind::Global,
+            QueryAt::Pixel(32, 40),
+            SearchOrder::Renderer,
+        )
+        .unwrap();
+        let query = to_text(&q);
+        let life = match trace_answer(
+            &scene,
+            &settings,
+            &maps,
+            MapKind::Global,
+            TraceWhat::Photon(3),
+        )
+        .unwrap()
+        {
+            TraceReply::Life(l) => to_text(&l),
+            TraceReply::Range(_) => unreachable!(),
+        };
+        let range = match trace_answer(
+            &scene,
+            &settings,
+            &maps,
+            MapKind::Global,
+            TraceWhat::Range(0, 40),
+        )
+        .unwrap()
+        {
+            TraceReply::Range(r) => to_text(&r),
+            TraceReply::Life(_) => unreachable!(),
+        };
+        let batch =
+            to_text(&trace_batch(&scene, &settings, &maps, MapKind::Global, &[3, 5]).unwrap());
+        let again = |saved: Saved| match saved {
+            Saved::Explain(a) => to_text(&a),
+            Saved::Query(a) => to_text(&a),
+            Saved::Life(a) => to_text(&a),
+            Saved::Range(a) => to_text(&a),
+            Saved::Batch(a) => to_text(&a),
+        };
+        for (name, text, question) in [
+            ("explain", &explain, Question::Explain),
+            ("query", &query, Question::Query),
+            ("life", &life, Question::Trace),
+            ("range", &range, Question::Trace),
+            ("batch", &batch, Question::Trace),
+        ] {
+            let f = saved_file(&format!("{name}.json"), text);
+            let back = read(&f, question).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(back.question(), question);
+            let back = again(back);
+            if &back != text {
+                std::fs::write(f.with_extension("again"), &back).unwrap();
+            }
+            assert!(&back == text, "{name}: read back, it writes other bytes");
+        }
+        let mut v: Value = serde_json::from_str(&explain).unwrap();
+        let photon = first_used_photon(&mut v).expect("a gather with photons");
+        photon["stray"] = Value::from(1);
+        let f = saved_file("stray.json", &v.to_string());
+        let e = read(&f, Question::Explain).unwrap_err().to_string();
+        assert!(e.contains("unknown field `stray`"), "{e}");
+        let _ = std::fs::remove_dir_all(f.parent().unwrap());
+    }
+}

@@ -360,6 +360,7 @@ pub struct ExplainAnswer {
     pub sample_radiance: Vec<Num3>,
     /// The pixel's radiance, unrounded: exactly the value `render` writes to a float
     /// image.
+    #[serde(deserialize_with = "widened_f32")]
     pub radiance: [f64; 3],
     /// The 8-bit sRGB value written to a PNG.
     pub srgb8: [u8; 3],
@@ -410,4 +411,12 @@ impl<'de> Deserialize<'de> for Step {
             crate::flat::read_flat(d, &["indent", "text"])?;
         Ok(Step { data, indent, text })
     }
+}
+
+/// Reads `radiance` back. Each channel is an f32 widened to f64 and printed in full; a
+/// JSON parser may read such a long decimal one f64 ulp off, so each is rounded to the
+/// nearest f32 (the value that was widened: one ulp of f64 cannot cross to another f32)
+/// and widened again, giving back the very bits.
+fn widened_f32<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 3], D::Error> {
+    Ok(<[f64; 3]>::deserialize(d)?.map(|c| c as f32 as f64))
 }
