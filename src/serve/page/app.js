@@ -495,7 +495,7 @@ function keepUnder(axis, client, f) {
   if (scroll < 0) { grow[start] += -scroll; scroll = 0; }
   const max = (x ? v.scrollWidth - v.clientWidth : v.scrollHeight - v.clientHeight) + grow[start] - slack[start];
   if (scroll > max) grow[end] += scroll - max;
-  setSlack(grow.top, grow.left, grow.bottom, grow.right);
+  setSlack(grow["top"], grow["left"], grow["bottom"], grow["right"]);
   if (x) v.scrollLeft = scroll; else v.scrollTop = scroll;
 }
 

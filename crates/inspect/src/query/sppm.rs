@@ -41,6 +41,8 @@ pub fn sppm_answer(ctx: &Context, fs: &FrameSearch) -> QueryAnswer {
     let result = result_lines(&counts, g.m, phi, photons.len());
     QueryAnswer {
         schema_version: crate::SCHEMA_VERSION,
+        scene: ctx.scene.path.display().to_string(),
+        pixel: None,
         method: ctx.settings.render.method.name().to_string(),
         map: MapKind::Global,
         order: SearchOrder::SppmGrid,
