@@ -9,7 +9,6 @@
 use super::kdtree::{
     Consider, Found, NearestHeap, NoSearchRecord, PhotonMap, Reject, SearchRecorder,
 };
-use super::lookup::Lookup;
 use super::stored::Photon;
 use crate::material::{Material, Rgb};
 use crate::record::{Bound, MapKind};
@@ -17,6 +16,23 @@ use crate::record::{Event, GatherRecord, GatheredPhoton, Recorder};
 use crate::settings::{Estimator, Filter};
 use glam::Vec3;
 use std::f32::consts::PI;
+
+/// One estimate's question: map `map` (which is the `kind` map) read at `x`, whose unit
+/// normal `n` is on the viewer's side, with the gather settings `params`.
+#[derive(Clone, Copy, Debug)]
+pub struct Lookup<'a> {
+    /// The map searched.
+    pub map: &'a PhotonMap,
+    /// Which map it is (for the records).
+    pub kind: MapKind,
+    /// The point x the estimate is made at.
+    pub x: Vec3,
+    /// The unit normal at x on the viewer's side: photons behind it or from surfaces
+    /// facing elsewhere are refused, and the BRDF is evaluated about it.
+    pub n: Vec3,
+    /// n, the largest radius, the estimator and the filter.
+    pub params: &'a GatherParams,
+}
 
 /// Photons whose stored surface normal makes a cosine below this with the query
 /// normal come from another surface (a wall around a corner, the far side of a thin

@@ -6,7 +6,6 @@ mod estimate;
 pub mod file;
 mod irradiance;
 mod kdtree;
-mod lookup;
 mod persist;
 mod point_grid;
 mod stored;
@@ -16,14 +15,13 @@ pub use crate::record::{Bound, MapKind, PhotonFlags};
 pub use emitter::{CausticEmitter, GlobalEmitter};
 pub use estimate::{
     admit, irradiance_estimate, planted_irradiance_estimate, radiance_estimate,
-    radiance_estimate_with, GatherParams, Use, NORMAL_COS_MIN,
+    radiance_estimate_with, GatherParams, Lookup, Use, NORMAL_COS_MIN,
 };
 pub use irradiance::{disc_coverage, disc_fraction, disc_is_whole, IrradianceMap};
 pub use kdtree::{
     depth_of, left_subtree_size, Consider, Found, NearestHeap, Neighbor, NoSearchRecord, NodeInfo,
     PhotonMap, Reject, SearchRecorder,
 };
-pub use lookup::Lookup;
 pub use point_grid::{GridPoint, PointGrid};
 pub use stored::Photon;
 pub use trace::{
