@@ -19,6 +19,7 @@ mod docs_numbers;
 mod docs_pictures;
 mod docs_transcripts;
 mod errors;
+mod errors_files;
 mod export;
 mod faults;
 mod figure_fixes;
