@@ -143,6 +143,32 @@ pub struct PixelStep {
     pub radiance: Rgb,
 }
 
+impl PixelStep {
+    /// Iteration `i` (from 0) applied to `px`: its light `l` that needs no photons added,
+    /// then the progressive update with `alpha` by what it gathered, `g`, within the
+    /// radius `px` had; the step that records it. The render's update, for one pixel.
+    pub(crate) fn after(
+        px: &mut SppmPixel,
+        i: u32,
+        l: Rgb,
+        visible: bool,
+        g: IterationGather,
+        alpha: f64,
+    ) -> PixelStep {
+        let r_gather = px.r;
+        px.direct += l.as_dvec3();
+        px.update(&g, alpha);
+        PixelStep {
+            iteration: i + 1,
+            visible,
+            r_gather,
+            gathered: g,
+            after: *px,
+            radiance: px.radiance(i + 1),
+        }
+    }
+}
+
 /// Everything one SPPM render produced.
 #[derive(Clone, Debug)]
 pub struct SppmRun {
@@ -510,16 +536,7 @@ pub fn watch_pixel(
             Some(vp) => gather(scene, vp, r, None, &photons, &mut whole),
             None => IterationGather::default(),
         };
-        px.direct += l.as_dvec3();
-        px.update(&g, alpha);
-        steps.push(PixelStep {
-            iteration: i + 1,
-            visible: vp.is_some(),
-            r_gather: r,
-            gathered: g,
-            after: px,
-            radiance: px.radiance(i + 1),
-        });
+        steps.push(PixelStep::after(&mut px, i, l, vp.is_some(), g, alpha));
     }
     Ok(steps)
 }

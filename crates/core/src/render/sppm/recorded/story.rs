@@ -82,16 +82,7 @@ pub fn recorded_story(
             }
             None => IterationGather::default(),
         };
-        px.direct += l.as_dvec3();
-        px.update(&g, alpha);
-        steps.push(PixelStep {
-            iteration: i + 1,
-            visible: vp.is_some(),
-            r_gather: r,
-            gathered: g,
-            after: px,
-            radiance: px.radiance(i + 1),
-        });
+        steps.push(PixelStep::after(&mut px, i, l, vp.is_some(), g, alpha));
     }
     Ok(steps)
 }
