@@ -300,15 +300,23 @@ function colourBar(palette, lo, hi, ticks, caption, scale) {
   }
   const marks = el("div", { class: "ticks" });
   // Each tick at its place along the bar; the ends' labels stay inside the bar, and a
-  // tick within 15% of the bar of one already labelled (an end first) is left out, so
-  // that no two labels overlap.
+  // tick whose label would come within 4 px of a label already kept (the ends first) is
+  // left out, so that no two labels overlap. A label's width is measured in the ticks'
+  // own font (11 px, the style sheet's).
   // On a log bar a value sits at its logarithm's place, as the server's bar draws it.
   const f = scale === "log" && lo > 0 ? Math.log10 : (v) => v;
   const at = (t) => (hi > lo ? (100 * (f(Math.max(t, lo)) - f(lo))) / (f(hi) - f(lo)) : 0);
+  g.font = "11px system-ui, sans-serif";
+  const extent = (t) => {
+    const x = (at(t) / 100) * 240, w = g.measureText(short(t)).width;
+    const left = at(t) <= 0 ? x : at(t) >= 100 ? x - w : x - w / 2;
+    return [left, left + w];
+  };
+  const apart = (a, b) => { const [p, q] = [extent(a), extent(b)]; return p[1] + 4 <= q[0] || q[1] + 4 <= p[0]; };
   const ends = ticks.filter((t) => t === lo || t === hi);
   const kept = [...ends];
   for (const t of ticks) {
-    if (!kept.includes(t) && kept.every((k) => Math.abs(at(k) - at(t)) >= 15)) kept.push(t);
+    if (!kept.includes(t) && kept.every((k) => apart(k, t))) kept.push(t);
   }
   for (const t of kept.sort((a, b) => a - b)) {
     const span = el("span", {}, short(t));
